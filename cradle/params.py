@@ -1,0 +1,520 @@
+"""Layer 1: parameters as validated frozen dataclasses, in SI units.
+
+Config files give each value with its unit in the key name (``x0_12_um``,
+``viscosity_cP``, ``youngs_modulus_GPa``); the loaders here convert to SI once
+and every object below holds SI values only (m, kg, s, Pa).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import yaml
+
+from .constants import P_ATM
+from .errors import CradleInputError
+from .lubrication import excess_thickness, reduced, theta_pair
+
+OUTCOME_NAMES = ("FA", "NC", "RNC", "FS")
+TWO_BODY_OUTCOMES = ("agglomerate", "rebound")
+
+DEFAULT_CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _positive(key: str, value: Any) -> float:
+    v = _number(key, value)
+    if not v > 0:
+        raise CradleInputError(key, f"must be positive, got {value!r}")
+    return v
+
+
+def _number(key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CradleInputError(key, f"must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise CradleInputError(key, f"must be finite, got {value!r}")
+    return v
+
+
+def _require(d: Mapping[str, Any], key: str, path: str) -> Any:
+    if key not in d:
+        raise CradleInputError(f"{path}.{key}", "is required but missing")
+    return d[key]
+
+
+def _check_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str) -> None:
+    allowed = set(allowed)
+    unknown = sorted(set(d) - allowed)
+    if unknown:
+        raise CradleInputError(
+            f"{path}.{unknown[0]}",
+            f"unknown key; allowed keys are {', '.join(sorted(allowed))}",
+        )
+
+
+def _outcomes(key: str, value: Any, allowed: tuple[str, ...] = OUTCOME_NAMES) -> tuple[str, ...]:
+    if value is None:
+        return ()
+    if isinstance(value, str):
+        value = [s.strip() for s in value.split(",") if s.strip()]
+    seq = tuple(str(v) for v in value)
+    for s in seq:
+        if s not in allowed:
+            raise CradleInputError(key, f"unknown outcome {s!r}; allowed: {', '.join(allowed)}")
+    return seq
+
+
+# --------------------------------------------------------------------------- dataclasses
+
+
+@dataclass(frozen=True)
+class Material:
+    """A particle material (all particles of a case are of one material)."""
+
+    name: str
+    dry_restitution: float  # e_d, dimensionless, (0, 1]
+    youngs_modulus: float  # E, Pa
+    poisson_ratio: float  # nu, (-1, 0.5)
+    density: float  # kg/m^3
+    radius: float  # particle radius a, m
+    roughness: float  # bump size x_b, m
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        p = f"materials.{self.name}"
+        if not 0 < self.dry_restitution <= 1:
+            raise CradleInputError(
+                f"{p}.dry_restitution", f"must lie in (0, 1], got {self.dry_restitution!r}"
+            )
+        if not -1 < self.poisson_ratio < 0.5:
+            raise CradleInputError(
+                f"{p}.poisson_ratio", f"must lie in (-1, 0.5), got {self.poisson_ratio!r}"
+            )
+        for attr, key in (
+            ("youngs_modulus", "youngs_modulus_GPa"),
+            ("density", "density_kg_m3"),
+            ("radius", "radius_mm"),
+            ("roughness", "roughness_um"),
+        ):
+            if not getattr(self, attr) > 0:
+                raise CradleInputError(f"{p}.{key}", f"must be positive, got {getattr(self, attr)!r} (SI)")
+
+    @property
+    def mass(self) -> float:
+        """Mass of one particle, kg."""
+        return 4.0 / 3.0 * math.pi * self.radius**3 * self.density
+
+    KEYS = (
+        "label",
+        "dry_restitution",
+        "youngs_modulus_GPa",
+        "poisson_ratio",
+        "density_kg_m3",
+        "radius_mm",
+        "roughness_um",
+    )
+
+    @classmethod
+    def from_config(cls, name: str, d: Mapping[str, Any]) -> "Material":
+        p = f"materials.{name}"
+        if not isinstance(d, Mapping):
+            raise CradleInputError(p, f"must be a mapping, got {d!r}")
+        _check_keys(d, cls.KEYS, p)
+        return cls(
+            name=name,
+            label=str(d.get("label", name)),
+            dry_restitution=_number(f"{p}.dry_restitution", _require(d, "dry_restitution", p)),
+            youngs_modulus=_positive(f"{p}.youngs_modulus_GPa", _require(d, "youngs_modulus_GPa", p)) * 1e9,
+            poisson_ratio=_number(f"{p}.poisson_ratio", _require(d, "poisson_ratio", p)),
+            density=_positive(f"{p}.density_kg_m3", _require(d, "density_kg_m3", p)),
+            radius=_positive(f"{p}.radius_mm", _require(d, "radius_mm", p)) * 1e-3,
+            roughness=_positive(f"{p}.roughness_um", d.get("roughness_um", 1.0)) * 1e-6,
+        )
+
+
+@dataclass(frozen=True)
+class Oil:
+    """A Newtonian oil (constant viscosity below the glass transition)."""
+
+    name: str
+    viscosity: float  # mu, Pa s
+    density: float  # kg/m^3
+    surface_tension: float  # N/m (only for the capillary-number check)
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        p = f"oils.{self.name}"
+        for attr, key in (
+            ("viscosity", "viscosity_cP"),
+            ("density", "density_kg_m3"),
+            ("surface_tension", "surface_tension_N_m"),
+        ):
+            if not getattr(self, attr) > 0:
+                raise CradleInputError(f"{p}.{key}", f"must be positive, got {getattr(self, attr)!r} (SI)")
+
+    KEYS = ("label", "viscosity_cP", "density_kg_m3", "surface_tension_N_m")
+
+    @classmethod
+    def from_config(cls, name: str, d: Mapping[str, Any]) -> "Oil":
+        p = f"oils.{name}"
+        if not isinstance(d, Mapping):
+            raise CradleInputError(p, f"must be a mapping, got {d!r}")
+        _check_keys(d, cls.KEYS, p)
+        return cls(
+            name=name,
+            label=str(d.get("label", name)),
+            viscosity=_positive(f"{p}.viscosity_cP", _require(d, "viscosity_cP", p)) * 1e-3,
+            density=_positive(f"{p}.density_kg_m3", _require(d, "density_kg_m3", p)),
+            surface_tension=_positive(f"{p}.surface_tension_N_m", d.get("surface_tension_N_m", 0.0215)),
+        )
+
+
+@dataclass(frozen=True)
+class Film:
+    """The liquid layer between a pair: initial gap x0, final gap x_f, x_max (m).
+
+    ``x_max`` may be ``math.inf`` (no finite-layer correction, as in Ennis 1991).
+    """
+
+    x0: float
+    x_f: float
+    x_max: float
+    where: str = "film"
+
+    def __post_init__(self) -> None:
+        if not (self.x0 > 0 and math.isfinite(self.x0)):
+            raise CradleInputError(f"{self.where}.x0", f"must be positive and finite, got {self.x0!r} m")
+        if not self.x_f >= self.x0 or not math.isfinite(self.x_f):
+            raise CradleInputError(
+                f"{self.where}.x_f", f"must be finite and >= x0 = {self.x0!r} m, got {self.x_f!r} m"
+            )
+        if not self.x_max >= self.x_f:
+            raise CradleInputError(
+                f"{self.where}.x_max", f"must be >= x_f = {self.x_f!r} m, got {self.x_max!r} m"
+            )
+
+
+@dataclass(frozen=True)
+class Pair:
+    """Everything a two-body collision needs, SI units."""
+
+    mass1: float
+    mass2: float
+    radius1: float
+    radius2: float
+    viscosity: float
+    dry_restitution: float
+    theta: float  # elastic constant of eq 13 (corrected), 1/Pa
+    roughness: float  # x_b, m
+    film: Film
+
+    def __post_init__(self) -> None:
+        if not self.film.x0 > self.roughness:
+            raise CradleInputError(
+                f"{self.film.where}.x0",
+                f"initial gap {self.film.x0 * 1e6:.6g} um must exceed the roughness x_b = "
+                f"{self.roughness * 1e6:.6g} um",
+            )
+
+    @property
+    def reduced_mass(self) -> float:
+        return reduced(self.mass1, self.mass2)
+
+    @property
+    def reduced_radius(self) -> float:
+        return reduced(self.radius1, self.radius2)
+
+    @property
+    def stokes_velocity(self) -> float:
+        """K = 6 pi mu a~^2 / m~ (m/s): St = v0 / K for this pair (eq 1)."""
+        return 6.0 * math.pi * self.viscosity * self.reduced_radius**2 / self.reduced_mass
+
+
+def pair_of(material: Material, oil: Oil, film: Film) -> Pair:
+    """A pair of two like particles of ``material`` wetted by ``oil``."""
+    return Pair(
+        mass1=material.mass,
+        mass2=material.mass,
+        radius1=material.radius,
+        radius2=material.radius,
+        viscosity=oil.viscosity,
+        dry_restitution=material.dry_restitution,
+        theta=theta_pair(material.youngs_modulus, material.poisson_ratio,
+                         material.youngs_modulus, material.poisson_ratio),
+        roughness=material.roughness,
+        film=film,
+    )
+
+
+@dataclass(frozen=True)
+class ThreeBodyCase:
+    """A Table 2 row: striker 1 hits targets 2 and 3, which share a liquid bridge."""
+
+    name: str
+    material: Material
+    oil: Oil
+    x0_12: float  # m
+    x0_23: float  # m
+    x_excess_23: float  # m, final thickness of the 2-3 film with the bridge (eq 8)
+    velocity_range: tuple[float, float] = (math.nan, math.nan)  # experimental, m/s
+    experimental_outcomes: tuple[str, ...] = ()
+    paper_predicted_outcomes: tuple[str, ...] = ()
+    bridge_height: float | None = None  # h of eq 8, m, if given
+    label: str = ""
+    kind: str = field(default="three_body", init=False)
+
+    def __post_init__(self) -> None:
+        p = f"cases.three_body.{self.name}"
+        for attr in ("x0_12", "x0_23"):
+            v = getattr(self, attr)
+            if not v > self.material.roughness:
+                raise CradleInputError(
+                    f"{p}.{attr}_um",
+                    f"must exceed the roughness x_b = {self.material.roughness * 1e6:.6g} um of "
+                    f"material {self.material.name}, got {v * 1e6:.6g} um",
+                )
+        if not self.x_excess_23 >= self.x0_23:
+            raise CradleInputError(
+                f"{p}.x_excess_23_um",
+                f"must be >= x0_23 = {self.x0_23 * 1e6:.6g} um, got {self.x_excess_23 * 1e6:.6g} um",
+            )
+        lo, hi = self.velocity_range
+        if not (math.isnan(lo) and math.isnan(hi)) and not (0 < lo <= hi):
+            raise CradleInputError(
+                f"{p}.velocity_range_m_s", f"must be [min, max] with 0 < min <= max, got [{lo}, {hi}]"
+            )
+
+    @property
+    def particle_masses(self) -> tuple[float, float, float]:
+        m = self.material.mass
+        return (m, m, m)
+
+    @property
+    def viscosity_cP(self) -> float:
+        return self.oil.viscosity * 1e3
+
+    KEYS = (
+        "label",
+        "material",
+        "oil",
+        "x0_12_um",
+        "x0_23_um",
+        "x_excess_23_um",
+        "bridge_height_um",
+        "velocity_range_m_s",
+        "experimental_outcomes",
+        "paper_predicted_outcomes",
+    )
+
+    @classmethod
+    def from_config(
+        cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material], oils: Mapping[str, Oil]
+    ) -> "ThreeBodyCase":
+        p = f"cases.three_body.{name}"
+        if not isinstance(d, Mapping):
+            raise CradleInputError(p, f"must be a mapping, got {d!r}")
+        _check_keys(d, cls.KEYS, p)
+        material = _lookup(materials, _require(d, "material", p), f"{p}.material", "material")
+        oil = _lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil")
+        x0_12 = _positive(f"{p}.x0_12_um", _require(d, "x0_12_um", p)) * 1e-6
+        x0_23 = _positive(f"{p}.x0_23_um", _require(d, "x0_23_um", p)) * 1e-6
+        has_x = "x_excess_23_um" in d
+        has_h = "bridge_height_um" in d
+        if has_x == has_h:
+            raise CradleInputError(
+                p, "give exactly one of x_excess_23_um (Table 2) or bridge_height_um (eq 8)"
+            )
+        h = None
+        if has_h:
+            h = _positive(f"{p}.bridge_height_um", d["bridge_height_um"]) * 1e-6
+            if h > 2 * material.radius:
+                raise CradleInputError(
+                    f"{p}.bridge_height_um",
+                    f"bridge height {h * 1e6:.6g} um exceeds the particle diameter "
+                    f"{2 * material.radius * 1e6:.6g} um",
+                )
+            x_excess = float(excess_thickness(h, material.radius, x0_23))
+        else:
+            x_excess = _positive(f"{p}.x_excess_23_um", d["x_excess_23_um"]) * 1e-6
+        vr = d.get("velocity_range_m_s", None)
+        if vr is None:
+            vrange = (math.nan, math.nan)
+        else:
+            if not isinstance(vr, (list, tuple)) or len(vr) != 2:
+                raise CradleInputError(f"{p}.velocity_range_m_s", f"must be [min, max], got {vr!r}")
+            vrange = (
+                _number(f"{p}.velocity_range_m_s[0]", vr[0]),
+                _number(f"{p}.velocity_range_m_s[1]", vr[1]),
+            )
+        return cls(
+            name=name,
+            label=str(d.get("label", name)),
+            material=material,
+            oil=oil,
+            x0_12=x0_12,
+            x0_23=x0_23,
+            x_excess_23=x_excess,
+            bridge_height=h,
+            velocity_range=vrange,
+            experimental_outcomes=_outcomes(f"{p}.experimental_outcomes", d.get("experimental_outcomes")),
+            paper_predicted_outcomes=_outcomes(
+                f"{p}.paper_predicted_outcomes", d.get("paper_predicted_outcomes")
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class TwoBodyCase:
+    """A two-body wetted collision (Figure 7): x0 = x_f = x_max."""
+
+    name: str
+    material: Material
+    oil: Oil
+    x0: float  # m
+    label: str = ""
+    kind: str = field(default="two_body", init=False)
+
+    def __post_init__(self) -> None:
+        if not self.x0 > self.material.roughness:
+            raise CradleInputError(
+                f"cases.two_body.{self.name}.x0_um",
+                f"must exceed the roughness x_b = {self.material.roughness * 1e6:.6g} um, "
+                f"got {self.x0 * 1e6:.6g} um",
+            )
+
+    @property
+    def viscosity_cP(self) -> float:
+        return self.oil.viscosity * 1e3
+
+    KEYS = ("label", "material", "oil", "x0_um")
+
+    @classmethod
+    def from_config(
+        cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material], oils: Mapping[str, Oil]
+    ) -> "TwoBodyCase":
+        p = f"cases.two_body.{name}"
+        if not isinstance(d, Mapping):
+            raise CradleInputError(p, f"must be a mapping, got {d!r}")
+        _check_keys(d, cls.KEYS, p)
+        return cls(
+            name=name,
+            label=str(d.get("label", name)),
+            material=_lookup(materials, _require(d, "material", p), f"{p}.material", "material"),
+            oil=_lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil"),
+            x0=_positive(f"{p}.x0_um", _require(d, "x0_um", p)) * 1e-6,
+        )
+
+
+Case = ThreeBodyCase | TwoBodyCase
+
+
+def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
+    if name not in table:
+        raise CradleInputError(
+            key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}"
+        )
+    return table[name]
+
+
+# --------------------------------------------------------------------------- library
+
+
+@dataclass(frozen=True)
+class Library:
+    """All materials, oils and cases known to a study."""
+
+    materials: Mapping[str, Material]
+    oils: Mapping[str, Oil]
+    cases: Mapping[str, Case]
+
+    def case(self, name: str) -> Case:
+        return _lookup(self.cases, name, "case", "case")
+
+    @property
+    def three_body_cases(self) -> list[str]:
+        return [n for n, c in self.cases.items() if c.kind == "three_body"]
+
+    @property
+    def two_body_cases(self) -> list[str]:
+        return [n for n, c in self.cases.items() if c.kind == "two_body"]
+
+
+def _read_yaml(path: Path) -> dict:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh) or {}
+    except FileNotFoundError:
+        raise CradleInputError(str(path), "file not found") from None
+    except yaml.YAMLError as exc:
+        raise CradleInputError(str(path), f"is not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise CradleInputError(str(path), "must hold a mapping at the top level")
+    return data
+
+
+def build_library(
+    materials: Mapping[str, Any], oils: Mapping[str, Any], cases: Mapping[str, Any]
+) -> Library:
+    """Build and validate a library from plain mappings (as read from YAML)."""
+    mats = {n: Material.from_config(n, d) for n, d in (materials or {}).items()}
+    oil_objs = {n: Oil.from_config(n, d) for n, d in (oils or {}).items()}
+    cases = cases or {}
+    _check_keys(cases, ("three_body", "two_body"), "cases")
+    out: dict[str, Case] = {}
+    for n, d in (cases.get("three_body") or {}).items():
+        out[n] = ThreeBodyCase.from_config(n, d, mats, oil_objs)
+    for n, d in (cases.get("two_body") or {}).items():
+        if n in out:
+            raise CradleInputError(f"cases.two_body.{n}", "duplicates a three-body case name")
+        out[n] = TwoBodyCase.from_config(n, d, mats, oil_objs)
+    return Library(materials=mats, oils=oil_objs, cases=out)
+
+
+def _merge(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
+    merged = dict(base)
+    for k, v in (extra or {}).items():
+        if isinstance(v, Mapping) and isinstance(merged.get(k), Mapping):
+            merged[k] = _merge(merged[k], v)
+        else:
+            merged[k] = v
+    return merged
+
+
+def load_library(
+    config_dir: str | Path | None = None,
+    *,
+    materials_file: str | Path | None = None,
+    oils_file: str | Path | None = None,
+    cases_file: str | Path | None = None,
+    extra_materials: Mapping[str, Any] | None = None,
+    extra_oils: Mapping[str, Any] | None = None,
+    extra_cases: Mapping[str, Any] | None = None,
+) -> Library:
+    """Load materials, oils and cases from YAML files (``config/`` by default).
+
+    ``extra_*`` mappings (e.g. inline in a study's ``config.yaml``) are merged
+    over the file contents, so a researcher can add a new oil or case without
+    editing the shared data files.
+    """
+    cdir = Path(config_dir) if config_dir is not None else DEFAULT_CONFIG_DIR
+    mats = _read_yaml(Path(materials_file) if materials_file else cdir / "materials.yaml")
+    oils = _read_yaml(Path(oils_file) if oils_file else cdir / "oils.yaml")
+    cases = _read_yaml(Path(cases_file) if cases_file else cdir / "cases.yaml")
+    return build_library(
+        _merge(mats, extra_materials), _merge(oils, extra_oils), _merge(cases, extra_cases)
+    )
+
+
+def check_p_gt(p_gt: float, key: str = "p_gt") -> float:
+    """Validate a glass-transition pressure (absolute, Pa)."""
+    v = _number(key, p_gt)
+    if not v > P_ATM:
+        raise CradleInputError(key, f"must exceed atmospheric pressure {P_ATM} Pa, got {p_gt!r} Pa")
+    return v

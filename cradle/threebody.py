@@ -1,0 +1,239 @@
+"""Layer 5: the three-body series model (section 3 of the paper, physics-notes section 4).
+
+Particles 1 (striker), 2 and 3 start with velocities (v0, 0, 0). Pair 1-2
+collides, then 2-3, then whichever pair still approaches, until none does.
+After a pair collision the pair is not approaching, so the series strictly
+alternates 1-2, 2-3, 1-2, ... and every lane of a vectorised batch collides the
+same pair in the same iteration: the batch loop runs on arrays with a mask of
+lanes still going.
+
+Every repeat of a pair starts at its x0 and ends at its x_f or on
+agglomeration. A pair is agglomerated when its last collision ended in
+agglomeration.
+
+A fully agglomerating cascade never ends (relative speeds shrink
+geometrically), so two exits are used, both exact:
+
+* ``cascade`` shortcut: every two-body model here has a separation speed that
+  is non-decreasing in the impact speed (a faster approach reaches each
+  criterion at a larger gap with a larger speed and leaves less outbound
+  resistance), so a pair that agglomerated at speed s agglomerates at every
+  lower speed. If both pairs' last collisions agglomerated, the pair now
+  approaching does so at r <= its last agglomeration speed, and the speed that
+  its agglomeration would hand to the other pair (m_i r / (m_i + m_j)) is
+  <= the other pair's last agglomeration speed, then every later collision is
+  an agglomeration at a strictly smaller speed: the lane ends with all three
+  particles at the common velocity (momentum / total mass).
+* the collision cap ``max_collisions``: a lane that reaches it is flagged
+  ``capped`` and its outcome is the state at the cap.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .constants import P_GT_DEFAULT
+from .errors import CradleInputError
+from .models import Model, build_pairs, criteria_for
+from .params import OUTCOME_NAMES, Pair, ThreeBodyCase
+from .twobody import STATUS_CODE, solve_pair
+
+OUTCOME_CODE = {n: i for i, n in enumerate(OUTCOME_NAMES)}
+
+
+def outcome_code(agglomerated_12, agglomerated_23):
+    """FA=0 (both), NC=1 (1-2 only), RNC=2 (2-3 only), FS=3 (neither)."""
+    a12 = np.asarray(agglomerated_12, bool)
+    a23 = np.asarray(agglomerated_23, bool)
+    return np.where(a12, np.where(a23, 0, 1), np.where(a23, 2, 3)).astype(np.int8)
+
+
+@dataclass
+class ThreeBodyResult:
+    """Per impact speed: Stokes number, e_w of both pairs, outcome and diagnostics."""
+
+    velocity: np.ndarray  # striker impact speed v0, m/s
+    stokes: np.ndarray  # St of the 1-2 pair at v0 (eq 1)
+    e_w12: np.ndarray  # eq 9
+    e_w23: np.ndarray  # eq 10
+    outcome: np.ndarray  # int8 code into OUTCOME_NAMES
+    n_collisions: np.ndarray  # pair collisions in the series (cascade shortcut excluded)
+    capped: np.ndarray  # bool: the lane hit max_collisions
+    shortcut: np.ndarray  # bool: the lane ended through the agglomeration-cascade shortcut
+    first_criterion_12: np.ndarray  # int8 code into twobody.CRITERION_NAMES
+    first_criterion_23: np.ndarray
+    final_velocities: np.ndarray  # (n, 3), m/s
+    solver_status: np.ndarray  # int8: worst status over the lane's pair collisions
+    nfev: np.ndarray  # total function evaluations / iterations over the lane
+    n_rebounds_12: np.ndarray
+    n_rebounds_23: np.ndarray
+    solver: str = "closed_form"
+    model: str = "current"
+    messages: list[str] = field(default_factory=list)
+
+    @property
+    def outcome_names(self) -> list[str]:
+        return [OUTCOME_NAMES[c] for c in self.outcome]
+
+
+def _post_collision(vi, vj, mi, mj, u):
+    """Velocities after a pair collision with separating speed u (momentum conserved)."""
+    vcm = (mi * vi + mj * vj) / (mi + mj)
+    return vcm - u * mj / (mi + mj), vcm + u * mi / (mi + mj)
+
+
+def series(
+    pair12: Pair,
+    pair23: Pair,
+    model: Model,
+    velocities,
+    p_gt: float = P_GT_DEFAULT,
+    solver: str = "closed_form",
+    options=None,
+    masses: tuple[float, float, float] | None = None,
+    max_collisions: int = 500,
+    cascade_shortcut: bool = True,
+) -> ThreeBodyResult:
+    """Run the series model on given pairs for an array of striker speeds (m/s)."""
+    v0 = np.atleast_1d(np.asarray(velocities, dtype=float))
+    if v0.size and not (np.all(np.isfinite(v0)) and np.all(v0 > 0)):
+        bad = v0[~(np.isfinite(v0) & (v0 > 0))][0]
+        raise CradleInputError("velocity", f"impact velocities must be positive and finite, got {bad!r} m/s")
+    if int(max_collisions) < 2:
+        raise CradleInputError("max_collisions", f"must be >= 2, got {max_collisions!r}")
+    if masses is None:
+        masses = (pair12.mass1, pair12.mass2, pair23.mass2)
+    m = np.asarray(masses, dtype=float)
+    pairs = (pair12, pair23)
+    crits = (criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt))
+    n = v0.size
+    vel = np.zeros((n, 3))
+    vel[:, 0] = v0
+    agg = np.zeros((n, 2), bool)
+    last_agg_speed = np.full((n, 2), -np.inf)  # speed of each pair's last collision if it agglomerated
+    first_crit = np.full((n, 2), -1, np.int8)
+    n_coll = np.zeros(n, np.int32)
+    n_reb = np.zeros((n, 2), np.int32)
+    status = np.zeros(n, np.int8)
+    nfev = np.zeros(n, np.int64)
+    capped = np.zeros(n, bool)
+    shortcut = np.zeros(n, bool)
+    messages: list[str] = []
+    active = np.arange(n)
+    k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
+    while active.size:
+        i, j = k, k + 1
+        rel = vel[active, i] - vel[active, j]
+        approaching = rel > 0
+        active = active[approaching]
+        rel = rel[approaching]
+        if active.size == 0:
+            break
+        if cascade_shortcut:
+            other = 1 - k
+            frac = m[i] / (m[i] + m[j]) if k == 0 else m[j] / (m[i] + m[j])
+            cut = (
+                agg[active, other]
+                & (rel <= last_agg_speed[active, k])
+                & (frac * rel <= last_agg_speed[active, other])
+            )
+            if np.any(cut):
+                lanes = active[cut]
+                vcommon = (vel[lanes] @ m) / m.sum()
+                vel[lanes] = vcommon[:, None]
+                agg[lanes] = True
+                shortcut[lanes] = True
+                active = active[~cut]
+                rel = rel[~cut]
+                if active.size == 0:
+                    break
+        hit_cap = n_coll[active] >= max_collisions
+        if np.any(hit_cap):
+            capped[active[hit_cap]] = True
+            active = active[~hit_cap]
+            rel = rel[~hit_cap]
+            if active.size == 0:
+                break
+        res = solve_pair(pairs[k], crits[k], rel, solver=solver, options=options, final_gap=False)
+        vi, vj = _post_collision(vel[active, i], vel[active, j], m[i], m[j], res.separating_speed)
+        vel[active, i] = vi
+        vel[active, j] = vj
+        agg[active, k] = res.agglomerated
+        last_agg_speed[active, k] = np.where(res.agglomerated, rel, -np.inf)
+        fc = first_crit[active, k]
+        first_crit[active, k] = np.where(fc < 0, res.criterion, fc)
+        n_reb[active, k] += np.isfinite(res.rebound_gap)
+        n_coll[active] += 1
+        status[active] = np.maximum(status[active], res.status)
+        nfev[active] += res.nfev
+        if res.messages and solver != "closed_form":
+            bad = res.status != STATUS_CODE["ok"]
+            for lane, msg in zip(active[bad], np.asarray(res.messages, dtype=object)[bad]):
+                messages.append(f"v0={v0[lane]:.6g} m/s, pair {'12' if k == 0 else '23'}: {msg}")
+        k = 1 - k
+    e12 = (vel[:, 1] - vel[:, 0]) / v0
+    e23 = (vel[:, 2] - vel[:, 1]) / v0
+    # An agglomerated pair moves as one: its e_w is 0 by definition (section 3.3).
+    e12 = np.where(agg[:, 0], 0.0, e12)
+    e23 = np.where(agg[:, 1], 0.0, e23)
+    return ThreeBodyResult(
+        velocity=v0,
+        stokes=v0 / pair12.stokes_velocity,
+        e_w12=e12,
+        e_w23=e23,
+        outcome=outcome_code(agg[:, 0], agg[:, 1]),
+        n_collisions=n_coll,
+        capped=capped,
+        shortcut=shortcut,
+        first_criterion_12=np.maximum(first_crit[:, 0], 0).astype(np.int8),
+        first_criterion_23=np.maximum(first_crit[:, 1], 0).astype(np.int8),
+        final_velocities=vel,
+        solver_status=status,
+        nfev=nfev,
+        n_rebounds_12=n_reb[:, 0],
+        n_rebounds_23=n_reb[:, 1],
+        solver=solver,
+        model=model.name,
+        messages=messages,
+    )
+
+
+def three_body(
+    case: ThreeBodyCase,
+    model: Model,
+    velocities,
+    p_gt: float = P_GT_DEFAULT,
+    solver: str = "closed_form",
+    x_f23: float | None = None,
+    **kwargs,
+) -> ThreeBodyResult:
+    """The series model for a Table 2 case at striker speeds ``velocities`` (m/s)."""
+    if model.solver == "ehd":
+        raise CradleInputError(
+            "model", f"model {model.name!r} is a two-body elastohydrodynamic model; three-body "
+            "cases run with current, drg2002, no-bridge or ennis1991"
+        )
+    p12, p23 = build_pairs(case, model, x_f23=x_f23)
+    return series(p12, p23, model, velocities, p_gt=p_gt, solver=solver, masses=case.particle_masses, **kwargs)
+
+
+def stokes_number(case: ThreeBodyCase, velocities) -> np.ndarray:
+    """St of the 1-2 pair (eq 1) at striker speeds ``velocities``."""
+    from .models import MODELS
+
+    p12, _ = build_pairs(case, MODELS["current"])
+    return np.asarray(velocities, dtype=float) / p12.stokes_velocity
+
+
+def velocity_for_stokes(case: ThreeBodyCase, stokes) -> np.ndarray:
+    """Striker speed (m/s) giving 1-2 Stokes number ``stokes``."""
+    from .models import MODELS
+
+    p12, _ = build_pairs(case, MODELS["current"])
+    return np.asarray(stokes, dtype=float) * p12.stokes_velocity
+
+
+__all__ = ["ThreeBodyResult", "series", "three_body", "outcome_code", "stokes_number", "velocity_for_stokes", "math"]
