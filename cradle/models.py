@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .constants import P_ATM, P_GT_DEFAULT, XR_PREFACTOR_DRG, XR_PREFACTOR_EQ12
 from .errors import CradleInputError
 from .params import Film, Pair, ThreeBodyCase, TwoBodyCase, check_p_gt, pair_of
@@ -138,23 +140,34 @@ def check_solver(model: Model, solver: str | None) -> str:
 class Criteria:
     """Rebound criteria of one pair under one model, in the solvers' terms."""
 
-    p_gt: float | None  # absolute glass-transition pressure, Pa (None: criterion off)
+    p_gt: float | np.ndarray | None  # absolute glass-transition pressure, Pa (per lane allowed; None: off)
     xr_mode: str  # "none" | "initial" | "instantaneous"
     xr_coefficient: float  # c in x_r = (c v)^{2/5}, m^{5/2} s / m
     x_b: float | None  # roughness gap, m (None: off)
     outbound_resistance: bool
 
     @property
-    def gt_threshold(self) -> float | None:
+    def gt_threshold(self):
         """p_gt - p_atm, Pa."""
-        return None if self.p_gt is None else self.p_gt - P_ATM
+        return None if self.p_gt is None else np.asarray(self.p_gt) - P_ATM
 
 
-def criteria_for(pair: Pair, model: Model, p_gt: float = P_GT_DEFAULT) -> Criteria:
-    """The rebound criteria of ``pair`` under ``model`` at glass-transition pressure ``p_gt``."""
+def _check_p_gt_any(p_gt):
+    if np.ndim(p_gt) == 0:
+        return check_p_gt(p_gt)
+    arr = np.asarray(p_gt, dtype=float)
+    bad = ~(np.isfinite(arr) & (arr > P_ATM))
+    if np.any(bad):
+        check_p_gt(float(arr[bad][0]))
+    return arr
+
+
+def criteria_for(pair: Pair, model: Model, p_gt=P_GT_DEFAULT) -> Criteria:
+    """The rebound criteria of ``pair`` under ``model`` at glass-transition pressure ``p_gt``
+    (Pa, absolute; a scalar or one value per lane)."""
     c = model.xr_prefactor * math.pi * pair.theta * pair.viscosity * pair.reduced_radius**1.5 / math.sqrt(2.0)
     return Criteria(
-        p_gt=check_p_gt(p_gt) if model.glass_transition else None,
+        p_gt=_check_p_gt_any(p_gt) if model.glass_transition else None,
         xr_mode=model.xr_mode,
         xr_coefficient=c,
         x_b=pair.roughness if model.roughness else None,

@@ -30,8 +30,7 @@ geometrically), so two exits are used, both exact:
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -90,14 +89,17 @@ def series(
     pair23: Pair,
     model: Model,
     velocities,
-    p_gt: float = P_GT_DEFAULT,
+    p_gt=P_GT_DEFAULT,
     solver: str = "closed_form",
     options=None,
     masses: tuple[float, float, float] | None = None,
     max_collisions: int = 500,
     cascade_shortcut: bool = True,
 ) -> ThreeBodyResult:
-    """Run the series model on given pairs for an array of striker speeds (m/s)."""
+    """Run the series model on given pairs for an array of striker speeds (m/s).
+
+    ``p_gt`` (Pa) is a scalar or an array broadcastable to ``velocities`` (one per lane).
+    """
     v0 = np.atleast_1d(np.asarray(velocities, dtype=float))
     if v0.size and not (np.all(np.isfinite(v0)) and np.all(v0 > 0)):
         bad = v0[~(np.isfinite(v0) & (v0 > 0))][0]
@@ -108,8 +110,11 @@ def series(
         masses = (pair12.mass1, pair12.mass2, pair23.mass2)
     m = np.asarray(masses, dtype=float)
     pairs = (pair12, pair23)
-    crits = (criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt))
     n = v0.size
+    per_lane = np.ndim(p_gt) > 0
+    if per_lane:
+        p_gt = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape)
+    crits = (criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt))
     vel = np.zeros((n, 3))
     vel[:, 0] = v0
     agg = np.zeros((n, 2), bool)
@@ -157,7 +162,10 @@ def series(
             rel = rel[~hit_cap]
             if active.size == 0:
                 break
-        res = solve_pair(pairs[k], crits[k], rel, solver=solver, options=options, final_gap=False)
+        crit = crits[k]
+        if per_lane and crit.p_gt is not None:
+            crit = replace(crit, p_gt=crit.p_gt[active])
+        res = solve_pair(pairs[k], crit, rel, solver=solver, options=options, final_gap=False)
         vi, vj = _post_collision(vel[active, i], vel[active, j], m[i], m[j], res.separating_speed)
         vel[active, i] = vi
         vel[active, j] = vj
@@ -236,4 +244,4 @@ def velocity_for_stokes(case: ThreeBodyCase, stokes) -> np.ndarray:
     return np.asarray(stokes, dtype=float) * p12.stokes_velocity
 
 
-__all__ = ["ThreeBodyResult", "series", "three_body", "outcome_code", "stokes_number", "velocity_for_stokes", "math"]
+__all__ = ["ThreeBodyResult", "series", "three_body", "outcome_code", "stokes_number", "velocity_for_stokes"]

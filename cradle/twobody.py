@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -215,13 +215,14 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
 
     if crit.p_gt is not None:
         mu, a = pair.viscosity, pair.reduced_radius
-        log_thr = math.log(crit.gt_threshold / (3.0 * mu * a * K))
+        # p_gt may be a scalar or one value per lane (regime maps over p_gt in one call).
+        log_thr = np.broadcast_to(np.log(np.asarray(crit.gt_threshold) / (3.0 * mu * a * K)), (n,))
 
         def phi_gt(u, idx):
             s = L.s(u)
             vh = L.vhat(u, idx)
             with np.errstate(divide="ignore", invalid="ignore"):
-                f = np.log(vh) - 2.0 * u + np.log1p(-(s**2)) - log_thr
+                f = np.log(vh) - 2.0 * u + np.log1p(-(s**2)) - log_thr[idx]
                 df = ((1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh) / (vh * (1.0 - s**2))
             return np.where(vh > 0, f, -np.inf), df
 
@@ -466,7 +467,11 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
 
 def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None) -> TwoBodyResult:
     opt = options or ODEOptions()
-    rows = [_ode_single(pair, crit, float(v), opt) for v in v0]
+    if crit.p_gt is not None and np.ndim(crit.p_gt):
+        p_lane = np.broadcast_to(np.asarray(crit.p_gt, dtype=float), v0.shape)
+        rows = [_ode_single(pair, replace(crit, p_gt=float(p)), float(v), opt) for v, p in zip(v0, p_lane)]
+    else:
+        rows = [_ode_single(pair, crit, float(v), opt) for v in v0]
     K = pair.stokes_velocity
     sep = np.array([r["sep"] for r in rows])
     agg = np.array([r["agglomerated"] for r in rows], bool)

@@ -1,0 +1,165 @@
+"""Layer 9: the ``cradle`` command line (also ``python -m cradle``).
+
+    cradle cases
+    cradle collide --case NAME --velocity V [V ...] [--p-gt PA] [--model M] [--solver S] [--json]
+    cradle critical --case NAME [--model M] [--p-gt PA]
+    cradle bench
+
+Bad input exits with status 2 and one line naming the input and what is allowed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from .constants import P_GT_DEFAULT
+from .errors import CradleInputError
+from .models import MODELS, check_solver, get_model
+from .params import OUTCOME_NAMES, TWO_BODY_OUTCOMES, check_p_gt, load_library
+from .twobody import CRITERION_NAMES, ODE_METHODS, STATUS_NAMES, ODEOptions
+
+
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="cradle", description="Wetted-particle collisions (Donahue et al. 2010).")
+    p.add_argument("--config-dir", default=None, help="directory with materials.yaml, oils.yaml, cases.yaml")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    sub.add_parser("cases", help="list the cases with their key parameters")
+
+    c = sub.add_parser("collide", help="collide a case at one or more impact velocities")
+    c.add_argument("--case", required=True)
+    c.add_argument("--velocity", required=True, nargs="+", type=_float, metavar="V", help="striker speed, m/s")
+    c.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT, help="glass-transition pressure, Pa (absolute)")
+    c.add_argument("--model", default="current", help=f"one of {', '.join(MODELS)}")
+    c.add_argument("--solver", default=None, help="closed_form (default), ode, or ehd (kd2006)")
+    c.add_argument("--method", default="Radau", help=f"solve_ivp method for --solver ode: {', '.join(ODE_METHODS)}")
+    c.add_argument("--rtol", type=_float, default=1e-8, help="relative tolerance for --solver ode")
+    c.add_argument("--json", action="store_true", help="print a JSON list, one object per velocity")
+
+    k = sub.add_parser("critical", help="critical Stokes numbers of a three-body case")
+    k.add_argument("--case", required=True)
+    k.add_argument("--model", default="current")
+    k.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT)
+
+    b = sub.add_parser("bench", help="run the speed/accuracy benchmarks, one line per figure")
+    b.add_argument("--quick", action="store_true", help="smaller problem sizes (for smoke tests)")
+    return p
+
+
+def _cases(lib) -> None:
+    print(f"{'case':<11} {'kind':<10} {'material':<20} {'oil':<17} {'mu/cP':>7} {'x0_12/um':>9} "
+          f"{'x0_23/um':>9} {'x_exc/um':>9} {'v range/(m/s)':>14}  experimental")
+    for name, c in lib.cases.items():
+        if c.kind == "three_body":
+            vr = f"{c.velocity_range[0]:g}-{c.velocity_range[1]:g}"
+            print(f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
+                  f"{c.x0_12 * 1e6:>9g} {c.x0_23 * 1e6:>9g} {c.x_excess_23 * 1e6:>9.6g} {vr:>14}  "
+                  f"{','.join(c.experimental_outcomes)}")
+        else:
+            print(f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
+                  f"{c.x0 * 1e6:>9g} {'-':>9} {'-':>9} {'-':>14}")
+
+
+def _num(x) -> float | None:
+    x = float(x)
+    return None if math.isnan(x) else x
+
+
+def _collide(lib, args) -> int:
+    from .collide import collide
+
+    case = lib.case(args.case)
+    model = get_model(args.model)
+    solver = check_solver(model, args.solver)
+    p_gt = check_p_gt(args.p_gt, "--p-gt")
+    v = np.asarray(args.velocity, dtype=float)
+    if not np.all(np.isfinite(v) & (v > 0)):
+        raise CradleInputError("--velocity", f"impact velocities must be positive and finite m/s, got {args.velocity}")
+    options = ODEOptions(method=args.method, rtol=args.rtol) if solver == "ode" else None
+    res = collide(case, model, v, p_gt=p_gt, solver=solver, options=options)
+    rows = []
+    if case.kind == "three_body":
+        for i in range(v.size):
+            rows.append(dict(
+                case=case.name, model=model.name, solver=solver, velocity=float(v[i]), p_gt=p_gt,
+                stokes=float(res.stokes[i]), outcome=OUTCOME_NAMES[res.outcome[i]],
+                e_w12=float(res.e_w12[i]), e_w23=float(res.e_w23[i]),
+                n_collisions=int(res.n_collisions[i]), capped=bool(res.capped[i]),
+                first_criterion_12=CRITERION_NAMES[res.first_criterion_12[i]],
+                first_criterion_23=CRITERION_NAMES[res.first_criterion_23[i]],
+                status=STATUS_NAMES[res.solver_status[i]],
+            ))
+    else:
+        for i in range(v.size):
+            rows.append(dict(
+                case=case.name, model=model.name, solver=solver, velocity=float(v[i]), p_gt=p_gt,
+                stokes=float(res.stokes[i]), outcome=TWO_BODY_OUTCOMES[0 if res.agglomerated[i] else 1],
+                e_w=float(res.e_w[i]), n_collisions=1, criterion=CRITERION_NAMES[res.criterion[i]],
+                rebound_gap_um=_num(res.rebound_gap[i] * 1e6), status=STATUS_NAMES[res.status[i]],
+                nfev=int(res.nfev[i]),
+            ))
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return 0
+    for r in rows:
+        if case.kind == "three_body":
+            print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w12={r['e_w12']:<9.5f} e_w23={r['e_w23']:<9.5f} "
+                  f"{r['outcome']:<4} collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
+                  f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
+        else:
+            print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w={r['e_w']:<9.5f} "
+                  f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound (' + r['criterion'] + ')'}"
+                  f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
+    return 0
+
+
+def _critical(lib, args) -> int:
+    from .critical import critical_stokes
+    from .threebody import velocity_for_stokes
+
+    case = lib.case(args.case)
+    if case.kind != "three_body":
+        raise CradleInputError("--case", f"{case.name!r} is a two-body case; critical works on three-body cases")
+    res = critical_stokes(case, get_model(args.model), check_p_gt(args.p_gt, "--p-gt"))
+    for pair in ("12", "23"):
+        st = res[f"st_c{pair}"]
+        print(f"St_c,{pair[0]}-{pair[1]} = {st:.10g}  (v0 = {float(velocity_for_stokes(case, st)):.6g} m/s)")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        lib = load_library(args.config_dir)
+        if args.command == "cases":
+            _cases(lib)
+            return 0
+        if args.command == "collide":
+            return _collide(lib, args)
+        if args.command == "critical":
+            return _critical(lib, args)
+        if args.command == "bench":
+            from .bench import main as bench_main
+
+            return bench_main(quick=args.quick)
+    except CradleInputError as exc:
+        print(f"cradle: error: {exc}", file=sys.stderr)
+        return 2
+    return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,132 @@
+"""Layer 6 (part): critical Stokes numbers and outcome transitions by bracketing and bisection.
+
+A transition is bracketed on a log-spaced St grid, then every bracket is
+bisected simultaneously (one vectorised model call per bisection step) until
+its width is below ``rtol`` relative. The grid density bounds what can be
+missed: an outcome window narrower than one grid cell can fall between two
+grid points; ``n_grid`` is therefore an explicit argument.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .constants import P_GT_DEFAULT
+from .models import Model, build_pairs, get_model
+from .params import ThreeBodyCase
+from .threebody import series
+
+Evaluator = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Transition:
+    """An outcome change between St ``lower`` (outcome ``before``) and ``upper`` (``after``)."""
+
+    lower: float
+    upper: float
+    before: int
+    after: int
+
+    @property
+    def stokes(self) -> float:
+        return 0.5 * (self.lower + self.upper)
+
+
+def refine_brackets(evaluate: Evaluator, lo, hi, code_lo, rtol: float = 1e-10, maxiter: int = 200):
+    """Bisect brackets [lo, hi] (in log St) on which ``evaluate`` changes from ``code_lo``.
+
+    Returns refined (lo, hi, code_at_hi) arrays; each bracket keeps code_lo at lo
+    and a different code at hi.
+    """
+    lo = np.array(lo, dtype=float)
+    hi = np.array(hi, dtype=float)
+    code_lo = np.asarray(code_lo)
+    code_hi = np.asarray(evaluate(hi)) if lo.size else np.zeros(0, int)
+    for _ in range(maxiter):
+        open_ = hi - lo > rtol * hi
+        if not np.any(open_):
+            break
+        mid = np.sqrt(lo[open_] * hi[open_])  # geometric midpoint: St spans decades
+        cm = np.asarray(evaluate(mid))
+        same = cm == code_lo[open_]
+        idx = np.flatnonzero(open_)
+        lo[idx[same]] = mid[same]
+        hi[idx[~same]] = mid[~same]
+        code_hi[idx[~same]] = cm[~same]
+    return lo, hi, code_hi
+
+
+def transitions(
+    evaluate: Evaluator, st_min: float, st_max: float, n_grid: int = 400, rtol: float = 1e-10
+) -> list[Transition]:
+    """All outcome transitions of ``evaluate`` seen on a log grid of ``n_grid`` St values."""
+    grid = np.geomspace(st_min, st_max, n_grid)
+    codes = np.asarray(evaluate(grid))
+    change = np.flatnonzero(codes[1:] != codes[:-1])
+    lo, hi, chi = refine_brackets(evaluate, grid[change], grid[change + 1], codes[change], rtol=rtol)
+    return [Transition(float(a), float(b), int(c0), int(c1)) for a, b, c0, c1 in zip(lo, hi, codes[change], chi)]
+
+
+def pair_agglomerated(outcome, pair: str):
+    """Whether pair '12' or '23' is agglomerated in outcome codes (FA=0, NC=1, RNC=2, FS=3)."""
+    o = np.asarray(outcome)
+    return (o <= 1) if pair == "12" else ((o == 0) | (o == 2))
+
+
+def series_evaluator(
+    case: ThreeBodyCase,
+    model: Model | str = "current",
+    p_gt: float = P_GT_DEFAULT,
+    x_f23: float | None = None,
+    what: str = "outcome",
+) -> Evaluator:
+    """St -> outcome code (or pair-agglomeration flag, ``what='12'``/``'23'``) of the series model."""
+    model = get_model(model) if isinstance(model, str) else model
+    p12, p23 = build_pairs(case, model, x_f23=x_f23)
+    K = p12.stokes_velocity
+    masses = case.particle_masses
+
+    def evaluate(st):
+        st = np.atleast_1d(np.asarray(st, dtype=float))
+        out = series(p12, p23, model, st * K, p_gt=p_gt, masses=masses).outcome
+        if what == "outcome":
+            return out
+        return pair_agglomerated(out, what).astype(np.int8)
+
+    return evaluate
+
+
+def critical_stokes(
+    case: ThreeBodyCase,
+    model: Model | str = "current",
+    p_gt: float = P_GT_DEFAULT,
+    x_f23: float | None = None,
+    st_range: tuple[float, float] = (1e-2, 1e3),
+    n_grid: int = 400,
+    rtol: float = 1e-10,
+) -> dict[str, float]:
+    """St_c,1-2 and St_c,2-3: the first St at which each pair is no longer agglomerated.
+
+    NaN where the pair stays agglomerated over the whole ``st_range``.
+    """
+    out = {}
+    for pair in ("12", "23"):
+        ev = series_evaluator(case, model, p_gt, x_f23, what=pair)
+        grid = np.geomspace(*st_range, n_grid)
+        flags = ev(grid)
+        first = np.flatnonzero(flags == 0)
+        if first.size == 0:
+            out[f"st_c{pair}"] = math.nan
+            continue
+        k = first[0]
+        if k == 0:
+            out[f"st_c{pair}"] = float(grid[0])  # already separated at the bottom of the range
+            continue
+        lo, hi, _ = refine_brackets(ev, grid[k - 1 : k], grid[k : k + 1], np.array([1]), rtol=rtol)
+        out[f"st_c{pair}"] = float(hi[0])
+    return out
