@@ -120,7 +120,7 @@ def _collide(lib, args) -> int:
                   f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
         else:
             print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w={r['e_w']:<9.5f} "
-                  f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound (' + r['criterion'] + ')'}"
+                  f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound' + ('' if r['criterion'] == 'none' else ' (' + r['criterion'] + ')')}"
                   f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
     return 0
 

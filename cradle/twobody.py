@@ -68,6 +68,8 @@ class TwoBodyResult:
     nfev: np.ndarray  # function evaluations (closed form: Newton iterations of the slowest root)
     solver: str = "closed_form"
     messages: list[str] = field(default_factory=list)
+    #: solver-specific per-lane arrays (e.g. the EHD solver's min_gap_m, peak_pressure_Pa)
+    diagnostics: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.v0.size)

@@ -1,0 +1,59 @@
+"""The formal EHD solver (:mod:`cradle.ehd`) behind the common two-body interface.
+
+``solve_ehd_pair(pair, velocities, settings)`` returns a :class:`cradle.twobody.TwoBodyResult`
+so that model ``kd2006`` runs through ``cradle.collide`` and the workflow like any other model.
+EHD-specific results (minimum gap, peak pressure, maximum deformation, steps) travel in
+``result.diagnostics``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .ehd import EHDSettings, ehd_collision
+from .errors import CradleInputError
+from .params import Pair
+from .twobody import STATUS_CODE, TwoBodyResult
+
+# EHD status strings onto the common status codes; anything unknown is a solver failure.
+_STATUS = {"ok": STATUS_CODE["ok"], "time_limit": STATUS_CODE["time_limit"]}
+
+
+def solve_ehd_pair(pair: Pair, velocities, settings: EHDSettings | None = None) -> TwoBodyResult:
+    v0 = np.atleast_1d(np.asarray(velocities, dtype=float))
+    if v0.size and not np.all(np.isfinite(v0) & (v0 > 0)):
+        raise CradleInputError("velocity", f"relative approach speeds must be positive and finite, got {v0}")
+    if settings is not None and not isinstance(settings, EHDSettings):
+        raise CradleInputError("options", f"the ehd solver takes cradle.ehd.EHDSettings, not {type(settings).__name__}")
+    rows = [
+        ehd_collision(float(v), pair.reduced_mass, pair.reduced_radius, pair.viscosity, pair.theta,
+                      pair.film.x0, settings)
+        for v in v0
+    ]
+    agg = np.array([r.agglomerated for r in rows], bool)
+    e_w = np.array([r.e_w for r in rows])
+    status = np.array([_STATUS.get(r.status, STATUS_CODE["solver_failed"]) for r in rows], np.int8)
+    return TwoBodyResult(
+        v0=v0,
+        stokes=np.array([r.stokes for r in rows]),
+        separating_speed=e_w * v0,
+        e_w=np.where(agg, 0.0, e_w),
+        agglomerated=agg,
+        rebound_gap=np.array([r.x_turn_m for r in rows]),
+        criterion=np.zeros(v0.size, np.int8),  # no rebound criterion: the rebound is elastic
+        immediate=np.zeros(v0.size, bool),
+        final_gap=np.full(v0.size, np.nan),
+        phase=np.where(agg, 1, 0).astype(np.int8),
+        status=status,
+        nfev=np.array([r.nfev for r in rows], np.int64),
+        solver="ehd",
+        messages=[f"{r.status}: {r.message}" for r in rows],
+        diagnostics={
+            "epsilon": np.array([r.epsilon for r in rows]),
+            "min_gap_m": np.array([r.min_gap_m for r in rows]),
+            "peak_pressure_Pa": np.array([r.peak_pressure_Pa for r in rows]),
+            "max_deformation_m": np.array([r.max_deformation_m for r in rows]),
+            "n_steps": np.array([r.n_steps for r in rows]),
+            "wall_time_s": np.array([r.wall_time_s for r in rows]),
+        },
+    )
