@@ -1,0 +1,705 @@
+"""Beyond the paper: the simultaneous three-body lubrication model (issue 8).
+
+The paper treats a three-body collision as a series of two-body collisions and
+names the simultaneous treatment as its first needed refinement, "particularly
+important for wet collisions since lubrication forces act simultaneously on
+both sides of the middle ball". This module integrates that treatment.
+
+Model
+-----
+A chain of balls 0..n (n films; the three-body case has balls 1, 2, 3 and the
+films 1-2 and 2-3). State: every gap x_k and every relative approach speed
+w_k = v_k - v_{k+1} (> 0 approaching). The striker starts at v0, the targets
+at rest, every gap at its x0. Every film exerts the lubrication force of eq 4
+at once,
+
+    F_k = 6 pi mu a~_k^2 w_k / x_k (1 - x_k/x_max,k)^2   for x_k < x_f,k, else 0,
+
+which pushes ball k back and ball k+1 forward, so
+dw/dt = -M F with the tridiagonal inverse-mass matrix M (M_kk = 1/m_k +
+1/m_{k+1}, M_k,k+1 = M_k+1,k = -1/m_{k+1}). The centre-of-mass velocity is
+fixed, so momentum is conserved exactly by construction; the ball velocities
+are rebuilt from the w_k and the momentum. For the Table 2 cases x_f = x_max,
+so the force vanishes smoothly where the film ends.
+
+Each film has its own rebound criteria, the ones of the current model
+(:func:`cradle.models.criteria_for`): rebound when, while approaching,
+x_k <= max(x_gt(w_k), x_r, x_b), with x_gt of eq 11
+(:func:`cradle.lubrication.glass_transition_gap`) at the instantaneous
+relative speed, and x_r of eq 12 at the pair's relative speed at the start of
+its approach. In the simultaneous model an approach need not start with a
+jump: the middle ball is accelerated smoothly by the other film, so the speed
+"at the start" of the 2-3 approach is 0 and the literal reading switches x_r
+off. We therefore use the largest relative approach speed reached since this
+film's approach began (a running maximum, reset by a rebound or when w_k falls
+to 0). For an approach that starts impulsively -- the two-body problem, the
+series model, an approach started by a rebound in the other film -- that is
+exactly eq 12's initial relative speed. A rebound reverses the pair's
+relative velocity times e_d and conserves the pair's momentum; an impulse
+on the middle ball changes the other film's w instantly, and if that film then
+meets its own criterion while approaching it rebounds at once (sequential
+impulses, resolved until no film does).
+
+End of a run and outcome
+------------------------
+A film is *separated* when it is wider than x_f with the pair moving apart
+(w_k <= 0): it then exerts no force. A film is *decayed* (agglomerated) when
+it is inside its film with |w_k| <= ``agglomeration_threshold`` * v0 (or held
+in sustained contact, below). The run ends when every film is separated or
+decayed at the same time. That end is final up to O(threshold): no external
+force acts, the films only dissipate, so the relative kinetic energy -- of
+order threshold^2 -- never grows again, and a separated film can only be
+re-entered if the other film pushes the middle ball back, which a decayed film
+cannot do by more than O(threshold). Outcome: FA (both agglomerated), NC (1-2
+only), RNC (2-3 only), FS (neither); e_w,1-2 = (v2 - v1)/v0 and e_w,2-3 =
+(v3 - v2)/v0 (eqs 9-10), zero for an agglomerated pair. The outcome converges
+as the threshold goes to 0 (tests and :func:`threshold_convergence`).
+
+Inelastic collapse
+------------------
+When the middle ball is pushed into a film by the other film, that film can
+rebound, be driven back, rebound again at a smaller speed, and so on: a Zeno
+sequence of infinitely many rebounds in finite time, which stalls an
+event-driven integrator. A rebound whose incoming speed is below
+``zeno_threshold`` * v0 is therefore not resolved: the pair's relative
+velocity is set to zero (pair momentum conserved; energy lost, of order
+threshold^2) and the film enters *sustained contact*: it is held at that gap,
+w_k = 0, and transmits the compressive force N_k that keeps it closed (the
+constraint dw_C/dt = 0 gives M_CC N_C = -(M F)_C). It releases when N_k would
+become tensile (a terminal event on N_k = 0) or when an impulse from the other
+film moves it. The outcome converges as the threshold goes to 0
+(:func:`threshold_convergence`). A run that reaches ``max_events`` (or
+``t_max``) stops there and is flagged (``capped`` / ``solver_status``), never
+silently.
+
+Numerics
+--------
+Between events the system is a smooth ODE in the scaled variables
+U_k = ln(x_k / x_0,1-2) (the gaps span 1 um to 1.5 mm), W_k = w_k / v0, time
+in x_0,1-2 / v0. It is stiff: the relaxation rate of film k is
+K_k x0/(x_k v0) = x0/(St_k x_k), up to ~1e3 near x_b, while a collision takes
+O(1) to O(10) time units and a slow outbound phase much longer. An implicit
+method with an analytic Jacobian is therefore used, ``Radau`` by default
+(L-stable, 5th order, dense output for accurate event location);
+``LSODA`` and ``BDF`` are options, explicit methods are allowed only for the
+work-precision chart (:func:`work_precision`). Every rebound criterion, every
+running-maximum update, every contact release and the end of the run is a
+terminal event of ``solve_ivp``; the integrator is restarted after each.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .constants import P_GT_DEFAULT
+from .errors import CradleInputError
+from .lubrication import glass_transition_gap
+from .models import Criteria, Model, build_pairs, build_two_body_pair, check_solver, criteria_for, get_model
+from .params import OUTCOME_NAMES, Pair, ThreeBodyCase, TwoBodyCase
+from .threebody import ThreeBodyResult, outcome_code
+from .twobody import CRITERION_CODE, STATUS_CODE, TwoBodyResult
+
+SOLVER_NAME = "simultaneous"
+SIM_METHODS = ("Radau", "BDF", "LSODA", "RK45", "DOP853")
+_IMPLICIT = ("Radau", "BDF", "LSODA")
+#: Slack of the end-of-run test: the terminal event is located by root finding to ~1e-15,
+#: so the state it returns may sit a rounding error on the unsettled side.
+_SETTLE_TOL = 1e-10
+
+
+@dataclass(frozen=True)
+class SimultaneousOptions:
+    """Settings of the simultaneous integrator (speeds in v0, times in x_0,1-2 / v0)."""
+
+    method: str = "Radau"
+    rtol: float = 1e-8
+    atol: float | None = None  # default rtol * 1e-3 on U = ln(x/x0) and W = w/v0
+    agglomeration_threshold: float = 1e-6  # a film is decayed when |w| <= this * v0 inside it
+    zeno_threshold: float = 1e-4  # a rebound slower than this * v0 becomes sustained contact
+    t_max: float = 1e7  # time limit of a run, in x_0,1-2 / v0
+    max_events: int = 5000  # terminal events (rebounds, contacts, releases, updates) per run
+    jacobian: bool = True  # pass the analytic Jacobian to implicit methods
+
+    def __post_init__(self) -> None:
+        if self.method not in SIM_METHODS:
+            raise CradleInputError("method", f"unknown method {self.method!r}; allowed: {', '.join(SIM_METHODS)}")
+        if not 0 < self.rtol < 1:
+            raise CradleInputError("rtol", f"must lie in (0, 1), got {self.rtol!r}")
+        if self.atol is not None and not self.atol > 0:
+            raise CradleInputError("atol", f"must be positive, got {self.atol!r}")
+        if not 0 < self.agglomeration_threshold < 1:
+            raise CradleInputError(
+                "agglomeration_threshold", f"must lie in (0, 1) (units of v0), got {self.agglomeration_threshold!r}"
+            )
+        if not 0 <= self.zeno_threshold < 1:
+            raise CradleInputError("zeno_threshold", f"must lie in [0, 1) (units of v0), got {self.zeno_threshold!r}")
+        if not self.t_max > 0:
+            raise CradleInputError("t_max", f"must be positive, got {self.t_max!r}")
+        if int(self.max_events) < 1:
+            raise CradleInputError("max_events", f"must be >= 1, got {self.max_events!r}")
+
+
+# ------------------------------------------------------------------------------------ the chain
+
+
+class _Chain:
+    """Balls 0..n joined by n films; constants in SI and in the scaled units."""
+
+    def __init__(self, pairs: list[Pair], crits: list[Criteria], masses):
+        self.pairs = pairs
+        self.crits = crits
+        self.n = len(pairs)
+        self.m = np.asarray(masses, dtype=float)
+        if self.m.size != self.n + 1:
+            raise CradleInputError("masses", f"need {self.n + 1} masses for {self.n} films, got {self.m.size}")
+        self.L = pairs[0].film.x0  # length unit
+        mh = self.m / self.m[0]  # masses in units of the striker's
+        self.mh = mh
+        M = np.zeros((self.n, self.n))
+        for k in range(self.n):
+            M[k, k] = 1.0 / mh[k] + 1.0 / mh[k + 1]
+            if k + 1 < self.n:
+                M[k, k + 1] = M[k + 1, k] = -1.0 / mh[k + 1]
+        self.M = M  # inverse-mass matrix in units of 1/m_striker
+        self.Minv = np.linalg.inv(M)
+        # 6 pi mu a~^2 / m_striker (m/s): divided by v0 it is the scaled film coefficient.
+        self.c0 = np.array([6.0 * math.pi * p.viscosity * p.reduced_radius**2 / self.m[0] for p in pairs])
+        self.Xf = np.array([p.film.x_f for p in pairs]) / self.L
+        self.Xm = np.array([p.film.x_max for p in pairs]) / self.L
+        self.X0 = np.array([p.film.x0 for p in pairs]) / self.L
+        self.e_d = np.array([p.dry_restitution for p in pairs])
+        self.outbound = np.array([c.outbound_resistance for c in crits])
+
+    def masses_total(self) -> float:
+        return float(self.mh.sum())
+
+
+def _matrices(chain: _Chain, contact: np.ndarray):
+    """Effective mass matrix E (dW/dtau = -E f) and G (contact forces n_C = -G f) for a contact set."""
+    C = np.flatnonzero(contact)
+    if C.size == 0:
+        return chain.M, None, C
+    F = np.flatnonzero(~contact)
+    M = chain.M
+    E = np.zeros_like(M)
+    G = np.linalg.solve(M[np.ix_(C, C)], M[np.ix_(C, F)]) if F.size else np.zeros((C.size, 0))
+    if F.size:
+        E[np.ix_(F, F)] = M[np.ix_(F, F)] - M[np.ix_(F, C)] @ G
+    return E, (G, F), C
+
+
+@dataclass
+class _LaneOut:
+    W: np.ndarray
+    X: np.ndarray
+    agglomerated: np.ndarray
+    n_reb: np.ndarray
+    n_contact: np.ndarray
+    first_crit: np.ndarray
+    first_reb_gap: np.ndarray
+    status: int
+    capped: bool
+    nfev: int
+    n_events: int
+    t_end: float
+    energy_rise: float
+    min_gap: np.ndarray
+    message: str
+
+
+def _lane(chain: _Chain, v0: float, p_gt: float | None, opt: SimultaneousOptions) -> _LaneOut:
+    """One run of the simultaneous model at striker speed v0 (m/s)."""
+    n, L = chain.n, chain.L
+    c = chain.c0 / v0  # scaled film coefficients, 1/St_k in units of the striker's mass
+    Xf, Xm = chain.Xf, chain.Xm
+    finite = np.isfinite(Xm)
+    outbound = chain.outbound
+    eps = opt.agglomeration_threshold
+    atol = opt.atol if opt.atol is not None else opt.rtol * 1e-3
+    crits = chain.crits
+    gt_args = []
+    for k in range(n):
+        pr, cr = chain.pairs[k], crits[k]
+        gt_args.append(None if cr.p_gt is None else (pr.viscosity, pr.reduced_radius, pr.film.x_max,
+                                                     float(p_gt if p_gt is not None else cr.p_gt)))
+
+    def crit_gap(k: int, W: float, Wmax: float):
+        """Largest rebound gap of film k's criteria (scaled) at approach speed W, and its code."""
+        cr = crits[k]
+        best, code = -math.inf, 0
+        if gt_args[k] is not None and W > 0:
+            mu, a, xm, pg = gt_args[k]
+            g = float(glass_transition_gap(W * v0, mu, a, xm, pg)) / L
+            if g > best:
+                best, code = g, CRITERION_CODE["gt"]
+        if cr.xr_mode == "initial":
+            wr = max(Wmax, W)
+            if wr > 0:
+                g = (cr.xr_coefficient * wr * v0) ** 0.4 / L
+                if g > best:
+                    best, code = g, CRITERION_CODE["r"]
+        elif cr.xr_mode == "instantaneous" and W > 0:
+            g = (cr.xr_coefficient * W * v0) ** 0.4 / L
+            if g > best:
+                best, code = g, CRITERION_CODE["r"]
+        if cr.x_b is not None and cr.x_b / L > best:
+            best, code = cr.x_b / L, CRITERION_CODE["b"]
+        return best, code
+
+    # ---- state
+    U = np.log(chain.X0.copy())
+    W = np.zeros(n)
+    W[0] = 1.0
+    Wmax = np.maximum(W, 0.0)
+    contact = np.zeros(n, bool)
+    n_reb = np.zeros(n, np.int64)
+    n_contact = np.zeros(n, np.int64)
+    first_crit = np.zeros(n, np.int8)
+    first_gap = np.full(n, np.nan)
+    min_gap = np.exp(U)
+    tau = 0.0
+    nfev = 0
+    n_events = 0
+    status = STATUS_CODE["ok"]
+    capped = False
+    msgs: list[str] = []
+    ke0 = 0.5 * float(W @ chain.Minv @ W)  # relative kinetic energy, units m_striker v0^2
+    ke_min = ke0
+    energy_rise = 0.0
+
+    def ke(Wv):
+        return 0.5 * float(Wv @ chain.Minv @ Wv)
+
+    def impulse(k: int, dWk: float) -> None:
+        """Change film k's approach speed by dWk, conserving the pair's momentum."""
+        mk, mk1 = chain.mh[k], chain.mh[k + 1]
+        dvk = dWk * mk1 / (mk + mk1)
+        dvk1 = -dWk * mk / (mk + mk1)
+        W[k] += dWk
+        if k - 1 >= 0:
+            W[k - 1] -= dvk
+        if k + 1 < n:
+            W[k + 1] += dvk1
+        for j in (k - 1, k, k + 1):
+            if 0 <= j < n:
+                Wmax[j] = max(Wmax[j], W[j]) if W[j] > 0 else 0.0
+
+    Xf_l, Xm_l, c_l, out_l = Xf.tolist(), Xm.tolist(), c.tolist(), outbound.tolist()
+    fin_l = finite.tolist()
+
+    def film_terms(k: int, u: float, w: float):
+        """Gap X, X/x_max, whether the film acts, and h = (1 - X/x_max)^2 / X (scalars: hot path)."""
+        X = math.exp(u)
+        if X >= Xf_l[k] or (w <= 0.0 and not out_l[k]):
+            return X, 0.0, False, 0.0
+        s = X / Xm_l[k] if fin_l[k] else 0.0
+        return X, s, True, (1.0 - s) * (1.0 - s) / X
+
+    def film_force(y, k: int) -> float:
+        """Scaled lubrication force of film k (eq 4), units m_striker v0^2 / x_0,1-2."""
+        w = y[n + k]
+        return c_l[k] * w * film_terms(k, y[k], w)[3]
+
+    def contact_forces(y, G_F):
+        if G_F is None:
+            return np.zeros(0)
+        G, F = G_F
+        f = np.array([film_force(y, k) for k in F])
+        return -G @ f
+
+    def settled_margin(Uv, Wv):
+        """<= 0 when every film is separated (x >= x_f, w <= 0) or decayed (|w| <= eps) or held.
+
+        Continuous in the state, so that its terminal event is located by root finding.
+        """
+        X = np.exp(Uv)
+        separated = np.maximum(1.0 - X / Xf, Wv)
+        decayed = np.abs(Wv) - eps
+        s = np.where(contact, -eps, np.minimum(separated, decayed))
+        return float(s.max())
+
+    def resolve() -> bool:
+        """Immediate rebounds / contact changes at the current state; False if the impulse cap is hit."""
+        nonlocal n_events
+        for _ in range(10 * opt.max_events):
+            X = np.exp(U)
+            # A held film moved by an impulse: re-close tiny approaches, free everything else.
+            for k in np.flatnonzero(contact):
+                if W[k] > 0 and W[k] < opt.zeno_threshold:
+                    impulse(k, -W[k])
+                elif W[k] != 0.0:
+                    contact[k] = False
+            best_k, best_w, best_code = -1, 0.0, 0
+            for k in range(n):
+                if contact[k] or not W[k] > 0:
+                    continue
+                g, code = crit_gap(k, W[k], Wmax[k])
+                if X[k] <= g * (1.0 + 1e-12) and W[k] > best_w:
+                    best_k, best_w, best_code = k, W[k], code
+            if best_k < 0:
+                break
+            k = best_k
+            n_events += 1
+            if first_crit[k] == 0:
+                first_crit[k] = best_code
+                first_gap[k] = X[k] * L
+            if best_w < opt.zeno_threshold:
+                impulse(k, -best_w)
+                contact[k] = True
+                n_contact[k] += 1
+            else:
+                impulse(k, -(1.0 + chain.e_d[k]) * best_w)
+                n_reb[k] += 1
+            Wmax[k] = 0.0
+            if n_events >= opt.max_events:
+                return False
+        else:
+            return False
+        # Contacts hold only while compressive: release the most tensile one, recompute.
+        while np.any(contact):
+            _, GF, C = _matrices(chain, contact)
+            nC = contact_forces(np.concatenate((U, W)), GF)
+            if nC.size == 0 or nC.min() >= 0.0:
+                break
+            k = C[int(np.argmin(nC))]
+            contact[k] = False
+            Wmax[k] = 0.0
+        return True
+
+    if not resolve():
+        capped = True
+    while not capped:
+        if settled_margin(U, W) <= _SETTLE_TOL:
+            break
+        if n_events >= opt.max_events:
+            capped = True
+            break
+        if tau >= opt.t_max:
+            status = STATUS_CODE["time_limit"]
+            break
+        E, GF, C = _matrices(chain, contact)
+        free = ~contact
+        cmask = contact.copy()
+        Wmax_seg = Wmax.copy()
+
+        E_l = E.tolist()
+        free_l = free.tolist()
+
+        def rhs(t, y):
+            dU = [0.0] * n
+            f = [0.0] * n
+            for k in range(n):
+                w = y[n + k]
+                X, _, _, h = film_terms(k, y[k], w)
+                if free_l[k]:
+                    dU[k] = -w / X
+                f[k] = c_l[k] * w * h
+            return dU + [-sum(E_l[i][j] * f[j] for j in range(n)) for i in range(n)]
+
+        def jac(t, y):
+            J = np.zeros((2 * n, 2 * n))
+            for k in range(n):
+                if not free_l[k]:
+                    continue
+                w = y[n + k]
+                X, s, on, h = film_terms(k, y[k], w)
+                J[k, k] = w / X
+                J[k, n + k] = -1.0 / X
+                dh_du = -(1.0 - s) * (1.0 + s) / X if on else 0.0
+                for i in range(n):
+                    J[n + i, k] = -E_l[i][k] * c_l[k] * w * dh_du
+                    J[n + i, n + k] = -E_l[i][k] * c_l[k] * h
+            return J
+
+        events = []
+        kinds = []
+        for k in range(n):
+            if cmask[k]:
+                j = int(np.flatnonzero(C == k)[0])
+
+                def ev_release(t, y, j=j, GF=GF):
+                    return float(contact_forces(y, GF)[j])
+
+                ev_release.terminal, ev_release.direction = True, -1
+                events.append(ev_release)
+                kinds.append(("release", k))
+                continue
+
+            def ev_rebound(t, y, k=k):
+                return math.exp(y[k]) - crit_gap(k, y[n + k], Wmax_seg[k])[0]
+
+            ev_rebound.terminal, ev_rebound.direction = True, -1
+            events.append(ev_rebound)
+            kinds.append(("rebound", k))
+            if crits[k].xr_mode == "initial":
+
+                def ev_peak(t, y, k=k):
+                    # local maximum of w_k above the running maximum: the x_r speed grows
+                    if y[n + k] > Wmax_seg[k]:
+                        return rhs(t, y)[n + k]
+                    return 1.0
+
+                ev_peak.terminal, ev_peak.direction = True, -1
+                events.append(ev_peak)
+                kinds.append(("peak", k))
+                if Wmax_seg[k] > 0:
+
+                    def ev_end(t, y, k=k):
+                        return y[n + k]
+
+                    ev_end.terminal, ev_end.direction = True, -1
+                    events.append(ev_end)
+                    kinds.append(("approach_end", k))
+
+        def ev_settle(t, y):
+            return settled_margin(y[:n], y[n:])
+
+        ev_settle.terminal, ev_settle.direction = True, -1
+        events.append(ev_settle)
+        kinds.append(("settle", -1))
+
+        kw = dict(method=opt.method, rtol=opt.rtol, atol=atol, events=events)
+        if opt.jacobian and opt.method in _IMPLICIT:
+            kw["jac"] = jac
+        y0 = np.concatenate((U, W))
+        sol = solve_ivp(rhs, (tau, opt.t_max), y0, **kw)
+        nfev += int(sol.nfev)
+        if sol.y.shape[1]:
+            Ws = sol.y[n:, :]
+            kes = 0.5 * np.einsum("it,ij,jt->t", Ws, chain.Minv, Ws)
+            # rise above the lowest energy seen so far (dissipation only: never > 0 but for round-off)
+            low = np.minimum.accumulate(np.concatenate(([ke_min], kes)))
+            energy_rise = max(energy_rise, float(np.max(kes - low[:-1])))
+            ke_min = float(low[-1])
+            min_gap = np.minimum(min_gap, np.exp(sol.y[:n, :]).min(axis=1))
+        if sol.status == -1:
+            status = STATUS_CODE["solver_failed"]
+            msgs.append(f"t={tau:.6g}: {sol.message}")
+            U, W = sol.y[:n, -1].copy(), sol.y[n:, -1].copy()
+            break
+        U, W = sol.y[:n, -1].copy(), sol.y[n:, -1].copy()
+        tau = float(sol.t[-1])
+        if sol.status == 0:
+            status = STATUS_CODE["time_limit"]
+            msgs.append(f"time limit t_max={opt.t_max:g} x0/v0 reached")
+            break
+        fired = [kinds[i] for i, te in enumerate(sol.t_events) if te.size and te[-1] == sol.t[-1]]
+        n_events += 1
+        for kind, k in fired:
+            if kind == "release":
+                contact[k] = False
+                W[k] = 0.0
+                Wmax[k] = 0.0
+            elif kind == "peak":
+                Wmax[k] = max(Wmax[k], W[k])
+            elif kind == "approach_end":
+                Wmax[k] = 0.0
+        W[contact] = 0.0
+        ke_before = ke(W)
+        if not resolve():
+            capped = True
+        ke_after = ke(W)
+        energy_rise = max(energy_rise, ke_after - ke_before)  # impulses dissipate: <= 0 up to round-off
+        ke_min = min(ke_min, ke_after)
+    if capped:
+        status = max(status, STATUS_CODE["not_converged"])
+        msgs.append(f"stopped at the event cap max_events={opt.max_events} (t={tau:.6g} x0/v0)")
+    X = np.exp(U)
+    agglomerated = ~((X >= Xf * (1.0 - _SETTLE_TOL)) & (W <= 0.0))
+    return _LaneOut(
+        W=W, X=X * L, agglomerated=agglomerated, n_reb=n_reb, n_contact=n_contact, first_crit=first_crit,
+        first_reb_gap=first_gap, status=int(status), capped=capped, nfev=nfev, n_events=n_events,
+        t_end=tau, energy_rise=energy_rise / ke0, min_gap=min_gap * L, message="; ".join(msgs),
+    )
+
+
+# ------------------------------------------------------------------------------------ results
+
+
+@dataclass
+class SimultaneousResult(ThreeBodyResult):
+    """A :class:`cradle.threebody.ThreeBodyResult` with the simultaneous model's own diagnostics.
+
+    ``n_collisions`` counts impacts: rebounds plus entries into sustained contact, both films.
+    """
+
+    n_contacts_12: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # sustained-contact entries
+    n_contacts_23: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    n_events: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # integrator restarts
+    end_time: np.ndarray = field(default_factory=lambda: np.zeros(0))  # s
+    energy_rise: np.ndarray = field(default_factory=lambda: np.zeros(0))  # max KE rise / initial KE
+    min_gap_12: np.ndarray = field(default_factory=lambda: np.zeros(0))  # m
+    min_gap_23: np.ndarray = field(default_factory=lambda: np.zeros(0))  # m
+    rebound_gap_12: np.ndarray = field(default_factory=lambda: np.zeros(0))  # first rebound gap, m (NaN: none)
+    rebound_gap_23: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cpu_time: np.ndarray = field(default_factory=lambda: np.zeros(0))  # s per lane
+    options: SimultaneousOptions | None = None
+
+
+def _check_velocities(v0) -> np.ndarray:
+    v0 = np.atleast_1d(np.asarray(v0, dtype=float))
+    if v0.size and not (np.all(np.isfinite(v0)) and np.all(v0 > 0)):
+        bad = v0[~(np.isfinite(v0) & (v0 > 0))][0]
+        raise CradleInputError("velocity", f"impact velocities must be positive and finite, got {bad!r} m/s")
+    return v0
+
+
+def _options(options) -> SimultaneousOptions:
+    if options is None:
+        return SimultaneousOptions()
+    if not isinstance(options, SimultaneousOptions):
+        raise CradleInputError(
+            "options", f"the simultaneous model takes SimultaneousOptions, got {type(options).__name__}"
+        )
+    return options
+
+
+def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions):
+    p_lane = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape) if np.ndim(p_gt) else None
+    rows, cpu = [], []
+    for i, v in enumerate(v0):
+        t0 = time.process_time()
+        rows.append(_lane(chain, float(v), None if p_lane is None else float(p_lane[i]), opt))
+        cpu.append(time.process_time() - t0)
+    return rows, np.array(cpu)
+
+
+def simultaneous(
+    pair12: Pair,
+    pair23: Pair,
+    model: Model,
+    velocities,
+    p_gt=P_GT_DEFAULT,
+    options: SimultaneousOptions | None = None,
+    masses: tuple[float, float, float] | None = None,
+) -> SimultaneousResult:
+    """The simultaneous three-body model on given films, for striker speeds ``velocities`` (m/s).
+
+    ``model`` supplies the rebound criteria (:func:`cradle.models.criteria_for`); ``p_gt``
+    (Pa) is a scalar or one value per lane.
+    """
+    opt = _options(options)
+    v0 = _check_velocities(velocities)
+    if masses is None:
+        masses = (pair12.mass1, pair12.mass2, pair23.mass2)
+    crits = [criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt)]
+    chain = _Chain([pair12, pair23], crits, masses)
+    rows, cpu = _lanes(chain, v0, p_gt if model.glass_transition else None, opt)
+    n = v0.size
+    m = chain.m
+    W = np.array([r.W for r in rows]).reshape(n, 2) * v0[:, None]  # m/s
+    agg = np.array([r.agglomerated for r in rows], bool).reshape(n, 2)
+    # Ball velocities from the relative speeds and the momentum m1 v0.
+    v2 = (m[0] * v0 - m[0] * W[:, 0] + m[2] * W[:, 1]) / m.sum()
+    vel = np.stack((v2 + W[:, 0], v2, v2 - W[:, 1]), axis=1)
+    e12 = np.where(agg[:, 0], 0.0, -W[:, 0] / v0)
+    e23 = np.where(agg[:, 1], 0.0, -W[:, 1] / v0)
+    n_reb = np.array([r.n_reb for r in rows]).reshape(n, 2)
+    n_con = np.array([r.n_contact for r in rows]).reshape(n, 2)
+    msgs = [f"v0={v:.6g} m/s: {r.message}" for v, r in zip(v0, rows) if r.message]
+    return SimultaneousResult(
+        velocity=v0,
+        stokes=v0 / pair12.stokes_velocity,
+        e_w12=e12,
+        e_w23=e23,
+        outcome=outcome_code(agg[:, 0], agg[:, 1]),
+        n_collisions=(n_reb.sum(axis=1) + n_con.sum(axis=1)).astype(np.int32),
+        capped=np.array([r.capped for r in rows], bool),
+        shortcut=np.zeros(n, bool),
+        first_criterion_12=np.array([r.first_crit[0] for r in rows], np.int8),
+        first_criterion_23=np.array([r.first_crit[1] for r in rows], np.int8),
+        final_velocities=vel,
+        solver_status=np.array([r.status for r in rows], np.int8),
+        nfev=np.array([r.nfev for r in rows], np.int64),
+        n_rebounds_12=n_reb[:, 0].astype(np.int32),
+        n_rebounds_23=n_reb[:, 1].astype(np.int32),
+        solver=f"{SOLVER_NAME}:{opt.method}",
+        model=model.name,
+        messages=msgs,
+        n_contacts_12=n_con[:, 0],
+        n_contacts_23=n_con[:, 1],
+        n_events=np.array([r.n_events for r in rows], np.int64),
+        end_time=np.array([r.t_end for r in rows]) * chain.L / v0,
+        energy_rise=np.array([r.energy_rise for r in rows]),
+        min_gap_12=np.array([r.min_gap[0] for r in rows]),
+        min_gap_23=np.array([r.min_gap[1] for r in rows]),
+        rebound_gap_12=np.array([r.first_reb_gap[0] for r in rows]),
+        rebound_gap_23=np.array([r.first_reb_gap[1] for r in rows]),
+        cpu_time=cpu,
+        options=opt,
+    )
+
+
+def simultaneous_pair(
+    pair: Pair, criteria: Criteria, v0, options: SimultaneousOptions | None = None
+) -> TwoBodyResult:
+    """Two-body reduction: the same integrator on a chain of two balls and one film.
+
+    The check against what is exact: it must reproduce the closed form of
+    :func:`cradle.twobody.solve_pair` (``solver='closed_form'``).
+    """
+    opt = _options(options)
+    v0 = _check_velocities(v0)
+    chain = _Chain([pair], [criteria], (pair.mass1, pair.mass2))
+    p_gt = criteria.p_gt if criteria.p_gt is not None else None
+    rows, _ = _lanes(chain, v0, p_gt, opt)
+    W = np.array([r.W[0] for r in rows]) * v0
+    agg = np.array([r.agglomerated[0] for r in rows], bool)
+    sep = np.where(agg, 0.0, -W)
+    return TwoBodyResult(
+        v0=v0,
+        stokes=v0 / pair.stokes_velocity,
+        separating_speed=sep,
+        e_w=sep / v0,
+        agglomerated=agg,
+        rebound_gap=np.array([r.first_reb_gap[0] for r in rows]),
+        criterion=np.array([r.first_crit[0] for r in rows], np.int8),
+        immediate=np.array([r.first_reb_gap[0] >= pair.film.x0 for r in rows], bool),
+        final_gap=np.array([r.X[0] for r in rows]),
+        phase=np.array([0 if not a else (1 if r.n_reb[0] == 0 else 2) for a, r in zip(agg, rows)], np.int8),
+        status=np.array([r.status for r in rows], np.int8),
+        nfev=np.array([r.nfev for r in rows], np.int64),
+        solver=f"{SOLVER_NAME}:{opt.method}",
+        messages=[r.message for r in rows],
+    )
+
+
+def simultaneous_three_body(
+    case: ThreeBodyCase,
+    model: Model | str = "simultaneous",
+    velocities=None,
+    p_gt=P_GT_DEFAULT,
+    options: SimultaneousOptions | None = None,
+    x_f23: float | None = None,
+) -> SimultaneousResult:
+    """The simultaneous model for a Table 2 case at striker speeds ``velocities`` (m/s)."""
+    model = get_model(model) if isinstance(model, str) else model
+    if model.solver == "ehd":
+        raise CradleInputError("model", f"model {model.name!r} is a two-body EHD model, not a three-body one")
+    p12, p23 = build_pairs(case, model, x_f23=x_f23)
+    return simultaneous(p12, p23, model, velocities, p_gt=p_gt, options=options, masses=case.particle_masses)
+
+
+def collide_simultaneous(case, model: Model, velocities, p_gt=P_GT_DEFAULT, solver=None, options=None, **kwargs):
+    """Entry point used by :func:`cradle.collide.collide` for models run by the simultaneous solver.
+
+    Three-body cases get a :class:`SimultaneousResult`; a two-body case gets the
+    two-body reduction as a :class:`cradle.twobody.TwoBodyResult`.
+    """
+    solver = check_solver(model, solver)
+    unknown = set(kwargs) - {"x_f23"}
+    if unknown:
+        raise CradleInputError(
+            sorted(unknown)[0], f"not an option of the simultaneous model (series-only: max_collisions, cascade_shortcut)"
+        )
+    if isinstance(case, ThreeBodyCase):
+        return simultaneous_three_body(case, model, velocities, p_gt=p_gt, options=options, **kwargs)
+    if isinstance(case, TwoBodyCase):
+        pair = build_two_body_pair(case, model)
+        return simultaneous_pair(pair, criteria_for(pair, model, p_gt), velocities, options=options)
+    raise CradleInputError("case", f"not a case object: {case!r}")
