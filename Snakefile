@@ -1,0 +1,38 @@
+# cradle: Stokes' cradle parameter studies (Donahue et al. 2010) as a Snakemake workflow.
+#
+#   snakemake -c2                      build every default target
+#   snakemake -c2 results/table2.nc    one study's dataset
+#   snakemake -n                       dry run: what would run, and why
+#
+# Studies are defined in config/config.yaml (see README, "Workflow"). The config is
+# validated (duplicate keys, JSON schema, then cradle's physics checks) in
+# workflow/rules/common.smk before any job is scheduled.
+#
+# HOW TO ADD A RULES FILE (figures, benchmarks, ...):
+#   1. add one `include:` line to the block marked below;
+#   2. in your rules file, register the outputs a bare `snakemake` should build:
+#          if "fig5" in STUDIES:                     # only when its study is configured,
+#              DEFAULT_TARGETS.append("results/figures/fig5.png")   # so other configs still parse
+#      STUDIES (cradle.study.Studies), RESULTS ("results") and DEFAULT_TARGETS come from
+#      common.smk; a study's dataset is STUDIES["name"].dataset_path(RESULTS), and the
+#      aggregate rule builds it on demand.
+# `rule all` comes after the includes, so it sees every registration.
+
+from snakemake.utils import min_version
+
+min_version("8.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/sweeps.smk"
+# ---- further rules files: one include line each, below this line ----
+# ---- end of includes ----
+
+
+rule all:
+    default_target: True
+    input:
+        DEFAULT_TARGETS,

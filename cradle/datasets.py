@@ -1,0 +1,381 @@
+"""Layer 7: labelled, CF-annotated xarray Datasets of a study, written to NetCDF atomically.
+
+One function builds (:func:`build_dataset`), one merges a study's parts
+(:func:`merge_parts`), one writes (:func:`write_dataset`), one loads
+(:func:`load_study`). A written file opens with plain ``xarray.open_dataset``:
+flags (outcome, criteria, solver status, booleans) are ``int8`` variables
+with CF ``flag_values``/``flag_meanings``; strings are variable-length
+NetCDF-4 strings; every variable and coordinate carries ``units`` and
+``long_name`` (``units = "1"``: dimensionless, a flag or a label).
+
+Dims: ``case``, ``model``, ``p_gt``, [``x_f23``], ``velocity``. Case
+parameters travel as coordinates along ``case``.
+
+Flagged lanes (``flagged = 1``): the collision cap was hit, the solver status
+is not ``ok`` (time limit, solver failure, a root that did not converge), or
+an e_w is not finite. They are never dropped; :func:`flag_summary` counts them.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+
+from .models import MODELS
+from .params import OUTCOME_NAMES, TWO_BODY_OUTCOMES
+from .twobody import CRITERION_NAMES, STATUS_NAMES
+
+CONVENTIONS = "CF-1.10"
+REFERENCES = (
+    "Donahue, Hrenya, Davis, Nakagawa, Zelinskaya & Joseph (2010), Stokes' cradle: normal "
+    "three-body collisions between wetted particles, J. Fluid Mech."
+)
+BOOL_FLAGS = {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "false true"}
+
+
+def _flags(names: Sequence[str]) -> dict:
+    return {"flag_values": np.arange(len(names), dtype=np.int8), "flag_meanings": " ".join(names)}
+
+
+#: name -> (dtype, attrs) of the per-lane variables of three-body datasets.
+THREE_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
+    "e_w12": (np.float64, {"units": "1", "long_name": "wet restitution coefficient of pair 1-2 (eq 9)"}),
+    "e_w23": (np.float64, {"units": "1", "long_name": "wet restitution coefficient of pair 2-3 (eq 10)"}),
+    "outcome": (np.int8, {"units": "1", "long_name": "three-body outcome (FA: full agglomeration, NC: "
+                          "Newton's cradle, RNC: reverse Newton's cradle, FS: full separation)",
+                          **_flags(OUTCOME_NAMES)}),
+    "n_collisions": (np.int32, {"units": "1", "long_name": "pair collisions in the series "
+                                "(agglomeration-cascade shortcut excluded)"}),
+    "capped": (np.int8, {"units": "1", "long_name": "lane stopped at the collision cap max_collisions "
+                         "(outcome is the state at the cap)", **BOOL_FLAGS}),
+    "shortcut": (np.int8, {"units": "1", "long_name": "lane ended through the exact "
+                           "agglomeration-cascade shortcut", **BOOL_FLAGS}),
+    "first_criterion_12": (np.int8, {"units": "1", "long_name": "rebound criterion of the first 1-2 "
+                                     "collision (none: agglomerated without rebound)",
+                                     **_flags(CRITERION_NAMES)}),
+    "first_criterion_23": (np.int8, {"units": "1", "long_name": "rebound criterion of the first 2-3 "
+                                     "collision (none: agglomerated without rebound)",
+                                     **_flags(CRITERION_NAMES)}),
+    "solver_status": (np.int8, {"units": "1", "long_name": "worst solver status over the lane's pair "
+                                "collisions", **_flags(STATUS_NAMES)}),
+    "nfev": (np.int64, {"units": "1", "long_name": "function evaluations (ode) or Newton iterations "
+                        "(closed form) over the lane"}),
+    "n_rebounds_12": (np.int32, {"units": "1", "long_name": "1-2 collisions that reached a rebound criterion"}),
+    "n_rebounds_23": (np.int32, {"units": "1", "long_name": "2-3 collisions that reached a rebound criterion"}),
+}
+THREE_BODY_FIELDS = tuple(THREE_BODY_VARIABLES)
+
+#: name -> (dtype, attrs) of the per-lane variables of two-body datasets.
+TWO_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
+    "e_w": (np.float64, {"units": "1", "long_name": "wet restitution coefficient (separating over "
+                         "approach speed)"}),
+    "separating_speed": (np.float64, {"units": "m s-1", "long_name": "relative speed at x_f "
+                                      "(0 when agglomerated)"}),
+    "outcome": (np.int8, {"units": "1", "long_name": "two-body outcome", **_flags(TWO_BODY_OUTCOMES)}),
+    "criterion": (np.int8, {"units": "1", "long_name": "rebound criterion that started the rebound",
+                            **_flags(CRITERION_NAMES)}),
+    "immediate": (np.int8, {"units": "1", "long_name": "rebound criterion already held at x0", **BOOL_FLAGS}),
+    "rebound_gap": (np.float64, {"units": "m", "long_name": "gap at which rebound began (NaN: no rebound)"}),
+    "solver_status": (np.int8, {"units": "1", "long_name": "solver status", **_flags(STATUS_NAMES)}),
+    "nfev": (np.int64, {"units": "1", "long_name": "function evaluations (ode) or Newton iterations "
+                        "(closed form)"}),
+}
+TWO_BODY_FIELDS = tuple(TWO_BODY_VARIABLES)
+
+FLAGGED_ATTRS = {
+    "units": "1",
+    "long_name": "lane flagged: collision cap hit, solver status not ok, or non-finite e_w",
+    "flag_values": np.array([0, 1], np.int8),
+    "flag_meanings": "ok flagged",
+}
+
+_COORD_ATTRS = {
+    "case": {"units": "1", "long_name": "collision case"},
+    "case_label": {"units": "1", "long_name": "case label (Table 2 name)"},
+    "model": {"units": "1", "long_name": "collision model"},
+    "model_description": {"units": "1", "long_name": "what the model assumes"},
+    "solver": {"units": "1", "long_name": "two-body solver the model ran with"},
+    "p_gt": {"units": "Pa", "long_name": "glass-transition pressure of the oil (absolute)"},
+    "x_f23": {"units": "m", "long_name": "final gap x_f,2-3 = x_max,2-3 of the 2-3 film (swept)"},
+    "velocity": {"units": "m s-1", "long_name": "striker impact speed v0"},
+    "material": {"units": "1", "long_name": "particle material"},
+    "oil": {"units": "1", "long_name": "oil"},
+    "viscosity_cP": {"units": "cP", "long_name": "oil viscosity"},
+    "radius_mm": {"units": "mm", "long_name": "particle radius"},
+    "dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d"},
+    "x0_12_um": {"units": "um", "long_name": "initial gap (oil layer thickness) of pair 1-2, x_0,1-2"},
+    "x0_23_um": {"units": "um", "long_name": "initial gap (oil layer thickness) of pair 2-3, x_0,2-3"},
+    "x_excess_23_um": {"units": "um", "long_name": "final 2-3 thickness with the bridge liquid, x_excess,2-3"},
+    "x0_um": {"units": "um", "long_name": "initial gap (oil layer thickness) of the pair"},
+    "experimental_v_min": {"units": "m s-1", "long_name": "lowest striker speed of the experiments"},
+    "experimental_v_max": {"units": "m s-1", "long_name": "highest striker speed of the experiments"},
+    "experimental_outcomes": {"units": "1", "long_name": "observed outcomes in order of increasing "
+                              "speed (Table 2), comma separated"},
+    "paper_predicted_outcomes": {"units": "1", "long_name": "outcomes predicted by the paper's model in "
+                                 "order of increasing speed (Table 2), comma separated"},
+}
+
+
+def _str_array(values) -> np.ndarray:
+    return np.array([str(v) for v in values], dtype=object)
+
+
+def _case_coords(kind: str, cases: Sequence) -> dict:
+    c = {
+        "case_label": ("case", _str_array(x.label or x.name for x in cases)),
+        "material": ("case", _str_array(x.material.name for x in cases)),
+        "oil": ("case", _str_array(x.oil.name for x in cases)),
+        "viscosity_cP": ("case", np.array([x.viscosity_cP for x in cases])),
+        "radius_mm": ("case", np.array([x.material.radius * 1e3 for x in cases])),
+        "dry_restitution": ("case", np.array([x.material.dry_restitution for x in cases])),
+    }
+    if kind == "three_body":
+        c.update({
+            "x0_12_um": ("case", np.array([x.x0_12 * 1e6 for x in cases])),
+            "x0_23_um": ("case", np.array([x.x0_23 * 1e6 for x in cases])),
+            "x_excess_23_um": ("case", np.array([x.x_excess_23 * 1e6 for x in cases])),
+            "experimental_v_min": ("case", np.array([x.velocity_range[0] for x in cases])),
+            "experimental_v_max": ("case", np.array([x.velocity_range[1] for x in cases])),
+            "experimental_outcomes": ("case", _str_array(",".join(x.experimental_outcomes) for x in cases)),
+            "paper_predicted_outcomes": ("case", _str_array(",".join(x.paper_predicted_outcomes) for x in cases)),
+        })
+    else:
+        c["x0_um"] = ("case", np.array([x.x0 * 1e6 for x in cases]))
+    return c
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def build_dataset(
+    kind: str,
+    cases: Sequence,
+    models: Sequence[str],
+    solvers: Sequence[str],
+    p_gt,
+    velocity,
+    stokes,
+    fields: Mapping[str, np.ndarray],
+    x_f23=None,
+    study: str = "",
+    description: str = "",
+    study_spec: Mapping[str, Any] | None = None,
+    history: str = "",
+) -> xr.Dataset:
+    """A CF-labelled Dataset from per-lane arrays.
+
+    ``fields[name]`` has shape (case, model, p_gt, [x_f23,] velocity); ``stokes``
+    has shape (case, velocity). ``kind`` is ``"three_body"`` or ``"two_body"``.
+    """
+    if kind not in ("three_body", "two_body"):
+        raise ValueError(f"kind must be three_body or two_body, got {kind!r}")
+    table = THREE_BODY_VARIABLES if kind == "three_body" else TWO_BODY_VARIABLES
+    missing = sorted(set(table) - set(fields))
+    if missing:
+        raise ValueError(f"fields missing: {', '.join(missing)}")
+    dims = ("case", "model", "p_gt") + (("x_f23",) if x_f23 is not None else ()) + ("velocity",)
+    data_vars = {
+        "stokes": (("case", "velocity"), np.asarray(stokes, dtype=np.float64),
+                   {"units": "1", "long_name": "Stokes number St = m~ v0 / (6 pi mu a~^2) of the "
+                    + ("1-2 pair" if kind == "three_body" else "pair") + " at the striker speed (eq 1)"}),
+    }
+    for name, (dtype, attrs) in table.items():
+        data_vars[name] = (dims, np.asarray(fields[name]).astype(dtype), dict(attrs))
+    if kind == "three_body":
+        bad = (
+            (data_vars["capped"][1] != 0)
+            | (data_vars["solver_status"][1] != 0)
+            | ~np.isfinite(data_vars["e_w12"][1])
+            | ~np.isfinite(data_vars["e_w23"][1])
+        )
+    else:
+        bad = (data_vars["solver_status"][1] != 0) | ~np.isfinite(data_vars["e_w"][1])
+    data_vars["flagged"] = (dims, bad.astype(np.int8), dict(FLAGGED_ATTRS))
+    coords: dict[str, Any] = {
+        "case": ("case", _str_array(c.name for c in cases)),
+        "model": ("model", _str_array(models)),
+        "model_description": ("model", _str_array(MODELS[m].description for m in models)),
+        "solver": ("model", _str_array(solvers)),
+        "p_gt": ("p_gt", np.asarray(p_gt, dtype=np.float64)),
+        "velocity": ("velocity", np.asarray(velocity, dtype=np.float64)),
+        **_case_coords(kind, cases),
+    }
+    if x_f23 is not None:
+        coords["x_f23"] = ("x_f23", np.asarray(x_f23, dtype=np.float64))
+    ds = xr.Dataset(data_vars, coords=coords)
+    for name, attrs in _COORD_ATTRS.items():
+        if name in ds.coords:
+            ds[name].attrs.update(attrs)
+    ds.attrs = study_attrs(kind, study, description, study_spec, history)
+    return ds
+
+
+def study_attrs(kind: str, study: str, description: str = "", study_spec=None, history: str = "") -> dict:
+    version = _version()
+    attrs = {
+        "Conventions": CONVENTIONS,
+        "title": f"cradle study {study}: {'three' if kind == 'three_body' else 'two'}-body wetted collisions",
+        "source": f"cradle {version}, study {study}",
+        "history": f"{_now()} cradle {version}: {history or 'built'}",
+        "references": REFERENCES,
+        "study": study,
+        "study_description": description,
+        "collision_kind": kind,
+        "cradle_version": version,
+        "comment": "flagged = 1 marks lanes that hit the collision cap, whose solver status is not ok, "
+        "or whose e_w is not finite; they are kept, never dropped",
+    }
+    if study_spec is not None:
+        spec = {k: v for k, v in study_spec.items() if k not in ("velocity", "p_gt", "x_f23")}
+        attrs["cradle_study"] = json.dumps(spec, sort_keys=True)
+    return attrs
+
+
+def merge_parts(parts: Sequence[xr.Dataset], study_spec: Mapping[str, Any]) -> xr.Dataset:
+    """Merge a study's parts (in ``Study.jobs()`` order) into one Dataset and label it."""
+    cases = study_spec["cases"]
+    npb, nvb = study_spec["p_gt_blocks"], study_spec["velocity_blocks"]
+    if len(parts) != len(cases) * npb * nvb:
+        raise ValueError(f"expected {len(cases) * npb * nvb} parts, got {len(parts)}")
+    it = iter(parts)
+    nested = [[[next(it) for _ in range(nvb)] for _ in range(npb)] for _ in cases]
+    ds = xr.combine_nested(
+        nested, concat_dim=["case", "p_gt", "velocity"], data_vars="minimal", coords="minimal",
+        compat="equals", join="exact", combine_attrs="drop_conflicts",
+    )
+    # Grids must be exactly the study's: a stale or foreign part would show here.
+    if list(ds["case"].values) != list(cases):
+        raise ValueError(f"parts give cases {list(ds['case'].values)}, study has {cases}")
+    for name in ("p_gt", "velocity"):
+        if not np.array_equal(ds[name].values, np.asarray(study_spec[name], dtype=float)):
+            raise ValueError(f"parts' {name} grid differs from the study's")
+    ds.attrs = study_attrs(
+        study_spec["kind"], study_spec["study"], study_spec.get("description", ""), study_spec,
+        f"merged {len(parts)} parts of study {study_spec['study']}",
+    )
+    return ds
+
+
+def flag_summary(ds: xr.Dataset) -> list[str]:
+    """One line per (case, model) with flagged lanes, counted by reason; one line if none."""
+    lines = []
+    total = int(ds["flagged"].sum())
+    n = int(ds["flagged"].size)
+    status_names = ds["solver_status"].attrs["flag_meanings"].split()
+    for case in ds["case"].values:
+        for model in ds["model"].values:
+            sub = ds.sel(case=case, model=model)
+            k = int(sub["flagged"].sum())
+            if k == 0:
+                continue
+            parts = []
+            if "capped" in sub:
+                c = int(sub["capped"].sum())
+                if c:
+                    parts.append(f"{c} capped")
+            st = sub["solver_status"].values
+            for code, name in enumerate(status_names):
+                if code and np.any(st == code):
+                    parts.append(f"{int(np.sum(st == code))} {name}")
+            ew = [v for v in ("e_w12", "e_w23", "e_w") if v in sub]
+            nonfinite = int(np.sum(np.any([~np.isfinite(sub[v].values) for v in ew], axis=0)))
+            if nonfinite:
+                parts.append(f"{nonfinite} non-finite e_w")
+            lines.append(f"FLAGGED case={case} model={model}: {k} of {sub['flagged'].size} lanes ({', '.join(parts)})")
+    study = ds.attrs.get("study", "?")
+    lines.insert(0, f"study {study}: {total} flagged lanes of {n}" + ("" if total else " (none)"))
+    return lines
+
+
+def _stale_temps(path: Path):
+    return path.parent.glob(f".{path.name}.*.tmp.nc")
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to NetCDF-4 at ``path`` atomically.
+
+    The file is written under a temporary name in the same directory and
+    renamed into place (``os.replace``, atomic on POSIX), so a killed writer
+    never leaves a file with the final name. Leftover temporaries of earlier
+    killed writes of the same target are removed.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in _stale_temps(path):
+        try:
+            stale.unlink()
+        except FileNotFoundError:
+            pass
+    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp.nc"
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        os.replace(tmp, path)
+    except BaseException:
+        if tmp.exists():
+            tmp.unlink()
+        raise
+    return path
+
+
+def write_text(text: str, path: str | os.PathLike) -> Path:
+    """Write a text file (a table) atomically, as :func:`write_dataset` does."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp"
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except BaseException:
+        if tmp.exists():
+            tmp.unlink()
+        raise
+    return path
+
+
+def open_dataset(path: str | os.PathLike) -> xr.Dataset:
+    """Open a cradle NetCDF file fully into memory (the file is closed on return)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()
+
+
+def load_study(name: str, results_dir: str | os.PathLike = "results") -> xr.Dataset:
+    """The merged dataset of study ``name`` (``results/<name>.nc``), loaded into memory."""
+    path = Path(results_dir) / f"{name}.nc"
+    if not path.exists():
+        raise FileNotFoundError(f"{path} does not exist; build it with: snakemake -c2 {path}")
+    return open_dataset(path)
+
+
+def study_spec_of(ds: xr.Dataset) -> dict:
+    """The study specification stored in a merged dataset (``cradle_study`` attribute)."""
+    if "cradle_study" not in ds.attrs:
+        raise ValueError("dataset has no cradle_study attribute (is it a merged study?)")
+    return json.loads(ds.attrs["cradle_study"])
+
+
+def cases_of(ds: xr.Dataset) -> dict:
+    """Case objects rebuilt from the library data stored in a merged dataset."""
+    from .params import build_library
+
+    lib = study_spec_of(ds)["library"]
+    library = build_library(lib["materials"], lib["oils"], lib["cases"])
+    return {str(c): library.case(str(c)) for c in ds["case"].values}
+
+
+__all__ = [
+    "build_dataset", "merge_parts", "write_dataset", "write_text", "open_dataset", "load_study", "flag_summary",
+    "study_spec_of", "cases_of", "THREE_BODY_FIELDS", "TWO_BODY_FIELDS",
+]

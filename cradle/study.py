@@ -1,0 +1,658 @@
+"""Studies: the ``studies:`` section of ``config/config.yaml``, validated and expanded into jobs.
+
+A study is a grid: cases x models x p_gt x velocity (x x_f,2-3 optionally).
+The workflow runs one job per (study, case, p_gt block, velocity block); each
+job's inputs reach it as one canonical JSON string (``Study.job_spec``), so
+Snakemake's params trigger re-runs exactly the jobs whose inputs changed:
+editing a study's grid, or the material/oil/case data a job uses.
+
+``load_studies(config)`` validates the whole config (library data and every
+study) and raises :class:`~cradle.errors.CradleInputError` naming the key path,
+before any job exists. ``run_part(spec)`` computes one job's Dataset.
+
+Three-body and two-body cases live in separate studies (a study may not mix
+them): their datasets have different variables (e_w12/e_w23/outcome FA..FS
+against e_w/outcome agglomerate|rebound).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from .constants import P_ATM
+from .errors import CradleInputError
+from .models import MODELS, SOLVERS_FOR, build_two_body_pair, get_model
+from .params import Case, Library, ThreeBodyCase, TwoBodyCase, build_library
+from .twobody import ODE_METHODS, ODEOptions
+
+#: Keys a study may have (anything else is a typo and an error).
+STUDY_KEYS = (
+    "description",
+    "cases",
+    "models",
+    "solver",
+    "p_gt",
+    "p_gt_blocks",
+    "velocity",
+    "velocity_blocks",
+    "x_f23",
+    "max_collisions",
+    "cascade_shortcut",
+    "ode",
+    "default",
+    "table",
+)
+#: Top-level config keys this module reads (other engineers' keys are left alone).
+LIBRARY_KEYS = ("data_dir", "materials_file", "oils_file", "cases_file", "materials", "oils", "cases")
+ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
+SPACINGS = ("log", "linear")
+
+#: Names that become file names and wildcard values.
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
+#: A number written as a string: PyYAML reads ``5.5e8`` (no sign in the exponent) as a string.
+_NUMERIC_STRING_RE = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+
+
+# --------------------------------------------------------------------------- strict YAML
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """A safe YAML loader that rejects duplicate mapping keys (PyYAML keeps the last one silently)."""
+
+
+def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False):
+    loader.flatten_mapping(node)
+    seen: dict[Any, Any] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None,
+                f"duplicate key {key!r} (first defined at line {seen[key] + 1})",
+                key_node.start_mark,
+            )
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_yaml_strict(path: str | Path) -> dict:
+    """Read a YAML mapping, rejecting duplicate keys (e.g. two studies with one name)."""
+    path = Path(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except FileNotFoundError:
+        raise CradleInputError(str(path), "file not found") from None
+    except yaml.YAMLError as exc:
+        raise CradleInputError(str(path), f"is not valid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise CradleInputError(str(path), "must hold a mapping at the top level")
+    return data
+
+
+def check_config_files(paths: Sequence[str | Path]) -> None:
+    """Re-read config files strictly: Snakemake's own loader silently merges duplicate keys."""
+    for p in paths:
+        load_yaml_strict(p)
+
+
+def schema_error_message(exc: BaseException) -> str:
+    """One line from a JSON-schema failure (a jsonschema ValidationError, or an exception
+    raised while handling one, as Snakemake's validate does): key path, value, rule broken."""
+    import jsonschema
+
+    err = exc
+    while err is not None and not isinstance(err, jsonschema.ValidationError):
+        err = err.__cause__ or err.__context__  # Snakemake raises from inside its except block
+    if err is None:
+        return str(exc)
+    def leaves(e):
+        if not e.context:
+            yield e
+        for sub in e.context:
+            yield from leaves(sub)
+
+    # anyOf/oneOf: report the alternative that got deepest into the value, preferring a
+    # broken rule (minItems, enum, ...) over a mere type mismatch of another alternative.
+    err = max(leaves(err), key=lambda e: (len(e.absolute_path), e.validator != "type"))
+    path = ".".join(str(p) if not isinstance(p, int) else f"[{p}]" for p in err.absolute_path).replace(".[", "[")
+    message = err.message
+    if err.validator == "pattern" and err.validator_value == _NUMERIC_STRING_RE.pattern:
+        message = f"must be a number, got {err.instance!r}"
+    return f"{path or '(top level)'}: {message} (config schema)"
+
+
+# --------------------------------------------------------------------------- value helpers
+
+
+def _num(key: str, value: Any) -> float:
+    """A finite number; numeric strings such as '5.5e8' (how PyYAML reads them) are accepted."""
+    if isinstance(value, str) and _NUMERIC_STRING_RE.match(value):
+        value = float(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CradleInputError(key, f"must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise CradleInputError(key, f"must be finite, got {value!r}")
+    return v
+
+
+def _int(key: str, value: Any, minimum: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise CradleInputError(key, f"must be an integer, got {value!r}")
+    if value < minimum:
+        raise CradleInputError(key, f"must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _bool(key: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise CradleInputError(key, f"must be true or false, got {value!r}")
+    return value
+
+
+def _names(key: str, value: Any) -> tuple[str, ...]:
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, (list, tuple)) or not value:
+        raise CradleInputError(key, f"must be a non-empty list of names, got {value!r}")
+    out = []
+    for i, v in enumerate(value):
+        if not isinstance(v, str):
+            raise CradleInputError(f"{key}[{i}]", f"must be a name, got {v!r}")
+        if v in out:
+            raise CradleInputError(f"{key}[{i}]", f"{v!r} is listed twice")
+        out.append(v)
+    return tuple(out)
+
+
+def _check_keys(d: Mapping[str, Any], allowed: Sequence[str], path: str) -> None:
+    unknown = sorted(set(d) - set(allowed))
+    if unknown:
+        raise CradleInputError(
+            f"{path}.{unknown[0]}",
+            f"unknown key{'s ' + ', '.join(map(repr, unknown)) if len(unknown) > 1 else ''}; "
+            f"allowed keys are {', '.join(allowed)}",
+        )
+
+
+def _increasing(key: str, values: np.ndarray, unit: str) -> None:
+    if values.size > 1 and not np.all(np.diff(values) > 0):
+        i = int(np.flatnonzero(np.diff(values) <= 0)[0])
+        raise CradleInputError(
+            key, f"values must be strictly increasing; item {i + 1} ({values[i + 1]:g} {unit}) "
+            f"does not exceed item {i} ({values[i]:g} {unit})"
+        )
+
+
+def grid(key: str, spec: Any, unit: str, lower: float, lower_text: str, allow_list: bool = True) -> np.ndarray:
+    """A 1-D grid from ``{min, max, count, spacing}``, ``{values: [...]}`` or a plain list.
+
+    Every value must exceed ``lower`` (``lower_text`` says what that is).
+    """
+    vkey = f"{key}.values"
+    if isinstance(spec, (list, tuple)):
+        if not allow_list:
+            raise CradleInputError(key, "must be a mapping {min, max, count, spacing} or {values: [...]}")
+        spec, vkey = {"values": list(spec)}, key
+    elif isinstance(spec, (int, float, str)) and not isinstance(spec, bool):
+        spec, vkey = {"values": [spec]}, key
+    if not isinstance(spec, Mapping):
+        raise CradleInputError(key, f"must be a list or a mapping {{min, max, count, spacing}}, got {spec!r}")
+    if "values" in spec:
+        _check_keys(spec, ("values",), key)
+        vals = spec["values"]
+        if not isinstance(vals, (list, tuple)) or len(vals) == 0:
+            raise CradleInputError(vkey, f"must be a non-empty list, got {vals!r}")
+        arr = np.array([_num(f"{vkey}[{i}]", v) for i, v in enumerate(vals)])
+        for i, v in enumerate(arr):
+            if not v > lower:
+                raise CradleInputError(f"{vkey}[{i}]", f"must exceed {lower_text}, got {v:g} {unit}")
+        _increasing(vkey, arr, unit)
+        return arr
+    _check_keys(spec, ("min", "max", "count", "spacing"), key)
+    for k in ("min", "max", "count"):
+        if k not in spec:
+            raise CradleInputError(f"{key}.{k}", "is required (or give values: [...])")
+    lo = _num(f"{key}.min", spec["min"])
+    hi = _num(f"{key}.max", spec["max"])
+    n = _int(f"{key}.count", spec["count"], minimum=1)
+    spacing = spec.get("spacing", "log")
+    if spacing not in SPACINGS:
+        raise CradleInputError(f"{key}.spacing", f"must be one of {', '.join(SPACINGS)}, got {spacing!r}")
+    if not lo > lower:
+        raise CradleInputError(f"{key}.min", f"must exceed {lower_text}, got {lo:g} {unit}")
+    if n == 1 and hi != lo:
+        raise CradleInputError(f"{key}.count", f"is 1, so min and max must be equal; got [{lo:g}, {hi:g}] {unit}")
+    if n > 1 and not hi > lo:
+        raise CradleInputError(
+            f"{key}.max", f"must exceed min = {lo:g} {unit} (empty or reversed range), got {hi:g} {unit}"
+        )
+    if n == 1:
+        return np.array([lo])
+    arr = np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)
+    arr[0], arr[-1] = lo, hi  # exact end points
+    return arr
+
+
+def _blocks(key: str, value: Any, n: int, what: str) -> int:
+    b = _int(key, value, minimum=1)
+    if b > n:
+        raise CradleInputError(key, f"{b} blocks is more than the {n} {what} values of the study")
+    return b
+
+
+# --------------------------------------------------------------------------- studies
+
+
+@dataclass(frozen=True)
+class Study:
+    """One validated study. Grids in SI: p_gt in Pa, velocity in m/s, x_f23 in m."""
+
+    name: str
+    kind: str  # "three_body" | "two_body"
+    cases: tuple[str, ...]
+    models: tuple[str, ...]
+    solvers: tuple[str, ...]  # one per model
+    p_gt: tuple[float, ...]
+    p_gt_blocks: int
+    velocity: tuple[float, ...]
+    velocity_blocks: int
+    x_f23: tuple[float, ...] | None
+    max_collisions: int
+    cascade_shortcut: bool
+    ode: Mapping[str, Any]
+    default: bool
+    table: bool
+    description: str
+    library: Mapping[str, Any] = field(repr=False)  # raw config data of the cases it uses
+
+    # ----- blocks and jobs
+    def _split(self, n: int, blocks: int) -> list[np.ndarray]:
+        return np.array_split(np.arange(n), blocks)
+
+    def p_gt_block(self, i: int) -> list[float]:
+        return [self.p_gt[k] for k in self._split(len(self.p_gt), self.p_gt_blocks)[i]]
+
+    def velocity_block(self, j: int) -> list[float]:
+        return [self.velocity[k] for k in self._split(len(self.velocity), self.velocity_blocks)[j]]
+
+    def jobs(self) -> list[tuple[str, int, int]]:
+        """(case, p_gt block, velocity block) of every job, in dataset order."""
+        return [
+            (c, i, j) for c in self.cases for i in range(self.p_gt_blocks) for j in range(self.velocity_blocks)
+        ]
+
+    def part_path(self, case: str, p_block: int, v_block: int, results_dir: str = "results") -> str:
+        return f"{results_dir}/{self.name}/parts/{case}/p{p_block}_v{v_block}.nc"
+
+    def part_paths(self, results_dir: str = "results") -> list[str]:
+        return [self.part_path(c, i, j, results_dir) for c, i, j in self.jobs()]
+
+    def dataset_path(self, results_dir: str = "results") -> str:
+        return f"{results_dir}/{self.name}.nc"
+
+    # ----- what a job or the aggregate needs, as canonical JSON
+    def _common(self) -> dict:
+        return {
+            "study": self.name,
+            "kind": self.kind,
+            "description": self.description,
+            "models": list(self.models),
+            "solvers": list(self.solvers),
+            "max_collisions": self.max_collisions,
+            "cascade_shortcut": self.cascade_shortcut,
+            "ode": dict(self.ode),
+        }
+
+    def job_spec(self, case: str, p_block: int, v_block: int) -> dict:
+        if case not in self.cases:
+            raise CradleInputError(f"studies.{self.name}.cases", f"has no case {case!r}")
+        if not (0 <= p_block < self.p_gt_blocks and 0 <= v_block < self.velocity_blocks):
+            raise CradleInputError(f"studies.{self.name}", f"has no block p{p_block}_v{v_block}")
+        return {
+            **self._common(),
+            "case": case,
+            "library": _library_subset(self.library, [case]),
+            "p_gt_block": p_block,
+            "velocity_block": v_block,
+            "p_gt": self.p_gt_block(p_block),
+            "velocity": self.velocity_block(v_block),
+            "x_f23": None if self.x_f23 is None else list(self.x_f23),
+        }
+
+    def spec(self) -> dict:
+        """The whole study (the aggregate's params; stored in the dataset as ``cradle_study``)."""
+        return {
+            **self._common(),
+            "cases": list(self.cases),
+            "library": dict(self.library),
+            "p_gt": list(self.p_gt),
+            "p_gt_blocks": self.p_gt_blocks,
+            "velocity": list(self.velocity),
+            "velocity_blocks": self.velocity_blocks,
+            "x_f23": None if self.x_f23 is None else list(self.x_f23),
+            "table": self.table,
+        }
+
+
+def canonical_json(obj: Any) -> str:
+    """Deterministic JSON (sorted keys, full float precision): a Snakemake param and a dataset attr."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+def _library_subset(raw: Mapping[str, Any], case_names: Sequence[str]) -> dict:
+    """The raw materials/oils/cases entries that ``case_names`` need, nothing else."""
+    out = {"materials": {}, "oils": {}, "cases": {"three_body": {}, "two_body": {}}}
+    for kind in ("three_body", "two_body"):
+        for name, d in (raw["cases"].get(kind) or {}).items():
+            if name in case_names:
+                out["cases"][kind][name] = d
+                out["materials"][d["material"]] = raw["materials"][d["material"]]
+                out["oils"][d["oil"]] = raw["oils"][d["oil"]]
+    return out
+
+
+@dataclass(frozen=True)
+class Studies:
+    """A validated config: the library of cases and all studies."""
+
+    library: Library
+    raw_library: Mapping[str, Any]
+    studies: Mapping[str, Study]
+
+    def __getitem__(self, name: str) -> Study:
+        if name not in self.studies:
+            raise CradleInputError("studies", f"no study {name!r}; defined: {', '.join(self.studies) or '(none)'}")
+        return self.studies[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.studies
+
+    def __iter__(self):
+        return iter(self.studies)
+
+
+def _merge(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
+    merged = dict(base)
+    for k, v in (extra or {}).items():
+        if isinstance(v, Mapping) and isinstance(merged.get(k), Mapping):
+            merged[k] = _merge(merged[k], v)
+        else:
+            merged[k] = v
+    return merged
+
+
+def _plain(obj: Any) -> Any:
+    """Plain dict/list/scalars (Snakemake may hand OrderedDicts; JSON needs plain types)."""
+    if isinstance(obj, Mapping):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
+
+
+def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> dict:
+    """Materials, oils and cases from the data files, with the config's inline entries merged over them.
+
+    File paths (``data_dir``, ``materials_file``, ...) are relative to ``base_dir``
+    (the workflow's working directory).
+    """
+    base = Path(base_dir)
+    data_dir = config.get("data_dir", "config")
+    if not isinstance(data_dir, str):
+        raise CradleInputError("data_dir", f"must be a directory path, got {data_dir!r}")
+    raw = {}
+    for what in ("materials", "oils", "cases"):
+        key = f"{what}_file"
+        fname = config.get(key) or str(Path(data_dir) / f"{what}.yaml")
+        if not isinstance(fname, str):
+            raise CradleInputError(key, f"must be a file path, got {fname!r}")
+        path = Path(fname) if Path(fname).is_absolute() else base / fname
+        if not path.exists():
+            raise CradleInputError(key if config.get(key) else "data_dir", f"file not found: {path}")
+        data = load_yaml_strict(path)
+        extra = config.get(what)
+        if extra is not None and not isinstance(extra, Mapping):
+            raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")
+        raw[what] = _plain(_merge(data, extra))
+    return raw
+
+
+def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studies:
+    """Validate a whole workflow config and return its studies. Raises CradleInputError."""
+    raw = load_raw_library(config, base_dir)
+    library = build_library(raw["materials"], raw["oils"], raw["cases"])
+    studies_cfg = config.get("studies")
+    if studies_cfg is None:
+        studies_cfg = {}
+    if not isinstance(studies_cfg, Mapping):
+        raise CradleInputError("studies", f"must be a mapping of study name to study, got {studies_cfg!r}")
+    studies = {name: _study(str(name), d, library, raw) for name, d in studies_cfg.items()}
+    return Studies(library=library, raw_library=raw, studies=studies)
+
+
+def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any]) -> Study:
+    p = f"studies.{name}"
+    if not _NAME_RE.match(name):
+        raise CradleInputError(p, "a study name may hold letters, digits, '_', '.', '-' only (it names files)")
+    if not isinstance(d, Mapping):
+        raise CradleInputError(p, f"must be a mapping, got {d!r}")
+    _check_keys(d, STUDY_KEYS, p)
+    for req in ("cases", "models", "velocity"):
+        if req not in d:
+            raise CradleInputError(f"{p}.{req}", "is required but missing")
+
+    cases = _names(f"{p}.cases", d["cases"])
+    kinds = set()
+    for i, c in enumerate(cases):
+        if c not in library.cases:
+            raise CradleInputError(
+                f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}"
+            )
+        if not _NAME_RE.match(c):
+            raise CradleInputError(f"{p}.cases[{i}]", f"case name {c!r} cannot name a file")
+        kinds.add(library.cases[c].kind)
+    if len(kinds) > 1:
+        raise CradleInputError(
+            f"{p}.cases", "mixes three-body and two-body cases; put them in separate studies "
+            f"(three-body: {', '.join(c for c in cases if library.cases[c].kind == 'three_body')}; "
+            f"two-body: {', '.join(c for c in cases if library.cases[c].kind == 'two_body')})"
+        )
+    kind = kinds.pop()
+
+    models = _names(f"{p}.models", d["models"])
+    for i, m in enumerate(models):
+        if m not in MODELS:
+            raise CradleInputError(f"{p}.models[{i}]", f"unknown model {m!r}; available: {', '.join(MODELS)}")
+        if kind == "three_body" and MODELS[m].solver == "ehd":
+            raise CradleInputError(
+                f"{p}.models[{i}]", f"model {m!r} is a two-body (elastohydrodynamic) model; "
+                "three-body studies run current, drg2002, no-bridge or ennis1991"
+            )
+    solver = d.get("solver")
+    if solver is not None and not isinstance(solver, str):
+        raise CradleInputError(f"{p}.solver", f"must be a solver name, got {solver!r}")
+    solvers = []
+    for m in models:
+        s = solver or MODELS[m].solver
+        if s not in SOLVERS_FOR[m]:
+            raise CradleInputError(
+                f"{p}.solver", f"model {m!r} runs with {' or '.join(SOLVERS_FOR[m])}, not {s!r} "
+                "(leave solver out to use each model's own solver)"
+            )
+        solvers.append(s)
+
+    p_gt = grid(f"{p}.p_gt", d.get("p_gt", [5.5e8]), "Pa", P_ATM, f"atmospheric pressure {P_ATM:g} Pa")
+    velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s")
+    p_blocks = _blocks(f"{p}.p_gt_blocks", d.get("p_gt_blocks", 1), p_gt.size, "p_gt")
+    v_blocks = _blocks(f"{p}.velocity_blocks", d.get("velocity_blocks", 1), velocity.size, "velocity")
+
+    x_f23 = None
+    if d.get("x_f23") is not None:
+        if kind != "three_body":
+            raise CradleInputError(f"{p}.x_f23", "sweeps the 2-3 film of three-body cases; this study is two-body")
+        x_um = grid(f"{p}.x_f23", d["x_f23"], "um", 0.0, "0 um")
+        for c in cases:
+            x0 = library.cases[c].x0_23 * 1e6
+            if not x_um[0] >= x0 * (1 - 1e-12):
+                raise CradleInputError(
+                    f"{p}.x_f23", f"x_f,2-3 = {x_um[0]:g} um is below x_0,2-3 = {x0:g} um of case {c!r}"
+                )
+        x_f23 = tuple(float(x) * 1e-6 for x in x_um)
+
+    max_coll = _int(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
+    ode = d.get("ode") or {}
+    if not isinstance(ode, Mapping):
+        raise CradleInputError(f"{p}.ode", f"must be a mapping of ODE options, got {ode!r}")
+    _check_keys(ode, ODE_KEYS, f"{p}.ode")
+    ode = dict(ode)
+    for k in ("rtol", "atol", "v_threshold", "t_max"):
+        if k in ode and ode[k] is not None:
+            ode[k] = _num(f"{p}.ode.{k}", ode[k])
+    if "method" in ode and ode["method"] not in ODE_METHODS:
+        raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}")
+    try:
+        ODEOptions(**ode)
+    except CradleInputError as exc:
+        raise CradleInputError(f"{p}.ode.{exc.key}", str(exc).split(": ", 1)[1]) from None
+    except TypeError as exc:
+        raise CradleInputError(f"{p}.ode", str(exc)) from None
+
+    table = _bool(f"{p}.table", d.get("table", False))
+    if table and kind != "three_body":
+        raise CradleInputError(f"{p}.table", "Table 2 rows are three-body cases; this study is two-body")
+    description = d.get("description", "")
+    if not isinstance(description, str):
+        raise CradleInputError(f"{p}.description", f"must be text, got {description!r}")
+    return Study(
+        name=name,
+        kind=kind,
+        cases=cases,
+        models=models,
+        solvers=tuple(solvers),
+        p_gt=tuple(float(x) for x in p_gt),
+        p_gt_blocks=p_blocks,
+        velocity=tuple(float(v) for v in velocity),
+        velocity_blocks=v_blocks,
+        x_f23=x_f23,
+        max_collisions=max_coll,
+        cascade_shortcut=_bool(f"{p}.cascade_shortcut", d.get("cascade_shortcut", True)),
+        ode=ode,
+        default=_bool(f"{p}.default", d.get("default", True)),
+        table=table,
+        description=description,
+        library=_library_subset(raw, cases),
+    )
+
+
+# --------------------------------------------------------------------------- computing a job
+
+
+def library_from_spec(spec: Mapping[str, Any]) -> Library:
+    lib = spec["library"]
+    return build_library(lib["materials"], lib["oils"], lib["cases"])
+
+
+def case_stokes(case: Case, velocity) -> np.ndarray:
+    """Stokes number (eq 1) of the 1-2 pair (three-body) or the pair (two-body) at striker speeds."""
+    v = np.asarray(velocity, dtype=float)
+    if isinstance(case, ThreeBodyCase):
+        from .threebody import stokes_number
+
+        return stokes_number(case, v)
+    return v / build_two_body_pair(case, get_model("current")).stokes_velocity
+
+
+def run_part(spec: Mapping[str, Any]):
+    """Compute one job of a study (``Study.job_spec``). Returns (Dataset, log lines)."""
+    from .collide import collide
+    from .datasets import THREE_BODY_FIELDS, TWO_BODY_FIELDS, build_dataset, flag_summary
+
+    lib = library_from_spec(spec)
+    case = lib.case(spec["case"])
+    velocity = np.asarray(spec["velocity"], dtype=float)
+    p_gt = np.asarray(spec["p_gt"], dtype=float)
+    x_list = [None] if spec["x_f23"] is None else list(spec["x_f23"])
+    models = list(spec["models"])
+    shape = (1, len(models), p_gt.size) + ((len(x_list),) if spec["x_f23"] is not None else ()) + (velocity.size,)
+    names = THREE_BODY_FIELDS if spec["kind"] == "three_body" else TWO_BODY_FIELDS
+    fields = {n: None for n in names}
+    log: list[str] = []
+    for mi, mname in enumerate(models):
+        model = get_model(mname)
+        solver = spec["solvers"][mi]
+        options = ODEOptions(**spec["ode"]) if solver == "ode" else None
+        for pi, p in enumerate(p_gt):
+            for xi, xf in enumerate(x_list):
+                if isinstance(case, ThreeBodyCase):
+                    res = collide(
+                        case, model, velocity, p_gt=float(p), solver=solver, options=options, x_f23=xf,
+                        max_collisions=spec["max_collisions"], cascade_shortcut=spec["cascade_shortcut"],
+                    )
+                    values = {n: getattr(res, n) for n in names}
+                    bad = res.solver_status != 0
+                else:
+                    res = collide(case, model, velocity, p_gt=float(p), solver=solver, options=options)
+                    values = {
+                        "e_w": res.e_w,
+                        "separating_speed": res.separating_speed,
+                        "outcome": np.where(res.agglomerated, 0, 1).astype(np.int8),
+                        "criterion": res.criterion,
+                        "immediate": res.immediate,
+                        "rebound_gap": res.rebound_gap,
+                        "solver_status": res.status,
+                        "nfev": res.nfev,
+                    }
+                    bad = res.status != 0
+                idx = (0, mi, pi) + ((xi,) if spec["x_f23"] is not None else ()) + (slice(None),)
+                for n, v in values.items():
+                    v = np.asarray(v)
+                    if fields[n] is None:
+                        fields[n] = np.zeros(shape, dtype=v.dtype)
+                    fields[n][idx] = v
+                msgs = [m for m in res.messages if m] if solver != "closed_form" else []
+                if np.any(bad) and msgs:
+                    lanes = np.flatnonzero(bad)
+                    where = f"model={mname} p_gt={p:g} Pa" + ("" if xf is None else f" x_f23={xf:g} m")
+                    # ThreeBodyResult keeps messages of failed lanes only; TwoBodyResult one per lane.
+                    sel = msgs if isinstance(case, ThreeBodyCase) else [msgs[k] for k in lanes if k < len(msgs)]
+                    for m in sel[:20]:
+                        log.append(f"solver message ({where}): {m}")
+                    if len(sel) > 20:
+                        log.append(f"... {len(sel) - 20} more solver messages ({where})")
+    ds = build_dataset(
+        kind=spec["kind"],
+        cases=[case],
+        models=models,
+        solvers=list(spec["solvers"]),
+        p_gt=p_gt,
+        velocity=velocity,
+        stokes=case_stokes(case, velocity)[None, :],
+        fields=fields,
+        x_f23=None if spec["x_f23"] is None else np.asarray(spec["x_f23"], dtype=float),
+        study=spec["study"],
+        description=spec.get("description", ""),
+        study_spec=None,
+        history=f"part p{spec['p_gt_block']}_v{spec['velocity_block']} of case {case.name}",
+    )
+    summary = flag_summary(ds)
+    head = (
+        f"study {spec['study']}, case {case.name}, block p{spec['p_gt_block']}_v{spec['velocity_block']}: "
+        f"{velocity.size} velocities x {p_gt.size} p_gt x {len(models)} models"
+        + ("" if spec["x_f23"] is None else f" x {len(x_list)} x_f23")
+    )
+    return ds, [head] + summary + log

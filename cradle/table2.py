@@ -1,0 +1,184 @@
+"""Table 2 of Donahue et al. (2010) from a three-body study dataset.
+
+One row per (case, model, p_gt[, x_f23]). Outcome sequences are read off the
+study's velocity grid (comma-separated, increasing speed): ``predicted_full``
+over the whole grid, ``predicted_in_range`` over the grid points inside the
+experimental velocity range. The critical Stokes numbers are not grid values:
+they come from :func:`cradle.critical.critical_stokes` (bracketing on a log St
+grid over the study's St range, then bisection to ``rtol``) with the closed
+form, the reference solver. An outcome window narrower than one grid cell can
+be missed by the sequences; the ``notes`` column says when the bisected
+St_c does not sit in the grid's own bracket.
+
+``flagged`` counts the row's flagged lanes (collision cap, solver status, non-
+finite e_w); the Markdown table marks such rows.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from .critical import critical_stokes, pair_agglomerated
+from .datasets import cases_of, study_spec_of
+from .threebody import velocity_for_stokes
+
+COLUMNS = (
+    "case", "viscosity_cP", "material", "x0_12_um", "x0_23_um", "x_excess_23_um", "v_min", "v_max",
+    "experimental", "paper_predicted", "predicted_in_range", "predicted_full", "st_c12", "st_c23",
+    "v_c12", "v_c23", "matches_paper", "matches_experiment", "model", "p_gt", "x_f23_um", "solver",
+    "flagged", "notes",
+)
+
+
+def outcome_sequence(codes, names) -> list[str]:
+    """Distinct consecutive outcomes of a sequence of codes, e.g. [0,0,2,3,3] -> FA,RNC,FS."""
+    seq: list[str] = []
+    for c in np.asarray(codes):
+        n = names[int(c)]
+        if not seq or seq[-1] != n:
+            seq.append(n)
+    return seq
+
+
+def _grid_bracket(stokes: np.ndarray, outcome: np.ndarray, pair: str):
+    """St bracket [last agglomerated, first separated] of a pair on the grid, or None."""
+    sep = np.flatnonzero(~pair_agglomerated(outcome, pair))
+    if sep.size == 0:
+        return None
+    k = sep[0]
+    return (stokes[k - 1] if k > 0 else 0.0, stokes[k])
+
+
+def table_rows(ds: xr.Dataset, n_grid: int = 400, rtol: float = 1e-10) -> list[dict[str, Any]]:
+    """Table 2 rows from a merged three-body study dataset."""
+    if ds.attrs.get("collision_kind") != "three_body":
+        raise ValueError("Table 2 needs a three-body study dataset")
+    names = ds["outcome"].attrs["flag_meanings"].split()
+    cases = cases_of(ds)
+    velocity = ds["velocity"].values
+    has_x = "x_f23" in ds.dims
+    rows = []
+    for case_name in ds["case"].values:
+        case = cases[str(case_name)]
+        cds = ds.sel(case=case_name)
+        st = cds["stokes"].values
+        vlo, vhi = case.velocity_range
+        in_range = (velocity >= vlo) & (velocity <= vhi) if not math.isnan(vlo) else np.zeros_like(velocity, bool)
+        for model in ds["model"].values:
+            for p in ds["p_gt"].values:
+                for xf in (ds["x_f23"].values if has_x else [None]):
+                    sel = dict(model=model, p_gt=p) | ({"x_f23": xf} if has_x else {})
+                    lane = cds.sel(sel)
+                    outcome = lane["outcome"].values
+                    full = outcome_sequence(outcome, names)
+                    part = outcome_sequence(outcome[in_range], names)
+                    crit = critical_stokes(
+                        case, str(model), p_gt=float(p), x_f23=None if xf is None else float(xf),
+                        st_range=(float(st[0]), float(st[-1])), n_grid=n_grid, rtol=rtol,
+                    )
+                    notes = []
+                    for pair in ("12", "23"):
+                        br = _grid_bracket(st, outcome, pair)
+                        s = crit[f"st_c{pair}"]
+                        if br is None and not math.isnan(s):
+                            notes.append(f"st_c{pair} found by bisection but no grid point separates")
+                        elif br is not None and not (br[0] * (1 - 1e-9) <= s <= br[1] * (1 + 1e-9)):
+                            notes.append(f"st_c{pair} outside the grid bracket [{br[0]:.6g}, {br[1]:.6g}]")
+                    n_flag = int(lane["flagged"].sum())
+                    if n_flag:
+                        notes.insert(0, f"{n_flag} flagged lanes")
+                    v_c = velocity_for_stokes(case, [crit["st_c12"], crit["st_c23"]])
+                    rows.append({
+                        "case": str(case_name),
+                        "viscosity_cP": case.viscosity_cP,
+                        "material": case.material.name,
+                        "x0_12_um": case.x0_12 * 1e6,
+                        "x0_23_um": case.x0_23 * 1e6,
+                        "x_excess_23_um": case.x_excess_23 * 1e6,
+                        "v_min": vlo,
+                        "v_max": vhi,
+                        "experimental": ",".join(case.experimental_outcomes),
+                        "paper_predicted": ",".join(case.paper_predicted_outcomes),
+                        "predicted_in_range": ",".join(part),
+                        "predicted_full": ",".join(full),
+                        "st_c12": crit["st_c12"],
+                        "st_c23": crit["st_c23"],
+                        "v_c12": float(v_c[0]),
+                        "v_c23": float(v_c[1]),
+                        "matches_paper": list(full) == list(case.paper_predicted_outcomes),
+                        "matches_experiment": list(full) == list(case.experimental_outcomes),
+                        "model": str(model),
+                        "p_gt": float(p),
+                        "x_f23_um": math.nan if xf is None else float(xf) * 1e6,
+                        "solver": str(lane["solver"].values),
+                        "flagged": n_flag,
+                        "notes": "; ".join(notes),
+                    })
+    return rows
+
+
+def to_csv(rows: list[dict[str, Any]]) -> str:
+    """CSV with full float precision (repr); booleans as true/false."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(COLUMNS)
+    for r in rows:
+        w.writerow([_csv_cell(r[c]) for c in COLUMNS])
+    return buf.getvalue()
+
+
+def _csv_cell(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "" if math.isnan(v) else repr(v)
+    return str(v)
+
+
+def _md_cell(col: str, v) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "–"
+        if col in ("st_c12", "st_c23"):
+            return f"{v:.6g}"
+        if col in ("v_c12", "v_c23"):
+            return f"{v:.4g}"
+        return f"{v:.6g}"
+    if col == "flagged":
+        return "⚠ " + str(v) if v else "0"
+    return str(v).replace("|", "\\|")
+
+
+def to_markdown(rows: list[dict[str, Any]], title: str = "") -> str:
+    """A Markdown table; rows with flagged lanes are marked with ⚠ in the flagged column."""
+    cols = [c for c in COLUMNS if not (c == "x_f23_um" and all(math.isnan(r[c]) for r in rows))]
+    out = []
+    if title:
+        out += [title, ""]
+    out.append("| " + " | ".join(cols) + " |")
+    out.append("|" + "|".join("---" for _ in cols) + "|")
+    for r in rows:
+        out.append("| " + " | ".join(_md_cell(c, r[c]) for c in cols) + " |")
+    flagged = sum(1 for r in rows if r["flagged"])
+    out += ["", f"Rows with flagged lanes: {flagged} of {len(rows)}."
+            + (" See the notes column and the dataset's `flagged` variable." if flagged else "")]
+    return "\n".join(out) + "\n"
+
+
+def title_for(ds: xr.Dataset) -> str:
+    spec = study_spec_of(ds)
+    v = ds["velocity"].values
+    return (
+        f"Table 2 (study `{spec['study']}`): models {', '.join(spec['models'])}, solvers "
+        f"{', '.join(spec['solvers'])}, p_gt = {', '.join(f'{p:g}' for p in ds['p_gt'].values)} Pa, "
+        f"{v.size} striker speeds {v[0]:g}-{v[-1]:g} m/s; St_c by bisection (closed form, rtol 1e-10); "
+        "v in m/s, gaps in um."
+    )

@@ -1,0 +1,61 @@
+# Shared setup: config validation (before any job), the studies, and the default-target list.
+#
+# Validation order, all at parse time so that a bad config fails before any job is
+# scheduled and nothing is written under results/:
+#   1. every config file is re-read with a YAML loader that rejects duplicate keys
+#      (Snakemake's loader silently keeps the last of two studies with one name);
+#   2. the JSON schema (structure and types);
+#   3. cradle.study.load_studies: materials, oils, cases and every study, with
+#      messages naming the key path, the value and what is allowed.
+
+import re
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from cradle.errors import CradleInputError
+from cradle.study import canonical_json, check_config_files, load_studies, schema_error_message
+
+try:
+    check_config_files(workflow.configfiles)
+except CradleInputError as exc:
+    raise WorkflowError(f"invalid config: {exc}") from None
+
+try:
+    validate(config, "../schemas/config.schema.yaml", set_default=False)
+except WorkflowError as exc:
+    raise WorkflowError(f"invalid config: {schema_error_message(exc)}") from None
+
+try:
+    STUDIES = load_studies(config, base_dir=".")
+except CradleInputError as exc:
+    raise WorkflowError(f"invalid config: {exc}") from None
+
+RESULTS = "results"
+
+#: Outputs a bare `snakemake` builds. Every rules file may extend it (see the Snakefile).
+DEFAULT_TARGETS = []
+
+
+def names_regex(names):
+    """A wildcard constraint matching exactly these names (never matches when empty)."""
+    names = list(names)
+    return "|".join(re.escape(n) for n in names) if names else r"(?!x)x"
+
+
+ALL_STUDIES_RE = names_regex(STUDIES)
+TABLE_STUDIES_RE = names_regex(n for n in STUDIES if STUDIES[n].table)
+
+
+def study_job_spec(wildcards):
+    """One job's inputs as canonical JSON: a change re-runs exactly this job (params trigger)."""
+    study = STUDIES[wildcards.study]
+    return canonical_json(study.job_spec(wildcards.case, int(wildcards.pblock), int(wildcards.vblock)))
+
+
+def study_spec(wildcards):
+    return canonical_json(STUDIES[wildcards.study].spec())
+
+
+def study_parts(wildcards):
+    return STUDIES[wildcards.study].part_paths(RESULTS)

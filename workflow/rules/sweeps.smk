@@ -1,0 +1,70 @@
+# Study sweeps: one job per (study, case, p_gt block, velocity block), then one aggregate
+# per study, and the Table 2 outputs of studies with `table: true`.
+
+
+rule sweep:
+    output:
+        f"{RESULTS}/{{study}}/parts/{{case}}/p{{pblock}}_v{{vblock}}.nc",
+    params:
+        spec=study_job_spec,
+    log:
+        f"{RESULTS}/logs/{{study}}/{{case}}/p{{pblock}}_v{{vblock}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/{{study}}/{{case}}/p{{pblock}}_v{{vblock}}.tsv"
+    wildcard_constraints:
+        study=ALL_STUDIES_RE,
+        case=r"[A-Za-z0-9][A-Za-z0-9_.\-]*",
+        pblock=r"\d+",
+        vblock=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    script:
+        "../scripts/sweep.py"
+
+
+rule aggregate:
+    input:
+        study_parts,
+    output:
+        f"{RESULTS}/{{study}}.nc",
+    params:
+        spec=study_spec,
+    log:
+        f"{RESULTS}/logs/{{study}}/aggregate.log",
+    wildcard_constraints:
+        study=ALL_STUDIES_RE,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/aggregate.py"
+
+
+rule table2:
+    input:
+        f"{RESULTS}/{{study}}.nc",
+    output:
+        csv=f"{RESULTS}/{{study}}.csv",
+        md=f"{RESULTS}/{{study}}.md",
+    log:
+        f"{RESULTS}/logs/{{study}}/table2.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/{{study}}/table2.tsv"
+    wildcard_constraints:
+        study=TABLE_STUDIES_RE,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/table2.py"
+
+
+for _name, _study in STUDIES.studies.items():
+    if _study.default:
+        DEFAULT_TARGETS.append(_study.dataset_path(RESULTS))
+        if _study.table:
+            DEFAULT_TARGETS += [f"{RESULTS}/{_name}.csv", f"{RESULTS}/{_name}.md"]
