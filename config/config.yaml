@@ -31,3 +31,25 @@ studies:
     velocity: {min: 0.02, max: 5.0, count: 1200, spacing: log}
     velocity_blocks: 1
     table: true
+
+# ---- Uncertainty of the regime map (workflow/rules/uncertainty.smk; README "Uncertainty of
+# the regime map"). Each study: outcome sets over an input box, per case and St. Input keys
+# carry their unit (x0_23_um, p_gt_Pa, viscosity_cP, ...); a range is {lower, upper},
+# {relative}, {minus, plus} or a mix; lower: roughness approaches x_b. Validated by
+# cradle.uncertainty.studies_from_config before any job runs.
+uncertainty:
+  # The paper's ranges for the Table 2 cases: x_0,2-3 from x_b to its value + 10 um
+  # (section 2.2), p_gt 4e8-7e8 Pa (section 3.4). Decides claim 11; Table 2 robustness.
+  table2:
+    description: Table 2 cases, x_0,2-3 in [x_b, x_0,2-3 + 10 um], p_gt in [4e8, 7e8] Pa, current model
+    model: current
+    cases: all
+    p_gt_Pa: 5.5e+8          # nominal
+    st_range: [0.2, 100]     # nominal 1-2 Stokes number (eq 1)
+    n_stokes: 160            # log St grid per box point; changes located by k-section to rtol
+    rtol: 1.0e-6
+    inputs:
+      x0_23_um: {lower: roughness, plus: 10, samples: 9}
+      p_gt_Pa: {lower: 4.0e+8, upper: 7.0e+8, samples: 9}
+    refine_levels: 3         # compass-search levels at every band edge (spacing / 2, / 4, / 8)
+    n_check: 16              # Halton check points

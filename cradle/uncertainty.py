@@ -987,17 +987,20 @@ def build_dataset(study: UncertaintyStudy, results):
     return ds
 
 
-def write_dataset(ds, path) -> None:
-    """Write to NetCDF (netCDF4 engine), atomically (no half-written file on error)."""
-    import os  # noqa: PLC0415
-    from pathlib import Path  # noqa: PLC0415
+def write_dataset(ds, path):
+    """Write to NetCDF atomically (``cradle.datasets.write_dataset``: no half-written file)."""
+    from .datasets import write_dataset as _write  # noqa: PLC0415
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
-    enc = {v: {"dtype": str} for v in ds.variables if ds[v].dtype == object}
-    ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
-    os.replace(tmp, path)
+    return _write(ds, path)
+
+
+def studies_from_config(section: Mapping[str, Any] | None, library) -> dict[str, UncertaintyStudy]:
+    """All studies of the config's top-level ``uncertainty:`` mapping, validated (parse time)."""
+    if section is None:
+        return {}
+    if not isinstance(section, Mapping):
+        raise CradleInputError("uncertainty", f"must map study names to study settings, got {section!r}")
+    return {str(n): study_from_config(str(n), e, library) for n, e in section.items()}
 
 
 def case_bands(ds, case: str) -> list[tuple[float, float, int]]:
@@ -1084,7 +1087,7 @@ def claim11_from_uncertainty(ds) -> dict[str, Any]:
     (lower bound) or at its value + 10 um (upper bound), other inputs nominal.
 
     'Qualitatively' is read as: the same ordered outcome sequence over the study's St range.
-    Returns ``{'verdict': 'holds'|'fails', 'cases': {...}, 'numbers': {...}, 'text': ...}``.
+    Returns ``{'verdict': 'holds'|'partly'|'does not hold', 'cases': {...}, 'numbers': {...}, 'text': ...}``.
     """
     if "x0_23_bound_sequence" not in ds:
         raise CradleInputError("uncertainty.inputs.x0_23_um", "the study gives x_0,2-3 no range; claim 11 needs it")
@@ -1104,7 +1107,7 @@ def claim11_from_uncertainty(ds) -> dict[str, Any]:
             "unchanged": lo == nom == hi,
         }
     n_ok = sum(v["unchanged"] for v in cases.values())
-    verdict = "holds" if n_ok == len(cases) else "fails"
+    verdict = "holds" if n_ok == len(cases) else ("partly" if n_ok else "does not hold")
     changed = [f"{c} ({v['sequence']['lower']} | {v['sequence']['nominal']} | {v['sequence']['upper']})"
                for c, v in cases.items() if not v["unchanged"]]
     st = tuple(float(x) for x in np.atleast_1d(ds.attrs.get("st_range", [np.nan, np.nan])))
@@ -1221,7 +1224,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = Path(args.out)
     write_dataset(ds, out / f"{study.name}.nc")
     plot_robust_bands(ds).savefig(out / f"{study.name}.png", dpi=150)
-    (out / f"{study.name}_table2.md").write_text(table2_robustness_markdown(ds), encoding="utf-8")
+    from .datasets import write_text  # noqa: PLC0415
+
+    write_text(table2_robustness_markdown(ds), out / f"{study.name}_table2.md")
     print(claim11_from_uncertainty(ds)["text"] if "x0_23_bound_sequence" in ds else "")
     print(f"total {time.perf_counter() - t0:.1f} s")
     return 0

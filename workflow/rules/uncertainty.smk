@@ -1,0 +1,62 @@
+# Uncertainty of the regime map (issue 9): for every study of the top-level `uncertainty:`
+# mapping of config/config.yaml, the outcome sets over the input box (cradle.uncertainty).
+# Validated at parse time by cradle.uncertainty.studies_from_config (names the key, value
+# and allowed range). Outputs per study: results/uncertainty/<study>.nc (CF flag masks),
+# .png (robust/ambiguous bars), _table2.md (robustness column), _claim11.json; the study
+# with `table2: true` in UNCERTAINTY_TABLE2 below also gives results/table2_robustness.md.
+
+from cradle.params import build_library as _unc_build_library
+from cradle.study import load_raw_library as _unc_load_raw_library
+from cradle.uncertainty import studies_from_config
+
+UNC_DIR = f"{RESULTS}/uncertainty"
+
+if config.get("uncertainty"):
+    try:
+        _UNC_RAW_LIB = _unc_load_raw_library(config, base_dir=".")
+        UNC_STUDIES = studies_from_config(
+            config["uncertainty"],
+            _unc_build_library(_UNC_RAW_LIB["materials"], _UNC_RAW_LIB["oils"], _UNC_RAW_LIB["cases"]),
+        )
+    except CradleInputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+
+    rule uncertainty_study:
+        output:
+            nc=f"{UNC_DIR}/{{ustudy}}.nc",
+            png=f"{UNC_DIR}/{{ustudy}}.png",
+            table=f"{UNC_DIR}/{{ustudy}}_table2.md",
+            claim11=f"{UNC_DIR}/{{ustudy}}_claim11.json",
+        params:
+            library=lambda w: canonical_json(_UNC_RAW_LIB),
+            entry=lambda w: canonical_json(config["uncertainty"][w.ustudy]),
+        log:
+            f"{RESULTS}/logs/uncertainty/{{ustudy}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/uncertainty/{{ustudy}}.tsv"
+        wildcard_constraints:
+            ustudy=names_regex(UNC_STUDIES),
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        script:
+            "../scripts/uncertainty.py"
+
+    # The Table 2 robustness column (a separate file; cradle/table2.py is not touched).
+    if "table2" in UNC_STUDIES:
+
+        rule uncertainty_table2_robustness:
+            input:
+                f"{UNC_DIR}/table2_table2.md",
+            output:
+                f"{RESULTS}/table2_robustness.md",
+            log:
+                f"{RESULTS}/logs/uncertainty/table2_robustness.log",
+            threads: 1
+            shell:
+                "cp {input} {output} 2> {log}"
+
+        DEFAULT_TARGETS.append(f"{RESULTS}/table2_robustness.md")
+
+    DEFAULT_TARGETS += [f"{UNC_DIR}/{s}.{ext}" for s in UNC_STUDIES for ext in ("nc", "png")]
