@@ -49,8 +49,10 @@ class EHDSettings:
         Tolerances handed to ``scipy.integrate.solve_ivp``. atol applies to the scaled state
         (Z = elastic deflection / (eps x0), X = gap / x0, V = speed / v0).
     method
-        ``solve_ivp`` method. Implicit ones (Radau, BDF) get the analytic Jacobian; explicit ones
-        (RK45, ...) are accepted for comparison and are expected to hit ``max_nfev``.
+        ``solve_ivp`` method. Implicit ones (BDF, Radau, LSODA) get the analytic Jacobian;
+        explicit ones (RK45, ...) are accepted for comparison and are expected to hit
+        ``max_nfev``. BDF is the default: on this problem it needs about a third of Radau's
+        right-hand-side evaluations for the same e_w (agreement to 1e-6 measured).
     cavitation_gauge_pressure_Pa
         The film cannot hold a gauge pressure below this (0: no suction at all, Kantak & Davis'
         "no outbound resistance"). Negative values allow that much tension before cavitating.
@@ -89,11 +91,11 @@ class EHDSettings:
         deflection) to ``EHDResult.history``.
     """
 
-    n_radial: int = 64
+    n_radial: int = 48
     domain_radius: float = 8.0
     rtol: float = 1e-6
     atol: float = 1e-8
-    method: str = "Radau"
+    method: str = "BDF"
     cavitation_gauge_pressure_Pa: float = 0.0
     max_time: float = 400.0
     layer: str = "finite"
@@ -699,6 +701,8 @@ def ehd_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float, vi
     agg = True
     if sol.status == -1:
         status, message = "solver_failed", f"{s.method}: {sol.message}"
+    elif not np.all(np.isfinite(sol.y[:, -1])):
+        status, message = "solver_failed", f"{s.method}: non-finite state at T = {sol.t[-1] + T_s:.4g}"
     elif sol.t_events[1].size:
         status = "film_collapse"
         message = (f"film thinner than min_gap_floor = {s.min_gap_floor:g} x0 at T = {sol.t_events[1][0] + T_s:.4g}"
