@@ -38,8 +38,10 @@ Method (how the outcome set is found, not only at the corners)
    outcome between grid values is located by vectorised k-section (``k``
    interior points per bracket per round; all brackets of all points in one
    model call per round) to ``rtol`` relative in St. k-section also resolves
-   any further changes it meets inside a bracket, so a window hidden in one
-   grid cell is found when one of its k points lands in it.
+   any further changes it meets inside a bracket that changes (a window next
+   to a transition is found when one of its k points lands in it); a window
+   inside a grid cell whose two ends agree is not seen by that point, only
+   by neighbouring box points where it is wider.
 3. *Band.* The outcome set at St is the union over all evaluated points of
    their outcome at St; it changes only at a transition of some point, so the
    segments between changes are exact for the evaluated set.
