@@ -126,27 +126,33 @@ def _str_array(values) -> np.ndarray:
     return np.array([str(v) for v in values], dtype=object)
 
 
+def from_si(value: float, factor: float) -> float:
+    """SI value in a display unit (value / factor), rounded to 12 digits so that the config's
+    numbers come back as written (219 um, not 218.99999999999997)."""
+    return float(f"{value / factor:.12g}")
+
+
 def _case_coords(kind: str, cases: Sequence) -> dict:
     c = {
         "case_label": ("case", _str_array(x.label or x.name for x in cases)),
         "material": ("case", _str_array(x.material.name for x in cases)),
         "oil": ("case", _str_array(x.oil.name for x in cases)),
-        "viscosity_cP": ("case", np.array([x.viscosity_cP for x in cases])),
-        "radius_mm": ("case", np.array([x.material.radius * 1e3 for x in cases])),
+        "viscosity_cP": ("case", np.array([from_si(x.oil.viscosity, 1e-3) for x in cases])),
+        "radius_mm": ("case", np.array([from_si(x.material.radius, 1e-3) for x in cases])),
         "dry_restitution": ("case", np.array([x.material.dry_restitution for x in cases])),
     }
     if kind == "three_body":
         c.update({
-            "x0_12_um": ("case", np.array([x.x0_12 * 1e6 for x in cases])),
-            "x0_23_um": ("case", np.array([x.x0_23 * 1e6 for x in cases])),
-            "x_excess_23_um": ("case", np.array([x.x_excess_23 * 1e6 for x in cases])),
+            "x0_12_um": ("case", np.array([from_si(x.x0_12, 1e-6) for x in cases])),
+            "x0_23_um": ("case", np.array([from_si(x.x0_23, 1e-6) for x in cases])),
+            "x_excess_23_um": ("case", np.array([from_si(x.x_excess_23, 1e-6) for x in cases])),
             "experimental_v_min": ("case", np.array([x.velocity_range[0] for x in cases])),
             "experimental_v_max": ("case", np.array([x.velocity_range[1] for x in cases])),
             "experimental_outcomes": ("case", _str_array(",".join(x.experimental_outcomes) for x in cases)),
             "paper_predicted_outcomes": ("case", _str_array(",".join(x.paper_predicted_outcomes) for x in cases)),
         })
     else:
-        c["x0_um"] = ("case", np.array([x.x0 * 1e6 for x in cases]))
+        c["x0_um"] = ("case", np.array([from_si(x.x0, 1e-6) for x in cases]))
     return c
 
 
@@ -250,6 +256,9 @@ def merge_parts(parts: Sequence[xr.Dataset], study_spec: Mapping[str, Any]) -> x
     npb, nvb = study_spec["p_gt_blocks"], study_spec["velocity_blocks"]
     if len(parts) != len(cases) * npb * nvb:
         raise ValueError(f"expected {len(cases) * npb * nvb} parts, got {len(parts)}")
+    # Fixed-width strings (as NetCDF strings come back) would be cut to the first part's
+    # width on concatenation ('FA,NC,RNC,FS' -> 'FA,NC,RNC'): merge them as Python objects.
+    parts = [_object_strings(p) for p in parts]
     it = iter(parts)
     nested = [[[next(it) for _ in range(nvb)] for _ in range(npb)] for _ in cases]
     ds = xr.combine_nested(
@@ -266,6 +275,14 @@ def merge_parts(parts: Sequence[xr.Dataset], study_spec: Mapping[str, Any]) -> x
         study_spec["kind"], study_spec["study"], study_spec.get("description", ""), study_spec,
         f"merged {len(parts)} parts of study {study_spec['study']}",
     )
+    return ds
+
+
+def _object_strings(ds: xr.Dataset) -> xr.Dataset:
+    ds = ds.copy()
+    for name in list(ds.variables):
+        if ds[name].dtype.kind == "U":
+            ds[name] = ds[name].astype(object)
     return ds
 
 

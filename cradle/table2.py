@@ -25,7 +25,7 @@ import numpy as np
 import xarray as xr
 
 from .critical import critical_stokes, pair_agglomerated
-from .datasets import cases_of, study_spec_of
+from .datasets import cases_of, from_si, study_spec_of
 from .threebody import velocity_for_stokes
 
 COLUMNS = (
@@ -96,11 +96,11 @@ def table_rows(ds: xr.Dataset, n_grid: int = 400, rtol: float = 1e-10) -> list[d
                     v_c = velocity_for_stokes(case, [crit["st_c12"], crit["st_c23"]])
                     rows.append({
                         "case": str(case_name),
-                        "viscosity_cP": case.viscosity_cP,
+                        "viscosity_cP": from_si(case.oil.viscosity, 1e-3),
                         "material": case.material.name,
-                        "x0_12_um": case.x0_12 * 1e6,
-                        "x0_23_um": case.x0_23 * 1e6,
-                        "x_excess_23_um": case.x_excess_23 * 1e6,
+                        "x0_12_um": from_si(case.x0_12, 1e-6),
+                        "x0_23_um": from_si(case.x0_23, 1e-6),
+                        "x_excess_23_um": from_si(case.x_excess_23, 1e-6),
                         "v_min": vlo,
                         "v_max": vhi,
                         "experimental": ",".join(case.experimental_outcomes),
@@ -115,7 +115,7 @@ def table_rows(ds: xr.Dataset, n_grid: int = 400, rtol: float = 1e-10) -> list[d
                         "matches_experiment": list(full) == list(case.experimental_outcomes),
                         "model": str(model),
                         "p_gt": float(p),
-                        "x_f23_um": math.nan if xf is None else float(xf) * 1e6,
+                        "x_f23_um": math.nan if xf is None else from_si(float(xf), 1e-6),
                         "solver": str(lane["solver"].values),
                         "flagged": n_flag,
                         "notes": "; ".join(notes),
