@@ -1,0 +1,135 @@
+"""``cradle bench``: speed figures of issue 5, one line per figure: ``NAME VALUE UNIT``.
+
+Every figure is measured here, on this machine, when the command runs:
+
+three_body_closed_form_per_point_us
+    vectorised closed-form series model (lµ_cs_tn, p_gt 5.5e8 Pa) over 1e5
+    striker speeds log-spaced in St 0.1..100; min of 3 warm runs / points.
+regime_map_1000x1000_s
+    :func:`cradle.regime.regime_map`: outcome at every point of a 1000 x 1000
+    St x p_gt grid (St 0.1..100, p_gt 1e8..1e9 Pa), all cores.
+ode_best_per_point_ms
+    the fastest solve_ivp (method, rtol) whose worst e_w error against the closed
+    form is <= 1e-6 with no failed run, over three-body series points of two
+    Table 2 cases (fully agglomerated, one pair separated, fully separated, and
+    just above each critical St); mean wall time per point (min of warm runs).
+speedup_closed_form_vs_best_ode
+    ode_best_per_point / three_body_closed_form_per_point.
+critical_st_trace_s
+    :func:`cradle.regime.trace_critical_stokes`: St_c,1-2 and St_c,2-3 to 1e-8
+    relative over 200 p_gt values (1e8..1e9 Pa) of lµ_cs_tn.
+
+``--quick`` runs smaller problems (for the smoke test); the lines keep their
+names, and figures that name a size are then extrapolated linearly in the
+number of points from the smaller problem, as a ``#`` line says.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+
+from .constants import P_GT_DEFAULT
+from .models import build_pairs, get_model
+from .params import load_library
+from .regime import available_cores, regime_map, trace_critical_stokes
+from .threebody import series
+from .workprecision import WorkPrecisionSpec, best_ode, run_work_precision, time_call
+
+#: e_w error the "best ODE" must reach.
+ODE_TARGET_ERROR = 1e-6
+MAP_CASE = "lmu_cs_tn"
+
+
+def _line(name: str, value: float, unit: str) -> str:
+    return f"{name} {value:.6g} {unit}"
+
+
+def measure(quick: bool = False, out=print) -> dict[str, float]:
+    """Run every benchmark; print each line through ``out`` as soon as it is measured."""
+    lib = load_library()
+    model = get_model("current")
+    case = lib.case(MAP_CASE)
+    p12, p23 = build_pairs(case, model)
+    figures: dict[str, float] = {}
+
+    def emit(name, value, unit):
+        figures[name] = value
+        out(_line(name, value, unit))
+
+    if quick:
+        out("# quick mode: reduced sizes; *_1000x1000_s is extrapolated linearly from a 200x200 map")
+    out(f"# machine: {available_cores()} core(s) available")
+
+    # --- closed-form three-body series, vectorised
+    n = 10_000 if quick else 100_000
+    v = np.geomspace(0.1, 100.0, n) * p12.stokes_velocity
+    _, t, _ = time_call(lambda: series(p12, p23, model, v, p_gt=P_GT_DEFAULT, masses=case.particle_masses), 3, 1e9)
+    cf_point = t / n
+    emit("three_body_closed_form_per_point_us", cf_point * 1e6, "us")
+
+    # --- regime map
+    side = 200 if quick else 1000
+    st_axis = np.geomspace(0.1, 100.0, side)
+    p_axis = np.geomspace(1e8, 1e9, side)
+    regime_map(case, model, st_axis[:10], p_axis[:10], workers=1)  # warm-up (imports, caches)
+    t0 = time.perf_counter()
+    rm = regime_map(case, model, st_axis, p_axis)
+    t_map = time.perf_counter() - t0
+    scale = (1000 * 1000) / (side * side)
+    emit("regime_map_1000x1000_s", t_map * scale, "s")
+    emit("regime_map_points_per_s", side * side / t_map, "1/s")
+    emit("regime_map_workers", rm.workers, "processes")
+    if rm.messages:
+        for m in rm.messages:
+            out(f"# regime map: {m}")
+
+    # --- best ODE on three-body points
+    spec = WorkPrecisionSpec(
+        cases=(),
+        three_body_cases=("lmu_cs_tn",) if quick else ("lmu_cs_tn", "hmu_cs_tk"),
+        three_body_stokes=("below", "between", "above") if quick else ("below", "near_low", "between", "near_high", "above"),
+        methods=("RK45", "DOP853", "LSODA") if quick else ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
+        rtols=(1e-7, 1e-8) if quick else (1e-6, 1e-7, 1e-8),
+        repeats=2 if quick else 3,
+    )
+    ds = run_work_precision(spec, library=lib)
+    best = best_ode(ds, ODE_TARGET_ERROR, kinds=("three_body",))
+    if best is None:
+        out(f"# no solve_ivp method reached e_w error <= {ODE_TARGET_ERROR:g} without a failed run")
+        emit("ode_best_per_point_ms", math.nan, "ms")
+        emit("speedup_closed_form_vs_best_ode", math.nan, "x")
+    else:
+        meth, rtol, t_best, err = best
+        out(f"# best ode: {meth} at rtol {rtol:g} (worst e_w error {err:.2g} over {ds.sizes['problem']} three-body points)")
+        emit("ode_best_per_point_ms", t_best * 1e3, "ms")
+        emit("speedup_closed_form_vs_best_ode", t_best / cf_point, "x")
+    n_fail = int((ds["status"].values != 0).sum())
+    out(f"# work-precision runs failed: {n_fail} of {ds['status'].size}")
+
+    # --- critical-St tracer over p_gt rows
+    rows = 40 if quick else 200
+    pg = np.geomspace(1e8, 1e9, rows)
+    trace_critical_stokes(case, model, pg[:2], rtol=1e-8)  # warm-up
+    t0 = time.perf_counter()
+    tr = trace_critical_stokes(case, model, pg, rtol=1e-8)
+    t_tr = time.perf_counter() - t0
+    emit("critical_st_trace_s", t_tr * (200 / rows), "s")
+    emit("critical_st_trace_rows", rows, "rows")
+    n_nan = int(np.isnan(tr["st_c12"]).sum() + np.isnan(tr["st_c23"]).sum())
+    if n_nan:
+        out(f"# tracer: {n_nan} critical value(s) not found in St 0.01..1000 (NaN)")
+    return figures
+
+
+def main(quick: bool = False) -> int:
+    """Entry point of ``cradle bench [--quick]``; returns the exit status."""
+    measure(quick=quick, out=lambda s: print(s, flush=True))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main(quick="--quick" in sys.argv))

@@ -1,0 +1,283 @@
+"""Regime maps at scale and a vectorised critical-Stokes tracer (issue 5, item 3).
+
+``regime_map`` evaluates the three-body series model (closed form) on a full
+St x p_gt grid, e.g. 1000 x 1000 points for lµ_cs_tn. Every point is a real
+series evaluation; nothing is interpolated. The grid is cut into chunks of
+lanes (one vectorised ``series`` call each: chunks of ~1e5 lanes keep the
+working set in cache, and a chunk is as fast per lane as a million-lane call)
+and the chunks are spread over worker processes, one per core.
+
+``trace_critical_stokes`` finds St_c,1-2 and St_c,2-3 (the first St at which
+each pair is no longer agglomerated, as :func:`cradle.critical.critical_stokes`
+defines them) for many rows at once: one vectorised grid evaluation over all
+rows, then every bracket of every row and both pairs is bisected together, one
+``series`` call per bisection step. Rows may differ in p_gt (per-lane p_gt in
+one call) and in x_f,2-3 (rows are grouped by x_f,2-3, which changes the 2-3
+film and hence needs its own pair; one call per distinct value per step).
+The grid and the bisection are the same as ``critical_stokes`` (same
+log-spaced grid, geometric midpoints, stop when hi - lo <= rtol hi), so the
+two agree to the bisection tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+import multiprocessing
+
+import numpy as np
+
+from . import __version__
+from .constants import P_GT_DEFAULT
+from .errors import CradleInputError
+from .models import Model, build_pairs, criteria_for, get_model
+from .params import OUTCOME_NAMES, ThreeBodyCase
+from .threebody import series
+from .twobody import STATUS_NAMES
+
+#: Lanes per vectorised series call in a regime map.
+DEFAULT_CHUNK = 100_000
+
+
+def available_cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@dataclass
+class RegimeMap:
+    """Outcome of the series model on an St x p_gt grid (arrays shaped (n_st, n_p_gt))."""
+
+    case: str
+    model: str
+    stokes: np.ndarray  # St of the 1-2 pair (eq 1)
+    p_gt: np.ndarray  # glass-transition pressure, Pa (absolute)
+    x_f23: float  # final 2-3 gap, m
+    outcome: np.ndarray  # int8 into OUTCOME_NAMES
+    e_w12: np.ndarray
+    e_w23: np.ndarray
+    n_collisions: np.ndarray
+    capped: np.ndarray  # bool: lane hit max_collisions
+    solver_status: np.ndarray  # int8 into twobody.STATUS_NAMES
+    elapsed_s: float = math.nan
+    workers: int = 1
+    messages: list[str] = field(default_factory=list)
+
+    def to_dataset(self, study: str = ""):
+        """The map as a CF-style xarray Dataset (outcome as CF flags)."""
+        import xarray as xr
+
+        dims = ("stokes", "p_gt")
+        flag = {"flag_values": np.arange(len(OUTCOME_NAMES), dtype=np.int8), "flag_meanings": " ".join(OUTCOME_NAMES)}
+        status = {"flag_values": np.arange(len(STATUS_NAMES), dtype=np.int8), "flag_meanings": " ".join(STATUS_NAMES)}
+        return xr.Dataset(
+            {
+                "outcome": (dims, self.outcome, dict(flag, long_name="three-body outcome")),
+                "e_w12": (dims, self.e_w12, {"units": "1", "long_name": "wet restitution of pair 1-2 (eq 9)"}),
+                "e_w23": (dims, self.e_w23, {"units": "1", "long_name": "wet restitution of pair 2-3 (eq 10)"}),
+                "n_collisions": (dims, self.n_collisions, {"units": "1", "long_name": "pair collisions in the series"}),
+                "capped": (dims, self.capped.astype(np.int8), {
+                    "flag_values": np.array([0, 1], np.int8), "flag_meanings": "ended capped",
+                    "long_name": "lane reached max_collisions"}),
+                "solver_status": (dims, self.solver_status, dict(status, long_name="worst solver status")),
+            },
+            coords={
+                "stokes": ("stokes", self.stokes, {"units": "1", "long_name": "Stokes number of pair 1-2 (eq 1)"}),
+                "p_gt": ("p_gt", self.p_gt, {"units": "Pa", "long_name": "glass-transition pressure (absolute)"}),
+            },
+            attrs={
+                "Conventions": "CF-1.8",
+                "title": f"regime map of {self.case} over St and p_gt",
+                "source": f"cradle {__version__}" + (f", study {study}" if study else ""),
+                "history": "cradle.regime.regime_map",
+                "case": self.case,
+                "model": self.model,
+                "solver": "closed_form",
+                "x_f23_m": float(self.x_f23),
+                "elapsed_s": float(self.elapsed_s),
+                "workers": int(self.workers),
+            },
+        )
+
+
+def _series_chunk(args):
+    """Worker: one vectorised series call (module level, so it pickles)."""
+    p12, p23, model, v0, p_gt, masses, max_collisions = args
+    r = series(p12, p23, model, v0, p_gt=p_gt, masses=masses, max_collisions=max_collisions)
+    return (r.outcome, r.e_w12, r.e_w23, r.n_collisions.astype(np.int32), r.capped, r.solver_status)
+
+
+def _check_grid(name: str, values, positive: bool = True) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(values, dtype=float))
+    if a.ndim != 1 or a.size == 0:
+        raise CradleInputError(name, f"must be a non-empty 1-D list of numbers, got shape {a.shape}")
+    if not np.all(np.isfinite(a)) or (positive and not np.all(a > 0)):
+        raise CradleInputError(name, f"values must be finite and positive, got {a[~(np.isfinite(a) & (a > 0))][0]!r}")
+    return a
+
+
+def regime_map(
+    case: ThreeBodyCase,
+    model: Model | str = "current",
+    stokes=None,
+    p_gt=None,
+    x_f23: float | None = None,
+    chunk: int | None = None,
+    workers: int | None = None,
+    max_collisions: int = 500,
+) -> RegimeMap:
+    """Outcome of the series model (closed form) at every (St, p_gt) of a grid.
+
+    ``stokes`` (default 1000 log-spaced values in [0.1, 100]) and ``p_gt``
+    (Pa, default 1000 log-spaced values in [1e8, 1e9]) are 1-D axes.
+    ``workers``: processes (default: one per available core; 1 runs in this process).
+    ``chunk``: lanes per series call (default: the grid split evenly over the
+    workers, at most ``DEFAULT_CHUNK``).
+    Lanes that hit ``max_collisions`` or whose root finding did not converge are
+    counted in ``messages`` (and flagged per point in ``capped``/``solver_status``).
+    """
+    model = get_model(model) if isinstance(model, str) else model
+    if model.solver == "ehd":
+        raise CradleInputError("model", f"model {model.name!r} has no three-body closed form")
+    st = _check_grid("stokes", np.geomspace(0.1, 100.0, 1000) if stokes is None else stokes)
+    pg = _check_grid("p_gt", np.geomspace(1e8, 1e9, 1000) if p_gt is None else p_gt)
+    workers = available_cores() if workers is None else int(workers)
+    if workers < 1:
+        raise CradleInputError("workers", f"must be >= 1, got {workers!r}")
+    if chunk is None:
+        chunk = min(DEFAULT_CHUNK, -(-st.size * pg.size // workers))
+    if int(chunk) < 1:
+        raise CradleInputError("chunk", f"must be a positive number of lanes, got {chunk!r}")
+    p12, p23 = build_pairs(case, model, x_f23=x_f23)
+    v_all = np.repeat(st * p12.stokes_velocity, pg.size)
+    p_all = np.tile(pg, st.size)
+    criteria_for(p12, model, pg)  # validates the whole p_gt axis before any work starts
+    n = v_all.size
+    bounds = [(i, min(i + int(chunk), n)) for i in range(0, n, int(chunk))]
+    jobs = [(p12, p23, model, v_all[a:b], p_all[a:b], case.particle_masses, max_collisions) for a, b in bounds]
+    workers = min(workers, len(jobs))
+    t0 = time.perf_counter()
+    if workers == 1:
+        parts = [_series_chunk(j) for j in jobs]
+    else:
+        ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            parts = list(pool.map(_series_chunk, jobs))
+    elapsed = time.perf_counter() - t0
+    shape = (st.size, pg.size)
+    cols = [np.concatenate([p[k] for p in parts]).reshape(shape) for k in range(6)]
+    outcome, e12, e23, ncoll, capped, status = cols
+    messages = []
+    if capped.any():
+        messages.append(f"{int(capped.sum())} point(s) reached max_collisions={max_collisions}: outcome is the state at the cap")
+    if (status != 0).any():
+        messages.append(f"{int((status != 0).sum())} point(s) with solver status != ok")
+    return RegimeMap(
+        case=case.name, model=model.name, stokes=st, p_gt=pg,
+        x_f23=p23.film.x_f, outcome=outcome, e_w12=e12, e_w23=e23, n_collisions=ncoll,
+        capped=capped, solver_status=status, elapsed_s=elapsed, workers=workers, messages=messages,
+    )
+
+
+# ---------------------------------------------------------------------------- critical-St tracer
+
+
+def _row_groups(case: ThreeBodyCase, model: Model, x_f23_rows: np.ndarray):
+    """Distinct x_f,2-3 values -> their pairs, and each row's group index."""
+    keys, inverse = np.unique(x_f23_rows, return_inverse=True)
+    pairs = [build_pairs(case, model, x_f23=None if math.isnan(x) else float(x)) for x in keys]
+    return pairs, inverse.reshape(-1)
+
+
+def trace_critical_stokes(
+    case: ThreeBodyCase,
+    model: Model | str = "current",
+    p_gt=P_GT_DEFAULT,
+    x_f23=None,
+    st_range: tuple[float, float] = (1e-2, 1e3),
+    n_grid: int = 400,
+    rtol: float = 1e-10,
+    maxiter: int = 200,
+) -> dict[str, np.ndarray]:
+    """St_c,1-2 and St_c,2-3 for every row of (p_gt, x_f23), broadcast together.
+
+    Same definition, grid and bisection as :func:`cradle.critical.critical_stokes`
+    (NaN where the pair stays agglomerated over ``st_range``; ``st_range[0]`` where
+    it is already separated there). Returns ``{'st_c12', 'st_c23', 'p_gt', 'x_f23'}``
+    as 1-D arrays over rows, ``x_f23`` NaN meaning the model's default film.
+    """
+    model = get_model(model) if isinstance(model, str) else model
+    if not (0 < st_range[0] < st_range[1] and math.isfinite(st_range[1])):
+        raise CradleInputError("st_range", f"need 0 < st_min < st_max, got {st_range!r}")
+    if int(n_grid) < 2:
+        raise CradleInputError("n_grid", f"must be >= 2, got {n_grid!r}")
+    if not 0 < rtol < 1:
+        raise CradleInputError("rtol", f"must lie in (0, 1), got {rtol!r}")
+    xf = np.nan if x_f23 is None else x_f23
+    p_rows, xf_rows = np.broadcast_arrays(np.atleast_1d(np.asarray(p_gt, float)), np.atleast_1d(np.asarray(xf, float)))
+    p_rows, xf_rows = p_rows.ravel().copy(), xf_rows.ravel().copy()
+    criteria_for(build_pairs(case, model)[0], model, p_rows)  # validates every p_gt before any work starts
+    n_rows = p_rows.size
+    pairs, group = _row_groups(case, model, xf_rows)
+    K = pairs[0][0].stokes_velocity  # the 1-2 pair (and St) does not depend on x_f,2-3
+    masses = case.particle_masses
+
+    def outcome(st, rows):
+        """Outcome code at St ``st`` on rows ``rows`` (one series call per x_f,2-3 group)."""
+        out = np.empty(st.size, np.int8)
+        g = group[rows]
+        for k, (p12, p23) in enumerate(pairs):
+            sel = np.flatnonzero(g == k)
+            if sel.size:
+                out[sel] = series(p12, p23, model, st[sel] * K, p_gt=p_rows[rows[sel]], masses=masses).outcome
+        return out
+
+    grid = np.geomspace(st_range[0], st_range[1], int(n_grid))
+    codes = outcome(np.tile(grid, n_rows), np.repeat(np.arange(n_rows), grid.size)).reshape(n_rows, grid.size)
+    result = {}
+    # Brackets of both pairs bisected together: bracket b belongs to row rows_b and pair pair_b.
+    b_rows, b_pair, b_lo, b_hi = [], [], [], []
+    for pi, name in enumerate(("12", "23")):
+        agg = (codes <= 1) if name == "12" else ((codes == 0) | (codes == 2))
+        sep = ~agg
+        has = sep.any(axis=1)
+        k = np.argmax(sep, axis=1)
+        st_c = np.full(n_rows, np.nan)
+        st_c[has & (k == 0)] = grid[0]
+        inner = np.flatnonzero(has & (k > 0))
+        b_rows.append(inner)
+        b_pair.append(np.full(inner.size, pi))
+        b_lo.append(grid[k[inner] - 1])
+        b_hi.append(grid[k[inner]])
+        result[f"st_c{name}"] = st_c
+    rows_b = np.concatenate(b_rows)
+    pair_b = np.concatenate(b_pair)
+    lo = np.concatenate(b_lo)
+    hi = np.concatenate(b_hi)
+    for _ in range(int(maxiter)):
+        idx = np.flatnonzero(hi - lo > rtol * hi)
+        if idx.size == 0:
+            break
+        mid = np.sqrt(lo[idx] * hi[idx])  # geometric midpoint, as critical_stokes
+        oc = outcome(mid, rows_b[idx])
+        agg = np.where(pair_b[idx] == 0, oc <= 1, (oc == 0) | (oc == 2))
+        lo[idx[agg]] = mid[agg]
+        hi[idx[~agg]] = mid[~agg]
+    else:
+        if np.any(hi - lo > rtol * hi):
+            raise RuntimeError(f"critical-St tracer did not reach rtol={rtol} in {maxiter} bisection steps")
+    for pi, name in enumerate(("12", "23")):
+        sel = pair_b == pi
+        result[f"st_c{name}"][rows_b[sel]] = hi[sel]
+    result["p_gt"] = p_rows
+    result["x_f23"] = xf_rows
+    return result
+
+
+__all__ = ["RegimeMap", "regime_map", "trace_critical_stokes", "available_cores", "DEFAULT_CHUNK"]

@@ -1,0 +1,554 @@
+"""Speed against accuracy: the work-precision study and run-time checks of time integrators.
+
+The closed form (exact in the gap variable, root finding to ~1e-13) is the
+reference. Every ``solve_ivp`` method is run over a tolerance sweep on two-body
+collisions of both films (1-2 and 2-3) of Table 2 cases, at Stokes numbers far
+from and close to each pair's critical St (agglomerating and rebounding), and on
+the three-body series. Error: |e_w(ode) - e_w(closed form)| (and the relative
+error of the rebound gap); cost: the minimum wall time of several warm runs,
+and the number of right-hand-side evaluations.
+
+Time integration of eqs 2-3 can go wrong in ways that return a plausible
+number; :func:`diagnose_ode` turns each into a status (and a logged warning):
+
+``time_limit`` / ``solver_failed`` / ``not_converged``
+    from the solver itself (an explicit method that never gets below the
+    agglomeration threshold grinds on to ``t_max``; a slow separation near
+    St_c that needs longer than ``t_max``).
+``misclassified``
+    agglomerated where the closed form separates, or the reverse.
+``event_missed``
+    the rebound began on another criterion than the closed form's: the
+    integrator stepped over the short interval in which a non-monotone
+    criterion (the glass-transition gap, which rises then falls along the
+    approach) held, and found a later one.
+``marginal`` (a flag, not a status; needs no reference)
+    the agglomerate/separate decision is closer to the boundary than the
+    integrator's error can resolve: |e_w| of a separating pair, or the speed
+    the pair lacked to reach x_f (or a constant-gap criterion on the approach),
+    is below ``MARGIN_FACTOR * max(rtol, v_threshold)``. Inside this band of St
+    around each critical value the outcome of a time integrator at that
+    tolerance cannot be trusted.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import __version__
+from .constants import P_GT_DEFAULT
+from .critical import critical_stokes, refine_brackets
+from .errors import CradleInputError
+from .lubrication import layer_integral
+from .models import Model, build_pairs, criteria_for, get_model
+from .params import OUTCOME_NAMES, Pair
+from .threebody import series
+from .twobody import CRITERION_CODE, ODE_METHODS, STATUS_CODE, STATUS_NAMES, ODEOptions, TwoBodyResult, solve_pair
+
+log = logging.getLogger("cradle.workprecision")
+
+#: Status of one time-integrated run, as stored in the work-precision dataset.
+RUN_STATUS_NAMES = STATUS_NAMES + ("misclassified", "event_missed", "exception")
+RUN_STATUS_CODE = {n: i for i, n in enumerate(RUN_STATUS_NAMES)}
+
+#: A decision margin below MARGIN_FACTOR * max(rtol, v_threshold) is flagged marginal.
+#: Measured e_w errors of all six methods stay below ~15 rtol over the study.
+MARGIN_FACTOR = 100.0
+
+#: Tolerances of the full study (the default workflow run takes a subset).
+RTOLS_FULL = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+
+
+# ---------------------------------------------------------------------------- run-time checks
+
+
+def decision_margin(pair: Pair, criteria, res: TwoBodyResult, options: ODEOptions) -> np.ndarray:
+    """Signed distance of each ODE decision from the agglomerate/separate boundary, in units of v0.
+
+    Separated: e_w (> 0). Agglomerated on the rebound at gap X moving apart at
+    v_threshold: the speed it lacked to reach x_f, I(X, x_f)/St - v_threshold
+    (the exact speed-gap relation of eq 4's force, physics-notes section 1).
+    Agglomerated on the approach: the speed it lacked to reach the nearest
+    constant-gap criterion (x_b, x_r of eq 12) below X, or +inf if none.
+    NaN where the run ended on the time limit or failed.
+    """
+    film = pair.film
+    st = res.stokes
+    vt = options.v_threshold
+    out = np.full(st.size, np.nan)
+    ok = res.status == STATUS_CODE["ok"]
+    sep = ok & ~res.agglomerated
+    out[sep] = res.e_w[sep]
+    reb = ok & res.agglomerated & (res.phase == 2)
+    if np.any(reb):
+        X = np.minimum(res.final_gap[reb], film.x_f)
+        out[reb] = layer_integral(X, film.x_f, film.x_max) / st[reb] - vt
+    app = ok & res.agglomerated & (res.phase == 1)
+    if np.any(app):
+        X = res.final_gap[app]
+        gaps = []
+        if criteria.x_b is not None:
+            gaps.append(np.full(X.size, criteria.x_b))
+        if criteria.xr_mode == "initial":
+            gaps.append((criteria.xr_coefficient * res.v0[app]) ** 0.4)
+        m = np.full(X.size, np.inf)
+        for g in gaps:
+            below = g < X
+            m = np.where(below, np.minimum(m, layer_integral(np.where(below, g, X), X, film.x_max) / st[app] - vt), m)
+        out[app] = m
+    return out
+
+
+@dataclass
+class Diagnosis:
+    """Per-lane verdict on a batch of ODE collisions."""
+
+    status: np.ndarray  # int8 into RUN_STATUS_NAMES
+    marginal: np.ndarray  # bool: decision within the integrator's error of the boundary
+    margin: np.ndarray  # signed decision margin, units of v0 (see decision_margin)
+    messages: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> np.ndarray:
+        return self.status != RUN_STATUS_CODE["ok"]
+
+
+def diagnose_ode(
+    pair: Pair, criteria, res: TwoBodyResult, options: ODEOptions, reference: TwoBodyResult | None = None,
+    where: str = "",
+) -> Diagnosis:
+    """Check ODE collisions ``res``; log a warning for every lane that failed or is marginal.
+
+    ``reference``: closed-form results for the same lanes (computed here when
+    omitted: microseconds per lane).
+    """
+    if reference is None:
+        reference = solve_pair(pair, criteria, res.v0, solver="closed_form")
+    status = res.status.astype(np.int8).copy()
+    ok = status == STATUS_CODE["ok"]
+    mis = ok & (res.agglomerated != reference.agglomerated)
+    status[mis] = RUN_STATUS_CODE["misclassified"]
+    ev = ok & ~mis & (res.criterion != reference.criterion)
+    status[ev] = RUN_STATUS_CODE["event_missed"]
+    margin = decision_margin(pair, criteria, res, options)
+    band = MARGIN_FACTOR * max(options.rtol, options.v_threshold)
+    marginal = np.isfinite(margin) & (np.abs(margin) < band)
+    msgs = []
+    tag = f"{where}: " if where else ""
+    for i in np.flatnonzero((status != 0) | marginal):
+        what = RUN_STATUS_NAMES[status[i]] if status[i] else "marginal"
+        extra = f" (decision margin {margin[i]:.2e} v0 < {band:.1e})" if marginal[i] else ""
+        msg = (f"{tag}{res.solver} rtol={options.rtol:g} St={res.stokes[i]:.8g}: {what}{extra}; "
+               f"ode e_w={res.e_w[i]:.6g} crit={res.criterion[i]}, closed form e_w={reference.e_w[i]:.6g} "
+               f"crit={reference.criterion[i]}")
+        msgs.append(msg)
+        log.warning(msg)
+    return Diagnosis(status=status, marginal=marginal, margin=margin, messages=msgs)
+
+
+def checked_ode(pair: Pair, criteria, v0, options: ODEOptions, where: str = "") -> tuple[TwoBodyResult, Diagnosis]:
+    """``solve_pair(..., solver='ode')`` followed by :func:`diagnose_ode`."""
+    res = solve_pair(pair, criteria, v0, solver="ode", options=options)
+    return res, diagnose_ode(pair, criteria, res, options, where=where)
+
+
+def pair_critical_stokes(pair: Pair, criteria, st_range=(1e-2, 1e3), n_grid: int = 400, rtol: float = 1e-12) -> float:
+    """Two-body critical St of ``pair`` (closed form): first St at which it separates; NaN if none."""
+    K = pair.stokes_velocity
+
+    def agg(st):
+        return solve_pair(pair, criteria, np.asarray(st) * K, final_gap=False).agglomerated.astype(np.int8)
+
+    grid = np.geomspace(*st_range, n_grid)
+    first = np.flatnonzero(agg(grid) == 0)
+    if first.size == 0:
+        return math.nan
+    k = first[0]
+    if k == 0:
+        return float(grid[0])
+    _, hi, _ = refine_brackets(agg, grid[k - 1 : k], grid[k : k + 1], np.array([1]), rtol=rtol)
+    return float(hi[0])
+
+
+def misclassification_band(
+    pair: Pair, criteria, st_c: float, options: ODEOptions, eps=None
+) -> dict[str, np.ndarray]:
+    """ODE vs closed form at St = St_c (1 + eps) for each relative offset in ``eps``.
+
+    Returns eps, misclassified (bool: agglomeration decision differs from the
+    closed form), status and marginal per offset.
+    """
+    eps = np.asarray([-1e-2, -1e-3, -1e-4, -1e-5, -1e-6, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2] if eps is None else eps)
+    v0 = st_c * (1.0 + eps) * pair.stokes_velocity
+    res = solve_pair(pair, criteria, v0, solver="ode", options=options)
+    ref = solve_pair(pair, criteria, v0)
+    d = diagnose_ode(pair, criteria, res, options, reference=ref, where="band")
+    wrong = res.agglomerated != ref.agglomerated
+    return {"eps": eps, "misclassified": wrong, "status": d.status, "marginal": d.marginal, "margin": d.margin}
+
+
+# ---------------------------------------------------------------------------- timing
+
+
+def time_call(fn, repeats: int = 3, budget_s: float = 0.2):
+    """(result, min wall time, timed runs): one untimed warm-up, then up to
+    ``repeats`` timed runs while their total stays under ``budget_s`` (at least one)."""
+    result = fn()
+    times = []
+    while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return result, min(times), len(times)
+
+
+# ---------------------------------------------------------------------------- the study
+
+
+@dataclass(frozen=True)
+class WorkPrecisionSpec:
+    """What the study runs. St of two-body problems: ``stokes_factors`` times each pair's St_c;
+    of three-body problems: ``three_body_factors`` times the case's St_c,2-3 and St_c,1-2 (see
+    :func:`_three_body_stokes`)."""
+
+    cases: tuple[str, ...] = ("lmu_cs_tn", "hmu_cs_tk")
+    model: str = "current"
+    p_gt: float = P_GT_DEFAULT
+    stokes_factors: tuple[float, ...] = (0.3, 0.999, 1.001, 3.0)
+    three_body_cases: tuple[str, ...] = ("lmu_cs_tn",)
+    three_body_stokes: tuple[str, ...] = ("below", "between", "above")
+    methods: tuple[str, ...] = ODE_METHODS
+    rtols: tuple[float, ...] = (1e-3, 1e-5, 1e-8)
+    repeats: int = 3
+    budget_s: float = 0.2
+    v_threshold: float = ODEOptions.v_threshold
+    t_max: float = ODEOptions.t_max
+
+    def __post_init__(self) -> None:
+        for m in self.methods:
+            if m not in ODE_METHODS:
+                raise CradleInputError("methods", f"unknown solve_ivp method {m!r}; allowed: {', '.join(ODE_METHODS)}")
+        for r in self.rtols:
+            if not 0 < r < 1:
+                raise CradleInputError("rtols", f"each rtol must lie in (0, 1), got {r!r}")
+        for f in self.stokes_factors:
+            if not f > 0:
+                raise CradleInputError("stokes_factors", f"must be positive, got {f!r}")
+        for s in self.three_body_stokes:
+            if s not in THREE_BODY_POINTS:
+                raise CradleInputError("three_body_stokes", f"unknown point {s!r}; allowed: {', '.join(THREE_BODY_POINTS)}")
+        if int(self.repeats) < 1:
+            raise CradleInputError("repeats", f"must be >= 1, got {self.repeats!r}")
+        if not self.methods or not self.rtols:
+            raise CradleInputError("methods", "the study needs at least one method and one rtol")
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> "WorkPrecisionSpec":
+        """From a config mapping (keys as the field names; unknown keys are an error)."""
+        allowed = set(cls.__dataclass_fields__)
+        for k in cfg:
+            if k not in allowed:
+                raise CradleInputError(f"work_precision.{k}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
+        kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in cfg.items()}
+        if "p_gt" in kw:
+            kw["p_gt"] = float(kw["p_gt"])
+        if "rtols" in kw:
+            kw["rtols"] = tuple(float(r) for r in kw["rtols"])
+        return cls(**kw)
+
+
+#: Named three-body St points relative to the case's critical St (s_lo = min, s_hi = max of the two).
+THREE_BODY_POINTS = {
+    "below": lambda lo, hi: 0.5 * lo,  # fully agglomerated
+    "near_low": lambda lo, hi: lo * 1.001,  # just above the first departure
+    "between": lambda lo, hi: math.sqrt(lo * hi),  # one pair separated, one agglomerated
+    "near_high": lambda lo, hi: hi * 1.001,
+    "above": lambda lo, hi: 2.0 * hi,  # fully separated (if both pairs separate)
+}
+
+
+def _three_body_stokes(case, model, p_gt, names):
+    c = critical_stokes(case, model, p_gt)
+    vals = [v for v in (c["st_c12"], c["st_c23"]) if np.isfinite(v)]
+    if not vals:
+        return []
+    lo, hi = min(vals), max(vals)
+    return [(n, THREE_BODY_POINTS[n](lo, hi)) for n in names]
+
+
+def run_work_precision(spec: WorkPrecisionSpec, library=None, progress=None):
+    """Run the study; returns an xarray Dataset with dims (problem, method, rtol)."""
+    import xarray as xr
+
+    from .params import load_library
+
+    lib = library or load_library()
+    model = get_model(spec.model)
+    problems = []  # dicts: kind, case, pair, stokes, label, callables
+    for cname in spec.cases:
+        case = lib.case(cname)
+        p12, p23 = build_pairs(case, model)
+        for pname, pair in (("12", p12), ("23", p23)):
+            crit = criteria_for(pair, model, spec.p_gt)
+            st_c = pair_critical_stokes(pair, crit)
+            if not np.isfinite(st_c):
+                log.warning("%s pair %s: no critical St in range; skipped", cname, pname)
+                continue
+            for f in spec.stokes_factors:
+                problems.append(dict(kind=f"two_body_{pname}", case=cname, pair=pair, crit=crit,
+                                     stokes=f * st_c, factor=f, st_c=st_c))
+    for cname in spec.three_body_cases:
+        case = lib.case(cname)
+        p12, p23 = build_pairs(case, model)
+        for name, st in _three_body_stokes(case, model, spec.p_gt, spec.three_body_stokes):
+            problems.append(dict(kind="three_body", case=cname, pairs=(p12, p23), masses=case.particle_masses,
+                                 stokes=st, point=name, st_c=math.nan, factor=math.nan))
+    n_p, n_m, n_r = len(problems), len(spec.methods), len(spec.rtols)
+    shape = (n_p, n_m, n_r)
+    err_ew = np.full(shape, np.nan)
+    err_gap = np.full(shape, np.nan)
+    wall = np.full(shape, np.nan)
+    nfev = np.zeros(shape, np.int64)
+    status = np.zeros(shape, np.int8)
+    marginal = np.zeros(shape, np.int8)
+    n_timed = np.zeros(shape, np.int16)
+    ref_ew = np.full(n_p, np.nan)
+    ref_ew23 = np.full(n_p, np.nan)
+    ref_code = np.zeros(n_p, np.int8)
+    cf_single = np.full(n_p, np.nan)
+    cf_lane = np.full(n_p, np.nan)
+    cf_iters = np.zeros(n_p, np.int64)
+    messages: list[str] = []
+    for ip, pb in enumerate(problems):
+        if pb["kind"] == "three_body":
+            p12, p23 = pb["pairs"]
+            v0 = np.array([pb["stokes"] * p12.stokes_velocity])
+
+            def run(solver, opt=None, v=v0, p12=p12, p23=p23, masses=pb["masses"]):
+                return series(p12, p23, model, v, p_gt=spec.p_gt, solver=solver, options=opt, masses=masses)
+
+            ref, cf_single[ip], _ = time_call(lambda: run("closed_form"), spec.repeats, spec.budget_s)
+            vb = np.full(10_000, v0[0])
+            _, t_b, _ = time_call(lambda: run("closed_form", v=vb), 1, 0.0)
+            cf_lane[ip] = t_b / vb.size
+            ref_ew[ip], ref_ew23[ip], ref_code[ip] = ref.e_w12[0], ref.e_w23[0], ref.outcome[0]
+            cf_iters[ip] = ref.nfev[0]
+            for im, meth in enumerate(spec.methods):
+                for ir, rtol in enumerate(spec.rtols):
+                    opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
+                    try:
+                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(lambda: run("ode", opt), spec.repeats, spec.budget_s)
+                    except Exception as exc:  # noqa: BLE001 (a failing method is a result of the study)
+                        status[ip, im, ir] = RUN_STATUS_CODE["exception"]
+                        messages.append(f"{pb['case']} three-body St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
+                        log.warning(messages[-1])
+                        continue
+                    nfev[ip, im, ir] = res.nfev[0]
+                    err_ew[ip, im, ir] = max(abs(res.e_w12[0] - ref.e_w12[0]), abs(res.e_w23[0] - ref.e_w23[0]))
+                    s = int(res.solver_status[0])
+                    if s == 0 and res.capped[0]:
+                        s = RUN_STATUS_CODE["not_converged"]
+                    if s == 0 and res.outcome[0] != ref.outcome[0]:
+                        s = RUN_STATUS_CODE["misclassified"]
+                    status[ip, im, ir] = s
+                    if s:
+                        msg = (f"{pb['case']} three-body St={pb['stokes']:.8g} {meth} rtol={rtol:g}: "
+                               f"{RUN_STATUS_NAMES[s]}; ode outcome {OUTCOME_NAMES[res.outcome[0]]}, closed form "
+                               f"{OUTCOME_NAMES[ref.outcome[0]]}" + (f"; {res.messages[0]}" if res.messages else ""))
+                        messages.append(msg)
+                        log.warning(msg)
+        else:
+            pair, crit = pb["pair"], pb["crit"]
+            v0 = np.array([pb["stokes"] * pair.stokes_velocity])
+            ref, cf_single[ip], _ = time_call(lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s)
+            vb = np.full(10_000, v0[0])
+            _, t_b, _ = time_call(lambda: solve_pair(pair, crit, vb), 1, 0.0)
+            cf_lane[ip] = t_b / vb.size
+            ref_ew[ip], ref_code[ip] = ref.e_w[0], int(ref.agglomerated[0])
+            cf_iters[ip] = ref.nfev[0]
+            for im, meth in enumerate(spec.methods):
+                for ir, rtol in enumerate(spec.rtols):
+                    opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
+                    try:
+                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
+                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), spec.repeats, spec.budget_s)
+                    except Exception as exc:  # noqa: BLE001
+                        status[ip, im, ir] = RUN_STATUS_CODE["exception"]
+                        messages.append(f"{pb['case']} pair {pb['kind'][-2:]} St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
+                        log.warning(messages[-1])
+                        continue
+                    where = f"{pb['case']} pair {pb['kind'][-2:]}"
+                    d = diagnose_ode(pair, crit, res, opt, reference=ref, where=where)
+                    messages.extend(d.messages)
+                    nfev[ip, im, ir] = res.nfev[0]
+                    err_ew[ip, im, ir] = abs(res.e_w[0] - ref.e_w[0])
+                    if np.isfinite(ref.rebound_gap[0]) and np.isfinite(res.rebound_gap[0]):
+                        err_gap[ip, im, ir] = abs(res.rebound_gap[0] / ref.rebound_gap[0] - 1.0)
+                    status[ip, im, ir] = d.status[0]
+                    marginal[ip, im, ir] = d.marginal[0]
+        if progress:
+            progress(ip + 1, n_p)
+    kinds = [pb["kind"] for pb in problems]
+    run_flags = {"flag_values": np.arange(len(RUN_STATUS_NAMES), dtype=np.int8), "flag_meanings": " ".join(RUN_STATUS_NAMES)}
+    dims = ("problem", "method", "rtol")
+    ds = xr.Dataset(
+        {
+            "error_e_w": (dims, err_ew, {"units": "1", "long_name": "|e_w(ode) - e_w(closed form)| (three-body: max over both pairs)"}),
+            "error_rebound_gap": (dims, err_gap, {"units": "1", "long_name": "relative error of the gap at which rebound began"}),
+            "wall_time": (dims, wall, {"units": "s", "long_name": "minimum wall time of the timed warm runs"}),
+            "nfev": (dims, nfev, {"units": "1", "long_name": "right-hand-side evaluations"}),
+            "status": (dims, status, dict(run_flags, long_name="run status (failures are not ok)")),
+            "marginal": (dims, marginal, {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "resolved marginal",
+                                          "long_name": "agglomerate/separate decision within the integrator's error of the boundary"}),
+            "n_timed_runs": (dims, n_timed, {"units": "1", "long_name": "timed warm runs (after one untimed warm-up)"}),
+            "reference_e_w": (("problem",), ref_ew, {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"}),
+            "reference_e_w23": (("problem",), ref_ew23, {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"}),
+            "reference_code": (("problem",), ref_code, {"units": "1", "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)"}),
+            "closed_form_time_single": (("problem",), cf_single, {"units": "s", "long_name": "closed form, one collision per call (min of warm runs)"}),
+            "closed_form_time_per_lane": (("problem",), cf_lane, {"units": "s", "long_name": "closed form, vectorised over 10000 lanes, per lane"}),
+            "closed_form_iterations": (("problem",), cf_iters, {"units": "1", "long_name": "Newton iterations of the closed form (slowest root)"}),
+        },
+        coords={
+            "problem": ("problem", np.arange(n_p), {"long_name": "problem index"}),
+            "method": ("method", list(spec.methods), {"long_name": "scipy.integrate.solve_ivp method"}),
+            "rtol": ("rtol", np.asarray(spec.rtols, float), {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"}),
+            "kind": ("problem", kinds, {"long_name": "two_body_12, two_body_23 or three_body"}),
+            "case": ("problem", [pb["case"] for pb in problems], {"long_name": "Table 2 case"}),
+            "stokes": ("problem", np.array([pb["stokes"] for pb in problems]), {"units": "1", "long_name": "Stokes number of the colliding pair (three-body: of pair 1-2, eq 1)"}),
+            "stokes_critical": ("problem", np.array([pb["st_c"] for pb in problems]), {"units": "1", "long_name": "two-body critical St of the pair (closed form)"}),
+            "stokes_factor": ("problem", np.array([pb["factor"] for pb in problems]), {"units": "1", "long_name": "St / St_c of the pair"}),
+        },
+        attrs={
+            "Conventions": "CF-1.8",
+            "title": "work-precision study: closed form against solve_ivp time integrators",
+            "source": f"cradle {__version__}, study work_precision",
+            "history": "cradle.workprecision.run_work_precision",
+            "model": model.name,
+            "reference_solver": "closed_form",
+            "p_gt_Pa": float(spec.p_gt),
+            "v_threshold": float(spec.v_threshold),
+            "t_max": float(spec.t_max),
+            "repeats": int(spec.repeats),
+            "margin_factor": MARGIN_FACTOR,
+            "n_failed_runs": int((status != 0).sum()),
+            "messages": "\n".join(messages[:200]),
+        },
+    )
+    return ds
+
+
+# ---------------------------------------------------------------------------- summary and figure
+
+
+def summarise(ds, kinds=("two_body_12", "two_body_23")):
+    """Per (method, rtol) over the problems of ``kinds``: worst error, mean time and nfev per
+    collision, and the number of failed runs. Returns a dict of 2-D arrays (method, rtol)."""
+    sel = np.isin(ds["kind"].values, list(kinds))
+    err = ds["error_e_w"].values[sel]
+    st = ds["status"].values[sel]
+    ok = st == 0
+    worst = np.where(ok, err, -np.inf).max(axis=0)
+    worst_all = np.nanmax(np.where(np.isfinite(err), err, -np.inf), axis=0)
+    return {
+        "error": np.where(np.isfinite(worst), worst, np.nan),
+        "error_including_failures": np.where(np.isfinite(worst_all), worst_all, np.nan),
+        "time": np.nanmean(ds["wall_time"].values[sel], axis=0),
+        "nfev": ds["nfev"].values[sel].mean(axis=0),
+        "n_failed": (~ok).sum(axis=0),
+        "n_problems": int(sel.sum()),
+    }
+
+
+def best_ode(ds, target: float = 1e-6, kinds=("two_body_12", "two_body_23")):
+    """The fastest (method, rtol) with no failures and worst e_w error <= ``target``.
+
+    Returns (method, rtol, mean time per collision in s, worst error) or None.
+    """
+    s = summarise(ds, kinds)
+    good = (s["n_failed"] == 0) & (s["error"] <= target)
+    if not np.any(good):
+        return None
+    t = np.where(good, s["time"], np.inf)
+    im, ir = np.unravel_index(np.argmin(t), t.shape)
+    return str(ds.method.values[im]), float(ds.rtol.values[ir]), float(t[im, ir]), float(s["error"][im, ir])
+
+
+#: Errors below this are drawn at this floor, the bottom of the plot (a run can agree
+#: exactly: e_w = 0 for both when both agglomerate), so that no point leaves the axes.
+ERROR_FLOOR = 2e-13
+
+
+def plot_work_precision(ds):
+    """Two panels: worst e_w error against mean wall time and against nfev per collision.
+
+    Solid lines: two-body collisions (both films); dashed: three-body series.
+    A red-edged X marks a (method, rtol) point at which at least one run failed
+    (solver status, time limit, misclassified outcome or missed event); it is drawn
+    at the worst error including the failed runs, or on the 'failed' band at the top
+    when the failed runs have no error to show.
+    """
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12.5, 5.2), constrained_layout=True)
+    colors = plt.get_cmap("tab10")
+    fail_y = 3.0
+    groups = [(("two_body_12", "two_body_23"), "-", "o", "two-body"), (("three_body",), "--", "s", "three-body")]
+    for ax, xkey, xlabel in ((axes[0], "time", "mean wall time per problem / s (two-body: one collision; three-body: one series)"),
+                             (axes[1], "nfev", "function evaluations per problem")):
+        for kinds, ls, mk, glabel in groups:
+            if not np.isin(ds["kind"].values, list(kinds)).any():
+                continue
+            s = summarise(ds, kinds)
+            for im, meth in enumerate(ds.method.values):
+                x = s[xkey][im]
+                y = np.clip(s["error"][im], ERROR_FLOOR, None)
+                ax.plot(x, y, ls=ls, marker=mk, ms=5, color=colors(im), label=f"{meth} ({glabel})")
+                bad = s["n_failed"][im] > 0
+                if np.any(bad):
+                    yb = np.where(np.isfinite(s["error_including_failures"][im]),
+                                  np.clip(s["error_including_failures"][im], ERROR_FLOOR, None), fail_y)
+                    ax.scatter(x[bad], yb[bad], marker="X", s=90, facecolor=colors(im), edgecolor="red",
+                               linewidths=1.5, zorder=5)
+                    for xi, yi, nf in zip(x[bad], yb[bad], s["n_failed"][im][bad]):
+                        ax.annotate(f"{nf}/{s['n_problems']}", (xi, yi), textcoords="offset points",
+                                    xytext=(4, 4), fontsize=7, color="red")
+        if xkey == "time":
+            two = np.isin(ds["kind"].values, ["two_body_12", "two_body_23"])
+            t_lane = float(np.nanmean(ds["closed_form_time_per_lane"].values[two]))
+            t_one = float(np.nanmean(ds["closed_form_time_single"].values[two]))
+            ax.axvline(t_lane, color="k", lw=1.2, ls=":")
+            ax.axvline(t_one, color="k", lw=1.2, ls="-.")
+            ax.text(t_lane, 3 * ERROR_FLOOR, " closed form\n (reference)\n vectorised,\n per lane", fontsize=7, va="bottom")
+            ax.text(t_one, 3 * ERROR_FLOOR, " closed form,\n one call\n per collision", fontsize=7, va="bottom")
+        ax.axhline(fail_y, color="red", lw=0.8, alpha=0.5)
+        ax.text(ax.get_xlim()[0] if xkey == "nfev" else 1e-7, fail_y * 1.3, "failed (no error to show)", fontsize=7, color="red")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylim(ERROR_FLOOR / 2, 30)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("worst |e_w(ode) - e_w(closed form)| / 1")
+        ax.grid(True, which="major", alpha=0.3)
+    axes[0].set_xlim(left=3e-7)
+    cases = ", ".join(sorted(set(ds["case"].values.tolist())))
+    rt = ", ".join(f"{r:g}" for r in ds.rtol.values)
+    fig.suptitle(
+        f"Work-precision: solve_ivp against the closed form (reference), model {ds.attrs['model']}, "
+        f"p_gt = {ds.attrs['p_gt_Pa']:.3g} Pa\ncases {cases}; rtol {rt} (points left to right: looser to tighter); "
+        f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)",
+        fontsize=9,
+    )
+    handles, labels = axes[1].get_legend_handles_labels()
+    axes[1].legend(handles, labels, fontsize=7, ncol=2, loc="upper right")
+    return fig
+
+
+__all__ = [
+    "RUN_STATUS_NAMES", "RUN_STATUS_CODE", "MARGIN_FACTOR", "RTOLS_FULL", "WorkPrecisionSpec",
+    "Diagnosis", "decision_margin", "diagnose_ode", "checked_ode", "pair_critical_stokes",
+    "misclassification_band", "time_call", "run_work_precision", "summarise", "best_ode", "plot_work_precision",
+]
