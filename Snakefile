@@ -29,6 +29,7 @@ configfile: "config/config.yaml"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/sweeps.smk"
 # ---- further rules files: one include line each, below this line ----
+include: "workflow/rules/figures.smk"
 include: "workflow/rules/uncertainty.smk"
 # ---- end of includes ----
 

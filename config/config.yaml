@@ -32,6 +32,66 @@ studies:
     velocity_blocks: 1
     table: true
 
+  # ---- Figures 5, 8, 10-12 (figures engineer): every three-body case under the current
+  # model, the no-bridge variant (Figure 5 thin lines) and modified DRG (Figure 8 thin
+  # lines). Linear grid: the e_w figures have linear St axes; 0.01-5.5 m/s is St up to
+  # about 20 at 12000 cP and 47 at 5120 cP (figures clip at figures.st_max).
+  fig_threebody:
+    description: Figures 5, 8, 10-12, all eight cases, current / no-bridge / modified DRG, p_gt = 5.5e8 Pa
+    cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
+    models: [current, no-bridge, drg2002]
+    p_gt: [5.5e+8]
+    velocity: {min: 0.01, max: 5.5, count: 400, spacing: linear}
+    velocity_blocks: 1
+  # Figure 7: the two wetted two-body cases, modified DRG and current (closed form).
+  fig07:
+    description: Figure 7, two-body cases, modified DRG and current model, p_gt = 5.5e8 Pa
+    cases: [tb_hmu_ss, tb_lmu_cs]
+    models: [drg2002, current]
+    p_gt: [5.5e+8]
+    velocity: {min: 0.005, max: 8.0, count: 400, spacing: linear}
+    velocity_blocks: 1
+  # Figure 7, KD (2006) curves: the formal EHD solver costs seconds per speed, so six
+  # speeds per case (St 2.5-30: K = 0.265 m/s for tb_hmu_ss, 0.116 m/s for tb_lmu_cs).
+  fig07_kd_hmu:
+    description: Figure 7, KD (2006) formal EHD model, tb_hmu_ss, St 2.5-30
+    cases: [tb_hmu_ss]
+    models: [kd2006]
+    p_gt: [5.5e+8]
+    velocity: {min: 0.662, max: 7.94, count: 6, spacing: linear}
+    velocity_blocks: 1
+  fig07_kd_lmu:
+    description: Figure 7, KD (2006) formal EHD model, tb_lmu_cs, St 2.5-30
+    cases: [tb_lmu_cs]
+    models: [kd2006]
+    p_gt: [5.5e+8]
+    velocity: {min: 0.290, max: 3.475, count: 6, spacing: linear}
+    velocity_blocks: 1
+# ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
+# "Figures and reproduction report"). Validated by cradle.plotting.check_figure_config.
+figures:
+  threebody_study: fig_threebody
+  twobody_studies: [fig07, fig07_kd_hmu, fig07_kd_lmu]
+  table_study: table2
+  # Figure 8 cases, per the reading of the caption erratum in the README: (a) hmu_cs_tk,
+  # (b) lmu_cs_tn. The other reading is hmu_ss_tk / lmu_ss_tn: edit this line.
+  fig08_cases: [hmu_cs_tk, lmu_cs_tn]
+  st_max_threebody: 20     # upper St of the three-body e_w figures (dimensionless)
+  st_max_twobody: 30       # upper St of Figure 7
+  # St_c and traced outcome changes of every case and model (bracket on a log grid, bisect)
+  critical: {st_min: 0.05, st_max: 200, n_grid: 250, rtol: 1.0e-10}
+  fig06:
+    case: hmu_cs_tk
+    model: current
+    p_gt: 5.5e+8
+    x_f23_um: {min: 10, max: 10000, count: 40}   # log rows; x_0,2-3 and x_excess,2-3 rows added
+    stokes: {min: 0.1, max: 100, n_grid: 120, rtol: 1.0e-9}
+  fig09:
+    case: lmu_cs_tn
+    model: current
+    p_gt: {min: 1.0e+8, max: 2.0e+9, count: 60}  # log rows, Pa; 3e8, 4e8, 5.5e8, 7e8 rows added
+    stokes: {min: 0.1, max: 100, n_grid: 150, rtol: 1.0e-9}
+
 # ---- Uncertainty of the regime map (workflow/rules/uncertainty.smk; README "Uncertainty of
 # the regime map"). Each study: outcome sets over an input box, per case and St. Input keys
 # carry their unit (x0_23_um, p_gt_Pa, viscosity_cP, ...); a range is {lower, upper},

@@ -1,0 +1,136 @@
+# Figures 5-12, the data they need (critical Stokes numbers, traced regime boundaries),
+# the reproduction report and the captions of `snakemake --report`. Physics lives in
+# cradle.boundaries / cradle.reproduction; drawing in cradle.plotting; the scripts only adapt.
+#
+# Everything is driven by the `figures:` section of config/config.yaml, validated here at
+# parse time (before any job) by cradle.plotting.check_figure_config.
+
+from cradle.plotting import check_figure_config
+from cradle.params import build_library
+from cradle.study import load_raw_library
+
+FIGURES = f"{RESULTS}/figures"
+FIG_DATA = f"{FIGURES}/data"
+FIG_NAMES = ["fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12"]
+
+if "figures" in config:
+    try:
+        _FIG_RAW_LIB = load_raw_library(config, base_dir=".")
+        FIG_CFG = check_figure_config(
+            config["figures"], STUDIES,
+            build_library(_FIG_RAW_LIB["materials"], _FIG_RAW_LIB["oils"], _FIG_RAW_LIB["cases"]),
+        )
+    except CradleInputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+
+    def _fig_library(wildcards=None):
+        return canonical_json(_FIG_RAW_LIB)
+
+    def _fig_cfg(wildcards=None):
+        return canonical_json(FIG_CFG)
+
+    def _study_nc(name):
+        return STUDIES[name].dataset_path(RESULTS)
+
+    FIG_INPUTS = {
+        "fig05": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig06": [f"{FIG_DATA}/fig06_boundaries.nc"],
+        "fig07": [_study_nc(s) for s in FIG_CFG["twobody_studies"]] + [f"{FIG_DATA}/critical_two_body.nc"],
+        "fig08": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig09": [f"{FIG_DATA}/fig09_boundaries.nc"],
+        "fig10": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig11": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig12": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+    }
+
+    rule figure_critical:
+        output:
+            three_body=f"{FIG_DATA}/critical.nc",
+            two_body=f"{FIG_DATA}/critical_two_body.nc",
+        params:
+            library=_fig_library,
+            cfg=_fig_cfg,
+            three_body_cases=lambda w: canonical_json(list(STUDIES[FIG_CFG["threebody_study"]].cases)),
+            three_body_models=lambda w: canonical_json(list(STUDIES[FIG_CFG["threebody_study"]].models)),
+            two_body_cases=lambda w: canonical_json(
+                sorted({c for s in FIG_CFG["twobody_studies"] for c in STUDIES[s].cases})),
+            two_body_models=lambda w: canonical_json(
+                sorted({m for s in FIG_CFG["twobody_studies"] for m in STUDIES[s].models})),
+        log:
+            f"{RESULTS}/logs/figures/critical.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/figures/critical.tsv"
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        script:
+            "../scripts/fig_critical.py"
+
+    rule figure_boundaries:
+        output:
+            f"{FIG_DATA}/{{fig}}_boundaries.nc",
+        params:
+            library=_fig_library,
+            fig_cfg=lambda w: canonical_json(FIG_CFG[w.fig]),
+        log:
+            f"{RESULTS}/logs/figures/{{fig}}_boundaries.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/figures/{{fig}}_boundaries.tsv"
+        wildcard_constraints:
+            fig="fig06|fig09",
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=20,
+        script:
+            "../scripts/fig_boundaries.py"
+
+    rule figure:
+        input:
+            lambda w: FIG_INPUTS[w.fig],
+        output:
+            png=report(f"{FIGURES}/{{fig}}.png", caption="../report/{fig}.rst", category="Figures"),
+            pdf=f"{FIGURES}/{{fig}}.pdf",
+        params:
+            library=_fig_library,
+            cfg=_fig_cfg,
+        log:
+            f"{RESULTS}/logs/figures/{{fig}}.log",
+        wildcard_constraints:
+            fig="|".join(FIG_NAMES),
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        script:
+            "../scripts/fig_plot.py"
+
+    rule reproduction_report:
+        input:
+            table2_csv=f"{RESULTS}/{FIG_CFG['table_study']}.csv",
+            table2_nc=_study_nc(FIG_CFG["table_study"]),
+            threebody=_study_nc(FIG_CFG["threebody_study"]),
+            twobody=[_study_nc(s) for s in FIG_CFG["twobody_studies"]],
+            critical=f"{FIG_DATA}/critical.nc",
+            critical_two_body=f"{FIG_DATA}/critical_two_body.nc",
+            fig06=f"{FIG_DATA}/fig06_boundaries.nc",
+            fig09=f"{FIG_DATA}/fig09_boundaries.nc",
+        output:
+            report(f"{RESULTS}/reproduction.md", caption="../report/reproduction.rst", category="Reproduction"),
+        params:
+            library=_fig_library,
+            cfg=_fig_cfg,
+        log:
+            f"{RESULTS}/logs/figures/reproduction.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/figures/reproduction.tsv"
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        script:
+            "../scripts/reproduction_report.py"
+
+    DEFAULT_TARGETS += [f"{FIGURES}/{f}.{ext}" for f in FIG_NAMES for ext in ("png", "pdf")]
+    DEFAULT_TARGETS.append(f"{RESULTS}/reproduction.md")
