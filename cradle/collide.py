@@ -48,6 +48,12 @@ def collide(
     if isinstance(model, str):
         model = get_model(model)
     velocities = np.atleast_1d(np.asarray(velocities, dtype=float))
+    # --- simultaneous three-body model (cradle/simultaneous.py, issue 8) ---
+    if model.solver == "simultaneous":
+        from .simultaneous import collide_simultaneous  # noqa: PLC0415
+
+        return collide_simultaneous(case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs)
+    # --- end simultaneous ---
     if isinstance(case, ThreeBodyCase):
         solver = check_solver(model, solver)
         return three_body(case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs)

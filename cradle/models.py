@@ -114,10 +114,29 @@ MODELS: dict[str, Model] = {
         solver="ehd",
         reference="Kantak & Davis 2006, J. Fluid Mech. 509",
     ),
+    # --- simultaneous three-body model (cradle/simultaneous.py, issue 8) ---
+    "simultaneous": Model(
+        name="simultaneous",
+        description="current model's films and rebound criteria, but both films act at once on the "
+        "middle ball (simultaneous three-body lubrication, time integration with per-film events)",
+        glass_transition=True,
+        xr_mode="initial",
+        xr_prefactor=XR_PREFACTOR_EQ12,
+        roughness=True,
+        outbound_resistance=True,
+        bridge=True,
+        finite_layer=True,
+        solver="simultaneous",
+        reference="beyond the paper: its section 5 refinement (i), see cradle.simultaneous",
+    ),
+    # --- end simultaneous ---
 }
 
-#: Solvers each model may run with.
-SOLVERS_FOR = {name: (("ehd",) if m.solver == "ehd" else ("closed_form", "ode")) for name, m in MODELS.items()}
+#: Solvers each model may run with (ehd and simultaneous models run with their own solver only).
+SOLVERS_FOR = {
+    name: ((m.solver,) if m.solver in ("ehd", "simultaneous") else ("closed_form", "ode"))
+    for name, m in MODELS.items()
+}
 
 
 def get_model(name: str) -> Model:

@@ -1,0 +1,96 @@
+# The simultaneous three-body model (issue 8; cradle.simultaneous). Driven by the top-level
+# `simultaneous:` section of config/config.yaml, validated at parse time by
+# cradle.simultaneous.check_config. Named target, not a default one:
+#
+#   snakemake -c2 simultaneous
+#
+# builds the study dataset (results/<study>.nc: series `current` and `simultaneous` on one
+# grid, through the common sweep/aggregate rules), the per-case series-vs-simultaneous
+# traces, Table 2 with the simultaneous model (results/table2_simultaneous.md), the claim-12
+# entry of the reproduction report, the e_w figure and the integrator's work-precision chart.
+
+from cradle.params import build_library as _sim_build_library
+from cradle.simultaneous import check_config as _sim_check_config
+from cradle.study import load_raw_library as _sim_load_raw_library
+
+SIM_DIR = f"{RESULTS}/simultaneous"
+
+if "simultaneous" in config:
+    try:
+        _SIM_RAW_LIB = _sim_load_raw_library(config, base_dir=".")
+        SIM_CFG = _sim_check_config(
+            config["simultaneous"], STUDIES,
+            _sim_build_library(_SIM_RAW_LIB["materials"], _SIM_RAW_LIB["oils"], _SIM_RAW_LIB["cases"]),
+        )
+    except CradleInputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+
+    rule simultaneous_compare:
+        output:
+            f"{SIM_DIR}/compare/{{case}}.json",
+        params:
+            library=lambda w: canonical_json(_SIM_RAW_LIB),
+            settings=lambda w: canonical_json(
+                {k: SIM_CFG[k] for k in ("p_gt", "st_range", "n_grid", "rtol")}
+            ),
+        log:
+            f"{RESULTS}/logs/simultaneous/compare_{{case}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/simultaneous/compare_{{case}}.tsv"
+        wildcard_constraints:
+            case=names_regex(SIM_CFG["cases"]),
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        script:
+            "../scripts/simultaneous_compare.py"
+
+    rule simultaneous_table:
+        input:
+            rows=expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"]),
+        output:
+            md=f"{RESULTS}/table2_simultaneous.md",
+            csv=f"{SIM_DIR}/table2_simultaneous.csv",
+            claim=f"{SIM_DIR}/claim12.md",
+        log:
+            f"{RESULTS}/logs/simultaneous/table.log",
+        threads: 1
+        script:
+            "../scripts/simultaneous_table.py"
+
+    rule simultaneous_figure:
+        input:
+            nc=STUDIES[SIM_CFG["study"]].dataset_path(RESULTS),
+            rows=expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["figure_cases"]),
+        output:
+            f"{SIM_DIR}/simultaneous_ew.png",
+        params:
+            library=lambda w: canonical_json(_SIM_RAW_LIB),
+            settings=lambda w: canonical_json({k: SIM_CFG[k] for k in ("figure_cases", "st_max_figure")}),
+        log:
+            f"{RESULTS}/logs/simultaneous/figure.log",
+        threads: 1
+        script:
+            "../scripts/simultaneous_figures.py"
+
+    rule simultaneous_work_precision:
+        output:
+            csv=f"{SIM_DIR}/work_precision.csv",
+            png=f"{SIM_DIR}/work_precision.png",
+        params:
+            library=lambda w: canonical_json(_SIM_RAW_LIB),
+            settings=lambda w: canonical_json(SIM_CFG["work_precision"]),
+        log:
+            f"{RESULTS}/logs/simultaneous/work_precision.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/simultaneous/work_precision.tsv"
+        threads: 1
+        script:
+            "../scripts/simultaneous_work_precision.py"
+
+    rule simultaneous:
+        input:
+            rules.simultaneous_table.output,
+            rules.simultaneous_figure.output,
+            rules.simultaneous_work_precision.output,
