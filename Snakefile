@@ -31,6 +31,7 @@ include: "workflow/rules/sweeps.smk"
 # ---- further rules files: one include line each, below this line ----
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/uncertainty.smk"
+include: "workflow/rules/simultaneous.smk"
 # ---- end of includes ----
 
 

@@ -67,6 +67,18 @@ studies:
     p_gt: [5.5e+8]
     velocity: {min: 0.290, max: 3.475, count: 6, spacing: linear}
     velocity_blocks: 1
+  # ---- Simultaneous three-body model (issue 8; workflow/rules/simultaneous.smk): the eight
+  # Table 2 cases, series (current, closed form) and simultaneous, 200 speeds each, on the
+  # e_w figures' linear grid. Not a default target: `snakemake -c2 simultaneous`.
+  simultaneous:
+    description: Table 2 cases, series (current) against simultaneous three-body model, p_gt = 5.5e8 Pa
+    cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
+    models: [current, simultaneous]
+    p_gt: [5.5e+8]
+    velocity: {min: 0.01, max: 5.5, count: 200, spacing: linear}
+    velocity_blocks: 1
+    default: false
+
 # ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
 # "Figures and reproduction report"). Validated by cradle.plotting.check_figure_config.
 figures:
@@ -113,3 +125,19 @@ uncertainty:
       p_gt_Pa: {lower: 4.0e+8, upper: 7.0e+8, samples: 9}
     refine_levels: 3         # compass-search levels at every band edge (spacing / 2, / 4, / 8)
     n_check: 16              # Halton check points
+
+# ---- Simultaneous three-body model (workflow/rules/simultaneous.smk; README "Simultaneous
+# three-body model"). Validated by cradle.simultaneous.check_config. Outcome sequences and
+# St_c of both models traced on a log St grid (n_grid points over st_range), bisected to rtol.
+simultaneous:
+  study: simultaneous
+  figure_cases: [hmu_cs_tk, lmu_cs_tn]
+  st_range: [0.1, 1000]
+  n_grid: 400
+  rtol: 1.0e-6
+  st_max_figure: 20
+  work_precision:
+    case: hmu_cs_tk
+    stokes: [1.0, 3.0, 4.2, 6.0, 15.0]
+    methods: [LSODA, Radau, BDF, RK45]
+    rtols: [1.0e-4, 1.0e-6, 1.0e-8, 1.0e-10]
