@@ -47,8 +47,9 @@ def v_for(St: float, args: dict) -> float:
 def run_one(job):
     name, St, kw = job
     args = case_args(name)
+    c0 = time.process_time()
     r = ehd_collision(v_for(St, args), **args, settings=EHDSettings(**kw))
-    return name, St, kw, r
+    return name, St, kw, r, time.process_time() - c0
 
 
 def st_c(name: str, kw: dict, lo=1.0, hi=4.0, tol=2e-3) -> tuple[float, int]:
@@ -79,15 +80,17 @@ def main() -> None:
     with ProcessPoolExecutor(a.procs) as ex:
         out = list(ex.map(run_one, jobs))
     wall = time.perf_counter() - t0
-    cost = np.array([r.wall_time_s for *_, r in out])
+    cost = np.array([r.wall_time_s for *_, r, _ in out])
+    cpu = np.array([c for *_, c in out])
     print(f"Figure 7 study: {len(jobs)} collisions, n_radial = {a.n}, {a.procs} processes: "
-          f"wall {wall:.1f} s; per collision mean {cost.mean():.2f} s, max {cost.max():.2f} s, "
-          f"sum {cost.sum():.1f} s")
-    bad = [(n, St, r.status, r.message) for n, St, _, r in out if r.status != "ok"]
+          f"wall {wall:.1f} s; per collision wall mean {cost.mean():.2f} s, max {cost.max():.2f} s; "
+          f"CPU mean {cpu.mean():.2f} s, max {cpu.max():.2f} s, sum {cpu.sum():.1f} s; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    bad = [(n, St, r.status, r.message) for n, St, _, r, _ in out if r.status != "ok"]
     print(f"non-ok results: {len(bad)}", *bad, sep="\n  ")
     print(f"{'case':10s} {'St':>7s} {'eps':>9s} {'e_w':>8s} {'h_min um':>9s} {'p_max Pa':>9s} "
           f"{'w_max um':>9s} {'nfev':>6s} {'s':>5s}")
-    for n, St, _, r in out:
+    for n, St, _, r, _ in out:
         print(f"{n:10s} {St:7.3f} {r.epsilon:9.3e} {r.e_w:8.4f} {r.min_gap_m * 1e6:9.3f} "
               f"{r.peak_pressure_Pa:9.3e} {r.max_deformation_m * 1e6:9.3f} {r.nfev:6d} {r.wall_time_s:5.2f}")
 
@@ -102,7 +105,7 @@ def main() -> None:
         for name in CASES:
             for St in (3.0, 6.0, 15.0, 30.0):
                 row = [f"{kw}: {r.e_w:.6f} ({r.status}, {r.wall_time_s:.2f}s)"
-                       for nm, s_, kw, r in res if nm == name and s_ == St]
+                       for nm, s_, kw, r, _ in res if nm == name and s_ == St]
                 print(f"{name} St={St}:", *row, sep="\n    ")
 
     if a.stc:

@@ -1,6 +1,183 @@
-"""Formal elastohydrodynamic (EHD) two-body collision solver, model ``kd2006``.
+"""# The formal EHD two-body solver (`cradle.ehd`, model `kd2006`)
 
-(Full documentation of equations, assumptions and measured cost follows in docs/ehd.md.)
+Head-on collision of two elastic spheres through a thin viscous film, with the lubrication flow
+and the elastic deformation fully coupled. This is the "formal" coupling of the paper's Table 1,
+the Kantak & Davis (2006) theory, which builds on Davis, Serayssol & Hinch (1986, DSH). KD's
+own paper was not available to check against. Every factor below was derived here and checked
+against a limit that a test covers.
+Entry point: `ehd_collision(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa,
+x0_m, settings=EHDSettings(...)) -> EHDResult`. All inputs and outputs are in SI units.
+
+## Equations, with every factor
+
+Symbols: m̃ is the reduced mass, ã the reduced radius, μ the viscosity, x0 the layer thickness
+(and initial gap), x(t) the gap between the undeformed noses (x < 0 means the undeformed
+spheres overlap), v = −dx/dt the approach speed, and r the distance from the axis.
+
+* Gap: h(r,t) = x + r²/(2ã) + w(r,t).
+* Deflection (both half-spaces; Johnson 1985, §3.4): w(r) = 4θ ∫₀^∞ p(s) s/(r+s) K(k) ds, with
+  k = 2√(rs)/(r+s) and θ = (1−ν₁²)/(πE₁) + (1−ν₂²)/(πE₂). For like spheres this is
+  2(1−ν²)/(πE): the paper's E² is an erratum. K is evaluated as `scipy.special.ellipkm1(1−k²)`,
+  with 1−k² = ((r−s)/(r+s))², which stays accurate as k → 1.
+  - Hertz check: for p = p₀√(1−r²/c²), w = θπ²p₀(2c²−r²)/(4c) (test, 0.3 % on 128 cells,
+    limited by the √ edge).
+  - At the axis s/(r+s)K(0) = π/2, so w(0) = 4θ(π/2)∫p ds = 2πθ∫p ds. For the rigid pressure
+    p = 3μãv/h²: ∫₀^∞ p ds = 3μãv·√(2ãx)·π/(4x²), which gives w(0) = (3√2π²/2)θμã^{3/2}v x^{−3/2}
+    (test, agreement 2e−4).
+* Reynolds equation (axisymmetric squeeze film, no sliding): ∂h/∂t = (1/(12μr)) ∂_r(r h³ ∂_r p).
+  The rigid solution is p = 3μãv/h² (from r h³p′/(12μ) = −vr²/2 and dh/dr = r/ã).
+* Motion: m̃ dv/dt = −F with F = 2π∫p r dr, i.e. m̃ d²x/dt² = +F. The pressure pushes the
+  spheres apart. physics-notes §5 writes "−2π∫p r dr" for m̃ d²x/dt²; that sign is only right
+  for the approach speed v.
+* Rigid force: F = 2πã∫p dh = 2πã·3μãv/x = 6πμã²v/x. With the finite layer (p = 0 where h = x0)
+  p = 3μãv(1/h² − 1/x0²) and F = 6πμã²v/x·(1 − x/x0)², which is the paper's eq. 4.
+* Scales: normal lengths by x0, radial lengths by (ãx0)^{1/2}, time by x0/v0, pressure by μv0ã/x0².
+  Then
+  - ∂H/∂T = (1/(12R)) ∂_R(R H³ ∂_R P), because (1/(12μr))∂_r(r h³∂_r p) = v0·(1/(12R))∂_R(RH³∂_RP)
+    (x0³·(μv0ã/x0²)/(μ·ãx0) = v0) and ∂h/∂t = v0 ∂H/∂T
+  - H = X + R²/2 + ε∫P(S) S/(R+S) K dS, with ε = 4θμv0ã^{3/2}/x0^{5/2} (w/x0 = 4θ/x0 · μv0ã/x0² · (ãx0)^{1/2})
+  - dV/dT = −(1/(3St)) ∫P R dR, with St = m̃v0/(6πμã²): (v0²/x0)V′ = −(2πμv0ã²/(m̃x0))∫PRdR,
+    so the factor is 2πμã²/(m̃v0) = 1/(3St). In the rigid limit ∫PRdR = 3V/X and
+    V′ = −V/(St X), which is eq. 3 made dimensionless.
+  - Test `test_scaling_invariance` checks that only (St, ε) matter.
+* Energy: the half-space operator is symmetric (∫P₁W[P₂]RdR = ∫P₂W[P₁]RdR), so with p ≥ 0
+  d/dT[(3St/2)V² + (ε/2)∫P W R dR] = −(1/12)∫R H³(∂_R P)² dR ≤ 0. The final separation speed
+  therefore obeys e_w² ≤ V² + (ε/(3St))∫P W R dR at every instant. The agglomeration test
+  uses this bound.
+
+## Modelling assumptions (kd2006)
+
+* **Cavitation / outbound resistance.** The film cannot hold a gauge pressure below
+  `cavitation_gauge_pressure_Pa`. The default is 0: no suction at all, which is Table 1's "no
+  outbound resistance". The treatment conserves mass (Elrod–Adams/JFO type). The state is the
+  liquid content Φ of the gap. Where the film is full, P > P_c and Φ = h. Where it has
+  cavitated, P = P_c and Φ < h: the cavity keeps its liquid and carries no flux. Finding P is a
+  linear complementarity problem, solved by block pivoting with a warm start and with
+  factorisations cached per active set. A negative value (for example −1e5 Pa, cavitation at
+  zero absolute pressure) lets the film resist separation.
+* **Finite wetted layer** (how x0 enters). This is the same reading as eq. 4–5, which the paper
+  attributes to KD 2006. Liquid fills the gap only out to the meniscus r_w(t), where the
+  undeformed gap equals x0: x + r_w²/(2ã) = x0, so R_w = √(2(1−X)). The boundary condition
+  there is p = 0, and liquid squeezed past the meniscus is not tracked. In the rigid limit this
+  reproduces eq. 4 exactly (test: force within 0.22 % on 48 cells). The meniscus uses the
+  undeformed gap. The deflection there reaches 0.07 x0 at St = 30, but the pressure near the
+  meniscus is O(V) against 3V/X ≳ 100V at the centre. The estimated effect on the force in the
+  loaded phase is about 1e−3 relative. This was estimated, not measured.
+* **Domain radius and far field.** With the finite layer the domain is the physical wetted disc,
+  so there is no artificial truncation. The computation uses ξ = r/r_w ∈ [0,1] on a fixed grid.
+  The grid motion adds the term (ṙ_w/r_w) ξ ∂_ξ (first-order upwind). The deflection integral
+  runs over the wetted disc, since p = 0 beyond it. Because the kernel is homogeneous of degree
+  0, the deflection operator is r_w·M̂, where M̂ is computed once per grid.
+  `layer="immersed"` is the DSH setting: a fixed domain R ≤ `domain_radius` with p = 0 there.
+  It is provided for comparison. Its error in the domain radius falls only algebraically
+  (~1/R²): at St = 10, e_w moves by 5.4e−3 from R = 6 to R = 10.
+* **Initial state.** The spheres touch the layer surface (X = 1) at speed v0, where the
+  finite-layer force is zero. The first `start_depth` = 0.01 x0 of penetration uses the closed
+  form, V = 1 − I(X,1)/St. The deflection there is below 1e−6 x0. The PDE then starts at
+  X = 0.99 with the rigid quasi-steady pressure of eq. 5, P = 3V(1/H² − 1), together with that
+  pressure's own elastic deflection, so the state is consistent. Changing `start_depth` to
+  0.005 or 0.02 changes e_w by < 1e−6 (measured).
+* **Perfectly elastic spheres** (no e_d). There is no glass transition, no pressure-dependent
+  viscosity and no roughness. Pressures reach 1e10 Pa at St = 30, far above p_gt: that is this
+  model's content, not an error.
+* **End of a collision and agglomeration.**
+  - *Separated*: the pair is separating and the whole film has cavitated (P < 1e−8; with
+    P_c = 0 no force can act any more), or X has climbed back to 1 − start_depth. Then
+    e_w = −V.
+  - *Agglomerated*:
+    - the energy bound above falls below (e_w_min/2)², the case where the approach stalls at a
+      gap where the deflection is negligible (reported as status "ok");
+    - or the raw rebound speed is below `e_w_min` = 1e−3;
+    - or `max_time` = 400 x0/v0 runs out (status "time_limit").
+  - Why a threshold: with P_c = 0 nothing ever pulls the spheres together, so a pair that has
+    stalled is always pushed apart eventually, at a speed that vanishes smoothly as St falls.
+    St_c therefore depends on the threshold; the numbers are below.
+* **Failures are never silent.** The statuses are `nfev_limit`, `solver_failed` (which covers
+  a non-finite state), `film_collapse` (film thinner than `min_gap_floor`), `lcp_failed` and
+  `time_limit`. Each one gives e_w = 0 and `agglomerated=True`, with the reason in `message`.
+
+## Numerics
+
+* Radial grid ξ_j = sinh(βj/n)/sinh(β) with β = 3, so the cells are 10× finer at the axis than
+  at the meniscus. The unknowns sit at the nodes ξ_0..ξ_{n−1}; ξ_n = 1 is the Dirichlet node.
+* Reynolds equation: node-centred finite volumes, face conductance ξ_f H_f³/Δξ_f with H_f the
+  mean of the nodal values. Symmetry at the axis.
+* Deflection: P is piecewise linear (hat functions) and the deflection is collocated at the
+  nodes. The matrix is built cell by cell:
+  - 8-point Gauss–Legendre where the log singularity is at least one cell away (error ≈ 5.83^−16);
+  - on the two cells that touch s = r, the split K = A(m₁) + B(m₁) ln(1/m₁) with B = K(m₁)/π
+    truncated at m₁⁴, and the ln|r−s| part integrated with product weights that are exact for
+    degree-7 polynomials times ln t.
+  The singularity is never sampled. Agreement with adaptive quadrature of the same
+  piecewise-linear pressure is 1e−7 relative.
+  The matrix (n+1)×(n+1), its inverse and the force weights are cached per grid (`lru_cache`).
+* State: Z = (Φ − H₀)/ε, where H₀ = X + R²/2, together with X and V. This scaling removes
+  the cancellation in Φ − H₀, so P = (r_w M̂)⁻¹Z stays well conditioned for any ε, including the
+  ε → 0 test. The equation of motion for Z is Ż = (D + V)/ε + (ṙ_w/r_w) ξ ∂_ξZ, with D the
+  discrete flux divergence. The rigid part of ∂H₀/∂T cancels exactly.
+* Time integration: `solve_ivp`, BDF by default, with the analytic dense Jacobian: the tridiagonal
+  dD/dP and dD/dH composed with dP/dZ from the active set, and the X column by one finite
+  difference with the active set frozen. It was checked against finite differences to 1e−7.
+  Radau gives the same e_w to 1e−6 but needs about 3× the right-hand-side evaluations. The
+  system is stiff, with eigenvalues ~ H³/(12ε r_w³ Δξ³) ~ 1e10. With 30× Radau's whole budget,
+  RK45 does not finish and its iterates overflow (test).
+
+## Resolution, cost, convergence (measured on this 2-core machine)
+
+Default: `n_radial = 48`, β = 3, BDF, rtol = 1e−6, atol = 1e−8.
+
+e_w on the two Figure 7 cases for several grids:
+
+| case, St | 32 cells | 48 | 64 | 96 | rtol 1e−5 | rtol 1e−7 |
+|---|---|---|---|---|---|---|
+| tb_hmu_ss, 3 | 0.059055 | 0.058591 | 0.058429 | 0.058314 | 0.058590 | 0.058591 |
+| tb_hmu_ss, 6 | 0.399925 | 0.399299 | 0.399085 | 0.398936 | 0.399293 | 0.399299 |
+| tb_hmu_ss, 15 | 0.707218 | 0.706844 | 0.706738 | 0.706679 | 0.706835 | 0.706845 |
+| tb_hmu_ss, 30 | 0.831594 | 0.831411 | 0.831398 | 0.831432 | 0.831396 | 0.831411 |
+| tb_lmu_cs, 3 | 0.036173 | 0.035781 | 0.035645 | 0.035548 | 0.035780 | 0.035782 |
+| tb_lmu_cs, 6 | 0.373789 | 0.373110 | 0.372877 | 0.372713 | 0.373103 | 0.373111 |
+| tb_lmu_cs, 15 | 0.694592 | 0.694164 | 0.694035 | 0.693958 | 0.694164 | 0.694164 |
+| tb_lmu_cs, 30 | 0.824607 | 0.824357 | 0.824315 | 0.824322 | 0.824335 | 0.824356 |
+
+* **Grid:** between the two finest grids (64 → 96) e_w changes by at most 1.6e−4, and from
+  48 → 64 by at most 2.3e−4. Both are below the 1e−3 target.
+* **Tolerance:** changing rtol moves e_w by at most 2e−5.
+* **Entry depth** (0.005, 0.01, 0.02): e_w moves by at most 1e−6.
+
+Cost (`python benchmarks/ehd_bench.py`): 30 log-spaced St in [0.5, 30] on each of the two
+cases, 60 collisions in all, 2 processes.
+* CPU per collision: mean 0.37 s, max 0.8 s. A collision that stalls costs about 0.2 s; one
+  that rebounds about 0.5 s, most of it in the cavitating rebound.
+* Total CPU 22 s. Wall time was 30 s with the machine's load average at 3.9 (other jobs were
+  running) and 42 s at load 5.7, against the 180 s budget.
+* BLAS threads are pinned to 1: multithreaded OpenBLAS on these small matrices under load slowed
+  128-cell runs by more than 10×.
+
+## Results: St_c and e_w for Figure 7 (48 cells, P_c = 0, e_w_min = 1e−3)
+
+Critical Stokes number:
+
+| case | ε/St | St_c (32 / 48 / 64 cells) | St_c with e_w_min 1e−4 / 1e−2 |
+|---|---|---|---|
+| tb_hmu_ss (steel E = 1.93e11, ν = 0.35, 12 Pa s, x0 = 294 µm) | 1.256e−5 | 2.259 / 2.260 / 2.262 | 2.168 / 2.501 |
+| tb_lmu_cs (chrome E = 2.03e11, ν = 0.28, 5.12 Pa s, x0 = 180 µm) | 7.98e−6 | 2.432 / 2.435 / 2.436 | 2.338 / 2.684 |
+
+e_w at selected St:
+
+| St | 2.72 | 3.13 | 4.16 | 6.35 | 9.70 | 14.8 | 30 |
+|---|---|---|---|---|---|---|---|
+| tb_hmu_ss | 0.027 | 0.076 | 0.217 | 0.424 | 0.586 | 0.704 | 0.831 |
+| tb_lmu_cs | 0.012 | 0.051 | 0.185 | 0.399 | 0.568 | 0.691 | 0.824 |
+
+* The higher-viscosity case has the larger ε at a given St and the lower St_c, which is the DSH
+  and KD trend. The test `test_critical_stokes_and_its_trend_with_eps` checks the same thing
+  with θ × 8: St_c falls from 2.26 to 1.48.
+* At St = 30 the minimum film is 4.9 µm (ss) and 2.5 µm (cs), the flattening (total deflection)
+  is 123 µm and 63 µm, and the peak pressure is 9.9e9 Pa and 7.1e9 Pa.
+* Because there is no outbound resistance, these e_w values are upper bounds for KD-type
+  physics. A −1 atm cavitation pressure can only lower them (test).
+
+(This docstring is a copy of docs/ehd.md.)
 """
 
 from __future__ import annotations
@@ -352,8 +529,8 @@ def _operators(n_radial: int, grid_stretch: float):
     Minv = np.linalg.inv(Mnn)
     dxi = np.diff(xi)  # n face spacings, face f between node f and f+1
     xif = 0.5 * (xi[:-1] + xi[1:])  # face positions
-    edges = np.concatenate(([0.0], xif))  # control volume edges for nodes 0..n-1 (last edge xif[n-1])
-    area = 0.5 * (np.concatenate((xif, [])) ** 2 - np.concatenate(([0.0], xif[:-1])) ** 2)
+    # control volume of node i: [xif[i-1], xif[i]] (xif[-1] := 0); area = int xi dxi over it
+    area = 0.5 * (xif**2 - np.concatenate(([0.0], xif[:-1])) ** 2)
     # force weights: int phi_j xi dxi (exact for piecewise-linear P), boundary hat dropped
     a, b = xi[:-1], xi[1:]
     h = b - a
@@ -363,7 +540,6 @@ def _operators(n_radial: int, grid_stretch: float):
     qw = qw[:n]
     for arr in (M, Mnn, Minv, dxi, xif, area, qw):
         arr.setflags(write=False)
-    del edges
     return xi, M, Mnn, Minv, dxi, xif, area, qw
 
 
