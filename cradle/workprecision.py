@@ -181,7 +181,8 @@ def misclassification_band(
     """ODE vs closed form at St = St_c (1 + eps) for each relative offset in ``eps``.
 
     Returns eps, misclassified (bool: agglomeration decision differs from the
-    closed form), status and marginal per offset.
+    closed form), solver_status (the integrator's own), status (diagnosis) and
+    marginal per offset.
     """
     eps = np.asarray([-1e-2, -1e-3, -1e-4, -1e-5, -1e-6, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2] if eps is None else eps)
     v0 = st_c * (1.0 + eps) * pair.stokes_velocity
@@ -189,7 +190,8 @@ def misclassification_band(
     ref = solve_pair(pair, criteria, v0)
     d = diagnose_ode(pair, criteria, res, options, reference=ref, where="band")
     wrong = res.agglomerated != ref.agglomerated
-    return {"eps": eps, "misclassified": wrong, "status": d.status, "marginal": d.marginal, "margin": d.margin}
+    return {"eps": eps, "misclassified": wrong, "solver_status": res.status, "status": d.status,
+            "marginal": d.marginal, "margin": d.margin}
 
 
 # ---------------------------------------------------------------------------- timing
@@ -253,7 +255,7 @@ class WorkPrecisionSpec:
         allowed = set(cls.__dataclass_fields__)
         for k in cfg:
             if k not in allowed:
-                raise CradleInputError(f"work_precision.{k}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
+                raise CradleInputError(k, f"unknown key; allowed: default, {', '.join(sorted(allowed))}")
         kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in cfg.items()}
         if "p_gt" in kw:
             kw["p_gt"] = float(kw["p_gt"])
@@ -542,7 +544,15 @@ def plot_work_precision(ds):
         f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)",
         fontsize=9,
     )
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import LogFormatterSciNotation, LogLocator, NullFormatter
+
+    axes[0].xaxis.set_minor_formatter(NullFormatter())
+    axes[1].xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+    axes[1].xaxis.set_minor_formatter(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(3, 1)))
     handles, labels = axes[1].get_legend_handles_labels()
+    handles.append(Line2D([], [], ls="none", marker="X", ms=9, mfc="0.6", mec="red", mew=1.5))
+    labels.append("at least one failed run (failed/total)")
     axes[1].legend(handles, labels, fontsize=7, ncol=2, loc="upper right")
     return fig
 
@@ -552,3 +562,41 @@ __all__ = [
     "Diagnosis", "decision_margin", "diagnose_ode", "checked_ode", "pair_critical_stokes",
     "misclassification_band", "time_call", "run_work_precision", "summarise", "best_ode", "plot_work_precision",
 ]
+
+
+# ---------------------------------------------------------------------------- config
+
+
+def studies_from_config(cfg, library) -> dict[str, tuple[WorkPrecisionSpec, bool]]:
+    """Validate the ``work_precision:`` mapping of config/config.yaml.
+
+    Each entry: the :class:`WorkPrecisionSpec` fields plus ``default`` (bool: a default
+    workflow target). Returns name -> (spec, default). Errors name the key path.
+    """
+    if not isinstance(cfg, dict) or not cfg:
+        raise CradleInputError("work_precision", "must be a mapping of study name -> settings")
+    out = {}
+    for name, entry in cfg.items():
+        where = f"work_precision.{name}"
+        if not isinstance(entry, dict):
+            raise CradleInputError(where, f"must be a mapping, got {entry!r}")
+        entry = dict(entry)
+        default = entry.pop("default", False)
+        if not isinstance(default, bool):
+            raise CradleInputError(f"{where}.default", f"must be true or false, got {default!r}")
+        try:
+            spec = WorkPrecisionSpec.from_config(entry)
+        except CradleInputError as exc:
+            raise CradleInputError(f"{where}.{exc.key}", str(exc)[len(str(exc.key)) + 2:]) from None
+        except TypeError as exc:
+            raise CradleInputError(where, f"bad settings: {exc}") from None
+        get_model(spec.model)
+        for c in spec.cases:
+            if c not in library.cases or library.cases[c].kind != "three_body":
+                raise CradleInputError(f"{where}.cases", f"unknown three-body case {c!r}; available: "
+                                       f"{', '.join(n for n, k in library.cases.items() if k.kind == 'three_body')}")
+        for c in spec.three_body_cases:
+            if c not in library.cases or library.cases[c].kind != "three_body":
+                raise CradleInputError(f"{where}.three_body_cases", f"unknown three-body case {c!r}")
+        out[name] = (spec, default)
+    return out

@@ -1,0 +1,99 @@
+"""`cradle bench --quick` line format, and the work-precision study's bookkeeping on a small spec."""
+
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import cradle
+from cradle.workprecision import (
+    RUN_STATUS_CODE,
+    WorkPrecisionSpec,
+    best_ode,
+    plot_work_precision,
+    run_work_precision,
+    studies_from_config,
+    summarise,
+)
+
+LIB = cradle.load_library()
+REQUIRED = (
+    "three_body_closed_form_per_point_us",
+    "regime_map_1000x1000_s",
+    "ode_best_per_point_ms",
+    "speedup_closed_form_vs_best_ode",
+    "critical_st_trace_s",
+)
+
+
+def test_cradle_bench_quick_prints_one_line_per_figure():
+    out = subprocess.run([sys.executable, "-m", "cradle", "bench", "--quick"], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    lines = [ln for ln in out.stdout.splitlines() if ln and not ln.startswith("#")]
+    names = []
+    for ln in lines:
+        m = re.fullmatch(r"([a-z0-9_]+) (\S+) (\S+)", ln)
+        assert m, f"not 'NAME VALUE UNIT': {ln!r}"
+        float(m.group(2))  # VALUE is a number (nan allowed, but it must parse)
+        names.append(m.group(1))
+    for name in REQUIRED:
+        assert names.count(name) == 1, name
+
+
+@pytest.fixture(scope="module")
+def small_study():
+    spec = WorkPrecisionSpec(
+        cases=("lmu_cs_tn",), stokes_factors=(1.001, 3.0), three_body_cases=("lmu_cs_tn",),
+        three_body_stokes=("above",), methods=("DOP853", "BDF"), rtols=(1e-3, 1e-8), repeats=2,
+    )
+    return run_work_precision(spec, library=LIB)
+
+
+def test_study_dataset_shapes_and_failures(small_study):
+    ds = small_study
+    assert ds.sizes == {"problem": 5, "method": 2, "rtol": 2}
+    assert list(ds.kind.values).count("three_body") == 1
+    assert np.all(ds.wall_time.values > 0) and np.all(ds.nfev.values > 0)
+    assert ds.status.attrs["flag_meanings"].split()[RUN_STATUS_CODE["misclassified"]] == "misclassified"
+    # BDF at rtol 1e-3 misclassifies just above St_c (e_w ~ 1.6e-3 there; its error is ~1e-2)
+    bdf_loose = ds.status.sel({"method": "BDF", "rtol": 1e-3}).values
+    near = np.isclose(ds.stokes_factor.values, 1.001)
+    assert np.any(bdf_loose[near] == RUN_STATUS_CODE["misclassified"])
+    # tight tolerance: no failure, small error, and the error falls with rtol
+    tight = ds.sel(rtol=1e-8)
+    assert np.all(tight.status.values == 0)
+    assert np.nanmax(tight.error_e_w.values) < 1e-5
+    s = summarise(ds)
+    assert np.all(s["error"][:, 1] < s["error"][:, 0])
+    assert s["n_failed"][list(ds.method.values).index("BDF"), 0] >= 1
+
+
+def test_best_ode_and_figure(small_study):
+    best = best_ode(small_study, 1e-6)
+    assert best is not None
+    method, rtol, t, err = best
+    assert rtol == 1e-8 and err <= 1e-6 and t > 0
+    assert best_ode(small_study, 1e-30) is None
+    fig = plot_work_precision(small_study)
+    ax0, ax1 = fig.axes[:2]
+    assert "time" in ax0.get_xlabel() and "evaluations" in ax1.get_xlabel()
+    # the failed point is drawn (an X marker), not dropped
+    assert any(len(c.get_offsets()) for c in ax0.collections)
+
+
+def test_config_errors_name_the_key():
+    with pytest.raises(cradle.CradleInputError, match=r"work_precision\.a\.rtols"):
+        studies_from_config({"a": {"rtols": [2.0]}}, LIB)
+    with pytest.raises(cradle.CradleInputError, match=r"work_precision\.a\.methods"):
+        studies_from_config({"a": {"methods": ["Euler"]}}, LIB)
+    with pytest.raises(cradle.CradleInputError, match=r"work_precision\.a\.colour"):
+        studies_from_config({"a": {"colour": 1}}, LIB)
+    with pytest.raises(cradle.CradleInputError, match=r"work_precision\.a\.cases"):
+        studies_from_config({"a": {"cases": ["nope"]}}, LIB)
+    with pytest.raises(cradle.CradleInputError, match=r"work_precision\.a\.default"):
+        studies_from_config({"a": {"default": "yes"}}, LIB)
+    ok = studies_from_config({"a": {"default": True, "rtols": [1e-4]}}, LIB)
+    assert ok["a"][1] is True and ok["a"][0].rtols == (1e-4,)
