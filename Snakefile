@@ -32,6 +32,7 @@ include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/uncertainty.smk"
 include: "workflow/rules/simultaneous.smk"
+include: "workflow/rules/benchmarks.smk"
 # ---- end of includes ----
 
 

@@ -141,3 +141,33 @@ simultaneous:
     stokes: [1.0, 3.0, 4.2, 6.0, 15.0]
     methods: [LSODA, Radau, BDF, RK45]
     rtols: [1.0e-4, 1.0e-6, 1.0e-8, 1.0e-10]
+
+# ---- Speed against accuracy (workflow/rules/benchmarks.smk; README "Performance" and
+# "Which method to trust when"). The closed form (reference) against solve_ivp methods over
+# rtol; two-body collisions of both films at stokes_factors x each pair's St_c, and the
+# three-body series at points named relative to the case's St_c (below, near_low, between,
+# near_high, above). Validated by cradle.workprecision.studies_from_config. Outputs
+# results/<name>.nc and results/figures/<name>.png/.pdf; `snakemake -c2 <name>` builds one.
+work_precision:
+  work_precision:            # default target, ~30 s on 2 cores
+    default: true
+    cases: [lmu_cs_tn, hmu_cs_tk]
+    model: current
+    p_gt: 5.5e+8
+    stokes_factors: [0.3, 0.999, 1.001, 3.0]
+    three_body_cases: [lmu_cs_tn]
+    three_body_stokes: [below, between, above]
+    methods: [RK45, RK23, DOP853, Radau, BDF, LSODA]
+    rtols: [1.0e-3, 1.0e-5, 1.0e-8]
+    repeats: 3
+  work_precision_full:       # not a default target (several minutes): every tolerance
+    default: false
+    cases: [lmu_cs_tn, hmu_cs_tk]
+    model: current
+    p_gt: 5.5e+8
+    stokes_factors: [0.1, 0.9, 0.999, 1.001, 1.1, 10.0]
+    three_body_cases: [lmu_cs_tn, hmu_cs_tk]
+    three_body_stokes: [below, near_low, between, near_high, above]
+    methods: [RK45, RK23, DOP853, Radau, BDF, LSODA]
+    rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
+    repeats: 3
