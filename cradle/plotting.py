@@ -249,7 +249,7 @@ def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = "hmu_cs_tk", p_gt: f
           st_max: float | None = None):
     """Figure 5: e_w of both pairs against St, with and without the bridge, outcome regions and St_c."""
     p_gt = _pick_p_gt(ds, p_gt)
-    fig, ax = plt.subplots(figsize=(8.5, 5.2))
+    fig, ax = plt.subplots(figsize=(8.5, 7.0))
     xmax = 0.0
     for level, m in enumerate(models):
         style = _model_style(m)
@@ -267,7 +267,7 @@ def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = "hmu_cs_tk", p_gt: f
     handles, _ = ax.get_legend_handles_labels()
     band = _experiment_band(ax, (experiments or {}).get(case))
     handles += ([band] if band else []) + _outcome_legend_handles()
-    ax.legend(handles=handles, fontsize=7.5, loc="center right", framealpha=0.9)
+    ax.legend(handles=handles, fontsize=7.5, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
     ax.set_title(f"Figure 5: e_w against St, case {_label(case)}, with and without the 2-3 bridge", fontsize=10)
     _footer(fig, models, [_solver(ds, m) for m in models], _p_gt_text(p_gt),
             "dotted lines: St_c of each model (traced)")
@@ -280,7 +280,7 @@ def fig08(ds: xr.Dataset, critical: xr.Dataset, cases: Sequence[str] = ("hmu_cs_
           models=("drg2002", "current"), st_max: float | None = None):
     """Figure 8: three-body e_w against St, modified DRG (thin) against the current model (thick)."""
     p_gt = _pick_p_gt(ds, p_gt)
-    fig, axes = plt.subplots(1, len(cases), figsize=(6.2 * len(cases), 5.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(cases), figsize=(6.6 * len(cases), 7.0), squeeze=False)
     for k, (ax, case) in enumerate(zip(axes[0], cases)):
         xmax = 0.0
         for m in models:
@@ -299,7 +299,7 @@ def fig08(ds: xr.Dataset, critical: xr.Dataset, cases: Sequence[str] = ("hmu_cs_
         handles, _ = ax.get_legend_handles_labels()
         band = _experiment_band(ax, (experiments or {}).get(case))
         handles += ([band] if band else []) + _outcome_legend_handles()
-        ax.legend(handles=handles, fontsize=7, loc="center right", framealpha=0.9)
+        ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
         visc = float(ds["viscosity_cP"].sel(case=case)) if "viscosity_cP" in ds.coords else None
         vtxt = f"{visc:g} cP, " if visc else ""
         ax.set_title(f"({chr(97 + k)}) {vtxt}case {_label(case)}", fontsize=10)
@@ -315,7 +315,7 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
                experiments: Mapping[str, Experiment] | None = None, st_max: float | None = None):
     """Figures 10-12: e_w of two cases per panel, solid vertical lines at each case's St_c,1-2."""
     p_gt = _pick_p_gt(ds, p_gt)
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 5.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.6 * len(panels), 7.0), squeeze=False)
     for k, (ax, pair_of_cases) in enumerate(zip(axes[0], panels)):
         xmax = 0.0
         handles = []
@@ -342,7 +342,7 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
             if band:
                 handles.append(band)
         handles += _outcome_legend_handles()
-        ax.legend(handles=handles, fontsize=7, loc="center right", framealpha=0.9)
+        ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
         sub = panel_titles[k] if panel_titles else " vs ".join(_label(c) for c in pair_of_cases)
         ax.set_title(f"({chr(97 + k)}) {sub}", fontsize=10)
     fig.suptitle(title, fontsize=10)
@@ -409,10 +409,10 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
             st, y = curve(d, case, m, "e_w", pg)
             xmax = max(xmax, float(st.max()))
             ls = "--" if m == "kd2006" else ("-." if m == "drg2002" else "-")
-            marker = "o" if st.size < 50 else None
-            (h,) = ax.plot(st, y, color=style["color"], linewidth=style["linewidth"], linestyle=ls,
-                           marker=marker, markersize=3, label=style["label"] + (" (computed points)" if marker else ""),
-                           zorder=4)
+            sparse = st.size < 50  # a few costly points (formal EHD): show them, do not interpolate
+            (h,) = ax.plot(st, y, color=style["color"], linewidth=style["linewidth"],
+                           linestyle="none" if sparse else ls, marker="o" if sparse else None, markersize=5,
+                           label=style["label"] + (" (computed points, not interpolated)" if sparse else ""), zorder=4)
             handles.append(h)
             if "st_c" in critical and m in list(critical["model"].values) and case in list(critical["case"].values):
                 st_c = float(critical["st_c"].sel(case=case, model=m))

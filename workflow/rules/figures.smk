@@ -90,7 +90,7 @@ if "figures" in config:
         input:
             lambda w: FIG_INPUTS[w.fig],
         output:
-            png=report(f"{FIGURES}/{{fig}}.png", caption="../report/{fig}.rst", category="Figures"),
+            png=report(f"{FIGURES}/{{fig}}.png", caption="../report/figure.rst", category="Figures"),
             pdf=f"{FIGURES}/{{fig}}.pdf",
         params:
             library=_fig_library,
