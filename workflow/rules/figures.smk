@@ -23,14 +23,10 @@ if "figures" in config:
     except CradleInputError as exc:
         raise WorkflowError(f"invalid config: {exc}") from None
 
-    def _fig_library(wildcards=None):
-        return canonical_json(_FIG_RAW_LIB)
-
-    def _fig_cfg(wildcards=None):
-        return canonical_json(FIG_CFG)
-
-    def _study_nc(name):
-        return STUDIES[name].dataset_path(RESULTS)
+    # config slices as canonical JSON params: editing them re-runs exactly the figure jobs
+    _fig_library = lambda wildcards=None: canonical_json(_FIG_RAW_LIB)  # noqa: E731
+    _fig_cfg = lambda wildcards=None: canonical_json(FIG_CFG)  # noqa: E731
+    _study_nc = lambda name: STUDIES[name].dataset_path(RESULTS)  # noqa: E731
 
     FIG_INPUTS = {
         "fig05": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
