@@ -171,3 +171,17 @@ work_precision:
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA]
     rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
     repeats: 3
+
+# ---- Regime maps at scale (workflow/rules/benchmarks.smk; cradle.regime). Every point of
+# the St x p_gt grid is a closed-form series evaluation (1e6 points: ~5 s on 2 cores); the
+# traced St_c,1-2 and St_c,2-3 (rtol 1e-8, trace_rows p_gt rows) are drawn on the map.
+# Axes are log-spaced {min, max, count}. Not a default target: `snakemake -c2 regime_map_lmu_cs_tn`.
+regime_maps:
+  regime_map_lmu_cs_tn:
+    description: Figure 9 plane at 1000 x 1000 points, lmu_cs_tn, current model
+    default: false
+    case: lmu_cs_tn
+    model: current
+    stokes: {min: 0.1, max: 100, count: 1000}
+    p_gt_Pa: {min: 1.0e+8, max: 1.0e+9, count: 1000}
+    trace_rows: 200

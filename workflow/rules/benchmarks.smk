@@ -56,3 +56,51 @@ if config.get("work_precision"):
                 f"{RESULTS}/{_wp_name}.nc",
                 f"{RESULTS}/figures/{_wp_name}.png",
                 f"{RESULTS}/figures/{_wp_name}.pdf",
+
+
+# Regime maps at scale (cradle.regime): every entry of the top-level `regime_maps:` mapping
+# is a full St x p_gt grid of three-body outcomes (closed form, every point evaluated) with
+# the traced St_c,1-2 and St_c,2-3 drawn on it. Outputs results/regime/<name>.nc and
+# results/figures/regime_<name>.png; `snakemake -c2 <name>` builds one.
+from cradle.regime import regime_studies_from_config as _rm_studies_from_config
+
+if config.get("regime_maps"):
+    try:
+        _RM_RAW_LIB = _wp_load_raw_library(config, base_dir=".")
+        RM_STUDIES = _rm_studies_from_config(
+            config["regime_maps"],
+            _wp_build_library(_RM_RAW_LIB["materials"], _RM_RAW_LIB["oils"], _RM_RAW_LIB["cases"]),
+        )
+    except CradleInputError as exc:
+        raise WorkflowError(f"invalid config: {exc}") from None
+
+    rule regime_map_study:
+        output:
+            nc=f"{RESULTS}/regime/{{rmap}}.nc",
+            png=f"{RESULTS}/figures/regime_{{rmap}}.png",
+        params:
+            library=lambda w: canonical_json(_RM_RAW_LIB),
+            entry=lambda w: canonical_json(config["regime_maps"][w.rmap]),
+        log:
+            f"{RESULTS}/logs/benchmarks/regime_{{rmap}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/regime_{{rmap}}.tsv"
+        wildcard_constraints:
+            rmap=names_regex(RM_STUDIES),
+        threads: workflow.cores
+        resources:
+            mem_mb=2000,
+            runtime=10,
+        script:
+            "../scripts/regime_map.py"
+
+    for _rm_name, _rm_entry in RM_STUDIES.items():
+        if _rm_entry["default"]:
+            DEFAULT_TARGETS += [f"{RESULTS}/regime/{_rm_name}.nc", f"{RESULTS}/figures/regime_{_rm_name}.png"]
+
+        rule:
+            name:
+                _rm_name
+            input:
+                f"{RESULTS}/regime/{_rm_name}.nc",
+                f"{RESULTS}/figures/regime_{_rm_name}.png",
