@@ -72,4 +72,6 @@ def planned_jobs(output: str) -> list[tuple[str, dict[str, str], str]]:
 
 
 def part_files(root: Path, study: str) -> list[Path]:
-    return sorted((Path(root) / "results" / study / "parts").glob("*/*.nc"))
+    """Parts under their final names (not the hidden temporaries of writes in progress)."""
+    parts = (Path(root) / "results" / study / "parts").glob("*/*.nc")
+    return sorted(p for p in parts if not p.name.startswith("."))
