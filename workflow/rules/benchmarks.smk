@@ -61,7 +61,7 @@ if config.get("work_precision"):
 # Regime maps at scale (cradle.regime): every entry of the top-level `regime_maps:` mapping
 # is a full St x p_gt grid of three-body outcomes (closed form, every point evaluated) with
 # the traced St_c,1-2 and St_c,2-3 drawn on it. Outputs results/regime/<name>.nc and
-# results/figures/regime_<name>.png; `snakemake -c2 <name>` builds one.
+# results/figures/<name>.png; `snakemake -c2 <name>` builds one.
 from cradle.regime import regime_studies_from_config as _rm_studies_from_config
 
 if config.get("regime_maps"):
@@ -77,7 +77,7 @@ if config.get("regime_maps"):
     rule regime_map_study:
         output:
             nc=f"{RESULTS}/regime/{{rmap}}.nc",
-            png=f"{RESULTS}/figures/regime_{{rmap}}.png",
+            png=f"{RESULTS}/figures/{{rmap}}.png",
         params:
             library=lambda w: canonical_json(_RM_RAW_LIB),
             entry=lambda w: canonical_json(config["regime_maps"][w.rmap]),
@@ -96,11 +96,11 @@ if config.get("regime_maps"):
 
     for _rm_name, _rm_entry in RM_STUDIES.items():
         if _rm_entry["default"]:
-            DEFAULT_TARGETS += [f"{RESULTS}/regime/{_rm_name}.nc", f"{RESULTS}/figures/regime_{_rm_name}.png"]
+            DEFAULT_TARGETS += [f"{RESULTS}/regime/{_rm_name}.nc", f"{RESULTS}/figures/{_rm_name}.png"]
 
         rule:
             name:
                 _rm_name
             input:
                 f"{RESULTS}/regime/{_rm_name}.nc",
-                f"{RESULTS}/figures/regime_{_rm_name}.png",
+                f"{RESULTS}/figures/{_rm_name}.png",
