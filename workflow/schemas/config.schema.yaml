@@ -73,8 +73,10 @@ $defs:
       cases: {$ref: "#/$defs/names"}
       models: {$ref: "#/$defs/names"}
       solver:
-        description: two-body solver for every model; leave out for each model's own (closed_form, ehd for kd2006)
-        anyOf: [{type: "null"}, {enum: [closed_form, ode, ehd]}]
+        description: >-
+          two-body solver for every model (closed_form, ode; cradle checks it against each
+          model's allowed solvers); leave out for each model's own (ehd for kd2006)
+        anyOf: [{type: "null"}, {type: string}]
       p_gt: {$ref: "#/$defs/grid"}
       p_gt_blocks: {type: integer, minimum: 1}
       velocity: {$ref: "#/$defs/grid"}
