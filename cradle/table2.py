@@ -86,7 +86,9 @@ def table_rows(ds: xr.Dataset, n_grid: int = 400, rtol: float = 1e-10) -> list[d
                     for pair in ("12", "23"):
                         br = _grid_bracket(st, outcome, pair)
                         s = crit[f"st_c{pair}"]
-                        if br is None and not math.isnan(s):
+                        if math.isnan(s):
+                            notes.append(f"pair {pair[0]}-{pair[1]} stays agglomerated over the grid's St range")
+                        elif br is None:
                             notes.append(f"st_c{pair} found by bisection but no grid point separates")
                         elif br is not None and not (br[0] * (1 - 1e-9) <= s <= br[1] * (1 + 1e-9)):
                             notes.append(f"st_c{pair} outside the grid bracket [{br[0]:.6g}, {br[1]:.6g}]")

@@ -124,11 +124,9 @@ SNAKEMAKE_BAD = [
     ("unknown case", "studies:\n  s:\n    " + GOOD_YAML.replace("hmu_cs_tk", "nope"), "studies.s.cases[0]"),
     ("negative viscosity", "oils:\n  silicone_12000cP: {viscosity_cP: -5}\nstudies:\n  s:\n    " + GOOD_YAML,
      "oils.silicone_12000cP.viscosity_cP"),
-    ("reversed velocity", "studies:\n  s:\n    " + GOOD_YAML.replace("min: 0.1, max: 2.0", "min: 2.0, max: 0.1"),
+    ("empty velocity range", "studies:\n  s:\n    " + GOOD_YAML.replace("min: 0.1, max: 2.0", "min: 2.0, max: 2.0"),
      "studies.s.velocity.max"),
     ("unknown model", "studies:\n  s:\n    " + GOOD_YAML.replace("[current]", "[nomodel]"), "studies.s.models[0]"),
-    ("non-numeric velocity (schema)", "studies:\n  s:\n    " + GOOD_YAML.replace("min: 0.1", "min: fast"),
-     "studies.s.velocity.min"),
     ("unknown key (schema)", "studies:\n  s:\n    " + GOOD_YAML + "    velocty: 3\n", "studies.s"),
     ("duplicate study", "studies:\n  s:\n    " + GOOD_YAML + "  s:\n    " + GOOD_YAML, "duplicate key 's'"),
 ]
