@@ -537,7 +537,8 @@ def plot_work_precision(ds):
         ax.grid(True, which="major", alpha=0.3)
     axes[0].set_xlim(left=3e-7)
     cases = ", ".join(sorted(set(ds["case"].values.tolist())))
-    rt = ", ".join(f"{r:g}" for r in ds.rtol.values)
+    rts = sorted(float(r) for r in ds.rtol.values)
+    rt = ", ".join(f"{r:g}" for r in rts[::-1]) if len(rts) <= 4 else f"{rts[-1]:g} ... {rts[0]:g} ({len(rts)} values)"
     fig.suptitle(
         f"Work-precision: solve_ivp against the closed form (reference), model {ds.attrs['model']}, "
         f"p_gt = {ds.attrs['p_gt_Pa']:.3g} Pa\ncases {cases}; rtol {rt} (points left to right: looser to tighter); "
