@@ -77,6 +77,11 @@ def _num(x) -> float | None:
     return None if math.isnan(x) else x
 
 
+def _status(name: str, marginal, i: int) -> str:
+    """The solver status, or 'marginal' for an ok time-integrator decision near the boundary."""
+    return "marginal" if name == "ok" and marginal is not None and bool(marginal[i]) else name
+
+
 def _collide(lib, args) -> int:
     from .collide import collide
 
@@ -99,7 +104,7 @@ def _collide(lib, args) -> int:
                 n_collisions=int(res.n_collisions[i]), capped=bool(res.capped[i]),
                 first_criterion_12=CRITERION_NAMES[res.first_criterion_12[i]],
                 first_criterion_23=CRITERION_NAMES[res.first_criterion_23[i]],
-                status=STATUS_NAMES[res.solver_status[i]],
+                status=_status(STATUS_NAMES[res.solver_status[i]], res.marginal, i),
             ))
     else:
         for i in range(v.size):
@@ -107,7 +112,8 @@ def _collide(lib, args) -> int:
                 case=case.name, model=model.name, solver=solver, velocity=float(v[i]), p_gt=p_gt,
                 stokes=float(res.stokes[i]), outcome=TWO_BODY_OUTCOMES[0 if res.agglomerated[i] else 1],
                 e_w=float(res.e_w[i]), n_collisions=1, criterion=CRITERION_NAMES[res.criterion[i]],
-                rebound_gap_um=_num(res.rebound_gap[i] * 1e6), status=STATUS_NAMES[res.status[i]],
+                rebound_gap_um=_num(res.rebound_gap[i] * 1e6),
+                status=_status(STATUS_NAMES[res.status[i]], res.diagnostics.get("marginal"), i),
                 nfev=int(res.nfev[i]),
             ))
     if args.json:

@@ -72,6 +72,9 @@ class ThreeBodyResult:
     solver: str = "closed_form"
     model: str = "current"
     messages: list[str] = field(default_factory=list)
+    #: time integrators only: a pair decision of the lane lay within the integrator's error of the
+    #: agglomerate/separate boundary (a possible misclassification; see README)
+    marginal: np.ndarray | None = None
 
     @property
     def outcome_names(self) -> list[str]:
@@ -126,6 +129,7 @@ def series(
     nfev = np.zeros(n, np.int64)
     capped = np.zeros(n, bool)
     shortcut = np.zeros(n, bool)
+    marginal = np.zeros(n, bool)
     messages: list[str] = []
     active = np.arange(n)
     k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
@@ -177,8 +181,10 @@ def series(
         n_coll[active] += 1
         status[active] = np.maximum(status[active], res.status)
         nfev[active] += res.nfev
+        if "marginal" in res.diagnostics:
+            marginal[active] |= res.diagnostics["marginal"]
         if res.messages and solver != "closed_form":
-            bad = res.status != STATUS_CODE["ok"]
+            bad = (res.status != STATUS_CODE["ok"]) | res.diagnostics.get("marginal", False)
             for lane, msg in zip(active[bad], np.asarray(res.messages, dtype=object)[bad]):
                 messages.append(f"v0={v0[lane]:.6g} m/s, pair {'12' if k == 0 else '23'}: {msg}")
         k = 1 - k
@@ -206,6 +212,7 @@ def series(
         solver=solver,
         model=model.name,
         messages=messages,
+        marginal=marginal if solver != "closed_form" else None,
     )
 
 

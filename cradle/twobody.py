@@ -25,6 +25,7 @@ Solvers
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from dataclasses import dataclass, field, replace
@@ -46,6 +47,8 @@ STATUS_CODE = {n: i for i, n in enumerate(STATUS_NAMES)}
 
 #: Where an agglomerating pair stopped.
 PHASE_NAMES = ("separated", "approach", "rebound")
+
+_log = logging.getLogger("cradle.ode")
 
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
@@ -477,7 +480,7 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
     K = pair.stokes_velocity
     sep = np.array([r["sep"] for r in rows])
     agg = np.array([r["agglomerated"] for r in rows], bool)
-    return TwoBodyResult(
+    res = TwoBodyResult(
         v0=v0,
         stokes=v0 / K,
         separating_speed=sep,
@@ -493,6 +496,21 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
         solver=f"ode:{opt.method}",
         messages=[r["message"] for r in rows],
     )
+    # A time integrator decides agglomerate/separate with a threshold and a tolerance: flag,
+    # without any reference solution, the lanes whose decision lies within that error of the
+    # boundary (they may be misclassified; see cradle.workprecision and README).
+    from .workprecision import MARGIN_FACTOR, decision_margin  # noqa: PLC0415 (circular at import time)
+
+    margin = decision_margin(pair, crit, res, opt)
+    band = MARGIN_FACTOR * max(opt.rtol, opt.v_threshold)
+    marginal = np.isfinite(margin) & (np.abs(margin) < band)
+    res.diagnostics.update(decision_margin=margin, marginal=marginal)
+    for i in np.flatnonzero(marginal):
+        msg = (f"ode {opt.method} rtol={opt.rtol:g}: St={res.stokes[i]:.8g} agglomerate/separate decision within "
+               f"{margin[i]:.2e} v0 of the boundary (< {band:.1e}); the outcome may be misclassified")
+        res.messages[i] += "; " + msg
+        _log.warning(msg)
+    return res
 
 
 # ---------------------------------------------------------------------------- interface

@@ -112,6 +112,8 @@ if "figures" in config:
             critical_two_body=f"{FIG_DATA}/critical_two_body.nc",
             fig06=f"{FIG_DATA}/fig06_boundaries.nc",
             fig09=f"{FIG_DATA}/fig09_boundaries.nc",
+            # claim 11 is decided from the uncertainty study when one named `table2` is configured
+            uncertainty=lambda w: [f"{RESULTS}/uncertainty/table2.nc"] if "table2" in globals().get("UNC_STUDIES", {}) else [],
         output:
             report(f"{RESULTS}/reproduction.md", caption="../report/reproduction.rst", category="Reproduction"),
         params:
