@@ -138,7 +138,10 @@ def _critical(lib, args) -> int:
     case = lib.case(args.case)
     if case.kind != "three_body":
         raise CradleInputError("--case", f"{case.name!r} is a two-body case; critical works on three-body cases")
-    res = critical_stokes(case, get_model(args.model), check_p_gt(args.p_gt, "--p-gt"))
+    model = get_model(args.model)
+    # the simultaneous model is a time integration per point: a coarser grid and tolerance
+    kw = dict(n_grid=120, rtol=1e-6) if model.solver == "simultaneous" else {}
+    res = critical_stokes(case, model, check_p_gt(args.p_gt, "--p-gt"), **kw)
     for pair in ("12", "23"):
         st = res[f"st_c{pair}"]
         print(f"St_c,{pair[0]}-{pair[1]} = {st:.10g}  (v0 = {float(velocity_for_stokes(case, st)):.6g} m/s)")

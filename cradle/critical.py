@@ -16,6 +16,7 @@ from typing import Callable
 import numpy as np
 
 from .constants import P_GT_DEFAULT
+from .errors import CradleInputError
 from .models import Model, build_pairs, get_model
 from .params import ThreeBodyCase
 from .threebody import series
@@ -87,6 +88,15 @@ def series_evaluator(
 ) -> Evaluator:
     """St -> outcome code (or pair-agglomeration flag, ``what='12'``/``'23'``) of the series model."""
     model = get_model(model) if isinstance(model, str) else model
+    if model.solver == "ehd":
+        raise CradleInputError("model", f"model {model.name!r} is a two-body model; critical St here is three-body")
+    if model.solver == "simultaneous":  # time integration of both films at once (issue 8)
+        from .simultaneous import simultaneous_evaluator  # noqa: PLC0415
+
+        sim = simultaneous_evaluator(case, model, p_gt, x_f23)
+        if what == "outcome":
+            return sim
+        return lambda st: pair_agglomerated(sim(st), what).astype(np.int8)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
     K = p12.stokes_velocity
     masses = case.particle_masses
