@@ -40,6 +40,7 @@ studies:
     description: Figures 5, 8, 10-12, all eight cases, current / no-bridge / modified DRG, p_gt = 5.5e8 Pa
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current, no-bridge, drg2002]
+    solver: closed_form
     p_gt: [5.5e+8]
     velocity: {min: 0.01, max: 5.5, count: 400, spacing: linear}
     velocity_blocks: 1
@@ -48,6 +49,7 @@ studies:
     description: Figure 7, two-body cases, modified DRG and current model, p_gt = 5.5e8 Pa
     cases: [tb_hmu_ss, tb_lmu_cs]
     models: [drg2002, current]
+    solver: closed_form
     p_gt: [5.5e+8]
     velocity: {min: 0.005, max: 8.0, count: 400, spacing: linear}
     velocity_blocks: 1
@@ -57,6 +59,7 @@ studies:
     description: Figure 7, KD (2006) formal EHD model, tb_hmu_ss, St 2.5-30
     cases: [tb_hmu_ss]
     models: [kd2006]
+    solver: ehd
     p_gt: [5.5e+8]
     velocity: {min: 0.662, max: 7.94, count: 6, spacing: linear}
     velocity_blocks: 1
@@ -64,6 +67,7 @@ studies:
     description: Figure 7, KD (2006) formal EHD model, tb_lmu_cs, St 2.5-30
     cases: [tb_lmu_cs]
     models: [kd2006]
+    solver: ehd
     p_gt: [5.5e+8]
     velocity: {min: 0.290, max: 3.475, count: 6, spacing: linear}
     velocity_blocks: 1
@@ -73,7 +77,7 @@ studies:
   simultaneous:
     description: Table 2 cases, series (current) against simultaneous three-body model, p_gt = 5.5e8 Pa
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
-    models: [current, simultaneous]
+    models: [current, simultaneous]   # no `solver:`: each model runs its own (closed_form, simultaneous)
     p_gt: [5.5e+8]
     velocity: {min: 0.01, max: 5.5, count: 200, spacing: linear}
     velocity_blocks: 1
