@@ -30,7 +30,7 @@ import yaml
 from .constants import P_ATM
 from .errors import CradleInputError
 from .models import MODELS, SOLVERS_FOR, build_two_body_pair, get_model
-from .params import Case, Library, ThreeBodyCase, TwoBodyCase, build_library
+from .params import Case, Library, ThreeBodyCase, TwoBodyCase, build_library, _merge
 from .twobody import ODE_METHODS, ODEOptions
 
 #: Keys a study may have (anything else is a typo and an error).
@@ -384,16 +384,6 @@ class Studies:
 
     def __iter__(self):
         return iter(self.studies)
-
-
-def _merge(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
-    merged = dict(base)
-    for k, v in (extra or {}).items():
-        if isinstance(v, Mapping) and isinstance(merged.get(k), Mapping):
-            merged[k] = _merge(merged[k], v)
-        else:
-            merged[k] = v
-    return merged
 
 
 def _plain(obj: Any) -> Any:
