@@ -121,6 +121,32 @@ def curve(ds: xr.Dataset, case: str, model: str, variable: str, p_gt: float | No
     return st.values[order], y.values[order]
 
 
+FLAGGED_LABEL = "flagged lane (collision cap or solver status; see the dataset)"
+
+
+def mark_flagged(ax, ds: xr.Dataset, case: str, model: str, variable: str, p_gt: float | None = None):
+    """Red crosses on the lanes of one curve that the dataset's ``flagged`` variable marks.
+
+    Returns the line handle (for a legend) or None when no lane is flagged.
+    """
+    if "flagged" not in ds:
+        return None
+    sel = {"case": case, "model": model}
+    if "p_gt" in ds["flagged"].dims:
+        sel["p_gt"] = _pick_p_gt(ds, p_gt)
+    f = ds["flagged"].sel(sel)
+    if [d for d in f.dims if d != "velocity"]:
+        return None
+    bad = f.values.astype(bool)
+    if not bad.any():
+        return None
+    st = ds["stokes"].sel(case=case).values
+    y = ds[variable].sel(sel).values
+    (h,) = ax.plot(st[bad], y[bad], linestyle="none", marker="x", color="red", markersize=6, zorder=6,
+                   label=FLAGGED_LABEL)
+    return h
+
+
 def experiments_from_dataset(ds: xr.Dataset) -> dict[str, Experiment]:
     """Experimental St ranges of the cases of a study dataset, from its case coordinates.
 
@@ -258,6 +284,7 @@ def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = "hmu_cs_tk", p_gt: f
             xmax = max(xmax, float(st.max()))
             ax.plot(st, y, color=style["color"], linewidth=style["linewidth"], linestyle=PAIR_STYLES[var],
                     label=f"{PAIR_LABELS[var]}, {style['label']}", zorder=4)
+            mark_flagged(ax, ds, case, m, var, p_gt)
     xmax = min(xmax, st_max) if st_max else xmax
     _finish_ew_axes(ax, xmax)
     for level, m in enumerate(models):
@@ -290,6 +317,7 @@ def fig08(ds: xr.Dataset, critical: xr.Dataset, cases: Sequence[str] = ("hmu_cs_
                 xmax = max(xmax, float(st.max()))
                 ax.plot(st, y, color=style["color"], linewidth=style["linewidth"], linestyle=PAIR_STYLES[var],
                         label=f"{PAIR_LABELS[var]}, {style['label']}", zorder=4)
+                mark_flagged(ax, ds, case, m, var, p_gt)
         xmax = min(xmax, st_max) if st_max else xmax
         _finish_ew_axes(ax, xmax)
         for level, m in enumerate(models):
@@ -327,6 +355,9 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
                 (h,) = ax.plot(st, y, color=color, linewidth=1.8, linestyle=PAIR_STYLES[var],
                                label=f"{PAIR_LABELS[var]}, {_label(case)}", zorder=4)
                 handles.append(h)
+                hf = mark_flagged(ax, ds, case, model, var, p_gt)
+                if hf is not None and FLAGGED_LABEL not in [x.get_label() for x in handles]:
+                    handles.append(hf)
             st_c = float(critical["st_c12"].sel(case=case, model=model))
             if math.isfinite(st_c):
                 ax.axvline(st_c, color=color, linestyle="-", linewidth=1.0, alpha=0.8, zorder=3)
@@ -414,6 +445,9 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
                            linestyle="none" if sparse else ls, marker="o" if sparse else None, markersize=5,
                            label=style["label"] + (" (computed points, not interpolated)" if sparse else ""), zorder=4)
             handles.append(h)
+            hf = mark_flagged(ax, d, case, m, "e_w", pg)
+            if hf is not None and FLAGGED_LABEL not in [x.get_label() for x in handles]:
+                handles.append(hf)
             if "st_c" in critical and m in list(critical["model"].values) and case in list(critical["case"].values):
                 st_c = float(critical["st_c"].sel(case=case, model=m))
                 if math.isfinite(st_c):

@@ -239,3 +239,21 @@ def test_regime_rows_agree_with_single_case_trace():
 
     assert sequences_from_boundaries(ds) == [nb, cur]
     assert float(ds.stokes_upper.values[1, 0]) == pytest.approx(tr[0][1], rel=1e-8)
+
+
+@pytest.mark.parametrize("name", ["fig05", "fig10"])
+def test_flagged_lanes_are_marked_in_the_legend(name):
+    """Issue 7: a flagged lane (collision cap, solver status) shows on the figure, never silently."""
+    ds, crit = _three_body_ds(), _critical()
+    flagged = np.zeros(ds["e_w12"].shape, np.int8)
+    flagged[0, 0, 0, 5] = 1  # one flagged lane of hmu_cs_tk, current model
+    ds["flagged"] = (("case", "model", "p_gt", "velocity"), flagged)
+    fig = getattr(plotting, name)(ds, crit)
+    labels = [t for ax in fig.axes if ax.get_legend() for t in _legend_labels(ax)]
+    assert plotting.FLAGGED_LABEL in labels
+    plotting.plt.close(fig)
+    ds["flagged"] = ds["flagged"] * 0
+    fig = getattr(plotting, name)(ds, crit)
+    labels = [t for ax in fig.axes if ax.get_legend() for t in _legend_labels(ax)]
+    assert plotting.FLAGGED_LABEL not in labels
+    plotting.plt.close(fig)

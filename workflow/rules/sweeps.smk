@@ -47,7 +47,7 @@ rule table2:
     input:
         f"{RESULTS}/{{study}}.nc",
     output:
-        csv=f"{RESULTS}/{{study}}.csv",
+        csv=report(f"{RESULTS}/{{study}}.csv", caption="../report/table2.rst", category="Table 2"),
         md=f"{RESULTS}/{{study}}.md",
     log:
         f"{RESULTS}/logs/{{study}}/table2.log",
