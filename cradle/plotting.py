@@ -485,9 +485,12 @@ def regime_map(bds: xr.Dataset, ax=None, log_y: bool = True, dashed: Sequence[tu
                experiment: Experiment | None = None):
     """Draw a traced regime map (``cradle.boundaries.regime_boundaries``) on ``ax``.
 
-    Each row is painted between its traced boundaries in the outcome colours;
-    the boundaries are drawn as lines through the traced points (dots), one
-    line per kind of change (before -> after), broken where a row lacks it.
+    Between two neighbouring rows with the same sequence of outcomes the
+    regions are painted as trapezoids joining the traced boundary points, so the
+    fill follows the traced boundaries instead of stepping row by row; where the
+    sequence changes between rows, each row keeps its own sequence up to the
+    midpoint. The boundaries are drawn as lines through the traced points (dots),
+    one line per kind of change (before -> after), broken where a row lacks it.
     """
     sweep = bds.attrs["sweep"]
     values = bds[sweep].values
@@ -498,25 +501,45 @@ def regime_map(bds: xr.Dataset, ax=None, log_y: bool = True, dashed: Sequence[tu
     edges = _row_edges(values, log_y)
     polys, colors, seen = [], [], set()
     points: dict[tuple[int, int, int], list[tuple[float, float]]] = {}
+    row_xs, row_cs = [], []
+
+    def band(xs, cs, y0, y1, xs1=None):
+        # the regions of one row between heights y0 and y1 (trapezoids up to row xs1 when given)
+        xs1 = xs if xs1 is None else xs1
+        for k, code in enumerate(cs):
+            polys.append([(xs[k], y0), (xs[k + 1], y0), (xs1[k + 1], y1), (xs1[k], y1)])
+            colors.append(OUTCOME_COLORS[OUTCOME_NAMES[int(code)]])
+            seen.add(OUTCOME_NAMES[int(code)])
+
     for r in range(values.size):
         n = int(b["n_transitions"].values[r])
         st = np.sqrt(b["stokes_lower"].values[r, :n] * b["stokes_upper"].values[r, :n])
         after = b["outcome_after"].values[r, :n]
         before = b["outcome_before"].values[r, :n]
-        xs = [st_min] + st.tolist() + [st_max]
-        cs = [int(b["outcome_first"].values[r])] + after.tolist()
-        for a, c, code in zip(xs[:-1], xs[1:], cs):
-            polys.append([(a, edges[r]), (c, edges[r]), (c, edges[r + 1]), (a, edges[r + 1])])
-            colors.append(OUTCOME_COLORS[OUTCOME_NAMES[int(code)]])
-            seen.add(OUTCOME_NAMES[int(code)])
+        row_xs.append([st_min] + st.tolist() + [st_max])
+        row_cs.append([int(b["outcome_first"].values[r])] + [int(a) for a in after])
         count: dict[tuple[int, int], int] = {}
         for s, c0, c1 in zip(st, before, after):
             key = (int(c0), int(c1))
             count[key] = count.get(key, 0) + 1
             points.setdefault(key + (count[key],), []).append((r, s))
+    band(row_xs[0], row_cs[0], edges[0], values[0])
+    band(row_xs[-1], row_cs[-1], values[-1], edges[-1])
+    for r in range(values.size - 1):
+        y0, y1 = values[r], values[r + 1]
+        if row_cs[r] == row_cs[r + 1]:
+            band(row_xs[r], row_cs[r], y0, y1, row_xs[r + 1])
+        else:
+            ym = math.sqrt(y0 * y1) if log_y else 0.5 * (y0 + y1)
+            band(row_xs[r], row_cs[r], y0, ym)
+            band(row_xs[r + 1], row_cs[r + 1], ym, y1)
     if ax is None:
         _, ax = plt.subplots()
-    ax.add_collection(PolyCollection(polys, facecolors=colors, edgecolors="none", linewidths=0, antialiaseds=False, alpha=0.55))
+    # opaque, lightened outcome colours: translucent polygons would darken where neighbours touch
+    from matplotlib.colors import to_rgb  # noqa: PLC0415
+
+    light = [tuple(0.45 + 0.55 * np.array(to_rgb(c))) for c in colors]
+    ax.add_collection(PolyCollection(polys, facecolors=light, edgecolors=light, linewidths=0.3, antialiaseds=False))
     for key, pts in points.items():
         rows = np.array([p[0] for p in pts])
         st = np.array([p[1] for p in pts])
