@@ -73,15 +73,14 @@ studies:
     velocity_blocks: 1
   # ---- Simultaneous three-body model (issue 8; workflow/rules/simultaneous.smk): the eight
   # Table 2 cases, series (current, closed form) and simultaneous, 200 speeds each, on the
-  # e_w figures' linear grid. Not a default target: `snakemake -c2 simultaneous`.
+  # e_w figures' linear grid. Part of the default run; `snakemake -c2 simultaneous` builds it alone.
   simultaneous:
     description: Table 2 cases, series (current) against simultaneous three-body model, p_gt = 5.5e8 Pa
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current, simultaneous]   # no `solver:`: each model runs its own (closed_form, simultaneous)
     p_gt: [5.5e+8]
     velocity: {min: 0.01, max: 5.5, count: 200, spacing: linear}
-    velocity_blocks: 1
-    default: false
+    velocity_blocks: 2
 
 # ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
 # "Figures and reproduction report"). Validated by cradle.plotting.check_figure_config.

@@ -114,6 +114,8 @@ if "figures" in config:
             fig09=f"{FIG_DATA}/fig09_boundaries.nc",
             # claim 11 is decided from the uncertainty study when one named `table2` is configured
             uncertainty=lambda w: [f"{RESULTS}/uncertainty/table2.nc"] if "table2" in globals().get("UNC_STUDIES", {}) else [],
+            # the simultaneous model's verdict on the paper's three-body statement (issue 8)
+            simultaneous=lambda w: [f"{RESULTS}/simultaneous/claim12.md"] if "SIM_CFG" in globals() else [],
         output:
             report(f"{RESULTS}/reproduction.md", caption="../report/reproduction.rst", category="Reproduction"),
         params:

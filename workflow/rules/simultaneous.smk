@@ -1,6 +1,7 @@
 # The simultaneous three-body model (issue 8; cradle.simultaneous). Driven by the top-level
 # `simultaneous:` section of config/config.yaml, validated at parse time by
-# cradle.simultaneous.check_config. Named target, not a default one:
+# cradle.simultaneous.check_config. Part of the default target (the whole default run,
+# this included, takes about 2.5 min on 2 cores); also a named target of its own:
 #
 #   snakemake -c2 simultaneous
 #
@@ -64,7 +65,7 @@ if "simultaneous" in config:
             nc=STUDIES[SIM_CFG["study"]].dataset_path(RESULTS),
             rows=expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["figure_cases"]),
         output:
-            f"{SIM_DIR}/simultaneous_ew.png",
+            report(f"{SIM_DIR}/simultaneous_ew.png", caption="../report/simultaneous.rst", category="Simultaneous model"),
         params:
             library=lambda w: canonical_json(_SIM_RAW_LIB),
             settings=lambda w: canonical_json({k: SIM_CFG[k] for k in ("figure_cases", "st_max_figure")}),
@@ -94,3 +95,6 @@ if "simultaneous" in config:
             rules.simultaneous_table.output,
             rules.simultaneous_figure.output,
             rules.simultaneous_work_precision.output,
+
+    DEFAULT_TARGETS += [f"{RESULTS}/table2_simultaneous.md", f"{SIM_DIR}/claim12.md",
+                        f"{SIM_DIR}/simultaneous_ew.png", f"{SIM_DIR}/work_precision.png"]
