@@ -33,6 +33,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/uncertainty.smk"
 include: "workflow/rules/simultaneous.smk"
 include: "workflow/rules/benchmarks.smk"
+include: "workflow/rules/table2_extended.smk"
 # ---- end of includes ----
 
 

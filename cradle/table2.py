@@ -125,14 +125,63 @@ def table_rows(ds: xr.Dataset, n_grid: int = 400, rtol: float = 1e-10) -> list[d
     return rows
 
 
-def to_csv(rows: list[dict[str, Any]]) -> str:
+def to_csv(rows: list[dict[str, Any]], columns: tuple[str, ...] = COLUMNS) -> str:
     """CSV with full float precision (repr); booleans as true/false."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(COLUMNS)
+    w.writerow(columns)
     for r in rows:
-        w.writerow([_csv_cell(r[c]) for c in COLUMNS])
+        w.writerow([_csv_cell(r[c]) for c in columns])
     return buf.getvalue()
+
+
+_FLOAT_COLUMNS = {"viscosity_cP", "x0_12_um", "x0_23_um", "x_excess_23_um", "v_min", "v_max", "st_c12", "st_c23",
+                  "v_c12", "v_c23", "p_gt", "x_f23_um"}
+_BOOL_COLUMNS = {"matches_paper", "matches_experiment"}
+
+
+def rows_from_csv(text: str) -> list[dict[str, Any]]:
+    """Rows back from :func:`to_csv` (floats exact: they were written with repr)."""
+    rows = []
+    for r in csv.DictReader(io.StringIO(text)):
+        out: dict[str, Any] = {}
+        for k, v in r.items():
+            if k in _FLOAT_COLUMNS:
+                out[k] = float(v) if v != "" else math.nan
+            elif k in _BOOL_COLUMNS:
+                out[k] = v == "true"
+            elif k == "flagged":
+                out[k] = int(v)
+            else:
+                out[k] = v
+        rows.append(out)
+    return rows
+
+
+#: Columns the extended Table 2 adds: the uncertainty study's robustness cell (issue 9) and the
+#: simultaneous three-body model's sequence and critical Stokes numbers (issue 8).
+EXTENDED_COLUMNS = COLUMNS + ("robustness", "simultaneous_full", "simultaneous_st_c12", "simultaneous_st_c23")
+
+
+def extend_rows(rows, robustness: dict[str, str] | None = None, simultaneous: list[dict] | None = None):
+    """Table 2 rows with the robustness cell per case and the simultaneous model's columns.
+
+    ``robustness``: case -> cell (``cradle.uncertainty.table2_robustness``); ``simultaneous``: rows of
+    ``cradle.simultaneous.table_csv`` (keys case, simultaneous_full, simultaneous_st_c12/23). A case
+    missing from either gets an empty cell (NaN for numbers), never an invented value.
+    """
+    sim = {str(r["case"]): r for r in (simultaneous or [])}
+    out = []
+    for r in rows:
+        e = dict(r)
+        e["robustness"] = (robustness or {}).get(r["case"], "")
+        s = sim.get(r["case"])
+        e["simultaneous_full"] = str(s["simultaneous_full"]) if s else ""
+        for pair in ("12", "23"):
+            v = s.get(f"simultaneous_st_c{pair}", "") if s else ""
+            e[f"simultaneous_st_c{pair}"] = float(v) if v not in ("", None) else math.nan
+        out.append(e)
+    return out
 
 
 def _csv_cell(v) -> str:
@@ -149,7 +198,7 @@ def _md_cell(col: str, v) -> str:
     if isinstance(v, float):
         if math.isnan(v):
             return "–"
-        if col in ("st_c12", "st_c23"):
+        if col in ("st_c12", "st_c23", "simultaneous_st_c12", "simultaneous_st_c23"):
             return f"{v:.6g}"
         if col in ("v_c12", "v_c23"):
             return f"{v:.4g}"
@@ -159,9 +208,9 @@ def _md_cell(col: str, v) -> str:
     return str(v).replace("|", "\\|")
 
 
-def to_markdown(rows: list[dict[str, Any]], title: str = "") -> str:
+def to_markdown(rows: list[dict[str, Any]], title: str = "", columns: tuple[str, ...] = COLUMNS) -> str:
     """A Markdown table; rows with flagged lanes are marked with ⚠ in the flagged column."""
-    cols = [c for c in COLUMNS if not (c == "x_f23_um" and all(math.isnan(r[c]) for r in rows))]
+    cols = [c for c in columns if not (c == "x_f23_um" and all(math.isnan(r[c]) for r in rows))]
     out = []
     if title:
         out += [title, ""]

@@ -1,0 +1,25 @@
+# Table 2 extended (issues 8 and 9): the rows of results/table2.csv plus the uncertainty study's
+# robustness cell and the simultaneous model's sequence and critical Stokes numbers, as
+# results/table2_extended.{csv,md}. Each extra column is filled only when its study is configured
+# (a `table2` uncertainty study; a `simultaneous:` section); otherwise the column stays empty.
+
+if "table2" in STUDIES:
+
+    rule table2_extended:
+        input:
+            table2=f"{RESULTS}/table2.csv",
+            uncertainty=lambda w: [f"{RESULTS}/uncertainty/table2.nc"] if "table2" in globals().get("UNC_STUDIES", {}) else [],
+            simultaneous=lambda w: [f"{RESULTS}/simultaneous/table2_simultaneous.csv"] if "SIM_CFG" in globals() else [],
+        output:
+            csv=report(f"{RESULTS}/table2_extended.csv", caption="../report/table2_extended.rst", category="Table 2"),
+            md=f"{RESULTS}/table2_extended.md",
+        log:
+            f"{RESULTS}/logs/table2/table2_extended.log",
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
+        script:
+            "../scripts/table2_extended.py"
+
+    DEFAULT_TARGETS += [f"{RESULTS}/table2_extended.csv", f"{RESULTS}/table2_extended.md"]
