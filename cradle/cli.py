@@ -82,12 +82,20 @@ def _status(name: str, marginal, i: int) -> str:
     return "marginal" if name == "ok" and marginal is not None and bool(marginal[i]) else name
 
 
+def _option(key: str, fn, *a):
+    """Call ``fn``; re-key its input error to the command-line option that carried the value."""
+    try:
+        return fn(*a)
+    except CradleInputError as exc:
+        raise CradleInputError(key, str(exc).split(": ", 1)[-1]) from None
+
+
 def _collide(lib, args) -> int:
     from .collide import collide
 
-    case = lib.case(args.case)
-    model = get_model(args.model)
-    solver = check_solver(model, args.solver)
+    case = _option("--case", lib.case, args.case)
+    model = _option("--model", get_model, args.model)
+    solver = _option("--solver", check_solver, model, args.solver)
     p_gt = check_p_gt(args.p_gt, "--p-gt")
     v = np.asarray(args.velocity, dtype=float)
     if not np.all(np.isfinite(v) & (v > 0)):
@@ -135,10 +143,10 @@ def _critical(lib, args) -> int:
     from .critical import critical_stokes
     from .threebody import velocity_for_stokes
 
-    case = lib.case(args.case)
+    case = _option("--case", lib.case, args.case)
     if case.kind != "three_body":
         raise CradleInputError("--case", f"{case.name!r} is a two-body case; critical works on three-body cases")
-    model = get_model(args.model)
+    model = _option("--model", get_model, args.model)
     # the simultaneous model is a time integration per point: a coarser grid and tolerance
     kw = dict(n_grid=120, rtol=1e-6) if model.solver == "simultaneous" else {}
     res = critical_stokes(case, model, check_p_gt(args.p_gt, "--p-gt"), **kw)

@@ -136,3 +136,17 @@ def test_p_gt_at_or_below_atmosphere_rejected():
 def test_x_f23_below_x0_23_rejected():
     with pytest.raises(CradleInputError, match="x_f23"):
         cradle.collide(LIB.case("hmu_cs_tk"), "current", [1.0], x_f23=5e-6)
+
+
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["collide", "--case", "nope", "--velocity", "1"], "--case"),
+        (["collide", "--case", "hmu_cs_tk", "--velocity", "1", "--model", "bogus"], "--model"),
+        (["collide", "--case", "hmu_cs_tk", "--velocity", "1", "--solver", "magic"], "--solver"),
+        (["critical", "--case", "nope"], "--case"),
+    ],
+)
+def test_cli_errors_name_the_option(capsys, args, option):
+    rc, _, err = run_cli(capsys, *args)
+    assert rc == 2 and err.startswith(f"cradle: error: {option}: ")
