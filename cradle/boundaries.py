@@ -27,7 +27,7 @@ import numpy as np
 import xarray as xr
 
 from . import __version__
-from .constants import P_GT_DEFAULT
+from .constants import CF_CONVENTIONS, P_GT_DEFAULT
 from .critical import pair_agglomerated
 from .models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from .params import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
@@ -240,7 +240,7 @@ def regime_boundaries(
             "transition": ("transition", np.arange(n_tr), {"units": "1", "long_name": "index of the change along St"}),
         },
         attrs={
-            "Conventions": "CF-1.8",
+            "Conventions": CF_CONVENTIONS,
             "title": f"traced regime boundaries of {case.name} along St, swept over {sweep}",
             "source": f"cradle {__version__}" + (f", study {study}" if study else ""),
             "history": "cradle.boundaries.regime_boundaries",
@@ -399,7 +399,7 @@ def critical_table(
         },
         coords=coords,
         attrs={
-            "Conventions": "CF-1.8",
+            "Conventions": CF_CONVENTIONS,
             "title": "critical Stokes numbers per case and model",
             "source": f"cradle {__version__}" + (f", study {study}" if study else ""),
             "history": "cradle.boundaries.critical_table",
@@ -439,7 +439,7 @@ def two_body_critical_table(
             "model": ("model", list(models), {"long_name": "collision model"}),
         },
         attrs={
-            "Conventions": "CF-1.8",
+            "Conventions": CF_CONVENTIONS,
             "title": "two-body critical Stokes numbers per case and model",
             "source": f"cradle {__version__}" + (f", study {study}" if study else ""),
             "history": "cradle.boundaries.two_body_critical_table",

@@ -37,3 +37,6 @@ UNIT_FACTORS = {
     "_N_m": 1.0,
     "_m_s": 1.0,
 }
+
+#: CF conventions version every NetCDF dataset of cradle declares (global ``Conventions``).
+CF_CONVENTIONS = "CF-1.10"

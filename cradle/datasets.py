@@ -27,11 +27,12 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from .constants import CF_CONVENTIONS
 from .models import MODELS
 from .params import OUTCOME_NAMES, TWO_BODY_OUTCOMES
 from .twobody import CRITERION_NAMES, STATUS_NAMES
 
-CONVENTIONS = "CF-1.10"
+CONVENTIONS = CF_CONVENTIONS
 REFERENCES = (
     "Donahue, Hrenya, Davis, Nakagawa, Zelinskaya & Joseph (2010), Stokes' cradle: normal "
     "three-body collisions between wetted particles, J. Fluid Mech."
@@ -336,9 +337,14 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
             stale.unlink()
         except FileNotFoundError:
             pass
-    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp.nc"
+    return _write_atomically(path, ".tmp.nc", lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
+
+
+def _write_atomically(path: Path, suffix: str, write) -> Path:
+    """``write(tmp)`` to a temporary name beside ``path``, then rename it into place (atomic on POSIX)."""
+    tmp = path.parent / f".{path.name}.{os.getpid()}{suffix}"
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         if tmp.exists():
@@ -351,15 +357,7 @@ def write_text(text: str, path: str | os.PathLike) -> Path:
     """Write a text file (a table) atomically, as :func:`write_dataset` does."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp"
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    except BaseException:
-        if tmp.exists():
-            tmp.unlink()
-        raise
-    return path
+    return _write_atomically(path, ".tmp", lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def open_dataset(path: str | os.PathLike) -> xr.Dataset:

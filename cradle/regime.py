@@ -31,7 +31,7 @@ import multiprocessing
 import numpy as np
 
 from . import __version__
-from .constants import P_GT_DEFAULT
+from .constants import CF_CONVENTIONS, P_GT_DEFAULT
 from .errors import CradleInputError
 from .models import Model, build_pairs, criteria_for, get_model
 from .params import OUTCOME_NAMES, ThreeBodyCase
@@ -92,7 +92,7 @@ class RegimeMap:
                 "p_gt": ("p_gt", self.p_gt, {"units": "Pa", "long_name": "glass-transition pressure (absolute)"}),
             },
             attrs={
-                "Conventions": "CF-1.8",
+                "Conventions": CF_CONVENTIONS,
                 "title": f"regime map of {self.case} over St and p_gt",
                 "source": f"cradle {__version__}" + (f", study {study}" if study else ""),
                 "history": "cradle.regime.regime_map",

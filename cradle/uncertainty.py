@@ -82,7 +82,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .constants import P_GT_DEFAULT, P_GT_RANGE, X0_23_MEASUREMENT_ERROR
+from .constants import CF_CONVENTIONS, P_GT_DEFAULT, P_GT_RANGE, X0_23_MEASUREMENT_ERROR
 from .errors import CradleInputError
 from .lubrication import excess_thickness
 from .models import Model, build_pairs, get_model
@@ -965,7 +965,7 @@ def build_dataset(study: UncertaintyStudy, results):
                 for c, _, _ in results}
     spacing_txt = "; ".join(f"{n}: {t}" for n, t in per_case.items())
     ds.attrs.update({
-        "Conventions": "CF-1.8",
+        "Conventions": CF_CONVENTIONS,
         "title": f"Uncertainty of the regime map, study {study.name}",
         "source": f"cradle {__version__}, cradle.uncertainty, study {study.name}",
         "history": f"{time.strftime('%Y-%m-%dT%H:%M:%S')} cradle.uncertainty.run_study",

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import __version__
-from .constants import P_GT_DEFAULT
+from .constants import CF_CONVENTIONS, P_GT_DEFAULT
 from .critical import critical_stokes, refine_brackets
 from .errors import CradleInputError
 from .lubrication import layer_integral
@@ -426,7 +426,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library=None, progress=None):
             "stokes_factor": ("problem", np.array([pb["factor"] for pb in problems]), {"units": "1", "long_name": "St / St_c of the pair"}),
         },
         attrs={
-            "Conventions": "CF-1.8",
+            "Conventions": CF_CONVENTIONS,
             "title": "work-precision study: closed form against solve_ivp time integrators",
             "source": f"cradle {__version__}, study work_precision",
             "history": "cradle.workprecision.run_work_precision",
