@@ -14,7 +14,12 @@ from cradle.physics.constants import P_ATM, XR_PREFACTOR_EQ12
 
 
 def reduced(q1: float, q2: float) -> float:
-    """Reduced quantity q1 q2 / (q1 + q2) (reduced mass, reduced radius)."""
+    """Reduced quantity q1 q2 / (q1 + q2) (reduced mass, reduced radius); a wall's infinite
+    mass or radius gives its limit, the other body's own value."""
+    if math.isinf(q2):
+        return q1
+    if math.isinf(q1):
+        return q2
     return q1 * q2 / (q1 + q2)
 
 

@@ -13,6 +13,8 @@ use (so importing cradle does not import scipy.integrate or the EHD solver):
     optional: the whole series model of each lane in one call (a compiled driver), the
     per-lane arrays of a ``ThreeBodyResult`` by field name; without it the series driver of
     :mod:`cradle.solvers.series` calls ``two_body`` once per pair collision.
+``chain(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options) -> dict``
+    optional: the series model on a chain of N bodies (:mod:`cradle.solvers.chain_series`).
 
 Add a solver by writing its module in ``cradle/solvers/`` and one entry here.
 """
@@ -40,6 +42,8 @@ class SolverEntry:
     two_body: str | None = None
     three_body: str | None = None
     series: str | None = None
+    #: the series model on a chain of N bodies (cradle.solvers.chain_series), per-lane arrays by name
+    chain: str | None = None
 
     def function(self, problem: str, model: Model | None = None) -> Callable:
         target = getattr(self, problem)
@@ -62,12 +66,14 @@ SOLVERS: dict[str, SolverEntry] = {
         two_body="cradle.solvers.closed_form:solve_closed_form",
         three_body="cradle.solvers.series:three_body",
         series="cradle.solvers.closed_form_kernel:series_arrays",
+        chain="cradle.solvers.chain_series:chain_compiled",
     ),
     "ode": SolverEntry(
         "ode", "time integration of eqs 2-3 with scipy.integrate.solve_ivp and terminal events (series model for "
         "three bodies)",
         two_body="cradle.solvers.ode:solve_ode",
         three_body="cradle.solvers.series:three_body",
+        chain="cradle.solvers.chain_series:chain_by_pairs",
     ),
     "ehd": SolverEntry(
         "ehd", "formal elastohydrodynamics: Reynolds equation coupled to half-space deformation (two bodies)",

@@ -1,0 +1,270 @@
+"""Compiled series model of a chain of N bodies (docs/chains.md), lanes in parallel.
+
+The bookkeeping of the series (which contact collides next, the collision cap, the exact
+agglomeration-cascade shortcut, the velocities after a pair collision) is written once here as
+small compiled functions on a lane's state; :func:`chain_lanes` runs them with the closed-form
+pair collision (:func:`cradle.solvers.closed_form_kernel.collide`), fused in one loop per lane,
+and :mod:`cradle.solvers.chain_series` runs the same functions with any other two-body solver.
+
+Order of collisions: sweeps from the striker's end; each sweep collides, in turn, every
+neighbour pair that approaches (v_i > v_{i+1}); sweeps repeat until one collides nothing. For
+three bodies this is the paper's 1-2, 2-3, then whichever pair approaches.
+
+Cascade shortcut (exact). Every two-body model here has a separation speed non-decreasing in the
+impact speed, so a contact that agglomerated at speed s agglomerates at every lower speed:
+``known[c]`` is the largest speed at which contact c has agglomerated. When an agglomerated
+contact k is about to collide at rel <= known[k] (an agglomeration for certain), apply it and
+bound every later approach speed assuming only agglomerations follow: those are mass-weighted
+averages of two neighbours, so the largest velocity among bodies 1..c never rises and the
+smallest among c+1..N never falls, and contact c can never approach faster than
+B_c = max(v_1..v_c) - min(v_{c+1}..v_N). If every agglomerated contact has B_c <= known[c] and
+every other has B_c <= 0, every later collision is an agglomeration and the separated contacts
+never collide again: each cluster ends at its common velocity (its momentum over its mass; a
+cluster holding the wall at rest). For three bodies this is the condition of
+:mod:`cradle.solvers.series`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from cradle.solvers import closed_form_kernel as _cfk
+from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.closed_form_kernel import (
+    BLOCK,
+    N_PARAMS,
+    P_K,
+    PARALLEL_MIN_LANES,
+    _grid,
+    _log_threshold,
+    collide,
+    pair_parameters,
+)
+from cradle.solvers.compiled_cache import cache_with_dependencies
+
+cache_with_dependencies(__file__, _cfk.__file__)
+
+_OK = STATUS_CODE["ok"]
+_NOT_CONVERGED = STATUS_CODE["not_converged"]
+_JIT = dict(cache=True, error_model="numpy", nogil=True)
+
+# Integer state of a lane: next contact of the sweep, whether the sweep collided, collisions, capped, shortcut.
+I_POS, I_SWEPT, I_NCOLL, I_CAPPED, I_SHORTCUT = range(5)
+N_ISTATE = 5
+
+
+@njit(**_JIT)
+def start_lane(v0, vel, agg, known, ist):
+    """Striker at v0, the others at rest, no contact agglomerated."""
+    vel[:] = 0.0
+    vel[0] = v0
+    agg[:] = False
+    known[:] = -math.inf
+    ist[:] = 0
+
+
+@njit(**_JIT)
+def _average(vel, m, wall_last, k):
+    """Contact k's bodies after an agglomeration (common velocity; at rest against the wall)."""
+    if wall_last and k == vel.size - 2:
+        vel[k] = 0.0
+        return
+    vcm = (m[k] * vel[k] + m[k + 1] * vel[k + 1]) / (m[k] + m[k + 1])
+    vel[k] = vcm
+    vel[k + 1] = vcm
+
+
+@njit(**_JIT)
+def _settles(vel, m, wall_last, agg, known, k, work):
+    """Whether every collision after contact k's (an agglomeration for certain) agglomerates and
+    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``."""
+    n = vel.size
+    work[:] = vel
+    _average(work, m, wall_last, k)
+    # B_c = max(work[:c+1]) - min(work[c+1:]): suffix minima first, then one pass with the prefix maximum
+    suffix = np.empty(n)
+    suffix[n - 1] = work[n - 1]
+    for i in range(n - 2, -1, -1):
+        suffix[i] = min(suffix[i + 1], work[i])
+    prefix = -math.inf
+    for c in range(n - 1):
+        prefix = max(prefix, work[c])
+        bound = prefix - suffix[c + 1]
+        if c == k or agg[c]:
+            if not bound <= known[c]:
+                return False
+        elif not bound <= 0.0:
+            return False
+    # each cluster (a run of agglomerated contacts, contact k included) at its common velocity
+    start = 0
+    for c in range(n):
+        if c == n - 1 or not (c == k or agg[c]):
+            if c > start:
+                if wall_last and c == n - 1:
+                    vc = 0.0
+                else:
+                    p = 0.0
+                    ms = 0.0
+                    for i in range(start, c + 1):
+                        p += vel[i] * m[i]
+                        ms += m[i]
+                    vc = p / ms
+                for i in range(start, c + 1):
+                    vel[i] = vc
+            start = c + 1
+    agg[k] = True
+    return True
+
+
+@njit(**_JIT)
+def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known, ist, work):
+    """The contact to collide next (its relative speed is vel[k] - vel[k+1] > 0), or -1 when the
+    series has ended (no pair approaches, the cascade shortcut settled it, or the cap was hit)."""
+    nc = agg.size
+    while True:
+        k = ist[I_POS]
+        if k == nc:
+            if ist[I_SWEPT] == 0:
+                return -1
+            ist[I_POS] = 0
+            ist[I_SWEPT] = 0
+            continue
+        ist[I_POS] = k + 1
+        rel = vel[k] - vel[k + 1]
+        if not rel > 0.0:
+            continue
+        if cascade_shortcut and agg[k] and rel <= known[k]:
+            if _settles(vel, m, wall_last, agg, known, k, work):
+                ist[I_SHORTCUT] = 1
+                return -1
+        if ist[I_NCOLL] >= max_collisions:
+            ist[I_CAPPED] = 1
+            return -1
+        ist[I_SWEPT] = 1
+        return k
+
+
+@njit(**_JIT)
+def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, ist):
+    """Contact k collided at relative speed ``rel`` and leaves with separating speed ``sep`` (m/s)."""
+    if wall_last and k == vel.size - 2:
+        vel[k] = -sep  # the wall absorbs the impulse and stays at rest
+    else:
+        mi, mj = m[k], m[k + 1]
+        vcm = (mi * vel[k] + mj * vel[k + 1]) / (mi + mj)
+        vel[k] = vcm - sep * mj / (mi + mj)
+        vel[k + 1] = vcm + sep * mi / (mi + mj)
+    agg[k] = agglomerated
+    if agglomerated and rel > known[k]:
+        known[k] = rel
+    ist[I_NCOLL] += 1
+
+
+@njit(**_JIT)
+def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut, vel, agg, first, reb, work):
+    """One lane of the chain series with the closed form; returns (status, iterations, collisions,
+    capped, shortcut)."""
+    nc = agg.size
+    known = np.empty(nc)
+    ist = np.zeros(N_ISTATE, np.int64)
+    log_thr = np.empty(nc)
+    for c in range(nc):
+        log_thr[c] = 0.0 if dry[c] else _log_threshold(P[c], p_gt)
+        first[c] = -1
+        reb[c] = 0
+    start_lane(v0, vel, agg, known, ist)
+    status = _OK
+    nfev = 0
+    while True:
+        k = next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known, ist, work)
+        if k < 0:
+            break
+        rel = vel[k] - vel[k + 1]
+        if dry[k]:
+            sep, a, code, rebounded = e_d[k] * rel, False, 0, 1
+        else:
+            sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], False)
+            sep = sh * P[k, P_K]
+            rebounded = 1 if ureb > -math.inf else 0
+            nfev += it
+            if not cv:
+                status = _NOT_CONVERGED
+        if first[k] < 0:
+            first[k] = code
+        reb[k] += rebounded
+        apply_collision(k, rel, sep, a, m, wall_last, vel, agg, known, ist)
+    for c in range(nc):
+        if first[c] < 0:
+            first[c] = 0
+    return status, nfev, ist[I_NCOLL], ist[I_CAPPED] != 0, ist[I_SHORTCUT] != 0
+
+
+@njit(**_JIT)
+def _range(lo, hi, P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions, cascade_shortcut, vel, agg, first,
+           reb, n_coll, capped, shortcut, status, nfev):
+    work = np.empty(m.size)
+    for i in range(lo, hi):
+        st, nf, ncl, cp, sc = _lane(P, dry, e_d, m, wall_last, v0[i], p_gt[i * p_stride], max_collisions,
+                                    cascade_shortcut, vel[i], agg[i], first[i], reb[i], work)
+        status[i] = st
+        nfev[i] = nf
+        n_coll[i] = ncl
+        capped[i] = cp
+        shortcut[i] = sc
+
+
+@njit(parallel=True, **_JIT)
+def _parallel(P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions, cascade_shortcut, vel, agg, first, reb,
+              n_coll, capped, shortcut, status, nfev):
+    n = v0.size
+    rows, width = _grid(n)
+    for t in prange(rows * width):
+        b = (t % rows) * width + t // rows
+        _range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P, dry, e_d, m, wall_last, v0, p_gt, p_stride,
+               max_collisions, cascade_shortcut, vel, agg, first, reb, n_coll, capped, shortcut, status, nfev)
+
+
+def contact_parameters(pairs, criteria) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(P, dry, e_d): the closed form's parameter vector of each wetted contact (zeros for a dry
+    one), whether each contact is dry, and each contact's e_d. ``pairs[c]`` is None for a dry
+    contact; then ``criteria[c]`` is its e_d."""
+    nc = len(pairs)
+    P = np.zeros((nc, N_PARAMS))
+    dry = np.zeros(nc, np.bool_)
+    e_d = np.zeros(nc)
+    for c, (pair, crit) in enumerate(zip(pairs, criteria)):
+        if pair is None:
+            dry[c] = True
+            e_d[c] = float(crit)
+        else:
+            P[c] = pair_parameters(pair, crit)
+            e_d[c] = pair.dry_restitution
+    return P, dry, e_d
+
+
+def chain_lanes(pairs, criteria, v0: np.ndarray, masses, wall_last: bool, p_gt, max_collisions: int,
+                cascade_shortcut: bool = True) -> dict[str, np.ndarray]:
+    """The chain series with the closed form at striker speeds ``v0`` (m/s, 1-D); ``p_gt`` a
+    scalar (Pa), an array per lane, or None (no glass transition). Per-lane arrays by name."""
+    v0 = np.ascontiguousarray(v0, dtype=float)
+    n = v0.size
+    m = np.asarray(masses, dtype=float)
+    nc = m.size - 1
+    P, dry, e_d = contact_parameters(pairs, criteria)
+    p, stride = _cfk.lane_p_gt(p_gt, n)
+    out = dict(final_velocities=np.empty((n, nc + 1)), agglomerated=np.empty((n, nc), np.bool_),
+               first_criterion=np.empty((n, nc), np.int8), n_rebounds=np.empty((n, nc), np.int32),
+               n_collisions=np.empty(n, np.int64), capped=np.empty(n, np.bool_), shortcut=np.empty(n, np.bool_),
+               solver_status=np.empty(n, np.int8), nfev=np.empty(n, np.int64))
+    args = (P, dry, e_d, m, bool(wall_last), v0, p, stride, int(max_collisions), bool(cascade_shortcut))
+    if n >= PARALLEL_MIN_LANES:
+        _parallel(*args, *out.values())
+    elif n:
+        _range(0, n, *args, *out.values())
+    return out
+
+
+__all__ = ["chain_lanes", "contact_parameters", "next_contact", "apply_collision", "start_lane", "N_ISTATE"]

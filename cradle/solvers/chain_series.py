@@ -1,0 +1,230 @@
+"""The series model on a chain of N bodies (docs/chains.md).
+
+Bodies 1 ... N start at (v0, 0, ..., 0). Sweeps from the striker's end collide each approaching
+neighbour pair in turn (each repeat of a pair is the two-body problem of that contact from its
+x0 to its x_f); sweeps repeat until one collides nothing. A contact is agglomerated when its
+last collision ended in agglomeration; its bodies then move together until a neighbour's
+collision drives them into each other again (they can never be pulled apart: a body slows only
+by hitting its right neighbour and speeds up only by being hit from the left), which starts a
+fresh collision of that contact, as in the paper's three-body series. The bookkeeping and the
+exact cascade shortcut are :mod:`cradle.solvers.chain_kernel`; the closed form runs the whole
+series of each lane compiled, other two-body solvers one pair collision per call
+(:func:`chain_by_pairs`).
+
+Outcome per contact: agglomerated or separated and e_w = (v_{i+1} - v_i)/v0 (0 when
+agglomerated; against the wall v_{N} = 0); the chain's outcome is its partition into clusters
+(``12|3|45``), for three bodies named FA (``123``), NC (``12|3``), RNC (``1|23``), FS (``1|2|3``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cradle.errors import CradleInputError
+from cradle.physics.chain import ChainCase, partition_label
+from cradle.physics.constants import P_GT_DEFAULT
+from cradle.physics.models import Model, criteria_for, get_model
+from cradle.physics.parameters import OUTCOME_NAMES
+from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.chain_kernel import N_ISTATE, I_CAPPED, I_NCOLL, I_SHORTCUT, apply_collision, next_contact, start_lane
+from cradle.solvers.registry import check_solver, check_velocities, get_solver, solve_pair
+
+#: Three-body partitions by the paper's names.
+THREE_BODY_PARTITIONS = {"123": "FA", "12|3": "NC", "1|23": "RNC", "1|2|3": "FS"}
+#: Relative tolerance of the momentum and energy checks of a lane.
+BALANCE_RTOL = 1e-10
+
+
+@dataclass
+class ChainResult:
+    """Per striker speed: each contact's St, e_w and state, the partition, diagnostics."""
+
+    case: str
+    body_labels: tuple[str, ...]
+    contact_labels: tuple[str, ...]
+    masses: np.ndarray  # (N,), kg (inf: the wall)
+    velocity: np.ndarray  # striker impact speed v0, m/s
+    stokes: np.ndarray  # (n, C): St of each contact at v0, m~ v0 / (6 pi mu a~^2) (inf: dry)
+    e_w: np.ndarray  # (n, C): (v_{i+1} - v_i) / v0, 0 when agglomerated
+    agglomerated: np.ndarray  # (n, C) bool
+    final_velocities: np.ndarray  # (n, N), m/s
+    n_collisions: np.ndarray
+    capped: np.ndarray  # bool: the lane hit max_collisions
+    shortcut: np.ndarray  # bool: ended through the exact cascade shortcut
+    first_criterion: np.ndarray  # (n, C) int8 code into cradle.solvers.base.CRITERION_NAMES
+    n_rebounds: np.ndarray  # (n, C)
+    solver_status: np.ndarray  # int8: worst over the lane's pair collisions
+    nfev: np.ndarray
+    energy_ratio: np.ndarray  # final / initial kinetic energy
+    valid: np.ndarray  # bool: finite, energy not risen, momentum conserved (but against a wall), not capped
+    solver: str = "closed_form"
+    model: str = "current"
+    messages: list[str] = field(default_factory=list)
+
+    @property
+    def outcome(self) -> np.ndarray:
+        """Bit c set where contact c is agglomerated (int64): the partition as a number."""
+        bits = 1 << np.arange(self.agglomerated.shape[1], dtype=np.int64)
+        return (self.agglomerated.astype(np.int64) * bits).sum(axis=1)
+
+    @property
+    def partitions(self) -> list[str]:
+        return [partition_label(self.body_labels, a) for a in self.agglomerated]
+
+    @property
+    def outcome_names(self) -> list[str]:
+        """The partition; for three spheres the paper's FA, NC, RNC or FS."""
+        parts = self.partitions
+        if self.body_labels == ("1", "2", "3"):
+            return [THREE_BODY_PARTITIONS[p] for p in parts]
+        return parts
+
+    @property
+    def three_body_outcome(self) -> np.ndarray:
+        """int8 code into OUTCOME_NAMES (three bodies only)."""
+        if len(self.contact_labels) != 2:
+            raise CradleInputError("case", f"{self.case!r} has {len(self.body_labels)} bodies, not three")
+        return np.array([OUTCOME_NAMES.index(THREE_BODY_PARTITIONS[p]) for p in self.partitions],
+                        np.int8)
+
+
+def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
+                   options) -> dict[str, np.ndarray]:
+    """The chain series with any two-body solver: one pair collision per call, lane by lane,
+    with the bookkeeping of :mod:`cradle.solvers.chain_kernel`. Per-lane arrays by name and
+    ``messages`` (the solver's notes on collisions that did not end ok)."""
+    m = np.asarray(masses, dtype=float)
+    n, nc = v0.size, m.size - 1
+    out = dict(final_velocities=np.empty((n, nc + 1)), agglomerated=np.empty((n, nc), np.bool_),
+               first_criterion=np.zeros((n, nc), np.int8), n_rebounds=np.zeros((n, nc), np.int32),
+               n_collisions=np.empty(n, np.int64), capped=np.empty(n, np.bool_), shortcut=np.empty(n, np.bool_),
+               solver_status=np.zeros(n, np.int8), nfev=np.zeros(n, np.int64))
+    messages: list[str] = []
+    per_lane = np.ndim(p_gt) > 0
+    work = np.empty(nc + 1)
+    for i in range(n):
+        vel, agg, known = np.empty(nc + 1), np.empty(nc, np.bool_), np.empty(nc)
+        ist = np.zeros(N_ISTATE, np.int64)
+        first = np.full(nc, -1)
+        start_lane(float(v0[i]), vel, agg, known, ist)
+        crit_i = [c if (pair is None or not per_lane or c.p_gt is None) else _with_p_gt(c, c.p_gt[i])
+                  for pair, c in zip(pairs, criteria)]
+        while True:
+            k = next_contact(m, bool(wall_last), int(max_collisions), bool(cascade_shortcut), vel, agg, known, ist,
+                             work)
+            if k < 0:
+                break
+            rel = float(vel[k] - vel[k + 1])
+            if pairs[k] is None:  # dry: instantaneous, restitution e_d
+                sep, a, code = float(criteria[k]) * rel, False, 0
+                out["n_rebounds"][i, k] += 1
+            else:
+                res = solve_pair(pairs[k], crit_i[k], np.array([rel]), solver=solver, options=options,
+                                 final_gap=False)
+                sep, a, code = float(res.separating_speed[0]), bool(res.agglomerated[0]), int(res.criterion[0])
+                out["n_rebounds"][i, k] += int(np.isfinite(res.rebound_gap[0]))
+                out["solver_status"][i] = max(out["solver_status"][i], int(res.status[0]))
+                out["nfev"][i] += int(res.nfev[0])
+                if res.status[0] != STATUS_CODE["ok"] and res.messages:
+                    messages.append(f"v0={v0[i]:.6g} m/s, contact {k}: {res.messages[0]}")
+            if first[k] < 0:
+                first[k] = code
+            apply_collision(k, rel, sep, a, m, bool(wall_last), vel, agg, known, ist)
+        out["final_velocities"][i] = vel
+        out["agglomerated"][i] = agg
+        out["first_criterion"][i] = np.maximum(first, 0)
+        out["n_collisions"][i] = ist[I_NCOLL]
+        out["capped"][i] = ist[I_CAPPED] != 0
+        out["shortcut"][i] = ist[I_SHORTCUT] != 0
+    out["messages"] = messages
+    return out
+
+
+def _with_p_gt(crit, p):
+    from dataclasses import replace
+
+    return replace(crit, p_gt=float(p))
+
+
+def chain_compiled(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
+                   options) -> dict[str, np.ndarray]:
+    """The chain series with the compiled closed form (it takes no options)."""
+    from cradle.solvers.chain_kernel import chain_lanes
+
+    if options is not None:
+        raise CradleInputError("options", "the closed-form solver takes no options (it is exact in the gap)")
+    return chain_lanes(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut)
+
+
+def default_max_collisions(n_bodies: int) -> int:
+    """The collision cap of a chain: 250 per contact (500 for three bodies, as the series driver)."""
+    return 250 * (n_bodies - 1)
+
+
+def chain_series(case: ChainCase, model: Model | str, velocities, p_gt=P_GT_DEFAULT, solver: str | None = None,
+                 options=None, max_collisions: int | None = None, cascade_shortcut: bool = True,
+                 **unknown) -> ChainResult:
+    """The series model of chain ``case`` under ``model`` at striker speeds ``velocities`` (m/s).
+
+    ``p_gt`` (Pa, absolute): a scalar or one per speed, for every contact.
+    """
+    if unknown:
+        raise CradleInputError(sorted(unknown)[0], "not an option of the chain series model "
+                               "(it takes options, max_collisions and cascade_shortcut)")
+    if not isinstance(case, ChainCase):
+        raise CradleInputError("case", f"not a chain case: {case!r}")
+    model = get_model(model) if isinstance(model, str) else model
+    solver = check_solver(model, solver)
+    entry = get_solver(solver)
+    if entry.chain is None:
+        raise CradleInputError("model", f"model {model.name!r} (solver {solver!r}) has no series model on chains; "
+                               f"chains run with solvers {', '.join(n for n, e in _chain_solvers())}")
+    v0 = check_velocities(velocities, "striker impact speeds")
+    max_collisions = default_max_collisions(case.n_bodies) if max_collisions is None else int(max_collisions)
+    if max_collisions < 2:
+        raise CradleInputError("max_collisions", f"must be >= 2, got {max_collisions!r}")
+    if np.ndim(p_gt) > 0:
+        p_gt = np.ascontiguousarray(np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape))
+    pairs = case.pairs(model)
+    criteria = [con.dry_restitution if pair is None else criteria_for(pair, model, p_gt)
+                for pair, con in zip(pairs, case.contacts)]
+    gt = next((c.p_gt for c in criteria if not isinstance(c, float)), None)
+    out = entry.function("chain")(pairs, criteria, v0, case.masses, case.has_wall, gt, max_collisions,
+                                  bool(cascade_shortcut), solver, options)
+    messages = out.pop("messages", [])
+    return _result(case, model, solver, v0, out, messages)
+
+
+def _chain_solvers():
+    from cradle.solvers.registry import SOLVERS
+
+    return [(n, e) for n, e in SOLVERS.items() if e.chain is not None]
+
+
+def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dict, messages: list) -> ChainResult:
+    m = np.asarray(case.masses, dtype=float)
+    vel = out["final_velocities"]
+    agg = out["agglomerated"]
+    rel = (vel[:, 1:] - vel[:, :-1]) / v0[:, None]
+    e_w = np.where(agg, 0.0, rel)
+    K = np.array([case.stokes_velocity(c) for c in range(len(case.contacts))])
+    stokes = v0[:, None] / K[None, :]
+    moving = np.isfinite(m)
+    energy0 = 0.5 * m[0] * v0**2
+    energy = 0.5 * (vel[:, moving] ** 2 * m[moving]).sum(axis=1)
+    ratio = energy / energy0
+    valid = np.all(np.isfinite(vel), axis=1) & (ratio <= 1.0 + BALANCE_RTOL) & ~out["capped"]
+    if not case.has_wall:
+        p = (vel * m).sum(axis=1)
+        valid &= np.abs(p - m[0] * v0) <= BALANCE_RTOL * m[0] * v0
+    return ChainResult(case=case.name, body_labels=case.body_labels, contact_labels=case.contact_labels, masses=m,
+                       velocity=v0, stokes=stokes, e_w=e_w, agglomerated=agg, final_velocities=vel,
+                       n_collisions=out["n_collisions"], capped=out["capped"], shortcut=out["shortcut"],
+                       first_criterion=out["first_criterion"], n_rebounds=out["n_rebounds"],
+                       solver_status=out["solver_status"], nfev=out["nfev"], energy_ratio=ratio, valid=valid,
+                       solver=solver, model=model.name, messages=messages)
+
+
+__all__ = ["ChainResult", "chain_series", "chain_by_pairs", "chain_compiled", "THREE_BODY_PARTITIONS"]
