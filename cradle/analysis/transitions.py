@@ -434,26 +434,44 @@ def critical_stokes(
     """
     ev = _one_row(series_evaluator(case, model, p_gt, x_f23, max_collisions=max_collisions,
                                    continuous_gaps=continuous_gaps))
+    found, limits = extended_departures(ev, [pair_separated(p) for p in PAIRS], st_range, n_grid, rtol, st_limits)
+    out: dict = {"st_limits": limits}
+    for p, (s, where) in zip(PAIRS, found):
+        out[f"st_c{p}"], out[f"searched{p}"] = s, where
+    return out
+
+
+def extended_departures(
+    ev: RowEvaluator,
+    departed: Sequence[Callable[[np.ndarray], np.ndarray]],
+    st_range: tuple[float, float],
+    n_grid: int,
+    rtol: float,
+    st_limits: tuple[float, float] = ST_SEARCH_LIMITS,
+) -> tuple[list[tuple[float, str]], tuple[float, float]]:
+    """The first St of each condition of ``departed`` (one row), searched beyond ``st_range`` as far
+    as ``st_limits`` where needed (:func:`critical_stokes`): ``[(St or NaN, "bracketed" | "below" |
+    "above"), ...]`` and the limits searched."""
     lo_lim, hi_lim = min(st_limits[0], st_range[0]), max(st_limits[1], st_range[1])
-    out: dict = {"st_limits": (float(lo_lim), float(hi_lim))}
-    st = first_departure(ev, 1, [pair_separated(p) for p in PAIRS], st_range, n_grid, rtol)[:, 0]
+    st = first_departure(ev, 1, list(departed), st_range, n_grid, rtol)[:, 0]
 
     def extended(cond, a: float, b: float) -> float:
         n = max(2, int(math.ceil(abs(math.log10(b / a)) * _EXTENSION_PER_DECADE)) + 1)
         return float(first_departure(ev, 1, [cond], (a, b), n, rtol)[0, 0])
 
-    for j, p in enumerate(PAIRS):
+    found = []
+    for j, cond in enumerate(departed):
         s, where = float(st[j]), "bracketed"
-        if s == st_range[0]:  # separated at the bottom of the range: look further down
-            s = extended(pair_separated(p), lo_lim, st_range[0]) if lo_lim < st_range[0] else lo_lim
+        if s == st_range[0]:  # departed at the bottom of the range: look further down
+            s = extended(cond, lo_lim, st_range[0]) if lo_lim < st_range[0] else lo_lim
             if s == lo_lim:
                 s, where = math.nan, "below"
-        elif math.isnan(s):  # agglomerated over the whole range: look further up
-            s = extended(pair_separated(p), st_range[1], hi_lim) if hi_lim > st_range[1] else math.nan
+        elif math.isnan(s):  # not departed over the whole range: look further up
+            s = extended(cond, st_range[1], hi_lim) if hi_lim > st_range[1] else math.nan
             if math.isnan(s):
                 where = "above"
-        out[f"st_c{p}"], out[f"searched{p}"] = s, where
-    return out
+        found.append((s, where))
+    return found, (float(lo_lim), float(hi_lim))
 
 
 def searched_note(crit: dict, pair: str) -> str:

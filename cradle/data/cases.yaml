@@ -96,3 +96,48 @@ two_body:
     material: chrome_steel_52100
     oil: silicone_5120cP
     x0_um: 180
+# Chains: an ordered list of bodies (the striker first; a wall, if any, last) and one contact
+# between each pair of neighbours (docs/chains.md). A body: material, radius_mm (default: the
+# material's) or wall: true. A contact: between [a, b] (body names, default 1, 2, ...), its oil and
+# layer x0_um, optionally the bridge (x_excess_um or bridge_height_um); or dry: true. e_d defaults
+# to the material's for two bodies of one material and must be given (dry_restitution) otherwise.
+chains:
+  chain_hmu_cs_tk:
+    label: "hµ_cs_tk as a chain of three"
+    velocity_range_m_s: [0.22, 0.65]
+    bodies:
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+    contacts:
+      - {between: ["1", "2"], oil: silicone_12000cP, x0_um: 412}
+      - {between: ["2", "3"], oil: silicone_12000cP, x0_um: 10, x_excess_um: 1534}
+  cradle5_hmu_cs_tk:
+    label: "five chrome-steel spheres, hµ_cs_tk's films (1-2 film, bridged target contacts)"
+    bodies:
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+    contacts:
+      - {between: ["1", "2"], oil: silicone_12000cP, x0_um: 412}
+      - {between: ["2", "3"], oil: silicone_12000cP, x0_um: 10, x_excess_um: 1534}
+      - {between: ["3", "4"], oil: silicone_12000cP, x0_um: 10, x_excess_um: 1534}
+      - {between: ["4", "5"], oil: silicone_12000cP, x0_um: 10, x_excess_um: 1534}
+  wall_tb_hmu_ss:
+    label: "stainless-steel sphere on a wetted stainless-steel wall, 12000 cP, 294 µm"
+    bodies:
+      - {material: stainless_steel_316}
+      - {material: stainless_steel_316, wall: true}
+    contacts:
+      - {between: ["1", "2"], oil: silicone_12000cP, x0_um: 294}
+  striker_half_hmu_cs_tk:
+    label: "hµ_cs_tk with a striker of half the targets' radius"
+    bodies:
+      - {material: chrome_steel_52100, radius_mm: 6.35}
+      - {material: chrome_steel_52100}
+      - {material: chrome_steel_52100}
+    contacts:
+      - {between: ["1", "2"], oil: silicone_12000cP, x0_um: 412}
+      - {between: ["2", "3"], oil: silicone_12000cP, x0_um: 10, x_excess_um: 1534}

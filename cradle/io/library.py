@@ -15,6 +15,7 @@ from typing import Any, Mapping
 import yaml
 
 from cradle.errors import CradleInputError
+from cradle.physics.chain import ChainCase
 from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _check_keys, _lookup
 
 #: The data files that ship with the package.
@@ -43,6 +44,10 @@ class Library:
     def two_body_cases(self) -> list[str]:
         return [n for n, c in self.cases.items() if c.kind == "two_body"]
 
+    @property
+    def chain_cases(self) -> list[str]:
+        return [n for n, c in self.cases.items() if c.kind == "chain"]
+
 
 def _read_yaml(path: Path) -> dict:
     try:
@@ -64,7 +69,7 @@ def build_library(
     mats = {n: Material.from_config(n, d) for n, d in (materials or {}).items()}
     oil_objs = {n: Oil.from_config(n, d) for n, d in (oils or {}).items()}
     cases = cases or {}
-    _check_keys(cases, ("three_body", "two_body"), "cases")
+    _check_keys(cases, ("three_body", "two_body", "chains"), "cases")
     out: dict[str, Case] = {}
     for n, d in (cases.get("three_body") or {}).items():
         out[n] = ThreeBodyCase.from_config(n, d, mats, oil_objs)
@@ -72,6 +77,10 @@ def build_library(
         if n in out:
             raise CradleInputError(f"cases.two_body.{n}", "duplicates a three-body case name")
         out[n] = TwoBodyCase.from_config(n, d, mats, oil_objs)
+    for n, d in (cases.get("chains") or {}).items():
+        if n in out:
+            raise CradleInputError(f"cases.chains.{n}", "duplicates a two- or three-body case name")
+        out[n] = ChainCase.from_config(n, d, mats, oil_objs)
     return Library(materials=mats, oils=oil_objs, cases=out)
 
 

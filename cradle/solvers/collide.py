@@ -10,10 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 from cradle.errors import CradleInputError
+from cradle.physics.chain import ChainCase
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, TwoBodyCase
 from cradle.solvers.base import TwoBodyResult
+from cradle.solvers.chain_series import ChainResult, chain_series
 from cradle.solvers.registry import check_solver, get_solver, solve_pair
 from cradle.solvers.series import ThreeBodyResult
 
@@ -40,14 +42,15 @@ def collide(
     solver: str | None = None,
     options=None,
     **kwargs,
-) -> ThreeBodyResult | TwoBodyResult:
+) -> ThreeBodyResult | TwoBodyResult | ChainResult:
     """Collide ``case`` under ``model`` at striker speeds ``velocities``.
 
     Parameters
     ----------
     case
         A :class:`~cradle.physics.parameters.ThreeBodyCase` or
-        :class:`~cradle.physics.parameters.TwoBodyCase` (``cradle.load_library().case(name)``).
+        :class:`~cradle.physics.parameters.TwoBodyCase` or :class:`~cradle.physics.chain.ChainCase`
+        (``cradle.load_library().case(name)``).
     model
         A model name (a key of :data:`cradle.physics.models.MODELS`) or a :class:`Model`.
     velocities
@@ -63,7 +66,7 @@ def collide(
 
     Returns
     -------
-    ThreeBodyResult or TwoBodyResult
+    ThreeBodyResult, TwoBodyResult or ChainResult (per contact e_w, St and the partition)
 
     Raises
     ------
@@ -74,7 +77,7 @@ def collide(
         model = get_model(model)
     elif not isinstance(model, Model):
         raise CradleInputError("model", f"must be a model name or a Model, got {model!r}")
-    if not isinstance(case, (ThreeBodyCase, TwoBodyCase)):
+    if not isinstance(case, (ThreeBodyCase, TwoBodyCase, ChainCase)):
         raise CradleInputError("case", f"not a case object: {case!r}")
     try:
         velocities = np.atleast_1d(np.asarray(velocities, dtype=float))
@@ -85,6 +88,8 @@ def collide(
     if velocities.size == 0 or not np.all(np.isfinite(velocities) & (velocities > 0)):
         raise CradleInputError("velocities", "must be positive, finite striker speeds (m/s), at least one")
     solver = check_solver(model, solver)
+    if isinstance(case, ChainCase):
+        return chain_series(case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs)
     if isinstance(case, ThreeBodyCase):
         return get_solver(solver).function("three_body", model)(
             case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs
