@@ -26,6 +26,7 @@ import numpy as np
 import yaml
 
 from cradle._version import __version__
+from cradle.analysis.chains import chain_critical_stokes
 from cradle.analysis.transitions import critical_stokes, searched_note
 from cradle.bench import main as bench_main
 from cradle.config.study import load_raw_library
@@ -39,6 +40,7 @@ from cradle.physics.models import MODELS, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES, check_p_gt
 from cradle.plot.uncertainty import plot_robust_bands
 from cradle.progress import Progress, chunks
+from cradle.report.chains import chain_rows, chain_summary
 from cradle.report.uncertainty import claim_11_summary, table2_robustness_markdown
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.collide import collide
@@ -89,6 +91,8 @@ def _cases(lib) -> None:
     print(f"{'case':<11} {'kind':<10} {'material':<20} {'oil':<17} {'mu/cP':>7} {'x0_12/um':>9} "
           f"{'x0_23/um':>9} {'x_exc/um':>9} {'v range/(m/s)':>14}  experimental")
     for name, c in lib.cases.items():
+        if c.kind == "chain":
+            continue
         if c.kind == "three_body":
             vr = f"{c.velocity_range[0]:g}-{c.velocity_range[1]:g}"
             print(f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
@@ -97,6 +101,11 @@ def _cases(lib) -> None:
         else:
             print(f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
                   f"{c.x0 * 1e6:>9g} {'-':>9} {'-':>9} {'-':>14}")
+    chains = [n for n, c in lib.cases.items() if c.kind == "chain"]
+    if chains:
+        print(f"\n{'chain case':<24} {'bodies':<12} contacts (x0/um, bridge x_excess/um, e_d)")
+        for name in chains:
+            print(f"{name:<24} {chain_summary(lib.cases[name])}")
 
 
 def _num(x) -> float | None:
@@ -143,7 +152,12 @@ def _collide(lib, args) -> int:
         print(json.dumps(rows, indent=1))
         return 0
     for r in rows:
-        if case.kind == "three_body":
+        if case.kind == "chain":
+            print(f"v0={r['velocity']:<8g} {r['partition']:<10} "
+                  + " ".join(f"{c}: St={st:.5g} e_w={e:.5f}" for c, st, e in zip(r['contact'], r['stokes'], r['e_w']))
+                  + f" collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
+                  + f"{'' if r['status'] == 'ok' else ' status=' + r['status']}{'' if r['valid'] else ' INVALID'}")
+        elif case.kind == "three_body":
             print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w12={r['e_w12']:<9.5f} e_w23={r['e_w23']:<9.5f} "
                   f"{r['outcome']:<4} collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
                   f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
@@ -158,6 +172,8 @@ def _collide_rows(case, model, solver, v, p_gt, options) -> list[dict]:
     """One row per speed of ``v`` (the output of ``cradle collide``)."""
     res = collide(case, model, v, p_gt=p_gt, solver=solver, options=options)
     rows = []
+    if case.kind == "chain":
+        return chain_rows(case, res, p_gt)
     if case.kind == "three_body":
         for i in range(v.size):
             rows.append(dict(
@@ -185,6 +201,8 @@ def _collide_rows(case, model, solver, v, p_gt, options) -> list[dict]:
 def _critical(lib, args) -> int:
 
     case = _option("--case", lib.case, args.case)
+    if case.kind == "chain":
+        return _critical_chain(case, _option("--model", get_model, args.model), check_p_gt(args.p_gt, "--p-gt"))
     if case.kind != "three_body":
         raise CradleInputError("--case", f"{case.name!r} is a two-body case; critical works on three-body cases")
     model = _option("--model", get_model, args.model)
@@ -199,6 +217,20 @@ def _critical(lib, args) -> int:
             print(searched_note(res, pair) + ": undecided")
             continue
         print(f"St_c,{pair[0]}-{pair[1]} = {st:.10g}  (v0 = {float(velocity_for_stokes(case, st)):.6g} m/s)")
+    return 1 if undecided else 0
+
+
+def _critical_chain(case, model, p_gt) -> int:
+    res = chain_critical_stokes(case, model, p_gt)
+    undecided = False
+    for c, st, st_ref, v, where in zip(res["contact"], res["st_c"], res["st_c_reference"], res["velocity_c"],
+                                       res["searched"]):
+        if math.isnan(st):
+            undecided = True
+            print(f"St_c,{c}: undecided ({where} the searched range of the St axis {res['st_limits']})")
+            continue
+        print(f"St_c,{c} = {st:.10g}  (v0 = {v:.6g} m/s; St of contact {res['reference_contact']} = "
+              f"{st_ref:.10g})")
     return 1 if undecided else 0
 
 
