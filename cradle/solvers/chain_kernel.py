@@ -22,6 +22,10 @@ every other has B_c <= 0, every later collision is an agglomeration and the sepa
 never collide again: each cluster ends at its common velocity (its momentum over its mass; a
 cluster holding the wall at rest). For three bodies this is the condition of
 :mod:`cradle.solvers.series`.
+
+The same monotonicity decides, without solving it, a collision of a contact at a speed at or
+below one at which it agglomerated before: an agglomeration (``n_rebounds`` counts the rebounds
+of the collisions solved).
 """
 
 from __future__ import annotations
@@ -78,14 +82,13 @@ def _average(vel, m, wall_last, k):
 
 
 @njit(**_JIT)
-def _settles(vel, m, wall_last, agg, known, k, work):
+def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     """Whether every collision after contact k's (an agglomeration for certain) agglomerates and
     the separated contacts never collide (module docstring); if so, the final velocities in ``vel``."""
     n = vel.size
     work[:] = vel
     _average(work, m, wall_last, k)
     # B_c = max(work[:c+1]) - min(work[c+1:]): suffix minima first, then one pass with the prefix maximum
-    suffix = np.empty(n)
     suffix[n - 1] = work[n - 1]
     for i in range(n - 2, -1, -1):
         suffix[i] = min(suffix[i + 1], work[i])
@@ -122,7 +125,8 @@ def _settles(vel, m, wall_last, agg, known, k, work):
 @njit(**_JIT)
 def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known, ist, work):
     """The contact to collide next (its relative speed is vel[k] - vel[k+1] > 0), or -1 when the
-    series has ended (no pair approaches, the cascade shortcut settled it, or the cap was hit)."""
+    series has ended (no pair approaches, the cascade shortcut settled it, or the cap was hit).
+    ``work``: scratch of shape (2, N)."""
     nc = agg.size
     while True:
         k = ist[I_POS]
@@ -137,7 +141,7 @@ def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known
         if not rel > 0.0:
             continue
         if cascade_shortcut and agg[k] and rel <= known[k]:
-            if _settles(vel, m, wall_last, agg, known, k, work):
+            if _settles(vel, m, wall_last, agg, known, k, work[0], work[1]):
                 ist[I_SHORTCUT] = 1
                 return -1
         if ist[I_NCOLL] >= max_collisions:
@@ -164,13 +168,11 @@ def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, is
 
 
 @njit(**_JIT)
-def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut, vel, agg, first, reb, work):
+def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut, vel, agg, first, reb, work, known,
+          ist, log_thr):
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
-    capped, shortcut)."""
+    capped, shortcut). ``work`` (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
     nc = agg.size
-    known = np.empty(nc)
-    ist = np.zeros(N_ISTATE, np.int64)
-    log_thr = np.empty(nc)
     for c in range(nc):
         log_thr[c] = 0.0 if dry[c] else _log_threshold(P[c], p_gt)
         first[c] = -1
@@ -185,6 +187,9 @@ def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut,
         rel = vel[k] - vel[k + 1]
         if dry[k]:
             sep, a, code, rebounded = e_d[k] * rel, False, 0, 1
+        elif rel <= known[k]:
+            # it agglomerated at a speed >= rel before: it agglomerates now (monotone separation speed)
+            sep, a, code, rebounded = 0.0, True, 0, 0
         else:
             sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], False)
             sep = sh * P[k, P_K]
@@ -205,10 +210,13 @@ def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut,
 @njit(**_JIT)
 def _range(lo, hi, P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions, cascade_shortcut, vel, agg, first,
            reb, n_coll, capped, shortcut, status, nfev):
-    work = np.empty(m.size)
+    work = np.empty((2, m.size))
+    known = np.empty(m.size - 1)
+    log_thr = np.empty(m.size - 1)
+    ist = np.zeros(N_ISTATE, np.int64)
     for i in range(lo, hi):
         st, nf, ncl, cp, sc = _lane(P, dry, e_d, m, wall_last, v0[i], p_gt[i * p_stride], max_collisions,
-                                    cascade_shortcut, vel[i], agg[i], first[i], reb[i], work)
+                                    cascade_shortcut, vel[i], agg[i], first[i], reb[i], work, known, ist, log_thr)
         status[i] = st
         nfev[i] = nf
         n_coll[i] = ncl

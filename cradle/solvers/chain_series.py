@@ -18,7 +18,7 @@ agglomerated; against the wall v_{N} = 0); the chain's outcome is its partition 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -28,8 +28,17 @@ from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES
 from cradle.solvers.base import STATUS_CODE
-from cradle.solvers.chain_kernel import N_ISTATE, I_CAPPED, I_NCOLL, I_SHORTCUT, apply_collision, next_contact, start_lane
-from cradle.solvers.registry import check_solver, check_velocities, get_solver, solve_pair
+from cradle.solvers.chain_kernel import (
+    I_CAPPED,
+    I_NCOLL,
+    I_SHORTCUT,
+    N_ISTATE,
+    apply_collision,
+    chain_lanes,
+    next_contact,
+    start_lane,
+)
+from cradle.solvers.registry import SOLVERS, check_solver, check_velocities, get_solver, solve_pair
 
 #: Three-body partitions by the paper's names.
 THREE_BODY_PARTITIONS = {"123": "FA", "12|3": "NC", "1|23": "RNC", "1|2|3": "FS"}
@@ -103,7 +112,7 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
                solver_status=np.zeros(n, np.int8), nfev=np.zeros(n, np.int64))
     messages: list[str] = []
     per_lane = np.ndim(p_gt) > 0
-    work = np.empty(nc + 1)
+    work = np.empty((2, nc + 1))
     for i in range(n):
         vel, agg, known = np.empty(nc + 1), np.empty(nc, np.bool_), np.empty(nc)
         ist = np.zeros(N_ISTATE, np.int64)
@@ -120,6 +129,8 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
             if pairs[k] is None:  # dry: instantaneous, restitution e_d
                 sep, a, code = float(criteria[k]) * rel, False, 0
                 out["n_rebounds"][i, k] += 1
+            elif rel <= known[k]:  # agglomerated before at a speed >= rel (chain_kernel)
+                sep, a, code = 0.0, True, 0
             else:
                 res = solve_pair(pairs[k], crit_i[k], np.array([rel]), solver=solver, options=options,
                                  final_gap=False)
@@ -143,16 +154,12 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
 
 
 def _with_p_gt(crit, p):
-    from dataclasses import replace
-
     return replace(crit, p_gt=float(p))
 
 
 def chain_compiled(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
                    options) -> dict[str, np.ndarray]:
     """The chain series with the compiled closed form (it takes no options)."""
-    from cradle.solvers.chain_kernel import chain_lanes
-
     if options is not None:
         raise CradleInputError("options", "the closed-form solver takes no options (it is exact in the gap)")
     return chain_lanes(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut)
@@ -198,8 +205,6 @@ def chain_series(case: ChainCase, model: Model | str, velocities, p_gt=P_GT_DEFA
 
 
 def _chain_solvers():
-    from cradle.solvers.registry import SOLVERS
-
     return [(n, e) for n, e in SOLVERS.items() if e.chain is not None]
 
 
