@@ -14,6 +14,7 @@ from typing import Any, Mapping
 
 from cradle.analysis.calibration import CalibrationSettings
 from cradle.config.calibration import settings_from_config as calibration_settings_from_config
+from cradle.config.chains import check_config as check_chains_config
 from cradle.config.figures import check_figure_config
 from cradle.config.piezoviscous import check_config as check_piezoviscous_config
 from cradle.config.regime import regime_studies_from_config
@@ -26,7 +27,7 @@ from cradle.io.library import Library
 
 #: Every top-level key a workflow config may hold.
 SECTIONS = ("studies", "figures", "uncertainty", "simultaneous", "work_precision", "regime_maps", "calibration",
-            "limits", "piezoviscous")
+            "limits", "piezoviscous", "chains")
 TOP_LEVEL_KEYS = LIBRARY_KEYS + SECTIONS
 
 #: File names (without extension) that the workflow writes directly under results/ for
@@ -38,6 +39,7 @@ DERIVED_PRODUCTS = {
     "reproduction": "the reproduction report (results/reproduction.md)",
     "calibration": "the calibration report (results/calibration.*)",
     "piezoviscous": "the piezoviscous study (results/piezoviscous.nc, results/piezoviscous/)",
+    "chains": "the chain studies (results/chains/)",
     "figures": "the figures folder (results/figures/)",
     "logs": "the job logs (results/logs/)",
     "benchmarks": "the job benchmarks (results/benchmarks/)",
@@ -98,6 +100,7 @@ class Config:
     regime_maps: dict = field(default_factory=dict)
     calibration: CalibrationSettings | None = None
     piezoviscous: dict | None = None
+    chains: dict | None = None
 
     @property
     def library(self) -> Library:
@@ -150,4 +153,5 @@ def validate(config: Mapping[str, Any], base_dir: str | Path = ".") -> Config:
                      if "calibration" in config else None),
         piezoviscous=(check_piezoviscous_config(config["piezoviscous"], library)
                       if "piezoviscous" in config else None),
+        chains=check_chains_config(config["chains"], library) if "chains" in config else None,
     )

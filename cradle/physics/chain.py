@@ -347,6 +347,27 @@ def uniform_chain(name: str, n: int, body: Body, first: Contact, other: Contact 
     return ChainCase(name, bodies, contacts, label=label or name)
 
 
+def cradle_chain(case: ThreeBodyCase, n: int) -> ChainCase:
+    """``n`` like spheres with a three-body case's films: contact 1-2 the striker's film
+    (x_0,1-2), every other contact the targets' bridged film (x_0,2-3, x_excess,2-3), as the
+    paper's targets 2-3 hang together; n = 3 is the case itself."""
+    three = chain_of(case)
+    return uniform_chain(f"{case.name}_n{n}", n, three.bodies[0], three.contacts[0], three.contacts[1],
+                         label=f"{n} spheres, {case.label or case.name}'s films")
+
+
+def striker_chain(case: ThreeBodyCase, radius_ratio: float) -> ChainCase:
+    """A three-body case with the striker's radius ``radius_ratio`` times the targets' (same material
+    and films)."""
+    if not (radius_ratio > 0 and math.isfinite(radius_ratio)):
+        raise CradleInputError("radius_ratio", f"must be positive and finite, got {radius_ratio!r}")
+    three = chain_of(case)
+    b = three.bodies[0]
+    striker = Body(b.name, b.material, b.radius * radius_ratio)
+    return ChainCase(f"{case.name}_striker{radius_ratio:g}", (striker,) + three.bodies[1:], three.contacts,
+                     label=f"{case.label or case.name}, striker radius x{radius_ratio:g}")
+
+
 def partition_label(labels: tuple[str, ...], agglomerated) -> str:
     """The chain's clusters, e.g. ``12|3|45``: bodies joined by an agglomerated contact share a cluster."""
     out = labels[0]
@@ -355,5 +376,5 @@ def partition_label(labels: tuple[str, ...], agglomerated) -> str:
     return out
 
 
-__all__ = ["Body", "Contact", "ChainCase", "chain_of", "uniform_chain", "partition_label", "bridge_radius",
+__all__ = ["Body", "Contact", "ChainCase", "chain_of", "uniform_chain", "cradle_chain", "striker_chain", "partition_label", "bridge_radius",
            "bridge_excess_thickness", "MAX_SPHERES"]

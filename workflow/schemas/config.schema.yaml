@@ -28,6 +28,7 @@ properties:
     properties:
       three_body: {type: object, additionalProperties: {type: object}}
       two_body: {type: object, additionalProperties: {type: object}}
+      chains: {type: object, additionalProperties: {type: object}}
     additionalProperties: false
   limits:
     type: object

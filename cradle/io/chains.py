@@ -1,0 +1,218 @@
+"""CF-labelled datasets of the chain studies: a ``contact`` dimension, the body and contact data
+as coordinates (SI), the partition codes with their meaning, undecided critical St as NaN with
+the reason in a flag variable.
+
+* :func:`cradle_dataset`: chains of n like spheres (dimension ``n_bodies``), per contact St_c,
+  and along St the agglomerated contacts, e_w and the partition;
+* :func:`pairs_dataset`: single-contact chains side by side (sphere on wall, two spheres;
+  dimension ``case``) with e_w along each contact's own St and St_c;
+* :func:`striker_dataset`: a three-body case with the striker's radius scaled (dimension
+  ``radius_ratio``), per contact St_c.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import xarray as xr
+
+from cradle.analysis.chains import chain_critical_stokes, chain_sequence
+from cradle.cf import cf_attrs, flag_attrs
+from cradle.physics.chain import ChainCase
+from cradle.solvers.chain_series import chain_series
+
+SEARCHED = ("bracketed", "below", "above", "absent")
+_ST = {"units": "1", "long_name": "Stokes number of the chain's first contact at the striker speed, "
+       "m~ v0 / (6 pi mu a~^2)"}
+
+
+def _st_c_vars(crits: Sequence[dict], n_contacts: int, dim: str) -> dict:
+    """St_c, v0_c and the search flag per row and contact (NaN / 'absent' beyond a row's contacts)."""
+    n = len(crits)
+    st = np.full((n, n_contacts), np.nan)
+    st_ref = np.full((n, n_contacts), np.nan)
+    v = np.full((n, n_contacts), np.nan)
+    flag = np.full((n, n_contacts), SEARCHED.index("absent"), np.int8)
+    for i, c in enumerate(crits):
+        k = len(c["st_c"])
+        st[i, :k], st_ref[i, :k], v[i, :k] = c["st_c"], c["st_c_reference"], c["velocity_c"]
+        flag[i, :k] = [SEARCHED.index(w) for w in c["searched"]]
+    dims = (dim, "contact")
+    return {
+        "st_c": (dims, st, {"units": "1", "long_name": "critical Stokes number of the contact (its own St at the "
+                            "first striker speed at which it is no longer agglomerated); NaN: undecided or absent"}),
+        "st_c_chain": (dims, st_ref, {"units": "1", "long_name": "the same speed as the chain's St (first contact)"}),
+        "velocity_c": (dims, v, {"units": "m s-1", "long_name": "striker speed at the contact's critical St"}),
+        "st_c_searched": (dims, flag, {"units": "1", "long_name": "whether St_c was bracketed, lies below or "
+                                       "above the searched St range, or the chain has no such contact",
+                                       **flag_attrs(SEARCHED)}),
+    }
+
+
+def _contact_coords(case: ChainCase, n_contacts: int) -> dict:
+    """Film data of the contacts of ``case`` (the longest chain of a study), padded with NaN."""
+    def pad(values):
+        out = np.full(n_contacts, np.nan)
+        out[:len(values)] = values
+        return out
+
+    cons = case.contacts
+    return {
+        "contact_label": ("contact", np.array([f"{i + 1}-{i + 2}" for i in range(n_contacts)], dtype=object),
+                          {"long_name": "contact between bodies i and i+1 (the striker is body 1)"}),
+        "x0": ("contact", pad([c.x0 for c in cons]), {"units": "m", "long_name": "initial film thickness x0"}),
+        "x_excess": ("contact", pad([c.x_excess if c.bridge else np.nan for c in cons]),
+                     {"units": "m", "long_name": "final film thickness with the bridge (eq 8); NaN: no bridge"}),
+        "contact_dry_restitution": ("contact", pad([c.dry_restitution for c in cons]),
+                                    {"units": "1", "long_name": "dry restitution coefficient e_d of the contact"}),
+        "viscosity": ("contact", pad([c.oil.viscosity for c in cons]), {"units": "Pa s", "long_name": "oil viscosity"}),
+    }
+
+
+def _partition_attrs(labels: Sequence[str], n_contacts: int) -> dict:
+    return {"units": "1", "long_name": "partition of the chain into clusters: bit c (value 2^c) set where contact "
+            "c+1-(c+2) is agglomerated", "flag_masks": (1 << np.arange(n_contacts)).astype(np.int16),
+            "flag_meanings": " ".join(f"contact_{labels[c]}_agglomerated".replace("-", "_")
+                                      for c in range(n_contacts))}
+
+
+def cradle_dataset(chains: Sequence[ChainCase], model: str, p_gt: float, st_range, n_grid: int, rtol: float,
+                   study: str = "chains_cradle") -> xr.Dataset:
+    """Chains of like spheres of increasing length (``chains`` sorted by length)."""
+    ns = [c.n_bodies for c in chains]
+    nc = max(ns) - 1
+    st = np.geomspace(st_range[0], st_range[1], n_grid)
+    crits = [chain_critical_stokes(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol)
+             for c in chains]
+    agg = np.zeros((len(chains), n_grid, nc), np.int8)
+    e_w = np.full((len(chains), n_grid, nc), np.nan)
+    code = np.zeros((len(chains), n_grid), np.int16)
+    last = np.zeros((len(chains), n_grid), np.int8)
+    valid = np.zeros((len(chains), n_grid), np.int8)
+    seqs, changes = [], []
+    for i, c in enumerate(chains):
+        r = chain_series(c, model, st * c.stokes_velocity(0), p_gt=p_gt)
+        k = c.n_bodies - 1
+        agg[i, :, :k] = r.agglomerated
+        e_w[i, :, :k] = r.e_w
+        code[i] = r.outcome
+        last[i] = ~r.agglomerated[:, -1]
+        valid[i] = r.valid
+        s = chain_sequence(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol)
+        seqs.append(", ".join(s["sequence"]))
+        changes.append(", ".join(f"{x:.6g}" for x, _ in s["changes"]))
+    dims3 = ("n_bodies", "stokes", "contact")
+    body = chains[-1].bodies[0]
+    labels = [f"{i + 1}-{i + 2}" for i in range(nc)]
+    ds = xr.Dataset(
+        {
+            **_st_c_vars(crits, nc, "n_bodies"),
+            "agglomerated": (dims3, agg, {"units": "1", "long_name": "contact agglomerated at the end of the series "
+                                          "(-1: the chain has no such contact)", **flag_attrs(("separated", "agglomerated"))}),
+            "e_w": (dims3, e_w, {"units": "1", "long_name": "wet restitution of the contact, (v_{i+1} - v_i) / v0; "
+                                 "0 when agglomerated, NaN beyond the chain"}),
+            "partition": (("n_bodies", "stokes"), code, _partition_attrs(labels, nc)),
+            "last_ball_leaves": (("n_bodies", "stokes"), last, {"units": "1", "long_name": "the last contact is "
+                                 "separated (the last ball leaves)", **flag_attrs(("no", "yes"))}),
+            "valid": (("n_bodies", "stokes"), valid, {"units": "1", "long_name": "finite, energy not risen, momentum "
+                      "conserved, not capped", **flag_attrs(("invalid", "valid"))}),
+            "sequence": ("n_bodies", np.array(seqs, dtype=object), {"long_name": "partitions along St in order of "
+                         "increasing St (traced)"}),
+            "sequence_changes": ("n_bodies", np.array(changes, dtype=object),
+                                 {"long_name": "St of the chain's first contact at each change of the partition"}),
+        },
+        coords={
+            "n_bodies": ("n_bodies", np.array(ns, np.int32), {"units": "1", "long_name": "number of spheres"}),
+            "stokes": ("stokes", st, _ST),
+            "contact": ("contact", np.arange(1, nc + 1, dtype=np.int32),
+                        {"units": "1", "long_name": "contact index i (between bodies i and i+1)"}),
+            **_contact_coords(chains[-1], nc),
+            "radius": ((), body.radius, {"units": "m", "long_name": "sphere radius"}),
+            "density": ((), body.material.density, {"units": "kg m-3", "long_name": "sphere density"}),
+            "material": ((), body.material.name, {"long_name": "sphere material"}),
+        },
+        attrs={**cf_attrs("chains of like wetted spheres: critical St per contact and outcomes along St",
+                          f"chain study over n_bodies {ns}, model {model}", study),
+               "model": model, "p_gt_Pa": float(p_gt), "solver": "closed_form"},
+    )
+    ds["agglomerated"] = ds["agglomerated"].where(~np.isnan(ds["e_w"]), -1).astype(np.int8)
+    return ds
+
+
+def pairs_dataset(cases: Sequence[ChainCase], model: str, p_gt: float, st_range, n_grid: int, rtol: float,
+                  study: str = "chains_wall") -> xr.Dataset:
+    """Single-contact chains (a sphere on a wall, two spheres) along each one's own St."""
+    st = np.geomspace(st_range[0], st_range[1], n_grid)
+    crits, e_w, agg = [], [], []
+    for c in cases:
+        if len(c.contacts) != 1:
+            raise ValueError(f"{c.name}: one contact expected")
+        crits.append(chain_critical_stokes(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol))
+        r = chain_series(c, model, st * c.stokes_velocity(0), p_gt=p_gt)
+        e_w.append(r.e_w[:, 0])
+        agg.append(r.agglomerated[:, 0])
+    st_c = _st_c_vars(crits, 1, "case")
+    return xr.Dataset(
+        {
+            **{k: (("case",), v[1][:, 0], v[2]) for k, v in st_c.items()},
+            "e_w": (("case", "stokes"), np.array(e_w), {"units": "1", "long_name": "wet restitution coefficient"}),
+            "agglomerated": (("case", "stokes"), np.array(agg, np.int8),
+                             {"units": "1", "long_name": "agglomerated", **flag_attrs(("separated", "agglomerated"))}),
+        },
+        coords={
+            "case": ("case", np.array([c.name for c in cases], dtype=object), {"long_name": "case"}),
+            "case_label": ("case", np.array([c.label for c in cases], dtype=object), {"long_name": "case label"}),
+            "stokes": ("stokes", st, {"units": "1", "long_name": "Stokes number of the contact, m~ v0 / (6 pi mu a~^2)"}),
+            "wall": ("case", np.array([int(c.has_wall) for c in cases], np.int8),
+                     {"units": "1", "long_name": "the second body is a wall", **flag_attrs(("sphere", "wall"))}),
+            "radius": ("case", np.array([c.bodies[0].radius for c in cases]), {"units": "m", "long_name": "striker radius"}),
+            "reduced_radius": ("case", np.array([c.reduced_radius(0) for c in cases]),
+                               {"units": "m", "long_name": "reduced radius a~"}),
+            "reduced_mass": ("case", np.array([c.reduced_mass(0) for c in cases]),
+                             {"units": "kg", "long_name": "reduced mass m~"}),
+            "x0": ("case", np.array([c.contacts[0].x0 for c in cases]), {"units": "m", "long_name": "film thickness x0"}),
+            "viscosity": ("case", np.array([c.contacts[0].oil.viscosity for c in cases]),
+                          {"units": "Pa s", "long_name": "oil viscosity"}),
+            "contact_dry_restitution": ("case", np.array([c.contacts[0].dry_restitution for c in cases]),
+                                        {"units": "1", "long_name": "dry restitution coefficient e_d"}),
+        },
+        attrs={**cf_attrs("sphere on a wetted wall beside two wetted spheres: e_w along St and St_c",
+                          f"chain study of {', '.join(c.name for c in cases)}, model {model}", study),
+               "model": model, "p_gt_Pa": float(p_gt), "solver": "closed_form"},
+    )
+
+
+def striker_dataset(chains: Sequence[ChainCase], ratios: Sequence[float], model: str, p_gt: float, st_range,
+                    n_grid: int, rtol: float, study: str = "chains_striker") -> xr.Dataset:
+    """Three-body chains whose striker radius is ``ratios`` times the targets'."""
+    crits = [chain_critical_stokes(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol)
+             for c in chains]
+    seqs = [", ".join(chain_sequence(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid,
+                                     rtol=rtol)["sequence"]) for c in chains]
+    return xr.Dataset(
+        {**_st_c_vars(crits, 2, "radius_ratio"),
+         "sequence": ("radius_ratio", np.array(seqs, dtype=object),
+                      {"long_name": "partitions along St in order of increasing St (traced)"})},
+        coords={
+            "radius_ratio": ("radius_ratio", np.asarray(ratios, float),
+                             {"units": "1", "long_name": "striker radius / target radius"}),
+            "contact": ("contact", np.array([1, 2], np.int32), {"units": "1", "long_name": "contact index"}),
+            "contact_label": ("contact", np.array(["1-2", "2-3"], dtype=object), {"long_name": "contact"}),
+            "striker_mass": ("radius_ratio", np.array([c.bodies[0].mass for c in chains]),
+                             {"units": "kg", "long_name": "striker mass"}),
+            "reduced_mass_12": ("radius_ratio", np.array([c.reduced_mass(0) for c in chains]),
+                                {"units": "kg", "long_name": "reduced mass of contact 1-2"}),
+            "reduced_radius_12": ("radius_ratio", np.array([c.reduced_radius(0) for c in chains]),
+                                  {"units": "m", "long_name": "reduced radius of contact 1-2"}),
+            "target_radius": ((), chains[0].bodies[1].radius, {"units": "m", "long_name": "target radius"}),
+        },
+        attrs={**cf_attrs("three-body chains with a striker of another size: critical St per contact",
+                          f"striker radius ratios {list(ratios)}, model {model}", study),
+               "model": model, "p_gt_Pa": float(p_gt), "solver": "closed_form"},
+    )
+
+
+
+__all__ = ["cradle_dataset", "pairs_dataset", "striker_dataset", "SEARCHED"]
