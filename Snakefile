@@ -40,6 +40,7 @@ include: "workflow/rules/benchmarks.smk"
 include: "workflow/rules/table2_extended.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/piezoviscous.smk"
+include: "workflow/rules/chains.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -229,3 +229,26 @@ piezoviscous:
   two_body_stokes: {min: 0.5, max: 30, count: 16}
   three_body_cases: [hmu_cs_tk, lmu_cs_tn]
   three_body_stokes: {min: 0.5, max: 20, count: 16}
+
+# ---- Chains of N bodies (workflow/rules/chains.smk; docs/chains.md). Not a default target:
+# `snakemake -c1 chains`. The series model on chains (closed form): cradle = chains of n like
+# spheres with a three-body case's films (contact 1-2 the striker's film, every other contact the
+# targets' bridged film); wall = a sphere on a wetted wall beside the same sphere on a like
+# sphere; striker = a three-body case with the striker's radius scaled. St_c are bracketed on a
+# log grid of n_grid points over st_range (searched beyond it up to 1e-8 ... 1e8) and refined to
+# rtol. Validated by cradle.config.chains.check_config before any job runs.
+chains:
+  model: current
+  p_gt_Pa: 5.5e+8
+  st_range: [0.01, 1.0e+4]
+  n_grid: 240
+  rtol: 1.0e-8
+  cradle:
+    case: hmu_cs_tk
+    n_bodies: [2, 3, 4, 5, 6, 7, 8]
+  wall:
+    case: wall_tb_hmu_ss
+    beside: tb_hmu_ss
+  striker:
+    case: hmu_cs_tk
+    radius_ratios: [0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5, 1.75, 2.0]

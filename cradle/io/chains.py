@@ -12,7 +12,6 @@ the reason in a flag variable.
 
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
@@ -20,7 +19,7 @@ import xarray as xr
 
 from cradle.analysis.chains import chain_critical_stokes, chain_sequence
 from cradle.cf import cf_attrs, flag_attrs
-from cradle.physics.chain import ChainCase
+from cradle.physics.chain import ChainCase, chain_of, cradle_chain, striker_chain
 from cradle.solvers.chain_series import chain_series
 
 SEARCHED = ("bracketed", "below", "above", "absent")
@@ -215,4 +214,25 @@ def striker_dataset(chains: Sequence[ChainCase], ratios: Sequence[float], model:
 
 
 
-__all__ = ["cradle_dataset", "pairs_dataset", "striker_dataset", "SEARCHED"]
+
+
+def chain_study_dataset(which: str, cfg: dict, library) -> xr.Dataset:
+    """The dataset of chain study ``which`` ("cradle", "wall" or "striker") of a validated
+    ``chains:`` section (:func:`cradle.config.chains.check_config`)."""
+    common = dict(model=cfg["model"], p_gt=cfg["p_gt_Pa"], st_range=cfg["st_range"], n_grid=cfg["n_grid"],
+                  rtol=cfg["rtol"])
+    if which == "cradle":
+        base = library.case(cfg["cradle"]["case"])
+        return cradle_dataset([cradle_chain(base, n) for n in cfg["cradle"]["n_bodies"]], **common)
+    if which == "wall":
+        w = cfg["wall"]
+        return pairs_dataset([library.case(w["case"]), chain_of(library.case(w["beside"]))], **common)
+    if which == "striker":
+        s = cfg["striker"]
+        base = library.case(s["case"])
+        ratios = s["radius_ratios"]
+        return striker_dataset([striker_chain(base, r) for r in ratios], ratios, **common)
+    raise ValueError(f"unknown chain study {which!r}")
+
+
+__all__ = ["cradle_dataset", "pairs_dataset", "striker_dataset", "chain_study_dataset", "SEARCHED"]

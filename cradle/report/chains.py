@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import xarray as xr
+
+from cradle.io.chains import SEARCHED
 from cradle.physics.chain import ChainCase
+from cradle.report.tables import markdown_table
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.chain_series import ChainResult
 
@@ -48,4 +53,116 @@ def _num(x) -> float | None:
     return None if not math.isfinite(x) else x
 
 
-__all__ = ["chain_summary", "chain_rows"]
+def _st(x: float, searched: int | None = None) -> str:
+    if math.isfinite(x):
+        return f"{x:.4g}"
+    return "undecided" + (f" ({SEARCHED[searched]} the searched range)" if searched is not None else "")
+
+
+def last_ball_verdict(ds: xr.Dataset, i: int) -> tuple[bool | None, float]:
+    """Whether, on the chain of row ``i``, the last ball leaves at every St of the grid at and above
+    its contact's St_c (None: St_c undecided), and that St_c as the chain's St."""
+    n = int(ds["n_bodies"].values[i])
+    st_c = float(ds["st_c_chain"].values[i, n - 2])
+    if not math.isfinite(st_c):
+        return None, st_c
+    st = ds["stokes"].values
+    leaves = ds["last_ball_leaves"].values[i].astype(bool)
+    above = st >= st_c * (1 + 1e-9)
+    return bool(np.all(leaves[above]) and not np.any(leaves[st < st_c * (1 - 1e-9)])), st_c
+
+
+def cradle_table_markdown(ds: xr.Dataset) -> str:
+    """Per chain length: St_c of the striker's contact, the interior contacts and the last contact
+    (each its own St), the partition sequence along St, and whether the last ball always leaves."""
+    rows = []
+    sr = (float(ds["stokes"].values[0]), float(ds["stokes"].values[-1]))
+    for i, n in enumerate(ds["n_bodies"].values):
+        st = ds["st_c"].values[i]
+        fl = ds["st_c_searched"].values[i]
+        inner = st[1:n - 2]
+        inner_txt = "–" if inner.size == 0 else (
+            f"{np.nanmin(inner):.4g} – {np.nanmax(inner):.4g}" if np.all(np.isfinite(inner)) else "undecided")
+        verdict, _ = last_ball_verdict(ds, i)
+        rows.append([str(n), _st(st[0], fl[0]), inner_txt, _st(st[n - 2], fl[n - 2]),
+                     str(ds["sequence"].values[i]),
+                     "undecided" if verdict is None else ("yes" if verdict else "no")])
+    cols = ["N", "St_c,1-2", "St_c interior contacts (min – max)", "St_c last contact", "partitions along St",
+            f"last ball leaves at every St >= its St_c (St {sr[0]:g} – {sr[1]:g})"]
+    return markdown_table(rows, cols)
+
+
+def wall_table_markdown(ds: xr.Dataset) -> str:
+    rows = [[str(ds["case"].values[i]), "wall" if ds["wall"].values[i] else "like sphere",
+             f"{ds['reduced_mass'].values[i]:.4g}", f"{ds['reduced_radius'].values[i] * 1e3:.4g}",
+             _st(float(ds["st_c"].values[i]), int(ds["st_c_searched"].values[i])),
+             _st(float(ds["velocity_c"].values[i]))]
+            for i in range(ds.sizes["case"])]
+    return markdown_table(rows, ["case", "target", "m~ / kg", "a~ / mm", "St_c (own St)", "v0 at St_c / (m/s)"])
+
+
+def striker_table_markdown(ds: xr.Dataset) -> str:
+    rows = []
+    for i, r in enumerate(ds["radius_ratio"].values):
+        st, fl = ds["st_c"].values[i], ds["st_c_searched"].values[i]
+        rows.append([f"{r:g}", _st(st[0], fl[0]), _st(st[1], fl[1]), _st(float(ds["st_c_chain"].values[i, 1])),
+                     str(ds["sequence"].values[i])])
+    return markdown_table(rows, ["striker radius / target radius", "St_c,1-2", "St_c,2-3 (own St)",
+                                 "St_c,2-3 as St of 1-2", "partitions along St"])
+
+
+def beyond_the_paper(cradle: xr.Dataset | None, wall: xr.Dataset | None, striker: xr.Dataset | None) -> str:
+    """The "beyond the paper" paragraph on chains, decided from the datasets (each may be absent)."""
+    out = []
+    if cradle is not None:
+        ns = [int(n) for n in cradle["n_bodies"].values]
+        verdicts = [last_ball_verdict(cradle, i)[0] for i in range(len(ns))]
+        decided = [v for v in verdicts if v is not None]
+        st_last = [float(cradle["st_c"].values[i, n - 2]) for i, n in enumerate(ns)]
+        st_first = [float(cradle["st_c"].values[i, 0]) for i in range(len(ns))]
+        inner = np.concatenate([cradle["st_c"].values[i, 1:n - 2] for i, n in enumerate(ns)]) if max(ns) > 3 else []
+        if not decided:
+            text = "whether the last ball always leaves is undecided (no last-contact St_c was bracketed)"
+        elif all(decided):
+            text = ("on every chain the last ball leaves at every St of the grid above its contact's St_c and at "
+                    "none below it")
+        else:
+            bad = [n for n, v in zip(ns, verdicts) if v is False]
+            text = f"the last ball does not always leave above its St_c (N = {', '.join(map(str, bad))})"
+        out.append(
+            f"**Chains of N = {ns[0]} … {ns[-1]} like spheres** ({cradle.attrs.get('model')} model, "
+            f"{cradle['material'].item()}, the striker's film at contact 1-2 and the bridged film of the targets "
+            f"at every other contact): {text}. The last contact's St_c goes from {_st(st_last[0])} to "
+            f"{_st(st_last[-1])} and the striker's from {_st(st_first[0])} to {_st(st_first[-1])} as N grows"
+            + (f"; the interior bridged contacts separate only at St {np.nanmin(inner):.3g} – {np.nanmax(inner):.3g},"
+               " far beyond any experimental speed, so the interior of a long chain stays one agglomerate while "
+               "the striker and the last ball leave" if len(inner) and np.all(np.isfinite(inner)) else "")
+            + ". Sequences per N are in the table of the chain study.")
+    if wall is not None:
+        st = {("wall" if wall["wall"].values[i] else "sphere"): float(wall["st_c"].values[i])
+              for i in range(wall.sizes["case"])}
+        if all(math.isfinite(v) for v in st.values()) and len(st) == 2:
+            rel = "lower" if st["wall"] < st["sphere"] else "higher"
+            out.append(f"**A sphere on a wetted wall** has St_c = {st['wall']:.4g} against {st['sphere']:.4g} for "
+                       f"the same sphere on a like sphere (each in its own St = m~ v0 / (6 pi mu a~^2)): {rel} on the "
+                       "wall.")
+        else:
+            out.append("**A sphere on a wetted wall**: St_c undecided for one of the two geometries.")
+    if striker is not None:
+        r = striker["radius_ratio"].values
+        seqs = [str(s) for s in striker["sequence"].values]
+        nc = [f"{x:g}" for x, s in zip(r, seqs) if "12|3" in s]
+        s12 = striker["st_c"].values[:, 0]
+        peak = (f" (largest, {_st(float(np.nanmax(s12)))}, at ratio {r[int(np.nanargmax(s12))]:g})"
+                if np.any(np.isfinite(s12)) else "")
+        out.append(f"**A striker of {r[0]:g}× – {r[-1]:g}× the targets' radius**: St_c,1-2 from "
+                   f"{_st(float(s12[0]))} to {_st(float(s12[-1]))}{peak}, "
+                   f"St_c,2-3 (own St) from {_st(float(striker['st_c'].values[0, 1]))} to "
+                   f"{_st(float(striker['st_c'].values[-1, 1]))}; "
+                   + (f"the NC window (12|3) opens for radius ratios {', '.join(nc)}." if nc
+                      else "no radius ratio has an NC window (12|3)."))
+    return "\n\n".join(out) + "\n" if out else "Not decided: this configuration has no `chains:` section.\n"
+
+
+__all__ = ["chain_summary", "chain_rows", "cradle_table_markdown", "wall_table_markdown", "striker_table_markdown",
+           "beyond_the_paper", "last_ball_verdict"]

@@ -136,6 +136,8 @@ if FIG_CFG is not None:
             ),
             # claim 13 (model ehd-pv) when the piezoviscous results exist or are being built
             piezoviscous=lambda w: piezoviscous_inputs(PV_CLAIM),
+            # the chain studies' paragraph when their results exist or are being built
+            chains=lambda w: chains_inputs(CHAIN_PARAGRAPH),
         output:
             f"{RESULTS}/reproduction.md",
         log:

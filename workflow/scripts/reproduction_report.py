@@ -39,6 +39,12 @@ def main(snakemake, log):
             footer += fh.read().strip() + "\n"
     else:
         footer += claim_markdown(claim_absent()).strip() + "\n"
+    footer += "\n## Beyond the paper: chains of N bodies, a sphere on a wall, an unequal striker\n\n"
+    if inp.chains:  # decided by the chain studies (results/chains/)
+        with open(inp.chains[0], encoding="utf-8") as fh:
+            footer += fh.read().strip() + "\n"
+    else:
+        footer += "Not decided: the chain studies have not been run (`snakemake -c1 chains`).\n"
     write_text(render(claims, header) + footer, snakemake.output[0])
     for c in claims:
         log.info(f"claim {c.number}: {c.verdict}")

@@ -1,0 +1,90 @@
+# Chains of N bodies (cradle.physics.chain, cradle.solvers.chain_series; docs/chains.md), driven by
+# the top-level `chains:` section of config/config.yaml (cradle.config.chains, validated at parse
+# time). Not part of the default target; a named target of its own:
+#
+#   snakemake -c1 chains
+#
+# builds results/chains/{cradle,wall,striker}.nc (one job each), then the figures, the tables
+# (results/chains/tables.md) and the "beyond the paper" paragraph that results/reproduction.md
+# takes in whenever it exists (a default run without it says the chains are not decided).
+
+import os
+
+CHAIN_DIR = f"{RESULTS}/chains"
+CHAIN_CFG = CFG.chains
+CHAIN_PARAGRAPH = f"{CHAIN_DIR}/beyond_the_paper.md"
+CHAIN_FIGURES = {
+    "cradle": ["cradle_st_c", "cradle_outcomes"],
+    "wall": ["wall_e_w"],
+    "striker": ["striker_st_c"],
+}
+
+
+def chains_requested():
+    """Whether this run asked for the chain results (the named target or one of its files)."""
+    targets = getattr(getattr(workflow, "dag_settings", None), "targets", None) or ()
+    return any(str(t) == "chains" or str(t).startswith(CHAIN_DIR) for t in targets)
+
+
+def chains_inputs(path):
+    """[path] when the chain results exist or are being built now, else []."""
+    if CHAIN_CFG is None:
+        return []
+    return [path] if (os.path.exists(path) or chains_requested()) else []
+
+
+if CHAIN_CFG is not None:
+    CHAIN_STUDIES = [s for s in ("cradle", "wall", "striker") if CHAIN_CFG[s] is not None]
+
+    rule chain_study:
+        input:
+            kernels("closed_form"),
+        output:
+            f"{CHAIN_DIR}/{{which}}.nc",
+        log:
+            f"{RESULTS}/logs/chains/{{which}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/chains/{{which}}.tsv"
+        wildcard_constraints:
+            which="|".join(CHAIN_STUDIES),
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=20,
+        params:
+            library=lambda w: LIBRARY_DIGEST,
+            settings=lambda w: canonical_json(
+                {
+                    k: v
+                    for k, v in CHAIN_CFG.items()
+                    if k not in ("cradle", "wall", "striker") or k == w.which
+                }
+            ),
+        script:
+            "../scripts/chain_study.py"
+
+    rule chain_report:
+        input:
+            cradle=[f"{CHAIN_DIR}/cradle.nc"] if "cradle" in CHAIN_STUDIES else [],
+            wall=[f"{CHAIN_DIR}/wall.nc"] if "wall" in CHAIN_STUDIES else [],
+            striker=[f"{CHAIN_DIR}/striker.nc"] if "striker" in CHAIN_STUDIES else [],
+        output:
+            tables=f"{CHAIN_DIR}/tables.md",
+            paragraph=CHAIN_PARAGRAPH,
+            figures=[
+                f"{CHAIN_DIR}/{f}.png" for s in CHAIN_STUDIES for f in CHAIN_FIGURES[s]
+            ],
+        log:
+            f"{RESULTS}/logs/chains/report.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/chains/report.tsv"
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        script:
+            "../scripts/chain_report.py"
+
+    rule chains:
+        input:
+            rules.chain_report.output,

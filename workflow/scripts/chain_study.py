@@ -1,0 +1,19 @@
+"""Snakemake script (rule chain_study): one chain study of the `chains:` section -> its dataset."""
+
+import json
+
+from cradle.io.chains import chain_study_dataset
+from cradle.io.datasets import write_dataset
+from cradle.scripting import job_case_library, mock_snakemake, run
+
+
+def main(snakemake, log):
+    cfg = json.loads(snakemake.params.settings)
+    which = snakemake.wildcards.which
+    ds = chain_study_dataset(which, cfg, job_case_library(snakemake))
+    write_dataset(ds, snakemake.output[0], spec={"chains": {which: cfg[which]}})
+    log.info(f"chain study {which}: {dict(ds.sizes)}")
+
+
+if __name__ == "__main__":
+    run(main, globals().get("snakemake") or mock_snakemake("chain_study", which="cradle"))
