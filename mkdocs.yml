@@ -22,6 +22,7 @@ nav:
       - The model: model.md
       - Formal EHD model: ehd.md
       - Piezoviscous EHD model: ehd_pv.md
+      - Chains of N bodies: chains.md
   - Using the workflow:
       - Workflow: workflow.md
       - Configuration: configuration.md

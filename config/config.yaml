@@ -251,4 +251,4 @@ chains:
     beside: tb_hmu_ss
   striker:
     case: hmu_cs_tk
-    radius_ratios: [0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5, 1.75, 2.0]
+    radius_ratios: [0.5, 0.625, 0.75, 0.875, 1.0, 1.05, 1.1, 1.25, 1.5, 1.75, 2.0]
