@@ -5,8 +5,9 @@
 #   snakemake -c1 chains
 #
 # builds results/chains/{cradle,wall,striker}.nc (one job each), then the figures, the tables
-# (results/chains/tables.md) and the "beyond the paper" paragraph that results/reproduction.md
-# takes in whenever it exists (a default run without it says the chains are not decided).
+# (results/chains/tables.md) and the "beyond the paper" paragraph, and results/reproduction.md
+# with it (a default run takes the paragraph in whenever it exists; without it the report says
+# the chains are not decided).
 
 import os
 
@@ -88,3 +89,4 @@ if CHAIN_CFG is not None:
     rule chains:
         input:
             rules.chain_report.output,
+            [f"{RESULTS}/reproduction.md"] if FIG_CFG is not None else [],
