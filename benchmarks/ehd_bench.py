@@ -24,7 +24,8 @@ from concurrent.futures import ProcessPoolExecutor  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from cradle.solvers.ehd import EHDSettings, ehd_collision, ehd_theta  # noqa: E402
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision  # noqa: E402
+from cradle.solvers.ehd.scales import ehd_theta  # noqa: E402
 
 # Figure 7 caption (oil thicknesses in micrometres, see physics-notes erratum 2)
 CASES = {

@@ -27,7 +27,7 @@ from cradle.physics.models import MODELS, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, TwoBodyCase
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.collide import collide, two_body
-from cradle.solvers.ode import ODEOptions
+from cradle.solvers.ode.solver import ODEOptions
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import ThreeBodyResult, series, three_body
 

@@ -31,7 +31,7 @@ simultaneous_speedup_vs_solve_ivp
     CPU per collision of LSODA (rtol 1e-8) / simultaneous_per_collision, same lanes.
 compiled_ode_per_collision_us
     the compiled Dormand-Prince 5(4) with event location (ODE method ``DOPRI5``,
-    cradle/solvers/compiled_ode.py) at the loosest rtol of 1e-5..1e-10 (half decades to 1e-8)
+    cradle/solvers/ode/compiled.py) at the loosest rtol of 1e-5..1e-10 (half decades to 1e-8)
     whose worst e_w error against the closed form is <= 1e-6 with no failed or misclassified
     run, on the two-body
     problems of the work-precision study (both films of lµ_cs_tn and hµ_cs_tk at 0.3, 0.999,
@@ -98,11 +98,11 @@ from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.piezoviscosity import ViscosityLaw
-from cradle.solvers.ode import compiled_integrator
+from cradle.solvers.ode.solver import compiled_integrator
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
-from cradle.solvers.simultaneous import SimultaneousOptions, simultaneous
-from cradle.solvers.threads import threads
+from cradle.solvers.simultaneous.model import SimultaneousOptions, simultaneous
+from cradle.solvers.compiled.threads import threads
 
 #: e_w error the "best ODE" must reach.
 ODE_TARGET_ERROR = 1e-6
@@ -226,7 +226,7 @@ def ehd_per_collision(lib, quick: bool = False, repeats: int = 3) -> tuple[float
     """(CPU s of the first collision in this process, best-of-``repeats`` mean CPU s per
     collision, collisions per pass, collisions not ending 'ok') of model kd2006 on the two
     Figure 7 cases."""
-    from cradle.solvers.ehd import ehd_collision
+    from cradle.solvers.ehd.collision import ehd_collision
 
     model = get_model("kd2006")
     pairs = [build_two_body_pair(lib.case(name), model) for name in ("tb_hmu_ss", "tb_lmu_cs")]
@@ -253,7 +253,7 @@ def ehd_pv_per_collision(lib, quick: bool = False, repeats: int = 3) -> tuple[fl
     """(best-of-``repeats`` mean CPU s per collision, collisions per pass, collisions not ending
     'ok') of model ehd-pv (Barus, nominal alpha) on the two Figure 7 cases, St as
     :func:`ehd_per_collision` (after one warm-up collision)."""
-    from cradle.solvers.ehd_pv import ehd_pv_collision
+    from cradle.solvers.ehd.piezoviscous import ehd_pv_collision
 
     model = get_model("ehd-pv")
     pairs = [build_two_body_pair(lib.case(name), model) for name in ("tb_hmu_ss", "tb_lmu_cs")]
@@ -276,7 +276,7 @@ def ehd_pv_per_collision(lib, quick: bool = False, repeats: int = 3) -> tuple[fl
 def ehd_pv_three_body_per_collision(lib, quick: bool = False, repeats: int = 2) -> tuple[float, int, int]:
     """(best-of-``repeats`` mean CPU s per collision, collisions per pass, runs not ending 'ok')
     of model ehd-pv on hµ_cs_tk and lµ_ss_tk (nominal alpha, default numerics)."""
-    from cradle.solvers.ehd_three_body import collide_case
+    from cradle.solvers.ehd.three_body import collide_case
 
     st = (2.45, 6.0) if quick else (1.0, 2.45, 6.0, 20.0)
     jobs = []
@@ -434,7 +434,7 @@ from cradle import MODELS, build_pairs, criteria_for
 lib = cradle.load_library(); case = lib.case("lmu_cs_tn"); m = MODELS["current"]
 p12, p23 = build_pairs(case, m)
 t0 = time.perf_counter()
-import cradle.solvers.closed_form_kernel
+import cradle.solvers.closed_form.kernel
 for n in (1, 2000):
     cradle.solve_pair(p12, criteria_for(p12, m), np.full(n, 0.1))
     cradle.series(p12, p23, m, np.full(n, 0.1), masses=case.particle_masses)

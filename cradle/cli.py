@@ -42,7 +42,7 @@ from cradle.progress import Progress, chunks
 from cradle.report.uncertainty import claim_11_summary, table2_robustness_markdown
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.collide import collide
-from cradle.solvers.ode import ODE_METHODS, ODEOptions
+from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
 from cradle.solvers.registry import check_solver
 from cradle.solvers.series import velocity_for_stokes
 

@@ -1,5 +1,5 @@
 """Test oracle: the vectorised numpy closed form and series driver, as they were before the
-compiled kernel (cradle/solvers/closed_form_kernel.py) replaced them, with the corrected
+compiled kernel (cradle/solvers/closed_form/kernel.py) replaced them, with the corrected
 Newton stop test. Not used by the package; the tests compare every compiled path with it.
 
 The two-body part is the numpy implementation of physics-notes section 1 (roots in u = ln x

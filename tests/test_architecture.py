@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cradle"
-LAYERS = ("physics", "solvers", "analysis", "io", "config", "report", "plot")
+LAYERS = ("physics", "solvers", "analysis", "io", "config", "runner", "report", "plot")
 
 
 def test_import_linter_layers_contract_is_kept():

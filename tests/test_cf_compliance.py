@@ -29,7 +29,8 @@ from cradle.analysis.workprecision import WorkPrecisionSpec, run_work_precision
 from cradle.config import uncertainty as config_uncertainty
 from cradle.config.calibration import settings_from_config
 from cradle.config.regime import regime_studies_from_config
-from cradle.config.study import load_studies, run_part
+from cradle.config.study import load_studies
+from cradle.runner.study import run_part
 from cradle.io import uncertainty as io_uncertainty
 from cradle.io.datasets import merge_parts, open_dataset, write_dataset
 from cradle.io.provenance import PROVENANCE_ATTRS, job_provenance

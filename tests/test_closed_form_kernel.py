@@ -9,9 +9,9 @@ import pytest
 import cradle
 from cradle.analysis.regime import regime_map
 from cradle.physics.models import MODELS, build_pairs, criteria_for
-from cradle.solvers import closed_form_kernel as kernel
+from cradle.solvers.closed_form import kernel
 from cradle.solvers.base import CRITERION_CODE, PHASE_NAMES, STATUS_CODE
-from cradle.solvers.threads import threads
+from cradle.solvers.compiled.threads import threads
 
 LIB = cradle.load_library()
 THREE_BODY = [n for n, c in LIB.cases.items() if c.kind == "three_body"]

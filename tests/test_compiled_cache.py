@@ -1,4 +1,4 @@
-"""numba's disk cache keyed on a kernel group's sources (cradle.solvers.compiled_cache).
+"""numba's disk cache keyed on a kernel group's sources (cradle.solvers.compiled.cache).
 
 The premise: numba stamps a cached function with its own file only, so a kernel calling a kernel
 of another file keeps running the old machine code after that file changes. A group of files
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from cradle.solvers import compiled_cache as cc
+from cradle.solvers.compiled import cache as cc
 
 BASE = "from numba import njit\n\n\n@njit(cache=True)\ndef base():\n    return {value}\n"
 TOP = ("from numba import njit\n\nfrom {pkg}.base import base\n\n\n"
@@ -23,7 +23,7 @@ TOP = ("from numba import njit\n\nfrom {pkg}.base import base\n\n\n"
 def _make_package(root: Path, name: str, grouped: bool) -> None:
     pkg = root / name
     pkg.mkdir()
-    init = "from cradle.solvers.compiled_cache import package_group\n\npackage_group(__file__)\n" if grouped else ""
+    init = "from cradle.solvers.compiled.cache import package_group\n\npackage_group(__file__)\n" if grouped else ""
     (pkg / "__init__.py").write_text(init)
     (pkg / "base.py").write_text(BASE.format(value="1.0"))
     (pkg / "top.py").write_text(TOP.format(pkg=name))
@@ -79,7 +79,7 @@ def _make_dependent_package(root: Path, name: str) -> None:
     (pkg / "__init__.py").write_text("")
     (pkg / "base.py").write_text(BASE.format(value="1.0"))
     (pkg / "top.py").write_text(
-        "from cradle.solvers.compiled_cache import cache_with_dependencies\n\nfrom " + name + " import base as _b\n\n"
+        "from cradle.solvers.compiled.cache import cache_with_dependencies\n\nfrom " + name + " import base as _b\n\n"
         "cache_with_dependencies(__file__, _b.__file__)\n\n" + TOP.format(pkg=name))
 
 
@@ -91,12 +91,19 @@ def test_a_module_keyed_on_its_dependencies_recompiles_when_one_changes(tmp_path
 
 
 def test_simultaneous_model_modules_use_the_one_implementation():
-    from cradle.solvers import simultaneous_equations, simultaneous_events, simultaneous_integrator
+    from cradle.solvers.compiled import linalg, roots
+    from cradle.solvers.simultaneous import equations, events, integrator
 
-    assert simultaneous_equations.cache_with_dependencies is cc.cache_with_dependencies
-    for mod in (simultaneous_events, simultaneous_integrator):
+    assert integrator.cache_with_dependencies is cc.cache_with_dependencies
+    assert integrator.lu_factor is equations.lu_factor is linalg.lu_factor  # the one shared LU
+    for mod in (events, integrator):
         assert os.path.realpath(mod.__file__) in cc._GROUP_OF
-        assert os.path.realpath(simultaneous_equations.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
+        assert os.path.realpath(equations.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
+    # the shared kernels they call are in their stamps: an edit there refreshes their cache
+    for mod in (equations, events, integrator):
+        assert os.path.realpath(linalg.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
+    for mod in (events, integrator):
+        assert os.path.realpath(roots.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
 
 
 def test_group_stamp_follows_every_file_and_not_their_order(tmp_path):
@@ -117,14 +124,17 @@ def test_empty_group_is_refused():
 
 
 def test_every_compiled_ehd_kernel_is_cached_under_its_group_stamp():
-    from cradle.solvers import ehd_films
+    from cradle.solvers.compiled import linalg as shared_linalg
+    from cradle.solvers.compiled import roots as shared_roots
+    from cradle.solvers.ehd import films as ehd_films
 
     pkg_dir = Path(ehd_films.__file__).parent
     assert set(ehd_films.KERNEL_FILES) == {os.path.realpath(p) for p in pkg_dir.glob("*.py")}
-    stamp = cc.group_stamp(ehd_films.KERNEL_FILES)
+    # the films call the shared LU and root finder: their sources are in the films' stamp
+    stamp = cc.group_stamp(ehd_films.KERNEL_FILES + (shared_linalg.__file__, shared_roots.__file__))
     seen = set()
     for module in sorted(pkg_dir.glob("*.py")):
-        mod = importlib.import_module(f"cradle.solvers.ehd_films.{module.stem}")
+        mod = importlib.import_module(f"cradle.solvers.ehd.films.{module.stem}")
         for name, obj in vars(mod).items():
             cache = getattr(obj, "_cache", None)
             if getattr(obj, "__module__", None) != mod.__name__ or not hasattr(cache, "_impl"):

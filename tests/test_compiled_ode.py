@@ -8,9 +8,9 @@ from scipy.integrate._ivp.rk import RK45
 import cradle
 from cradle.physics.lubrication import glass_transition_gap, layer_integral
 from cradle.physics.models import MODELS, build_pairs, criteria_for
-from cradle.solvers import compiled_ode as co
+from cradle.solvers.ode import compiled as co
 from cradle.solvers.base import STATUS_CODE
-from cradle.solvers.ode import ODEOptions
+from cradle.solvers.ode.solver import ODEOptions
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
 

@@ -22,7 +22,8 @@ from hypothesis import strategies as st
 from workflow_support import REPO
 
 from cradle.config import TOP_LEVEL_KEYS, validate
-from cradle.config.study import load_yaml_strict, run_part, spec_digest
+from cradle.config.study import load_yaml_strict, spec_digest
+from cradle.runner.study import run_part
 from cradle.errors import CradleInputError
 
 FUZZ_EXAMPLES = max(1000, settings().max_examples)

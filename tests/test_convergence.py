@@ -94,7 +94,7 @@ def test_grid_study_needs_a_grid_model():
     import cradle
     from cradle.analysis.convergence import ehd_grid_error
     from cradle.physics.models import build_two_body_pair
-    from cradle.solvers.ehd import EHDSettings
+    from cradle.solvers.ehd.collision import EHDSettings
 
     case = cradle.load_library().case("tb_hmu_ss")
     with pytest.raises(CradleInputError, match="model"):

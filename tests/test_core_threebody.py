@@ -5,7 +5,7 @@ import pytest
 
 import cradle
 from cradle.physics.models import MODELS, build_pairs
-from cradle.solvers.ode import ODEOptions
+from cradle.solvers.ode.solver import ODEOptions
 from cradle.solvers.series import outcome_code, series
 
 LIB = cradle.load_library()

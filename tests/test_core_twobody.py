@@ -19,7 +19,7 @@ from cradle.physics.lubrication import (
 from cradle.physics.models import MODELS, build_pairs, criteria_for
 from cradle.physics.parameters import Film, pair_of
 from cradle.solvers.base import CRITERION_CODE, STATUS_CODE
-from cradle.solvers.ode import ODEOptions
+from cradle.solvers.ode.solver import ODEOptions
 from cradle.solvers.registry import solve_pair
 
 LIB = cradle.load_library()

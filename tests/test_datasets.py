@@ -11,7 +11,8 @@ import pytest
 import xarray as xr
 
 import cradle
-from cradle.config.study import load_studies, run_part
+from cradle.config.study import load_studies
+from cradle.runner.study import run_part
 from cradle.io.datasets import flag_summary, load_study, merge_parts, open_dataset, study_spec_of, write_dataset
 from cradle.analysis.transitions import grid_sequence
 from cradle.io.provenance import PROVENANCE_ATTRS

@@ -8,7 +8,8 @@ import pytest
 
 import cradle
 from cradle.analysis.transitions import critical_stokes, pair_agglomerated, series_evaluator
-from cradle.config.study import load_studies, run_part
+from cradle.config.study import load_studies
+from cradle.runner.study import run_part
 from cradle.io.datasets import merge_parts
 from cradle.report.table2 import rows_from_csv, table_rows, to_csv, to_markdown
 from cradle.solvers.series import stokes_number

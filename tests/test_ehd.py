@@ -1,4 +1,4 @@
-"""Tests of the formal elastohydrodynamic solver (cradle.solvers.ehd, model kd2006).
+"""Tests of the formal elastohydrodynamic solver (cradle.solvers.ehd.collision, model kd2006).
 
 Every tolerance below is justified next to its assertion by a measured discretisation error
 or an analytic bound; the runs use coarse grids where the quantity tested allows it so that
@@ -15,17 +15,9 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 from scipy.special import ellipkm1
 
-from cradle.solvers.ehd import (
-    EHDSettings,
-    _rigid_layer_integral,
-    deformation_matrix,
-    ehd_collision,
-    ehd_epsilon,
-    ehd_stokes,
-    ehd_theta,
-    half_space_deflection,
-    radial_grid,
-)
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
+from cradle.solvers.ehd.deformation import deformation_matrix, half_space_deflection, radial_grid
+from cradle.solvers.ehd.scales import ehd_epsilon, ehd_stokes, ehd_theta, rigid_layer_integral
 
 # case tb_hmu_ss of Figure 7(a): stainless steel, 12000 cP, x0 = 294 um
 E_SS, NU_SS, RHO_SS, A_SS = 1.93e11, 0.35, 8030.0, 12.7e-3
@@ -128,7 +120,7 @@ def test_rigid_limit_force(n, tol):
     F_rigid = 6 * math.pi * mu * a**2 * v[sel] / x[sel] * (1 - x[sel] / x0) ** 2
     ratio = F[sel] / F_rigid
     assert np.all(np.abs(ratio - 1) < tol), (ratio.min(), ratio.max())
-    x_star = brentq(lambda X: _rigid_layer_integral(X) - r.stokes, 1e-12, 0.999) * x0
+    x_star = brentq(lambda X: rigid_layer_integral(X) - r.stokes, 1e-12, 0.999) * x0
     assert r.x_turn_m == pytest.approx(x_star, rel=2 * tol) or h["X"][-1] * x0 == pytest.approx(x_star, rel=2 * tol)
 
 

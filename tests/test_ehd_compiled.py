@@ -1,4 +1,4 @@
-"""The compiled EHD path (cradle.solvers.ehd_films) against independent references.
+"""The compiled EHD path (cradle.solvers.ehd.films) against independent references.
 
 * the compiled BDF against scipy's BDF integrating the same semi-discrete system;
 * e_w against values computed by the former pure-numpy implementation (docs/ehd.md table);
@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from cradle.solvers.ehd import EHDSettings, _System, ehd_collision, ehd_theta
-from cradle.solvers import ehd_films as kf
+from cradle.solvers.ehd.collision import EHDSettings, FilmSystem, ehd_collision
+from cradle.solvers.ehd.scales import ehd_theta
+from cradle.solvers.ehd import films as kf
 
 E_SS, NU_SS, RHO_SS, A_SS, MU_SS, X0_SS = 1.93e11, 0.35, 8030.0, 12.7e-3, 12.0, 294e-6
 E_CS, NU_CS, RHO_CS, MU_CS, X0_CS = 2.03e11, 0.28, 7830.0, 5.12, 180e-6
@@ -75,7 +76,7 @@ def test_analytic_jacobian_matches_finite_differences(V, visc):
     isoviscous and Barus: the analytic Z and V columns agree with one-sided differences of the
     compiled right-hand side to 1e-4 of the Jacobian's scale (difference truncation error)."""
     s = EHDSettings(n_radial=16)
-    sysm = _System(5.0, 1e-3, 0.0, s, visc)
+    sysm = FilmSystem(5.0, 1e-3, 0.0, s, visc)
     n = sysm.n
     X = 0.3
     Rw = sysm.rw(X)

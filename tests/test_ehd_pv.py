@@ -17,12 +17,13 @@ from scipy.integrate import quad
 
 import cradle
 from cradle.physics.models import build_two_body_pair
-from cradle.solvers.ehd import EHDSettings, ehd_collision, rigid_lubrication_force
 from cradle.errors import CradleInputError
 from cradle.physics import piezoviscosity as pv
-from cradle.solvers import ehd_films as kf
-from cradle.solvers.ehd_pv import PiezoviscousSettings, ehd_pv_collision, log10_viscosity_rise
-from cradle.solvers.ehd_three_body import ThreeBodyEHDSettings, collide_case
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
+from cradle.solvers.ehd import films as kf
+from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, ehd_pv_collision, log10_viscosity_rise
+from cradle.solvers.ehd.scales import rigid_lubrication_force
+from cradle.solvers.ehd.three_body import ThreeBodyEHDSettings, collide_case
 
 LIB = cradle.load_library()
 TB = LIB.case("tb_hmu_ss")
@@ -207,7 +208,7 @@ def test_three_body_first_rebound_matches_the_two_body_collision():
     the 1-2 rebound), the 1-2 film's first separation speed is the two-body kd2006 e_w of the pair
     with the reduced mass (tolerance: the integration tolerance and the restarts, 1e-4)."""
     case = LIB.case("hmu_cs_tk")
-    from cradle.solvers.ehd_three_body import three_body_ehd_collision
+    from cradle.solvers.ehd.three_body import three_body_ehd_collision
 
     p12, _ = cradle.build_pairs(case, cradle.get_model("current"))
     m = case.particle_masses

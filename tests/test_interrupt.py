@@ -38,7 +38,8 @@ N_PARTS = 8
 REFERENCE = """
 import sys, yaml
 from cradle.io.datasets import merge_parts, write_dataset
-from cradle.config.study import load_studies, run_part
+from cradle.config.study import load_studies
+from cradle.runner.study import run_part
 root, out = sys.argv[1], sys.argv[2]
 study = load_studies(yaml.safe_load(open(root + "/config/config.yaml")), base_dir=root)["slow"]
 write_dataset(merge_parts([run_part(study.job_spec(*job))[0] for job in study.jobs()], study.spec()), out)

@@ -10,14 +10,14 @@ from cradle.config.study import (
     job_spec_of,
     job_specs_of,
     load_studies,
-    run_part,
-    run_study,
     spec_digest,
 )
 from cradle.errors import CradleInputError
 from cradle.io.datasets import merge_parts, open_dataset, write_dataset
 from cradle.io.provenance import PROVENANCE_ATTRS
-from cradle.solvers import kernel_groups, warmup
+from cradle.runner.study import run_part, run_study
+from cradle.solvers.compiled import groups as kernel_groups
+from cradle.solvers.compiled import warmup
 
 
 def _studies(**study):
@@ -111,7 +111,7 @@ def test_a_group_stamp_follows_its_own_sources_and_the_globals_frozen_into_them(
 
 
 def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
-    from cradle.solvers import closed_form_kernel as k
+    from cradle.solvers.closed_form import kernel as k
 
     warmup.warm_up("closed_form")
     serial, parallel = k._series_range, k._series_parallel

@@ -18,7 +18,7 @@ from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED
 from cradle.report.piezoviscous import claim_13, claim_absent, table_csv, to_dataset
 from cradle.report.table2 import EHD_PV_COLUMNS, EXTENDED_COLUMNS, extend_rows
 from cradle.report.table2 import UNDECIDED as TABLE_UNDECIDED
-from cradle.solvers.ehd_pv import PiezoviscousSettings
+from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings
 from cradle.solvers.registry import solve_pair
 
 

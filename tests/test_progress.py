@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import cradle.progress
-from cradle.config.study import load_studies, run_part
+from cradle.config.study import load_studies
+from cradle.runner.study import run_part
 from cradle.progress import Progress, chunks, counting, format_duration, track
 
 

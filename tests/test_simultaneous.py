@@ -1,4 +1,4 @@
-"""The simultaneous three-body model (cradle.solvers.simultaneous): exact limits, conservation, thresholds,
+"""The simultaneous three-body model (cradle.solvers.simultaneous.model): exact limits, conservation, thresholds,
 inelastic collapse, reporting of caps, CLI and the report helpers."""
 
 import itertools
@@ -14,7 +14,7 @@ import cradle
 import cradle.analysis.simultaneous as analysis_simultaneous
 import cradle.config.simultaneous as config_simultaneous
 import cradle.report.simultaneous as report_simultaneous
-import cradle.solvers.simultaneous as S
+import cradle.solvers.simultaneous.model as S
 from cradle.errors import CradleInputError
 from cradle.physics.models import MODELS, build_pairs, criteria_for
 from cradle.solvers.base import CRITERION_CODE

@@ -1,4 +1,4 @@
-"""The compiled integrator of the simultaneous model (cradle.solvers.simultaneous_integrator and its
+"""The compiled integrator of the simultaneous model (cradle.solvers.simultaneous.integrator and its
 equations and events modules):
 identity with scipy's Radau, accuracy against the tight Radau reference, the x_gt window at
 onset, and the compiled pieces against the physics functions they restate."""
@@ -10,13 +10,13 @@ import pytest
 
 import cradle
 import cradle.analysis.simultaneous as analysis_simultaneous
-import cradle.solvers.simultaneous as S
+import cradle.solvers.simultaneous.model as S
 from cradle.analysis.transitions import trace_outcomes
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT
 from cradle.physics.lubrication import elastohydrodynamic_gap, glass_transition_gap
 from cradle.physics.models import MODELS, build_pairs, criteria_for
-from cradle.solvers import simultaneous_equations as SQ
-from cradle.solvers import simultaneous_events as SE
+from cradle.solvers.simultaneous import equations as SQ
+from cradle.solvers.simultaneous import events as SE
 from cradle.solvers.base import CRITERION_CODE, STATUS_CODE
 from cradle.solvers.registry import solve_pair
 

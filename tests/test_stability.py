@@ -23,7 +23,7 @@ from cradle.physics.lubrication import layer_integral
 from cradle.physics.models import build_pairs, criteria_for, get_model
 from cradle.physics.parameters import Film, pair_of
 from cradle.solvers.base import CRITERION_CODE, STATUS_CODE
-from cradle.solvers.ode import MARGIN_FACTOR, ODE_METHODS, ODEOptions
+from cradle.solvers.ode.solver import MARGIN_FACTOR, ODE_METHODS, ODEOptions
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
 

@@ -31,7 +31,7 @@ from cradle.physics.parameters import Pair
 from cradle.solvers.registry import solve_pair
 
 if TYPE_CHECKING:
-    from cradle.solvers.ehd import EHDSettings
+    from cradle.solvers.ehd.collision import EHDSettings
 
 
 def richardson(coarse, default, fine, ratio: float = 2.0) -> dict:
@@ -69,7 +69,7 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
     ``st_c_error``, ``st_c_asymptotic``, ``failed`` (e_w collisions whose solver status was not
     ok: their e_w is NaN), ``st_c_failed`` (the same in the St_c searches) and ``cpu_s``.
     """
-    from cradle.solvers.ehd import EHDSettings  # the optional EHD solver loads only when used
+    from cradle.solvers.ehd.collision import EHDSettings  # the optional EHD solver loads only when used
 
     if model.solver != "ehd":
         raise CradleInputError("model", f"the EHD grid study needs a model of solver 'ehd', got {model.name!r}")

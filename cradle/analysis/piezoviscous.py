@@ -21,7 +21,7 @@ from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress, chunks, counting
 from cradle.solvers.collide import collide
-from cradle.solvers.ehd_pv import PiezoviscousSettings
+from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import stokes_number
 

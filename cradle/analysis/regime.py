@@ -5,7 +5,7 @@ St x p_gt grid, e.g. 1000 x 1000 points for lµ_cs_tn. Every point is a real
 series evaluation; nothing is interpolated. The grid is cut into chunks of
 lanes (one vectorised ``series`` call each: chunks of ~1e5 lanes keep the
 working set small) and the lanes of each chunk run in parallel on the threads
-of the compiled closed form (cradle/solvers/closed_form_kernel.py), one per core.
+of the compiled closed form (cradle/solvers/closed_form/kernel.py), one per core.
 
 ``trace_critical_stokes`` finds St_c,1-2 and St_c,2-3 (the first St at which
 each pair is no longer agglomerated, as :func:`cradle.analysis.transitions.critical_stokes`
@@ -40,7 +40,7 @@ from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase
 from cradle.progress import Progress
 from cradle.solvers.base import STATUS_NAMES
 from cradle.solvers.series import series
-from cradle.solvers.threads import threads
+from cradle.solvers.compiled.threads import threads
 
 #: Lanes per vectorised series call in a regime map.
 DEFAULT_CHUNK = 100_000

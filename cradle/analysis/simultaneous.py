@@ -23,7 +23,7 @@ from cradle.physics.models import Model, build_pairs, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
 from cradle.progress import Progress, counting
 from cradle.solvers.series import series, stokes_number
-from cradle.solvers.simultaneous import SimultaneousOptions, _options, simultaneous, simultaneous_evaluator
+from cradle.solvers.simultaneous.model import SimultaneousOptions, simultaneous, simultaneous_evaluator, simultaneous_options
 
 #: The three models of the attribution, in order: series (closed form), series with the
 #: simultaneous model's gap bookkeeping, simultaneous. Keys of :func:`compare_with_series` rows.
@@ -157,7 +157,7 @@ def compare_with_series(
         "flagged": len(flagged),
         "n_collisions_traced": len(timing),
         "cpu_per_collision": float(np.mean(timing)) if timing else math.nan,
-        "integrator": f"{_options(options).method}, rtol {_options(options).rtol:g}",
+        "integrator": f"{simultaneous_options(options).method}, rtol {simultaneous_options(options).rtol:g}",
         "p_gt": float(p_gt),
         "st_range": tuple(float(s) for s in st_range),
         "n_grid": int(n_grid),
@@ -189,7 +189,7 @@ def threshold_scan(pair12: Pair, pair23: Pair, model: Model | str, stokes, masse
     if parameter not in ("agglomeration_threshold", "zeno_threshold"):
         raise CradleInputError("parameter", f"must be agglomeration_threshold or zeno_threshold, got {parameter!r}")
     model = get_model(model) if isinstance(model, str) else model
-    base = _options(options)
+    base = simultaneous_options(options)
     v = np.asarray(stokes, dtype=float) * pair12.stokes_velocity
     out = {k: [] for k in ("outcome", "e_w12", "e_w23", "n_rebounds", "n_contacts", "capped")}
     for val in values:

@@ -40,7 +40,7 @@ from cradle.physics.models import Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
-from cradle.solvers.simultaneous import simultaneous_evaluator
+from cradle.solvers.simultaneous.model import simultaneous_evaluator
 
 #: evaluate(st) -> integer outcome code per St.
 Evaluator = Callable[[np.ndarray], np.ndarray]
@@ -350,7 +350,7 @@ def series_evaluator(
     if model.solver == "simultaneous":  # time integration of both films at once
         return simultaneous_evaluator(case, model, p_gt, x_f23)
     if model.solver == "ehd-pv":  # simultaneous, both films elastohydrodynamic
-        from cradle.solvers.ehd_pv import three_body_evaluator  # noqa: PLC0415
+        from cradle.solvers.ehd.piezoviscous import three_body_evaluator  # noqa: PLC0415
 
         return three_body_evaluator(case, x_f23)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)

@@ -2,7 +2,7 @@
 
 The closed form (exact in the gap variable, root finding to ~1e-13) is the
 reference. Every time integrator (the ``solve_ivp`` methods and ``DOPRI5``, the compiled
-Dormand-Prince 5(4) of cradle/solvers/compiled_ode.py) is run over a tolerance sweep on two-body
+Dormand-Prince 5(4) of cradle/solvers/ode/compiled.py) is run over a tolerance sweep on two-body
 collisions of both films (1-2 and 2-3) of Table 2 cases, at Stokes numbers far
 from and close to each pair's critical St (agglomerating and rebounding), and on
 the three-body series. Error: |e_w(ode) - e_w(closed form)| (and the relative
@@ -49,7 +49,7 @@ from cradle.physics.models import build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair
 from cradle.progress import track
 from cradle.solvers.base import STATUS_CODE, STATUS_NAMES, TwoBodyResult
-from cradle.solvers.ode import MARGIN_FACTOR, ODE_METHODS, ODEOptions, decision_margin
+from cradle.solvers.ode.solver import MARGIN_FACTOR, ODE_METHODS, ODEOptions, decision_margin
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
 

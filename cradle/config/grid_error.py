@@ -1,7 +1,7 @@
 """Discretisation error of a study's models that are solved on a grid (the formal EHD solver).
 
 A two-body study with a model of solver ``ehd`` gets one grid-error job per case (workflow rule
-``grid_error``): :func:`run_grid_error` computes the Richardson estimates of
+``grid_error``): :func:`cradle.runner.grid_error.run_grid_error` computes the Richardson estimates of
 :func:`cradle.analysis.convergence.ehd_grid_error` (the default radial grid, half and twice its
 cells) and the study's dataset records them in its attributes
 (:func:`cradle.io.datasets.add_grid_error`).
@@ -10,15 +10,11 @@ cells) and the study's dataset records them in its attributes
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
 
-from cradle.analysis.convergence import ehd_grid_error
-from cradle.config.study import Study, _library_subset, library_from_spec
+from cradle.config.study import Study, library_subset
 from cradle.errors import CradleInputError
-from cradle.physics.models import build_two_body_pair, get_model
 
 
 def grid_error_models(study: Study) -> list[str]:
@@ -45,19 +41,5 @@ def grid_error_spec(study: Study, case: str) -> dict:
         raise CradleInputError(f"studies.{study.name}.cases", f"has no case {case!r}")
     v = np.asarray(study.velocity, dtype=float)
     mid = int(np.argmin(np.abs(np.log(v / math.sqrt(v[0] * v[-1])))))
-    return {"study": study.name, "case": case, "library": _library_subset(study.library, [case]),
+    return {"study": study.name, "case": case, "library": library_subset(study.library, [case]),
             "models": grid_error_models(study), "velocity": [float(v[i]) for i in sorted({0, mid, v.size - 1})]}
-
-
-def run_grid_error(spec: Mapping[str, Any]) -> dict:
-    """The grid-error job of one case (:func:`grid_error_spec`): for each of its models the
-    Richardson estimates of :func:`cradle.analysis.convergence.ehd_grid_error` at the spec's
-    speeds and for the critical St. Plain data."""
-    case = library_from_spec(spec).case(spec["case"])
-    out = {"study": spec["study"], "case": case.name, "models": {}}
-    for name in spec["models"]:
-        model = get_model(name)
-        pair = build_two_body_pair(case, model)
-        st = np.asarray(spec["velocity"], dtype=float) / pair.stokes_velocity
-        out["models"][name] = ehd_grid_error(pair, model, st)
-    return out

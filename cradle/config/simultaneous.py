@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from cradle.errors import CradleInputError
 from cradle.physics.parameters import positive_number
-from cradle.solvers.simultaneous import SIM_METHODS
+from cradle.solvers.simultaneous.model import SIM_METHODS
 
 #: The ``simultaneous:`` section of config/config.yaml (workflow/rules/simultaneous.smk) and defaults.
 CONFIG_DEFAULTS = {

@@ -443,7 +443,7 @@ GRID_ERROR_ATTR = "grid_error"
 
 
 def add_grid_error(ds: xr.Dataset, estimates: Sequence[Mapping[str, Any]]) -> xr.Dataset:
-    """Record the discretisation error of a study's grid models (``cradle.config.grid_error.run_grid_error``
+    """Record the discretisation error of a study's grid models (``cradle.runner.grid_error.run_grid_error``
     results, one per case) in its attributes.
 
     ``grid_error``: every estimate as JSON (grids, St, e_w per grid, observed orders, errors, St_c

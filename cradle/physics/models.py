@@ -130,7 +130,7 @@ MODELS: dict[str, Model] = {
         finite_layer=True,
         solver="simultaneous",
         solvers=("simultaneous",),
-        reference="beyond the paper: its section 5 refinement (i), see cradle.solvers.simultaneous",
+        reference="beyond the paper: its section 5 refinement (i), see cradle.solvers.simultaneous.model",
     ),
     "ehd-pv": Model(
         name="ehd-pv",
@@ -146,7 +146,7 @@ MODELS: dict[str, Model] = {
         finite_layer=True,
         solver="ehd-pv",
         solvers=("ehd-pv",),
-        reference="beyond the paper: its section 5 refinement (ii), see cradle.solvers.ehd_pv",
+        reference="beyond the paper: its section 5 refinement (ii), see cradle.solvers.ehd.piezoviscous",
     ),
 }
 

@@ -13,7 +13,7 @@ alpha the pressure-viscosity coefficient [1/Pa] (the initial slope d ln mu / dp)
   bounded by 1/alpha: as q -> 1/alpha the pressure diverges (the film "solidifies").
 
 The solver evaluates the same formulas in compiled form
-(:func:`cradle.solvers.ehd_films.reduced_pressure`) in the dimensionless variables that
+(:func:`cradle.solvers.ehd.films.reduced_pressure`) in the dimensionless variables that
 :func:`dimensionless_law` returns; this module is the reference they are tested against.
 """
 
@@ -30,7 +30,7 @@ ROELANDS_P_R_PA = 1.96e8  #: Roelands' reference pressure p_r [Pa]
 ROELANDS_LN_MU_INF = 9.67  #: -ln(mu_inf / 1 Pa s), Roelands' asymptotic viscosity 6.31e-5 Pa s
 LAWS = ("barus", "roelands")
 
-# integer codes of the compiled kernel (cradle.solvers.ehd_films.VISC_*)
+# integer codes of the compiled kernel (cradle.solvers.ehd.films.VISC_*)
 _CODE = {"isoviscous": 0, "barus": 1, "roelands": 2}
 
 

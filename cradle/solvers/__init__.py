@@ -1,1 +1,1 @@
-"""Solvers: result types, the solver registry and one module per numerical method; ``collide`` dispatches through the registry."""
+"""Solvers: result types, the solver registry and one folder per method family (closed_form, ode, simultaneous, ehd) over the compiled infrastructure (compiled); ``collide`` dispatches through the registry."""

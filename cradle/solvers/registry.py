@@ -59,30 +59,30 @@ def resolve(target: str) -> Callable:
 SOLVERS: dict[str, SolverEntry] = {
     "closed_form": SolverEntry(
         "closed_form", "exact in the gap: every event a root of a monotone function (series model for three bodies)",
-        two_body="cradle.solvers.closed_form:solve_closed_form",
+        two_body="cradle.solvers.closed_form.solver:solve_closed_form",
         three_body="cradle.solvers.series:three_body",
-        series="cradle.solvers.closed_form_kernel:series_arrays",
+        series="cradle.solvers.closed_form.kernel:series_arrays",
     ),
     "ode": SolverEntry(
         "ode", "time integration of eqs 2-3 with scipy.integrate.solve_ivp and terminal events (series model for "
         "three bodies)",
-        two_body="cradle.solvers.ode:solve_ode",
+        two_body="cradle.solvers.ode.solver:solve_ode",
         three_body="cradle.solvers.series:three_body",
     ),
     "ehd": SolverEntry(
         "ehd", "formal elastohydrodynamics: Reynolds equation coupled to half-space deformation (two bodies)",
-        two_body="cradle.solvers.ehd_adapter:solve_ehd_pair",
+        two_body="cradle.solvers.ehd.adapter:solve_ehd_pair",
     ),
     "simultaneous": SolverEntry(
         "simultaneous", "both films of a three-body collision integrated at once, per-film events",
-        two_body="cradle.solvers.simultaneous:simultaneous_pair",
-        three_body="cradle.solvers.simultaneous:simultaneous_three_body",
+        two_body="cradle.solvers.simultaneous.model:simultaneous_pair",
+        three_body="cradle.solvers.simultaneous.model:simultaneous_three_body",
     ),
     "ehd-pv": SolverEntry(
         "ehd-pv", "formal elastohydrodynamics with a pressure-dependent viscosity, compiled BDF; three bodies "
         "simultaneous with both films resolved",
-        two_body="cradle.solvers.ehd_pv:solve_ehd_pv_pair",
-        three_body="cradle.solvers.ehd_pv:three_body",
+        two_body="cradle.solvers.ehd.piezoviscous:solve_ehd_pv_pair",
+        three_body="cradle.solvers.ehd.piezoviscous:three_body",
     ),
 }
 
@@ -128,7 +128,7 @@ def solve_pair(
     solver
         A key of :data:`SOLVERS` that solves two-body problems.
     options
-        The solver's options object (for ``ode``: :class:`cradle.solvers.ode.ODEOptions`).
+        The solver's options object (for ``ode``: :class:`cradle.solvers.ode.solver.ODEOptions`).
     final_gap
         Also locate the gap at which an agglomerating pair comes to rest (a diagnostic; the
         series driver skips it; solvers that get it for free ignore the flag).

@@ -4,7 +4,7 @@ Particles 1 (striker), 2 and 3 start with velocities (v0, 0, 0). Pair 1-2
 collides, then 2-3, then whichever pair still approaches, until none does.
 After a pair collision the pair is not approaching, so the series strictly
 alternates 1-2, 2-3, 1-2, ... With the closed form the whole series of each lane
-runs in one compiled loop, lanes in parallel (cradle/solvers/closed_form_kernel.py);
+runs in one compiled loop, lanes in parallel (cradle/solvers/closed_form/kernel.py);
 with a time integrator every lane of a batch collides the same pair in the same
 iteration: the batch loop below runs on arrays with a mask of lanes still going.
 
@@ -29,7 +29,7 @@ geometrically), so two exits are used, both exact:
   ``capped`` and its outcome is the state at the cap.
 
 Continuous gaps (``continuous_gaps=True``, closed form only) is the series model with the
-gap bookkeeping of the simultaneous model (:mod:`cradle.solvers.simultaneous`), which
+gap bookkeeping of the simultaneous model (:mod:`cradle.solvers.simultaneous.model`), which
 tracks every gap through the whole run: each repeat of a pair starts at the gap where its
 last collision left it -- where it came to rest if it agglomerated, at its film's edge
 x_f if it separated (outside the film no force acts, so a re-approach enters the film
@@ -145,7 +145,7 @@ def series(
         raise CradleInputError("continuous_gaps", f"the series model with continuous gaps runs on the closed form "
                                f"only (a collision starting at any gap inside the film), not on solver {solver!r}")
     if entry.series is not None:
-        # the whole series of each lane in one call (closed form: cradle/solvers/closed_form_kernel.py)
+        # the whole series of each lane in one call (closed form: cradle/solvers/closed_form/kernel.py)
         out = entry.function("series")(pair12, pair23, crits[0], crits[1], v0, m, int(max_collisions),
                                        cascade_shortcut, continuous_gaps=bool(continuous_gaps))
         return ThreeBodyResult(velocity=v0, stokes=v0 / pair12.stokes_velocity, **out, solver=solver,

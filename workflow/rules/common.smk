@@ -21,12 +21,12 @@ from cradle.config import validate as validate_config
 from cradle.config.study import canonical_json, check_config_files, schema_error_message
 from cradle.io.datasets import PartError, check_part
 from cradle.io.provenance import digest
-from cradle.solvers.kernel_groups import (
+from cradle.solvers.compiled.groups import (
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
     groups_of,
 )
-from cradle.solvers.ode import COMPILED_ODE_METHODS
+from cradle.solvers.ode.solver import COMPILED_ODE_METHODS
 
 try:
     check_config_files(workflow.configfiles)

@@ -1,4 +1,4 @@
-# Warm-up of the numba kernels (cradle.solvers.warmup): one job per kernel group compiles it
+# Warm-up of the numba kernels (cradle.solvers.compiled.warmup): one job per kernel group compiles it
 # into numba's disk cache (or finds it there) before the jobs that run it start, so a cold
 # cache is compiled once instead of by every job that starts at the same time. Each marker
 # results/compiled/<group>-<stamp>.txt records the CPU seconds taken; <stamp> (common.smk,

@@ -1,4 +1,4 @@
-# Model ehd-pv (piezoviscous elastohydrodynamics, cradle.solvers.ehd_pv) on the Table 2 cases.
+# Model ehd-pv (piezoviscous elastohydrodynamics, cradle.solvers.ehd.piezoviscous) on the Table 2 cases.
 # Driven by the top-level `piezoviscous:` section of config/config.yaml (cradle.config.piezoviscous,
 # validated at parse time). Not part of the default target; a named target of its own:
 #

@@ -1,4 +1,4 @@
-# The simultaneous three-body model (cradle.solvers.simultaneous). Driven by the top-level
+# The simultaneous three-body model (cradle.solvers.simultaneous.model). Driven by the top-level
 # `simultaneous:` section of config/config.yaml, validated at parse time by
 # cradle.config.simultaneous.check_config. Part of the default target (tools/time_default_run.py
 # times the whole default run); also a named target of its own:

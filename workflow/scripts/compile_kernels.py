@@ -2,7 +2,7 @@
 
 from cradle.io.datasets import write_text
 from cradle.scripting import mock_snakemake, run
-from cradle.solvers.warmup import warm_up
+from cradle.solvers.compiled.warmup import warm_up
 
 
 def main(snakemake, log):

@@ -2,7 +2,7 @@
 
 import json
 
-from cradle.config.grid_error import run_grid_error
+from cradle.runner.grid_error import run_grid_error
 from cradle.io.datasets import write_text
 from cradle.scripting import mock_snakemake, run
 

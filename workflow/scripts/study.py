@@ -13,7 +13,7 @@ import shutil
 import sys
 import tempfile
 
-from cradle.config.study import run_study
+from cradle.runner.study import run_study
 from cradle.io.datasets import add_grid_error_files, flag_summary, remove_derived, write_dataset
 from cradle.scripting import mock_snakemake, run
 

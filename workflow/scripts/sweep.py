@@ -2,7 +2,7 @@
 
 import json
 
-from cradle.config.study import run_part
+from cradle.runner.study import run_part
 from cradle.io.datasets import write_dataset
 from cradle.scripting import mock_snakemake, run
 

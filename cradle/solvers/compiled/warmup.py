@@ -1,11 +1,11 @@
 """Compile the numba kernels once, before a workflow fans out.
 
 numba compiles a kernel on its first call and keeps the machine code in its disk cache
-(:mod:`cradle.solvers.compiled_cache`); every later process loads it in well under a second.
+(:mod:`cradle.solvers.compiled.cache`); every later process loads it in well under a second.
 On a cold cache two jobs that start together each compile the same kernels (the simultaneous
 and EHD models' take tens of seconds of CPU), so the workflow runs one warm-up job per kernel
 group first and the jobs that need the group wait for it. The groups and the solvers that run
-them are listed in :mod:`cradle.solvers.kernel_groups`.
+them are listed in :mod:`cradle.solvers.compiled.groups`.
 
 Each group is warmed by solving a small representative problem through the public solver
 entry points, with the argument types the studies use (so the cached specialisations are the
@@ -20,10 +20,10 @@ from collections.abc import Callable
 import numpy as np
 
 from cradle.physics.parameters import Material, Oil, ThreeBodyCase, TwoBodyCase
-from cradle.solvers.closed_form_kernel import PARALLEL_MIN_LANES
+from cradle.solvers.closed_form.kernel import PARALLEL_MIN_LANES
 from cradle.solvers.collide import collide
-from cradle.solvers.kernel_groups import GROUP_FILES
-from cradle.solvers.ode import ODEOptions
+from cradle.solvers.compiled.groups import GROUP_FILES
+from cradle.solvers.ode.solver import ODEOptions
 
 # A representative case (a steel sphere in a viscous oil, near the paper's hµ_cs_tk); only the
 # argument types matter for what is compiled.

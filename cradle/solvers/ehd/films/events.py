@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from cradle.solvers.ehd_films.film import (
+from cradle.solvers.ehd.films.film import (
     film_speed,
     film_state,
 )
-from cradle.solvers.ehd_films.layout import (
+from cradle.solvers.ehd.films.layout import (
     EV_COLLAPSE,
     EV_ENERGY,
     EV_FREE,
@@ -20,14 +20,14 @@ from cradle.solvers.ehd_films.layout import (
     EV_SPEED_UP,
     EV_SPENT2,
     F_EPS,
-    _cav,
-    _fpar,
-    _ipar,
-    _mass,
-    _mode,
-    _qw,
+    sys_cav,
+    sys_fpar,
+    sys_ipar,
+    sys_mass,
+    sys_mode,
+    sys_qw,
 )
-from cradle.solvers.ehd_films.linalg import (
+from cradle.solvers.ehd.films.linalg import (
     dot,
 )
 
@@ -37,10 +37,10 @@ def film_measures(S, f, y, out):
     """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps) of film f in resolved
     mode (the last is twice the stored elastic energy / eps, >= 0 for P >= 0); False if the
     pressure solve failed (out is then NaN)."""
-    ipar_ = _ipar(S)
-    cav_ = _cav(S)
-    fpar_ = _fpar(S)
-    qw_ = _qw(S)
+    ipar_ = sys_ipar(S)
+    cav_ = sys_cav(S)
+    fpar_ = sys_fpar(S)
+    qw_ = sys_qw(S)
     n = ipar_[0]
     ok, X, Rw, P, Wd, H = film_state(S, f, y, False, cav_[f])
     if not ok:
@@ -65,10 +65,10 @@ def event_value(S, y, kind, f, level, aux):
     final separation speed squared. EV_ENERGY: sum_b mass_b V_b^2 + sum_f aux[f] int P W R dR
     (twice the kinetic plus stored elastic energy in the caller's units).
     """
-    ipar_ = _ipar(S)
-    mode_ = _mode(S)
-    mass_ = _mass(S)
-    fpar_ = _fpar(S)
+    ipar_ = sys_ipar(S)
+    mode_ = sys_mode(S)
+    mass_ = sys_mass(S)
+    fpar_ = sys_fpar(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     if kind == EV_GAP_UP or kind == EV_GAP_DOWN:
         return y[nf * n + f] - level

@@ -87,7 +87,7 @@ def cavitation_sets(S):
 
 
 @njit(cache=True)
-def _ipar(S):
+def sys_ipar(S):
     return S[1]
 
 
@@ -98,79 +98,79 @@ def _fv(S, k, size):
 
 
 @njit(cache=True)
-def _xi(S):
+def sys_xi(S):
     return _fv(S, O_XI, S[1][I_N] + 1)
 
 
 @njit(cache=True)
-def _M(S):
+def sys_M(S):
     n = S[1][I_N]
     return _fv(S, O_M, (n + 1) * n).reshape((n + 1, n))
 
 
 @njit(cache=True)
-def _Mnn(S):
+def sys_Mnn(S):
     n = S[1][I_N]
     return _fv(S, O_MNN, n * n).reshape((n, n))
 
 
 @njit(cache=True)
-def _Minv(S):
+def sys_Minv(S):
     n = S[1][I_N]
     return _fv(S, O_MINV, n * n).reshape((n, n))
 
 
 @njit(cache=True)
-def _dxi(S):
+def sys_dxi(S):
     return _fv(S, O_DXI, S[1][I_N])
 
 
 @njit(cache=True)
-def _xif(S):
+def sys_xif(S):
     return _fv(S, O_XIF, S[1][I_N])
 
 
 @njit(cache=True)
-def _area(S):
+def sys_area(S):
     return _fv(S, O_AREA, S[1][I_N])
 
 
 @njit(cache=True)
-def _qw(S):
+def sys_qw(S):
     return _fv(S, O_QW, S[1][I_N])
 
 
 @njit(cache=True)
-def _fpar(S):
+def sys_fpar(S):
     nf = S[1][I_NF]
     return _fv(S, O_FPAR, nf * N_FPAR).reshape((nf, N_FPAR))
 
 
 @njit(cache=True)
-def _A(S):
+def sys_A(S):
     nf, nb = S[1][I_NF], S[1][I_NB]
     return _fv(S, O_A, nf * nb).reshape((nf, nb))
 
 
 @njit(cache=True)
-def _C(S):
+def sys_C(S):
     nf, nb = S[1][I_NF], S[1][I_NB]
     return _fv(S, O_C, nf * nb).reshape((nb, nf))
 
 
 @njit(cache=True)
-def _mass(S):
+def sys_mass(S):
     return _fv(S, O_MASS, S[1][I_NB])
 
 
 @njit(cache=True)
-def _cinv(S):
+def sys_cinv(S):
     n, nf = S[1][I_N], S[1][I_NF]
     return _fv(S, O_CINV, nf * CACHE_SLOTS * n * n).reshape((nf, CACHE_SLOTS, n, n))
 
 
 @njit(cache=True)
-def _ccpl(S):
+def sys_ccpl(S):
     n, nf = S[1][I_N], S[1][I_NF]
     return _fv(S, O_CCPL, nf * CACHE_SLOTS * n).reshape((nf, CACHE_SLOTS, n))
 
@@ -182,35 +182,35 @@ def _iv(S, k, size):
 
 
 @njit(cache=True)
-def _mode(S):
+def sys_mode(S):
     return _iv(S, O_MODE, S[1][I_NF])
 
 
 @njit(cache=True)
-def _cnw(S):
+def sys_cnw(S):
     nf = S[1][I_NF]
     return _iv(S, O_CNW, nf * CACHE_SLOTS).reshape((nf, CACHE_SLOTS))
 
 
 @njit(cache=True)
-def _cnext(S):
+def sys_cnext(S):
     return _iv(S, O_CNEXT, S[1][I_NF])
 
 
 @njit(cache=True)
-def _cnt(S):
+def sys_cnt(S):
     return _iv(S, O_CNT, N_CNT)
 
 
 @njit(cache=True)
-def _cav(S):
+def sys_cav(S):
     n, nf = S[1][I_N], S[1][I_NF]
     o = S[1][O_CAV]
     return S[2][o:o + nf * n].reshape((nf, n))
 
 
 @njit(cache=True)
-def _ckey(S):
+def sys_ckey(S):
     n, nf = S[1][I_N], S[1][I_NF]
     o = S[1][O_CKEY]
     return S[2][o:o + nf * CACHE_SLOTS * n].reshape((nf, CACHE_SLOTS, n))

@@ -40,7 +40,7 @@ _FILE_LOCATORS = tuple(
     for name in ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
 )
 
-#: real path of a grouped source file -> the sorted real paths of every file of its group
+#: real path of a grouped source file -> the sorted real paths its stamp hashes (its group and what it calls)
 _GROUP_OF: dict[str, tuple[str, ...]] = {}
 
 
@@ -55,13 +55,19 @@ def group_stamp(files: Iterable[str | os.PathLike]) -> str:
     return h.hexdigest()
 
 
-def cache_as_group(files: Iterable[str | os.PathLike]) -> tuple[str, ...]:
-    """Make ``files`` one kernel group; returns the group's real paths (sorted)."""
+def cache_as_group(files: Iterable[str | os.PathLike],
+                   depends_on: Iterable[str | os.PathLike] = ()) -> tuple[str, ...]:
+    """Make ``files`` one kernel group; returns the group's real paths (sorted).
+
+    ``depends_on``: files outside the group whose compiled functions the group calls (shared
+    kernels with their own stamp); they join the stamp of the group's functions, one-way as in
+    :func:`cache_with_dependencies`."""
     group = tuple(sorted(os.path.realpath(f) for f in files))
     if not group:
         raise ValueError("a kernel group needs at least one file")
+    stamped = tuple(sorted({*group, *(os.path.realpath(d) for d in depends_on)}))
     for path in group:
-        _GROUP_OF[path] = group
+        _GROUP_OF[path] = stamped
     return group
 
 
@@ -75,9 +81,10 @@ def cache_with_dependencies(module_file: str | os.PathLike, *dependencies: str |
     return files
 
 
-def package_group(package_init: str | os.PathLike) -> tuple[str, ...]:
-    """Every ``*.py`` file of the package whose ``__init__.py`` is ``package_init`` as one group."""
-    return cache_as_group(Path(package_init).resolve().parent.glob("*.py"))
+def package_group(package_init: str | os.PathLike, depends_on: Iterable[str | os.PathLike] = ()) -> tuple[str, ...]:
+    """Every ``*.py`` file of the package whose ``__init__.py`` is ``package_init`` as one group
+    (``depends_on`` as in :func:`cache_as_group`)."""
+    return cache_as_group(Path(package_init).resolve().parent.glob("*.py"), depends_on)
 
 
 #: (file, size, mtime) of every file of a group -> its stamp: hashing once per process and state

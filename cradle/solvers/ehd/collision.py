@@ -1,4 +1,4 @@
-"""# The formal EHD two-body solver (`cradle.solvers.ehd`, model `kd2006`)
+"""# The formal EHD two-body solver (`cradle.solvers.ehd.collision`, model `kd2006`)
 
 Head-on collision of two elastic spheres through a thin viscous film, with the lubrication flow
 and the elastic deformation fully coupled. This is the "formal" coupling of the paper's Table 1,
@@ -11,7 +11,7 @@ x0_m, settings=EHDSettings(...)) -> EHDResult`. All inputs and outputs are in SI
 The equations with every factor, the modelling assumptions (cavitation, finite wetted layer,
 initial state, end of a collision, failures), the numerics (grid, deformation quadrature,
 scaled state, compiled BDF), the convergence study with Richardson estimates and the cost are
-in docs/ehd.md. The semi-discrete system is compiled in :mod:`cradle.solvers.ehd_films`; this
+in docs/ehd.md. The semi-discrete system is compiled in :mod:`cradle.solvers.ehd.films`; this
 module builds it, picks the integrator and turns the run into an :class:`EHDResult`.
 """
 
@@ -20,27 +20,15 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.special import ellipkm1
 
-from cradle.solvers import ehd_films as kf
+from cradle.solvers.ehd import films as kf
+from cradle.solvers.ehd.deformation import film_operators, pressure_of_reduced
+from cradle.solvers.ehd.scales import ehd_epsilon, ehd_pressure_scale, ehd_stokes, rigid_layer_integral
 
-__all__ = [
-    "EHDSettings",
-    "EHDResult",
-    "ehd_collision",
-    "ehd_epsilon",
-    "ehd_stokes",
-    "ehd_theta",
-    "ehd_pressure_scale",
-    "radial_grid",
-    "deformation_matrix",
-    "half_space_deflection",
-    "rigid_lubrication_force",
-]
+__all__ = ["EHDSettings", "EHDResult", "ehd_collision", "collide_with_law"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -182,211 +170,11 @@ class EHDResult:
 
 
 # --------------------------------------------------------------------------------------------
-# dimensionless groups
+# the semi-discrete system (compiled kernels in cradle.solvers.ehd.films)
 # --------------------------------------------------------------------------------------------
 
 
-def ehd_theta(E1: float, nu1: float, E2: float | None = None, nu2: float | None = None) -> float:
-    """theta = (1-nu1^2)/(pi E1) + (1-nu2^2)/(pi E2) [1/Pa] (like spheres: 2(1-nu^2)/(pi E))."""
-    if E2 is None:
-        E2, nu2 = E1, nu1
-    for name, val in (("E1", E1), ("E2", E2)):
-        if not val > 0:
-            raise ValueError(f"{name} = {val!r}: Young's modulus must be > 0")
-    return (1.0 - nu1**2) / (math.pi * E1) + (1.0 - nu2**2) / (math.pi * E2)
-
-
-def ehd_stokes(v0: float, reduced_mass_kg: float, reduced_radius_m: float, viscosity_Pa_s: float) -> float:
-    """St = m v0 / (6 pi mu a^2) with the reduced mass and reduced radius."""
-    return reduced_mass_kg * v0 / (6.0 * math.pi * viscosity_Pa_s * reduced_radius_m**2)
-
-
-def ehd_epsilon(v0: float, reduced_radius_m: float, viscosity_Pa_s: float, theta_per_Pa: float, x0_m: float) -> float:
-    """eps = 4 theta mu v0 a^(3/2) / x0^(5/2) (elasticity parameter)."""
-    return 4.0 * theta_per_Pa * viscosity_Pa_s * v0 * reduced_radius_m**1.5 / x0_m**2.5
-
-
-def ehd_pressure_scale(v0: float, reduced_radius_m: float, viscosity_Pa_s: float, x0_m: float) -> float:
-    """Pressure scale mu v0 a / x0^2 [Pa]."""
-    return viscosity_Pa_s * v0 * reduced_radius_m / x0_m**2
-
-
-def rigid_lubrication_force(v: float, x: float, reduced_radius_m: float, viscosity_Pa_s: float,
-                            x_max: float | None = None) -> float:
-    """6 pi mu a^2 v / x, times (1 - x/x_max)^2 for a finite layer (paper eq. 4)."""
-    f = 6.0 * math.pi * viscosity_Pa_s * reduced_radius_m**2 * v / x
-    if x_max is not None:
-        f *= (1.0 - x / x_max) ** 2
-    return f
-
-
-def _rigid_layer_integral(x: float, x0: float = 1.0) -> float:
-    """I(x, x0) = int_x^x0 (1 - s/x0)^2 / s ds (physics-notes section 1)."""
-    return math.log(x0 / x) - 2.0 * (x0 - x) / x0 + (x0**2 - x**2) / (2.0 * x0**2)
-
-
-# --------------------------------------------------------------------------------------------
-# grid and half-space deformation operator
-# --------------------------------------------------------------------------------------------
-
-_GL_N = 8
-_GL_T, _GL_W = np.polynomial.legendre.leggauss(_GL_N)
-_GL_T = 0.5 * (_GL_T + 1.0)  # nodes on [0, 1]
-_GL_W = 0.5 * _GL_W
-
-
-def _log_weights(t: np.ndarray) -> np.ndarray:
-    """Weights w_q with sum_q w_q f(t_q) = int_0^1 f(t) ln(t) dt exactly for deg f < len(t)."""
-    k = np.arange(len(t))
-    vander = t[None, :] ** k[:, None]
-    moments = -1.0 / (k + 1.0) ** 2
-    return np.linalg.solve(vander, moments)
-
-
-_GL_LOGW = _log_weights(_GL_T)
-
-# K(m) = A(m1) + B(m1) ln(1/m1), m1 = 1 - m, with B(m1) = K(m1)/pi = 1/2 sum c_n m1^n.
-# B truncated after m1^4 leaves O(m1^5 ln m1) in A: smooth enough for Gauss-Legendre.
-_B_COEF = 0.5 * np.array([1.0, 1.0 / 4.0, 9.0 / 64.0, 25.0 / 256.0, 1225.0 / 16384.0])
-
-
-def _kernel(r: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """g(r, s) = s/(r+s) K(k), k = 2 sqrt(r s)/(r+s); K via ellipkm1 (accurate near k = 1)."""
-    m1 = ((r - s) / (r + s)) ** 2
-    return s / (r + s) * ellipkm1(m1)
-
-
-def _kernel_split(r: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """g = greg + gsing * ln|r - s|, both smooth in s near s = r (r > 0)."""
-    m1 = ((r - s) / (r + s)) ** 2
-    B = np.polyval(_B_COEF[::-1], m1)
-    with np.errstate(divide="ignore"):
-        A = ellipkm1(m1) - B * np.log(1.0 / m1)
-    frac = s / (r + s)
-    greg = frac * (A + 2.0 * B * np.log(r + s))
-    gsing = -2.0 * frac * B
-    return greg, gsing
-
-
-@lru_cache(maxsize=32)
-def radial_grid(n_radial: int, grid_stretch: float) -> np.ndarray:
-    """Nodes xi_0 = 0 < ... < xi_n = 1, xi_j = sinh(beta j/n)/sinh(beta)."""
-    eta = np.linspace(0.0, 1.0, int(n_radial) + 1)
-    if grid_stretch > 0:
-        xi = np.sinh(grid_stretch * eta) / math.sinh(grid_stretch)
-    else:
-        xi = eta.copy()
-    xi[0], xi[-1] = 0.0, 1.0
-    xi.setflags(write=False)
-    return xi
-
-
-def _build_deformation_matrix(xi: np.ndarray) -> np.ndarray:
-    """M[i, j] = int phi_j(s) g(xi_i, s) ds for hat functions phi_j on the nodes xi (j = 0..n).
-
-    Cell by cell: 8-point Gauss-Legendre where the kernel is smooth (the nearest log
-    singularity is at least one cell away: error ~ (3 + sqrt 8)^-16), and on the two cells
-    touching s = xi_i the split g = greg + gsing ln|xi_i - s| with product integration of the
-    logarithm (weights exact for polynomials of degree 7 against ln t). The singularity is
-    never sampled.
-    """
-    n = len(xi) - 1
-    M = np.zeros((n + 1, n + 1))
-    a, b = xi[:-1], xi[1:]
-    h = b - a
-    s = a[:, None] + h[:, None] * _GL_T[None, :]  # (n cells, Q)
-    phiL = (b[:, None] - s) / h[:, None]  # hat of the left node of each cell
-    phiR = 1.0 - phiL
-    for i in range(n + 1):
-        r = xi[i]
-        if r == 0.0:
-            # axis: s/(0+s) K(0) = pi/2 exactly
-            cellL = 0.5 * np.pi * h * 0.5
-            M[i, :-1] += cellL
-            M[i, 1:] += cellL
-            continue
-        g = _kernel(r, s)  # (n, Q)
-        wq = _GL_W[None, :] * h[:, None]
-        contribL = (g * phiL * wq).sum(axis=1)
-        contribR = (g * phiR * wq).sum(axis=1)
-        # replace the (at most two) cells that touch s = r
-        for c in (i - 1, i):
-            if c < 0 or c >= n:
-                continue
-            hc = h[c]
-            if c == i:  # singularity at the left end: s = r + hc t
-                sc = r + hc * _GL_T
-            else:  # singularity at the right end: s = r - hc t
-                sc = r - hc * _GL_T
-            greg, gsing = _kernel_split(r, sc)
-            pL = (b[c] - sc) / hc
-            pR = 1.0 - pL
-            # int over cell of phi*(greg + gsing*(ln hc + ln t)) hc dt
-            for p, col in ((pL, c), (pR, c + 1)):
-                val = hc * (np.dot(_GL_W, p * (greg + gsing * math.log(hc)))
-                            + np.dot(_GL_LOGW, p * gsing))
-                if col == c:
-                    contribL[c] = val
-                else:
-                    contribR[c] = val
-        M[i, :-1] += contribL
-        M[i, 1:] += contribR
-    return M
-
-
-@lru_cache(maxsize=16)
-def deformation_matrix(n_radial: int, grid_stretch: float) -> np.ndarray:
-    """Cached (n+1) x (n+1) matrix on ``radial_grid``: w_i = sum_j M_ij p_j for piecewise-linear
-    p on [0, 1] (zero beyond), w_i = int_0^1 p(s) s/(xi_i+s) K(...) ds. Read-only."""
-    M = _build_deformation_matrix(radial_grid(n_radial, grid_stretch))
-    M.setflags(write=False)
-    return M
-
-
-def half_space_deflection(r_m: np.ndarray, p_Pa: np.ndarray, theta_per_Pa: float) -> np.ndarray:
-    """Sum of both surfaces' normal deflections w(r_i) = 4 theta int p(s) s/(r+s) K ds [m] for a
-    piecewise-linear axisymmetric pressure given on the increasing nodes r_m (r_m[0] = 0,
-    p = 0 beyond r_m[-1]). Uses the same cell-by-cell quadrature as the solver."""
-    r_m = np.asarray(r_m, float)
-    p_Pa = np.asarray(p_Pa, float)
-    if r_m.ndim != 1 or r_m.shape != p_Pa.shape or r_m[0] != 0.0 or np.any(np.diff(r_m) <= 0):
-        raise ValueError("r_m must be increasing from 0 and match p_Pa in shape")
-    L = r_m[-1]
-    M = _build_deformation_matrix(r_m / L)
-    return 4.0 * theta_per_Pa * L * (M @ p_Pa)
-
-
-@lru_cache(maxsize=16)
-def _operators(n_radial: int, grid_stretch: float):
-    """Grid-only operators shared by every collision on this grid (cached)."""
-    n = int(n_radial)
-    xi = radial_grid(n, grid_stretch)
-    M = deformation_matrix(n, grid_stretch)[:, :n]  # drop the boundary hat (p = 0 there)
-    Mnn = np.ascontiguousarray(M[:n, :])
-    Minv = np.linalg.inv(Mnn)
-    dxi = np.diff(xi)  # n face spacings, face f between node f and f+1
-    xif = 0.5 * (xi[:-1] + xi[1:])  # face positions
-    # control volume of node i: [xif[i-1], xif[i]] (xif[-1] := 0); area = int xi dxi over it
-    area = 0.5 * (xif**2 - np.concatenate(([0.0], xif[:-1])) ** 2)
-    # force weights: int phi_j xi dxi (exact for piecewise-linear P), boundary hat dropped
-    a, b = xi[:-1], xi[1:]
-    h = b - a
-    qw = np.zeros(n + 1)
-    qw[:-1] += h * (2 * a + b) / 6.0
-    qw[1:] += h * (a + 2 * b) / 6.0
-    qw = qw[:n]
-    for arr in (M, Mnn, Minv, dxi, xif, area, qw):
-        arr.setflags(write=False)
-    return xi, M, Mnn, Minv, dxi, xif, area, qw
-
-
-
-# --------------------------------------------------------------------------------------------
-# the semi-discrete system (compiled kernels in cradle.solvers.ehd_films)
-# --------------------------------------------------------------------------------------------
-
-
-#: the integrator run compiled (cradle.solvers.ehd_films.bdf_integrate); the others go through solve_ivp
+#: the integrator run compiled (cradle.solvers.ehd.films.bdf_integrate); the others go through solve_ivp
 COMPILED_METHOD = "BDF"
 #: solve_ivp methods accepted (``scipy_BDF`` is scipy's BDF on the same compiled system)
 SOLVE_IVP_METHODS = ("scipy_BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
@@ -401,7 +189,7 @@ class _LCPFailure(Exception):
     pass
 
 
-class _System:
+class FilmSystem:
     """Method of lines on xi in [0, 1]; state y = (Z_0..Z_{n-1}, X, V).
 
     Z = (Phi - H0)/eps, Phi the liquid content of the gap per unit area (= film thickness where
@@ -410,10 +198,10 @@ class _System:
     This scaling keeps P = (Rw M)^-1 Z well conditioned for any eps (no cancellation in
     Phi - H0), and the error control acts on the deflection itself.
 
-    The physics lives once, in the compiled kernels (:mod:`cradle.solvers.ehd_films`); this
+    The physics lives once, in the compiled kernels (:mod:`cradle.solvers.ehd.films`); this
     class packs the parameters and offers the right-hand side, Jacobian and diagnostics to
     Python callers (solve_ivp methods, tests). ``viscosity`` = (code, a, b, c) is the
-    dimensionless pressure-viscosity law of :func:`cradle.solvers.ehd_films.reduced_pressure`
+    dimensionless pressure-viscosity law of :func:`cradle.solvers.ehd.films.reduced_pressure`
     (isoviscous for kd2006).
     """
 
@@ -421,7 +209,7 @@ class _System:
         self.kf = kf
         self.St, self.eps, self.Pc, self.s = St, eps, Pc, settings
         self.n = n = int(settings.n_radial)
-        ops = _operators(n, float(settings.grid_stretch))
+        ops = film_operators(n, float(settings.grid_stretch))
         (self.xi, self.M, self.Mnn, self.Minv, self.dxi, self.xif, self.area, self.qw) = ops
         self.xin = self.xi[:n]
         self.finite = settings.layer == "finite"
@@ -505,7 +293,7 @@ _BDF_STATUS = {-1: ("solver_failed", "step size fell below the floating-point re
                -4: ("solver_failed", "non-finite state")}
 
 
-def _integrate(sysm: _System, y0: np.ndarray, T_end: float, s: EHDSettings, ev):
+def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, ev):
     """Run the chosen integrator to the first terminal event.
 
     Returns (status, message, T, y, event index or -1, history rows (T, X, V, force, max P,
@@ -572,13 +360,13 @@ def ehd_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float, vi
     Returns an :class:`EHDResult`; numerical trouble is reported in ``status``/``message``
     (e_w is then 0 and must not be used).
     """
-    return _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings)
+    return collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings)
 
 
-def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings,
+def collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings,
              viscosity_law=None) -> EHDResult:
     """ehd_collision with an optional pressure-viscosity law: a callable of the pressure scale
-    [Pa] returning the dimensionless (code, a, b, c) of ``ehd_films.reduced_pressure``."""
+    [Pa] returning the dimensionless (code, a, b, c) of :func:`cradle.solvers.ehd.films.reduced_pressure`."""
     s = settings or EHDSettings()
     t0 = time.perf_counter()
     for name, val in (("v0", v0), ("reduced_mass_kg", reduced_mass_kg), ("reduced_radius_m", reduced_radius_m),
@@ -590,13 +378,13 @@ def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa
     pscale = ehd_pressure_scale(v0, reduced_radius_m, viscosity_Pa_s, x0_m)
     Pc = s.cavitation_gauge_pressure_Pa / pscale
     visc = (0, 0.0, 0.0, 0.0) if viscosity_law is None else viscosity_law(pscale)
-    sysm = _System(St, eps, Pc, s, visc)
+    sysm = FilmSystem(St, eps, Pc, s, visc)
     n = sysm.n
 
     # ---- initial state ------------------------------------------------------------------
     if s.layer == "finite":
         X_s = 1.0 - s.start_depth
-        V_s = 1.0 - _rigid_layer_integral(X_s) / St  # closed-form rigid phase, eq. 4
+        V_s = 1.0 - rigid_layer_integral(X_s) / St  # closed-form rigid phase, eq. 4
         T_s = s.start_depth  # time of the rigid phase to O(start_depth^4/St)
         if V_s <= 0:
             return _nan_result(v0, St, eps, "ok", "stopped in the rigid entry phase", t0, s)
@@ -609,7 +397,7 @@ def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa
         H0 = sysm.H0(X_s, Rw)
         Q0 = 3.0 * V_s * (1.0 / H0[:n] ** 2 - 1.0 / H0[n] ** 2)
     # the rigid quasi-steady solution fixes the reduced pressure Q; P = Q^-1 (isoviscous: P = Q)
-    P0 = _pressure_of_reduced(Q0, visc)
+    P0 = pressure_of_reduced(Q0, visc)
     Z0 = Rw * (sysm.Mnn @ P0)
     y0 = np.concatenate((Z0, [X_s, V_s]))
     nocav_suction = s.cavitation_gauge_pressure_Pa == 0.0
@@ -667,37 +455,3 @@ def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa
         nfev=int(sysm.nfev), njev=int(njev), n_steps=int(nsteps),
         wall_time_s=time.perf_counter() - t0, e_w_raw=e_raw, t_contact=t_contact, x_turn_m=x_turn,
         n_radial=n, method=s.method, history=history)
-
-
-def _pressure_of_reduced(Q: np.ndarray, visc) -> np.ndarray:
-    """Invert Q(P) of the viscosity law (monotone; bracketed Newton) for every node."""
-    code = int(visc[0])
-    if code == 0:
-        return np.asarray(Q, float).copy()
-    out = np.empty(len(Q))
-    for i, q in enumerate(Q):
-        lo, hi = min(q, 0.0) - 1.0, max(q, 0.0)
-        # Q <= P for P >= 0 (fluidity <= 1): expand hi until Q(hi) >= q; fails if q >= sup Q
-        k = 0
-        while kf.reduced_pressure(hi, code, visc[1], visc[2], visc[3])[0] < q:
-            hi = 2.0 * hi + 1.0
-            k += 1
-            if k > 200:
-                raise ValueError(f"reduced pressure {q:g} beyond the law's limit (the film has solidified)")
-        P = hi
-        for _ in range(200):
-            Qp, dQ = kf.reduced_pressure(P, code, visc[1], visc[2], visc[3])
-            if Qp > q:
-                hi = P
-            else:
-                lo = P
-            step = (Qp - q) / dQ if dQ > 0 else math.inf
-            Pn = P - step
-            if not (lo < Pn < hi):
-                Pn = 0.5 * (lo + hi)
-            if abs(Pn - P) <= 1e-14 * (1.0 + abs(P)):
-                P = Pn
-                break
-            P = Pn
-        out[i] = P
-    return out

@@ -9,16 +9,16 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.ehd_films.film import (
-    _block,
+from cradle.solvers.ehd.films.film import (
+    film_block,
     film_speed,
     film_state,
     rigid_force,
 )
-from cradle.solvers.ehd_films.layout import (
-    _A,
-    _C,
-    _M,
+from cradle.solvers.ehd.films.layout import (
+    sys_A,
+    sys_C,
+    sys_M,
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
@@ -28,26 +28,26 @@ from cradle.solvers.ehd_films.layout import (
     F_VB,
     F_VC,
     F_VISC,
-    _area,
-    _cav,
-    _cinv,
-    _cnt,
-    _cnw,
-    _dxi,
-    _fpar,
-    _ipar,
-    _Minv,
-    _mode,
-    _qw,
-    _xi,
-    _xif,
+    sys_area,
+    sys_cav,
+    sys_cinv,
+    sys_cnt,
+    sys_cnw,
+    sys_dxi,
+    sys_fpar,
+    sys_ipar,
+    sys_Minv,
+    sys_mode,
+    sys_qw,
+    sys_xi,
+    sys_xif,
 )
-from cradle.solvers.ehd_films.linalg import (
+from cradle.solvers.ehd.films.linalg import (
     dot,
     matmat,
     vecmat,
 )
-from cradle.solvers.ehd_films.viscosity import (
+from cradle.solvers.ehd.films.viscosity import (
     reduced_pressure,
 )
 
@@ -55,16 +55,16 @@ from cradle.solvers.ehd_films.viscosity import (
 @njit(cache=True)
 def rhs_into(S, y, dy, frozen, cav_frozen):
     """dy = f(y); returns False on a failed complementarity solve or a non-finite state."""
-    C_ = _C(S)
-    cnt_ = _cnt(S)
-    ipar_ = _ipar(S)
-    area_ = _area(S)
-    dxi_ = _dxi(S)
-    fpar_ = _fpar(S)
-    mode_ = _mode(S)
-    qw_ = _qw(S)
-    xi_ = _xi(S)
-    xif_ = _xif(S)
+    C_ = sys_C(S)
+    cnt_ = sys_cnt(S)
+    ipar_ = sys_ipar(S)
+    area_ = sys_area(S)
+    dxi_ = sys_dxi(S)
+    fpar_ = sys_fpar(S)
+    mode_ = sys_mode(S)
+    qw_ = sys_qw(S)
+    xi_ = sys_xi(S)
+    xif_ = sys_xif(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     finite = ipar_[3] == 1
     cnt_[C_NFEV] += 1
@@ -128,21 +128,21 @@ def rhs_into(S, y, dy, frozen, cav_frozen):
 
 @njit(cache=True)
 def jac_into(S, y, J):
-    A_ = _A(S)
-    C_ = _C(S)
-    M_ = _M(S)
-    Minv_ = _Minv(S)
-    area_ = _area(S)
-    cav_ = _cav(S)
-    cinv_ = _cinv(S)
-    cnw_ = _cnw(S)
-    dxi_ = _dxi(S)
-    fpar_ = _fpar(S)
-    ipar_ = _ipar(S)
-    mode_ = _mode(S)
-    qw_ = _qw(S)
-    xi_ = _xi(S)
-    xif_ = _xif(S)
+    A_ = sys_A(S)
+    C_ = sys_C(S)
+    M_ = sys_M(S)
+    Minv_ = sys_Minv(S)
+    area_ = sys_area(S)
+    cav_ = sys_cav(S)
+    cinv_ = sys_cinv(S)
+    cnw_ = sys_cnw(S)
+    dxi_ = sys_dxi(S)
+    fpar_ = sys_fpar(S)
+    ipar_ = sys_ipar(S)
+    mode_ = sys_mode(S)
+    qw_ = sys_qw(S)
+    xi_ = sys_xi(S)
+    xif_ = sys_xif(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     N = y.size
     J[:, :] = 0.0
@@ -186,7 +186,7 @@ def jac_into(S, y, J):
                 for j in range(n):
                     Smat[i, j] = Minv_[i, j] / Rw
         else:
-            k = _block(S, f, cav)
+            k = film_block(S, f, cav)
             nw = cnw_[f, k]
             iw = np.empty(nw, np.int64)
             a = 0

@@ -1,7 +1,7 @@
 """The numba kernel groups, the solvers that run them and a stamp of each group's sources.
 
 Light on purpose (no numba, no solver imports): the workflow reads it at every parse to name
-the warm-up markers (:mod:`cradle.solvers.warmup` compiles the groups).
+the warm-up markers (:mod:`cradle.solvers.compiled.warmup` compiles the groups).
 """
 
 from __future__ import annotations
@@ -10,19 +10,21 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from cradle.errors import CradleInputError
-from cradle.solvers.compiled_cache import group_stamp
+from cradle.solvers.compiled.cache import group_stamp
 
-_SOLVERS = Path(__file__).resolve().parent
+_SOLVERS = Path(__file__).resolve().parent.parent
 _PHYSICS = _SOLVERS.parent / "physics"
+#: the shared compiled LU and Brent root finder, called by the simultaneous and EHD integrators
+_SHARED = (_SOLVERS / "compiled" / "linalg.py", _SOLVERS / "compiled" / "roots.py")
 
 #: kernel group -> the source files its compiled code is built from (the module globals numba
 #: freezes into machine code included: result codes, atmospheric pressure)
 GROUP_FILES: dict[str, tuple[Path, ...]] = {
-    "closed_form": (_SOLVERS / "closed_form_kernel.py", _SOLVERS / "base.py", _PHYSICS / "constants.py"),
-    "simultaneous": (_SOLVERS / "simultaneous_equations.py", _SOLVERS / "simultaneous_integrator.py",
-                     _SOLVERS / "simultaneous_events.py"),
-    "ehd": tuple(sorted((_SOLVERS / "ehd_films").glob("*.py"))),
-    "compiled_ode": (_SOLVERS / "compiled_ode.py", _SOLVERS / "base.py", _PHYSICS / "constants.py"),
+    "closed_form": (_SOLVERS / "closed_form" / "kernel.py", _SOLVERS / "base.py", _PHYSICS / "constants.py"),
+    "simultaneous": (_SOLVERS / "simultaneous" / "equations.py", _SOLVERS / "simultaneous" / "integrator.py",
+                     _SOLVERS / "simultaneous" / "events.py") + _SHARED,
+    "ehd": tuple(sorted((_SOLVERS / "ehd" / "films").glob("*.py"))) + _SHARED,
+    "compiled_ode": (_SOLVERS / "ode" / "compiled.py", _SOLVERS / "base.py", _PHYSICS / "constants.py"),
 }
 
 #: solver (cradle.solvers.registry.SOLVERS) -> the kernel groups it runs; ``ode`` runs

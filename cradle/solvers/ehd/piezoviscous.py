@@ -9,8 +9,8 @@ that the discrete flux between two nodes is exact for the segment's integrated f
 however steeply mu rises. The film starts with the rigid quasi-steady reduced pressure
 q = 3 mu0 a v (1/h^2 - 1/x0^2) (eq. 5 for q) and its pressure p = q^-1.
 
-Entry points: :func:`ehd_pv_collision` (SI arguments, like :func:`cradle.ehd.ehd_collision`)
-and :func:`solve_ehd_pv_pair` (a :class:`cradle.params.Pair`, the common two-body result).
+Entry points: :func:`ehd_pv_collision` (SI arguments, like :func:`cradle.solvers.ehd.collision.ehd_collision`)
+and :func:`solve_ehd_pv_pair` (a :class:`cradle.physics.parameters.Pair`, the common two-body result).
 """
 
 from __future__ import annotations
@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cradle.solvers.ehd import EHDResult, EHDSettings, _collide
-from cradle.solvers.ehd_adapter import solve_ehd_pair
 from cradle.errors import CradleInputError
 from cradle.physics.models import build_pairs, get_model
 from cradle.physics.piezoviscosity import LAWS, ViscosityLaw, dimensionless_law, viscosity
-from cradle.solvers.ehd_three_body import ThreeBodyEHDSettings, collide_three_body
+from cradle.solvers.ehd.adapter import solve_ehd_pair
+from cradle.solvers.ehd.collision import EHDResult, EHDSettings, collide_with_law
+from cradle.solvers.ehd.three_body import ThreeBodyEHDSettings, collide_three_body
 
 DEFAULT_LAW = "barus"
 
@@ -47,7 +47,7 @@ class PiezoviscousSettings:
         if self.alpha_per_Pa is not None and not (math.isfinite(self.alpha_per_Pa) and self.alpha_per_Pa >= 0):
             raise CradleInputError("alpha_per_Pa", f"must be a finite number >= 0 (1/Pa), got {self.alpha_per_Pa!r}")
         if not isinstance(self.ehd, EHDSettings):
-            raise CradleInputError("ehd", f"must be cradle.ehd.EHDSettings, got {type(self.ehd).__name__}")
+            raise CradleInputError("ehd", f"must be cradle.solvers.ehd.collision.EHDSettings, got {type(self.ehd).__name__}")
 
 
 def ehd_pv_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float, viscosity_Pa_s: float,
@@ -55,12 +55,12 @@ def ehd_pv_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float,
                      settings: EHDSettings | None = None) -> EHDResult:
     """Two-body piezoviscous EHD collision; ``viscosity_Pa_s`` is mu0 (atmospheric pressure).
 
-    Returns the :class:`cradle.ehd.EHDResult` of the collision; numerical trouble is reported in
+    Returns the :class:`cradle.solvers.ehd.collision.EHDResult` of the collision; numerical trouble is reported in
     its status (e_w = 0 then). The largest viscosity reached is mu(peak_pressure_Pa).
     """
     if not isinstance(law, ViscosityLaw):
         raise CradleInputError("law", f"must be a cradle.physics.piezoviscosity.ViscosityLaw, got {law!r}")
-    return _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings,
+    return collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings,
                     viscosity_law=lambda pscale: dimensionless_law(law, viscosity_Pa_s, pscale))
 
 
@@ -90,7 +90,7 @@ def solve_ehd_pv_pair(pair, criteria, velocities, options: PiezoviscousSettings 
                       final_gap: bool = True):
     """Registry entry ``ehd-pv`` (two bodies; no rebound criteria, ``criteria`` unused): model
     ehd-pv on one pair (alpha from the pair's oil unless the options give it) at each speed: the common two-body result
-    (:class:`cradle.twobody.TwoBodyResult`), with ``log10_viscosity_rise`` (at the peak
+    (:class:`cradle.solvers.base.TwoBodyResult`), with ``log10_viscosity_rise`` (at the peak
     pressure) and the law's alpha in ``diagnostics``."""
     opts = options or PiezoviscousSettings()
     if not isinstance(opts, PiezoviscousSettings):

@@ -8,7 +8,7 @@ iteration to ~1e-13 in u. The rebound criteria based on the instantaneous speed
 pressure rises, peaks, then falls as v -> 0. The first crossing from above is found by
 locating the peak first, then the crossing between the peak and x0.
 
-The computation is the compiled kernel of :mod:`cradle.solvers.closed_form_kernel`
+The computation is the compiled kernel of :mod:`cradle.solvers.closed_form.kernel`
 (one loop per lane, lanes in parallel); this module is its registry entry.
 """
 
@@ -20,7 +20,7 @@ from cradle.errors import CradleInputError
 from cradle.physics.models import Criteria
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import TwoBodyResult
-from cradle.solvers.closed_form_kernel import closed_form_arrays
+from cradle.solvers.closed_form.kernel import closed_form_arrays
 
 
 def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = True) -> TwoBodyResult:

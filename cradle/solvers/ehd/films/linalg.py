@@ -1,10 +1,14 @@
-"""Small dense linear algebra as plain compiled loops (compiles much faster than np.linalg / BLAS).
+"""Small dense linear algebra as plain compiled loops (compiles much faster than np.linalg / BLAS):
+products, the inverse, and the bordered block-diagonal systems of several coupled films. The
+dense LU is the shared one of :mod:`cradle.solvers.compiled.linalg`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 
 
 @njit(cache=True)
@@ -51,59 +55,6 @@ def dot(x, y):
     for i in range(x.size):
         acc += x[i] * y[i]
     return acc
-
-
-@njit(cache=True)
-def lu_factor(A, piv):
-    """In-place LU with partial pivoting (LAPACK getrf convention, row swaps in ``piv``)."""
-    n = A.shape[0]
-    for k in range(n):
-        p = k
-        amax = abs(A[k, k])
-        for i in range(k + 1, n):
-            v = abs(A[i, k])
-            if v > amax:
-                amax = v
-                p = i
-        piv[k] = p
-        if p != k:
-            for j in range(n):
-                tmp = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = tmp
-        akk = A[k, k]
-        if akk == 0.0:
-            continue
-        for i in range(k + 1, n):
-            A[i, k] /= akk
-        for i in range(k + 1, n):
-            lik = A[i, k]
-            if lik != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= lik * A[k, j]
-
-
-@njit(cache=True)
-def lu_solve(LU, piv, b):
-    n = LU.shape[0]
-    x = b.copy()
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            tmp = x[k]
-            x[k] = x[p]
-            x[p] = tmp
-    for i in range(n):
-        acc = x[i]
-        for j in range(i):
-            acc -= LU[i, j] * x[j]
-        x[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = x[i]
-        for j in range(i + 1, n):
-            acc -= LU[i, j] * x[j]
-        x[i] = acc / LU[i, i]
-    return x
 
 
 @njit(cache=True)

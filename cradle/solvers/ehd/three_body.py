@@ -1,14 +1,14 @@
 """Model ``ehd-pv``, three-body: the simultaneous collision of striker 1 with targets 2 and 3, both
 films resolved elastohydrodynamically (docs/ehd_pv.md).
 
-Each film f (1-2 and 2-3) is the kd2006 / ehd-pv film of :mod:`cradle.ehd`: a finite wetted layer
+Each film f (1-2 and 2-3) is the kd2006 / ehd-pv film of :mod:`cradle.solvers.ehd.collision`: a finite wetted layer
 of thickness L_f with its moving meniscus, its own half-space deflection field and mass-conserving
 cavitation, and the pressure-viscosity law of the oil. Ball 2 feels both films at once. The
-compiled system (:mod:`cradle.solvers.ehd_films`) holds both films and the three ball speeds;
+compiled system (:mod:`cradle.solvers.ehd.films`) holds both films and the three ball speeds;
 time is in units of L_12/v0, speeds in v0, and film f runs on its own clock factor
 lam_f = L_12/L_f.
 
-Films (the current model's reading of eqs 6-8, :func:`cradle.models.build_pairs` with the
+Films (the current model's reading of eqs 6-8, :func:`cradle.physics.models.build_pairs` with the
 bridge): film 1-2 has L = x0 = x_0,1-2 (the striker touches the layer surface at the start);
 film 2-3 has L = x_excess,2-3 (the bridge liquid of eq 8 fills the gap out to the meniscus where
 the undeformed gap equals x_excess) and starts at rest at the gap x_0,2-3 < L with no pressure.
@@ -46,12 +46,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cradle.solvers.ehd import EHDSettings, _operators, _pressure_of_reduced, ehd_epsilon, ehd_pressure_scale
 from cradle.errors import CradleInputError
 from cradle.physics.models import build_pairs, get_model
 from cradle.physics.piezoviscosity import ViscosityLaw, dimensionless_law
-from cradle.solvers import ehd_films as kf
 from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.ehd import films as kf
+from cradle.solvers.ehd.collision import EHDSettings
+from cradle.solvers.ehd.deformation import film_operators, pressure_of_reduced
+from cradle.solvers.ehd.scales import ehd_epsilon, ehd_pressure_scale
 from cradle.solvers.series import ThreeBodyResult, outcome_code
 
 
@@ -70,7 +72,7 @@ class ThreeBodyEHDSettings:
 
     def __post_init__(self) -> None:
         if not isinstance(self.ehd, EHDSettings):
-            raise CradleInputError("ehd", f"must be cradle.ehd.EHDSettings, got {type(self.ehd).__name__}")
+            raise CradleInputError("ehd", f"must be cradle.solvers.ehd.collision.EHDSettings, got {type(self.ehd).__name__}")
         if self.ehd.layer != "finite":
             raise CradleInputError("ehd.layer", "the three-body model needs the finite wetted layer ('finite')")
         if self.ehd.cavitation_gauge_pressure_Pa != 0.0:
@@ -132,7 +134,7 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
         raise CradleInputError("gaps_m", f"initial gaps {x0} must not exceed the layers {L}")
 
     n = int(es.n_radial)
-    ops = _operators(n, float(es.grid_stretch))
+    ops = film_operators(n, float(es.grid_stretch))
     xi, Mnn = ops[0], ops[2]
     at = np.array([a[0] * a[1] / (a[0] + a[1]), a[1] * a[2] / (a[1] + a[2])])  # reduced radii
     mh = m / m[0]  # masses in units of the striker's
@@ -168,7 +170,7 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
         Rw = math.sqrt(2.0 * (1.0 - X))
         H0 = X + 0.5 * Rw**2 * xi**2
         Q0 = 3.0 * max(V, 0.0) * (1.0 / H0[:n] ** 2 - 1.0)
-        y[f * n:(f + 1) * n] = Rw * (Mnn @ _pressure_of_reduced(Q0, visc[f]))
+        y[f * n:(f + 1) * n] = Rw * (Mnn @ pressure_of_reduced(Q0, visc[f]))
         kf.cavitation_sets(S)[f, :] = 0
 
     for f in range(2):
@@ -321,7 +323,7 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
 
 def collide_case(case, velocities, law: ViscosityLaw | None, settings: ThreeBodyEHDSettings | None = None,
                  x_f23: float | None = None):
-    """Model ehd-pv on a :class:`cradle.params.ThreeBodyCase` at striker speeds ``velocities``:
+    """Model ehd-pv on a :class:`cradle.physics.parameters.ThreeBodyCase` at striker speeds ``velocities``:
     one :class:`ThreeBodyEHDResult` per speed. Films as the current model reads eqs 6-8."""
 
     p12, p23 = build_pairs(case, get_model("current"), x_f23=x_f23)
@@ -337,7 +339,7 @@ def collide_case(case, velocities, law: ViscosityLaw | None, settings: ThreeBody
 
 def collide_three_body(case, velocities, law: ViscosityLaw | None, settings: ThreeBodyEHDSettings | None = None,
                        x_f23: float | None = None, model_name: str = "ehd-pv"):
-    """:func:`collide_case` as a :class:`cradle.threebody.ThreeBodyResult` (the keys of the other
+    """:func:`collide_case` as a :class:`cradle.solvers.series.ThreeBodyResult` (the keys of the other
     three-body models); per-collision minimum gaps, peak pressures and steps in ``messages``."""
 
     v = np.atleast_1d(np.asarray(velocities, float))

@@ -1,7 +1,7 @@
 """The paper's route for two bodies: time integration of eqs 2-3 with terminal events.
 
 The integrator is a ``scipy.integrate.solve_ivp`` method by name, or ``DOPRI5``: the same
-Dormand-Prince 5(4) as solve_ivp's RK45, compiled (cradle/solvers/compiled_ode.py).
+Dormand-Prince 5(4) as solve_ivp's RK45, compiled (cradle/solvers/ode/compiled.py).
 
 A ``v = 0`` event never fires (v decays exponentially in time), so agglomeration is declared
 when |v| < ``v_threshold`` * v0, and every run has a time limit; a run that stops on the limit
@@ -30,7 +30,7 @@ _log = logging.getLogger("cradle.ode")
 
 #: Compiled integrators by method name, as "module:function" resolved on first use (numba loads
 #: only when one runs): ``collisions(pair, criteria, v0, rtol, atol, v_threshold, t_max) -> dict``.
-COMPILED_ODE_METHODS = {"DOPRI5": "cradle.solvers.compiled_ode:collisions"}
+COMPILED_ODE_METHODS = {"DOPRI5": "cradle.solvers.ode.compiled:collisions"}
 #: solve_ivp methods, then the compiled ones
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
 

@@ -2,7 +2,7 @@
 
 This module is the one implementation of the closed form (physics-notes
 section 1): ``solve_pair(..., solver="closed_form")`` (through
-:mod:`cradle.solvers.closed_form`) and ``series(..., solver="closed_form")`` both run it.
+:mod:`cradle.solvers.closed_form.solver`) and ``series(..., solver="closed_form")`` both run it.
 
 Physics (exact in the gap variable). Eqs 2-4 give dv/dx = K (1 - x/x_max)^2 / x,
 so v(x) = v0 - K I(x, x0) with I the layer integral. Every event
@@ -42,8 +42,8 @@ from cradle.physics import constants as _constants
 from cradle.physics.constants import P_ATM
 from cradle.solvers import base as _base
 from cradle.solvers.base import CRITERION_CODE, PHASE_NAMES, STATUS_CODE
-from cradle.solvers.compiled_cache import cache_with_dependencies
-from cradle.solvers.threads import configure
+from cradle.solvers.compiled.cache import cache_with_dependencies
+from cradle.solvers.compiled.threads import configure
 
 # cached in a folder named after the sources (shared by every checkout), keyed also on the files whose
 # globals are compiled in as constants; before the decorators run

@@ -1,7 +1,7 @@
 """Compiled film equations and event functions of the simultaneous three-body model.
 
-Used by both integration engines of :mod:`cradle.solvers.simultaneous_integrator` and by the
-event logic of :mod:`cradle.solvers.simultaneous_events` (the model: :mod:`cradle.solvers.simultaneous`).
+Used by both integration engines of :mod:`cradle.solvers.simultaneous.integrator` and by the
+event logic of :mod:`cradle.solvers.simultaneous.events` (the model: :mod:`cradle.solvers.simultaneous.model`).
 Variables are the model's scaled ones: U_k = ln(x_k / x_0,1-2), W_k = w_k / v0, time in
 x_0,1-2 / v0. A lane's films are one table (:func:`film_table`, columns ``COL_*``).
 
@@ -19,10 +19,13 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.compiled_cache import cache_as_group, cache_with_dependencies  # noqa: F401 - the latter used by the modules calling this one
+from cradle.solvers.compiled import linalg as _shared_linalg
+from cradle.solvers.compiled.cache import cache_as_group
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve_into
 
-# cached in a folder named after this file's contents (shared by every checkout), before the decorators run
-cache_as_group([__file__])
+# cached in a folder named after this file's contents (shared by every checkout) and the shared
+# LU it calls, before the decorators run
+cache_as_group([__file__], depends_on=[_shared_linalg.__file__])
 
 #: Compiled, cached on disk; IEEE arithmetic (x/0 gives inf, as in numpy) instead of Python's
 #: ZeroDivisionError checks, which block optimisation of the inner loops (6x slower).
@@ -46,7 +49,7 @@ N_COLS = 11
 
 XR_NONE, XR_INITIAL, XR_INSTANTANEOUS = 0, 1, 2
 XR_MODES = {"none": XR_NONE, "initial": XR_INITIAL, "instantaneous": XR_INSTANTANEOUS}
-#: Criterion codes (as cradle.twobody.CRITERION_CODE).
+#: Criterion codes (as cradle.solvers.base.CRITERION_CODE).
 CODE_NONE, CODE_GT, CODE_R, CODE_B = 0, 1, 2, 3
 
 # ------------------------------------------------------------------------------ event slots
@@ -70,7 +73,7 @@ def settle_slot(n: int) -> int:
 
 
 @kernel
-def _is_pressure_peak(slot):
+def is_pressure_peak(slot):
     j = slot % SLOTS_PER_FILM
     return j == SLOT_PRESSURE_PEAK_GT or j == SLOT_PRESSURE_PEAK_R
 
@@ -268,60 +271,6 @@ def event_value(slot, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps,
     return pressure_peak(film, k, math.exp(y[k]), W, dy[n + k], 0 if j == SLOT_PRESSURE_PEAK_GT else 1)
 
 
-# ------------------------------------------------------------------------------ small dense LU
-
-
-@kernel
-def _lu_factor(A, piv):
-    """In-place LU with partial pivoting of a small square matrix (real or complex); ``piv``: row swaps."""
-    m = A.shape[0]
-    for c in range(m):
-        # pivot on |re| + |im|, as LAPACK's getrf (izamax) does
-        p = c
-        best = abs(A[c, c].real) + abs(A[c, c].imag)
-        for r in range(c + 1, m):
-            a = abs(A[r, c].real) + abs(A[r, c].imag)
-            if a > best:
-                best, p = a, r
-        piv[c] = p
-        if p != c:
-            for q in range(m):
-                tmp = A[c, q]
-                A[c, q] = A[p, q]
-                A[p, q] = tmp
-        d = A[c, c]
-        if d == 0:
-            continue
-        for r in range(c + 1, m):
-            A[r, c] = A[r, c] / d
-            l = A[r, c]
-            if l != 0:
-                for q in range(c + 1, m):
-                    A[r, q] -= l * A[c, q]
-
-
-@kernel
-def _lu_solve(LU, piv, b):
-    """Solve LU x = b in place (b overwritten with x)."""
-    m = LU.shape[0]
-    for c in range(m):
-        p = piv[c]
-        if p != c:
-            tmp = b[c]
-            b[c] = b[p]
-            b[p] = tmp
-    for r in range(m):
-        acc = b[r]
-        for q in range(r):
-            acc -= LU[r, q] * b[q]
-        b[r] = acc
-    for r in range(m - 1, -1, -1):
-        acc = b[r]
-        for q in range(r + 1, m):
-            acc -= LU[r, q] * b[q]
-        b[r] = acc / LU[r, r]
-
-
 #: Slack of the end-of-run test: the terminal event is located by root finding to ~1e-15,
 #: so the state it returns may sit a rounding error on the unsettled side.
 SETTLE_TOL = 1e-10
@@ -370,12 +319,12 @@ def contact_matrices(M, contact):
         for b in range(nc):
             A[a, b] = M[C[a], C[b]]
     piv = np.empty(nc, np.int64)
-    _lu_factor(A, piv)
+    lu_factor(A, piv)
     col = np.empty(nc)
     for m in range(nf):
         for a in range(nc):
             col[a] = M[C[a], F[m]]
-        _lu_solve(A, piv, col)
+        lu_solve_into(A, piv, col)
         for a in range(nc):
             G[a, m] = col[a]
     for i in range(nf):

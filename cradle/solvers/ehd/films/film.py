@@ -9,40 +9,40 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.ehd_films.layout import (
-    _A,
-    _M,
+from cradle.solvers.ehd.films.layout import (
+    sys_A,
+    sys_M,
     CACHE_SLOTS,
     F_EPS,
     F_PC,
     F_RDOM,
-    _cav,
-    _ccpl,
-    _cinv,
-    _ckey,
-    _cnext,
-    _cnw,
-    _fpar,
-    _ipar,
-    _Minv,
-    _Mnn,
-    _xi,
+    sys_cav,
+    sys_ccpl,
+    sys_cinv,
+    sys_ckey,
+    sys_cnext,
+    sys_cnw,
+    sys_fpar,
+    sys_ipar,
+    sys_Minv,
+    sys_Mnn,
+    sys_xi,
 )
-from cradle.solvers.ehd_films.linalg import (
+from cradle.solvers.ehd.films.linalg import (
     inverse,
     matvec,
 )
 
 
 @njit(cache=True)
-def _block(S, f, cav):
+def film_block(S, f, cav):
     """Cache slot with the inverse of Mnn on the wetted set of ``cav`` (computed when missing)."""
-    Mnn_ = _Mnn(S)
-    ccpl_ = _ccpl(S)
-    cinv_ = _cinv(S)
-    ckey_ = _ckey(S)
-    cnext_ = _cnext(S)
-    cnw_ = _cnw(S)
+    Mnn_ = sys_Mnn(S)
+    ccpl_ = sys_ccpl(S)
+    cinv_ = sys_cinv(S)
+    ckey_ = sys_ckey(S)
+    cnext_ = sys_cnext(S)
+    cnw_ = sys_cnw(S)
     n = cav.size
     for k in range(CACHE_SLOTS):
         if cnw_[f, k] < 0:
@@ -90,8 +90,8 @@ def _block(S, f, cav):
 
 @njit(cache=True)
 def film_rw(S, f, X):
-    fpar_ = _fpar(S)
-    ipar_ = _ipar(S)
+    fpar_ = sys_fpar(S)
+    ipar_ = sys_ipar(S)
     if ipar_[3] == 1:
         return math.sqrt(max(2.0 * (1.0 - X), 1e-300))
     return fpar_[f, F_RDOM]
@@ -106,16 +106,16 @@ def film_state(S, f, y, frozen, cav_use):
     with ``frozen`` the set ``cav_use`` is taken as given (no pivoting). ok is False when the
     pivoting did not converge.
     """
-    M_ = _M(S)
-    Mnn_ = _Mnn(S)
-    Minv_ = _Minv(S)
-    cav_ = _cav(S)
-    ccpl_ = _ccpl(S)
-    cinv_ = _cinv(S)
-    cnw_ = _cnw(S)
-    fpar_ = _fpar(S)
-    ipar_ = _ipar(S)
-    xi_ = _xi(S)
+    M_ = sys_M(S)
+    Mnn_ = sys_Mnn(S)
+    Minv_ = sys_Minv(S)
+    cav_ = sys_cav(S)
+    ccpl_ = sys_ccpl(S)
+    cinv_ = sys_cinv(S)
+    cnw_ = sys_cnw(S)
+    fpar_ = sys_fpar(S)
+    ipar_ = sys_ipar(S)
+    xi_ = sys_xi(S)
     n = ipar_[0]
     nf = ipar_[1]
     Z = y[f * n:(f + 1) * n]
@@ -140,7 +140,7 @@ def film_state(S, f, y, frozen, cav_use):
                     acc += Minv_[i, j] * zr[j]
                 P[i] = acc
         else:
-            kslot = _block(S, f, cav)
+            kslot = film_block(S, f, cav)
             nw = cnw_[f, kslot]
             a = 0
             for i in range(n):
@@ -205,8 +205,8 @@ def film_state(S, f, y, frozen, cav_use):
 
 @njit(cache=True)
 def film_speed(S, f, y):
-    A_ = _A(S)
-    ipar_ = _ipar(S)
+    A_ = sys_A(S)
+    ipar_ = sys_ipar(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     v = 0.0
     for b in range(nb):

@@ -1,16 +1,16 @@
-"""Compiled integration of the simultaneous three-body model (:mod:`cradle.solvers.simultaneous`).
+"""Compiled integration of the simultaneous three-body model (:mod:`cradle.solvers.simultaneous.model`).
 
 What is here
 ------------
 * :func:`radau_segment`: a Radau IIA integrator (order 5, third-order error estimate,
   collocation dense output), compiled with numba, that runs one segment of a lane to its first
   event. The film equations and event functions it integrates are those of
-  :mod:`cradle.solvers.simultaneous_equations`.
+  :mod:`cradle.solvers.simultaneous.equations`.
 * :func:`scipy_segment`: the same segment contract on ``scipy.integrate.solve_ivp`` (any of its
   methods), calling the same compiled functions.
 
 What an event *does* (rebounds, impulses, contact, running maxima, the end of a run) is the
-compiled event logic of :mod:`cradle.solvers.simultaneous_events`, the same for both engines.
+compiled event logic of :mod:`cradle.solvers.simultaneous.events`, the same for both engines.
 
 Why numba, why Radau
 --------------------
@@ -47,23 +47,25 @@ import math
 
 import numpy as np
 
-from cradle.solvers import simultaneous_equations as _eq
-from cradle.solvers.simultaneous_equations import (
+from cradle.solvers.compiled import linalg as _shared_linalg
+from cradle.solvers.compiled import roots as _shared_roots
+from cradle.solvers.compiled.cache import cache_with_dependencies
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve_into
+from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
+from cradle.solvers.simultaneous import equations as _eq
+from cradle.solvers.simultaneous.equations import (
     SLOT_PRESSURE_PEAK_GT,
     SLOT_REBOUND,
     SLOT_SPEED_PEAK,
     SLOTS_PER_FILM,
-    _is_pressure_peak,
-    _lu_factor,
-    _lu_solve,
-    cache_with_dependencies,
     event_value,
+    is_pressure_peak,
     jacobian,
     kernel,
     rhs,
 )
 
-cache_with_dependencies(__file__, _eq.__file__)
+cache_with_dependencies(__file__, _eq.__file__, _shared_linalg.__file__, _shared_roots.__file__)
 
 
 # ------------------------------------------------------------------------------ Radau IIA (5)
@@ -132,59 +134,17 @@ def _event_dense(slot, t, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax
 @kernel
 def _brent_dense(slot, xa, xb, fa, fb, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G, free_idx,
                  contact_pos, eps, end_offset, work):
-    """Root of event ``slot`` on the dense output in [xa, xb] (fa, fb of opposite sign or zero);
-    Brent's method with xtol = rtol = 4 eps, as scipy's brentq in solve_ivp."""
-    xtol = 4.0 * _EPS
-    rtol = 4.0 * _EPS
-    xpre, xcur = xa, xb
-    fpre, fcur = fa, fb
-    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
-    if fpre == 0.0:
-        return xpre
-    if fcur == 0.0:
-        return xcur
-    for _ in range(100):
-        if fpre != 0.0 and fcur != 0.0 and ((fpre < 0.0) != (fcur < 0.0)):
-            xblk = xpre
-            fblk = fpre
-            spre = xcur - xpre
-            scur = spre
-        if abs(fblk) < abs(fcur):
-            xpre = xcur
-            xcur = xblk
-            xblk = xpre
-            fpre = fcur
-            fcur = fblk
-            fblk = fpre
-        delta = (xtol + rtol * abs(xcur)) / 2.0
-        sbis = (xblk - xcur) / 2.0
-        if fcur == 0.0 or abs(sbis) < delta:
-            return xcur
-        if abs(spre) > delta and abs(fcur) < abs(fpre):
-            if xpre == xblk:
-                stry = -fcur * (xcur - xpre) / (fcur - fpre)
-            else:
-                dpre = (fpre - fcur) / (xpre - xcur)
-                dblk = (fblk - fcur) / (xblk - xcur)
-                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
-            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
-                spre = scur
-                scur = stry
-            else:
-                spre = sbis
-                scur = sbis
-        else:
-            spre = sbis
-            scur = sbis
-        xpre = xcur
-        fpre = fcur
-        if abs(scur) > delta:
-            xcur += scur
-        else:
-            xcur += delta if sbis > 0.0 else -delta
-        fcur = _event_dense(slot, xcur, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G, free_idx,
-                            contact_pos, eps, end_offset, work)
-    return xcur
+    """Root of event ``slot`` on the dense output in [xa, xb] (fa, fb of opposite sign or zero):
+    scipy's brentq as in solve_ivp (:mod:`cradle.solvers.compiled.roots`), at most 100 steps."""
+    state = np.empty(BRENT_STATE_SIZE)
+    done, x = brent_start(state, xa, xb, fa, fb)
+    steps = 1
+    while not done and steps < 100:
+        state[BRENT_F] = _event_dense(slot, x, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G,
+                                      free_idx, contact_pos, eps, end_offset, work)
+        done, x = brent_step(state)
+        steps += 1
+    return x
 
 
 @kernel
@@ -364,8 +324,8 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                             LU_complex[a, b] = -J[a, b]
                         LU_real[a, a] += mr
                         LU_complex[a, a] += mc
-                    _lu_factor(LU_real, piv_r)
-                    _lu_factor(LU_complex, piv_c)
+                    lu_factor(LU_real, piv_r)
+                    lu_factor(LU_complex, piv_c)
                     lu_valid = True
                 # ---- solve the collocation system (simplified Newton, transformed variables)
                 M_real = _MU_REAL / h
@@ -400,8 +360,8 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                         fc = (F[0, q] * (_TI[1, 0] + 1j * _TI[2, 0]) + F[1, q] * (_TI[1, 1] + 1j * _TI[2, 1])
                               + F[2, q] * (_TI[1, 2] + 1j * _TI[2, 2]))
                         f_cplx[q] = fc - M_complex * (Wn[1, q] + 1j * Wn[2, q])
-                    _lu_solve(LU_real, piv_r, f_real)
-                    _lu_solve(LU_complex, piv_c, f_cplx)
+                    lu_solve_into(LU_real, piv_r, f_real)
+                    lu_solve_into(LU_complex, piv_c, f_cplx)
                     acc = 0.0
                     for q in range(n2):
                         dW[0, q] = f_real[q]
@@ -441,7 +401,7 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                 y_new[q] = y[q] + Z[2, q]
                 ZE[q] = (Z[0, q] * _E[0] + Z[1, q] * _E[1] + Z[2, q] * _E[2]) / h
                 err[q] = f[q] + ZE[q]
-            _lu_solve(LU_real, piv_r, err)
+            lu_solve_into(LU_real, piv_r, err)
             for q in range(n2):
                 scale[q] = atol + max(abs(y[q]), abs(y_new[q])) * rtol
             error_norm = _rms(err, scale)
@@ -453,7 +413,7 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                 nfev += 1
                 for q in range(n2):
                     err[q] = work_f[q] + ZE[q]
-                _lu_solve(LU_real, piv_r, err)
+                lu_solve_into(LU_real, piv_r, err)
                 error_norm = _rms(err, scale)
             if error_norm > 1.0:
                 if err_o < 0.0 or h_abs_o < 0.0 or error_norm == 0.0:
@@ -513,7 +473,7 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
             root = _brent_dense(s, t_old, t, g[s], g_new[s], t_old, h_last, y_old, Q, ybuf, film, E, free,
                                 contact, wmax, G, free_idx, contact_pos, eps, end_offset, work_e)
             slot = s
-            if _is_pressure_peak(s):
+            if is_pressure_peak(s):
                 # a pressure maximum inside the step: if the film's criterion holds there but did
                 # not at the step start, the rebound window opened (and maybe closed) in the step;
                 # a criterion still holding at the step end is seen by its own sign change
@@ -579,7 +539,7 @@ def scipy_segment(method, t0, y0, t_bound, rtol, atol, film, E, free, contact, w
         def ev(t, y, s=s):
             return ev_at(s, y)
 
-        ev.terminal = not bool(_is_pressure_peak(s))
+        ev.terminal = not bool(is_pressure_peak(s))
         ev.direction = -1
         events.append(ev)
     kw = dict(method=method, rtol=rtol, atol=atol, events=events, dense_output=True)

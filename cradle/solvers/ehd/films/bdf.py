@@ -6,7 +6,7 @@ reused LU factorisation, Jacobian refreshed only when Newton fails to converge) 
 event handling (sign change between accepted steps, root of the event function on the dense
 output by Brent's method with xtol = rtol = 4 eps). The same algorithm therefore reproduces
 the scipy path to rounding; what changes is that the whole loop, the right-hand side, the
-Jacobian and the event functions of :mod:`cradle.solvers.ehd_films` run compiled, without
+Jacobian and the event functions of :mod:`cradle.solvers.ehd.films` run compiled, without
 the interpreter's cost per step (the profile of the scipy path: ~75 % Python overhead).
 
 Entry point: :func:`bdf_integrate`. Every event is terminal; the caller restarts after a mode
@@ -21,28 +21,28 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.ehd_films.equations import (
+from cradle.solvers.ehd.films.equations import (
     jac_into,
     rhs_into,
 )
-from cradle.solvers.ehd_films.events import (
+from cradle.solvers.ehd.films.events import (
     event_value,
     film_measures,
 )
-from cradle.solvers.ehd_films.layout import (
+from cradle.solvers.ehd.films.layout import (
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
-    _cav,
-    _cnt,
-    _ipar,
-    _mode,
+    sys_cav,
+    sys_cnt,
+    sys_ipar,
+    sys_mode,
 )
-from cradle.solvers.ehd_films.linalg import (
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
+from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
+from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
-    lu_factor,
-    lu_solve,
     matmat,
 )
 
@@ -106,71 +106,26 @@ def _dense_eval(t, t_new, h, order, Dd, out):
 
 @njit(cache=True)
 def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux):
-    """scipy.optimize.brentq (its C code) on the event function along the dense output.
-
-    Written with a single evaluation site (the first two passes evaluate the bracket ends)."""
-    xtol = 4.0 * EPS
-    rtol = 4.0 * EPS
-    xpre, xcur = xa, xb
-    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
-    fpre = 0.0
-    fcur = 0.0
-    for it in range(102):
-        tt = xa if it == 0 else (xb if it == 1 else xcur)
-        _dense_eval(tt, t_new, h, order, Dd, ybuf)
-        val = event_value(S, ybuf, kind, f, level, aux)
-        if it == 0:
-            fpre = val
-            continue
-        fcur = val
-        if it == 1:
-            if fpre == 0.0:
-                return xpre
-            if fcur == 0.0:
-                return xcur
-        if fpre != 0.0 and fcur != 0.0 and (math.copysign(1.0, fpre) != math.copysign(1.0, fcur)):
-            xblk = xpre
-            fblk = fpre
-            spre = scur = xcur - xpre
-        if abs(fblk) < abs(fcur):
-            xpre = xcur
-            xcur = xblk
-            xblk = xpre
-            fpre = fcur
-            fcur = fblk
-            fblk = fpre
-        delta = (xtol + rtol * abs(xcur)) / 2.0
-        sbis = (xblk - xcur) / 2.0
-        if fcur == 0.0 or abs(sbis) < delta:
-            return xcur
-        if abs(spre) > delta and abs(fcur) < abs(fpre):
-            if xpre == xblk:
-                stry = -fcur * (xcur - xpre) / (fcur - fpre)
-            else:
-                dpre = (fpre - fcur) / (xpre - xcur)
-                dblk = (fblk - fcur) / (xblk - xcur)
-                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
-            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
-                spre = scur
-                scur = stry
-            else:
-                spre = sbis
-                scur = sbis
-        else:
-            spre = sbis
-            scur = sbis
-        xpre = xcur
-        fpre = fcur
-        if abs(scur) > delta:
-            xcur += scur
-        else:
-            xcur += delta if sbis > 0 else -delta
-    return xcur
+    """Root of the event function along the dense output in [xa, xb]: scipy.optimize.brentq
+    (:mod:`cradle.solvers.compiled.roots`), at most 101 steps."""
+    _dense_eval(xa, t_new, h, order, Dd, ybuf)
+    fa = event_value(S, ybuf, kind, f, level, aux)
+    _dense_eval(xb, t_new, h, order, Dd, ybuf)
+    fb = event_value(S, ybuf, kind, f, level, aux)
+    state = np.empty(BRENT_STATE_SIZE)
+    done, x = brent_start(state, xa, xb, fa, fb)
+    steps = 1
+    while not done and steps < 101:
+        _dense_eval(x, t_new, h, order, Dd, ybuf)
+        state[BRENT_F] = event_value(S, ybuf, kind, f, level, aux)
+        done, x = brent_step(state)
+        steps += 1
+    return x
 
 
 @njit(cache=True)
 def _fail_status(S):
-    cnt_ = _cnt(S)
+    cnt_ = sys_cnt(S)
     if cnt_[C_NONFINITE] != 0:
         return ST_NONFINITE
     if cnt_[C_LCP_FAIL] != 0:
@@ -181,9 +136,9 @@ def _fail_status(S):
 @njit(cache=True)
 def _record(S, hist, nh, t, y):
     """Append one point: t, every X_f, every V_b, then per film int P R dR, max P, min H, max deflection,
-    int P W R dR / eps (see ehd_films.film_measures)."""
-    ipar_ = _ipar(S)
-    mode_ = _mode(S)
+    int P W R dR / eps (see film_measures)."""
+    ipar_ = sys_ipar(S)
+    mode_ = sys_mode(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     if nh >= hist.shape[0]:
         new = np.empty((2 * hist.shape[0], hist.shape[1]))
@@ -219,9 +174,9 @@ def _iteration_matrix(LU, J, c):
 @njit(cache=True)
 def _newton(S, t_new, y_predict, c, psi, LU, piv, scale, tol, fbuf):
     """solve_bdf_system: returns (converged, n_iter, y, d, rhs_failed)."""
-    cav_ = _cav(S)
-    cnt_ = _cnt(S)
-    ipar_ = _ipar(S)
+    cav_ = sys_cav(S)
+    cnt_ = sys_cnt(S)
+    ipar_ = sys_ipar(S)
     d = np.zeros(y_predict.size)
     y = y_predict.copy()
     dy_norm_old = -1.0
@@ -266,9 +221,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
 
     Returns (status, t, y, event index or -1, njev, nlu, n_steps, history, n_history).
     """
-    cav_ = _cav(S)
-    cnt_ = _cnt(S)
-    ipar_ = _ipar(S)
+    cav_ = sys_cav(S)
+    cnt_ = sys_cnt(S)
+    ipar_ = sys_ipar(S)
     N = y0.size
     nev = ev_kind.size
     y = y0.copy()

@@ -82,9 +82,9 @@ O(1) to O(10) time units and a slow outbound phase much longer. An implicit
 method with an analytic Jacobian is therefore used. The default,
 ``compiled_radau``, is Radau IIA (L-stable, 5th order, collocation dense output)
 compiled with numba, step for step scipy's ``Radau``
-(:mod:`cradle.solvers.simultaneous_integrator`); the film equations and event
-functions (:mod:`~cradle.solvers.simultaneous_equations`) and the event logic
-above (:mod:`~cradle.solvers.simultaneous_events`) are compiled too, so a whole run
+(:mod:`cradle.solvers.simultaneous.integrator`); the film equations and event
+functions (:mod:`~cradle.solvers.simultaneous.equations`) and the event logic
+above (:mod:`~cradle.solvers.simultaneous.events`) are compiled too, so a whole run
 costs no interpreter time per step. scipy's ``Radau``, ``BDF``, ``LSODA`` (and
 the explicit ``RK45``, ``DOP853``, for the work-precision chart) are options
 of the same equations and events, integrating each segment with ``solve_ivp``.
@@ -108,15 +108,15 @@ from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT
 from cradle.physics.models import Criteria, Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import Pair, ThreeBodyCase
-from cradle.solvers import simultaneous_equations as SQ
-from cradle.solvers import simultaneous_events as SE
-from cradle.solvers import simultaneous_integrator as SI
+from cradle.solvers.simultaneous import equations as SQ
+from cradle.solvers.simultaneous import events as SE
+from cradle.solvers.simultaneous import integrator as SI
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.series import ThreeBodyResult, outcome_code
 
 SOLVER_NAME = "simultaneous"
 #: Integrators of the simultaneous model: the compiled Radau IIA of
-#: cradle.solvers.simultaneous_integrator, and scipy's solve_ivp methods (same compiled equations and events).
+#: cradle.solvers.simultaneous.integrator, and scipy's solve_ivp methods (same compiled equations and events).
 COMPILED_METHODS = ("compiled_radau",)
 SCIPY_METHODS = ("Radau", "BDF", "LSODA", "RK45", "DOP853")
 SIM_METHODS = COMPILED_METHODS + SCIPY_METHODS
@@ -215,7 +215,7 @@ class _LaneOut:
 
 
 def _film_table(chain: _Chain, v0: float, p_gt: float | None) -> np.ndarray:
-    """The film table of one lane (scaled units, see cradle.solvers.simultaneous_equations)."""
+    """The film table of one lane (scaled units, see cradle.solvers.simultaneous.equations)."""
     L = chain.L
     gt_a, x_b = [], []
     for pr, cr in zip(chain.pairs, chain.crits):
@@ -235,10 +235,10 @@ def _film_table(chain: _Chain, v0: float, p_gt: float | None) -> np.ndarray:
 def _lane(chain: _Chain, v0: float, p_gt: float | None, opt: SimultaneousOptions) -> _LaneOut:
     """One run of the simultaneous model at striker speed v0 (m/s).
 
-    The event logic (:func:`cradle.solvers.simultaneous_events.resolve`,
+    The event logic (:func:`cradle.solvers.simultaneous.events.resolve`,
     ``segment_setup``, ``segment_end``) and the film equations are compiled and shared by both
     engines: ``compiled_radau`` runs the whole lane in compiled code
-    (:func:`~cradle.solvers.simultaneous_events.run_lane`); a scipy method runs the same
+    (:func:`~cradle.solvers.simultaneous.events.run_lane`); a scipy method runs the same
     steps with ``solve_ivp`` integrating each segment.
     """
     n, L = chain.n, chain.L
@@ -353,7 +353,8 @@ def _check_velocities(v0) -> np.ndarray:
     return v0
 
 
-def _options(options) -> SimultaneousOptions:
+def simultaneous_options(options) -> SimultaneousOptions:
+    """``options`` checked to be :class:`SimultaneousOptions` (None: the defaults)."""
     if options is None:
         return SimultaneousOptions()
     if not isinstance(options, SimultaneousOptions):
@@ -387,7 +388,7 @@ def simultaneous(
     ``model`` supplies the rebound criteria (:func:`cradle.physics.models.criteria_for`); ``p_gt``
     (Pa) is a scalar or one value per lane.
     """
-    opt = _options(options)
+    opt = simultaneous_options(options)
     v0 = _check_velocities(velocities)
     if masses is None:
         masses = (pair12.mass1, pair12.mass2, pair23.mass2)
@@ -447,7 +448,7 @@ def simultaneous_pair(
     The check against what is exact: it must reproduce the closed form of
     :func:`cradle.solvers.registry.solve_pair` (``solver='closed_form'``).
     """
-    opt = _options(options)
+    opt = simultaneous_options(options)
     v0 = _check_velocities(v0)
     chain = _Chain([pair], [criteria], (pair.mass1, pair.mass2))
     p_gt = criteria.p_gt if criteria.p_gt is not None else None

@@ -1,6 +1,6 @@
-"""The formal EHD solver (:mod:`cradle.solvers.ehd`) behind the common two-body interface.
+"""The formal EHD solver (:mod:`cradle.solvers.ehd.collision`) behind the common two-body interface.
 
-``solve_ehd_pair(pair, velocities, settings)`` returns a :class:`cradle.solvers.closed_form.TwoBodyResult`
+``solve_ehd_pair(pair, velocities, settings)`` returns a :class:`cradle.solvers.closed_form.solver.TwoBodyResult`
 so that model ``kd2006`` runs through ``cradle.collide`` and the workflow like any other model.
 EHD-specific results (minimum gap, peak pressure, maximum deformation, steps) travel in
 ``result.diagnostics``.
@@ -13,7 +13,7 @@ import numpy as np
 from cradle.errors import CradleInputError
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import STATUS_CODE, TwoBodyResult
-from cradle.solvers.ehd import EHDSettings, ehd_collision
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
 
 # EHD status strings onto the common status codes; anything unknown is a solver failure.
 _STATUS = {"ok": STATUS_CODE["ok"], "time_limit": STATUS_CODE["time_limit"]}
@@ -27,7 +27,7 @@ def solve_ehd_pair(pair: Pair, criteria, velocities, settings: EHDSettings | Non
     if v0.size and not np.all(np.isfinite(v0) & (v0 > 0)):
         raise CradleInputError("velocity", f"relative approach speeds must be positive and finite, got {v0}")
     if settings is not None and not isinstance(settings, EHDSettings):
-        raise CradleInputError("options", f"the ehd solver takes cradle.solvers.ehd.EHDSettings, not {type(settings).__name__}")
+        raise CradleInputError("options", f"the ehd solver takes cradle.solvers.ehd.collision.EHDSettings, not {type(settings).__name__}")
     if collision is None:
         def collision(v, p, s):
             return ehd_collision(v, p.reduced_mass, p.reduced_radius, p.viscosity, p.theta, p.film.x0, s)

@@ -1,5 +1,5 @@
 """What happens at an event of the simultaneous three-body model, compiled (the model:
-:mod:`cradle.solvers.simultaneous`).
+:mod:`cradle.solvers.simultaneous.model`).
 
 The event logic, shared by both integration engines: rebounds with e_d and sustained contact
 below the Zeno threshold (:func:`resolve`: sequential impulses until no film meets its
@@ -7,7 +7,7 @@ criterion, then contact release while a held film would pull), running maxima of
 speed, the armed event functions of a segment (:func:`segment_setup`), what the event that
 ended a segment does (:func:`segment_end`) and when a run ends (:func:`segment_ready`: every
 film separated or decayed or held, the event cap, the time limit). :func:`run_lane` is a whole
-run on the compiled Radau engine; :func:`cradle.solvers.simultaneous._scipy_lane` is the same
+run on the compiled Radau engine; :func:`cradle.solvers.simultaneous.model._scipy_lane` is the same
 loop with ``solve_ivp`` integrating each segment.
 """
 
@@ -17,9 +17,12 @@ import math
 
 import numpy as np
 
-from cradle.solvers import simultaneous_equations as _eq
-from cradle.solvers import simultaneous_integrator as _integrator
-from cradle.solvers.simultaneous_equations import (
+from cradle.solvers.compiled import linalg as _shared_linalg
+from cradle.solvers.compiled import roots as _shared_roots
+from cradle.solvers.compiled.cache import cache_with_dependencies
+from cradle.solvers.simultaneous import equations as _eq
+from cradle.solvers.simultaneous import integrator as _integrator
+from cradle.solvers.simultaneous.equations import (
     COL_GT_ON,
     COL_XR_MODE,
     SETTLE_TOL,
@@ -32,7 +35,6 @@ from cradle.solvers.simultaneous_equations import (
     SLOTS_PER_FILM,
     XR_INITIAL,
     XR_INSTANTANEOUS,
-    cache_with_dependencies,
     contact_force,
     contact_matrices,
     crit_gap,
@@ -40,17 +42,17 @@ from cradle.solvers.simultaneous_equations import (
     relative_energy,
     settled_margin,
 )
-from cradle.solvers.simultaneous_integrator import SEG_FAILED, SEG_T_BOUND, radau_segment
+from cradle.solvers.simultaneous.integrator import SEG_FAILED, SEG_T_BOUND, radau_segment
 
-cache_with_dependencies(__file__, _eq.__file__, _integrator.__file__)
+cache_with_dependencies(__file__, _eq.__file__, _integrator.__file__, _shared_linalg.__file__, _shared_roots.__file__)
 
 
 # ------------------------------------------------------------------------------ the lane driver
 # The event logic of the simultaneous model, compiled, shared by both engines: what happens at
 # an event (rebound with e_d, sustained contact below the Zeno threshold, impulse cascades,
-# running maxima, contact release) and when a run ends. See cradle.simultaneous for the model.
+# running maxima, contact release) and when a run ends. See cradle.solvers.simultaneous.model for the model.
 
-#: Status codes (as cradle.twobody.STATUS_CODE).
+#: Status codes (as cradle.solvers.base.STATUS_CODE).
 STATUS_OK, STATUS_TIME_LIMIT, STATUS_SOLVER_FAILED, STATUS_NOT_CONVERGED = 0, 1, 2, 3
 #: Integer state of a lane.
 I_EVENTS, I_NFEV, I_STATUS, I_CAPPED, I_END, I_FAIL = 0, 1, 2, 3, 4, 5

@@ -1,6 +1,6 @@
 """A compiled time integrator of the two-body collision: Dormand-Prince 5(4) with event location.
 
-The same problem as the ``ode`` solver of :mod:`cradle.solvers.ode` (eqs 2-3 with the lubrication
+The same problem as the ``ode`` solver of :mod:`cradle.solvers.ode.solver` (eqs 2-3 with the lubrication
 force of eq 4, dimensionless: gap X in x0, speed V in v0, time T in x0/v0):
 
     dX/dT = -V,    dV/dT = -(1/St) V (1 - X x0/x_max)^2 / X,
@@ -10,7 +10,7 @@ active rebound gap (x_gt of eq 11 at the instantaneous speed, x_r, x_b) is reach
 (rebound) or when V falls below ``v_threshold`` (agglomeration: V never reaches 0 in finite
 time); the rebound from (X_reb, -e_d V_reb) ends at X = x_f / x0 (separation) or when the
 outward speed falls below ``v_threshold`` (agglomeration on the rebound); each phase stops at
-``t_max`` with status ``time_limit``. Method name in :class:`cradle.solvers.ode.ODEOptions`: ``DOPRI5``.
+``t_max`` with status ``time_limit``. Method name in :class:`cradle.solvers.ode.solver.ODEOptions`: ``DOPRI5``.
 
 Numerics: the explicit Runge-Kutta pair of Dormand & Prince (1980) with the coefficients,
 error norm (RMS of err / (atol + rtol max(|y|, |y_new|))), step-size controller (safety 0.9,
@@ -31,8 +31,8 @@ from cradle.physics import constants as _constants
 from cradle.physics.constants import P_ATM
 from cradle.solvers import base as _base
 from cradle.solvers.base import CRITERION_CODE, STATUS_CODE
-from cradle.solvers.closed_form_kernel import lane_p_gt
-from cradle.solvers.compiled_cache import cache_with_dependencies
+from cradle.solvers.closed_form.kernel import lane_p_gt
+from cradle.solvers.compiled.cache import cache_with_dependencies
 
 # cached in a folder named after the sources (shared by every checkout), keyed also on the files whose
 # globals are compiled in as constants; before the decorators run

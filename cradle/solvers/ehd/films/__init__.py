@@ -2,7 +2,7 @@
 
 One or more lubricated contacts ("films") between rigid-body masses, each film a method-of-lines
 discretisation of the axisymmetric Reynolds equation coupled to the half-space deflection, in
-the scaled variables of :mod:`cradle.ehd` (docs/ehd.md): per film f the state is
+the scaled variables of :mod:`cradle.solvers.ehd.collision` (docs/ehd.md): per film f the state is
 Z_f = (Phi - H0)/eps_f on the n radial nodes and the gap X_f; after the films come the body
 speeds V_b. Film f approaches at V_f = sum_b A[f, b] V_b, and body b feels
 dV_b/dT = -sum_f C[b, f] F_f with F_f = int P R dR of film f. Each film runs on its own clock
@@ -25,16 +25,18 @@ Modules, one idea each: ``layout`` (the system's buffers and their accessors), `
 loops), ``viscosity`` (reduced pressure), ``film`` (complementarity pressure and one film's
 fields), ``equations`` (right-hand side and Jacobian), ``events`` (diagnostics and event
 functions), ``bdf`` (the integrator). Their compiled functions call each other, so the package
-is one kernel group of :mod:`cradle.solvers.compiled_cache`: an edit to any of its files
+is one kernel group of :mod:`cradle.solvers.compiled.cache`: an edit to any of its files
 refreshes numba's disk cache of all of them.
 """
 
-from cradle.solvers.compiled_cache import package_group
+from cradle.solvers.compiled import linalg as _shared_linalg
+from cradle.solvers.compiled import roots as _shared_roots
+from cradle.solvers.compiled.cache import package_group
 
 # before the modules below are imported: their decorators choose the cache locator
-KERNEL_FILES = package_group(__file__)
+KERNEL_FILES = package_group(__file__, depends_on=(_shared_linalg.__file__, _shared_roots.__file__))
 
-from cradle.solvers.ehd_films.bdf import (
+from cradle.solvers.ehd.films.bdf import (
     EPS,
     MAX_FACTOR,
     MAX_ORDER,
@@ -48,21 +50,21 @@ from cradle.solvers.ehd_films.bdf import (
     ST_SMALL_STEP,
     bdf_integrate,
 )
-from cradle.solvers.ehd_films.equations import (
+from cradle.solvers.ehd.films.equations import (
     jac_into,
     rhs_into,
 )
-from cradle.solvers.ehd_films.events import (
+from cradle.solvers.ehd.films.events import (
     event_value,
     film_measures,
 )
-from cradle.solvers.ehd_films.film import (
+from cradle.solvers.ehd.films.film import (
     film_rw,
     film_speed,
     film_state,
     rigid_force,
 )
-from cradle.solvers.ehd_films.layout import (
+from cradle.solvers.ehd.films.layout import (
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
@@ -120,18 +122,17 @@ from cradle.solvers.ehd_films.layout import (
     make_system,
     modes,
 )
-from cradle.solvers.ehd_films.linalg import (
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
+from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
     dot,
     inverse,
-    lu_factor,
-    lu_solve,
     matmat,
     matvec,
     vecmat,
 )
-from cradle.solvers.ehd_films.viscosity import (
+from cradle.solvers.ehd.films.viscosity import (
     reduced_pressure,
 )
 

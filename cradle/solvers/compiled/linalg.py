@@ -1,0 +1,81 @@
+"""Small dense LU factorisation with partial pivoting, compiled (plain loops compile far faster
+than np.linalg / LAPACK inside numba and beat them on matrices of a few dozen rows).
+
+One implementation for every compiled integrator: the Newton iterations of the EHD films' BDF
+(:mod:`cradle.solvers.ehd.films.bdf`, real matrices) and of the simultaneous model's Radau IIA
+(:mod:`cradle.solvers.simultaneous.integrator`, a real and a complex matrix), and the contact
+matrices of the simultaneous model. Arithmetic as LAPACK's getrf/getrs: the pivot is the entry
+of largest |re| + |im| (izamax; for real matrices the largest |a|), row swaps recorded in ``piv``.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from cradle.solvers.compiled.cache import cache_as_group
+
+# cached in a folder named after this file's contents, before the decorators run; the modules
+# that call these functions put this file in their own cache stamp
+cache_as_group([__file__])
+
+#: IEEE arithmetic (x/0 gives inf, as numpy) instead of Python's ZeroDivisionError checks: a
+#: singular matrix shows up as non-finite values the callers already report
+kernel = njit(cache=True, error_model="numpy")
+
+
+@kernel
+def lu_factor(A, piv):
+    """In-place LU with partial pivoting of a small square matrix (real or complex); ``piv``: row swaps."""
+    m = A.shape[0]
+    for c in range(m):
+        p = c
+        best = abs(A[c, c].real) + abs(A[c, c].imag)
+        for r in range(c + 1, m):
+            a = abs(A[r, c].real) + abs(A[r, c].imag)
+            if a > best:
+                best, p = a, r
+        piv[c] = p
+        if p != c:
+            for q in range(m):
+                tmp = A[c, q]
+                A[c, q] = A[p, q]
+                A[p, q] = tmp
+        d = A[c, c]
+        if d == 0:
+            continue
+        for r in range(c + 1, m):
+            A[r, c] = A[r, c] / d
+            l = A[r, c]
+            if l != 0:
+                for q in range(c + 1, m):
+                    A[r, q] -= l * A[c, q]
+
+
+@kernel
+def lu_solve_into(LU, piv, b):
+    """Solve LU x = b in place (``b`` overwritten with x), with the factors of :func:`lu_factor`."""
+    m = LU.shape[0]
+    for c in range(m):
+        p = piv[c]
+        if p != c:
+            tmp = b[c]
+            b[c] = b[p]
+            b[p] = tmp
+    for r in range(m):
+        acc = b[r]
+        for q in range(r):
+            acc -= LU[r, q] * b[q]
+        b[r] = acc
+    for r in range(m - 1, -1, -1):
+        acc = b[r]
+        for q in range(r + 1, m):
+            acc -= LU[r, q] * b[q]
+        b[r] = acc / LU[r, r]
+
+
+@kernel
+def lu_solve(LU, piv, b):
+    """x with LU x = b (``b`` left unchanged)."""
+    x = b.copy()
+    lu_solve_into(LU, piv, x)
+    return x

@@ -1,0 +1,1 @@
+"""The simultaneous three-body model: both films integrated at once (:mod:`.model`), its compiled film equations (:mod:`.equations`), Radau IIA integrator (:mod:`.integrator`) and event logic (:mod:`.events`)."""
