@@ -7,7 +7,7 @@ last collision ended in agglomeration; its bodies then move together until a nei
 collision drives them into each other again (they can never be pulled apart: a body slows only
 by hitting its right neighbour and speeds up only by being hit from the left), which starts a
 fresh collision of that contact, as in the paper's three-body series. The bookkeeping and the
-exact cascade shortcut are :mod:`cradle.solvers.chain_kernel`; the closed form runs the whole
+exact cascade shortcut are :mod:`cradle.solvers.closed_form.chain_kernel`; the closed form runs the whole
 series of each lane compiled, other two-body solvers one pair collision per call
 (:func:`chain_by_pairs`).
 
@@ -28,7 +28,7 @@ from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES
 from cradle.solvers.base import STATUS_CODE
-from cradle.solvers.chain_kernel import (
+from cradle.solvers.closed_form.chain_kernel import (
     I_CAPPED,
     I_NCOLL,
     I_SHORTCUT,
@@ -102,7 +102,7 @@ class ChainResult:
 def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
                    options) -> dict[str, np.ndarray]:
     """The chain series with any two-body solver: one pair collision per call, lane by lane,
-    with the bookkeeping of :mod:`cradle.solvers.chain_kernel`. Per-lane arrays by name and
+    with the bookkeeping of :mod:`cradle.solvers.closed_form.chain_kernel`. Per-lane arrays by name and
     ``messages`` (the solver's notes on collisions that did not end ok)."""
     m = np.asarray(masses, dtype=float)
     n, nc = v0.size, m.size - 1

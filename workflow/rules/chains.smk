@@ -39,7 +39,7 @@ if CHAIN_CFG is not None:
 
     rule chain_study:
         input:
-            kernels("closed_form"),
+            kernels("chains"),
         output:
             f"{CHAIN_DIR}/{{which}}.nc",
         log:
