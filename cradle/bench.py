@@ -87,6 +87,7 @@ import numpy as np
 from cradle._version import __version__
 from cradle.analysis.regime import available_cores, regime_map, trace_critical_stokes
 from cradle.analysis.simultaneous import REFERENCE_OPTIONS
+from cradle.bench_chains import chain_figures
 from cradle.analysis.workprecision import (
     WorkPrecisionSpec,
     best_ode,
@@ -218,6 +219,7 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
     # --- simultaneous three-body model
     _simultaneous_figures(lib, quick, emit, out)
     _compiled_figures(lib, quick, emit, out)
+    chain_figures(quick, emit, out)  # the series model on chains (cradle.bench_chains)
     out(f"# load average at end {_load()}")
     return figures
 
