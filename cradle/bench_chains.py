@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
+from cradle.analysis.regime import available_cores
 from cradle.io.library import load_library
 from cradle.physics.chain import chain_of, uniform_chain
 from cradle.solvers.chain_series import chain_series
-from cradle.analysis.regime import available_cores
 
 #: The chain of the figure: chrome-steel spheres with hmu_cs_tk's films.
 BASE_CASE = "hmu_cs_tk"

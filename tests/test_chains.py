@@ -254,8 +254,8 @@ def _build(chain):
 
     from cradle.io.library import DEFAULT_DATA_DIR
 
-    mats = yaml.safe_load(open(DEFAULT_DATA_DIR / "materials.yaml"))
-    oils = yaml.safe_load(open(DEFAULT_DATA_DIR / "oils.yaml"))
+    mats = yaml.safe_load((DEFAULT_DATA_DIR / "materials.yaml").read_text(encoding="utf-8"))
+    oils = yaml.safe_load((DEFAULT_DATA_DIR / "oils.yaml").read_text(encoding="utf-8"))
     return build_library(mats, oils, {"chains": {"c": chain}}).case("c")
 
 

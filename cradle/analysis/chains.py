@@ -87,4 +87,4 @@ def chain_sequence(case: ChainCase, model: Model | str = "current", p_gt=P_GT_DE
             "sequence": [name(int(first[0]))] + [p for _, p in changes]}
 
 
-__all__ = ["chain_critical_stokes", "chain_sequence", "chain_evaluator", "contact_separated", "reference_contact"]
+__all__ = ["chain_critical_stokes", "chain_evaluator", "chain_sequence", "contact_separated", "reference_contact"]

@@ -116,4 +116,4 @@ def check_config(section: Any, library=None) -> dict:
     return cfg
 
 
-__all__ = ["check_config", "CONFIG_DEFAULTS", "STUDIES"]
+__all__ = ["CONFIG_DEFAULTS", "STUDIES", "check_config"]

@@ -12,7 +12,7 @@ the reason in a flag variable.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import xarray as xr
@@ -235,4 +235,4 @@ def chain_study_dataset(which: str, cfg: dict, library) -> xr.Dataset:
     raise ValueError(f"unknown chain study {which!r}")
 
 
-__all__ = ["cradle_dataset", "pairs_dataset", "striker_dataset", "chain_study_dataset", "SEARCHED"]
+__all__ = ["SEARCHED", "chain_study_dataset", "cradle_dataset", "pairs_dataset", "striker_dataset"]

@@ -20,8 +20,9 @@ one of them gives the same pairs as :func:`cradle.physics.models.build_pairs`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from cradle.errors import CradleInputError
 from cradle.physics.lubrication import excess_thickness, reduced, theta_pair
@@ -205,7 +206,7 @@ class ChainCase:
 
     @classmethod
     def from_config(cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material],
-                    oils: Mapping[str, Oil]) -> "ChainCase":
+                    oils: Mapping[str, Oil]) -> ChainCase:
         p = f"cases.chains.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -376,5 +377,16 @@ def partition_label(labels: tuple[str, ...], agglomerated) -> str:
     return out
 
 
-__all__ = ["Body", "Contact", "ChainCase", "chain_of", "uniform_chain", "cradle_chain", "striker_chain", "partition_label", "bridge_radius",
-           "bridge_excess_thickness", "MAX_SPHERES"]
+__all__ = [
+    "MAX_SPHERES",
+    "Body",
+    "ChainCase",
+    "Contact",
+    "bridge_excess_thickness",
+    "bridge_radius",
+    "chain_of",
+    "cradle_chain",
+    "partition_label",
+    "striker_chain",
+    "uniform_chain",
+]

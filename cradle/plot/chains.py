@@ -124,4 +124,4 @@ def fig_striker_st_c(ds: xr.Dataset):
     return fig
 
 
-__all__ = ["fig_chain_st_c", "fig_chain_outcomes", "fig_wall_vs_sphere", "fig_striker_st_c"]
+__all__ = ["fig_chain_outcomes", "fig_chain_st_c", "fig_striker_st_c", "fig_wall_vs_sphere"]

@@ -164,5 +164,12 @@ def beyond_the_paper(cradle: xr.Dataset | None, wall: xr.Dataset | None, striker
     return "\n\n".join(out) + "\n" if out else "Not decided: this configuration has no `chains:` section.\n"
 
 
-__all__ = ["chain_summary", "chain_rows", "cradle_table_markdown", "wall_table_markdown", "striker_table_markdown",
-           "beyond_the_paper", "last_ball_verdict"]
+__all__ = [
+    "beyond_the_paper",
+    "chain_rows",
+    "chain_summary",
+    "cradle_table_markdown",
+    "last_ball_verdict",
+    "striker_table_markdown",
+    "wall_table_markdown",
+]

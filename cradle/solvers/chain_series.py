@@ -232,4 +232,4 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
                        solver=solver, model=model.name, messages=messages)
 
 
-__all__ = ["ChainResult", "chain_series", "chain_by_pairs", "chain_compiled", "THREE_BODY_PARTITIONS"]
+__all__ = ["THREE_BODY_PARTITIONS", "ChainResult", "chain_by_pairs", "chain_compiled", "chain_series"]

@@ -202,8 +202,7 @@ def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut,
         reb[k] += rebounded
         apply_collision(k, rel, sep, a, m, wall_last, vel, agg, known, ist)
     for c in range(nc):
-        if first[c] < 0:
-            first[c] = 0
+        first[c] = max(first[c], 0)
     return status, nfev, ist[I_NCOLL], ist[I_CAPPED] != 0, ist[I_SHORTCUT] != 0
 
 
@@ -275,4 +274,4 @@ def chain_lanes(pairs, criteria, v0: np.ndarray, masses, wall_last: bool, p_gt, 
     return out
 
 
-__all__ = ["chain_lanes", "contact_parameters", "next_contact", "apply_collision", "start_lane", "N_ISTATE"]
+__all__ = ["N_ISTATE", "apply_collision", "chain_lanes", "contact_parameters", "next_contact", "start_lane"]
