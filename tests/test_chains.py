@@ -295,6 +295,27 @@ def test_unequal_materials_with_e_d_given_and_a_wall_are_accepted():
 def test_models_without_a_chain_solver_are_refused():
     with pytest.raises(CradleInputError, match="no series model on chains"):
         cradle.collide(LIB.case("cradle5_hmu_cs_tk"), "simultaneous", [1.0])
+    with pytest.raises(CradleInputError, match="chains of one contact only"):
+        cradle.collide(LIB.case("chain_hmu_cs_tk"), "kd2006", [1.0])
+
+
+@pytest.mark.parametrize("model", ["kd2006", "ehd-pv"])
+def test_formal_ehd_on_a_two_sphere_chain_is_the_two_body_model(model):
+    v = [2.0]
+    a = cradle.collide(LIB.case("tb_hmu_ss"), model, v)
+    b = cradle.collide(chain_of(LIB.case("tb_hmu_ss")), model, v)
+    assert b.e_w[0, 0] == pytest.approx(a.e_w[0], rel=1e-14) and b.agglomerated[0, 0] == a.agglomerated[0]
+
+
+def test_formal_ehd_wall_is_the_limit_of_a_large_heavy_sphere():
+    v = [2.0]
+    wall = cradle.collide(_wall_case(None), "kd2006", v)
+    big = cradle.collide(_wall_case(1e4), "kd2006", v)
+    pair = cradle.collide(chain_of(LIB.case("tb_hmu_ss")), "kd2006", v)
+    assert wall.valid.all() and 0 < wall.e_w[0, 0] < 1
+    assert abs(big.e_w[0, 0] - wall.e_w[0, 0]) < 1e-3
+    assert abs(pair.e_w[0, 0] - wall.e_w[0, 0]) > 1e-2  # the wall is not the two-sphere collision
+    assert wall.stokes[0, 0] == pytest.approx(0.5 * pair.stokes[0, 0], rel=1e-14)
 
 
 # ----------------------------------------------------------------------------- CLI

@@ -112,8 +112,17 @@ def fig_striker_st_c(ds: xr.Dataset):
             ax.plot(r, ds["st_c_chain"].values[:, c], "x:", color=_CONTACT_COLORS[c],
                     label=f"St_c,{lab} as the St of contact 1-2")
     ax.set_xscale("log", base=2)
-    ax.set_xticks(r)
-    ax.set_xticklabels([f"{x:g}" for x in r])
+    ax.set_yscale("log")
+    ticks = [r[0]]
+    for x in r[1:]:  # label the ratios that do not crowd the previous label
+        if np.log2(x / ticks[-1]) > 0.2:
+            ticks.append(x)
+    if ticks[-1] != r[-1]:
+        ticks[-1] = r[-1]
+    ax.set_xticks(ticks)
+    ax.set_xticklabels([f"{x:g}" for x in ticks])
+    ax.xaxis.set_minor_locator(plt.FixedLocator(r))
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
     ax.set_xlabel("striker radius / target radius (dimensionless)")
     ax.set_ylabel("critical Stokes number St_c (dimensionless)")
     ax.grid(True, which="both", alpha=0.3)

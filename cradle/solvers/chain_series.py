@@ -153,6 +153,17 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
     return out
 
 
+def chain_single_contact(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
+                         options) -> dict[str, np.ndarray]:
+    """A two-body solver without a series model (formal EHD) on a chain of one contact: two
+    spheres of any sizes and materials, or a sphere on a wall (one pair collision per speed)."""
+    if len(pairs) != 1:
+        raise CradleInputError("case", f"solver {solver!r} runs on chains of one contact only (two spheres or a "
+                               f"sphere on a wall), not on {len(pairs) + 1} bodies: it has no series model")
+    return chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
+                          options)
+
+
 def _with_p_gt(crit, p):
     return replace(crit, p_gt=float(p))
 
@@ -232,4 +243,5 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
                        solver=solver, model=model.name, messages=messages)
 
 
-__all__ = ["THREE_BODY_PARTITIONS", "ChainResult", "chain_by_pairs", "chain_compiled", "chain_series"]
+__all__ = ["THREE_BODY_PARTITIONS", "ChainResult", "chain_by_pairs", "chain_compiled", "chain_series",
+           "chain_single_contact"]

@@ -78,6 +78,7 @@ SOLVERS: dict[str, SolverEntry] = {
     "ehd": SolverEntry(
         "ehd", "formal elastohydrodynamics: Reynolds equation coupled to half-space deformation (two bodies)",
         two_body="cradle.solvers.ehd.adapter:solve_ehd_pair",
+        chain="cradle.solvers.chain_series:chain_single_contact",
     ),
     "simultaneous": SolverEntry(
         "simultaneous", "both films of a three-body collision integrated at once, per-film events",
@@ -89,6 +90,7 @@ SOLVERS: dict[str, SolverEntry] = {
         "simultaneous with both films resolved",
         two_body="cradle.solvers.ehd.piezoviscous:solve_ehd_pv_pair",
         three_body="cradle.solvers.ehd.piezoviscous:three_body",
+        chain="cradle.solvers.chain_series:chain_single_contact",
     ),
 }
 
