@@ -316,7 +316,7 @@ def pair_of_case(raw: dict, case: str, which: str) -> tuple[PairProps, tuple[flo
 
 
 def _print_pins() -> None:
-    """Print the numbers that tests/test_pinned_numbers.py pins (full precision)."""
+    """Print the numbers that tests/physics/test_pinned_numbers.py pins (full precision)."""
     raw = load()
     for case in ("hmu_cs_tk", "lmu_cs_tn"):
         p, (_, _, xm) = pair_of_case(raw, case, "12")

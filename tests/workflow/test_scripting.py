@@ -19,7 +19,7 @@ from cradle.io.library import DEFAULT_DATA_DIR
 from cradle.io.provenance import digest, is_digest
 from cradle.scripting import job_library, mock_snakemake, run
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 class Params(SimpleNamespace):

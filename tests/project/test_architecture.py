@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = Path(__file__).resolve().parents[1] / "cradle"
+PACKAGE = Path(__file__).resolve().parents[2] / "cradle"
 LAYERS = ("physics", "solvers", "analysis", "io", "config", "report", "plot")
 
 

@@ -37,7 +37,7 @@ from cradle.io.provenance import PROVENANCE_ATTRS, job_provenance
 pytest.importorskip("compliance_checker")
 cf_units = pytest.importorskip("cf_units")
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
 from cf_check import check  # noqa: E402
 

@@ -4,7 +4,7 @@ files and judges each line against its target; a missing file is named with its 
 import importlib.util
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 _spec = importlib.util.spec_from_file_location("gen_results", ROOT / "docs" / "gen_results.py")
 gen = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(gen)

@@ -34,6 +34,7 @@ def built(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_parts_computed_with_other_physics_are_rebuilt(built):
     root = built
     write_config(root, EDITED)
@@ -50,6 +51,7 @@ def test_parts_computed_with_other_physics_are_rebuilt(built):
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_truncated_part_is_named_and_rebuilt_and_the_table_goes_with_its_dataset(built):
     root = built
     (part,) = part_files(root, "t")

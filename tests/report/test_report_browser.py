@@ -24,7 +24,7 @@ import yaml
 
 pytestmark = pytest.mark.slow
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 # As the workplace's probe starts it: no sandbox as root, and no background connections
 # (the machine has no network beyond the package registries).

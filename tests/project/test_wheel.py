@@ -26,7 +26,7 @@ import cradle
 
 pytestmark = pytest.mark.slow
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 DATA_FILES = ("materials.yaml", "oils.yaml", "cases.yaml")
 
 

@@ -198,7 +198,7 @@ def test_a_sweep_job_logs_progress_to_its_rule_log_and_not_to_the_terminal(tmp_p
     lines with done/total, rate and time left in the rule log, nothing on stdout/stderr."""
     import json
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "workflow" / "scripts"))
     try:
         import sweep
     finally:

@@ -82,6 +82,7 @@ def _open(path):
         return ds.load()
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_three_body_dataset_equals_direct_cradle_calls(built):
     root, _ = built
     ds = _open(root / "results/tiny.nc")
@@ -118,6 +119,7 @@ def test_three_body_dataset_equals_direct_cradle_calls(built):
     assert len(np.unique(ds["outcome"].values)) >= 2
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_two_body_dataset_equals_direct_cradle_calls(built):
     root, _ = built
     ds = _open(root / "results/tb.nc")
@@ -135,6 +137,7 @@ def test_two_body_dataset_equals_direct_cradle_calls(built):
     assert set(np.unique(ds["outcome"].values)) == {0, 1}
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_new_case_oil_and_material_from_config_alone(built):
     root, _ = built
     ds = _open(root / "results/newcase.nc")
@@ -158,6 +161,7 @@ def test_new_case_oil_and_material_from_config_alone(built):
     assert not np.array_equal(ds["e_w23"].isel(x_f23=0).values, ds["e_w23"].isel(x_f23=2).values)
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_datasets_are_cf_labelled(built):
     root, _ = built
     for study in ("tiny", "tb", "newcase"):
@@ -180,6 +184,7 @@ def test_datasets_are_cf_labelled(built):
     assert ds["e_w12"].dims == ("case", "model", "p_gt", "velocity")
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_results_open_with_plain_xarray_without_cradle(built):
     root, _ = built
     code = (
@@ -194,6 +199,7 @@ def test_results_open_with_plain_xarray_without_cradle(built):
     assert out.stdout.startswith("int8 hmu_cs_tk")
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_table2_columns_and_critical_stokes(built):
     root, _ = built
     with open(root / "results/tiny.csv", newline="") as fh:
@@ -240,6 +246,7 @@ def test_table2_columns_and_critical_stokes(built):
     assert "Rows with flagged lanes: 0 of 12." in md
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_logs_and_benchmarks_exist(built):
     root, out = built
     logs = sorted((root / "results/logs/tiny").rglob("*.log"))
@@ -263,6 +270,7 @@ def _jobs_by_study(output):
     return jobs, {w["study"] for r, w, _ in jobs if "study" in w}
 
 
+@pytest.mark.slow  # a real snakemake run (the module fixture)
 def test_dry_run_after_editing_one_study_lists_only_its_jobs(built, tmp_path):
     root, _ = built
     copy = tmp_path / "w"
