@@ -15,7 +15,11 @@
 #              DEFAULT_TARGETS.append("results/figures/fig5.png")   # so other configs still parse
 #      STUDIES (cradle.config.study.Studies), RESULTS ("results") and DEFAULT_TARGETS come from
 #      common.smk; a study's dataset is STUDIES["name"].dataset_path(RESULTS), and the
-#      aggregate rule builds it on demand.
+#      aggregate rule builds it on demand;
+#   3. every global more than one file reads, and every function, goes into common.smk (rules
+#      files hold rules; `snakemake --lint` checks it); every rule gets a log, a benchmark and
+#      resources (mem_mb, runtime); a job that reads the data library takes LIBRARY_DIGEST as its
+#      `library` param and, where its output is a NetCDF file, `library_stale_inputs` as an input.
 # `rule all` comes after the includes, so it sees every registration.
 
 from snakemake.utils import min_version
@@ -36,7 +40,9 @@ include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/uncertainty.smk"
 include: "workflow/rules/simultaneous.smk"
-include: "workflow/rules/benchmarks.smk"
+include: "workflow/rules/work_precision.smk"
+include: "workflow/rules/regime_maps.smk"
+include: "workflow/rules/bench.smk"
 include: "workflow/rules/table2_extended.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/piezoviscous.smk"

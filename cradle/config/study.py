@@ -85,7 +85,7 @@ ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
 SPACINGS = ("log", "linear")
 
 #: Names that become file names and wildcard values.
-_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
+_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")  # whole names only: always fullmatch (a `$` would pass "nl\n")
 
 
 # --------------------------------------------------------------------------- value helpers
@@ -533,7 +533,7 @@ def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studi
 
 def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: Mapping[str, float]) -> Study:
     p = f"studies.{name}"
-    if not _NAME_RE.match(name):
+    if not _NAME_RE.fullmatch(name):
         raise CradleInputError(p, "a study name may hold letters, digits, '_', '.', '-' only (it names files)")
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -549,7 +549,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
             raise CradleInputError(
                 f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}"
             )
-        if not _NAME_RE.match(c):
+        if not _NAME_RE.fullmatch(c):
             raise CradleInputError(f"{p}.cases[{i}]", f"case name {c!r} cannot name a file")
         kinds.add(library.cases[c].kind)
     if len(kinds) > 1:

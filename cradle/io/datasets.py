@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -260,7 +261,7 @@ DIGEST_ATTR = "cradle_job_digest"
 
 
 class PartError(ValueError):
-    """A part file that cannot go into its study: unreadable, or computed from another spec."""
+    """A part or result file that cannot stand for its job: unreadable, or computed from another spec."""
 
     def __init__(self, path: str, reason: str):
         self.path = path
@@ -288,6 +289,60 @@ def check_part(path: str | os.PathLike, digest: str) -> None:
     if found != digest:
         raise PartError(str(path), f"was computed from another spec (digest {found[:12]}..., the study's job "
                         f"now has {digest[:12]}...): stale physics or grid")
+
+
+def recorded_digest(path: str | os.PathLike, key: str = "spec_digest") -> str | None:
+    """The digest ``key`` (``spec_digest`` or ``data_digest``) a result file records (a NetCDF
+    global attribute, or the key of a JSON object); None when the file cannot be read or records
+    none. Reads the header only."""
+    import netCDF4
+
+    path = os.fspath(path)
+    try:
+        if path.endswith(".json"):
+            with open(path, encoding="utf-8") as fh:
+                found = json.load(fh).get(key)
+        else:
+            with netCDF4.Dataset(path, "r") as nc:
+                found = nc.getncattr(key) if key in nc.ncattrs() else None
+    except (OSError, RuntimeError, ValueError, AttributeError):
+        return None
+    return str(found) if found is not None else None
+
+
+def check_result(path: str | os.PathLike, expected: str, key: str = "spec_digest") -> None:
+    """Raise :class:`PartError` unless the result file at ``path`` reads and records ``expected``
+    (``sha256:<hex>``, :func:`cradle.io.provenance.digest` of the spec, or of the data library,
+    it must be computed from) as ``key``."""
+    found = recorded_digest(path, key)
+    if found is None:
+        raise PartError(str(path), f"cannot be read as a result (truncated or corrupt, or no {key} recorded)")
+    if found != expected:
+        what = "data" if key == "data_digest" else "spec"
+        raise PartError(str(path), f"was computed from another {what} ({key} {found[7:19]}..., the job now has "
+                        f"{expected[7:19]}...): stale physics, data or grid")
+
+
+def scratch_prefix(study: str) -> str:
+    """The name prefix of a one-job study's scratch folder (``tempfile.mkdtemp(prefix=...)``)."""
+    return f".{study}-parts-"
+
+
+#: What ``tempfile.mkdtemp`` appends to a prefix: 8 characters of its alphabet (letters, digits, _).
+_MKDTEMP_SUFFIX = "[a-z0-9_]{8}"
+
+
+def stale_scratch_folders(folder: str | os.PathLike, study: str) -> list[str]:
+    """The scratch folders of ``study``'s earlier one-job runs in ``folder``, matched exactly
+    (prefix and mkdtemp suffix), never by a prefix glob: the scratch folder of a study whose
+    name starts with this one's (``tb`` and ``tb-parts-x``) is not this study's."""
+    pattern = re.compile(re.escape(scratch_prefix(study)) + _MKDTEMP_SUFFIX)
+    try:
+        names = sorted(os.listdir(folder))
+    except FileNotFoundError:
+        return []
+    return [os.path.join(folder, n) for n in names
+            if pattern.fullmatch(n) and os.path.isdir(os.path.join(folder, n))]
 
 
 def merge_parts(
@@ -511,7 +566,7 @@ def cases_of(ds: xr.Dataset) -> dict:
 
 
 __all__ = [
-    "PartError", "check_part", "part_digest", "DIGEST_ATTR",
+    "PartError", "check_part", "check_result", "scratch_prefix", "stale_scratch_folders", "part_digest", "recorded_digest", "DIGEST_ATTR",
     "build_dataset", "merge_parts", "write_dataset", "write_text", "open_dataset", "load_study", "flag_summary",
     "study_spec_of", "cases_of", "THREE_BODY_FIELDS", "TWO_BODY_FIELDS", "add_grid_error", "add_grid_error_files",
     "grid_error_of", "GRID_ERROR_ATTR",

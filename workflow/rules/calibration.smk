@@ -13,7 +13,8 @@ if CFG.calibration is not None:
 
     rule calibration_study:
         input:
-            kernels("closed_form"),
+            kernels=kernels("closed_form"),
+            stale=library_stale_inputs(f"{RESULTS}/calibration.nc"),
         output:
             nc=f"{RESULTS}/calibration.nc",
             md=f"{RESULTS}/calibration.md",

@@ -2,21 +2,17 @@
 # the reproduction report and the captions of `snakemake --report`. Physics lives in
 # cradle.analysis.boundaries / cradle.report.claims; drawing in cradle.plot.figures; the scripts only adapt.
 #
-# Everything is driven by the `figures:` section of config/config.yaml, validated here at
-# parse time (before any job) by cradle.plot.figures.check_figure_config.
+# Everything is driven by the `figures:` section of config/config.yaml, validated at parse
+# time (before any job) with the rest of the config (cradle.config.validate).
 
-FIGURES = f"{RESULTS}/figures"
-FIG_DATA = f"{FIGURES}/data"
-FIG_NAMES = ["fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12"]
+FIG_NAMES = list(FIGURE_SETTINGS)
 # report labels; zero-padded because the report sorts labels as text
 FIG_TITLES = {f: f"Figure {f[3:]}" for f in FIG_NAMES}
-FIG_CFG = CFG.figures
 
 if FIG_CFG is not None:
 
-    # config slices as canonical JSON params: editing them re-runs exactly the figure jobs
-    _fig_library = lambda wildcards=None: LIBRARY_DIGEST  # noqa: E731
-    _fig_cfg = lambda wildcards=None: canonical_json(FIG_CFG)  # noqa: E731
+    # Each job's params are its own slice of the `figures:` section (common.smk, FIGURE_SETTINGS):
+    # editing one figure's settings re-runs that figure only.
     _study_nc = lambda name: STUDIES[name].dataset_path(RESULTS)  # noqa: E731
 
     FIG_INPUTS = {
@@ -33,7 +29,10 @@ if FIG_CFG is not None:
 
     rule figure_critical:
         input:
-            kernels("closed_form", "ehd"),
+            kernels=kernels("closed_form", "ehd"),
+            stale=library_stale_inputs(
+                f"{FIG_DATA}/critical.nc", f"{FIG_DATA}/critical_two_body.nc"
+            ),
         output:
             three_body=f"{FIG_DATA}/critical.nc",
             two_body=f"{FIG_DATA}/critical_two_body.nc",
@@ -46,8 +45,8 @@ if FIG_CFG is not None:
             mem_mb=1000,
             runtime=10,
         params:
-            library=_fig_library,
-            cfg=_fig_cfg,
+            library=LIBRARY_DIGEST,
+            critical=canonical_json(FIG_CFG["critical"]),
             three_body_cases=lambda w: canonical_json(
                 list(STUDIES[FIG_CFG["threebody_study"]].cases)
             ),
@@ -69,7 +68,8 @@ if FIG_CFG is not None:
 
     rule figure_boundaries:
         input:
-            kernels("closed_form"),
+            kernels=kernels("closed_form"),
+            stale=library_stale_inputs(f"{FIG_DATA}/{{fig}}_boundaries.nc"),
         output:
             f"{FIG_DATA}/{{fig}}_boundaries.nc",
         log:
@@ -83,14 +83,14 @@ if FIG_CFG is not None:
             mem_mb=1000,
             runtime=20,
         params:
-            library=_fig_library,
+            library=LIBRARY_DIGEST,
             fig_cfg=lambda w: canonical_json(FIG_CFG[w.fig]),
         script:
             "../scripts/fig_boundaries.py"
 
     rule figure:
         input:
-            lambda w: FIG_INPUTS[w.fig],
+            data=lambda w: FIG_INPUTS[w.fig],
         output:
             png=report(
                 f"{FIGURES}/{{fig}}.png",
@@ -111,8 +111,8 @@ if FIG_CFG is not None:
             mem_mb=1000,
             runtime=10,
         params:
-            library=_fig_library,
-            cfg=_fig_cfg,
+            library=LIBRARY_DIGEST,
+            cfg=figure_settings,
         script:
             "../scripts/fig_plot.py"
 
@@ -147,8 +147,8 @@ if FIG_CFG is not None:
             mem_mb=1000,
             runtime=10,
         params:
-            library=_fig_library,
-            cfg=_fig_cfg,
+            library=LIBRARY_DIGEST,
+            cfg=settings_slice(REPRODUCTION_SETTINGS),
         script:
             "../scripts/reproduction_report.py"
 

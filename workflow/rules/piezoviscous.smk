@@ -12,44 +12,17 @@
 # default run after this one keeps them; a default run without them leaves the group empty and
 # claim 13 undecided.
 
-import os
-
-PV_DIR = f"{RESULTS}/piezoviscous"
-PV_CFG = CFG.piezoviscous
-PV_NC = f"{RESULTS}/piezoviscous.nc"
-PV_TABLE = f"{PV_DIR}/table2_ehd_pv.csv"
-PV_CLAIM = f"{PV_DIR}/claim13.md"
 PV_FIGURES = [
     f"{PV_DIR}/{n}.png" for n in ("two_body_ew", "three_body_ew", "st_c_viscosity")
 ]
-SIM_TABLE = f"{RESULTS}/simultaneous/table2_simultaneous.csv"
-
-
-def piezoviscous_requested():
-    """Whether this run asked for the piezoviscous results (the named target or one of its files)."""
-    targets = getattr(getattr(workflow, "dag_settings", None), "targets", None) or ()
-    return any(
-        str(t) == "piezoviscous" or str(t).startswith(PV_DIR) or str(t) == PV_NC
-        for t in targets
-    )
-
-
-def piezoviscous_inputs(path):
-    """[path] when the piezoviscous results exist or are being built now, else [] (tables and the
-    report then leave the ehd-pv group empty and claim 13 undecided)."""
-    if PV_CFG is None:
-        return []
-    return [path] if (os.path.exists(path) or piezoviscous_requested()) else []
 
 
 if PV_CFG is not None:
-    _pv_settings = lambda w=None: canonical_json(
-        {k: v for k, v in PV_CFG.items()}
-    )  # noqa: E731
+    _pv_settings = canonical_json(dict(PV_CFG))
 
     rule piezoviscous_case:
         input:
-            kernels("closed_form", "ehd"),
+            kernels=kernels("closed_form", "ehd"),
         output:
             f"{PV_DIR}/cases/{{case}}.json",
         log:
@@ -63,14 +36,14 @@ if PV_CFG is not None:
             mem_mb=1500,
             runtime=20,
         params:
-            library=lambda w: LIBRARY_DIGEST,
+            library=LIBRARY_DIGEST,
             settings=_pv_settings,
         script:
             "../scripts/piezoviscous_case.py"
 
     rule piezoviscous_two_body:
         input:
-            kernels("closed_form", "ehd"),
+            kernels=kernels("closed_form", "ehd"),
         output:
             f"{PV_DIR}/two_body/{{case}}.json",
         log:
@@ -84,14 +57,14 @@ if PV_CFG is not None:
             mem_mb=1500,
             runtime=20,
         params:
-            library=lambda w: LIBRARY_DIGEST,
+            library=LIBRARY_DIGEST,
             settings=_pv_settings,
         script:
             "../scripts/piezoviscous_two_body.py"
 
     rule piezoviscous_three_body_ew:
         input:
-            kernels("closed_form", "ehd"),
+            kernels=kernels("closed_form", "ehd"),
         output:
             f"{PV_DIR}/three_body/{{case}}.json",
         log:
@@ -105,7 +78,7 @@ if PV_CFG is not None:
             mem_mb=1500,
             runtime=20,
         params:
-            library=lambda w: LIBRARY_DIGEST,
+            library=LIBRARY_DIGEST,
             settings=_pv_settings,
         script:
             "../scripts/piezoviscous_three_body_ew.py"
@@ -128,7 +101,12 @@ if PV_CFG is not None:
             claim=PV_CLAIM,
         log:
             f"{RESULTS}/logs/piezoviscous/collect.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/piezoviscous/collect.tsv"
         threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
         params:
             settings=_pv_settings,
         script:
@@ -149,7 +127,12 @@ if PV_CFG is not None:
             PV_FIGURES,
         log:
             f"{RESULTS}/logs/piezoviscous/figures.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/piezoviscous/figures.tsv"
         threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
         script:
             "../scripts/piezoviscous_figures.py"
 

@@ -5,8 +5,6 @@
 # copy here, under results/report/, which is what the report shows. Included last: it lists
 # the tables of the rules files above that are configured.
 
-REPORT_DIR = f"{RESULTS}/report"
-
 # name -> (source file, title of the HTML page, report category, caption, report label).
 # One label key ("name") for every report item: the report turns a second label with two
 # values into a toggle, which breaks a category of two items.
@@ -97,6 +95,9 @@ if REPORT_TABLES:
             f"{RESULTS}/benchmarks/report/tables.tsv"
         localrule: True
         threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
         params:
             titles=canonical_json(
                 {name: entry[1] for name, entry in REPORT_TABLES.items()}

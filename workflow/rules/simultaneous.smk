@@ -10,15 +10,12 @@
 # job), Table 2 with the simultaneous model (results/table2_simultaneous.md), the claim-12
 # entry of the reproduction report, the e_w figure and the integrator's work-precision chart.
 
-SIM_DIR = f"{RESULTS}/simultaneous"
-SIM_CFG = CFG.simultaneous
-
 if SIM_CFG is not None:
 
     # One job for every case: each case takes seconds, a job start about a second.
     rule simultaneous_compare:
         input:
-            kernels("closed_form", "simultaneous"),
+            kernels=kernels("closed_form", "simultaneous"),
         output:
             expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"]),
         log:
@@ -51,6 +48,9 @@ if SIM_CFG is not None:
             f"{RESULTS}/benchmarks/simultaneous/table.tsv"
         localrule: True
         threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
         script:
             "../scripts/simultaneous_table.py"
 
@@ -72,6 +72,9 @@ if SIM_CFG is not None:
         benchmark:
             f"{RESULTS}/benchmarks/simultaneous/figure.tsv"
         threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
         params:
             library=lambda w: LIBRARY_DIGEST,
             settings=lambda w: canonical_json(
@@ -82,7 +85,7 @@ if SIM_CFG is not None:
 
     rule simultaneous_work_precision:
         input:
-            kernels("closed_form", "simultaneous"),
+            kernels=kernels("closed_form", "simultaneous"),
         output:
             csv=f"{SIM_DIR}/work_precision.csv",
             png=report(
@@ -96,6 +99,9 @@ if SIM_CFG is not None:
         benchmark:
             f"{RESULTS}/benchmarks/simultaneous/work_precision.tsv"
         threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=20,
         params:
             library=lambda w: LIBRARY_DIGEST,
             settings=lambda w: canonical_json(SIM_CFG["work_precision"]),

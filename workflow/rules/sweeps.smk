@@ -4,25 +4,18 @@
 # grid (the formal EHD solver) also gets one grid-error job per case, whose Richardson
 # estimates the study or aggregate job writes into the dataset's attributes.
 
-from cradle.config.grid_error import (
-    grid_error_models,
-    grid_error_paths,
-    grid_error_spec,
-)
-
 SINGLE_JOB_STUDIES_RE = names_regex(n for n in STUDIES if STUDIES[n].single_job)
 SPLIT_STUDIES_RE = names_regex(n for n in STUDIES if not STUDIES[n].single_job)
 GRID_ERROR_STUDIES_RE = names_regex(n for n in STUDIES if grid_error_models(STUDIES[n]))
-
-
-def study_grid_error(wildcards):
-    """The grid-error estimates of a study (rule grid_error), one per case; none without a grid model."""
-    return grid_error_paths(STUDIES[wildcards.study], RESULTS)
+# Every computing rule below also takes the stale inputs of its own output (common.smk,
+# stale_inputs): an existing output that records another spec is rebuilt whatever
+# --rerun-triggers says; one that cannot be read is refused, named.
 
 
 rule grid_error:
     input:
-        study_kernels,
+        kernels=study_kernels,
+        stale=grid_error_stale_inputs,
     output:
         f"{RESULTS}/{{study}}/grid_error/{{case}}.json",
     log:
@@ -37,7 +30,7 @@ rule grid_error:
         mem_mb=1000,
         runtime=10,
     params:
-        spec=lambda w: canonical_json(grid_error_spec(STUDIES[w.study], w.case)),
+        spec=grid_error_job_spec,
     script:
         "../scripts/grid_error.py"
 
@@ -46,6 +39,7 @@ rule study:
     input:
         kernels=study_kernels,
         grid_error=study_grid_error,
+        stale=dataset_stale_inputs,
     output:
         f"{RESULTS}/{{study}}.nc",
     log:
@@ -69,7 +63,8 @@ rule study:
 
 rule sweep:
     input:
-        study_kernels,
+        kernels=study_kernels,
+        stale=part_stale_inputs,
     output:
         f"{RESULTS}/{{study}}/parts/{{case}}/p{{pblock}}_v{{vblock}}.nc",
     log:
@@ -95,6 +90,7 @@ rule aggregate:
     input:
         parts=study_parts,
         grid_error=study_grid_error,
+        stale=dataset_stale_inputs,
     output:
         f"{RESULTS}/{{study}}.nc",
     log:

@@ -5,14 +5,12 @@
 # .png (robust/ambiguous bars), _table2.md (robustness column), _claim11.json; the study
 # with `table2: true` in UNCERTAINTY_TABLE2 below also gives results/table2_robustness.md.
 
-UNC_DIR = f"{RESULTS}/uncertainty"
-UNC_STUDIES = CFG.uncertainty
-
 if UNC_STUDIES:
 
     rule uncertainty_study:
         input:
-            kernels("closed_form"),
+            kernels=kernels("closed_form"),
+            stale=library_stale_inputs(f"{UNC_DIR}/{{ustudy}}.nc"),
         output:
             nc=f"{UNC_DIR}/{{ustudy}}.nc",
             png=report(
@@ -56,6 +54,9 @@ if UNC_STUDIES:
                 f"{RESULTS}/benchmarks/uncertainty/table2_robustness.tsv"
             localrule: True
             threads: 1
+            resources:
+                mem_mb=100,
+                runtime=1,
             shell:
                 "cp {input} {output} 2> {log}"
 

@@ -4,11 +4,11 @@ lanes (log and terminal).
 
 Files derived from the dataset (its Table 2 CSV and Markdown) are removed first, so that
 none outlives the dataset it describes. A part that cannot be read, or that records a
-job spec other than the study's, is named, removed (the next run rebuilds it) and refused.
+job spec other than the study's, is named and refused (it is left as it is: the next run's
+DAG marks it stale and its sweep job rebuilds it).
 """
 
 import json
-import os
 import sys
 
 from cradle.io.datasets import (
@@ -33,8 +33,7 @@ def main(snakemake, log):
         try:
             check_part(path, digest)
         except PartError as exc:
-            os.remove(path)
-            raise PartError(exc.path, str(exc).split(": ", 1)[1] + "; removed, run snakemake again to rebuild it") from None
+            raise PartError(exc.path, str(exc).split(": ", 1)[1] + "; run snakemake again to rebuild it") from None
     ds = merge_parts([open_dataset(p) for p in snakemake.input.parts], spec, digests)
     ds, lines = add_grid_error_files(ds, snakemake.input.grid_error)
     log.info("\n".join(lines))

@@ -9,7 +9,7 @@ from cradle.scripting import job_case_library, mock_snakemake, run
 
 def main(snakemake, log):
     lib = job_case_library(snakemake)
-    c = json.loads(snakemake.params.cfg)["critical"]
+    c = json.loads(snakemake.params.critical)
     kw = dict(st_range=(float(c["st_min"]), float(c["st_max"])), n_grid=int(c["n_grid"]), rtol=float(c["rtol"]))
     three = [lib.case(n) for n in json.loads(snakemake.params.three_body_cases)]
     ds = critical_table(three, json.loads(snakemake.params.three_body_models), study="figures", **kw)

@@ -10,7 +10,7 @@ from cradle.scripting import job_case_library, mock_snakemake, run
 def main(snakemake, log):
     fig_name = snakemake.wildcards.fig
     cfg = json.loads(snakemake.params.cfg)
-    data = [open_dataset(p) for p in snakemake.input]
+    data = [open_dataset(p) for p in snakemake.input.data]
     if fig_name in ("fig06", "fig09"):
         fig = getattr(plotting, fig_name)(data[0])
     elif fig_name == "fig07":

@@ -4,11 +4,14 @@ import json
 
 from cradle.config.grid_error import run_grid_error
 from cradle.io.datasets import write_text
+from cradle.io.provenance import digest
 from cradle.scripting import mock_snakemake, run
 
 
 def main(snakemake, log):
-    est = run_grid_error(json.loads(snakemake.params.spec))
+    spec = json.loads(snakemake.params.spec)
+    # the spec it was computed from, by which the workflow tells a stale estimate from a current one
+    est = {"spec_digest": digest(spec), **run_grid_error(spec)}
     write_text(json.dumps(est, indent=1) + "\n", snakemake.output[0])
     for model, r in est["models"].items():
         log.info(f"{est['case']} {model}: grids {r['grids']}; e_w at St {r['stokes']}: Richardson error "

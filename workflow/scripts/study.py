@@ -6,7 +6,6 @@ this process and merged as the aggregate merges them, so the dataset equals that
 run. Files derived from the dataset (its Table 2 CSV and Markdown) are removed first.
 """
 
-import glob
 import json
 import os
 import shutil
@@ -14,7 +13,14 @@ import sys
 import tempfile
 
 from cradle.config.study import run_study
-from cradle.io.datasets import add_grid_error_files, flag_summary, remove_derived, write_dataset
+from cradle.io.datasets import (
+    add_grid_error_files,
+    flag_summary,
+    remove_derived,
+    scratch_prefix,
+    stale_scratch_folders,
+    write_dataset,
+)
 from cradle.scripting import mock_snakemake, run
 
 
@@ -25,8 +31,8 @@ def main(snakemake, log):
     out = snakemake.output[0]
     folder = os.path.dirname(out) or "."
     os.makedirs(folder, exist_ok=True)
-    prefix = f".{spec['study']}-parts-"
-    for stale in glob.glob(os.path.join(folder, glob.escape(prefix) + "*")):  # left by a killed job
+    prefix = scratch_prefix(spec["study"])
+    for stale in stale_scratch_folders(folder, spec["study"]):  # left by a killed job
         shutil.rmtree(stale, ignore_errors=True)
         log.info(f"removed {stale} (scratch folder of an earlier job that did not finish)")
     with tempfile.TemporaryDirectory(prefix=prefix, dir=folder) as scratch:
