@@ -9,29 +9,11 @@
 # with it (a default run takes the paragraph in whenever it exists; without it the report says
 # the chains are not decided).
 
-import os
-
-CHAIN_DIR = f"{RESULTS}/chains"
-CHAIN_CFG = CFG.chains
-CHAIN_PARAGRAPH = f"{CHAIN_DIR}/beyond_the_paper.md"
 CHAIN_FIGURES = {
     "cradle": ["cradle_st_c", "cradle_outcomes"],
     "wall": ["wall_e_w"],
     "striker": ["striker_st_c"],
 }
-
-
-def chains_requested():
-    """Whether this run asked for the chain results (the named target or one of its files)."""
-    targets = getattr(getattr(workflow, "dag_settings", None), "targets", None) or ()
-    return any(str(t) == "chains" or str(t).startswith(CHAIN_DIR) for t in targets)
-
-
-def chains_inputs(path):
-    """[path] when the chain results exist or are being built now, else []."""
-    if CHAIN_CFG is None:
-        return []
-    return [path] if (os.path.exists(path) or chains_requested()) else []
 
 
 if CHAIN_CFG is not None:

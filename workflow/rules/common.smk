@@ -78,6 +78,9 @@ PV_DIR = f"{RESULTS}/piezoviscous"
 PV_NC = f"{RESULTS}/piezoviscous.nc"
 PV_TABLE = f"{PV_DIR}/table2_ehd_pv.csv"
 PV_CLAIM = f"{PV_DIR}/claim13.md"
+CHAIN_CFG = CFG.chains
+CHAIN_DIR = f"{RESULTS}/chains"
+CHAIN_PARAGRAPH = f"{CHAIN_DIR}/beyond_the_paper.md"
 REPORT_DIR = f"{RESULTS}/report"
 
 #: Outputs a bare `snakemake` builds. Every rules file may extend it (see the Snakefile).
@@ -283,6 +286,20 @@ def piezoviscous_inputs(path):
     if PV_CFG is None:
         return []
     return [path] if (os.path.exists(path) or piezoviscous_requested()) else []
+
+
+def chains_requested():
+    """Whether this run asked for the chain results (the named target or one of its files)."""
+    targets = getattr(getattr(workflow, "dag_settings", None), "targets", None) or ()
+    return any(str(t) == "chains" or str(t).startswith(CHAIN_DIR) for t in targets)
+
+
+def chains_inputs(path):
+    """[path] when the chain results exist or are being built now, else [] (the reproduction
+    report then says the chains are not decided)."""
+    if CHAIN_CFG is None:
+        return []
+    return [path] if (os.path.exists(path) or chains_requested()) else []
 
 
 #: The keys of the `figures:` section each figure's drawing reads: a figure job's params are its

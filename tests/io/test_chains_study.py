@@ -17,7 +17,7 @@ from cradle.io.datasets import open_dataset, write_dataset
 from cradle.physics.chain import cradle_chain
 from cradle.report.chains import beyond_the_paper, cradle_table_markdown, last_ball_verdict, striker_table_markdown
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LIB = cradle.load_library()
 SMALL = {"n_grid": 40, "rtol": 1e-6, "st_range": [0.5, 100.0], "cradle": {"n_bodies": [2, 3, 4]},
          "striker": {"radius_ratios": [0.5, 1.0, 2.0]}}
