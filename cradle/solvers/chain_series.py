@@ -176,9 +176,14 @@ def chain_compiled(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
     return chain_lanes(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut)
 
 
+#: Collisions per contact before a lane is capped. A light sphere between heavy ones and a wall
+#: settles only after thousands of (mostly cheap, decided-by-monotonicity) collisions.
+MAX_COLLISIONS_PER_CONTACT = 2500
+
+
 def default_max_collisions(n_bodies: int) -> int:
-    """The collision cap of a chain: 250 per contact (500 for three bodies, as the series driver)."""
-    return 250 * (n_bodies - 1)
+    """The collision cap of a chain: ``MAX_COLLISIONS_PER_CONTACT`` per contact."""
+    return MAX_COLLISIONS_PER_CONTACT * (n_bodies - 1)
 
 
 def chain_series(case: ChainCase, model: Model | str, velocities, p_gt=P_GT_DEFAULT, solver: str | None = None,

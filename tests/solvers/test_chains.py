@@ -337,3 +337,65 @@ def test_cli_lists_and_criticals_chain_cases(capsys):
     out = capsys.readouterr().out
     ref = critical_stokes(LIB.case("hmu_cs_tk"))
     assert f"St_c,1-2 = {ref['st_c12']:.10g}" in out and f"St_c,2-3 = {ref['st_c23']:.10g}" in out
+
+
+# ----------------------------------------------------------------------------- random chains (properties)
+
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as hs  # noqa: E402
+
+
+@hs.composite
+def random_chains(draw):
+    """Chains of 2 ... 8 bodies of the two steels, radii 2-20 mm, films 20-500 um (some bridged,
+    some dry), e_d 0.3-1, a wall at the end or not."""
+    mats = [LIB.materials["chrome_steel_52100"], LIB.materials["stainless_steel_316"]]
+    oil = LIB.oils["silicone_12000cP"]
+    n = draw(hs.integers(2, 8))
+    wall = draw(hs.booleans())
+    bodies = [Body(str(i + 1), draw(hs.sampled_from(mats)), draw(hs.floats(2e-3, 20e-3))) for i in range(n)]
+    if wall:
+        bodies[-1] = Body(str(n), draw(hs.sampled_from(mats)), math.inf)
+    contacts = []
+    for i in range(n - 1):
+        e_d = draw(hs.floats(0.3, 1.0))
+        if draw(hs.integers(0, 5)) == 0:
+            contacts.append(Contact((str(i + 1), str(i + 2)), e_d))
+            continue
+        x0 = draw(hs.floats(20e-6, 500e-6))
+        x_ex = x0 * draw(hs.floats(1.0, 100.0)) if draw(hs.booleans()) else None
+        contacts.append(Contact((str(i + 1), str(i + 2)), e_d, oil, x0, x_ex))
+    return ChainCase("random", tuple(bodies), tuple(contacts))
+
+
+@given(random_chains(), hs.floats(0.05, 20.0))
+def test_random_chains_conserve_momentum_dissipate_energy_and_end_with_no_pair_approaching(chain, v0):
+    r = chain_series(chain, "current", [v0, 3 * v0])
+    m = np.asarray(chain.masses)
+    assert np.all(r.energy_ratio <= 1 + 1e-12)
+    if r.capped.any():
+        # dry contacts can collide without end (inelastic collapse: they never agglomerate), and a
+        # light sphere pressed into a wall by heavy ones settles only slowly: flagged, never valid
+        assert (any(c.dry for c in chain.contacts) or chain.has_wall) and not r.valid[r.capped].any()
+        return
+    assert r.valid.all()
+    if not chain.has_wall:
+        np.testing.assert_allclose(r.final_velocities @ m, m[0] * r.velocity, rtol=1e-12)
+    else:
+        assert np.all(r.final_velocities[:, -1] == 0.0)
+    rel = r.final_velocities[:, 1:] - r.final_velocities[:, :-1]
+    assert np.all(rel >= -1e-12 * v0)  # no pair approaches at the end
+    assert np.all(r.e_w[r.agglomerated] == 0.0) and np.all(r.e_w >= -1e-12)
+    assert np.all(np.abs(rel[r.agglomerated]) <= 1e-9 * v0)  # an agglomerated pair moves as one
+    for p, a in zip(r.partitions, r.agglomerated):
+        assert p.count("|") == int((~a).sum())
+
+
+@given(random_chains(), hs.floats(0.05, 20.0))
+def test_random_chains_shortcut_and_skip_are_exact(chain, v0):
+    a = chain_series(chain, "current", [v0])
+    b = chain_series(chain, "current", [v0], cascade_shortcut=False, max_collisions=100_000)
+    if b.capped[0]:  # an inelastic collapse of dry contacts: the cap, flagged, not compared
+        return
+    assert a.partitions == b.partitions
+    np.testing.assert_allclose(a.e_w, b.e_w, rtol=0, atol=1e-9)
