@@ -42,8 +42,7 @@ from cradle.progress import Progress, chunks
 from cradle.report.uncertainty import claim_11_summary, table2_robustness_markdown
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.collide import collide
-from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
-from cradle.solvers.registry import check_solver
+from cradle.solvers.registry import SOLVERS, check_solver, get_solver
 from cradle.solvers.series import velocity_for_stokes
 
 
@@ -70,9 +69,13 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT, help="glass-transition pressure, Pa (absolute)")
     c.add_argument("--model", default="current", help=f"one of {', '.join(MODELS)}")
     c.add_argument("--solver", default=None, help="closed_form (default), ode, or ehd (kd2006)")
-    c.add_argument("--method", default=None, help=f"solve_ivp method for --solver ode: {', '.join(ODE_METHODS)} "
-                   "(default Radau)")
-    c.add_argument("--rtol", type=_float, default=None, help="relative tolerance for --solver ode (default 1e-8)")
+    for name, entry in SOLVERS.items():  # the solvers whose integrator the command line tunes
+        if entry.cli_defaults:
+            d = dict(entry.cli_defaults)
+            c.add_argument("--method", default=None, help=f"solve_ivp method for --solver {name}: "
+                           f"{', '.join(entry.accepted_methods)} (default {d['method']})")
+            c.add_argument("--rtol", type=_float, default=None,
+                           help=f"relative tolerance for --solver {name} (default {d['rtol']:g})")
     c.add_argument("--json", action="store_true", help="print a JSON list, one object per velocity")
 
     k = sub.add_parser("critical", help="critical Stokes numbers of a three-body case", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -126,15 +129,20 @@ def _collide(lib, args) -> int:
     v = np.asarray(args.velocity, dtype=float)
     if not np.all(np.isfinite(v) & (v > 0)):
         raise CradleInputError("--velocity", f"impact velocities must be positive and finite m/s, got {args.velocity}")
-    if solver != "ode":
+    entry = get_solver(solver)
+    defaults = dict(entry.cli_defaults)
+    if not defaults:
+        tunable = " or ".join(n for n, e in SOLVERS.items() if e.cli_defaults)
         for opt, value in (("--method", args.method), ("--rtol", args.rtol)):
             if value is not None:
-                raise CradleInputError(opt, f"applies to --solver ode only; this run uses solver {solver!r}")
+                raise CradleInputError(opt, f"applies to --solver {tunable} only; this run uses solver {solver!r}")
     options = None
-    if solver == "ode":
-        if args.method is not None and args.method not in ODE_METHODS:
-            raise CradleInputError("--method", f"unknown method {args.method!r}; allowed: {', '.join(ODE_METHODS)}")
-        options = _option("--rtol", ODEOptions, args.method or "Radau", 1e-8 if args.rtol is None else args.rtol)
+    if defaults:
+        methods = entry.accepted_methods
+        if args.method is not None and args.method not in methods:
+            raise CradleInputError("--method", f"unknown method {args.method!r}; allowed: {', '.join(methods)}")
+        options = _option("--rtol", lambda method, rtol: entry.options_type(method=method, rtol=rtol),
+                          args.method or defaults["method"], defaults["rtol"] if args.rtol is None else args.rtol)
     rows = []
     with Progress(f"collide {case.name} {model.name} ({solver})", v.size, "speeds") as progress:
         for sl in chunks(v.size, progress):  # speeds are independent: each chunk reported as it ends
@@ -189,7 +197,7 @@ def _critical(lib, args) -> int:
         raise CradleInputError("--case", f"{case.name!r} is a two-body case; critical works on three-body cases")
     model = _option("--model", get_model, args.model)
     # the simultaneous model is a time integration per point: a coarser grid and tolerance
-    kw = dict(n_grid=120, rtol=1e-6) if model.solver == "simultaneous" else {}
+    kw = dict(get_solver(model.solver).critical_search)
     res = critical_stokes(case, model, check_p_gt(args.p_gt, "--p-gt"), **kw)
     undecided = False
     for pair in ("12", "23"):

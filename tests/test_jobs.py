@@ -18,6 +18,7 @@ from cradle.io.provenance import PROVENANCE_ATTRS
 from cradle.runner.study import run_part, run_study
 from cradle.solvers.compiled import groups as kernel_groups
 from cradle.solvers.compiled import warmup
+from cradle.solvers.registry import kernel_groups_of
 
 
 def _studies(**study):
@@ -50,11 +51,12 @@ def test_bad_jobs_values_name_the_key(study, message):
     assert message in str(exc.value)
 
 
-def test_every_solver_has_a_cost_estimate():
-    from cradle.config.study import LANE_SECONDS
+def test_the_estimate_is_the_solvers_cost_per_lane():
     from cradle.solvers.registry import SOLVERS
 
-    assert set(LANE_SECONDS) == set(SOLVERS)
+    assert all(e.lane_seconds > 0 for e in SOLVERS.values())
+    s = _studies(solver="ode", velocity={"min": 0.3, "max": 3.0, "count": 100})
+    assert s.estimated_cpu_s == pytest.approx(2 * 100 * SOLVERS["ode"].lane_seconds)
 
 
 def test_job_specs_follow_the_study_spec():
@@ -87,14 +89,16 @@ def test_one_job_gives_the_dataset_of_parts_and_aggregate(tmp_path):
 def test_every_solver_maps_to_its_kernel_groups():
     from cradle.solvers.registry import SOLVERS
 
-    assert set(kernel_groups.SOLVER_GROUPS) == set(SOLVERS)  # a new solver must say what it compiles
+    for entry in SOLVERS.values():  # every group a solver names exists and has a warm-up
+        for method in (None, *dict(entry.method_kernel_groups)):
+            assert set(entry.groups(method)) <= set(kernel_groups.GROUP_FILES), entry.name
     assert set(warmup.GROUPS) == set(kernel_groups.GROUP_FILES)
-    assert kernel_groups.groups_of(["closed_form", "simultaneous"]) == ["closed_form", "simultaneous"]
-    assert kernel_groups.groups_of(["ehd"]) == ["ehd"]
-    assert kernel_groups.groups_of(["ode"], "Radau") == []  # scipy's integrators compile nothing
-    assert kernel_groups.groups_of(["ode"], "DOPRI5") == ["compiled_ode"]
-    with pytest.raises(CradleInputError, match="no kernel groups known for solver 'gpu'"):
-        kernel_groups.groups_of(["gpu"])
+    assert kernel_groups_of(["closed_form", "simultaneous"]) == ["closed_form", "simultaneous"]
+    assert kernel_groups_of(["ehd"]) == ["ehd"]
+    assert kernel_groups_of(["ode"], {"ode": {"method": "Radau"}}) == []  # scipy's integrators compile nothing
+    assert kernel_groups_of(["ode"], {"ode": {"method": "DOPRI5"}}) == ["compiled_ode"]
+    with pytest.raises(CradleInputError, match="unknown solver 'gpu'"):
+        kernel_groups_of(["gpu"])
     with pytest.raises(KeyError, match="unknown kernel group 'gpu'"):
         warmup.warm_up("gpu")
 

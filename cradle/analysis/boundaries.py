@@ -29,6 +29,7 @@ from cradle.analysis.transitions import (
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, P_GT_RANGE
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
+from cradle.solvers.registry import get_solver
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress
 
@@ -263,7 +264,7 @@ def two_body_critical_table(
     st = np.full((len(cases), len(models)), np.nan)
     skipped = []
     for j, m in enumerate(models):
-        if get_model(m).solver != "closed_form":
+        if not get_solver(get_model(m).solver).exact:
             skipped.append(m)
             continue
         for i, case in enumerate(cases):

@@ -28,7 +28,7 @@ from cradle.analysis.transitions import pair_critical_stokes
 from cradle.errors import CradleInputError
 from cradle.physics.models import Model, criteria_for
 from cradle.physics.parameters import Pair
-from cradle.solvers.registry import solve_pair
+from cradle.solvers.registry import get_solver, solve_pair
 
 if TYPE_CHECKING:
     from cradle.solvers.ehd.collision import EHDSettings
@@ -71,8 +71,9 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
     """
     from cradle.solvers.ehd.collision import EHDSettings  # the optional EHD solver loads only when used
 
-    if model.solver != "ehd":
-        raise CradleInputError("model", f"the EHD grid study needs a model of solver 'ehd', got {model.name!r}")
+    if not get_solver(model.solver).grid_discretised:
+        raise CradleInputError("model", f"the grid study needs a model whose solver discretises the film on a grid, "
+                               f"got {model.name!r} (solver {model.solver!r})")
     base = settings or EHDSettings()
     n = int(base.n_radial)
     if n % ratio:
@@ -84,7 +85,7 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
     t0 = time.process_time()
     e_w, failed = [], 0
     for o in opts:
-        res = solve_pair(pair, crit, st * pair.stokes_velocity, solver="ehd", options=o, final_gap=False)
+        res = solve_pair(pair, crit, st * pair.stokes_velocity, solver=model.solver, options=o, final_gap=False)
         bad = np.asarray(res.status) != 0
         e_w.append(np.where(bad, np.nan, res.e_w))  # a failed collision's e_w is no value to extrapolate
         failed += int(np.sum(bad))

@@ -22,7 +22,7 @@ from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress, chunks, counting
 from cradle.solvers.collide import collide
 from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings
-from cradle.solvers.registry import solve_pair
+from cradle.solvers.registry import get_solver, solve_pair
 from cradle.solvers.series import stokes_number
 
 #: the alpha values of a band: the ends of the oil's reported range and its nominal value
@@ -108,7 +108,7 @@ def _two_body_evaluator(case: TwoBodyCase, model: str, alpha: float | None, law:
     K = pair.stokes_velocity
     if model == "ehd-pv":
         crit, opts = None, PiezoviscousSettings(law=law, alpha_per_Pa=alpha)
-    elif m.solver == "closed_form":
+    elif get_solver(m.solver).exact:
         crit, opts = criteria_for(pair, m, P_GT_DEFAULT), None
     else:
         crit, opts = None, None
@@ -126,7 +126,7 @@ def two_body_st_c(case: TwoBodyCase, model: str, cfg: dict, alpha: float | None 
     """First St at which the pair rebounds (NaN: never in ``st_range``); closed-form models through
     :func:`cradle.analysis.boundaries.two_body_critical_stokes`, EHD models by bisection of the
     rebound flag with :func:`cradle.analysis.transitions.transitions` to ``cfg['rtol']``."""
-    if get_model(model).solver == "closed_form":
+    if get_solver(get_model(model).solver).exact:
         return float(two_body_critical_stokes(case, model, P_GT_DEFAULT, st_range, 400, 1e-10))
     run = _two_body_evaluator(case, model, alpha, cfg["law"], progress)
     first = int(run(st_range[0])[0][0])

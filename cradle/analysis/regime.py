@@ -39,6 +39,7 @@ from cradle.physics.models import Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase
 from cradle.progress import Progress
 from cradle.solvers.base import STATUS_NAMES
+from cradle.solvers.registry import get_solver
 from cradle.solvers.series import series
 from cradle.solvers.compiled.threads import threads
 
@@ -143,7 +144,7 @@ def regime_map(
     counted in ``messages`` (and flagged per point in ``capped``/``solver_status``).
     """
     model = get_model(model) if isinstance(model, str) else model
-    if model.solver == "ehd":
+    if not get_solver(model.solver).solves_three_body:
         raise CradleInputError("model", f"model {model.name!r} has no three-body closed form")
     st = _check_grid("stokes", np.geomspace(0.1, 100.0, 1000) if stokes is None else stokes)
     pg = _check_grid("p_gt", np.geomspace(1e8, 1e9, 1000) if p_gt is None else p_gt)

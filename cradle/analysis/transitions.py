@@ -38,9 +38,8 @@ from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
-from cradle.solvers.registry import solve_pair
+from cradle.solvers.registry import get_solver, solve_pair
 from cradle.solvers.series import series
-from cradle.solvers.simultaneous.model import simultaneous_evaluator
 
 #: evaluate(st) -> integer outcome code per St.
 Evaluator = Callable[[np.ndarray], np.ndarray]
@@ -342,25 +341,23 @@ def series_evaluator(
     (:func:`cradle.solvers.series.series`).
     """
     model = get_model(model) if isinstance(model, str) else model
-    if continuous_gaps and model.solver != "closed_form":
+    entry = get_solver(model.solver)
+    if continuous_gaps and not entry.exact:
         raise CradleInputError("continuous_gaps", f"a variant of the series closed form; model {model.name!r} "
                                f"runs on {model.solver!r}")
-    if model.solver == "ehd":
+    if not entry.solves_three_body:
         raise CradleInputError("model", f"model {model.name!r} is a two-body model; critical St here is three-body")
-    if model.solver == "simultaneous":  # time integration of both films at once
-        return simultaneous_evaluator(case, model, p_gt, x_f23)
-    if model.solver == "ehd-pv":  # simultaneous, both films elastohydrodynamic
-        from cradle.solvers.ehd.piezoviscous import three_body_evaluator  # noqa: PLC0415
-
-        return three_body_evaluator(case, x_f23)
+    if entry.three_body_evaluator is not None:  # a three-body method of its own (both films at once)
+        return entry.function("three_body_evaluator", model)(case, model, p_gt, x_f23)
+    # the series model, one pair collision at a time with the entry's two-body solver
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
     K = p12.stokes_velocity
     masses = case.particle_masses
 
     def evaluate(st):
         st = np.atleast_1d(np.asarray(st, dtype=float))
-        return series(p12, p23, model, st * K, p_gt=p_gt, masses=masses, max_collisions=max_collisions,
-                      continuous_gaps=continuous_gaps).outcome
+        return series(p12, p23, model, st * K, p_gt=p_gt, solver=model.solver, masses=masses,
+                      max_collisions=max_collisions, continuous_gaps=continuous_gaps).outcome
 
     return evaluate
 

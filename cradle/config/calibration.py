@@ -13,6 +13,7 @@ from cradle.io.library import Library
 from cradle.physics.constants import P_GT_DEFAULT, X0_23_MEASUREMENT_ERROR
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt
+from cradle.solvers.registry import get_solver
 
 #: Config keys of the ``calibration:`` section (all optional).
 CONFIG_KEYS = ("description", "model", "cases", "p_gt_Pa", "x0_23_um", "n_stokes", "rtol", "k_section")
@@ -68,7 +69,7 @@ def settings_from_config(entry: Mapping[str, Any] | None, library: Library,
         model = get_model(model_name)
     except CradleInputError as exc:
         raise CradleInputError(f"{where}.model", str(exc).split(": ", 1)[-1]) from None
-    if "closed_form" not in model.solvers:
+    if not any(get_solver(s).exact for s in model.solvers):
         raise CradleInputError(f"{where}.model", f"the calibration runs on the closed-form series model; "
                                f"{model.name!r} runs with {', '.join(model.solvers)}")
     names = entry.get("cases", "all")

@@ -13,6 +13,7 @@ from typing import Any, Mapping
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM
 from cradle.physics.models import MODELS
+from cradle.solvers.registry import get_solver
 
 FIGURE_KEYS = ("threebody_study", "twobody_studies", "table_study", "fig08_cases", "st_max_threebody",
                "st_max_twobody", "critical", "fig06", "fig09")
@@ -20,8 +21,8 @@ CRITICAL_KEYS = ("st_min", "st_max", "n_grid", "rtol")
 STOKES_KEYS = ("min", "max", "n_grid", "rtol")
 FIG06_KEYS = ("case", "model", "p_gt", "x_f23_um", "stokes")
 FIG09_KEYS = ("case", "model", "p_gt", "stokes")
-#: Models whose three-body St axis is traced with the closed form (the boundary figures).
-BOUNDARY_MODELS = tuple(n for n, m in MODELS.items() if m.solver == "closed_form")
+#: Models whose three-body St axis is traced with the closed form (the boundary figures): exact solvers.
+BOUNDARY_MODELS = tuple(n for n, m in MODELS.items() if get_solver(m.solver).exact)
 ST_LIMITS = (1e-8, 1e8)
 MAX_GRID = 100_000
 

@@ -15,13 +15,14 @@ import numpy as np
 
 from cradle.config.study import Study, library_subset
 from cradle.errors import CradleInputError
+from cradle.solvers.registry import get_solver
 
 
 def grid_error_models(study: Study) -> list[str]:
-    """The study's models whose solver discretises the film (solver ``ehd``; two-body studies)."""
+    """The study's models whose solver discretises the film on a grid (two-body studies)."""
     if study.kind != "two_body":
         return []
-    return [m for m, s in zip(study.models, study.solvers) if s == "ehd"]
+    return [m for m, s in zip(study.models, study.solvers) if get_solver(s).grid_discretised]
 
 
 def grid_error_path(study: Study, case: str, results_dir: str = "results") -> str:

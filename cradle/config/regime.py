@@ -8,6 +8,7 @@ import numpy as np
 
 from cradle.errors import CradleInputError
 from cradle.physics.models import build_pairs, criteria_for, get_model
+from cradle.solvers.registry import get_solver
 
 
 def _axis_from_config(where: str, d) -> np.ndarray:
@@ -49,7 +50,7 @@ def regime_studies_from_config(cfg, library) -> dict[str, dict]:
             model = get_model(e.get("model", "current"))
         except CradleInputError as exc:
             raise CradleInputError(f"{where}.model", str(exc).split(": ", 1)[-1]) from None
-        if model.solver == "ehd":
+        if not get_solver(model.solver).solves_three_body:
             raise CradleInputError(f"{where}.model", f"model {model.name!r} has no three-body closed form")
         rows = e.get("trace_rows", 200)
         if isinstance(rows, bool) or not isinstance(rows, int) or not 2 <= rows <= 4000:

@@ -42,6 +42,7 @@ from cradle.physics.constants import P_ATM
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, finite_number
 from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
+from cradle.solvers.registry import get_solver
 from cradle.solvers.series import stokes_number
 
 #: Keys a study may have (anything else is a typo and an error).
@@ -220,10 +221,6 @@ def _blocks(key: str, value: Any, n: int, what: str) -> int:
 VELOCITY_MAX = 1e3  # m/s
 P_GT_MAX = 1e11  # Pa
 X_F23_MAX_UM = 1e5  # um (10 cm)
-#: Rough CPU seconds per lane of each solver, a few times the measured cost (`cradle bench`:
-#: closed form on the default study; the time integrators per lane of both pairs): the study
-#: cost estimate, refused above the budget and deciding whether a study runs as one job.
-LANE_SECONDS = {"closed_form": 2e-5, "ode": 1e-2, "simultaneous": 5e-3, "ehd": 0.2, "ehd-pv": 1.0}
 #: Memory of a job: a base, plus per lane the dataset variables and the solver's work arrays.
 JOB_BASE_MB = 1000
 BYTES_PER_LANE = 2000
@@ -303,7 +300,7 @@ class Study:
     description: str
     library: Mapping[str, Any] = field(repr=False)  # raw config data of the cases it uses
     single_job: bool = False  # the whole study in one workflow job (no parts, no aggregate)
-    estimated_cpu_s: float = 0.0  # from LANE_SECONDS: the budget check and the job split
+    estimated_cpu_s: float = 0.0  # from the solvers' lane_seconds: the budget check and the job split
 
     # ----- blocks and jobs
     def p_gt_block(self, i: int) -> list[float]:
@@ -552,10 +549,10 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     for i, m in enumerate(models):
         if m not in MODELS:
             raise CradleInputError(f"{p}.models[{i}]", f"unknown model {m!r}; available: {', '.join(MODELS)}")
-        if kind == "three_body" and MODELS[m].solver == "ehd":
+        if kind == "three_body" and not get_solver(MODELS[m].solver).solves_three_body:
+            three = [n for n, mm in MODELS.items() if get_solver(mm.solver).solves_three_body]
             raise CradleInputError(
-                f"{p}.models[{i}]", f"model {m!r} is a two-body (elastohydrodynamic) model; "
-                "three-body studies run current, drg2002, no-bridge or ennis1991"
+                f"{p}.models[{i}]", f"model {m!r} is a two-body model; three-body studies run {', '.join(three)}"
             )
     solver = d.get("solver")
     if solver is not None and not isinstance(solver, str):
@@ -615,7 +612,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                                + ("" if x_f23 is None else f" x {len(x_f23)} x_f23")
                                + f"), over the budget limits.max_lanes = {limits['max_lanes']:,}")
     cpu_h = sum(len(cases) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23))
-                * LANE_SECONDS[s] for s in solvers) / 3600.0
+                * get_solver(s).lane_seconds for s in solvers) / 3600.0
     if cpu_h > limits["max_cpu_hours"]:
         raise CradleInputError(p, f"needs about {cpu_h:.3g} CPU hours ({n_lanes:,} lanes; solvers "
                                f"{', '.join(sorted(set(solvers)))}), over the budget limits.max_cpu_hours = "

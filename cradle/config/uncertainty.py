@@ -18,6 +18,7 @@ from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, ROUGHNESS_APPROACH
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt, finite_number
+from cradle.solvers.registry import get_solver
 
 #: Default sampling density per input (p_gt is vectorised, so it is cheap).
 DEFAULT_SAMPLES = {"p_gt_Pa": 9}
@@ -155,7 +156,7 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> Un
         model = get_model(model_name)
     except CradleInputError as exc:
         raise CradleInputError(f"{p}.model", str(exc).split(": ", 1)[-1]) from None
-    if model.solver == "ehd":
+    if not get_solver(model.solver).solves_three_body:
         raise CradleInputError(f"{p}.model", f"{model_name!r} is a two-body model; use a three-body model")
     sel = entry.get("cases", "all")
     if sel == "all":

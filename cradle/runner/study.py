@@ -27,7 +27,7 @@ from cradle.physics.models import build_two_body_pair, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase
 from cradle.progress import Progress, chunks, track
 from cradle.solvers.collide import collide
-from cradle.solvers.ode.solver import ODEOptions
+from cradle.solvers.registry import get_solver
 from cradle.solvers.series import stokes_number
 
 
@@ -63,7 +63,7 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
             "marginal": np.asarray(res.diagnostics.get("marginal", np.zeros(velocity.size, bool))),
         }
         bad = (res.status != 0) | (values["marginal"] != 0)
-    msgs = [m for m in res.messages if m] if solver != "closed_form" else []
+    msgs = [] if get_solver(solver).exact else [m for m in res.messages if m]
     return values, np.asarray(bad), msgs
 
 
@@ -85,7 +85,7 @@ def run_part(spec: Mapping[str, Any]):
     with Progress(label, len(groups) * velocity.size, "lanes") as progress:
         for mi, pi, xi in groups:
             mname, solver, p, xf = models[mi], spec["solvers"][mi], p_gt[pi], x_list[xi]
-            options = ODEOptions(**spec["ode"]) if solver == "ode" else None
+            options = get_solver(solver).study_options(spec)
             # lanes are independent: a slow solver runs in chunks, each reported as it ends
             pieces = [_lanes(case, mname, solver, options, velocity[sl], float(p), xf, spec, names)
                       for sl in chunks(velocity.size, progress)]

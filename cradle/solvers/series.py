@@ -215,7 +215,7 @@ def series(
         nfev[active] += res.nfev
         if "marginal" in res.diagnostics:
             marginal[active] |= res.diagnostics["marginal"]
-        if res.messages and solver != "closed_form":
+        if res.messages and not entry.exact:
             bad = (res.status != STATUS_CODE["ok"]) | res.diagnostics.get("marginal", False)
             for lane, msg in zip(active[bad], np.asarray(res.messages, dtype=object)[bad]):
                 messages.append(f"v0={v0[lane]:.6g} m/s, pair {'12' if k == 0 else '23'}: {msg}")
@@ -244,7 +244,7 @@ def series(
         solver=solver,
         model=model.name,
         messages=messages,
-        marginal=marginal if solver != "closed_form" else None,
+        marginal=None if entry.exact else marginal,
     )
 
 

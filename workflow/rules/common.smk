@@ -24,9 +24,8 @@ from cradle.io.provenance import digest
 from cradle.solvers.compiled.groups import (
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
-    groups_of,
 )
-from cradle.solvers.ode.solver import COMPILED_ODE_METHODS
+from cradle.solvers.registry import kernel_groups_of
 
 try:
     check_config_files(workflow.configfiles)
@@ -103,9 +102,7 @@ def kernels(*groups):
 def study_kernels(wildcards):
     """The kernel groups a study's jobs run."""
     study = STUDIES[wildcards.study]
-    return kernels(
-        *groups_of(study.solvers, study.ode.get("method"), COMPILED_ODE_METHODS)
-    )
+    return kernels(*kernel_groups_of(study.solvers, study.spec()))
 
 
 TABLE_STUDIES_RE = names_regex(n for n in STUDIES if STUDIES[n].table)

@@ -137,6 +137,8 @@ class EHDSettings:
             bad("cavitation_gauge_pressure_Pa", "must be <= 0 (a gauge pressure the film can hold)")
         if not self.min_gap_floor > 0:
             bad("min_gap_floor", "must be > 0")
+        if self.method not in EHD_METHODS:
+            bad("method", f"must be one of {', '.join(EHD_METHODS)}")
 
 
 @dataclass(frozen=True)
@@ -178,6 +180,8 @@ class EHDResult:
 COMPILED_METHOD = "BDF"
 #: solve_ivp methods accepted (``scipy_BDF`` is scipy's BDF on the same compiled system)
 SOLVE_IVP_METHODS = ("scipy_BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
+#: every method EHDSettings accepts
+EHD_METHODS = (COMPILED_METHOD, *SOLVE_IVP_METHODS)
 _P_FREE = 1e-8  # dimensionless pressure below which the film is taken to be unloaded
 
 

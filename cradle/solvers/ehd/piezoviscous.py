@@ -121,11 +121,14 @@ def three_body(case, model, velocities, p_gt=None, solver=None, options: Piezovi
                               model_name=getattr(model, "name", "ehd-pv"))
 
 
-def three_body_evaluator(case, x_f23: float | None = None, options: PiezoviscousSettings | None = None):
+def three_body_evaluator(case, model=None, p_gt: float | None = None, x_f23: float | None = None,
+                         options: PiezoviscousSettings | None = None):
     """St (of the 1-2 pair) -> outcome codes of model ehd-pv on a three-body case (one collision per
-    value: about 0.2-0.5 s of CPU each, so keep the St grids of critical-St searches coarse)."""
+    value: about 0.2-0.5 s of CPU each, so keep the St grids of critical-St searches coarse).
+    ``model`` defaults to ehd-pv; ``p_gt`` is unused (no glass transition in this model)."""
     opts = options or PiezoviscousSettings()
-    K = build_pairs(case, get_model("ehd-pv"), x_f23=x_f23)[0].stokes_velocity
+    model = get_model("ehd-pv") if model is None else model
+    K = build_pairs(case, model, x_f23=x_f23)[0].stokes_velocity
     law = law_for(case.oil, opts)
 
     def evaluate(st):
