@@ -15,7 +15,7 @@ rate and the time left at that rate. Where the loop runs inside a compiled kerne
 from the measured rate to take about ``target_s`` seconds.
 
 Where the lines go is the caller's choice, by the ordinary logging machinery: a workflow
-job routes the ``cradle`` loggers into its rule log (:mod:`cradle.scripting`), the
+job routes the ``cradle`` loggers into its rule log (``workflow/scripts/_helpers.py``), the
 ``cradle`` command line shows them on a terminal, and a library user who configures no
 logging sees nothing. When the logger would drop INFO records, :meth:`Progress.advance`
 only counts (no clock read, no formatting).

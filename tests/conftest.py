@@ -1,10 +1,15 @@
 import os
+import sys
+from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 
 from hypothesis import HealthCheck, settings  # noqa: E402
+
+# the workflow's script helpers (workflow/scripts/_helpers.py), importable as the scripts import them
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "scripts"))
 
 # CI: fixed seed (derandomised) and at least 200 examples per property test.
 settings.register_profile(

@@ -49,3 +49,31 @@ def _local_cradle_imports(path: Path) -> list[str]:
 @pytest.mark.parametrize("path", sorted(PACKAGE.rglob("*.py")), ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_no_function_local_cradle_imports(path):
     assert _local_cradle_imports(path) == []
+
+
+def test_the_library_runs_without_the_workflow_engine():
+    """Every module of cradle imports, and a collision runs, with Snakemake unimportable."""
+    modules = sorted(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
+                     for p in PACKAGE.rglob("*.py") if p.name != "__main__.py")
+    code = (
+        "import sys, importlib\n"
+        "sys.modules['snakemake'] = None  # any import of it fails\n"
+        f"for m in {modules!r}:\n"
+        "    importlib.import_module(m)\n"
+        "import cradle\n"
+        "r = cradle.collide(cradle.load_library().case('hmu_cs_tk'), 'current', [1.0])\n"
+        "assert [o for o in r.outcome_names] and 'snakemake' not in [k for k, v in sys.modules.items() if v]\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=PACKAGE.parent, capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-3000:]
+
+
+def test_snakemake_is_the_workflow_extra_and_the_tests_get_it():
+    import tomllib
+
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["project"]
+    assert not any(d.lower().startswith("snakemake") for d in project["dependencies"])
+    extras = project["optional-dependencies"]
+    assert any(d.startswith("snakemake>=") for d in extras["workflow"])
+    assert "cradle[workflow]" in extras["test"] and "cradle[workflow]" in extras["cluster"]

@@ -195,7 +195,7 @@ def test_digests_are_of_the_spec_and_library_used(written):
 
 
 def test_job_context_gives_the_digests_and_an_edit_changes_them(tmp_path):
-    """Inside a workflow job (cradle.scripting.run) every file gets the digests of the job's params."""
+    """Inside a workflow job (run of workflow/scripts/_helpers.py) every file gets the digests of the job's params."""
     ds = critical_table([LIB.case("lmu_cs_tn")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
     spec = {"cfg": json.dumps({"critical": {"n_grid": 20}}), "models": '["current"]'}
     library = {"oils": {"o": {"viscosity_cP": 5120.0}}}
@@ -212,10 +212,10 @@ def test_job_context_gives_the_digests_and_an_edit_changes_them(tmp_path):
 
 
 def test_workflow_scripts_write_the_digests_of_their_job(tmp_path):
-    """cradle.scripting.run, as every workflow script uses it, passes the job's params on."""
+    """run of workflow/scripts/_helpers.py, as every workflow script uses it, passes the job's params on."""
     from types import SimpleNamespace
 
-    from cradle.scripting import run
+    from _helpers import run
 
     ds = two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
     library = {"cases": {"two_body": {}}}

@@ -174,7 +174,7 @@ def _spec():
 
 def test_a_chunked_sweep_job_equals_a_one_call_job(monkeypatch):
     """Lanes are independent: the ODE job run one lane per call gives the dataset of one call."""
-    import cradle.config.study as study_mod
+    import cradle.runner.study as study_mod
 
     spec = _spec()
     monkeypatch.setattr(study_mod, "chunks", lambda n, progress: iter([slice(0, n)]))
@@ -195,7 +195,7 @@ def test_a_chunked_sweep_job_equals_a_one_call_job(monkeypatch):
 
 
 def test_a_sweep_job_logs_progress_to_its_rule_log_and_not_to_the_terminal(tmp_path, capfd, monkeypatch):
-    """The workflow's sweep script, run as Snakemake runs it (cradle.scripting.run): progress
+    """The workflow's sweep script, run as Snakemake runs it (run of workflow/scripts/_helpers.py): progress
     lines with done/total, rate and time left in the rule log, nothing on stdout/stderr."""
     import json
 
@@ -204,7 +204,7 @@ def test_a_sweep_job_logs_progress_to_its_rule_log_and_not_to_the_terminal(tmp_p
         import sweep
     finally:
         sys.path.pop(0)
-    from cradle.scripting import run
+    from _helpers import run
 
     class Params(SimpleNamespace):
         def items(self):

@@ -1,5 +1,5 @@
 """Workflow jobs get the data library's digest as their `library` param (short in the report) and
-read the library themselves (cradle.scripting.job_library): the same library, the same provenance."""
+read the library themselves (job_library of workflow/scripts/_helpers.py): the same library, the same provenance."""
 
 from __future__ import annotations
 
@@ -17,7 +17,8 @@ from cradle.errors import CradleInputError
 from cradle.io.datasets import write_dataset
 from cradle.io.library import DEFAULT_DATA_DIR
 from cradle.io.provenance import digest, is_digest
-from cradle.scripting import job_library, mock_snakemake, run
+
+from _helpers import job_library, mock_snakemake, run  # workflow/scripts/_helpers.py (conftest puts it on sys.path)
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -18,7 +18,7 @@ Dataset just before writing it, so each file, whichever layer built it, gets:
 
 Where the specification comes from, first match wins: the ``spec``/``library``
 arguments of ``write_dataset``; the :func:`job_provenance` context (entered by
-:func:`cradle.scripting.run` with the Snakemake job's params); the digests the dataset
+``run`` of ``workflow/scripts/_helpers.py`` with the Snakemake job's params); the digests the dataset
 already carries (:func:`cradle.io.datasets.merge_parts` records those of the study it
 merged); the ``cradle_study`` attribute of a merged study dataset. Without any of them a
 digest reads ``none``.
@@ -223,7 +223,7 @@ def provenance_attrs(ds: xr.Dataset, spec: Any = None, library: Any = None) -> d
     # Digests the dataset already carries (merge_parts records those of the study it merged),
     # then the study it stores.
     spec_digest = digest(spec) if spec is not None else _carried(ds, "spec_digest", stored)
-    # a workflow job's library param is the library's digest already (cradle.scripting.job_library)
+    # a workflow job's library param is the library's digest already (job_library of workflow/scripts/_helpers.py)
     data_digest = library if is_digest(library) else digest(library) if library is not None else _carried(
         ds, "data_digest", stored.get("library") if isinstance(stored, Mapping) else None)
     commit, dirty = git_state()

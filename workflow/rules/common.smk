@@ -47,7 +47,7 @@ except CradleInputError as exc:
 STUDIES = CFG.studies
 #: The data library's digest (sha256 of its canonical JSON): the `library` param of every rule that
 #: computes, so a data edit re-runs them, and short in the report; each job reads the library
-#: itself and checks it against this digest (cradle.scripting.job_library).
+#: itself and checks it against this digest (job_library of workflow/scripts/_helpers.py).
 LIBRARY_DIGEST = digest(CFG.raw_library)
 
 RESULTS = "results"

@@ -21,7 +21,7 @@ from cradle.io.datasets import (
     remove_derived,
     write_dataset,
 )
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

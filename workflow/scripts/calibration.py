@@ -7,7 +7,7 @@ from cradle.config.calibration import settings_from_config
 from cradle.io.datasets import write_dataset, write_text
 from cradle.plot.calibration import plot_calibration
 from cradle.report.calibration import calibration_markdown
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

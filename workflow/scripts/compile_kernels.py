@@ -1,7 +1,7 @@
 """Snakemake script (rule compile_kernels): compile one numba kernel group into the disk cache."""
 
 from cradle.io.datasets import write_text
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 from cradle.solvers.compiled.warmup import warm_up
 
 

@@ -4,7 +4,7 @@ import json
 
 from cradle.analysis.boundaries import fig06_data, fig09_data, sequences_from_boundaries
 from cradle.io.datasets import write_dataset
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

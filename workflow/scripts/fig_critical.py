@@ -4,7 +4,7 @@ import json
 
 from cradle.analysis.boundaries import critical_table, two_body_critical_table
 from cradle.io.datasets import write_dataset
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

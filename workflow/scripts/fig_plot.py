@@ -4,7 +4,7 @@ import json
 
 import cradle.plot.figures as plotting
 from cradle.io.datasets import open_dataset
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -4,7 +4,7 @@ import json
 
 from cradle.runner.grid_error import run_grid_error
 from cradle.io.datasets import write_text
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -4,7 +4,7 @@ import json
 
 from cradle.analysis.piezoviscous import case_row
 from cradle.io.datasets import write_text
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -6,7 +6,7 @@ from cradle.io.datasets import write_dataset, write_text
 from cradle.io.rows import read_json_rows, read_rows_by_case
 from cradle.report.piezoviscous import claim_13, table_csv, table_markdown, to_dataset
 from cradle.report.simultaneous import claim_markdown
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -3,7 +3,7 @@
 
 from cradle.io.rows import read_json_rows, read_rows_by_case
 from cradle.plot.piezoviscous import fig_st_c_viscosity, fig_three_body_ew, fig_two_body_ew
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

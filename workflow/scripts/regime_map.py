@@ -8,7 +8,7 @@ from cradle.analysis.regime import regime_study
 from cradle.config.regime import regime_studies_from_config
 from cradle.io.datasets import write_dataset
 from cradle.plot.regime import plot_regime_map
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

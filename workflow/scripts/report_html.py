@@ -14,7 +14,7 @@ import pandas as pd
 
 from cradle.io.datasets import write_text
 from cradle.report.tables import html_table
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 STYLE = """
 body { font-family: sans-serif; font-size: 14px; margin: 1em; color: #222; }

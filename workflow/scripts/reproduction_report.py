@@ -9,7 +9,7 @@ from cradle.report.claims import all_claims, read_table2_csv, render
 from cradle.report.piezoviscous import claim_absent
 from cradle.report.simultaneous import claim_markdown
 from cradle.report.uncertainty import claim_11_from_uncertainty
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -5,7 +5,7 @@ import json
 from cradle.analysis.simultaneous import compare_with_series
 from cradle.io.datasets import write_text
 from cradle.report.simultaneous import row_to_json
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -11,7 +11,7 @@ from cradle.report.simultaneous import (
     table_csv,
     table_markdown,
 )
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

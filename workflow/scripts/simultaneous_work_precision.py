@@ -8,7 +8,7 @@ from cradle.analysis.simultaneous import REFERENCE_OPTIONS, work_precision
 from cradle.io.datasets import write_text
 from cradle.plot.figures import save
 from cradle.plot.simultaneous import fig_work_precision
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

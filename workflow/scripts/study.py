@@ -15,7 +15,7 @@ import tempfile
 
 from cradle.runner.study import run_study
 from cradle.io.datasets import add_grid_error_files, flag_summary, remove_derived, write_dataset
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

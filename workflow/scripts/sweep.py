@@ -4,7 +4,7 @@ import json
 
 from cradle.runner.study import run_part
 from cradle.io.datasets import write_dataset
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -3,7 +3,7 @@
 
 from cradle.io.datasets import open_dataset, write_text
 from cradle.report.table2 import table_rows, title_for, to_csv, to_markdown
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

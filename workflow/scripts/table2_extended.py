@@ -5,7 +5,7 @@ import csv
 from cradle.io.datasets import open_dataset, write_text
 from cradle.report.table2 import EXTENDED_COLUMNS, extend_rows, rows_from_csv, to_csv, to_markdown
 from cradle.report.uncertainty import table2_robustness
-from cradle.scripting import mock_snakemake, run
+from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

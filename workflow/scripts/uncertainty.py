@@ -8,7 +8,7 @@ from cradle.io.datasets import write_dataset, write_text
 from cradle.io.uncertainty import uncertainty_dataset
 from cradle.plot.uncertainty import plot_robust_bands
 from cradle.report.uncertainty import claim_11_summary, table2_robustness_markdown
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

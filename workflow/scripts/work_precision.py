@@ -6,7 +6,7 @@ from cradle.analysis.workprecision import run_work_precision, summarise
 from cradle.config.work_precision import studies_from_config
 from cradle.io.datasets import write_dataset
 from cradle.plot.work_precision import plot_work_precision
-from cradle.scripting import job_case_library, mock_snakemake, run
+from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -1,7 +1,10 @@
-"""What every workflow script shares: its rule log, and a way to run it outside Snakemake.
+"""What every workflow script shares: its rule log, its data library, and a way to run it
+outside Snakemake. The workflow's, not the library's: cradle itself never imports Snakemake.
 
 A script in ``workflow/scripts/`` is a short ``main(snakemake)`` that calls cradle and
-writes ``snakemake.output``. It ends with::
+writes ``snakemake.output``; it imports these helpers as ``from _helpers import run`` (Snakemake
+puts a script's folder on ``sys.path``, and so does ``python workflow/scripts/<name>.py``). It
+ends with::
 
     if __name__ == "__main__":
         snakemake = globals().get("snakemake") or mock_snakemake("rule_name", wildcard="value")
@@ -130,7 +133,7 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
     from snakemake.jobs import Job  # noqa: PLC0415
     from snakemake.script import Snakemake  # noqa: PLC0415
 
-    root = Path(root) if root is not None else Path(__file__).resolve().parents[1]
+    root = Path(root) if root is not None else Path(__file__).resolve().parents[2]
     here = os.getcwd()
     os.chdir(root)
     try:
