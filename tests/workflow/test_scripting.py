@@ -20,7 +20,7 @@ from cradle.io.provenance import digest, is_digest
 
 from _helpers import job_library, mock_snakemake, run  # workflow/scripts/_helpers.py (conftest puts it on sys.path)
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 class Params(SimpleNamespace):

@@ -19,7 +19,7 @@ from cradle.solvers import registry
 from cradle.solvers.compiled.groups import GROUP_FILES
 from cradle.solvers.registry import SOLVERS, SolverEntry, get_solver, kernel_groups_of, register_solver
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 REGISTRY = ROOT / "cradle" / "solvers" / "registry.py"
 
 
