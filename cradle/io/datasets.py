@@ -30,109 +30,27 @@ import numpy as np
 import xarray as xr
 
 from cradle._version import __version__
-from cradle.cf import cf_attrs, flag_attrs
+from cradle.cf import cf_attrs
 from cradle.io.library import build_library
 from cradle.io.provenance import digest, prepare_for_netcdf
+from cradle.io.variables import (  # noqa: F401 (re-exported: the field names are the datasets' API)
+    COORDINATES,
+    FLAGGED_ATTRS,
+    THREE_BODY_FIELDS,
+    THREE_BODY_VARIABLES,
+    TWO_BODY_FIELDS,
+    TWO_BODY_VARIABLES,
+    stokes_attrs,
+)
 from cradle.physics.models import MODELS
-from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
-from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 
 REFERENCES = (
     "Donahue, Hrenya, Davis, Nakagawa, Zelinskaya & Joseph (2010), Stokes' cradle: normal "
     "three-body collisions between wetted particles, J. Fluid Mech."
 )
-BOOL_FLAGS = flag_attrs(("false", "true"))
-
-
-#: name -> (dtype, attrs) of the per-lane variables of three-body datasets.
-THREE_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
-    "e_w12": (np.float64, {"units": "1", "long_name": "wet restitution coefficient of pair 1-2 (eq 9)"}),
-    "e_w23": (np.float64, {"units": "1", "long_name": "wet restitution coefficient of pair 2-3 (eq 10)"}),
-    "outcome": (np.int8, {"units": "1", "long_name": "three-body outcome (FA: full agglomeration, NC: "
-                          "Newton's cradle, RNC: reverse Newton's cradle, FS: full separation)",
-                          **flag_attrs(OUTCOME_NAMES)}),
-    "n_collisions": (np.int32, {"units": "1", "long_name": "pair collisions in the series "
-                                "(agglomeration-cascade shortcut excluded)"}),
-    "capped": (np.int8, {"units": "1", "long_name": "lane stopped at the collision cap max_collisions "
-                         "(outcome is the state at the cap)", **BOOL_FLAGS}),
-    "shortcut": (np.int8, {"units": "1", "long_name": "lane ended through the exact "
-                           "agglomeration-cascade shortcut", **BOOL_FLAGS}),
-    "first_criterion_12": (np.int8, {"units": "1", "long_name": "rebound criterion of the first 1-2 "
-                                     "collision (none: agglomerated without rebound)",
-                                     **flag_attrs(CRITERION_NAMES)}),
-    "first_criterion_23": (np.int8, {"units": "1", "long_name": "rebound criterion of the first 2-3 "
-                                     "collision (none: agglomerated without rebound)",
-                                     **flag_attrs(CRITERION_NAMES)}),
-    "solver_status": (np.int8, {"units": "1", "long_name": "worst solver status over the lane's pair "
-                                "collisions", "standard_name": "status_flag", **flag_attrs(STATUS_NAMES)}),
-    "nfev": (np.int64, {"units": "1", "long_name": "function evaluations (ode) or Newton iterations "
-                        "(closed form) over the lane"}),
-    "marginal": (np.int8, {"units": "1", "long_name": "a time integrator decided one of the lane's "
-                           "collisions within its error of the agglomerate/separate boundary (the "
-                           "outcome may be misclassified; always 0 for the closed form)", **BOOL_FLAGS}),
-    "n_rebounds_12": (np.int32, {"units": "1", "long_name": "1-2 collisions that reached a rebound criterion"}),
-    "n_rebounds_23": (np.int32, {"units": "1", "long_name": "2-3 collisions that reached a rebound criterion"}),
-}
-THREE_BODY_FIELDS = tuple(THREE_BODY_VARIABLES)
 #: The results whose trustworthiness ``flagged`` and ``solver_status`` describe (CF ``ancillary_variables``).
 _QUALIFIED = ("e_w12", "e_w23", "e_w", "separating_speed", "outcome", "rebound_gap")
 _ANCILLARY = "flagged solver_status"
-
-#: name -> (dtype, attrs) of the per-lane variables of two-body datasets.
-TWO_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
-    "e_w": (np.float64, {"units": "1", "long_name": "wet restitution coefficient (separating over "
-                         "approach speed)"}),
-    "separating_speed": (np.float64, {"units": "m s-1", "long_name": "relative speed at x_f "
-                                      "(0 when agglomerated)"}),
-    "outcome": (np.int8, {"units": "1", "long_name": "two-body outcome", **flag_attrs(TWO_BODY_OUTCOMES)}),
-    "criterion": (np.int8, {"units": "1", "long_name": "rebound criterion that started the rebound",
-                            **flag_attrs(CRITERION_NAMES)}),
-    "immediate": (np.int8, {"units": "1", "long_name": "rebound criterion already held at x0", **BOOL_FLAGS}),
-    "rebound_gap": (np.float64, {"units": "m", "long_name": "gap at which rebound began (NaN: no rebound)"}),
-    "solver_status": (np.int8, {"units": "1", "long_name": "solver status", "standard_name": "status_flag",
-                                **flag_attrs(STATUS_NAMES)}),
-    "nfev": (np.int64, {"units": "1", "long_name": "function evaluations (ode) or Newton iterations "
-                        "(closed form)"}),
-    "marginal": (np.int8, {"units": "1", "long_name": "a time integrator decided the collision within "
-                           "its error of the agglomerate/separate boundary (the outcome may be "
-                           "misclassified; always 0 for the closed form)", **BOOL_FLAGS}),
-}
-TWO_BODY_FIELDS = tuple(TWO_BODY_VARIABLES)
-
-FLAGGED_ATTRS = {
-    "units": "1",
-    "long_name": "lane flagged: collision cap hit, solver status not ok, a marginal time-integrator "
-    "decision, or non-finite e_w",
-    "standard_name": "quality_flag",
-    "flag_values": np.array([0, 1], np.int8),
-    "flag_meanings": "ok flagged",
-}
-
-_COORD_ATTRS = {
-    "case": {"units": "1", "long_name": "collision case"},
-    "case_label": {"units": "1", "long_name": "case label (Table 2 name)"},
-    "model": {"units": "1", "long_name": "collision model"},
-    "model_description": {"units": "1", "long_name": "what the model assumes"},
-    "solver": {"units": "1", "long_name": "two-body solver the model ran with"},
-    "p_gt": {"units": "Pa", "long_name": "glass-transition pressure of the oil (absolute)"},
-    "x_f23": {"units": "m", "long_name": "final gap x_f,2-3 = x_max,2-3 of the 2-3 film (swept)"},
-    "velocity": {"units": "m s-1", "long_name": "striker impact speed v0"},
-    "material": {"units": "1", "long_name": "particle material"},
-    "oil": {"units": "1", "long_name": "oil"},
-    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
-    "radius": {"units": "m", "long_name": "particle radius"},
-    "dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d"},
-    "x0_12": {"units": "m", "long_name": "initial gap (oil layer thickness) of pair 1-2, x_0,1-2"},
-    "x0_23": {"units": "m", "long_name": "initial gap (oil layer thickness) of pair 2-3, x_0,2-3"},
-    "x_excess_23": {"units": "m", "long_name": "final 2-3 thickness with the bridge liquid, x_excess,2-3"},
-    "x0": {"units": "m", "long_name": "initial gap (oil layer thickness) of the pair"},
-    "experimental_v_min": {"units": "m s-1", "long_name": "lowest striker speed of the experiments"},
-    "experimental_v_max": {"units": "m s-1", "long_name": "highest striker speed of the experiments"},
-    "experimental_outcomes": {"units": "1", "long_name": "observed outcomes in order of increasing "
-                              "speed (Table 2), comma separated"},
-    "paper_predicted_outcomes": {"units": "1", "long_name": "outcomes predicted by the paper's model in "
-                                 "order of increasing speed (Table 2), comma separated"},
-}
 
 
 def _str_array(values) -> np.ndarray:
@@ -198,8 +116,7 @@ def build_dataset(
     dims = ("case", "model", "p_gt") + (("x_f23",) if x_f23 is not None else ()) + ("velocity",)
     data_vars = {
         "stokes": (("case", "velocity"), np.asarray(stokes, dtype=np.float64),
-                   {"units": "1", "long_name": "Stokes number St = m~ v0 / (6 pi mu a~^2) of the "
-                    + ("1-2 pair" if kind == "three_body" else "pair") + " at the striker speed (eq 1)"}),
+                   stokes_attrs(kind)),
     }
     for name, (dtype, attrs) in table.items():
         data_vars[name] = (dims, np.asarray(fields[name]).astype(dtype),
@@ -231,7 +148,7 @@ def build_dataset(
     if x_f23 is not None:
         coords["x_f23"] = ("x_f23", np.asarray(x_f23, dtype=np.float64))
     ds = xr.Dataset(data_vars, coords=coords)
-    for name, attrs in _COORD_ATTRS.items():
+    for name, attrs in COORDINATES.items():
         if name in ds.coords:
             ds[name].attrs.update(attrs)
     ds.attrs = study_attrs(kind, study, description, study_spec, history)

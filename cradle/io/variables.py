@@ -1,0 +1,250 @@
+"""CF metadata of every variable the package writes (``units``, ``long_name``,
+``standard_name``, flag attributes): one table per kind of dataset, which every Dataset builder
+of :mod:`cradle.io` takes its attributes from, so one quantity is described one way.
+
+``units = "1"``: dimensionless, a flag or a label (CF); SI units otherwise.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cradle.analysis.uncertainty import OUTCOME_FLAG_MASKS, POINT_KINDS
+from cradle.cf import flag_attrs
+from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
+from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
+
+BOOL_FLAGS = flag_attrs(("false", "true"))
+
+
+#: name -> (dtype, attrs) of the per-lane variables of three-body datasets.
+THREE_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
+    "e_w12": (np.float64, {"units": "1", "long_name": "wet restitution coefficient of pair 1-2 (eq 9)"}),
+    "e_w23": (np.float64, {"units": "1", "long_name": "wet restitution coefficient of pair 2-3 (eq 10)"}),
+    "outcome": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "three-body outcome (FA: full agglomeration, NC: "
+            "Newton's cradle, RNC: reverse Newton's cradle, FS: full separation)",
+            **flag_attrs(OUTCOME_NAMES),
+        },
+    ),
+    "n_collisions": (
+        np.int32,
+        {"units": "1", "long_name": "pair collisions in the series (agglomeration-cascade shortcut excluded)"},
+    ),
+    "capped": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "lane stopped at the collision cap max_collisions (outcome is the state at the cap)",
+            **BOOL_FLAGS,
+        },
+    ),
+    "shortcut": (
+        np.int8,
+        {"units": "1", "long_name": "lane ended through the exact agglomeration-cascade shortcut", **BOOL_FLAGS},
+    ),
+    "first_criterion_12": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "rebound criterion of the first 1-2 collision (none: agglomerated without rebound)",
+            **flag_attrs(CRITERION_NAMES),
+        },
+    ),
+    "first_criterion_23": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "rebound criterion of the first 2-3 collision (none: agglomerated without rebound)",
+            **flag_attrs(CRITERION_NAMES),
+        },
+    ),
+    "solver_status": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "worst solver status over the lane's pair collisions",
+            "standard_name": "status_flag",
+            **flag_attrs(STATUS_NAMES),
+        },
+    ),
+    "nfev": (
+        np.int64,
+        {"units": "1", "long_name": "function evaluations (ode) or Newton iterations (closed form) over the lane"},
+    ),
+    "marginal": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "a time integrator decided one of the lane's "
+            "collisions within its error of the agglomerate/separate boundary (the "
+            "outcome may be misclassified; always 0 for the closed form)",
+            **BOOL_FLAGS,
+        },
+    ),
+    "n_rebounds_12": (np.int32, {"units": "1", "long_name": "1-2 collisions that reached a rebound criterion"}),
+    "n_rebounds_23": (np.int32, {"units": "1", "long_name": "2-3 collisions that reached a rebound criterion"}),
+}
+THREE_BODY_FIELDS = tuple(THREE_BODY_VARIABLES)
+
+#: name -> (dtype, attrs) of the per-lane variables of two-body datasets.
+TWO_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
+    "e_w": (np.float64, {"units": "1", "long_name": "wet restitution coefficient (separating over approach speed)"}),
+    "separating_speed": (np.float64, {"units": "m s-1", "long_name": "relative speed at x_f (0 when agglomerated)"}),
+    "outcome": (np.int8, {"units": "1", "long_name": "two-body outcome", **flag_attrs(TWO_BODY_OUTCOMES)}),
+    "criterion": (
+        np.int8,
+        {"units": "1", "long_name": "rebound criterion that started the rebound", **flag_attrs(CRITERION_NAMES)},
+    ),
+    "immediate": (np.int8, {"units": "1", "long_name": "rebound criterion already held at x0", **BOOL_FLAGS}),
+    "rebound_gap": (np.float64, {"units": "m", "long_name": "gap at which rebound began (NaN: no rebound)"}),
+    "solver_status": (
+        np.int8,
+        {"units": "1", "long_name": "solver status", "standard_name": "status_flag", **flag_attrs(STATUS_NAMES)},
+    ),
+    "nfev": (np.int64, {"units": "1", "long_name": "function evaluations (ode) or Newton iterations (closed form)"}),
+    "marginal": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "a time integrator decided the collision within "
+            "its error of the agglomerate/separate boundary (the outcome may be "
+            "misclassified; always 0 for the closed form)",
+            **BOOL_FLAGS,
+        },
+    ),
+}
+TWO_BODY_FIELDS = tuple(TWO_BODY_VARIABLES)
+
+FLAGGED_ATTRS = {
+    "units": "1",
+    "long_name": "lane flagged: collision cap hit, solver status not ok, a marginal time-integrator "
+    "decision, or non-finite e_w",
+    "standard_name": "quality_flag",
+    "flag_values": np.array([0, 1], np.int8),
+    "flag_meanings": "ok flagged",
+}
+
+#: attributes of the coordinates of study datasets (the case parameters travel along ``case``)
+COORDINATES = {
+    "case": {"units": "1", "long_name": "collision case"},
+    "case_label": {"units": "1", "long_name": "case label (Table 2 name)"},
+    "model": {"units": "1", "long_name": "collision model"},
+    "model_description": {"units": "1", "long_name": "what the model assumes"},
+    "solver": {"units": "1", "long_name": "two-body solver the model ran with"},
+    "p_gt": {"units": "Pa", "long_name": "glass-transition pressure of the oil (absolute)"},
+    "x_f23": {"units": "m", "long_name": "final gap x_f,2-3 = x_max,2-3 of the 2-3 film (swept)"},
+    "velocity": {"units": "m s-1", "long_name": "striker impact speed v0"},
+    "material": {"units": "1", "long_name": "particle material"},
+    "oil": {"units": "1", "long_name": "oil"},
+    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
+    "radius": {"units": "m", "long_name": "particle radius"},
+    "dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d"},
+    "x0_12": {"units": "m", "long_name": "initial gap (oil layer thickness) of pair 1-2, x_0,1-2"},
+    "x0_23": {"units": "m", "long_name": "initial gap (oil layer thickness) of pair 2-3, x_0,2-3"},
+    "x_excess_23": {"units": "m", "long_name": "final 2-3 thickness with the bridge liquid, x_excess,2-3"},
+    "x0": {"units": "m", "long_name": "initial gap (oil layer thickness) of the pair"},
+    "experimental_v_min": {"units": "m s-1", "long_name": "lowest striker speed of the experiments"},
+    "experimental_v_max": {"units": "m s-1", "long_name": "highest striker speed of the experiments"},
+    "experimental_outcomes": {
+        "units": "1",
+        "long_name": "observed outcomes in order of increasing speed (Table 2), comma separated",
+    },
+    "paper_predicted_outcomes": {
+        "units": "1",
+        "long_name": "outcomes predicted by the paper's model in order of increasing speed (Table 2), comma separated",
+    },
+}
+
+
+def stokes_attrs(kind: str) -> dict:
+    """The ``stokes`` variable of a study dataset of ``kind`` (three_body: of the 1-2 pair)."""
+    return {
+        "units": "1",
+        "long_name": "Stokes number St = m~ v0 / (6 pi mu a~^2) of the "
+        + ("1-2 pair" if kind == "three_body" else "pair")
+        + " at the striker speed (eq 1)",
+    }
+
+
+# ------------------------------------------------------------------ uncertainty study datasets
+#: outcome sets as CF flag masks (one bit per outcome)
+OUTCOME_SET_FLAGS = {"flag_masks": np.array(OUTCOME_FLAG_MASKS, np.int8), "flag_meanings": " ".join(OUTCOME_NAMES)}
+
+#: name -> attributes of the variables and coordinates of an uncertainty study's dataset
+UNCERTAINTY_VARIABLES: dict[str, dict[str, Any]] = {
+    "outcome_set": {
+        "long_name": "set of outcomes the model gives somewhere in the input box",
+        "units": "1",
+        **OUTCOME_SET_FLAGS,
+    },
+    "robust": {
+        "long_name": "one outcome over the whole input box",
+        "units": "1",
+        **flag_attrs(("ambiguous", "robust")),
+    },
+    "nominal_outcome": {"long_name": "outcome at the nominal inputs", "units": "1", **flag_attrs(OUTCOME_NAMES)},
+    "velocity": {"long_name": "striker impact speed v0 = St K_nominal", "units": "m s-1"},
+    "segment_st_lower": {"long_name": "lower St of a segment of constant outcome set", "units": "1"},
+    "segment_st_upper": {"long_name": "upper St of a segment of constant outcome set", "units": "1"},
+    "segment_outcome_set": {
+        "long_name": "outcome set of the segment (0: no segment, padding)",
+        "units": "1",
+        **OUTCOME_SET_FLAGS,
+    },
+    "experimental_st_lower": {"long_name": "St at the lowest experimental impact speed (Table 2)", "units": "1"},
+    "experimental_st_upper": {"long_name": "St at the highest experimental impact speed (Table 2)", "units": "1"},
+    "stokes_velocity": {"long_name": "K = 6 pi mu a~^2 / m~ of the nominal 1-2 pair (St = v0 / K)", "units": "m s-1"},
+    "compute_time": {"long_name": "wall time of the case's robust-band search", "units": "s"},
+    "model_calls": {"long_name": "series-model calls (one per group of box points per round)", "units": "1"},
+    "model_lanes": {"long_name": "series-model lanes evaluated", "units": "1"},
+    "capped_lanes": {"long_name": "lanes that hit the collision cap (outcome = state at the cap)", "units": "1"},
+    "check_added_fraction": {
+        "long_name": "fraction of the St axis (log measure) where the Halton check points added an outcome to the grid+refinement band",
+        "units": "1",
+    },
+    "n_points": {"long_name": "box points evaluated (nominal, bounds, grid, refinement, check)", "units": "1"},
+    "experimental_sequence": {"long_name": "observed outcome sequence (Table 2)"},
+    "paper_predicted_sequence": {"long_name": "outcome sequence predicted in the paper (Table 2)"},
+    "nominal_sequence": {"long_name": "outcome sequence over st_range at the nominal inputs"},
+    "nominal_transitions": {"long_name": "outcome transitions at the nominal inputs, 'before>after@St'"},
+    "case_label": {"long_name": "case label (Table 2)"},
+    "point_kind": {
+        "long_name": "why the box point was evaluated",
+        "units": "1",
+        **flag_attrs(("padding", *POINT_KINDS), first=-1),
+    },
+    "point_sequence": {"long_name": "outcome sequence over st_range at each evaluated box point"},
+    "case": {"long_name": "case name (config/cases.yaml)"},
+    "stokes": {"long_name": "Stokes number of the nominal 1-2 pair, St = v0/K_nominal (eq 1)", "units": "1"},
+    "segment": {"long_name": "segment index", "units": "1"},
+    "bound": {"long_name": "which bound of the input range"},
+    "point": {"long_name": "box point index", "units": "1"},
+}
+
+#: per uncertain input (``{long}``: what it is, ``{units}`` its units): the suffix of the variable
+#: name -> its long_name, and whether it carries the input's units
+INPUT_VARIABLES: dict[str, tuple[str, bool]] = {
+    "lower": ("lower bound of {long}", True),
+    "upper": ("upper bound of {long}", True),
+    "nominal": ("nominal {long}", True),
+    "bound_sequence": ("outcome sequence with {long} at a bound, other inputs nominal", False),
+    "bound_transitions": ("transitions 'before>after@St' with {long} at a bound, other inputs nominal", False),
+    "point": ("{long} at each evaluated box point", True),
+}
+
+
+def uncertainty_attrs(name: str) -> dict:
+    """A fresh copy of the attributes of an uncertainty dataset's variable ``name``."""
+    return dict(UNCERTAINTY_VARIABLES[name])
+
+
+def input_attrs(kind: str, long: str, units: str) -> dict:
+    """Attributes of an uncertain input's variable of ``kind`` (a key of :data:`INPUT_VARIABLES`)."""
+    text, with_units = INPUT_VARIABLES[kind]
+    return {"long_name": text.format(long=long), **({"units": units} if with_units else {})}
