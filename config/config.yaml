@@ -166,7 +166,7 @@ simultaneous:
 
 # ---- Speed against accuracy (workflow/rules/benchmarks.smk; README "Performance" and
 # "Which method to trust when"). The closed form (reference) against the time integrators
-# (solve_ivp methods and DOPRI5, the compiled Dormand-Prince 5(4)) over rtol; two-body
+# (solve_ivp methods and compiled_dopri5, the compiled Dormand-Prince 5(4)) over rtol; two-body
 # collisions of both films at stokes_factors x each pair's St_c, and the three-body series
 # at points named relative to the case's St_c (below, near_low, between, near_high, above).
 # Validated by cradle.workprecision.studies_from_config. Outputs results/<name>.nc and
@@ -180,7 +180,7 @@ work_precision:
     stokes_factors: [0.3, 0.999, 1.001, 3.0]
     three_body_cases: [lmu_cs_tn]
     three_body_stokes: [below, between, above]
-    methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5]
+    methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]
     rtols: [1.0e-3, 1.0e-5, 1.0e-8]
     repeats: 3
   work_precision_full:       # not a default target (several minutes): every tolerance
@@ -191,7 +191,7 @@ work_precision:
     stokes_factors: [0.1, 0.9, 0.999, 1.001, 1.1, 10.0]
     three_body_cases: [lmu_cs_tn, hmu_cs_tk]
     three_body_stokes: [below, near_low, between, near_high, above]
-    methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5]
+    methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]
     rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
     repeats: 3
 

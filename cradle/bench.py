@@ -30,7 +30,7 @@ simultaneous_per_collision_ms
 simultaneous_speedup_vs_solve_ivp
     CPU per collision of LSODA (rtol 1e-8) / simultaneous_per_collision, same lanes.
 compiled_ode_per_collision_us
-    the compiled Dormand-Prince 5(4) with event location (ODE method ``DOPRI5``,
+    the compiled Dormand-Prince 5(4) with event location (ODE method ``compiled_dopri5``,
     cradle/solvers/ode/compiled.py) at the loosest rtol of 1e-5..1e-10 (half decades to 1e-8)
     whose worst e_w error against the closed form is <= 1e-6 with no failed or misclassified
     run, on the two-body
@@ -371,7 +371,7 @@ def _per_lane(fn, lanes: int, repeats: int) -> float:
 
 
 def _compiled_figures(lib, quick: bool, emit, out) -> None:
-    collisions = compiled_integrator("DOPRI5")
+    collisions = compiled_integrator("compiled_dopri5")
 
     problems = _two_body_problems(lib, WorkPrecisionSpec())
     n_ode, n_cf = (50, 500) if quick else (200, 2000)
@@ -389,7 +389,7 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
             worst = max(worst, abs(e_w - ref.e_w[0]))
             failed += int(o["status"][0] != 0 or o["agglomerated"][0] != ref.agglomerated[0]
                           or o["criterion"][0] != ref.criterion[0])
-        out(f"# compiled DOPRI5 rtol {rtol:g}: {np.mean(times) * 1e6:.3g} us per collision, worst e_w error "
+        out(f"# compiled_dopri5 rtol {rtol:g}: {np.mean(times) * 1e6:.3g} us per collision, worst e_w error "
             f"{worst:.2g}, {failed} failed of {len(problems)}")
         if worst <= 1e-6 and not failed:
             chosen = (rtol, float(np.mean(times)), worst)
@@ -403,7 +403,7 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
         emit("compiled_ode_per_collision_us", math.nan, "us")
         emit("speedup_closed_form_vs_compiled_ode", math.nan, "x")
     else:
-        out(f"# compiled ode: DOPRI5 at rtol {chosen[0]:g} (worst e_w error {chosen[2]:.2g} over "
+        out(f"# compiled ode: compiled_dopri5 at rtol {chosen[0]:g} (worst e_w error {chosen[2]:.2g} over "
             f"{len(problems)} two-body problems); closed form {t_cf * 1e6:.3g} us per collision, same problems")
         emit("compiled_ode_per_collision_us", chosen[1] * 1e6, "us")
         emit("speedup_closed_form_vs_compiled_ode", chosen[1] / t_cf, "x")

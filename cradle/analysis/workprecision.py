@@ -1,7 +1,7 @@
 """Speed against accuracy: the work-precision study and run-time checks of time integrators.
 
 The closed form (exact in the gap variable, root finding to ~1e-13) is the
-reference. Every time integrator (the ``solve_ivp`` methods and ``DOPRI5``, the compiled
+reference. Every time integrator (the ``solve_ivp`` methods and ``compiled_dopri5``, the compiled
 Dormand-Prince 5(4) of cradle/solvers/ode/compiled.py) is run over a tolerance sweep on two-body
 collisions of both films (1-2 and 2-3) of Table 2 cases, at Stokes numbers far
 from and close to each pair's critical St (agglomerating and rebounding), and on
@@ -362,7 +362,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         coords={
             "problem": ("problem", np.arange(n_p), {"units": "1", "long_name": "problem index"}),
             "method": ("method", list(spec.methods),
-                       {"long_name": "time integrator (scipy.integrate.solve_ivp method, or DOPRI5: compiled)"}),
+                       {"long_name": "time integrator (scipy.integrate.solve_ivp method, or compiled_dopri5)"}),
             "rtol": ("rtol", np.asarray(spec.rtols, float), {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"}),
             "kind": ("problem", kinds, {"long_name": "two_body_12, two_body_23 or three_body"}),
             "case": ("problem", [pb["case"] for pb in problems], {"long_name": "Table 2 case"}),

@@ -41,7 +41,7 @@ from cradle.io.library import Library, _merge, build_library
 from cradle.physics.constants import P_ATM
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, finite_number
-from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
+from cradle.solvers.ode.solver import ODE_METHODS, RENAMED_ODE_METHODS, ODEOptions
 from cradle.solvers.registry import get_solver
 from cradle.solvers.series import stokes_number
 
@@ -596,6 +596,9 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     for k in ("rtol", "atol", "v_threshold", "t_max"):
         if k in ode and ode[k] is not None:
             ode[k] = _num(f"{p}.ode.{k}", ode[k])
+    if "method" in ode and ode["method"] in RENAMED_ODE_METHODS:
+        raise CradleInputError(f"{p}.ode.method", f"{ode['method']!r} is now spelled "
+                               f"{RENAMED_ODE_METHODS[ode['method']]!r} (compiled methods are named compiled_*)")
     if "method" in ode and ode["method"] not in ODE_METHODS:
         raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}")
     try:

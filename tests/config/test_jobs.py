@@ -96,7 +96,7 @@ def test_every_solver_maps_to_its_kernel_groups():
     assert kernel_groups_of(["closed_form", "simultaneous"]) == ["closed_form", "simultaneous"]
     assert kernel_groups_of(["ehd"]) == ["ehd"]
     assert kernel_groups_of(["ode"], {"ode": {"method": "Radau"}}) == []  # scipy's integrators compile nothing
-    assert kernel_groups_of(["ode"], {"ode": {"method": "DOPRI5"}}) == ["compiled_ode"]
+    assert kernel_groups_of(["ode"], {"ode": {"method": "compiled_dopri5"}}) == ["compiled_ode"]
     with pytest.raises(CradleInputError, match="unknown solver 'gpu'"):
         kernel_groups_of(["gpu"])
     with pytest.raises(KeyError, match="unknown kernel group 'gpu'"):

@@ -1,4 +1,4 @@
-"""The compiled Dormand-Prince 5(4) integrator (ODE method DOPRI5) against scipy's RK45 (the same
+"""The compiled Dormand-Prince 5(4) integrator (ODE method compiled_dopri5) against scipy's RK45 (the same
 method in Python) and against the closed form (the exact solution)."""
 
 import numpy as np
@@ -18,7 +18,7 @@ LIB = cradle.load_library()
 
 
 def _dopri(rtol, **kw):
-    return ODEOptions(method="DOPRI5", rtol=rtol, **kw)
+    return ODEOptions(method="compiled_dopri5", rtol=rtol, **kw)
 
 
 def test_tableau_is_dormand_prince_as_in_scipy():

@@ -41,7 +41,7 @@ def test_compiled_bdf_matches_scipy_bdf_on_the_same_system():
     system agree to the integration tolerance (measured 1e-9 .. 1e-7 at rtol 1e-6)."""
     for St in (2.5, 8.0):
         a = ehd_collision(v_for(St, SS), **SS, settings=EHDSettings(n_radial=24))
-        b = ehd_collision(v_for(St, SS), **SS, settings=EHDSettings(n_radial=24, method="scipy_BDF"))
+        b = ehd_collision(v_for(St, SS), **SS, settings=EHDSettings(n_radial=24, method="BDF"))
         assert a.status == b.status == "ok"
         assert a.agglomerated == b.agglomerated
         assert abs(a.e_w - b.e_w) < 2e-6, (St, a.e_w, b.e_w)

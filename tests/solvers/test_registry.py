@@ -155,3 +155,29 @@ def test_a_registered_solver_plugs_into_a_study(exact_copy):
     ref, _ = run_part(studies["ref"].job_spec("hmu_cs_tk", 0, 0))
     for name in ("e_w12", "e_w23", "outcome", "marginal"):
         np.testing.assert_array_equal(got[name].values, ref[name].values)
+
+
+def test_one_method_vocabulary():
+    """Compiled methods are named compiled_*; every other name is one of scipy's solve_ivp methods."""
+    from scipy.integrate._ivp.ivp import METHODS as SCIPY_METHODS
+
+    for entry in SOLVERS.values():
+        for method in entry.accepted_methods:
+            assert method.startswith("compiled_") or method in SCIPY_METHODS, (entry.name, method)
+        for method, _ in entry.method_kernel_groups:
+            assert method.startswith("compiled_") and method in entry.accepted_methods, (entry.name, method)
+
+
+def test_a_former_method_spelling_names_the_new_one():
+    from cradle.solvers.ehd.collision import EHDSettings
+    from cradle.solvers.ode.solver import ODEOptions
+
+    with pytest.raises(CradleInputError, match="'DOPRI5' is now spelled 'compiled_dopri5'"):
+        ODEOptions(method="DOPRI5")
+    with pytest.raises(ValueError, match="EHDSettings.method = 'scipy_BDF': is now spelled 'BDF'"):
+        EHDSettings(method="scipy_BDF")
+    with pytest.raises(CradleInputError, match="studies.s.ode.method: 'DOPRI5' is now spelled 'compiled_dopri5'"):
+        load_studies({"data_dir": "config", "studies": {"s": {
+            "cases": ["hmu_cs_tk"], "models": ["current"], "solver": "ode", "ode": {"method": "DOPRI5"},
+            "velocity": {"values": [1.0]}}}}, base_dir=str(ROOT))
+    assert EHDSettings().method == "compiled_bdf"

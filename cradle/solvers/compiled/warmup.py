@@ -51,7 +51,7 @@ def _ehd() -> None:
 
 
 def _compiled_ode() -> None:
-    collide(_TWO, "current", [0.5, 2.0], solver="ode", options=ODEOptions(method="DOPRI5"))
+    collide(_TWO, "current", [0.5, 2.0], solver="ode", options=ODEOptions(method="compiled_dopri5"))
 
 
 #: kernel group -> the function that compiles it

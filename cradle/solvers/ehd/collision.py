@@ -51,8 +51,10 @@ class EHDSettings:
         Tolerances handed to ``scipy.integrate.solve_ivp``. atol applies to the scaled state
         (Z = elastic deflection / (eps x0), X = gap / x0, V = speed / v0).
     method
-        ``solve_ivp`` method. Implicit ones (BDF, Radau, LSODA) get the analytic Jacobian;
-        explicit ones (RK45, ...) are accepted for comparison and are expected to hit
+        ``compiled_bdf`` (the default): the compiled port of scipy's BDF
+        (:func:`cradle.solvers.ehd.films.bdf_integrate`); or a ``solve_ivp`` method by scipy's
+        name (``BDF`` is scipy's own). Implicit ones (BDF, Radau, LSODA) get the analytic
+        Jacobian; explicit ones (RK45, ...) are accepted for comparison and are expected to hit
         ``max_nfev``. BDF is the default: on this problem it needs about a third of Radau's
         right-hand-side evaluations for the same e_w (agreement to 1e-6 measured).
     cavitation_gauge_pressure_Pa
@@ -97,7 +99,7 @@ class EHDSettings:
     domain_radius: float = 8.0
     rtol: float = 1e-6
     atol: float = 1e-8
-    method: str = "BDF"
+    method: str = "compiled_bdf"
     cavitation_gauge_pressure_Pa: float = 0.0
     max_time: float = 400.0
     layer: str = "finite"
@@ -137,6 +139,9 @@ class EHDSettings:
             bad("cavitation_gauge_pressure_Pa", "must be <= 0 (a gauge pressure the film can hold)")
         if not self.min_gap_floor > 0:
             bad("min_gap_floor", "must be > 0")
+        if self.method in RENAMED_METHODS:
+            bad("method", f"is now spelled {RENAMED_METHODS[self.method]!r} (scipy's names mean scipy's "
+                "integrators; the compiled BDF is 'compiled_bdf')")
         if self.method not in EHD_METHODS:
             bad("method", f"must be one of {', '.join(EHD_METHODS)}")
 
@@ -177,9 +182,11 @@ class EHDResult:
 
 
 #: the integrator run compiled (cradle.solvers.ehd.films.bdf_integrate); the others go through solve_ivp
-COMPILED_METHOD = "BDF"
-#: solve_ivp methods accepted (``scipy_BDF`` is scipy's BDF on the same compiled system)
-SOLVE_IVP_METHODS = ("scipy_BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
+COMPILED_METHOD = "compiled_bdf"
+#: solve_ivp methods accepted, by scipy's names (``BDF`` is scipy's BDF on the same compiled system)
+SOLVE_IVP_METHODS = ("BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
+#: former spellings -> the names of the one method vocabulary (compiled methods named compiled_*)
+RENAMED_METHODS = {"scipy_BDF": "BDF"}
 #: every method EHDSettings accepts
 EHD_METHODS = (COMPILED_METHOD, *SOLVE_IVP_METHODS)
 _P_FREE = 1e-8  # dimensionless pressure below which the film is taken to be unloaded
@@ -323,7 +330,7 @@ def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, e
         fn.terminal, fn.direction = True, float(dirs[k])
         return fn
 
-    method = "BDF" if s.method == "scipy_BDF" else s.method
+    method = s.method
     kw = {}
     if method in ("Radau", "BDF", "LSODA") and s.analytic_jacobian:
         kw["jac"] = sysm.jac

@@ -10,7 +10,7 @@ active rebound gap (x_gt of eq 11 at the instantaneous speed, x_r, x_b) is reach
 (rebound) or when V falls below ``v_threshold`` (agglomeration: V never reaches 0 in finite
 time); the rebound from (X_reb, -e_d V_reb) ends at X = x_f / x0 (separation) or when the
 outward speed falls below ``v_threshold`` (agglomeration on the rebound); each phase stops at
-``t_max`` with status ``time_limit``. Method name in :class:`cradle.solvers.ode.solver.ODEOptions`: ``DOPRI5``.
+``t_max`` with status ``time_limit``. Method name in :class:`cradle.solvers.ode.solver.ODEOptions`: ``compiled_dopri5``.
 
 Numerics: the explicit Runge-Kutta pair of Dormand & Prince (1980) with the coefficients,
 error norm (RMS of err / (atol + rtol max(|y|, |y_new|))), step-size controller (safety 0.9,
@@ -40,7 +40,7 @@ cache_with_dependencies(__file__, _base.__file__, _constants.__file__)
 
 _JIT = dict(cache=True, error_model="numpy", nogil=True)
 
-METHOD = "DOPRI5"
+METHOD = "compiled_dopri5"
 
 _GT, _R, _B = CRITERION_CODE["gt"], CRITERION_CODE["r"], CRITERION_CODE["b"]
 _OK, _TIME_LIMIT, _FAILED = STATUS_CODE["ok"], STATUS_CODE["time_limit"], STATUS_CODE["solver_failed"]

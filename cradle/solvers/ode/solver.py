@@ -1,6 +1,6 @@
 """The paper's route for two bodies: time integration of eqs 2-3 with terminal events.
 
-The integrator is a ``scipy.integrate.solve_ivp`` method by name, or ``DOPRI5``: the same
+The integrator is a ``scipy.integrate.solve_ivp`` method by name, or ``compiled_dopri5``: the same
 Dormand-Prince 5(4) as solve_ivp's RK45, compiled (cradle/solvers/ode/compiled.py).
 
 A ``v = 0`` event never fires (v decays exponentially in time), so agglomeration is declared
@@ -30,7 +30,9 @@ _log = logging.getLogger("cradle.ode")
 
 #: Compiled integrators by method name, as "module:function" resolved on first use (numba loads
 #: only when one runs): ``collisions(pair, criteria, v0, rtol, atol, v_threshold, t_max) -> dict``.
-COMPILED_ODE_METHODS = {"DOPRI5": "cradle.solvers.ode.compiled:collisions"}
+COMPILED_ODE_METHODS = {"compiled_dopri5": "cradle.solvers.ode.compiled:collisions"}
+#: former spellings -> the names of the one method vocabulary (compiled methods named compiled_*)
+RENAMED_ODE_METHODS = {"DOPRI5": "compiled_dopri5"}
 #: solve_ivp methods, then the compiled ones
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
 
@@ -53,6 +55,9 @@ class ODEOptions:
     jacobian: bool = True  # pass the analytic Jacobian to implicit methods
 
     def __post_init__(self) -> None:
+        if self.method in RENAMED_ODE_METHODS:
+            raise CradleInputError("method", f"{self.method!r} is now spelled {RENAMED_ODE_METHODS[self.method]!r} "
+                                   "(compiled methods are named compiled_*; scipy's names mean scipy's)")
         if self.method not in ODE_METHODS:
             raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ODE_METHODS)}")
         for name in ("rtol", "v_threshold", "t_max") + (("atol",) if self.atol is not None else ()):
