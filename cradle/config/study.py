@@ -29,7 +29,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
-    _NUMERIC_STRING_RE,
+    NUMERIC_STRING_RE,
     MAX_CONFIG_VALUES,
     check_config_files,
     expanded_size,
@@ -37,7 +37,7 @@ from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk a
     schema_error_message,
 )
 from cradle.errors import CradleInputError
-from cradle.io.library import Library, _merge, build_library
+from cradle.io.library import Library, merge_entries, build_library
 from cradle.physics.constants import P_ATM
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, finite_number
@@ -82,7 +82,7 @@ _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")  # whole names only: alway
 
 def _num(key: str, value: Any) -> float:
     """A finite number; numeric strings such as '5.5e8' (how PyYAML reads them) are accepted."""
-    if isinstance(value, str) and _NUMERIC_STRING_RE.match(value):
+    if isinstance(value, str) and NUMERIC_STRING_RE.match(value):
         value = float(value)
     return finite_number(key, value)
 
@@ -495,7 +495,7 @@ def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> d
         extra = config.get(what)
         if extra is not None and not isinstance(extra, Mapping):
             raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")
-        raw[what] = _plain(_merge(data, extra))
+        raw[what] = _plain(merge_entries(data, extra))
     return raw
 
 

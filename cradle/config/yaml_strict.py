@@ -12,7 +12,7 @@ import yaml
 from cradle.errors import CradleInputError
 
 #: A number written as a string: PyYAML reads ``5.5e8`` (no sign in the exponent) as a string.
-_NUMERIC_STRING_RE = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+NUMERIC_STRING_RE = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -206,7 +206,7 @@ def schema_error_message(exc: BaseException) -> str:
     err = max(leaves(err), key=lambda e: (len(e.absolute_path), e.validator != "type"))
     path = ".".join(str(p) if not isinstance(p, int) else f"[{p}]" for p in err.absolute_path).replace(".[", "[")
     message = err.message
-    if err.validator == "pattern" and err.validator_value == _NUMERIC_STRING_RE.pattern:
+    if err.validator == "pattern" and err.validator_value == NUMERIC_STRING_RE.pattern:
         message = f"must be a number, got {err.instance!r}"
     return f"{path or '(top level)'}: {message} (config schema)"
 

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 import yaml
 
 from cradle.errors import CradleInputError
-from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _check_keys, _lookup
+from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, check_keys, lookup_entry
 
 #: The data files that ship with the package.
 DEFAULT_DATA_DIR = Path(str(files("cradle") / "data"))
@@ -33,7 +33,7 @@ class Library:
     cases: Mapping[str, Case]
 
     def case(self, name: str) -> Case:
-        return _lookup(self.cases, name, "case", "case")
+        return lookup_entry(self.cases, name, "case", "case")
 
     @property
     def three_body_cases(self) -> list[str]:
@@ -64,7 +64,7 @@ def build_library(
     mats = {n: Material.from_config(n, d) for n, d in (materials or {}).items()}
     oil_objs = {n: Oil.from_config(n, d) for n, d in (oils or {}).items()}
     cases = cases or {}
-    _check_keys(cases, ("three_body", "two_body"), "cases")
+    check_keys(cases, ("three_body", "two_body"), "cases")
     out: dict[str, Case] = {}
     for n, d in (cases.get("three_body") or {}).items():
         out[n] = ThreeBodyCase.from_config(n, d, mats, oil_objs)
@@ -75,11 +75,11 @@ def build_library(
     return Library(materials=mats, oils=oil_objs, cases=out)
 
 
-def _merge(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
+def merge_entries(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
     merged = dict(base)
     for k, v in (extra or {}).items():
         if isinstance(v, Mapping) and isinstance(merged.get(k), Mapping):
-            merged[k] = _merge(merged[k], v)
+            merged[k] = merge_entries(merged[k], v)
         else:
             merged[k] = v
     return merged
@@ -106,5 +106,5 @@ def load_library(
     oils = _read_yaml(Path(oils_file) if oils_file else cdir / "oils.yaml")
     cases = _read_yaml(Path(cases_file) if cases_file else cdir / "cases.yaml")
     return build_library(
-        _merge(mats, extra_materials), _merge(oils, extra_oils), _merge(cases, extra_cases)
+        merge_entries(mats, extra_materials), merge_entries(oils, extra_oils), merge_entries(cases, extra_cases)
     )

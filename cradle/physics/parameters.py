@@ -83,7 +83,7 @@ def _require(d: Mapping[str, Any], key: str, path: str) -> Any:
     return d[key]
 
 
-def _check_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str) -> None:
+def check_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str) -> None:
     allowed = set(allowed)
     unknown = sorted(set(d) - allowed)
     if unknown:
@@ -162,7 +162,7 @@ class Material:
         p = f"materials.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        check_keys(d, cls.KEYS, p)
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
@@ -215,7 +215,7 @@ class Oil:
         p = f"oils.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        check_keys(d, cls.KEYS, p)
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
@@ -417,9 +417,9 @@ class ThreeBodyCase:
         p = f"cases.three_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
-        material = _lookup(materials, _require(d, "material", p), f"{p}.material", "material")
-        oil = _lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil")
+        check_keys(d, cls.KEYS, p)
+        material = lookup_entry(materials, _require(d, "material", p), f"{p}.material", "material")
+        oil = lookup_entry(oils, _require(d, "oil", p), f"{p}.oil", "oil")
         x0_12 = _positive(f"{p}.x0_12_um", _require(d, "x0_12_um", p)) * 1e-6
         x0_23 = _positive(f"{p}.x0_23_um", _require(d, "x0_23_um", p)) * 1e-6
         has_x = "x_excess_23_um" in d
@@ -501,12 +501,12 @@ class TwoBodyCase:
         p = f"cases.two_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        check_keys(d, cls.KEYS, p)
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
-            material=_lookup(materials, _require(d, "material", p), f"{p}.material", "material"),
-            oil=_lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil"),
+            material=lookup_entry(materials, _require(d, "material", p), f"{p}.material", "material"),
+            oil=lookup_entry(oils, _require(d, "oil", p), f"{p}.oil", "oil"),
             x0=_positive(f"{p}.x0_um", _require(d, "x0_um", p)) * 1e-6,
         )
 
@@ -514,7 +514,7 @@ class TwoBodyCase:
 Case = ThreeBodyCase | TwoBodyCase
 
 
-def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
+def lookup_entry(table: Mapping[str, Any], name: Any, key: str, what: str):
     if not isinstance(name, str) or name not in table:
         raise CradleInputError(
             key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}"

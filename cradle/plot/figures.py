@@ -63,7 +63,7 @@ class Experiment:
         return "experiment (Table 2): " + " \u2192 ".join(self.outcomes)
 
 
-def _label(case: str) -> str:
+def table2_label(case: str) -> str:
     """Table 2 notation: hmu_cs_tk -> hµ_cs_tk."""
     return case.replace("mu_", "\u00b5_")
 
@@ -72,20 +72,20 @@ def _model_style(model: str) -> dict:
     return dict(MODEL_STYLES.get(model, {"color": "tab:gray", "linewidth": 1.2, "label": model}))
 
 
-def _solver(ds: xr.Dataset, model: str) -> str:
+def solver_of(ds: xr.Dataset, model: str) -> str:
     if "solver" in ds.coords and "model" in ds["solver"].dims:
         return str(ds["solver"].sel(model=model).item())
     return str(ds.attrs.get("solver", "closed_form"))
 
 
-def _p_gt_text(p_gt: float) -> str:
+def p_gt_text(p_gt: float) -> str:
     if p_gt is None or not math.isfinite(p_gt):
         return "p_gt: not used"
     e = int(math.floor(math.log10(p_gt)))
     return f"p_gt = {p_gt / 10**e:g}\u00d710^{e} Pa"
 
 
-def _pick_p_gt(ds: xr.Dataset, p_gt: float | None) -> float | None:
+def pick_p_gt(ds: xr.Dataset, p_gt: float | None) -> float | None:
     if "p_gt" not in ds.dims:
         return p_gt
     values = ds["p_gt"].values
@@ -103,7 +103,7 @@ def curve(ds: xr.Dataset, case: str, model: str, variable: str, p_gt: float | No
     """(St, variable) of one case and model, sorted by St."""
     sel = {"case": case, "model": model}
     if "p_gt" in ds.dims:
-        sel["p_gt"] = _pick_p_gt(ds, p_gt)
+        sel["p_gt"] = pick_p_gt(ds, p_gt)
     y = ds[variable].sel(sel)
     st = ds["stokes"].sel(case=case)
     extra = [d for d in y.dims if d != "velocity"]
@@ -122,7 +122,7 @@ def mark_flagged(ax, ds: xr.Dataset, case: str, model: str, variable: str, p_gt:
         return None
     sel = {"case": case, "model": model}
     if "p_gt" in ds["flagged"].dims:
-        sel["p_gt"] = _pick_p_gt(ds, p_gt)
+        sel["p_gt"] = pick_p_gt(ds, p_gt)
     f = ds["flagged"].sel(sel)
     if [d for d in f.dims if d != "velocity"]:
         return None
@@ -185,7 +185,7 @@ def experiments_from_library(library, cases: Sequence[str]) -> dict[str, Experim
 # --------------------------------------------------------------------------- drawing helpers
 
 
-def _footer(fig, models: Sequence[str], solvers: Sequence[str], p_gt_text: str, extra: str = "") -> None:
+def figure_footer(fig, models: Sequence[str], solvers: Sequence[str], p_gt_text: str, extra: str = "") -> None:
     ms = ", ".join(f"{m} ({s})" for m, s in zip(models, solvers))
     text = f"model (solver): {ms}  |  {p_gt_text}"
     if extra:
@@ -193,7 +193,7 @@ def _footer(fig, models: Sequence[str], solvers: Sequence[str], p_gt_text: str, 
     fig.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=7.5, color="0.25")
 
 
-def _experiment_band(ax, exp: Experiment | None, level: int = 0, color: str = "0.35", label_case: str = "") -> Patch | None:
+def experiment_band(ax, exp: Experiment | None, level: int = 0, color: str = "0.35", label_case: str = "") -> Patch | None:
     """Hatched strip at the bottom of ``ax`` over the experimental St range, with its outcomes."""
     if exp is None:
         return None
@@ -203,12 +203,12 @@ def _experiment_band(ax, exp: Experiment | None, level: int = 0, color: str = "0
     ax.text(math.sqrt(exp.st_min * exp.st_max) if ax.get_xscale() == "log" else 0.5 * (exp.st_min + exp.st_max),
             y0 + h + 0.005, " \u2192 ".join(exp.outcomes), transform=ax.get_xaxis_transform(),
             ha="center", va="bottom", fontsize=7, color=color)
-    who = f" {_label(label_case)}" if label_case else ""
+    who = f" {table2_label(label_case)}" if label_case else ""
     return Patch(facecolor="none", edgecolor=color, hatch="////",
                  label=f"experimental St range{who}: " + " \u2192 ".join(exp.outcomes))
 
 
-def _outcome_strip(ax, transitions: Sequence[tuple[float, int]], first: int, st_lo: float, st_hi: float,
+def outcome_strip(ax, transitions: Sequence[tuple[float, int]], first: int, st_lo: float, st_hi: float,
                    level: int, label: str) -> None:
     """Coloured strip at the top of ``ax``: the outcome along St (exact transitions)."""
     edges = [st_lo] + [s for s, _ in transitions if st_lo < s < st_hi] + [st_hi]
@@ -275,7 +275,7 @@ def _ew_panel(ax, ds: xr.Dataset, critical: xr.Dataset, case: str, models, p_gt,
     for level, m in enumerate(models):
         _mark_critical(ax, critical, case, m, _model_style(m)["color"], level, xmax)
         tr, first = _transitions_of(critical, case, m)
-        _outcome_strip(ax, tr, first, 0.0, xmax, level, strip_label(m))
+        outcome_strip(ax, tr, first, 0.0, xmax, level, strip_label(m))
     return xmax
 
 
@@ -283,15 +283,15 @@ def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = "hmu_cs_tk", p_gt: f
           experiments: Mapping[str, Experiment] | None = None, models=("current", "no-bridge"),
           st_max: float | None = None):
     """Figure 5: e_w of both pairs against St, with and without the bridge, outcome regions and St_c."""
-    p_gt = _pick_p_gt(ds, p_gt)
+    p_gt = pick_p_gt(ds, p_gt)
     fig, ax = plt.subplots(figsize=(8.5, 7.0))
     _ew_panel(ax, ds, critical, case, models, p_gt, st_max, strip_label=lambda m: f"outcomes, {m}")
     handles, _ = ax.get_legend_handles_labels()
-    band = _experiment_band(ax, (experiments or {}).get(case))
+    band = experiment_band(ax, (experiments or {}).get(case))
     handles += ([band] if band else []) + _outcome_legend_handles()
     ax.legend(handles=handles, fontsize=7.5, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
-    ax.set_title(f"Figure 5: e_w against St, case {_label(case)}, with and without the 2-3 bridge", fontsize=10)
-    _footer(fig, models, [_solver(ds, m) for m in models], _p_gt_text(p_gt),
+    ax.set_title(f"Figure 5: e_w against St, case {table2_label(case)}, with and without the 2-3 bridge", fontsize=10)
+    figure_footer(fig, models, [solver_of(ds, m) for m in models], p_gt_text(p_gt),
             "dotted lines: St_c of each model (traced)")
     fig.tight_layout(rect=(0, 0.03, 0.9, 1))
     return fig
@@ -301,19 +301,19 @@ def fig08(ds: xr.Dataset, critical: xr.Dataset, cases: Sequence[str] = ("hmu_cs_
           p_gt: float | None = None, experiments: Mapping[str, Experiment] | None = None,
           models=("drg2002", "current"), st_max: float | None = None):
     """Figure 8: three-body e_w against St, modified DRG (thin) against the current model (thick)."""
-    p_gt = _pick_p_gt(ds, p_gt)
+    p_gt = pick_p_gt(ds, p_gt)
     fig, axes = plt.subplots(1, len(cases), figsize=(6.6 * len(cases), 7.0), squeeze=False)
     for k, (ax, case) in enumerate(zip(axes[0], cases)):
         _ew_panel(ax, ds, critical, case, models, p_gt, st_max, strip_label=str)
         handles, _ = ax.get_legend_handles_labels()
-        band = _experiment_band(ax, (experiments or {}).get(case))
+        band = experiment_band(ax, (experiments or {}).get(case))
         handles += ([band] if band else []) + _outcome_legend_handles()
         ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
         visc = float(ds["viscosity"].sel(case=case)) * 1e3 if "viscosity" in ds.coords else None  # Pa s -> cP
         vtxt = f"{visc:g} cP, " if visc else ""
-        ax.set_title(f"({chr(97 + k)}) {vtxt}case {_label(case)}", fontsize=10)
+        ax.set_title(f"({chr(97 + k)}) {vtxt}case {table2_label(case)}", fontsize=10)
     fig.suptitle("Figure 8: three-body e_w against St, modified DRG (thin) and current model (thick)", fontsize=10)
-    _footer(fig, models, [_solver(ds, m) for m in models], _p_gt_text(p_gt),
+    figure_footer(fig, models, [solver_of(ds, m) for m in models], p_gt_text(p_gt),
             "dotted lines: St_c of each model (traced)")
     fig.tight_layout(rect=(0, 0.03, 0.94, 0.97))
     return fig
@@ -323,7 +323,7 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
                panel_titles: Sequence[str] | None = None, model: str = "current", p_gt: float | None = None,
                experiments: Mapping[str, Experiment] | None = None, st_max: float | None = None):
     """Figures 10-12: e_w of two cases per panel, solid vertical lines at each case's St_c,1-2."""
-    p_gt = _pick_p_gt(ds, p_gt)
+    p_gt = pick_p_gt(ds, p_gt)
     fig, axes = plt.subplots(1, len(panels), figsize=(6.6 * len(panels), 7.0), squeeze=False)
     for k, (ax, pair_of_cases) in enumerate(zip(axes[0], panels)):
         xmax = 0.0
@@ -334,7 +334,7 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
                 st, y = curve(ds, case, model, var, p_gt)
                 xmax = max(xmax, float(st.max()))
                 (h,) = ax.plot(st, y, color=color, linewidth=1.8, linestyle=PAIR_STYLES[var],
-                               label=f"{PAIR_LABELS[var]}, {_label(case)}", zorder=4)
+                               label=f"{PAIR_LABELS[var]}, {table2_label(case)}", zorder=4)
                 handles.append(h)
                 hf = mark_flagged(ax, ds, case, model, var, p_gt)
                 if hf is not None and FLAGGED_LABEL not in [x.get_label() for x in handles]:
@@ -343,22 +343,22 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
             if math.isfinite(st_c):
                 ax.axvline(st_c, color=color, linestyle="-", linewidth=1.0, alpha=0.8, zorder=3)
                 handles.append(Line2D([], [], color=color, linewidth=1.0,
-                                      label=f"St_c,1-2 {_label(case)} = {st_c:.3g}"))
+                                      label=f"St_c,1-2 {table2_label(case)} = {st_c:.3g}"))
         xmax = min(xmax, st_max) if st_max else xmax
         _finish_ew_axes(ax, xmax)
         for j, case in enumerate(pair_of_cases):
             tr, first = _transitions_of(critical, case, model)
-            _outcome_strip(ax, tr, first, 0.0, xmax, j, _label(case))
-            band = _experiment_band(ax, (experiments or {}).get(case), level=j,
+            outcome_strip(ax, tr, first, 0.0, xmax, j, table2_label(case))
+            band = experiment_band(ax, (experiments or {}).get(case), level=j,
                                     color=CASE_COLORS[j % len(CASE_COLORS)], label_case=case)
             if band:
                 handles.append(band)
         handles += _outcome_legend_handles()
         ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
-        sub = panel_titles[k] if panel_titles else " vs ".join(_label(c) for c in pair_of_cases)
+        sub = panel_titles[k] if panel_titles else " vs ".join(table2_label(c) for c in pair_of_cases)
         ax.set_title(f"({chr(97 + k)}) {sub}", fontsize=10)
     fig.suptitle(title, fontsize=10)
-    _footer(fig, [model], [_solver(ds, model)], _p_gt_text(p_gt), "solid vertical lines: St_c,1-2 (traced)")
+    figure_footer(fig, [model], [solver_of(ds, model)], p_gt_text(p_gt), "solid vertical lines: St_c,1-2 (traced)")
     fig.tight_layout(rect=(0, 0.03, 0.94, 0.97))
     return fig
 
@@ -414,10 +414,10 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
                 handles.append(Line2D([], [], color=style["color"], linestyle="none",
                                       label=f"{style['label']}: not drawn (no results for model {m})"))
                 continue
-            pg = _pick_p_gt(d, p_gt)
+            pg = pick_p_gt(d, p_gt)
             if m != "kd2006":
-                p_texts.add(_p_gt_text(pg))
-            drawn[m] = _solver(d, m)
+                p_texts.add(p_gt_text(pg))
+            drawn[m] = solver_of(d, m)
             st, y = curve(d, case, m, "e_w", pg)
             xmax = max(xmax, float(st.max()))
             ls = "--" if m == "kd2006" else ("-." if m == "drg2002" else "-")
@@ -445,7 +445,7 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
         lab = (labels or {}).get(case, case)
         ax.set_title(f"({chr(97 + k)}) {lab}", fontsize=9.5)
     fig.suptitle("Figure 7: two-body wet restitution coefficient against St", fontsize=10)
-    _footer(fig, list(drawn), list(drawn.values()), " / ".join(sorted(p_texts)) + " (glass transition: current model)",
+    figure_footer(fig, list(drawn), list(drawn.values()), " / ".join(sorted(p_texts)) + " (glass transition: current model)",
             "dotted lines: St_c (traced, closed form)")
     fig.tight_layout(rect=(0, 0.03, 1, 0.97))
     return fig
@@ -567,8 +567,8 @@ def fig06(bds: xr.Dataset):
     ax, handles = regime_map(bds, ax, log_y=True, dashed=dashed, experiment=_experiment_from_attrs(bds))
     ax.set_ylabel("final 2-3 film thickness x_f,2-3 (m)")
     ax.legend(handles=handles, fontsize=7.5, loc="lower right", framealpha=0.9)
-    ax.set_title(f"Figure 6: regime map, x_f,2-3 against St, case {_label(a['case'])}", fontsize=10)
-    _footer(fig, [a["model"]], [a["solver"]], _p_gt_text(float(a["p_gt_Pa"])),
+    ax.set_title(f"Figure 6: regime map, x_f,2-3 against St, case {table2_label(a['case'])}", fontsize=10)
+    figure_footer(fig, [a["model"]], [a["solver"]], p_gt_text(float(a["p_gt_Pa"])),
             f"{bds.sizes['x_f23']} rows, boundaries to rtol {a['rtol']:g}")
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig
@@ -583,8 +583,8 @@ def fig09(bds: xr.Dataset, reported_range: tuple[float, float] = (4e8, 7e8)):
     ax, handles = regime_map(bds, ax, log_y=True, dashed=dashed, experiment=_experiment_from_attrs(bds))
     ax.set_ylabel("glass-transition pressure p_gt (Pa)")
     ax.legend(handles=handles, fontsize=7.5, loc="lower right", framealpha=0.9)
-    ax.set_title(f"Figure 9: regime map, p_gt against St, case {_label(a['case'])}", fontsize=10)
-    _footer(fig, [a["model"]], [a["solver"]], "p_gt swept (y axis)",
+    ax.set_title(f"Figure 9: regime map, p_gt against St, case {table2_label(a['case'])}", fontsize=10)
+    figure_footer(fig, [a["model"]], [a["solver"]], "p_gt swept (y axis)",
             f"x_f,2-3 = {a['x_f23_m'] * 1e6:g} \u00b5m; {bds.sizes['p_gt']} rows, boundaries to rtol {a['rtol']:g}")
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig

@@ -31,13 +31,13 @@ from cradle.plot.figures import (  # noqa: E402
     PAIR_STYLES,
     ST_LABEL,
     Experiment,
-    _experiment_band,
-    _footer,
-    _label,
-    _outcome_strip,
-    _p_gt_text,
-    _pick_p_gt,
-    _solver,
+    experiment_band,
+    figure_footer,
+    table2_label,
+    outcome_strip,
+    p_gt_text,
+    pick_p_gt,
+    solver_of,
     curve,
 )
 
@@ -67,7 +67,7 @@ def fig_simultaneous_ew(
     ``ds``: a three-body study dataset holding both models; ``rows``:
     :func:`cradle.analysis.simultaneous.compare_with_series` rows (traced transitions and St_c).
     """
-    p_gt = _pick_p_gt(ds, p_gt)
+    p_gt = pick_p_gt(ds, p_gt)
     by_case = {r["case"]: r for r in rows}
     fig, axes = plt.subplots(1, len(cases), figsize=(6.4 * len(cases), 5.2), squeeze=False)
     for k, (ax, case) in enumerate(zip(axes[0], cases)):
@@ -89,21 +89,21 @@ def fig_simultaneous_ew(
                         ax.text(st_c, 0.84 - dy - 0.13 * level, f" St_c,{pair[0]}-{pair[1]} = {st_c:.3g}",
                                 transform=ax.get_xaxis_transform(), fontsize=7, color=color, va="top")
                 tr, first = _strip_data(row, which)
-                _outcome_strip(ax, tr, first, 0.0, st_max, level, "series" if which == "series" else "simult.")
+                outcome_strip(ax, tr, first, 0.0, st_max, level, "series" if which == "series" else "simult.")
         ax.set_xlabel(ST_LABEL)
         ax.set_ylabel(EW_LABEL)
         ax.set_xlim(0, st_max)
         ax.set_ylim(-0.02, 1.0)
         ax.grid(alpha=0.25)
         handles, _ = ax.get_legend_handles_labels()
-        band = _experiment_band(ax, (experiments or {}).get(case))
+        band = experiment_band(ax, (experiments or {}).get(case))
         handles += ([band] if band else []) + [Patch(facecolor=OUTCOME_COLORS[n], label=n) for n in OUTCOME_NAMES]
         ax.legend(handles=handles, fontsize=7, loc="center right", framealpha=0.9)
         visc = float(ds["viscosity"].sel(case=case)) * 1e3 if "viscosity" in ds.coords else None  # Pa s -> cP
-        ax.set_title(f"({chr(97 + k)}) {f'{visc:g} cP, ' if visc else ''}case {_label(case)}", fontsize=10)
+        ax.set_title(f"({chr(97 + k)}) {f'{visc:g} cP, ' if visc else ''}case {table2_label(case)}", fontsize=10)
     fig.suptitle("Series (thin black) against simultaneous (thick orange) three-body model: e_w against St",
                  fontsize=10)
-    _footer(fig, list(models), [_solver(ds, m) for m in models], _p_gt_text(p_gt),
+    figure_footer(fig, list(models), [solver_of(ds, m) for m in models], p_gt_text(p_gt),
             "dotted: traced St_c; strips: traced outcomes (top: series, below: simultaneous)")
     fig.tight_layout(rect=(0, 0.03, 0.93, 0.97))
     return fig
@@ -130,7 +130,7 @@ def fig_work_precision(rows: Sequence[Mapping], case: str = "", reference: str =
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8, title="integrator", title_fontsize=8)
     tols = sorted({r["rtol"] for r in rows})
-    fig.suptitle(f"Simultaneous model: work-precision, {_label(case) if case else ''} (rtol {tols[0]:g}-{tols[-1]:g};"
+    fig.suptitle(f"Simultaneous model: work-precision, {table2_label(case) if case else ''} (rtol {tols[0]:g}-{tols[-1]:g};"
                  " red x: outcome differs from the reference or lane flagged)", fontsize=10)
     fig.text(0.5, 0.005, f"model: simultaneous  |  reference: {reference}", ha="center", va="bottom",
              fontsize=7.5, color="0.25")

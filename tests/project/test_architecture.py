@@ -77,3 +77,18 @@ def test_snakemake_is_the_workflow_extra_and_the_tests_get_it():
     extras = project["optional-dependencies"]
     assert any(d.startswith("snakemake>=") for d in extras["workflow"])
     assert "cradle[workflow]" in extras["test"] and "cradle[workflow]" in extras["cluster"]
+
+
+def _private_imports(path: Path) -> list[str]:
+    """``from cradle.x import _name``: another module's private name."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("cradle"):
+            out += [f"from {node.module} import {a.name}" for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")]
+    return out
+
+
+@pytest.mark.parametrize("path", sorted(PACKAGE.rglob("*.py")), ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_module_imports_another_modules_private_names(path):
+    assert _private_imports(path) == []
