@@ -29,7 +29,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
-    _NUMERIC_STRING_RE,
+    NUMERIC_STRING_RE,
     MAX_CONFIG_VALUES,
     check_config_files,
     expanded_size,
@@ -37,11 +37,12 @@ from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk a
     schema_error_message,
 )
 from cradle.errors import CradleInputError
-from cradle.io.library import Library, _merge, build_library
+from cradle.io.library import Library, merge_entries, build_library
 from cradle.physics.constants import P_ATM
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, finite_number
-from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
+from cradle.solvers.ode.solver import ODE_METHODS, RENAMED_ODE_METHODS, ODEOptions
+from cradle.solvers.registry import get_solver
 from cradle.solvers.series import stokes_number
 
 #: Keys a study may have (anything else is a typo and an error).
@@ -81,7 +82,7 @@ _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")  # whole names only: alway
 
 def _num(key: str, value: Any) -> float:
     """A finite number; numeric strings such as '5.5e8' (how PyYAML reads them) are accepted."""
-    if isinstance(value, str) and _NUMERIC_STRING_RE.match(value):
+    if isinstance(value, str) and NUMERIC_STRING_RE.match(value):
         value = float(value)
     return finite_number(key, value)
 
@@ -220,10 +221,6 @@ def _blocks(key: str, value: Any, n: int, what: str) -> int:
 VELOCITY_MAX = 1e3  # m/s
 P_GT_MAX = 1e11  # Pa
 X_F23_MAX_UM = 1e5  # um (10 cm)
-#: Rough CPU seconds per lane of each solver, a few times the measured cost (`cradle bench`:
-#: closed form on the default study; the time integrators per lane of both pairs): the study
-#: cost estimate, refused above the budget and deciding whether a study runs as one job.
-LANE_SECONDS = {"closed_form": 2e-5, "ode": 1e-2, "simultaneous": 5e-3, "ehd": 0.2, "ehd-pv": 1.0}
 #: Memory of a job: a base, plus per lane the dataset variables and the solver's work arrays.
 JOB_BASE_MB = 1000
 BYTES_PER_LANE = 2000
@@ -303,7 +300,7 @@ class Study:
     description: str
     library: Mapping[str, Any] = field(repr=False)  # raw config data of the cases it uses
     single_job: bool = False  # the whole study in one workflow job (no parts, no aggregate)
-    estimated_cpu_s: float = 0.0  # from LANE_SECONDS: the budget check and the job split
+    estimated_cpu_s: float = 0.0  # from the solvers' lane_seconds: the budget check and the job split
 
     # ----- blocks and jobs
     def p_gt_block(self, i: int) -> list[float]:
@@ -498,7 +495,7 @@ def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> d
         extra = config.get(what)
         if extra is not None and not isinstance(extra, Mapping):
             raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")
-        raw[what] = _plain(_merge(data, extra))
+        raw[what] = _plain(merge_entries(data, extra))
     return raw
 
 
@@ -552,10 +549,10 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     for i, m in enumerate(models):
         if m not in MODELS:
             raise CradleInputError(f"{p}.models[{i}]", f"unknown model {m!r}; available: {', '.join(MODELS)}")
-        if kind == "three_body" and MODELS[m].solver == "ehd":
+        if kind == "three_body" and not get_solver(MODELS[m].solver).solves_three_body:
+            three = [n for n, mm in MODELS.items() if get_solver(mm.solver).solves_three_body]
             raise CradleInputError(
-                f"{p}.models[{i}]", f"model {m!r} is a two-body (elastohydrodynamic) model; "
-                "three-body studies run current, drg2002, no-bridge or ennis1991"
+                f"{p}.models[{i}]", f"model {m!r} is a two-body model; three-body studies run {', '.join(three)}"
             )
     solver = d.get("solver")
     if solver is not None and not isinstance(solver, str):
@@ -599,6 +596,9 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     for k in ("rtol", "atol", "v_threshold", "t_max"):
         if k in ode and ode[k] is not None:
             ode[k] = _num(f"{p}.ode.{k}", ode[k])
+    if "method" in ode and ode["method"] in RENAMED_ODE_METHODS:
+        raise CradleInputError(f"{p}.ode.method", f"{ode['method']!r} is now spelled "
+                               f"{RENAMED_ODE_METHODS[ode['method']]!r} (compiled methods are named compiled_*)")
     if "method" in ode and ode["method"] not in ODE_METHODS:
         raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}")
     try:
@@ -615,7 +615,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                                + ("" if x_f23 is None else f" x {len(x_f23)} x_f23")
                                + f"), over the budget limits.max_lanes = {limits['max_lanes']:,}")
     cpu_h = sum(len(cases) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23))
-                * LANE_SECONDS[s] for s in solvers) / 3600.0
+                * get_solver(s).lane_seconds for s in solvers) / 3600.0
     if cpu_h > limits["max_cpu_hours"]:
         raise CradleInputError(p, f"needs about {cpu_h:.3g} CPU hours ({n_lanes:,} lanes; solvers "
                                f"{', '.join(sorted(set(solvers)))}), over the budget limits.max_cpu_hours = "

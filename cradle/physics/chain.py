@@ -35,12 +35,12 @@ from cradle.physics.parameters import (
     Pair,
     ThreeBodyCase,
     TwoBodyCase,
-    _check_keys,
-    _lookup,
-    _positive,
-    _require,
-    _text,
+    bounded_positive,
+    check_keys,
     finite_number,
+    lookup_entry,
+    require_key,
+    text_value,
 )
 
 #: Body labels of the cluster partition (``12|3|45``); a wall is ``W``.
@@ -210,8 +210,8 @@ class ChainCase:
         p = f"cases.chains.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
-        raw_bodies = _require(d, "bodies", p)
+        check_keys(d, cls.KEYS, p)
+        raw_bodies = require_key(d, "bodies", p)
         if not isinstance(raw_bodies, list) or not raw_bodies:
             raise CradleInputError(f"{p}.bodies", f"must be a non-empty list of bodies, got {raw_bodies!r}")
         bodies = [_body_from_config(f"{p}.bodies[{i}]", i, b, materials) for i, b in enumerate(raw_bodies)]
@@ -219,12 +219,12 @@ class ChainCase:
         if len(set(names)) != len(names):
             raise CradleInputError(f"{p}.bodies", f"body names must be unique, got {names}")
         by_name = {b.name: b for b in bodies}
-        raw_contacts = _require(d, "contacts", p)
+        raw_contacts = require_key(d, "contacts", p)
         if not isinstance(raw_contacts, list):
             raise CradleInputError(f"{p}.contacts", f"must be a list of contacts, got {raw_contacts!r}")
         contacts = [_contact_from_config(f"{p}.contacts[{i}]", c, by_name, oils) for i, c in enumerate(raw_contacts)]
         contacts.sort(key=lambda c: names.index(c.between[0]))
-        return cls(name=name, label=_text(f"{p}.label", d.get("label", name)), bodies=tuple(bodies),
+        return cls(name=name, label=text_value(f"{p}.label", d.get("label", name)), bodies=tuple(bodies),
                    contacts=tuple(contacts), velocity_range=_velocity_range(f"{p}.velocity_range_m_s",
                                                                            d.get("velocity_range_m_s")))
 
@@ -243,9 +243,9 @@ def _velocity_range(key: str, vr: Any) -> tuple[float, float]:
 def _body_from_config(p: str, i: int, d: Any, materials: Mapping[str, Material]) -> Body:
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping (material, radius_mm or wall), got {d!r}")
-    _check_keys(d, ChainCase.BODY_KEYS, p)
-    material = _lookup(materials, _require(d, "material", p), f"{p}.material", "material")
-    name = _text(f"{p}.name", d.get("name", str(i + 1)))
+    check_keys(d, ChainCase.BODY_KEYS, p)
+    material = lookup_entry(materials, require_key(d, "material", p), f"{p}.material", "material")
+    name = text_value(f"{p}.name", d.get("name", str(i + 1)))
     wall = d.get("wall", False)
     if not isinstance(wall, bool):
         raise CradleInputError(f"{p}.wall", f"must be true or false, got {wall!r}")
@@ -253,15 +253,15 @@ def _body_from_config(p: str, i: int, d: Any, materials: Mapping[str, Material])
         if "radius_mm" in d:
             raise CradleInputError(f"{p}.radius_mm", "a wall has no radius (infinite); remove the key")
         return Body(name=name, material=material, radius=math.inf)
-    radius = _positive(f"{p}.radius_mm", d["radius_mm"]) * 1e-3 if "radius_mm" in d else material.radius
+    radius = bounded_positive(f"{p}.radius_mm", d["radius_mm"]) * 1e-3 if "radius_mm" in d else material.radius
     return Body(name=name, material=material, radius=radius)
 
 
 def _contact_from_config(p: str, d: Any, bodies: Mapping[str, Body], oils: Mapping[str, Oil]) -> Contact:
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
-    _check_keys(d, ChainCase.CONTACT_KEYS, p)
-    between = _require(d, "between", p)
+    check_keys(d, ChainCase.CONTACT_KEYS, p)
+    between = require_key(d, "between", p)
     if not isinstance(between, (list, tuple)) or len(between) != 2:
         raise CradleInputError(f"{p}.between", f"must name two bodies [a, b], got {between!r}")
     between = tuple(str(b) for b in between)
@@ -285,16 +285,16 @@ def _contact_from_config(p: str, d: Any, bodies: Mapping[str, Body], oils: Mappi
         if extra:
             raise CradleInputError(f"{p}.{extra[0]}", "a dry contact has no liquid; remove the key")
         return Contact(between=between, dry_restitution=e_d)
-    oil = _lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil")
-    x0 = _positive(f"{p}.x0_um", _require(d, "x0_um", p)) * 1e-6
+    oil = lookup_entry(oils, require_key(d, "oil", p), f"{p}.oil", "oil")
+    x0 = bounded_positive(f"{p}.x0_um", require_key(d, "x0_um", p)) * 1e-6
     if "x_excess_um" in d and "bridge_height_um" in d:
         raise CradleInputError(p, "give at most one of x_excess_um or bridge_height_um (eq 8)")
     h = None
     x_excess = None
     if "x_excess_um" in d:
-        x_excess = _positive(f"{p}.x_excess_um", d["x_excess_um"]) * 1e-6
+        x_excess = bounded_positive(f"{p}.x_excess_um", d["x_excess_um"]) * 1e-6
     elif "bridge_height_um" in d:
-        h = _positive(f"{p}.bridge_height_um", d["bridge_height_um"]) * 1e-6
+        h = bounded_positive(f"{p}.bridge_height_um", d["bridge_height_um"]) * 1e-6
         x_excess = bridge_excess_thickness(h, bi.radius, bj.radius, x0, f"{p}.bridge_height_um")
     return Contact(between=between, dry_restitution=e_d, oil=oil, x0=x0, x_excess=x_excess, bridge_height=h)
 

@@ -50,7 +50,7 @@ def positive_number(key: str, value: Any) -> float:
     return v
 
 
-def _positive(key: str, value: Any) -> float:
+def bounded_positive(key: str, value: Any) -> float:
     v = positive_number(key, value)
     bounds = PHYSICAL_BOUNDS.get(key.rsplit(".", 1)[-1])
     if bounds is not None and not bounds[0] <= v <= bounds[1]:
@@ -58,7 +58,7 @@ def _positive(key: str, value: Any) -> float:
     return v
 
 
-def _text(key: str, value: Any) -> str:
+def text_value(key: str, value: Any) -> str:
     if isinstance(value, bool) or not isinstance(value, (str, int, float)):
         raise CradleInputError(key, f"must be text, got {type(value).__name__}")
     return str(value)
@@ -77,13 +77,13 @@ def finite_number(key: str, value: Any) -> float:
     return v
 
 
-def _require(d: Mapping[str, Any], key: str, path: str) -> Any:
+def require_key(d: Mapping[str, Any], key: str, path: str) -> Any:
     if key not in d:
         raise CradleInputError(f"{path}.{key}", "is required but missing")
     return d[key]
 
 
-def _check_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str) -> None:
+def check_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str) -> None:
     allowed = set(allowed)
     unknown = sorted(set(d) - allowed)
     if unknown:
@@ -162,16 +162,16 @@ class Material:
         p = f"materials.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        check_keys(d, cls.KEYS, p)
         return cls(
             name=name,
-            label=_text(f"{p}.label", d.get("label", name)),
-            dry_restitution=finite_number(f"{p}.dry_restitution", _require(d, "dry_restitution", p)),
-            youngs_modulus=_positive(f"{p}.youngs_modulus_GPa", _require(d, "youngs_modulus_GPa", p)) * 1e9,
-            poisson_ratio=finite_number(f"{p}.poisson_ratio", _require(d, "poisson_ratio", p)),
-            density=_positive(f"{p}.density_kg_m3", _require(d, "density_kg_m3", p)),
-            radius=_positive(f"{p}.radius_mm", _require(d, "radius_mm", p)) * 1e-3,
-            roughness=_positive(f"{p}.roughness_um", d.get("roughness_um", 1.0)) * 1e-6,
+            label=text_value(f"{p}.label", d.get("label", name)),
+            dry_restitution=finite_number(f"{p}.dry_restitution", require_key(d, "dry_restitution", p)),
+            youngs_modulus=bounded_positive(f"{p}.youngs_modulus_GPa", require_key(d, "youngs_modulus_GPa", p)) * 1e9,
+            poisson_ratio=finite_number(f"{p}.poisson_ratio", require_key(d, "poisson_ratio", p)),
+            density=bounded_positive(f"{p}.density_kg_m3", require_key(d, "density_kg_m3", p)),
+            radius=bounded_positive(f"{p}.radius_mm", require_key(d, "radius_mm", p)) * 1e-3,
+            roughness=bounded_positive(f"{p}.roughness_um", d.get("roughness_um", 1.0)) * 1e-6,
         )
 
 
@@ -215,17 +215,17 @@ class Oil:
         p = f"oils.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        check_keys(d, cls.KEYS, p)
         return cls(
             name=name,
-            label=_text(f"{p}.label", d.get("label", name)),
-            viscosity=_positive(f"{p}.viscosity_cP", _require(d, "viscosity_cP", p)) * 1e-3,
-            density=_positive(f"{p}.density_kg_m3", _require(d, "density_kg_m3", p)),
-            surface_tension=_positive(f"{p}.surface_tension_N_m", d.get("surface_tension_N_m", 0.0215)),
+            label=text_value(f"{p}.label", d.get("label", name)),
+            viscosity=bounded_positive(f"{p}.viscosity_cP", require_key(d, "viscosity_cP", p)) * 1e-3,
+            density=bounded_positive(f"{p}.density_kg_m3", require_key(d, "density_kg_m3", p)),
+            surface_tension=bounded_positive(f"{p}.surface_tension_N_m", d.get("surface_tension_N_m", 0.0215)),
             pressure_viscosity=_pressure_viscosity(d, p),
             pressure_viscosity_range=_pressure_viscosity_range(d, p),
             pressure_viscosity_status=_pressure_viscosity_status(d, p),
-            pressure_viscosity_source=_text(f"{p}.pressure_viscosity_coefficient_source",
+            pressure_viscosity_source=text_value(f"{p}.pressure_viscosity_coefficient_source",
                                             d.get("pressure_viscosity_coefficient_source", "")),
         )
 
@@ -234,7 +234,7 @@ def _pressure_viscosity(d: Mapping[str, Any], p: str) -> float | None:
     key = "pressure_viscosity_coefficient_per_GPa"
     if key not in d:
         return None
-    return _positive(f"{p}.{key}", d[key]) * 1e-9
+    return bounded_positive(f"{p}.{key}", d[key]) * 1e-9
 
 
 #: allowed values of oils.<oil>.pressure_viscosity_coefficient_status
@@ -259,7 +259,7 @@ def _pressure_viscosity_range(d: Mapping[str, Any], p: str) -> tuple[float, floa
     r = d[key]
     if not (isinstance(r, (list, tuple)) and len(r) == 2):
         raise CradleInputError(f"{p}.{key}", f"must be [low, high] in 1/GPa, got {r!r}")
-    lo, hi = (_positive(f"{p}.{key}", v) for v in r)
+    lo, hi = (bounded_positive(f"{p}.{key}", v) for v in r)
     if not lo <= hi:
         raise CradleInputError(f"{p}.{key}", f"low must not exceed high, got {r!r}")
     nominal = d.get("pressure_viscosity_coefficient_per_GPa")
@@ -417,11 +417,11 @@ class ThreeBodyCase:
         p = f"cases.three_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
-        material = _lookup(materials, _require(d, "material", p), f"{p}.material", "material")
-        oil = _lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil")
-        x0_12 = _positive(f"{p}.x0_12_um", _require(d, "x0_12_um", p)) * 1e-6
-        x0_23 = _positive(f"{p}.x0_23_um", _require(d, "x0_23_um", p)) * 1e-6
+        check_keys(d, cls.KEYS, p)
+        material = lookup_entry(materials, require_key(d, "material", p), f"{p}.material", "material")
+        oil = lookup_entry(oils, require_key(d, "oil", p), f"{p}.oil", "oil")
+        x0_12 = bounded_positive(f"{p}.x0_12_um", require_key(d, "x0_12_um", p)) * 1e-6
+        x0_23 = bounded_positive(f"{p}.x0_23_um", require_key(d, "x0_23_um", p)) * 1e-6
         has_x = "x_excess_23_um" in d
         has_h = "bridge_height_um" in d
         if has_x == has_h:
@@ -430,7 +430,7 @@ class ThreeBodyCase:
             )
         h = None
         if has_h:
-            h = _positive(f"{p}.bridge_height_um", d["bridge_height_um"]) * 1e-6
+            h = bounded_positive(f"{p}.bridge_height_um", d["bridge_height_um"]) * 1e-6
             if h > 2 * material.radius:
                 raise CradleInputError(
                     f"{p}.bridge_height_um",
@@ -439,7 +439,7 @@ class ThreeBodyCase:
                 )
             x_excess = float(excess_thickness(h, material.radius, x0_23))
         else:
-            x_excess = _positive(f"{p}.x_excess_23_um", d["x_excess_23_um"]) * 1e-6
+            x_excess = bounded_positive(f"{p}.x_excess_23_um", d["x_excess_23_um"]) * 1e-6
         vr = d.get("velocity_range_m_s", None)
         if vr is None:
             vrange = (math.nan, math.nan)
@@ -454,7 +454,7 @@ class ThreeBodyCase:
                 raise CradleInputError(f"{p}.velocity_range_m_s[1]", f"must not exceed 1e4 m/s, got {vr[1]!r}")
         return cls(
             name=name,
-            label=_text(f"{p}.label", d.get("label", name)),
+            label=text_value(f"{p}.label", d.get("label", name)),
             material=material,
             oil=oil,
             x0_12=x0_12,
@@ -501,20 +501,20 @@ class TwoBodyCase:
         p = f"cases.two_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        check_keys(d, cls.KEYS, p)
         return cls(
             name=name,
-            label=_text(f"{p}.label", d.get("label", name)),
-            material=_lookup(materials, _require(d, "material", p), f"{p}.material", "material"),
-            oil=_lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil"),
-            x0=_positive(f"{p}.x0_um", _require(d, "x0_um", p)) * 1e-6,
+            label=text_value(f"{p}.label", d.get("label", name)),
+            material=lookup_entry(materials, require_key(d, "material", p), f"{p}.material", "material"),
+            oil=lookup_entry(oils, require_key(d, "oil", p), f"{p}.oil", "oil"),
+            x0=bounded_positive(f"{p}.x0_um", require_key(d, "x0_um", p)) * 1e-6,
         )
 
 
 Case = ThreeBodyCase | TwoBodyCase
 
 
-def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
+def lookup_entry(table: Mapping[str, Any], name: Any, key: str, what: str):
     if not isinstance(name, str) or name not in table:
         raise CradleInputError(
             key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}"

@@ -42,9 +42,9 @@ from cradle.solvers.closed_form.kernel import (
     N_PARAMS,
     P_K,
     PARALLEL_MIN_LANES,
-    _grid,
-    _log_threshold,
+    block_grid,
     collide,
+    log_threshold,
     pair_parameters,
 )
 from cradle.solvers.compiled.cache import cache_with_dependencies
@@ -174,7 +174,7 @@ def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut,
     capped, shortcut). ``work`` (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
     nc = agg.size
     for c in range(nc):
-        log_thr[c] = 0.0 if dry[c] else _log_threshold(P[c], p_gt)
+        log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
         first[c] = -1
         reb[c] = 0
     start_lane(v0, vel, agg, known, ist)
@@ -227,7 +227,7 @@ def _range(lo, hi, P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions
 def _parallel(P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions, cascade_shortcut, vel, agg, first, reb,
               n_coll, capped, shortcut, status, nfev):
     n = v0.size
-    rows, width = _grid(n)
+    rows, width = block_grid(n)
     for t in prange(rows * width):
         b = (t % rows) * width + t // rows
         _range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P, dry, e_d, m, wall_last, v0, p_gt, p_stride,

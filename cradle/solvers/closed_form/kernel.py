@@ -246,7 +246,7 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
 
 
 @njit(**_JIT)
-def _log_threshold(P, p_gt):
+def log_threshold(P, p_gt):
     """log((p_gt - p_atm) / (3 mu a K)): eq 11's criterion in the closed form's variables."""
     if P[P_HAS_GT] == 0.0:
         return 0.0
@@ -256,7 +256,7 @@ def _log_threshold(P, p_gt):
 @njit(**_JIT)
 def collide(P, v0, log_thr, final_gap):
     """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
-    glass-transition criterion's threshold (see ``_log_threshold``; ignored without it).
+    glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
 
     Returns (sep_hat = separating speed / K, agglomerated, u_reb (log rebound gap,
     -inf: no rebound), criterion code, immediate, final gap (m, NaN if not computed),
@@ -343,7 +343,7 @@ def collide(P, v0, log_thr, final_gap):
 def _pair_range(lo, hi, P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglomerated, rebound_gap, criterion,
                 immediate, fgap, phase, status, nfev, worst_root):
     for i in range(lo, hi):
-        sh, agg, ureb, code, imm, fg, ph, cv, it, wt = collide(P, v0[i], _log_threshold(P, p_gt[i * p_stride]),
+        sh, agg, ureb, code, imm, fg, ph, cv, it, wt = collide(P, v0[i], log_threshold(P, p_gt[i * p_stride]),
                                                                final_gap)
         st = v0[i] / P[P_K]
         sep_speed[i] = sh * P[P_K]
@@ -363,7 +363,7 @@ def _pair_range(lo, hi, P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglom
 
 
 @njit(**_JIT)
-def _grid(n):
+def block_grid(n):
     """Blocks of the parallel loop as a rows x width grid: position t of the loop handles block
     (t % rows) * width + t // rows. The loop's static split hands each thread a run of
     consecutive t, which this transpose spreads over the whole batch (load balance)."""
@@ -377,7 +377,7 @@ def _grid(n):
 def _pair_parallel(P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglomerated, rebound_gap, criterion,
                    immediate, fgap, phase, status, nfev, worst_root):
     n = v0.size
-    rows, width = _grid(n)
+    rows, width = block_grid(n)
     for t in prange(rows * width):
         b = (t % rows) * width + t // rows
         _pair_range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P, v0, p_gt, p_stride, final_gap, sep_speed, e_w,
@@ -467,7 +467,7 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
     capped = False
     shortcut = False
     msum = m[0] + m[1] + m[2]
-    log_thr0, log_thr1 = _log_threshold(P2[0], p_gt), _log_threshold(P2[1], p_gt)
+    log_thr0, log_thr1 = log_threshold(P2[0], p_gt), log_threshold(P2[1], p_gt)
     k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
     while True:
         i, j = k, k + 1
@@ -576,7 +576,7 @@ def _series_range(lo, hi, P2, v0, p_gt, p_stride, m, max_collisions, cascade_sho
 def _series_parallel(P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12, e_w23,
                      outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
     n = v0.size
-    rows, width = _grid(n)
+    rows, width = block_grid(n)
     for t in prange(rows * width):
         b = (t % rows) * width + t // rows
         _series_range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P2, v0, p_gt, p_stride, m, max_collisions,
