@@ -7,8 +7,9 @@ spec is plain data, so a workflow job, a test and an API user run the same funct
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,6 @@ def case_stokes(case: Case, velocity) -> np.ndarray:
     """Stokes number (eq 1) of the 1-2 pair (three-body) or the pair (two-body) at striker speeds."""
     v = np.asarray(velocity, dtype=float)
     if isinstance(case, ThreeBodyCase):
-
         return stokes_number(case, v)
     return v / build_two_body_pair(case, get_model("current")).stokes_velocity
 
@@ -44,8 +44,17 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
     """One (model, p_gt, x_f23) group of a job at some of its speeds: (per-lane values, flagged lanes, messages)."""
     model = get_model(mname)
     if isinstance(case, ThreeBodyCase):
-        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options, x_f23=xf,
-                      max_collisions=spec["max_collisions"], cascade_shortcut=spec["cascade_shortcut"])
+        res = collide(
+            case,
+            model,
+            velocity,
+            p_gt=p,
+            solver=solver,
+            options=options,
+            x_f23=xf,
+            max_collisions=spec["max_collisions"],
+            cascade_shortcut=spec["cascade_shortcut"],
+        )
         values = {n: getattr(res, n) for n in names if n != "marginal"}
         values["marginal"] = np.zeros(velocity.size, np.int8) if res.marginal is None else res.marginal
         bad = (res.solver_status != 0) | (values["marginal"] != 0)
@@ -87,8 +96,10 @@ def run_part(spec: Mapping[str, Any]):
             mname, solver, p, xf = models[mi], spec["solvers"][mi], p_gt[pi], x_list[xi]
             options = get_solver(solver).study_options(spec)
             # lanes are independent: a slow solver runs in chunks, each reported as it ends
-            pieces = [_lanes(case, mname, solver, options, velocity[sl], float(p), xf, spec, names)
-                      for sl in chunks(velocity.size, progress)]
+            pieces = [
+                _lanes(case, mname, solver, options, velocity[sl], float(p), xf, spec, names)
+                for sl in chunks(velocity.size, progress)
+            ]
             values = {n: np.concatenate([np.asarray(piece[0][n]) for piece in pieces]) for n in pieces[0][0]}
             bad = np.concatenate([piece[1] for piece in pieces])
             msgs = [m for piece in pieces for m in piece[2]]
@@ -100,8 +111,10 @@ def run_part(spec: Mapping[str, Any]):
             where = f"model={mname} p_gt={p:g} Pa" + ("" if xf is None else f" x_f23={xf:g} m")
             n_marginal = int(np.sum(np.asarray(values["marginal"]) != 0))
             if n_marginal:
-                log.append(f"MARGINAL ({where}): {n_marginal} lanes decided within the integrator's "
-                           "error of the agglomerate/separate boundary (flagged)")
+                log.append(
+                    f"MARGINAL ({where}): {n_marginal} lanes decided within the integrator's "
+                    "error of the agglomerate/separate boundary (flagged)"
+                )
             if np.any(bad) and msgs:
                 lanes = np.flatnonzero(bad)
                 # ThreeBodyResult keeps messages of failed lanes only; TwoBodyResult one per lane.

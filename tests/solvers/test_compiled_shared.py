@@ -50,12 +50,15 @@ def _brent(f, a, b, max_steps=100):
     return x, calls
 
 
-@pytest.mark.parametrize(("f", "a", "b"), [
-    (lambda x: math.cos(x) - x, 0.0, 1.0),
-    (lambda x: x**3 - 2.0 * x - 5.0, 2.0, 3.0),
-    (lambda x: math.exp(x) - 1e3, 0.0, 20.0),
-    (lambda x: math.tanh(50.0 * (x - 0.3)), -1.0, 2.0),  # flat far from the root: bisection steps
-])
+@pytest.mark.parametrize(
+    ("f", "a", "b"),
+    [
+        (lambda x: math.cos(x) - x, 0.0, 1.0),
+        (lambda x: x**3 - 2.0 * x - 5.0, 2.0, 3.0),
+        (lambda x: math.exp(x) - 1e3, 0.0, 20.0),
+        (lambda x: math.tanh(50.0 * (x - 0.3)), -1.0, 2.0),  # flat far from the root: bisection steps
+    ],
+)
 def test_brent_takes_scipy_brentqs_steps(f, a, b):
     """Step for step scipy's C brentq with solve_ivp's tolerances: the same root and call count."""
     calls = 0

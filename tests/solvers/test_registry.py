@@ -64,8 +64,9 @@ def test_no_solver_is_tested_by_name_outside_the_registry():
 def test_the_check_counter_finds_a_check(tmp_path):
     """The counter above is no test that cannot fail: it finds the forms it forbids."""
     src = tmp_path / "m.py"
-    src.write_text('def f(model, s):\n    if model.solver == "ehd":\n        pass\n'
-                   '    return s.solver in ("ode", "closed_form")\n')
+    src.write_text(
+        'def f(model, s):\n    if model.solver == "ehd":\n        pass\n    return s.solver in ("ode", "closed_form")\n'
+    )
     global ROOT
     root, ROOT = ROOT, tmp_path
     try:
@@ -119,13 +120,20 @@ def exact_copy(monkeypatch):
     registered the way a plug-in registers them: no file of the package edited."""
     cf = SOLVERS["closed_form"]
     entry = SolverEntry(
-        "exact_copy", "the closed form, registered as a plug-in", two_body=cf.two_body,
-        three_body=cf.three_body, series=cf.series, exact=True, kernel_groups=("closed_form",), lane_seconds=3e-5,
+        "exact_copy",
+        "the closed form, registered as a plug-in",
+        two_body=cf.two_body,
+        three_body=cf.three_body,
+        series=cf.series,
+        exact=True,
+        kernel_groups=("closed_form",),
+        lane_seconds=3e-5,
     )
     monkeypatch.setattr(registry, "SOLVERS", dict(SOLVERS))
     register_solver(entry)
-    model = dataclasses.replace(physics_models.MODELS["current"], name="current_copy", solver="exact_copy",
-                                solvers=("exact_copy",))
+    model = dataclasses.replace(
+        physics_models.MODELS["current"], name="current_copy", solver="exact_copy", solvers=("exact_copy",)
+    )
     monkeypatch.setitem(physics_models.MODELS, "current_copy", model)
     return entry
 
@@ -146,10 +154,16 @@ def test_a_registered_solver_plugs_into_the_api(exact_copy):
 
 
 def test_a_registered_solver_plugs_into_a_study(exact_copy):
-    studies = load_studies({"data_dir": "config", "studies": {
-        "copy": {"cases": ["hmu_cs_tk"], "models": ["current_copy"], "velocity": {"values": [0.5, 2.0]}},
-        "ref": {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"values": [0.5, 2.0]}},
-    }}, base_dir=str(ROOT))
+    studies = load_studies(
+        {
+            "data_dir": "config",
+            "studies": {
+                "copy": {"cases": ["hmu_cs_tk"], "models": ["current_copy"], "velocity": {"values": [0.5, 2.0]}},
+                "ref": {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"values": [0.5, 2.0]}},
+            },
+        },
+        base_dir=str(ROOT),
+    )
     assert studies["copy"].estimated_cpu_s == pytest.approx(2 * exact_copy.lane_seconds)
     got, _ = run_part(studies["copy"].job_spec("hmu_cs_tk", 0, 0))
     ref, _ = run_part(studies["ref"].job_spec("hmu_cs_tk", 0, 0))
@@ -177,7 +191,19 @@ def test_a_former_method_spelling_names_the_new_one():
     with pytest.raises(ValueError, match="EHDSettings.method = 'scipy_BDF': is now spelled 'BDF'"):
         EHDSettings(method="scipy_BDF")
     with pytest.raises(CradleInputError, match="studies.s.ode.method: 'DOPRI5' is now spelled 'compiled_dopri5'"):
-        load_studies({"data_dir": "config", "studies": {"s": {
-            "cases": ["hmu_cs_tk"], "models": ["current"], "solver": "ode", "ode": {"method": "DOPRI5"},
-            "velocity": {"values": [1.0]}}}}, base_dir=str(ROOT))
+        load_studies(
+            {
+                "data_dir": "config",
+                "studies": {
+                    "s": {
+                        "cases": ["hmu_cs_tk"],
+                        "models": ["current"],
+                        "solver": "ode",
+                        "ode": {"method": "DOPRI5"},
+                        "velocity": {"values": [1.0]},
+                    }
+                },
+            },
+            base_dir=str(ROOT),
+        )
     assert EHDSettings().method == "compiled_bdf"

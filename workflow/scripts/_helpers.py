@@ -28,9 +28,9 @@ import os
 import sys
 import traceback
 import warnings
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Iterator
 
 from cradle.config.study import load_raw_library
 from cradle.errors import CradleInputError
@@ -122,7 +122,7 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
     **wildcards
         The job's wildcard values.
     """
-    from snakemake.api import (  # noqa: PLC0415 - heavy, and only for running a script by hand
+    from snakemake.api import (
         ConfigSettings,
         DAGSettings,
         OutputSettings,
@@ -130,8 +130,8 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
         SnakemakeApi,
         StorageSettings,
     )
-    from snakemake.jobs import Job  # noqa: PLC0415
-    from snakemake.script import Snakemake  # noqa: PLC0415
+    from snakemake.jobs import Job
+    from snakemake.script import Snakemake
 
     root = Path(root) if root is not None else Path(__file__).resolve().parents[2]
     here = os.getcwd()
@@ -155,7 +155,7 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
                 job.input, job.output, job.params, job.wildcards, job.threads, job.resources, job.log,
                 workflow.config, job.rule.name, None,
             )
-            out.output.__dict__  # resolved now, while the workflow is alive
+            _ = out.output.__dict__  # resolved now, while the workflow is alive
             return out
     finally:
         os.chdir(here)

@@ -15,7 +15,7 @@ from scipy.special import ellipkm1
 
 from cradle.solvers.ehd import films as kf
 
-__all__ = ["radial_grid", "deformation_matrix", "half_space_deflection", "film_operators", "pressure_of_reduced"]
+__all__ = ["deformation_matrix", "film_operators", "half_space_deflection", "pressure_of_reduced", "radial_grid"]
 
 
 _GL_N = 8
@@ -112,8 +112,7 @@ def _build_deformation_matrix(xi: np.ndarray) -> np.ndarray:
             pR = 1.0 - pL
             # int over cell of phi*(greg + gsing*(ln hc + ln t)) hc dt
             for p, col in ((pL, c), (pR, c + 1)):
-                val = hc * (np.dot(_GL_W, p * (greg + gsing * math.log(hc)))
-                            + np.dot(_GL_LOGW, p * gsing))
+                val = hc * (np.dot(_GL_W, p * (greg + gsing * math.log(hc))) + np.dot(_GL_LOGW, p * gsing))
                 if col == c:
                     contribL[c] = val
                 else:

@@ -8,8 +8,14 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ehd_theta", "ehd_stokes", "ehd_epsilon", "ehd_pressure_scale", "rigid_lubrication_force",
-           "rigid_layer_integral"]
+__all__ = [
+    "ehd_epsilon",
+    "ehd_pressure_scale",
+    "ehd_stokes",
+    "ehd_theta",
+    "rigid_layer_integral",
+    "rigid_lubrication_force",
+]
 
 
 def ehd_theta(E1: float, nu1: float, E2: float | None = None, nu2: float | None = None) -> float:
@@ -37,8 +43,9 @@ def ehd_pressure_scale(v0: float, reduced_radius_m: float, viscosity_Pa_s: float
     return viscosity_Pa_s * v0 * reduced_radius_m / x0_m**2
 
 
-def rigid_lubrication_force(v: float, x: float, reduced_radius_m: float, viscosity_Pa_s: float,
-                            x_max: float | None = None) -> float:
+def rigid_lubrication_force(
+    v: float, x: float, reduced_radius_m: float, viscosity_Pa_s: float, x_max: float | None = None
+) -> float:
     """6 pi mu a^2 v / x, times (1 - x/x_max)^2 for a finite layer (paper eq. 4)."""
     f = 6.0 * math.pi * viscosity_Pa_s * reduced_radius_m**2 * v / x
     if x_max is not None:
