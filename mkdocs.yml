@@ -56,7 +56,7 @@ plugins:
         python:
           paths: [.]
           options:
-            docstring_style: google
+            docstring_style: numpy   # the package writes numpy-style docstrings (Parameters, Returns, ...)
             show_source: false
             show_signature_annotations: true
             separate_signature: true

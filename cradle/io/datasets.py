@@ -196,7 +196,7 @@ def build_dataset(
     if missing:
         raise ValueError(f"fields missing: {', '.join(missing)}")
     dims = ("case", "model", "p_gt") + (("x_f23",) if x_f23 is not None else ()) + ("velocity",)
-    data_vars = {
+    data_vars: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, Any]]] = {
         "stokes": (("case", "velocity"), np.asarray(stokes, dtype=np.float64),
                    {"units": "1", "long_name": "Stokes number St = m~ v0 / (6 pi mu a~^2) of the "
                     + ("1-2 pair" if kind == "three_body" else "pair") + " at the striker speed (eq 1)"}),

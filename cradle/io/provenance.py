@@ -261,7 +261,7 @@ def coordinate_encoding(ds: xr.Dataset) -> dict[str, dict]:
     """NetCDF encodings of the coordinates: CF char arrays for string dimension coordinates,
     no ``_FillValue`` on any coordinate without missing values (never on a dimension coordinate)."""
     enc: dict[str, dict] = {}
-    for name in ds.coords:
+    for name in map(str, ds.coords):
         var = ds[name].variable
         if name in ds.dims:
             if _is_string(var):

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT, XR_PREFACTOR_DRG, XR_PREFACTOR_EQ12
@@ -167,12 +169,12 @@ class Criteria:
     outbound_resistance: bool
 
     @property
-    def gt_threshold(self):
+    def gt_threshold(self) -> npt.NDArray[np.float64] | None:
         """p_gt - p_atm, Pa."""
         return None if self.p_gt is None else np.asarray(self.p_gt) - P_ATM
 
 
-def _check_p_gt_any(p_gt):
+def _check_p_gt_any(p_gt: Any) -> float | npt.NDArray[np.float64]:
     if np.ndim(p_gt) == 0:
         return check_p_gt(p_gt)
     arr = np.asarray(p_gt, dtype=float)
@@ -182,7 +184,7 @@ def _check_p_gt_any(p_gt):
     return arr
 
 
-def criteria_for(pair: Pair, model: Model, p_gt=P_GT_DEFAULT) -> Criteria:
+def criteria_for(pair: Pair, model: Model, p_gt: npt.ArrayLike = P_GT_DEFAULT) -> Criteria:
     """The rebound criteria of ``pair`` under ``model`` at glass-transition pressure ``p_gt``
     (Pa, absolute; a scalar or one value per lane)."""
     c = elastohydrodynamic_coefficient(pair.theta, pair.viscosity, pair.reduced_radius, model.xr_prefactor)

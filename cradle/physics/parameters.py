@@ -514,7 +514,7 @@ class TwoBodyCase:
 Case = ThreeBodyCase | TwoBodyCase
 
 
-def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
+def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str) -> Any:
     if not isinstance(name, str) or name not in table:
         raise CradleInputError(
             key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}"

@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from cradle.errors import CradleInputError
 
@@ -49,7 +50,7 @@ class ViscosityLaw:
             raise CradleInputError("pressure_viscosity_coefficient", f"must be a finite number >= 0 (1/Pa), got {a!r}")
 
 
-def barus_viscosity(p_Pa, mu0_Pa_s: float, alpha_per_Pa: float):
+def barus_viscosity(p_Pa: npt.ArrayLike, mu0_Pa_s: float, alpha_per_Pa: float) -> npt.NDArray[np.float64]:
     """mu0 exp(alpha p) [Pa s]."""
     return mu0_Pa_s * np.exp(alpha_per_Pa * np.asarray(p_Pa, float))
 
@@ -62,7 +63,7 @@ def roelands_index(mu0_Pa_s: float, alpha_per_Pa: float) -> float:
     return alpha_per_Pa * ROELANDS_P_R_PA / c
 
 
-def roelands_viscosity(p_Pa, mu0_Pa_s: float, alpha_per_Pa: float):
+def roelands_viscosity(p_Pa: npt.ArrayLike, mu0_Pa_s: float, alpha_per_Pa: float) -> npt.NDArray[np.float64]:
     """mu0 exp{(ln mu0 + 9.67)[(1 + p/p_r)^Z - 1]} [Pa s] (p >= 0)."""
     c = math.log(mu0_Pa_s) + ROELANDS_LN_MU_INF
     z = roelands_index(mu0_Pa_s, alpha_per_Pa)
@@ -70,7 +71,7 @@ def roelands_viscosity(p_Pa, mu0_Pa_s: float, alpha_per_Pa: float):
     return mu0_Pa_s * np.exp(c * ((1.0 + p / ROELANDS_P_R_PA) ** z - 1.0))
 
 
-def viscosity(law: ViscosityLaw, p_Pa, mu0_Pa_s: float):
+def viscosity(law: ViscosityLaw, p_Pa: npt.ArrayLike, mu0_Pa_s: float) -> npt.NDArray[np.float64]:
     """mu(p) of ``law`` [Pa s]."""
     if law.law == "barus":
         return barus_viscosity(p_Pa, mu0_Pa_s, law.alpha_per_Pa)

@@ -287,7 +287,8 @@ def test_dry_run_after_editing_one_study_lists_only_its_jobs(built, tmp_path):
     jobs, studies = _jobs_by_study(proc.stdout + proc.stderr)
     assert studies == {"tb"}
     assert [(r, w.get("study")) for r, w, _ in jobs] == [("study", "tb")]
-    assert "Params have changed" in jobs[0][2]
+    # seen in its params, and in its dataset's recorded spec (the data files are then its inputs)
+    assert any(why in jobs[0][2] for why in ("Params have changed", "Updated input files: config/config.yaml"))
 
     # 2. the data of one case used by study tiny changes (inline override of x0_12_um):
     #    only that case's 2 parts, the aggregate and the table re-run
