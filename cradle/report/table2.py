@@ -12,6 +12,12 @@ St_c does not sit in the grid's own bracket.
 
 ``flagged`` counts the row's flagged lanes (collision cap, solver status, non-
 finite e_w); the Markdown table marks such rows.
+
+The CSV holds every column (:data:`COLUMNS`); the Markdown table is the paper's Table 2
+(:data:`MARKDOWN_COLUMNS`): case, viscosity, material, the two films, the experimental sequence,
+the paper's prediction, the predicted sequences in range and over the full range, both St_c, the
+match columns and a ``flags`` column (flagged lanes and the row's notes). The model, p_gt and
+x_f23 columns are added after ``case`` only where they differ between rows.
 """
 
 from __future__ import annotations
@@ -35,6 +41,16 @@ COLUMNS = (
     "v_c12", "v_c23", "matches_paper", "matches_experiment_in_range", "matches_experiment_order", "model", "p_gt", "x_f23_um", "solver",
     "flagged", "notes",
 )
+
+
+#: The Markdown Table 2: the paper's columns; everything else stays in the CSV and the dataset.
+MARKDOWN_COLUMNS = (
+    "case", "viscosity_cP", "material", "x0_12_um", "x0_23_um", "experimental", "paper_predicted",
+    "predicted_in_range", "predicted_full", "st_c12", "st_c23", "matches_paper", "matches_experiment_in_range",
+    "matches_experiment_order", "flags",
+)
+#: Row keys the Markdown table shows (after ``case``) only when they differ between its rows.
+VARYING_COLUMNS = ("model", "p_gt", "x_f23_um")
 
 
 def _grid_bracket(stokes: np.ndarray, outcome: np.ndarray, pair: str):
@@ -264,16 +280,38 @@ def _md_cell(col: str, v) -> str:
     return str(v)
 
 
-def to_markdown(rows: list[dict[str, Any]], title: str = "", columns: tuple[str, ...] = COLUMNS) -> str:
-    """A Markdown table; rows with flagged lanes are marked with ⚠ in the flagged column."""
-    cols = [c for c in columns if not (c == "x_f23_um" and all(math.isnan(r[c]) for r in rows))]
+def _flags_cell(row: dict[str, Any]) -> str:
+    """The flagged lanes and the notes of a row (⚠ when a lane is flagged); "none" without either."""
+    notes = str(row.get("notes") or "")
+    if row.get("flagged"):
+        return "⚠ " + (notes or f"{row['flagged']} flagged lanes")
+    return notes or "none"
+
+
+def _varies(rows: list[dict[str, Any]], col: str) -> bool:
+    values = {repr(r.get(col)) for r in rows}
+    return len(values) > 1
+
+
+def to_markdown(rows: list[dict[str, Any]], title: str = "", columns: tuple[str, ...] = MARKDOWN_COLUMNS) -> str:
+    """A Markdown table of ``columns`` (the paper's Table 2 by default); rows with flagged lanes are
+    marked with ⚠ (the ``flagged`` or ``flags`` column)."""
+    varying = [c for c in VARYING_COLUMNS if c not in columns and _varies(rows, c)]
+    cols = list(columns[:1]) + varying + list(columns[1:])
+    cols = [c for c in cols if not (c == "x_f23_um" and all(math.isnan(r[c]) for r in rows))]
     out = []
     if title:
         out += [title, ""]
-    out.append(markdown_table([[_md_cell(c, r[c]) for c in cols] for r in rows], cols))
+    out.append(markdown_table([[_flags_cell(r) if c == "flags" else _md_cell(c, r[c]) for c in cols]
+                               for r in rows], cols))
     flagged = sum(1 for r in rows if r["flagged"])
     out += ["", f"Rows with flagged lanes: {flagged} of {len(rows)}."
-            + (" See the notes column and the dataset's `flagged` variable." if flagged else "")]
+            + (f" See the {'flags' if 'flags' in cols else 'notes'} column and the dataset's `flagged` variable."
+               if flagged else "")]
+    if tuple(columns) == MARKDOWN_COLUMNS:
+        out += ["", "Films x0_12_um and x0_23_um in um, viscosity in cP. The CSV beside this table holds every "
+                "column (the excess film, the velocity range, v_c, model, p_gt, solver, flagged lane counts, ...), "
+                "the dataset every lane."]
     return "\n".join(out) + "\n"
 
 
