@@ -30,12 +30,12 @@ from cradle.config.study import (
 from cradle.config.grid_error import grid_error_models, grid_error_paths, grid_error_spec
 from cradle.io.datasets import PartError, check_part, check_result
 from cradle.io.provenance import digest
-from cradle.solvers.kernel_groups import (
+from cradle.solvers.compiled.groups import (
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
     groups_of,
 )
-from cradle.solvers.ode import COMPILED_ODE_METHODS
+from cradle.solvers.ode.solver import COMPILED_ODE_METHODS
 
 try:
     check_config_files(workflow.configfiles)
