@@ -2,7 +2,7 @@
 #
 # Units: p_gt in Pa (absolute), velocity in m/s (striker impact speed v0), x_f23 in um.
 # Validated before any job runs: workflow/schemas/config.schema.yaml (structure), then
-# cradle.study.load_studies (physics, names, ranges). The README's "Workflow" section
+# cradle.config.study.load_studies (physics, names, ranges). The README's "Workflow" section
 # documents every key.
 #
 # YAML note: PyYAML reads 5.5e8 (no sign in the exponent) as text; cradle accepts such
@@ -89,7 +89,7 @@ studies:
     velocity: {min: 0.01, max: 5.5, count: 200, spacing: linear}
 
 # ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
-# "Figures and reproduction report"). Validated by cradle.plotting.check_figure_config.
+# "Figures and reproduction report"). Validated by cradle.config.figures.check_figure_config.
 figures:
   threebody_study: fig_threebody
   twobody_studies: [fig07, fig07_kd_hmu, fig07_kd_lmu]
@@ -117,7 +117,7 @@ figures:
 # the regime map"). Each study: outcome sets over an input box, per case and St. Input keys
 # carry their unit (x0_23_um, p_gt_Pa, viscosity_cP, ...); a range is {lower, upper},
 # {relative}, {minus, plus} or a mix; lower: roughness approaches x_b. Validated by
-# cradle.uncertainty.studies_from_config before any job runs.
+# cradle.config.uncertainty.studies_from_config before any job runs.
 uncertainty:
   # The paper's ranges for the Table 2 cases: x_0,2-3 from x_b to its value + 10 um
   # (section 2.2), p_gt 4e8-7e8 Pa (section 3.4). Decides claim 11; Table 2 robustness.
@@ -138,7 +138,7 @@ uncertainty:
 # ---- Calibration (workflow/rules/calibration.smk; README "Calibration"). For each case, the
 # region of the (p_gt, x_0,2-3) plane in which the model's outcome sequence inside the
 # experimental velocity range equals the observed one. Every key is optional (defaults shown).
-# Validated by cradle.analysis.calibration.settings_from_config before any job runs.
+# Validated by cradle.config.calibration.settings_from_config before any job runs.
 calibration:
   model: current
   cases: all
@@ -149,7 +149,7 @@ calibration:
   k_section: 16
 
 # ---- Simultaneous three-body model (workflow/rules/simultaneous.smk; README "Simultaneous
-# three-body model"). Validated by cradle.simultaneous.check_config. Outcome sequences and
+# three-body model"). Validated by cradle.config.simultaneous.check_config. Outcome sequences and
 # St_c of both models traced on a log St grid (n_grid points over st_range), bisected to rtol.
 simultaneous:
   study: simultaneous
@@ -164,12 +164,12 @@ simultaneous:
     methods: [compiled_radau, LSODA, Radau, BDF, RK45]
     rtols: [1.0e-4, 1.0e-6, 1.0e-8, 1.0e-10]
 
-# ---- Speed against accuracy (workflow/rules/benchmarks.smk; README "Performance" and
+# ---- Speed against accuracy (workflow/rules/work_precision.smk; README "Performance" and
 # "Which method to trust when"). The closed form (reference) against the time integrators
 # (solve_ivp methods and DOPRI5, the compiled Dormand-Prince 5(4)) over rtol; two-body
 # collisions of both films at stokes_factors x each pair's St_c, and the three-body series
 # at points named relative to the case's St_c (below, near_low, between, near_high, above).
-# Validated by cradle.workprecision.studies_from_config. Outputs results/<name>.nc and
+# Validated by cradle.config.work_precision.studies_from_config. Outputs results/<name>.nc and
 # results/figures/<name>.png/.pdf; `snakemake -c2 <name>` builds one.
 work_precision:
   work_precision:            # default target, ~30 s on 2 cores
@@ -195,7 +195,7 @@ work_precision:
     rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
     repeats: 3
 
-# ---- Regime maps at scale (workflow/rules/benchmarks.smk; cradle.regime). Every point of
+# ---- Regime maps at scale (workflow/rules/regime_maps.smk; cradle.analysis.regime). Every point of
 # the St x p_gt grid is a closed-form series evaluation (1e6 points: about a second on 2 cores); the
 # traced St_c,1-2 and St_c,2-3 (rtol 1e-8, trace_rows p_gt rows) are drawn on the map.
 # Axes are log-spaced {min, max, count}. Not a default target: `snakemake -c2 regime_map_lmu_cs_tn`.

@@ -137,7 +137,7 @@ def build_dataset(study: UncertaintyStudy, results):
                 for c, _, _ in results}
     spacing_txt = "; ".join(f"{n}: {t}" for n, t in per_case.items())
     ds.attrs.update({
-        **cf_attrs(f"Uncertainty of the regime map, study {study.name}", "cradle.analysis.uncertainty.run_study",
+        **cf_attrs(f"Uncertainty of the regime map, study {study.name}", "cradle.io.uncertainty.uncertainty_dataset",
                    study.name),
         "study": study.name,
         "model": study.model.name,

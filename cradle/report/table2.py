@@ -222,7 +222,7 @@ def extend_rows(rows, robustness: dict[str, str] | None = None, simultaneous: li
                 ehd_pv: list[dict] | None = None):
     """Table 2 rows with the robustness cell per case, the simultaneous model's and model ehd-pv's columns.
 
-    ``robustness``: case -> cell (``cradle.analysis.uncertainty.table2_robustness``); ``simultaneous``: rows of
+    ``robustness``: case -> cell (``cradle.report.uncertainty.table2_robustness``); ``simultaneous``: rows of
     ``cradle.report.simultaneous.table_csv`` (keys case, simultaneous_full, simultaneous_st_c12/23);
     ``ehd_pv``: rows of ``cradle.report.piezoviscous.table_csv`` (keys case and EHD_PV_COLUMNS). A case
     missing from any gets an empty cell (NaN for numbers; undecided for the ehd-pv sequences), never an

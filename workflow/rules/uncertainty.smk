@@ -1,6 +1,6 @@
 # Uncertainty of the regime map: for every study of the top-level `uncertainty:`
 # mapping of config/config.yaml, the outcome sets over the input box (cradle.analysis.uncertainty).
-# Validated at parse time by cradle.analysis.uncertainty.studies_from_config (names the key, value
+# Validated at parse time by cradle.config.uncertainty.studies_from_config (names the key, value
 # and allowed range). Outputs per study: results/uncertainty/<study>.nc (CF flag masks),
 # .png (robust/ambiguous bars), _table2.md (robustness column), _claim11.json; the study
 # with `table2: true` in UNCERTAINTY_TABLE2 below also gives results/table2_robustness.md.

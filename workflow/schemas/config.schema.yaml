@@ -1,6 +1,6 @@
 # JSON Schema (draft 2020-12) of config/config.yaml, checked by snakemake.utils.validate
 # in workflow/rules/common.smk before any job is scheduled. It checks structure and types;
-# cradle.study.load_studies then checks the physics (ranges, names, blocks) with messages
+# cradle.config.study.load_studies then checks the physics (ranges, names, blocks) with messages
 # that name the key path. Units: p_gt in Pa, velocity in m/s, x_f23 in um.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: cradle workflow config
