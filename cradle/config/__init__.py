@@ -104,7 +104,7 @@ class Config:
         return self.studies.library
 
     @property
-    def raw_library(self) -> dict:
+    def raw_library(self) -> Mapping[str, Any]:
         return self.studies.raw_library
 
 

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from cradle.errors import CradleInputError
 from cradle.physics.parameters import positive_number
 from cradle.solvers.simultaneous.model import SIM_METHODS
 
 #: The ``simultaneous:`` section of config/config.yaml (workflow/rules/simultaneous.smk) and defaults.
-CONFIG_DEFAULTS = {
+CONFIG_DEFAULTS: dict[str, Any] = {
     "study": "simultaneous",
     "figure_cases": ["hmu_cs_tk", "lmu_cs_tn"],
     "st_range": [0.1, 1000.0],

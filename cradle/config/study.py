@@ -24,7 +24,7 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping, Sequence, cast
 
 import numpy as np
 
@@ -423,7 +423,7 @@ def canonical_json(obj: Any) -> str:
 
 def library_subset(raw: Mapping[str, Any], case_names: Sequence[str]) -> dict:
     """The raw materials/oils/cases entries that ``case_names`` need, nothing else."""
-    out = {"materials": {}, "oils": {}, "cases": {"three_body": {}, "two_body": {}}}
+    out: dict[str, dict[str, Any]] = {"materials": {}, "oils": {}, "cases": {"three_body": {}, "two_body": {}}}
     for kind in ("three_body", "two_body"):
         for name, d in (raw["cases"].get(kind) or {}).items():
             if name in case_names:
@@ -570,7 +570,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
             )
         solvers.append(s)
 
-    max_points = limits["max_lanes"]
+    max_points = int(limits["max_lanes"])
     p_gt = grid(f"{p}.p_gt", d.get("p_gt", [5.5e8]), "Pa", P_ATM, f"atmospheric pressure {P_ATM:g} Pa",
                 upper=P_GT_MAX, max_points=max_points)
     velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
@@ -584,7 +584,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         x_um = grid(f"{p}.x_f23", d["x_f23"], "um", 0.0, "0 um", upper=X_F23_MAX_UM, max_points=max_points)
         x_f23 = tuple(float(x) * 1e-6 for x in x_um)
         for c in cases:
-            x0 = library.cases[c].x0_23
+            x0 = cast(ThreeBodyCase, library.cases[c]).x0_23  # a three-body study (checked above)
             if not x_f23[0] >= x0:  # in SI, exactly as the job compares
                 raise CradleInputError(
                     f"{p}.x_f23", f"x_f,2-3 = {x_um[0]!r} um is below x_0,2-3 = {x0 * 1e6:.12g} um of case {c!r}"

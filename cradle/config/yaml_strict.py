@@ -190,7 +190,7 @@ def schema_error_message(exc: BaseException) -> str:
     raised while handling one, as Snakemake's validate does): key path, value, rule broken."""
     import jsonschema
 
-    err = exc
+    err: BaseException | None = exc
     while err is not None and not isinstance(err, jsonschema.ValidationError):
         err = err.__cause__ or err.__context__  # Snakemake raises from inside its except block
     if err is None:
@@ -203,11 +203,11 @@ def schema_error_message(exc: BaseException) -> str:
 
     # anyOf/oneOf: report the alternative that got deepest into the value, preferring a
     # broken rule (minItems, enum, ...) over a mere type mismatch of another alternative.
-    err = max(leaves(err), key=lambda e: (len(e.absolute_path), e.validator != "type"))
-    path = ".".join(str(p) if not isinstance(p, int) else f"[{p}]" for p in err.absolute_path).replace(".[", "[")
-    message = err.message
-    if err.validator == "pattern" and err.validator_value == _NUMERIC_STRING_RE.pattern:
-        message = f"must be a number, got {err.instance!r}"
+    deepest: Any = max(leaves(err), key=lambda e: (len(e.absolute_path), e.validator != "type"))
+    path = ".".join(str(p) if not isinstance(p, int) else f"[{p}]" for p in deepest.absolute_path).replace(".[", "[")
+    message = deepest.message
+    if deepest.validator == "pattern" and deepest.validator_value == _NUMERIC_STRING_RE.pattern:
+        message = f"must be a number, got {deepest.instance!r}"
     return f"{path or '(top level)'}: {message} (config schema)"
 
 

@@ -521,7 +521,7 @@ def regime_map(bds: xr.Dataset, ax=None, log_y: bool = True, dashed: Sequence[tu
 
     light = [tuple(0.45 + 0.55 * np.array(to_rgb(c))) for c in colors]
     ax.add_collection(PolyCollection(polys, facecolors=light, edgecolors=light, linewidths=0.3, antialiaseds=False))
-    for key, pts in points.items():
+    for pts in points.values():
         rows = np.array([p[0] for p in pts])
         st = np.array([p[1] for p in pts])
         y = values[rows]

@@ -129,7 +129,7 @@ def test_regime_study_from_config_and_figure():
     rm, tr, ds = regime_study(entry, LIB, study="m")
     assert ds.outcome.shape == (30, 20) and ds.st_c12.shape == (5,)
     # the traced boundary separates the map's own outcomes: below St_c,2-3 pair 2-3 is agglomerated
-    for k, p in enumerate(tr["p_gt"]):
+    for p in tr["p_gt"]:
         j = int(np.argmin(abs(rm.p_gt - p)))
         ref = trace_critical_stokes(CASE, p_gt=rm.p_gt[j], rtol=1e-8)["st_c23"][0]
         below = rm.stokes < ref

@@ -92,7 +92,10 @@ def _cr_two_body_stokes_velocity(case):
 def _cr_two_body_critical(case, lo, hi):
     """Bisection (in St) of the first separating speed of a two-body case through cradle.collide."""
     K = _cr_two_body_stokes_velocity(case)
-    agg = lambda st: bool(cradle.collide(LIB.case(case), "current", [st * K], p_gt=P_GT).agglomerated[0])
+
+    def agg(st):
+        return bool(cradle.collide(LIB.case(case), "current", [st * K], p_gt=P_GT).agglomerated[0])
+
     assert agg(lo) and not agg(hi)
     for _ in range(60):
         mid = math.sqrt(lo * hi)

@@ -27,7 +27,11 @@ from cradle.config.study import (
     schema_error_message,
     spec_digest,
 )
-from cradle.config.grid_error import grid_error_models, grid_error_paths, grid_error_spec
+from cradle.config.grid_error import (
+    grid_error_models,
+    grid_error_paths,
+    grid_error_spec,
+)
 from cradle.io.datasets import PartError, check_part, check_result
 from cradle.io.provenance import digest
 from cradle.solvers.compiled.groups import (
@@ -197,7 +201,10 @@ def stale_inputs(path, check):
                 f"{exc}; no data file is newer and --rerun-triggers leaves out params, so nothing "
                 "would rebuild it: remove it, or run with the default --rerun-triggers"
             )
-        print(f"{'would rebuild' if _is_dryrun() else 'rebuilding'} {exc}", file=sys.stderr)
+        print(
+            f"{'would rebuild' if _is_dryrun() else 'rebuilding'} {exc}",
+            file=sys.stderr,
+        )
         return DATA_FILES
     return []
 
@@ -210,7 +217,9 @@ def library_stale_inputs(*paths):
         out = []
         for path in paths:
             path = path.format(**dict(wildcards.items()))
-            out += stale_inputs(path, lambda p: check_result(p, LIBRARY_DIGEST, "data_digest"))
+            out += stale_inputs(
+                path, lambda p: check_result(p, LIBRARY_DIGEST, "data_digest")
+            )
         return sorted(set(out))
 
     return inputs
@@ -229,7 +238,9 @@ def dataset_stale_inputs(wildcards):
     """`stale_inputs` of a study's dataset, checked against the study's spec."""
     study = STUDIES[wildcards.study]
     expected = digest(json.loads(study_spec(wildcards)))
-    return stale_inputs(study.dataset_path(RESULTS), lambda p: check_result(p, expected))
+    return stale_inputs(
+        study.dataset_path(RESULTS), lambda p: check_result(p, expected)
+    )
 
 
 def grid_error_stale_inputs(wildcards):
