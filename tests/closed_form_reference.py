@@ -1,10 +1,14 @@
-"""Test oracle: the vectorised numpy closed form and series driver, as they were before the
-compiled kernel (cradle/solvers/closed_form/kernel.py) replaced them, with the corrected
-Newton stop test. Not used by the package; the tests compare every compiled path with it.
+"""Test oracle: the vectorised numpy closed form, as it was before the compiled kernel
+(cradle/solvers/closed_form/kernel.py) replaced it, with the corrected Newton stop test, and
+a series driver of its own. Not used by the package; the tests compare every compiled path
+with it.
 
 The two-body part is the numpy implementation of physics-notes section 1 (roots in u = ln x
-by vectorised safeguarded Newton); the series driver runs it on arrays of lanes with a mask
-of lanes still going.
+by vectorised safeguarded Newton). The series driver is written apart from the package's
+(cradle/solvers/series.py runs arrays of lanes with a mask of lanes still going): it runs one
+striker speed at a time, collision by collision, as tests/independent_model.py does, so a slip
+in the package's lane bookkeeping (a lane dropped or updated twice, a cap or shortcut applied
+to the wrong lanes) cannot hide behind a copy of it.
 """
 
 from __future__ import annotations
@@ -300,6 +304,58 @@ def _post_collision(vi, vj, mi, mj, u):
     return vcm - u * mj / (mi + mj), vcm + u * mi / (mi + mj)
 
 
+def _lane_criteria(crit: Criteria, lane: int | None) -> Criteria:
+    """The criteria of one lane (a per-lane p_gt picked out; a scalar one kept)."""
+    if lane is None or crit.p_gt is None:
+        return crit
+    return replace(crit, p_gt=crit.p_gt[lane : lane + 1])
+
+
+def _series_lane(pairs, crits, v0: float, m: np.ndarray, lane, max_collisions: int, cascade_shortcut: bool) -> dict:
+    """One striker speed through the series model, collision by collision (physics-notes
+    section 3; the loop of tests/independent_model.py): pair 1-2, then 2-3, then whichever pair
+    still approaches, each collision the two-body closed form at the pair's relative speed;
+    momentum is conserved, and a pair is agglomerated when its last collision agglomerated.
+
+    Cascade shortcut (``cascade_shortcut``): when the other pair is agglomerated and this pair
+    approaches no faster than at its own last agglomerating collision, while the share of its
+    speed the other pair would see is no more than the other's last agglomerating speed, every
+    further collision agglomerates: the three move at the common velocity."""
+    v = [float(v0), 0.0, 0.0]
+    agg = [False, False]
+    last_agg_speed = [-math.inf, -math.inf]
+    first_criterion = [-1, -1]
+    rebounds = [0, 0]
+    out = dict(n_collisions=0, status=0, nfev=0, capped=False, shortcut=False)
+    k = 0  # 0: pair 1-2 collides next, 1: pair 2-3
+    while v[k] - v[k + 1] > 0:
+        i, j = k, k + 1
+        rel = v[i] - v[j]
+        if cascade_shortcut and agg[1 - k]:
+            share = (m[i] if k == 0 else m[j]) / (m[i] + m[j])
+            if rel <= last_agg_speed[k] and share * rel <= last_agg_speed[1 - k]:
+                common = float(np.asarray(v) @ m) / m.sum()
+                v = [common, common, common]
+                agg = [True, True]
+                out["shortcut"] = True
+                break
+        if out["n_collisions"] >= max_collisions:
+            out["capped"] = True
+            break
+        res = closed_form(pairs[k], _lane_criteria(crits[k], lane), np.array([rel]), final_gap=False)
+        v[i], v[j] = _post_collision(v[i], v[j], m[i], m[j], float(res.separating_speed[0]))
+        agg[k] = bool(res.agglomerated[0])
+        last_agg_speed[k] = rel if agg[k] else -math.inf
+        if first_criterion[k] < 0:
+            first_criterion[k] = int(res.criterion[0])
+        rebounds[k] += bool(np.isfinite(res.rebound_gap[0]))
+        out["n_collisions"] += 1
+        out["status"] = max(out["status"], int(res.status[0]))
+        out["nfev"] += int(res.nfev[0])
+        k = 1 - k
+    return dict(out, velocities=v, agglomerated=agg, first_criterion=first_criterion, rebounds=rebounds)
+
+
 def series(
     pair12: Pair,
     pair23: Pair,
@@ -310,7 +366,8 @@ def series(
     max_collisions: int = 500,
     cascade_shortcut: bool = True,
 ) -> ThreeBodyResult:
-    """Run the series model on given pairs for an array of striker speeds (m/s).
+    """Run the series model on given pairs for an array of striker speeds (m/s), one lane at a
+    time (:func:`_series_lane`; written apart from the package's lane-array driver).
 
     ``p_gt`` (Pa) is a scalar or an array broadcastable to ``velocities`` (one per lane).
     """
@@ -323,74 +380,16 @@ def series(
     if masses is None:
         masses = (pair12.mass1, pair12.mass2, pair23.mass2)
     m = np.asarray(masses, dtype=float)
-    pairs = (pair12, pair23)
-    n = v0.size
     per_lane = np.ndim(p_gt) > 0
     if per_lane:
         p_gt = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape)
     crits = (criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt))
-    vel = np.zeros((n, 3))
-    vel[:, 0] = v0
-    agg = np.zeros((n, 2), bool)
-    last_agg_speed = np.full((n, 2), -np.inf)  # speed of each pair's last collision if it agglomerated
-    first_crit = np.full((n, 2), -1, np.int8)
-    n_coll = np.zeros(n, np.int32)
-    n_reb = np.zeros((n, 2), np.int32)
-    status = np.zeros(n, np.int8)
-    nfev = np.zeros(n, np.int64)
-    capped = np.zeros(n, bool)
-    shortcut = np.zeros(n, bool)
-    active = np.arange(n)
-    k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
-    while active.size:
-        i, j = k, k + 1
-        rel = vel[active, i] - vel[active, j]
-        approaching = rel > 0
-        active = active[approaching]
-        rel = rel[approaching]
-        if active.size == 0:
-            break
-        if cascade_shortcut:
-            other = 1 - k
-            frac = m[i] / (m[i] + m[j]) if k == 0 else m[j] / (m[i] + m[j])
-            cut = (
-                agg[active, other]
-                & (rel <= last_agg_speed[active, k])
-                & (frac * rel <= last_agg_speed[active, other])
-            )
-            if np.any(cut):
-                lanes = active[cut]
-                vcommon = (vel[lanes] @ m) / m.sum()
-                vel[lanes] = vcommon[:, None]
-                agg[lanes] = True
-                shortcut[lanes] = True
-                active = active[~cut]
-                rel = rel[~cut]
-                if active.size == 0:
-                    break
-        hit_cap = n_coll[active] >= max_collisions
-        if np.any(hit_cap):
-            capped[active[hit_cap]] = True
-            active = active[~hit_cap]
-            rel = rel[~hit_cap]
-            if active.size == 0:
-                break
-        crit = crits[k]
-        if per_lane and crit.p_gt is not None:
-            crit = replace(crit, p_gt=crit.p_gt[active])
-        res = closed_form(pairs[k], crit, rel, final_gap=False)
-        vi, vj = _post_collision(vel[active, i], vel[active, j], m[i], m[j], res.separating_speed)
-        vel[active, i] = vi
-        vel[active, j] = vj
-        agg[active, k] = res.agglomerated
-        last_agg_speed[active, k] = np.where(res.agglomerated, rel, -np.inf)
-        fc = first_crit[active, k]
-        first_crit[active, k] = np.where(fc < 0, res.criterion, fc)
-        n_reb[active, k] += np.isfinite(res.rebound_gap)
-        n_coll[active] += 1
-        status[active] = np.maximum(status[active], res.status)
-        nfev[active] += res.nfev
-        k = 1 - k
+    lanes = [_series_lane((pair12, pair23), crits, x, m, i if per_lane else None, int(max_collisions),
+                          cascade_shortcut) for i, x in enumerate(v0)]
+    vel = np.array([r["velocities"] for r in lanes], dtype=float).reshape(v0.size, 3)
+    agg = np.array([r["agglomerated"] for r in lanes], dtype=bool).reshape(v0.size, 2)
+    first = np.array([r["first_criterion"] for r in lanes], dtype=np.int8).reshape(v0.size, 2)
+    reb = np.array([r["rebounds"] for r in lanes], dtype=np.int32).reshape(v0.size, 2)
     e12 = (vel[:, 1] - vel[:, 0]) / v0
     e23 = (vel[:, 2] - vel[:, 1]) / v0
     # An agglomerated pair moves as one: its e_w is 0 by definition (section 3.3).
@@ -402,18 +401,16 @@ def series(
         e_w12=e12,
         e_w23=e23,
         outcome=outcome_code(agg[:, 0], agg[:, 1]),
-        n_collisions=n_coll,
-        capped=capped,
-        shortcut=shortcut,
-        first_criterion_12=np.maximum(first_crit[:, 0], 0).astype(np.int8),
-        first_criterion_23=np.maximum(first_crit[:, 1], 0).astype(np.int8),
+        n_collisions=np.array([r["n_collisions"] for r in lanes], dtype=np.int32),
+        capped=np.array([r["capped"] for r in lanes], dtype=bool),
+        shortcut=np.array([r["shortcut"] for r in lanes], dtype=bool),
+        first_criterion_12=np.maximum(first[:, 0], 0).astype(np.int8),
+        first_criterion_23=np.maximum(first[:, 1], 0).astype(np.int8),
         final_velocities=vel,
-        solver_status=status,
-        nfev=nfev,
-        n_rebounds_12=n_reb[:, 0],
-        n_rebounds_23=n_reb[:, 1],
+        solver_status=np.array([r["status"] for r in lanes], dtype=np.int8),
+        nfev=np.array([r["nfev"] for r in lanes], dtype=np.int64),
+        n_rebounds_12=reb[:, 0],
+        n_rebounds_23=reb[:, 1],
         solver="closed_form",
         model=model.name,
     )
-
-

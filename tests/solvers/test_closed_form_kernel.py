@@ -149,12 +149,13 @@ def test_full_regime_map_equals_numpy_reference():
     p12, p23 = build_pairs(c, MODELS["current"])
     v = np.repeat(st * p12.stokes_velocity, pg.size)
     p = np.tile(pg, st.size)
-    for a in range(0, v.size, 100_000):
-        want = ref.series(p12, p23, MODELS["current"], v[a : a + 100_000], p_gt=p[a : a + 100_000],
-                          masses=c.particle_masses)
-        np.testing.assert_array_equal(rm.outcome.ravel()[a : a + 100_000], want.outcome)
-        assert np.max(np.abs(rm.e_w12.ravel()[a : a + 100_000] - want.e_w12)) <= E_W_TOL
-        assert np.max(np.abs(rm.e_w23.ravel()[a : a + 100_000] - want.e_w23)) <= E_W_TOL
+    # the reference runs one lane at a time: 20,000 lanes drawn over the whole map
+    pick = np.sort(np.random.default_rng(11).choice(v.size, 20_000, replace=False))
+    want = ref.series(p12, p23, MODELS["current"], v[pick], p_gt=p[pick], masses=c.particle_masses)
+    np.testing.assert_array_equal(rm.outcome.ravel()[pick], want.outcome)
+    np.testing.assert_array_equal(rm.n_collisions.ravel()[pick], want.n_collisions)
+    assert np.max(np.abs(rm.e_w12.ravel()[pick] - want.e_w12)) <= E_W_TOL
+    assert np.max(np.abs(rm.e_w23.ravel()[pick] - want.e_w23)) <= E_W_TOL
 
 
 # ---------------------------------------------------------------------------- Newton iterations
