@@ -20,6 +20,8 @@ CLOSED_FORM_MODELS = [n for n, m in MODELS.items() if m.solver == "closed_form"]
 E_W_TOL = 1e-12
 
 ST = np.geomspace(1e-2, 1e3, 1500)
+# the series oracle runs one lane at a time: every 5th speed of ST (300, over the same range)
+SERIES = slice(None, None, 5)
 P_LANE = np.exp(np.random.default_rng(7).uniform(np.log(1.2e8), np.log(2e9), ST.size))
 
 PAIR_EXACT = ("agglomerated", "criterion", "immediate", "phase", "status")
@@ -80,8 +82,8 @@ def test_series_kernel_equals_numpy_reference(case, model):
     m = MODELS[model]
     c = LIB.case(case)
     p12, p23 = build_pairs(c, m)
-    v = ST * p12.stokes_velocity
-    for p_gt in (5.5e8, P_LANE):
+    v = ST[SERIES] * p12.stokes_velocity
+    for p_gt in (5.5e8, P_LANE[SERIES]):
         got = cradle.series(p12, p23, m, v, p_gt=p_gt, masses=c.particle_masses)
         assert_series_agree(got, ref.series(p12, p23, m, v, p_gt=p_gt, masses=c.particle_masses))
     assert len(set(got.outcome.tolist())) >= 2
@@ -91,7 +93,7 @@ def test_series_kernel_cap_and_no_shortcut_equal_reference():
     c = LIB.case("lmu_cs_tn")
     m = MODELS["current"]
     p12, p23 = build_pairs(c, m)
-    v = ST * p12.stokes_velocity
+    v = ST[SERIES] * p12.stokes_velocity
     for kw in (dict(max_collisions=3), dict(cascade_shortcut=False, max_collisions=40)):
         got = cradle.series(p12, p23, m, v, masses=c.particle_masses, **kw)
         want = ref.series(p12, p23, m, v, masses=c.particle_masses, **kw)
@@ -131,13 +133,15 @@ def test_regime_map_equals_numpy_reference():
     pg = np.geomspace(1e8, 1e9, 90)
     rm = regime_map(c, "current", st, pg, chunk=5000)
     p12, p23 = build_pairs(c, MODELS["current"])
-    want = ref.series(p12, p23, MODELS["current"], np.repeat(st * p12.stokes_velocity, pg.size),
-                      p_gt=np.tile(pg, st.size), masses=c.particle_masses)
-    np.testing.assert_array_equal(rm.outcome.ravel(), want.outcome)
-    np.testing.assert_array_equal(rm.n_collisions.ravel(), want.n_collisions)
-    assert np.max(np.abs(rm.e_w12.ravel() - want.e_w12)) <= E_W_TOL
-    assert np.max(np.abs(rm.e_w23.ravel() - want.e_w23)) <= E_W_TOL
-    assert len(np.unique(rm.outcome)) == 4  # all four outcomes appear on this plane
+    # the oracle runs one lane at a time: 1,500 of the 10,800 lanes, drawn over the plane
+    pick = np.sort(np.random.default_rng(5).choice(st.size * pg.size, 1500, replace=False))
+    want = ref.series(p12, p23, MODELS["current"], np.repeat(st * p12.stokes_velocity, pg.size)[pick],
+                      p_gt=np.tile(pg, st.size)[pick], masses=c.particle_masses)
+    np.testing.assert_array_equal(rm.outcome.ravel()[pick], want.outcome)
+    np.testing.assert_array_equal(rm.n_collisions.ravel()[pick], want.n_collisions)
+    assert np.max(np.abs(rm.e_w12.ravel()[pick] - want.e_w12)) <= E_W_TOL
+    assert np.max(np.abs(rm.e_w23.ravel()[pick] - want.e_w23)) <= E_W_TOL
+    assert len(np.unique(rm.outcome)) == 4 and len(np.unique(want.outcome)) == 4  # all four outcomes
 
 
 @pytest.mark.slow
