@@ -167,17 +167,18 @@ class SolverEntry:
 
     def study_options(self, study: Mapping[str, Any]) -> Any:
         """The options a study spec gives this solver (its ``options_key`` mapping), or None."""
-        if self.options_key is None:
+        kind = self.options_type
+        if self.options_key is None or kind is None:
             return None
-        return self.options_type(**study.get(self.options_key, {}))
+        return kind(**study.get(self.options_key, {}))
 
     def groups(self, method: str | None = None) -> tuple[str, ...]:
         """The kernel groups it runs with options of ``method`` (None: the default method)."""
-        extra = dict(self.method_kernel_groups).get(method, ())
+        extra = dict(self.method_kernel_groups).get(method, ()) if method is not None else ()
         return tuple(sorted({*self.kernel_groups, *extra}))
 
 
-def resolve(target: str) -> Callable:
+def resolve(target: str) -> Any:
     """The object named by ``"module:name"``, imported on first use."""
     module, name = target.split(":")
     return getattr(importlib.import_module(module), name)

@@ -17,6 +17,8 @@ SOURCES = ("docs", "cradle", "workflow", "Snakefile", "config/config.yaml", "REA
 SUFFIXES = (".md", ".py", ".smk", ".yaml", ".rst")
 # a dotted name not preceded by a word character or a dot; "VISC_*" names a family of constants
 NAME = re.compile(r"(?<![\w.])cradle(?:\.[A-Za-z_]\w*)+(\*)?")
+# the docs' worked example of adding a solver names the package it would add
+EXAMPLES = ("cradle.solvers.my_family",)
 # logger names are a namespace of their own, not modules
 LOGGER = re.compile(r"getLogger\(\s*f?[\"']cradle[\w.{}()' ,-]*[\"']")
 
@@ -66,7 +68,7 @@ def test_every_dotted_cradle_name_resolves():
     assert len(files) > 100
     for path in files:
         for name, prefix in _names(path.read_text(encoding="utf-8", errors="replace")):
-            if not resolves(name, prefix):
+            if not resolves(name, prefix) and not name.startswith(EXAMPLES):
                 stale.setdefault(name, []).append(str(path.relative_to(ROOT)))
     assert stale == {}
 
