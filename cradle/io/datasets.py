@@ -114,7 +114,7 @@ def build_dataset(
     if missing:
         raise ValueError(f"fields missing: {', '.join(missing)}")
     dims = ("case", "model", "p_gt") + (("x_f23",) if x_f23 is not None else ()) + ("velocity",)
-    data_vars = {
+    data_vars: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, Any]]] = {
         "stokes": (("case", "velocity"), np.asarray(stokes, dtype=np.float64),
                    stokes_attrs(kind)),
     }
