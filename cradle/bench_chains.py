@@ -43,8 +43,10 @@ def chain_figures(quick: bool = False, emit=None, out=print) -> dict[str, float]
         figures[f"chain_n{n}_lanes_per_cpu_s"] = n_lanes / cpu
         emit(f"chain_n{n}_lanes_per_s", n_lanes / wall, "1/s")
         emit(f"chain_n{n}_lanes_per_cpu_s", n_lanes / cpu, "1/s")
-        out(f"# chain N={n}: {n_lanes} lanes, {available_cores()} core(s), mean {res.n_collisions.mean():.3g} "
-            f"collisions per lane, {int(res.capped.sum())} capped, {int(res.shortcut.sum())} ended by the shortcut")
+        out(
+            f"# chain N={n}: {n_lanes} lanes, {available_cores()} core(s), mean {res.n_collisions.mean():.3g} "
+            f"collisions per lane, {int(res.capped.sum())} capped, {int(res.shortcut.sum())} ended by the shortcut"
+        )
     return figures
 
 

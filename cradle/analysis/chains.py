@@ -28,8 +28,9 @@ def reference_contact(case: ChainCase) -> int:
     raise CradleInputError(f"cases.chains.{case.name}.contacts", "every contact is dry: there is no Stokes number")
 
 
-def chain_evaluator(case: ChainCase, model: Model | str = "current", p_gt=P_GT_DEFAULT,
-                    max_collisions: int | None = None):
+def chain_evaluator(
+    case: ChainCase, model: Model | str = "current", p_gt=P_GT_DEFAULT, max_collisions: int | None = None
+):
     """St (of the reference contact) -> bits of the agglomerated contacts (int64)."""
     model = get_model(model) if isinstance(model, str) else model
     K = case.stokes_velocity(reference_contact(case))
@@ -46,9 +47,15 @@ def contact_separated(c: int):
     return lambda codes: (np.asarray(codes) >> c) & 1 == 0
 
 
-def chain_critical_stokes(case: ChainCase, model: Model | str = "current", p_gt=P_GT_DEFAULT,
-                          st_range: tuple[float, float] = (1e-2, 1e3), n_grid: int = 400, rtol: float = 1e-10,
-                          st_limits: tuple[float, float] = ST_SEARCH_LIMITS) -> dict:
+def chain_critical_stokes(
+    case: ChainCase,
+    model: Model | str = "current",
+    p_gt=P_GT_DEFAULT,
+    st_range: tuple[float, float] = (1e-2, 1e3),
+    n_grid: int = 400,
+    rtol: float = 1e-10,
+    st_limits: tuple[float, float] = ST_SEARCH_LIMITS,
+) -> dict:
     """Per contact, the first striker speed at which it is no longer agglomerated.
 
     Returns lists over the contacts: ``contact`` (labels), ``st_c`` (the contact's own St at that
@@ -59,8 +66,15 @@ def chain_critical_stokes(case: ChainCase, model: Model | str = "current", p_gt=
     conds = [contact_separated(c) for c in range(len(case.contacts))]
     found, limits = extended_departures(lambda st, rows: ev(st), conds, st_range, n_grid, rtol, st_limits)
     K_ref = case.stokes_velocity(ref)
-    out: dict = {"contact": list(case.contact_labels), "reference_contact": case.contact_labels[ref],
-                 "st_limits": limits, "st_c": [], "st_c_reference": [], "velocity_c": [], "searched": []}
+    out: dict = {
+        "contact": list(case.contact_labels),
+        "reference_contact": case.contact_labels[ref],
+        "st_limits": limits,
+        "st_c": [],
+        "st_c_reference": [],
+        "velocity_c": [],
+        "searched": [],
+    }
     for c, (s, where) in enumerate(found):
         v = s * K_ref
         out["st_c_reference"].append(s)
@@ -70,21 +84,29 @@ def chain_critical_stokes(case: ChainCase, model: Model | str = "current", p_gt=
     return out
 
 
-def chain_sequence(case: ChainCase, model: Model | str = "current", p_gt=P_GT_DEFAULT,
-                   st_range: tuple[float, float] = (1e-2, 1e3), n_grid: int = 400, rtol: float = 1e-8) -> dict:
+def chain_sequence(
+    case: ChainCase,
+    model: Model | str = "current",
+    p_gt=P_GT_DEFAULT,
+    st_range: tuple[float, float] = (1e-2, 1e3),
+    n_grid: int = 400,
+    rtol: float = 1e-8,
+) -> dict:
     """The partitions along the St axis: ``first`` (at st_range[0]), ``changes`` [(St, partition
     after)], ``sequence`` (the partitions in order)."""
     ev = chain_evaluator(case, model, p_gt)
-    first, found = trace_rows(lambda st, rows: ev(st), 1, st_range[0], st_range[1], n_grid=n_grid, rtol=rtol,
-                              n_inner=1)
+    first, found = trace_rows(lambda st, rows: ev(st), 1, st_range[0], st_range[1], n_grid=n_grid, rtol=rtol, n_inner=1)
     nc = len(case.contacts)
 
     def name(code: int) -> str:
         return partition_label(case.body_labels, [(int(code) >> c) & 1 == 1 for c in range(nc)])
 
     changes = [(t.stokes, name(t.after)) for t in found[0]]
-    return {"first": name(int(first[0])), "changes": changes,
-            "sequence": [name(int(first[0]))] + [p for _, p in changes]}
+    return {
+        "first": name(int(first[0])),
+        "changes": changes,
+        "sequence": [name(int(first[0]))] + [p for _, p in changes],
+    }
 
 
 __all__ = ["chain_critical_stokes", "chain_evaluator", "chain_sequence", "contact_separated", "reference_contact"]

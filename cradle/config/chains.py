@@ -71,8 +71,9 @@ def check_config(section: Any, library=None) -> dict:
     if model is None:
         raise CradleInputError(f"{p}.model", f"must be a model name, got {cfg['model']!r}")
     if get_solver(model.solver).chain is None:
-        raise CradleInputError(f"{p}.model", f"model {model.name!r} has no series model on chains (solver "
-                               f"{model.solver!r})")
+        raise CradleInputError(
+            f"{p}.model", f"model {model.name!r} has no series model on chains (solver {model.solver!r})"
+        )
     cfg["p_gt_Pa"] = check_p_gt(cfg["p_gt_Pa"], f"{p}.p_gt_Pa")
     sr = cfg["st_range"]
     if not (isinstance(sr, (list, tuple)) and len(sr) == 2):
@@ -96,8 +97,9 @@ def check_config(section: Any, library=None) -> dict:
             raise CradleInputError(f"{p}.cradle.n_bodies", f"must be a non-empty list of integers, got {ns!r}")
         for i, k in enumerate(ns):
             if isinstance(k, bool) or not isinstance(k, int) or not 2 <= k <= MAX_SPHERES:
-                raise CradleInputError(f"{p}.cradle.n_bodies[{i}]", f"must be an integer in [2, {MAX_SPHERES}], "
-                                       f"got {k!r}")
+                raise CradleInputError(
+                    f"{p}.cradle.n_bodies[{i}]", f"must be an integer in [2, {MAX_SPHERES}], got {k!r}"
+                )
         if len(set(ns)) != len(ns):
             raise CradleInputError(f"{p}.cradle.n_bodies", f"repeats a value: {ns!r}")
         c["n_bodies"] = sorted(ns)

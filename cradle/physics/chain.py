@@ -116,8 +116,10 @@ class ChainCase:
             raise CradleInputError(f"{p}.bodies", f"a chain needs at least 2 bodies, got {n}")
         for i, b in enumerate(self.bodies):
             if b.wall and i != n - 1:
-                raise CradleInputError(f"{p}.bodies[{i}]", "a wall may only be the last body (the striker moves; "
-                                       "a wall is immobile and ends the chain)")
+                raise CradleInputError(
+                    f"{p}.bodies[{i}]",
+                    "a wall may only be the last body (the striker moves; a wall is immobile and ends the chain)",
+                )
         spheres = sum(not b.wall for b in self.bodies)
         if spheres > MAX_SPHERES:
             raise CradleInputError(f"{p}.bodies", f"at most {MAX_SPHERES} spheres (and a wall), got {spheres}")
@@ -126,21 +128,27 @@ class ChainCase:
         for i, c in enumerate(self.contacts):
             want = (self.bodies[i].name, self.bodies[i + 1].name)
             if tuple(c.between) != want:
-                raise CradleInputError(f"{p}.contacts[{i}].between",
-                                       f"must be the neighbours {list(want)}, got {list(c.between)}")
+                raise CradleInputError(
+                    f"{p}.contacts[{i}].between", f"must be the neighbours {list(want)}, got {list(c.between)}"
+                )
             if not 0 < c.dry_restitution <= 1:
-                raise CradleInputError(f"{p}.contacts[{i}].dry_restitution",
-                                       f"must lie in (0, 1], got {c.dry_restitution!r}")
+                raise CradleInputError(
+                    f"{p}.contacts[{i}].dry_restitution", f"must lie in (0, 1], got {c.dry_restitution!r}"
+                )
             if c.dry:
                 continue
             rough = max(self.bodies[i].material.roughness, self.bodies[i + 1].material.roughness)
             if c.x0 is None or not c.x0 > rough:
-                raise CradleInputError(f"{p}.contacts[{i}].x0_um",
-                                       f"must exceed the roughness x_b = {rough * 1e6:.6g} um, got "
-                                       f"{None if c.x0 is None else c.x0 * 1e6!r} um")
+                raise CradleInputError(
+                    f"{p}.contacts[{i}].x0_um",
+                    f"must exceed the roughness x_b = {rough * 1e6:.6g} um, got "
+                    f"{None if c.x0 is None else c.x0 * 1e6!r} um",
+                )
             if c.x_excess is not None and not c.x_excess >= c.x0:
-                raise CradleInputError(f"{p}.contacts[{i}].x_excess_um",
-                                       f"must be >= x0 = {c.x0 * 1e6:.6g} um, got {c.x_excess * 1e6:.6g} um")
+                raise CradleInputError(
+                    f"{p}.contacts[{i}].x_excess_um",
+                    f"must be >= x0 = {c.x0 * 1e6:.6g} um, got {c.x_excess * 1e6:.6g} um",
+                )
 
     @property
     def n_bodies(self) -> int:
@@ -186,15 +194,28 @@ class ChainCase:
             return None
         bi, bj = self.bodies[c], self.bodies[c + 1]
         x_f = con.x_excess if (con.bridge and model.bridge) else con.x0
-        film = Film(x0=con.x0, x_f=x_f, x_max=x_f if model.finite_layer else math.inf,
-                    where=f"cases.chains.{self.name}.contacts[{c}]")
+        film = Film(
+            x0=con.x0,
+            x_f=x_f,
+            x_max=x_f if model.finite_layer else math.inf,
+            where=f"cases.chains.{self.name}.contacts[{c}]",
+        )
         return Pair(
-            mass1=bi.mass, mass2=bj.mass, radius1=bi.radius, radius2=bj.radius,
-            viscosity=con.oil.viscosity, dry_restitution=con.dry_restitution,
-            theta=theta_pair(bi.material.youngs_modulus, bi.material.poisson_ratio,
-                             bj.material.youngs_modulus, bj.material.poisson_ratio),
+            mass1=bi.mass,
+            mass2=bj.mass,
+            radius1=bi.radius,
+            radius2=bj.radius,
+            viscosity=con.oil.viscosity,
+            dry_restitution=con.dry_restitution,
+            theta=theta_pair(
+                bi.material.youngs_modulus,
+                bi.material.poisson_ratio,
+                bj.material.youngs_modulus,
+                bj.material.poisson_ratio,
+            ),
             roughness=max(bi.material.roughness, bj.material.roughness),
-            film=film, pressure_viscosity=con.oil.pressure_viscosity,
+            film=film,
+            pressure_viscosity=con.oil.pressure_viscosity,
         )
 
     def pairs(self, model: Model) -> tuple[Pair | None, ...]:
@@ -205,8 +226,9 @@ class ChainCase:
     KEYS = ("label", "bodies", "contacts", "velocity_range_m_s")
 
     @classmethod
-    def from_config(cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material],
-                    oils: Mapping[str, Oil]) -> ChainCase:
+    def from_config(
+        cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material], oils: Mapping[str, Oil]
+    ) -> ChainCase:
         p = f"cases.chains.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -224,9 +246,13 @@ class ChainCase:
             raise CradleInputError(f"{p}.contacts", f"must be a list of contacts, got {raw_contacts!r}")
         contacts = [_contact_from_config(f"{p}.contacts[{i}]", c, by_name, oils) for i, c in enumerate(raw_contacts)]
         contacts.sort(key=lambda c: names.index(c.between[0]))
-        return cls(name=name, label=text_value(f"{p}.label", d.get("label", name)), bodies=tuple(bodies),
-                   contacts=tuple(contacts), velocity_range=_velocity_range(f"{p}.velocity_range_m_s",
-                                                                           d.get("velocity_range_m_s")))
+        return cls(
+            name=name,
+            label=text_value(f"{p}.label", d.get("label", name)),
+            bodies=tuple(bodies),
+            contacts=tuple(contacts),
+            velocity_range=_velocity_range(f"{p}.velocity_range_m_s", d.get("velocity_range_m_s")),
+        )
 
 
 def _velocity_range(key: str, vr: Any) -> tuple[float, float]:
@@ -274,9 +300,12 @@ def _contact_from_config(p: str, d: Any, bodies: Mapping[str, Body], oils: Mappi
     elif bi.material.name == bj.material.name:
         e_d = bi.material.dry_restitution
     else:
-        raise CradleInputError(f"{p}.dry_restitution", f"is required: the bodies are of two materials "
-                               f"({bi.material.name}, {bj.material.name}) and no rule derives a pair's e_d "
-                               "from the two materials' own values")
+        raise CradleInputError(
+            f"{p}.dry_restitution",
+            f"is required: the bodies are of two materials "
+            f"({bi.material.name}, {bj.material.name}) and no rule derives a pair's e_d "
+            "from the two materials' own values",
+        )
     dry = d.get("dry", False)
     if not isinstance(dry, bool):
         raise CradleInputError(f"{p}.dry", f"must be true or false, got {dry!r}")
@@ -310,8 +339,9 @@ def bridge_excess_thickness(h: float, a1: float, a2: float, x0: float, key: str 
     """x_excess (eq 8) of a bridge of height h (m) between spheres a1, a2 (m; inf: a wall)."""
     smallest = min(a1, a2)
     if h > 2 * smallest:
-        raise CradleInputError(key, f"bridge height {h * 1e6:.6g} um exceeds the smaller sphere's diameter "
-                               f"{2 * smallest * 1e6:.6g} um")
+        raise CradleInputError(
+            key, f"bridge height {h * 1e6:.6g} um exceeds the smaller sphere's diameter {2 * smallest * 1e6:.6g} um"
+        )
     return float(excess_thickness(h, bridge_radius(a1, a2), x0))
 
 
@@ -328,13 +358,15 @@ def chain_of(case: ThreeBodyCase | TwoBodyCase) -> ChainCase:
         return ChainCase(case.name, bodies, contacts, label=case.label, velocity_range=case.velocity_range)
     if isinstance(case, TwoBodyCase):
         bodies = (Body("1", m, m.radius), Body("2", m, m.radius))
-        return ChainCase(case.name, bodies, (Contact(("1", "2"), m.dry_restitution, case.oil, case.x0),),
-                         label=case.label)
+        return ChainCase(
+            case.name, bodies, (Contact(("1", "2"), m.dry_restitution, case.oil, case.x0),), label=case.label
+        )
     raise CradleInputError("case", f"not a two- or three-body case: {case!r}")
 
 
-def uniform_chain(name: str, n: int, body: Body, first: Contact, other: Contact | None = None,
-                  label: str = "") -> ChainCase:
+def uniform_chain(
+    name: str, n: int, body: Body, first: Contact, other: Contact | None = None, label: str = ""
+) -> ChainCase:
     """``n`` copies of ``body`` (named 1 ... n), contact 1-2 like ``first`` and every other
     like ``other`` (default ``first``)."""
     if not (isinstance(n, int) and 2 <= n <= MAX_SPHERES):
@@ -353,8 +385,14 @@ def cradle_chain(case: ThreeBodyCase, n: int) -> ChainCase:
     (x_0,1-2), every other contact the targets' bridged film (x_0,2-3, x_excess,2-3), as the
     paper's targets 2-3 hang together; n = 3 is the case itself."""
     three = chain_of(case)
-    return uniform_chain(f"{case.name}_n{n}", n, three.bodies[0], three.contacts[0], three.contacts[1],
-                         label=f"{n} spheres, {case.label or case.name}'s films")
+    return uniform_chain(
+        f"{case.name}_n{n}",
+        n,
+        three.bodies[0],
+        three.contacts[0],
+        three.contacts[1],
+        label=f"{n} spheres, {case.label or case.name}'s films",
+    )
 
 
 def striker_chain(case: ThreeBodyCase, radius_ratio: float) -> ChainCase:
@@ -365,8 +403,12 @@ def striker_chain(case: ThreeBodyCase, radius_ratio: float) -> ChainCase:
     three = chain_of(case)
     b = three.bodies[0]
     striker = Body(b.name, b.material, b.radius * radius_ratio)
-    return ChainCase(f"{case.name}_striker{radius_ratio:g}", (striker,) + three.bodies[1:], three.contacts,
-                     label=f"{case.label or case.name}, striker radius x{radius_ratio:g}")
+    return ChainCase(
+        f"{case.name}_striker{radius_ratio:g}",
+        (striker,) + three.bodies[1:],
+        three.contacts,
+        label=f"{case.label or case.name}, striker radius x{radius_ratio:g}",
+    )
 
 
 def partition_label(labels: tuple[str, ...], agglomerated) -> str:

@@ -13,8 +13,14 @@ _CONTACT_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4
 
 
 def _footer(fig, ds: xr.Dataset) -> None:
-    fig.text(0.01, 0.005, f"series model on chains, model {ds.attrs.get('model')}, solver {ds.attrs.get('solver')}, "
-             f"p_gt = {ds.attrs.get('p_gt_Pa', float('nan')):.3g} Pa", fontsize=7, color="0.35")
+    fig.text(
+        0.01,
+        0.005,
+        f"series model on chains, model {ds.attrs.get('model')}, solver {ds.attrs.get('solver')}, "
+        f"p_gt = {ds.attrs.get('p_gt_Pa', float('nan')):.3g} Pa",
+        fontsize=7,
+        color="0.35",
+    )
 
 
 def fig_chain_st_c(ds: xr.Dataset):
@@ -28,10 +34,15 @@ def fig_chain_st_c(ds: xr.Dataset):
     ax.plot(ns, first, "o-", color=_CONTACT_COLORS[0], label="contact 1-2 (striker leaves)")
     ax.plot(ns, last, "s-", color=_CONTACT_COLORS[1], label="last contact (N-1)-N (last ball leaves)")
     for i, n in enumerate(ns):
-        inner = st[i, 1:n - 2]
+        inner = st[i, 1 : n - 2]
         if inner.size:
-            ax.plot(np.full(inner.size, n), inner, "^", color=_CONTACT_COLORS[2],
-                    label="interior contacts" if i == int(np.argmax(ns > 3)) else None)
+            ax.plot(
+                np.full(inner.size, n),
+                inner,
+                "^",
+                color=_CONTACT_COLORS[2],
+                label="interior contacts" if i == int(np.argmax(ns > 3)) else None,
+            )
     ax.set_yscale("log")
     ax.set_xlabel("number of spheres N")
     ax.set_ylabel("critical St of the contact, St_c (dimensionless)")
@@ -61,8 +72,7 @@ def fig_chain_outcomes(ds: xr.Dataset):
     labels = labels[:-1]
     fig, ax = plt.subplots(figsize=(7.2, 0.16 * len(labels) + 1.6))
     cmap = ListedColormap(["white", "#CC79A7", "#0072B2"])
-    ax.pcolormesh(st, np.arange(len(labels) + 1) - 0.5, img[:, :-1] + 1, cmap=cmap, vmin=0, vmax=2,
-                  shading="flat")
+    ax.pcolormesh(st, np.arange(len(labels) + 1) - 0.5, img[:, :-1] + 1, cmap=cmap, vmin=0, vmax=2, shading="flat")
     ax.set_xscale("log")
     ax.set_yticks(np.arange(len(labels)))
     ax.set_yticklabels(labels, fontsize=6)
@@ -82,8 +92,7 @@ def fig_wall_vs_sphere(ds: xr.Dataset):
     for i in range(ds.sizes["case"]):
         color = _CONTACT_COLORS[i]
         wall = bool(ds["wall"].values[i])
-        label = ("sphere on a wetted wall" if wall else "sphere on a like wetted sphere") + \
-            f" ({ds['case'].values[i]})"
+        label = ("sphere on a wetted wall" if wall else "sphere on a like wetted sphere") + f" ({ds['case'].values[i]})"
         ax.plot(st, ds["e_w"].values[i], color=color, lw=1.8, label=label)
         s = float(ds["st_c"].values[i])
         if np.isfinite(s):
@@ -106,11 +115,15 @@ def fig_striker_st_c(ds: xr.Dataset):
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     r = ds["radius_ratio"].values
     for c, lab in enumerate(ds["contact_label"].values):
-        ax.plot(r, ds["st_c"].values[:, c], "o-", color=_CONTACT_COLORS[c],
-                label=f"St_c,{lab} (the contact's own St)")
+        ax.plot(r, ds["st_c"].values[:, c], "o-", color=_CONTACT_COLORS[c], label=f"St_c,{lab} (the contact's own St)")
         if c:  # contact 1-2's own St is the chain's St axis
-            ax.plot(r, ds["st_c_chain"].values[:, c], "x:", color=_CONTACT_COLORS[c],
-                    label=f"St_c,{lab} as the St of contact 1-2")
+            ax.plot(
+                r,
+                ds["st_c_chain"].values[:, c],
+                "x:",
+                color=_CONTACT_COLORS[c],
+                label=f"St_c,{lab} as the St of contact 1-2",
+            )
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ticks = [r[0]]

@@ -95,21 +95,28 @@ class ChainResult:
         """int8 code into OUTCOME_NAMES (three bodies only)."""
         if len(self.contact_labels) != 2:
             raise CradleInputError("case", f"{self.case!r} has {len(self.body_labels)} bodies, not three")
-        return np.array([OUTCOME_NAMES.index(THREE_BODY_PARTITIONS[p]) for p in self.partitions],
-                        np.int8)
+        return np.array([OUTCOME_NAMES.index(THREE_BODY_PARTITIONS[p]) for p in self.partitions], np.int8)
 
 
-def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
-                   options) -> dict[str, np.ndarray]:
+def chain_by_pairs(
+    pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options
+) -> dict[str, np.ndarray]:
     """The chain series with any two-body solver: one pair collision per call, lane by lane,
     with the bookkeeping of :mod:`cradle.solvers.closed_form.chain_kernel`. Per-lane arrays by name and
     ``messages`` (the solver's notes on collisions that did not end ok)."""
     m = np.asarray(masses, dtype=float)
     n, nc = v0.size, m.size - 1
-    out = dict(final_velocities=np.empty((n, nc + 1)), agglomerated=np.empty((n, nc), np.bool_),
-               first_criterion=np.zeros((n, nc), np.int8), n_rebounds=np.zeros((n, nc), np.int32),
-               n_collisions=np.empty(n, np.int64), capped=np.empty(n, np.bool_), shortcut=np.empty(n, np.bool_),
-               solver_status=np.zeros(n, np.int8), nfev=np.zeros(n, np.int64))
+    out = dict(
+        final_velocities=np.empty((n, nc + 1)),
+        agglomerated=np.empty((n, nc), np.bool_),
+        first_criterion=np.zeros((n, nc), np.int8),
+        n_rebounds=np.zeros((n, nc), np.int32),
+        n_collisions=np.empty(n, np.int64),
+        capped=np.empty(n, np.bool_),
+        shortcut=np.empty(n, np.bool_),
+        solver_status=np.zeros(n, np.int8),
+        nfev=np.zeros(n, np.int64),
+    )
     messages: list[str] = []
     per_lane = np.ndim(p_gt) > 0
     work = np.empty((2, nc + 1))
@@ -118,11 +125,14 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
         ist = np.zeros(N_ISTATE, np.int64)
         first = np.full(nc, -1)
         start_lane(float(v0[i]), vel, agg, known, ist)
-        crit_i = [c if (pair is None or not per_lane or c.p_gt is None) else _with_p_gt(c, c.p_gt[i])
-                  for pair, c in zip(pairs, criteria)]
+        crit_i = [
+            c if (pair is None or not per_lane or c.p_gt is None) else _with_p_gt(c, c.p_gt[i])
+            for pair, c in zip(pairs, criteria)
+        ]
         while True:
-            k = next_contact(m, bool(wall_last), int(max_collisions), bool(cascade_shortcut), vel, agg, known, ist,
-                             work)
+            k = next_contact(
+                m, bool(wall_last), int(max_collisions), bool(cascade_shortcut), vel, agg, known, ist, work
+            )
             if k < 0:
                 break
             rel = float(vel[k] - vel[k + 1])
@@ -132,8 +142,7 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
             elif rel <= known[k]:  # agglomerated before at a speed >= rel (chain_kernel)
                 sep, a, code = 0.0, True, 0
             else:
-                res = solve_pair(pairs[k], crit_i[k], np.array([rel]), solver=solver, options=options,
-                                 final_gap=False)
+                res = solve_pair(pairs[k], crit_i[k], np.array([rel]), solver=solver, options=options, final_gap=False)
                 sep, a, code = float(res.separating_speed[0]), bool(res.agglomerated[0]), int(res.criterion[0])
                 out["n_rebounds"][i, k] += int(np.isfinite(res.rebound_gap[0]))
                 out["solver_status"][i] = max(out["solver_status"][i], int(res.status[0]))
@@ -153,23 +162,29 @@ def chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions,
     return out
 
 
-def chain_single_contact(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
-                         options) -> dict[str, np.ndarray]:
+def chain_single_contact(
+    pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options
+) -> dict[str, np.ndarray]:
     """A two-body solver without a series model (formal EHD) on a chain of one contact: two
     spheres of any sizes and materials, or a sphere on a wall (one pair collision per speed)."""
     if len(pairs) != 1:
-        raise CradleInputError("case", f"solver {solver!r} runs on chains of one contact only (two spheres or a "
-                               f"sphere on a wall), not on {len(pairs) + 1} bodies: it has no series model")
-    return chain_by_pairs(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
-                          options)
+        raise CradleInputError(
+            "case",
+            f"solver {solver!r} runs on chains of one contact only (two spheres or a "
+            f"sphere on a wall), not on {len(pairs) + 1} bodies: it has no series model",
+        )
+    return chain_by_pairs(
+        pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options
+    )
 
 
 def _with_p_gt(crit, p):
     return replace(crit, p_gt=float(p))
 
 
-def chain_compiled(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver,
-                   options) -> dict[str, np.ndarray]:
+def chain_compiled(
+    pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options
+) -> dict[str, np.ndarray]:
     """The chain series with the compiled closed form (it takes no options)."""
     if options is not None:
         raise CradleInputError("options", "the closed-form solver takes no options (it is exact in the gap)")
@@ -186,24 +201,37 @@ def default_max_collisions(n_bodies: int) -> int:
     return MAX_COLLISIONS_PER_CONTACT * (n_bodies - 1)
 
 
-def chain_series(case: ChainCase, model: Model | str, velocities, p_gt=P_GT_DEFAULT, solver: str | None = None,
-                 options=None, max_collisions: int | None = None, cascade_shortcut: bool = True,
-                 **unknown) -> ChainResult:
+def chain_series(
+    case: ChainCase,
+    model: Model | str,
+    velocities,
+    p_gt=P_GT_DEFAULT,
+    solver: str | None = None,
+    options=None,
+    max_collisions: int | None = None,
+    cascade_shortcut: bool = True,
+    **unknown,
+) -> ChainResult:
     """The series model of chain ``case`` under ``model`` at striker speeds ``velocities`` (m/s).
 
     ``p_gt`` (Pa, absolute): a scalar or one per speed, for every contact.
     """
     if unknown:
-        raise CradleInputError(sorted(unknown)[0], "not an option of the chain series model "
-                               "(it takes options, max_collisions and cascade_shortcut)")
+        raise CradleInputError(
+            sorted(unknown)[0],
+            "not an option of the chain series model (it takes options, max_collisions and cascade_shortcut)",
+        )
     if not isinstance(case, ChainCase):
         raise CradleInputError("case", f"not a chain case: {case!r}")
     model = get_model(model) if isinstance(model, str) else model
     solver = check_solver(model, solver)
     entry = get_solver(solver)
     if entry.chain is None:
-        raise CradleInputError("model", f"model {model.name!r} (solver {solver!r}) has no series model on chains; "
-                               f"chains run with solvers {', '.join(n for n, e in _chain_solvers())}")
+        raise CradleInputError(
+            "model",
+            f"model {model.name!r} (solver {solver!r}) has no series model on chains; "
+            f"chains run with solvers {', '.join(n for n, e in _chain_solvers())}",
+        )
     v0 = check_velocities(velocities, "striker impact speeds")
     max_collisions = default_max_collisions(case.n_bodies) if max_collisions is None else int(max_collisions)
     if max_collisions < 2:
@@ -211,11 +239,14 @@ def chain_series(case: ChainCase, model: Model | str, velocities, p_gt=P_GT_DEFA
     if np.ndim(p_gt) > 0:
         p_gt = np.ascontiguousarray(np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape))
     pairs = case.pairs(model)
-    criteria = [con.dry_restitution if pair is None else criteria_for(pair, model, p_gt)
-                for pair, con in zip(pairs, case.contacts)]
+    criteria = [
+        con.dry_restitution if pair is None else criteria_for(pair, model, p_gt)
+        for pair, con in zip(pairs, case.contacts)
+    ]
     gt = next((c.p_gt for c in criteria if not isinstance(c, float)), None)
-    out = entry.function("chain")(pairs, criteria, v0, case.masses, case.has_wall, gt, max_collisions,
-                                  bool(cascade_shortcut), solver, options)
+    out = entry.function("chain")(
+        pairs, criteria, v0, case.masses, case.has_wall, gt, max_collisions, bool(cascade_shortcut), solver, options
+    )
     messages = out.pop("messages", [])
     return _result(case, model, solver, v0, out, messages)
 
@@ -240,13 +271,36 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
     if not case.has_wall:
         p = (vel * m).sum(axis=1)
         valid &= np.abs(p - m[0] * v0) <= BALANCE_RTOL * m[0] * v0
-    return ChainResult(case=case.name, body_labels=case.body_labels, contact_labels=case.contact_labels, masses=m,
-                       velocity=v0, stokes=stokes, e_w=e_w, agglomerated=agg, final_velocities=vel,
-                       n_collisions=out["n_collisions"], capped=out["capped"], shortcut=out["shortcut"],
-                       first_criterion=out["first_criterion"], n_rebounds=out["n_rebounds"],
-                       solver_status=out["solver_status"], nfev=out["nfev"], energy_ratio=ratio, valid=valid,
-                       solver=solver, model=model.name, messages=messages)
+    return ChainResult(
+        case=case.name,
+        body_labels=case.body_labels,
+        contact_labels=case.contact_labels,
+        masses=m,
+        velocity=v0,
+        stokes=stokes,
+        e_w=e_w,
+        agglomerated=agg,
+        final_velocities=vel,
+        n_collisions=out["n_collisions"],
+        capped=out["capped"],
+        shortcut=out["shortcut"],
+        first_criterion=out["first_criterion"],
+        n_rebounds=out["n_rebounds"],
+        solver_status=out["solver_status"],
+        nfev=out["nfev"],
+        energy_ratio=ratio,
+        valid=valid,
+        solver=solver,
+        model=model.name,
+        messages=messages,
+    )
 
 
-__all__ = ["THREE_BODY_PARTITIONS", "ChainResult", "chain_by_pairs", "chain_compiled", "chain_series",
-           "chain_single_contact"]
+__all__ = [
+    "THREE_BODY_PARTITIONS",
+    "ChainResult",
+    "chain_by_pairs",
+    "chain_compiled",
+    "chain_series",
+    "chain_single_contact",
+]

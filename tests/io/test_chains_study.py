@@ -19,8 +19,13 @@ from cradle.report.chains import beyond_the_paper, cradle_table_markdown, last_b
 
 ROOT = Path(__file__).resolve().parents[2]
 LIB = cradle.load_library()
-SMALL = {"n_grid": 40, "rtol": 1e-6, "st_range": [0.5, 100.0], "cradle": {"n_bodies": [2, 3, 4]},
-         "striker": {"radius_ratios": [0.5, 1.0, 2.0]}}
+SMALL = {
+    "n_grid": 40,
+    "rtol": 1e-6,
+    "st_range": [0.5, 100.0],
+    "cradle": {"n_bodies": [2, 3, 4]},
+    "striker": {"radius_ratios": [0.5, 1.0, 2.0]},
+}
 
 
 @pytest.fixture(scope="module")
@@ -73,8 +78,9 @@ def test_cradle_dataset_has_a_contact_dimension_and_the_chain_results(datasets):
     assert (ds["agglomerated"].sel(n_bodies=3).values[:, 2] == -1).all()
     assert ds["x0"].values[0] == pytest.approx(412e-6) and ds["x_excess"].values[1] == pytest.approx(1534e-6)
     # N = 3 is the three-body case: its St_c are the case's
-    crit = cradle.analysis.transitions.critical_stokes(LIB.case("hmu_cs_tk"), rtol=1e-6, n_grid=40,
-                                                        st_range=(0.5, 100.0))
+    crit = cradle.analysis.transitions.critical_stokes(
+        LIB.case("hmu_cs_tk"), rtol=1e-6, n_grid=40, st_range=(0.5, 100.0)
+    )
     np.testing.assert_allclose(ds["st_c"].sel(n_bodies=3).values[:2], [crit["st_c12"], crit["st_c23"]], rtol=1e-5)
     assert str(ds["sequence"].sel(n_bodies=3).item()) == "123, 1|23, 1|2|3"
     # the stored partition bits are those of a direct run

@@ -80,7 +80,7 @@ def test_two_body_case_as_chain_reproduces_the_two_body_model(name):
     b = cradle.collide(chain, "current", v)
     np.testing.assert_array_equal(b.agglomerated[:, 0], a.agglomerated)
     np.testing.assert_allclose(b.e_w[:, 0], a.e_w, rtol=0, atol=1e-13)
-    assert (a.agglomerated.any() and not a.agglomerated.all())  # the sweep crosses St_c
+    assert a.agglomerated.any() and not a.agglomerated.all()  # the sweep crosses St_c
 
 
 # ----------------------------------------------------------------------------- limits and invariants
@@ -155,8 +155,10 @@ def test_vanishing_viscosity_tends_to_newtons_cradle():
     base = _hmu_chain(5)
     errs = []
     for mu_scale in (1e-4, 1e-6, 1e-8):
-        cons = tuple(replace(c, dry_restitution=1.0, oil=replace(c.oil, viscosity=c.oil.viscosity * mu_scale))
-                     for c in base.contacts)
+        cons = tuple(
+            replace(c, dry_restitution=1.0, oil=replace(c.oil, viscosity=c.oil.viscosity * mu_scale))
+            for c in base.contacts
+        )
         r = chain_series(replace(base, contacts=cons), "current", [1.0])
         errs.append(abs(r.final_velocities[0, -1] - 1.0) + np.abs(r.final_velocities[0, :-1]).max())
     assert errs[0] > errs[1] > errs[2] and errs[2] < 1e-3
@@ -189,7 +191,8 @@ def test_unequal_pair_uses_its_own_reduced_quantities_and_theta():
     assert c.reduced_radius(0) == pytest.approx(6.35e-3 * 12.7e-3 / (19.05e-3), rel=1e-15)
     cs, ss = LIB.materials["chrome_steel_52100"], LIB.materials["stainless_steel_316"]
     theta = (1 - cs.poisson_ratio**2) / (math.pi * cs.youngs_modulus) + (1 - ss.poisson_ratio**2) / (
-        math.pi * ss.youngs_modulus)
+        math.pi * ss.youngs_modulus
+    )
     assert c.pair(0, cradle.get_model("current")).theta == pytest.approx(theta, rel=1e-15)
     K = 6 * math.pi * 12.0 * c.reduced_radius(0) ** 2 / c.reduced_mass(0)
     assert c.stokes_velocity(0) == pytest.approx(K, rel=1e-14)
@@ -243,8 +246,10 @@ def test_independent_n4_chain_agrees_over_a_st_sweep():
 
 
 def _raw_chain(**over):
-    d = {"bodies": [{"material": "chrome_steel_52100"}, {"material": "chrome_steel_52100"}],
-         "contacts": [{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 300}]}
+    d = {
+        "bodies": [{"material": "chrome_steel_52100"}, {"material": "chrome_steel_52100"}],
+        "contacts": [{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 300}],
+    }
     d.update(over)
     return d
 
@@ -259,23 +264,39 @@ def _build(chain):
     return build_library(mats, oils, {"chains": {"c": chain}}).case("c")
 
 
-@pytest.mark.parametrize("chain, match", [
-    (_raw_chain(contacts=[{"between": ["1", "3"], "oil": "silicone_12000cP", "x0_um": 300}]), "missing body '3'"),
-    (_raw_chain(bodies=[{"material": "chrome_steel_52100", "wall": True}, {"material": "chrome_steel_52100"}]),
-     "wall may only be the last"),
-    (_raw_chain(bodies=[{"material": "chrome_steel_52100"}, {"material": "stainless_steel_316"}]),
-     "dry_restitution: is required"),
-    (_raw_chain(contacts=[]), "need 1 contacts"),
-    (_raw_chain(bodies=[{"material": "chrome_steel_52100"}], contacts=[]), "at least 2 bodies"),
-    (_raw_chain(contacts=[{"between": ["1", "2"], "dry": True, "x0_um": 3}]), "dry contact has no liquid"),
-    (_raw_chain(contacts=[{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 0.5}]), "roughness"),
-    (_raw_chain(contacts=[{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 30, "x_excess_um": 20}]),
-     "x_excess_um"),
-    (_raw_chain(bodies=[{"material": "chrome_steel_52100"}, {"material": "chrome_steel_52100", "wall": True,
-                                                             "radius_mm": 3}]), "wall has no radius"),
-    (_raw_chain(spin=1), "unknown key"),
-    (_raw_chain(bodies=[{"material": "unobtainium"}, {"material": "chrome_steel_52100"}]), "unknown material"),
-])
+@pytest.mark.parametrize(
+    "chain, match",
+    [
+        (_raw_chain(contacts=[{"between": ["1", "3"], "oil": "silicone_12000cP", "x0_um": 300}]), "missing body '3'"),
+        (
+            _raw_chain(bodies=[{"material": "chrome_steel_52100", "wall": True}, {"material": "chrome_steel_52100"}]),
+            "wall may only be the last",
+        ),
+        (
+            _raw_chain(bodies=[{"material": "chrome_steel_52100"}, {"material": "stainless_steel_316"}]),
+            "dry_restitution: is required",
+        ),
+        (_raw_chain(contacts=[]), "need 1 contacts"),
+        (_raw_chain(bodies=[{"material": "chrome_steel_52100"}], contacts=[]), "at least 2 bodies"),
+        (_raw_chain(contacts=[{"between": ["1", "2"], "dry": True, "x0_um": 3}]), "dry contact has no liquid"),
+        (_raw_chain(contacts=[{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 0.5}]), "roughness"),
+        (
+            _raw_chain(contacts=[{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 30, "x_excess_um": 20}]),
+            "x_excess_um",
+        ),
+        (
+            _raw_chain(
+                bodies=[
+                    {"material": "chrome_steel_52100"},
+                    {"material": "chrome_steel_52100", "wall": True, "radius_mm": 3},
+                ]
+            ),
+            "wall has no radius",
+        ),
+        (_raw_chain(spin=1), "unknown key"),
+        (_raw_chain(bodies=[{"material": "unobtainium"}, {"material": "chrome_steel_52100"}]), "unknown material"),
+    ],
+)
 def test_bad_chain_input_is_refused_naming_the_key(chain, match):
     with pytest.raises(CradleInputError, match=match) as info:
         _build(chain)
@@ -283,10 +304,23 @@ def test_bad_chain_input_is_refused_naming_the_key(chain, match):
 
 
 def test_unequal_materials_with_e_d_given_and_a_wall_are_accepted():
-    c = _build(_raw_chain(bodies=[{"material": "chrome_steel_52100", "radius_mm": 5},
-                                  {"material": "stainless_steel_316", "wall": True}],
-                          contacts=[{"between": ["1", "2"], "oil": "silicone_12000cP", "x0_um": 300,
-                                     "dry_restitution": 0.95, "bridge_height_um": 4000}]))
+    c = _build(
+        _raw_chain(
+            bodies=[
+                {"material": "chrome_steel_52100", "radius_mm": 5},
+                {"material": "stainless_steel_316", "wall": True},
+            ],
+            contacts=[
+                {
+                    "between": ["1", "2"],
+                    "oil": "silicone_12000cP",
+                    "x0_um": 300,
+                    "dry_restitution": 0.95,
+                    "bridge_height_um": 4000,
+                }
+            ],
+        )
+    )
     assert c.has_wall and c.contacts[0].dry_restitution == 0.95
     assert c.contacts[0].x_excess == pytest.approx(bridge_excess_thickness(4e-3, 5e-3, math.inf, 300e-6))
     assert c.body_labels == ("1", "W")

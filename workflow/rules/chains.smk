@@ -17,7 +17,9 @@ CHAIN_FIGURES = {
 
 
 if CHAIN_CFG is not None:
-    CHAIN_STUDIES = [s for s in ("cradle", "wall", "striker") if CHAIN_CFG[s] is not None]
+    CHAIN_STUDIES = [
+        s for s in ("cradle", "wall", "striker") if CHAIN_CFG[s] is not None
+    ]
 
     rule chain_study:
         input:

@@ -168,8 +168,25 @@ def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, is
 
 
 @njit(**_JIT)
-def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut, vel, agg, first, reb, work, known,
-          ist, log_thr):
+def _lane(
+    P,
+    dry,
+    e_d,
+    m,
+    wall_last,
+    v0,
+    p_gt,
+    max_collisions,
+    cascade_shortcut,
+    vel,
+    agg,
+    first,
+    reb,
+    work,
+    known,
+    ist,
+    log_thr,
+):
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
     capped, shortcut). ``work`` (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
     nc = agg.size
@@ -207,15 +224,53 @@ def _lane(P, dry, e_d, m, wall_last, v0, p_gt, max_collisions, cascade_shortcut,
 
 
 @njit(**_JIT)
-def _range(lo, hi, P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions, cascade_shortcut, vel, agg, first,
-           reb, n_coll, capped, shortcut, status, nfev):
+def _range(
+    lo,
+    hi,
+    P,
+    dry,
+    e_d,
+    m,
+    wall_last,
+    v0,
+    p_gt,
+    p_stride,
+    max_collisions,
+    cascade_shortcut,
+    vel,
+    agg,
+    first,
+    reb,
+    n_coll,
+    capped,
+    shortcut,
+    status,
+    nfev,
+):
     work = np.empty((2, m.size))
     known = np.empty(m.size - 1)
     log_thr = np.empty(m.size - 1)
     ist = np.zeros(N_ISTATE, np.int64)
     for i in range(lo, hi):
-        st, nf, ncl, cp, sc = _lane(P, dry, e_d, m, wall_last, v0[i], p_gt[i * p_stride], max_collisions,
-                                    cascade_shortcut, vel[i], agg[i], first[i], reb[i], work, known, ist, log_thr)
+        st, nf, ncl, cp, sc = _lane(
+            P,
+            dry,
+            e_d,
+            m,
+            wall_last,
+            v0[i],
+            p_gt[i * p_stride],
+            max_collisions,
+            cascade_shortcut,
+            vel[i],
+            agg[i],
+            first[i],
+            reb[i],
+            work,
+            known,
+            ist,
+            log_thr,
+        )
         status[i] = st
         nfev[i] = nf
         n_coll[i] = ncl
@@ -224,14 +279,54 @@ def _range(lo, hi, P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions
 
 
 @njit(parallel=True, **_JIT)
-def _parallel(P, dry, e_d, m, wall_last, v0, p_gt, p_stride, max_collisions, cascade_shortcut, vel, agg, first, reb,
-              n_coll, capped, shortcut, status, nfev):
+def _parallel(
+    P,
+    dry,
+    e_d,
+    m,
+    wall_last,
+    v0,
+    p_gt,
+    p_stride,
+    max_collisions,
+    cascade_shortcut,
+    vel,
+    agg,
+    first,
+    reb,
+    n_coll,
+    capped,
+    shortcut,
+    status,
+    nfev,
+):
     n = v0.size
     rows, width = block_grid(n)
     for t in prange(rows * width):
         b = (t % rows) * width + t // rows
-        _range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P, dry, e_d, m, wall_last, v0, p_gt, p_stride,
-               max_collisions, cascade_shortcut, vel, agg, first, reb, n_coll, capped, shortcut, status, nfev)
+        _range(
+            min(b * BLOCK, n),
+            min((b + 1) * BLOCK, n),
+            P,
+            dry,
+            e_d,
+            m,
+            wall_last,
+            v0,
+            p_gt,
+            p_stride,
+            max_collisions,
+            cascade_shortcut,
+            vel,
+            agg,
+            first,
+            reb,
+            n_coll,
+            capped,
+            shortcut,
+            status,
+            nfev,
+        )
 
 
 def contact_parameters(pairs, criteria) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -252,8 +347,9 @@ def contact_parameters(pairs, criteria) -> tuple[np.ndarray, np.ndarray, np.ndar
     return P, dry, e_d
 
 
-def chain_lanes(pairs, criteria, v0: np.ndarray, masses, wall_last: bool, p_gt, max_collisions: int,
-                cascade_shortcut: bool = True) -> dict[str, np.ndarray]:
+def chain_lanes(
+    pairs, criteria, v0: np.ndarray, masses, wall_last: bool, p_gt, max_collisions: int, cascade_shortcut: bool = True
+) -> dict[str, np.ndarray]:
     """The chain series with the closed form at striker speeds ``v0`` (m/s, 1-D); ``p_gt`` a
     scalar (Pa), an array per lane, or None (no glass transition). Per-lane arrays by name."""
     v0 = np.ascontiguousarray(v0, dtype=float)
@@ -262,10 +358,17 @@ def chain_lanes(pairs, criteria, v0: np.ndarray, masses, wall_last: bool, p_gt, 
     nc = m.size - 1
     P, dry, e_d = contact_parameters(pairs, criteria)
     p, stride = _cfk.lane_p_gt(p_gt, n)
-    out = dict(final_velocities=np.empty((n, nc + 1)), agglomerated=np.empty((n, nc), np.bool_),
-               first_criterion=np.empty((n, nc), np.int8), n_rebounds=np.empty((n, nc), np.int32),
-               n_collisions=np.empty(n, np.int64), capped=np.empty(n, np.bool_), shortcut=np.empty(n, np.bool_),
-               solver_status=np.empty(n, np.int8), nfev=np.empty(n, np.int64))
+    out = dict(
+        final_velocities=np.empty((n, nc + 1)),
+        agglomerated=np.empty((n, nc), np.bool_),
+        first_criterion=np.empty((n, nc), np.int8),
+        n_rebounds=np.empty((n, nc), np.int32),
+        n_collisions=np.empty(n, np.int64),
+        capped=np.empty(n, np.bool_),
+        shortcut=np.empty(n, np.bool_),
+        solver_status=np.empty(n, np.int8),
+        nfev=np.empty(n, np.int64),
+    )
     args = (P, dry, e_d, m, bool(wall_last), v0, p, stride, int(max_collisions), bool(cascade_shortcut))
     if n >= PARALLEL_MIN_LANES:
         _parallel(*args, *out.values())
