@@ -92,7 +92,11 @@ def _contact_coords(case: ChainCase, n_contacts: int) -> dict:
             pad([c.dry_restitution for c in cons]),
             {"units": "1", "long_name": "dry restitution coefficient e_d of the contact"},
         ),
-        "viscosity": ("contact", pad([c.oil.viscosity for c in cons]), {"units": "Pa s", "long_name": "oil viscosity"}),
+        "viscosity": (
+            "contact",
+            pad([np.nan if c.oil is None else c.oil.viscosity for c in cons]),
+            {"units": "Pa s", "long_name": "oil viscosity"},
+        ),
     }
 
 
@@ -104,6 +108,11 @@ def _partition_attrs(labels: Sequence[str], n_contacts: int) -> dict:
         "flag_masks": (1 << np.arange(n_contacts)).astype(np.int16),
         "flag_meanings": " ".join(f"contact_{labels[c]}_agglomerated".replace("-", "_") for c in range(n_contacts)),
     }
+
+
+def _viscosity(contact) -> float:
+    """The contact's oil viscosity, Pa s (NaN for a dry contact)."""
+    return np.nan if contact.oil is None else contact.oil.viscosity
 
 
 def cradle_dataset(
@@ -278,7 +287,7 @@ def pairs_dataset(
             ),
             "viscosity": (
                 "case",
-                np.array([c.contacts[0].oil.viscosity for c in cases]),
+                np.array([_viscosity(c.contacts[0]) for c in cases]),
                 {"units": "Pa s", "long_name": "oil viscosity"},
             ),
             "contact_dry_restitution": (

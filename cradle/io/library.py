@@ -31,9 +31,9 @@ class Library:
 
     materials: Mapping[str, Material]
     oils: Mapping[str, Oil]
-    cases: Mapping[str, Case]
+    cases: Mapping[str, Case | ChainCase]
 
-    def case(self, name: str) -> Case:
+    def case(self, name: str) -> Case | ChainCase:
         return lookup_entry(self.cases, name, "case", "case")
 
     @property
@@ -70,7 +70,7 @@ def build_library(
     oil_objs = {n: Oil.from_config(n, d) for n, d in (oils or {}).items()}
     cases = cases or {}
     check_keys(cases, ("three_body", "two_body", "chains"), "cases")
-    out: dict[str, Case] = {}
+    out: dict[str, Case | ChainCase] = {}
     for n, d in (cases.get("three_body") or {}).items():
         out[n] = ThreeBodyCase.from_config(n, d, mats, oil_objs)
     for n, d in (cases.get("two_body") or {}).items():

@@ -20,7 +20,7 @@ one of them gives the same pairs as :func:`cradle.physics.models.build_pairs`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -180,7 +180,7 @@ class ChainCase:
     def stokes_velocity(self, c: int) -> float:
         """K = 6 pi mu a~^2 / m~ of contact ``c`` (m/s), so St = v / K; inf for a dry contact."""
         con = self.contacts[c]
-        if con.dry:
+        if con.oil is None:  # dry
             return math.inf
         return 6.0 * math.pi * con.oil.viscosity * self.reduced_radius(c) ** 2 / self.reduced_mass(c)
 
@@ -190,10 +190,10 @@ class ChainCase:
         x0 = the layer; x_f = x_max = x_excess with the bridge if the model keeps it, else x0
         (``build_pairs``' reading); x_max = inf without the finite-layer terms."""
         con = self.contacts[c]
-        if con.dry:
+        if con.oil is None or con.x0 is None:  # dry
             return None
         bi, bj = self.bodies[c], self.bodies[c + 1]
-        x_f = con.x_excess if (con.bridge and model.bridge) else con.x0
+        x_f = con.x_excess if (con.x_excess is not None and model.bridge) else con.x0
         film = Film(
             x0=con.x0,
             x_f=x_f,
@@ -411,7 +411,7 @@ def striker_chain(case: ThreeBodyCase, radius_ratio: float) -> ChainCase:
     )
 
 
-def partition_label(labels: tuple[str, ...], agglomerated) -> str:
+def partition_label(labels: tuple[str, ...], agglomerated: Iterable[Any]) -> str:
     """The chain's clusters, e.g. ``12|3|45``: bodies joined by an agglomerated contact share a cluster."""
     out = labels[0]
     for c, a in enumerate(agglomerated):
