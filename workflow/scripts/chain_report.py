@@ -2,11 +2,12 @@
 
 import os
 
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import open_dataset, write_text
 from cradle.plot.chains import fig_chain_outcomes, fig_chain_st_c, fig_striker_st_c, fig_wall_vs_sphere
 from cradle.plot.figures import save
 from cradle.report.chains import beyond_the_paper, cradle_table_markdown, striker_table_markdown, wall_table_markdown
-from cradle.scripting import mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -2,9 +2,10 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 from cradle.io.chains import chain_study_dataset
 from cradle.io.datasets import write_dataset
-from cradle.scripting import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):
