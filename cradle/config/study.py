@@ -21,14 +21,13 @@ import copy
 import hashlib
 import json
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
+from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
     _NUMERIC_STRING_RE,
     MAX_CONFIG_VALUES,
     check_config_files,
@@ -49,6 +48,8 @@ from cradle.io.datasets import (
 )
 from cradle.io.library import Library, _merge, build_library
 from cradle.physics.constants import P_ATM
+from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, boolean, integer
+from cradle.physics.inputs import name as check_name
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, finite_number
 from cradle.progress import Progress, chunks, track
@@ -84,8 +85,6 @@ LIBRARY_KEYS = ("data_dir", "materials_file", "oils_file", "cases_file", "materi
 ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
 SPACINGS = ("log", "linear")
 
-#: Names that become file names and wildcard values.
-_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
 
 
 # --------------------------------------------------------------------------- value helpers
@@ -99,17 +98,11 @@ def _num(key: str, value: Any) -> float:
 
 
 def _int(key: str, value: Any, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise CradleInputError(key, f"must be an integer, got {value!r}")
-    if value < minimum:
-        raise CradleInputError(key, f"must be >= {minimum}, got {value!r}")
-    return int(value)
+    return integer(key, value, minimum)
 
 
 def _bool(key: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise CradleInputError(key, f"must be true or false, got {value!r}")
-    return value
+    return boolean(key, value)
 
 
 def _names(key: str, value: Any) -> tuple[str, ...]:
@@ -216,6 +209,9 @@ def grid(
         return np.array([lo])
     arr = np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)
     arr[0], arr[-1] = lo, hi  # exact end points
+    if not np.all(np.diff(arr) > 0):  # the grid is a dataset coordinate: its values must be distinct
+        raise CradleInputError(f"{key}.count", f"{n} {spacing} points between {lo!r} and {hi!r} {unit} are not "
+                               "distinct floating-point numbers; widen the range or lower the count")
     return arr
 
 
@@ -229,8 +225,7 @@ def _blocks(key: str, value: Any, n: int, what: str) -> int:
 # --------------------------------------------------------------------------- budget and probes
 
 #: Upper bounds of study grids: beyond them a value is a typo, not an experiment.
-VELOCITY_MAX = 1e3  # m/s
-P_GT_MAX = 1e11  # Pa
+#: (VELOCITY_MAX, P_GT_MAX: cradle.physics.inputs, the bounds of every door)
 X_F23_MAX_UM = 1e5  # um (10 cm)
 #: Rough CPU seconds per lane of each solver, a few times the measured cost (`cradle bench`:
 #: closed form on the default study; the time integrators per lane of both pairs): the study
@@ -241,7 +236,7 @@ JOB_BASE_MB = 1000
 BYTES_PER_LANE = 2000
 #: The default budget (``limits:`` in the config overrides it).
 LIMIT_KEYS = ("max_lanes", "max_cpu_hours")
-DEFAULT_LIMITS = {"max_lanes": 20_000_000, "max_cpu_hours": 48.0}
+DEFAULT_LIMITS = {"max_lanes": DEFAULT_MAX_LANES, "max_cpu_hours": 48.0}
 
 
 def check_limits(cfg: Any) -> dict:
@@ -477,13 +472,13 @@ def _plain(obj: Any) -> Any:
 _DATA_FILES: dict[tuple, dict] = {}
 
 
-def _read_data_file(path: Path) -> dict:
+def _read_data_file(path: Path, where: str) -> dict:
     """A data file read strictly, once per (path, modification time, size): validating many
     configs (the fuzzer, a Snakefile parsed per job) re-reads the same three files."""
     st = path.stat()
     key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
     if key not in _DATA_FILES:
-        _DATA_FILES[key] = load_yaml_strict(path)
+        _DATA_FILES[key] = load_yaml_strict(path, where)
     return copy.deepcopy(_DATA_FILES[key])
 
 
@@ -504,9 +499,10 @@ def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> d
         if not isinstance(fname, str):
             raise CradleInputError(key, f"must be a file path, got {fname!r}")
         path = Path(fname) if Path(fname).is_absolute() else base / fname
+        where = key if config.get(key) else "data_dir"
         if not path.exists():
-            raise CradleInputError(key if config.get(key) else "data_dir", f"file not found: {path}")
-        data = _read_data_file(path)
+            raise CradleInputError(where, f"file not found: {path}")
+        data = _read_data_file(path, where)
         extra = config.get(what)
         if extra is not None and not isinstance(extra, Mapping):
             raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")
@@ -533,8 +529,7 @@ def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studi
 
 def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: Mapping[str, float]) -> Study:
     p = f"studies.{name}"
-    if not _NAME_RE.match(name):
-        raise CradleInputError(p, "a study name may hold letters, digits, '_', '.', '-' only (it names files)")
+    check_name(p, name, "study name")
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
     _check_keys(d, STUDY_KEYS, p)
@@ -549,8 +544,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
             raise CradleInputError(
                 f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}"
             )
-        if not _NAME_RE.match(c):
-            raise CradleInputError(f"{p}.cases[{i}]", f"case name {c!r} cannot name a file")
+        check_name(f"{p}.cases[{i}]", c, "case name")
         kinds.add(library.cases[c].kind)
     if len(kinds) > 1:
         raise CradleInputError(

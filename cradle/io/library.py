@@ -12,9 +12,8 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
-
 from cradle.errors import CradleInputError
+from cradle.io.yaml_strict import load_yaml_strict
 from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _check_keys, _lookup
 
 #: The data files that ship with the package.
@@ -42,19 +41,6 @@ class Library:
     @property
     def two_body_cases(self) -> list[str]:
         return [n for n, c in self.cases.items() if c.kind == "two_body"]
-
-
-def _read_yaml(path: Path) -> dict:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = yaml.safe_load(fh) or {}
-    except FileNotFoundError:
-        raise CradleInputError(str(path), "file not found") from None
-    except yaml.YAMLError as exc:
-        raise CradleInputError(str(path), f"is not valid YAML: {exc}") from None
-    if not isinstance(data, dict):
-        raise CradleInputError(str(path), "must hold a mapping at the top level")
-    return data
 
 
 def build_library(
@@ -101,10 +87,16 @@ def load_library(
     over the file contents, so a researcher can add a new oil or case without
     editing the shared data files.
     """
+    if config_dir is not None and not Path(config_dir).is_dir():
+        raise CradleInputError("config_dir", f"{config_dir}: not a directory (it holds materials.yaml, oils.yaml, "
+                               "cases.yaml)")
     cdir = Path(config_dir) if config_dir is not None else DEFAULT_DATA_DIR
-    mats = _read_yaml(Path(materials_file) if materials_file else cdir / "materials.yaml")
-    oils = _read_yaml(Path(oils_file) if oils_file else cdir / "oils.yaml")
-    cases = _read_yaml(Path(cases_file) if cases_file else cdir / "cases.yaml")
+    mats = load_yaml_strict(Path(materials_file) if materials_file else cdir / "materials.yaml",
+                            "materials_file" if materials_file else "config_dir")
+    oils = load_yaml_strict(Path(oils_file) if oils_file else cdir / "oils.yaml",
+                            "oils_file" if oils_file else "config_dir")
+    cases = load_yaml_strict(Path(cases_file) if cases_file else cdir / "cases.yaml",
+                             "cases_file" if cases_file else "config_dir")
     return build_library(
         _merge(mats, extra_materials), _merge(oils, extra_oils), _merge(cases, extra_cases)
     )

@@ -13,6 +13,7 @@ import numpy as np
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT, XR_PREFACTOR_DRG, XR_PREFACTOR_EQ12
+from cradle.physics.inputs import p_gt_values
 from cradle.physics.lubrication import elastohydrodynamic_coefficient
 from cradle.physics.parameters import Film, Pair, ThreeBodyCase, TwoBodyCase, check_p_gt, pair_of
 
@@ -175,11 +176,7 @@ class Criteria:
 def _check_p_gt_any(p_gt):
     if np.ndim(p_gt) == 0:
         return check_p_gt(p_gt)
-    arr = np.asarray(p_gt, dtype=float)
-    bad = ~(np.isfinite(arr) & (arr > P_ATM))
-    if np.any(bad):
-        check_p_gt(float(arr[bad][0]))
-    return arr
+    return p_gt_values("p_gt", p_gt)
 
 
 def criteria_for(pair: Pair, model: Model, p_gt=P_GT_DEFAULT) -> Criteria:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping
 
 from cradle.errors import CradleInputError
-from cradle.physics.constants import P_ATM
+from cradle.physics.inputs import p_gt_value, text
 from cradle.physics.lubrication import excess_thickness, reduced, theta_pair
 
 OUTCOME_NAMES = ("FA", "NC", "RNC", "FS")
@@ -61,7 +61,7 @@ def _positive(key: str, value: Any) -> float:
 def _text(key: str, value: Any) -> str:
     if isinstance(value, bool) or not isinstance(value, (str, int, float)):
         raise CradleInputError(key, f"must be text, got {type(value).__name__}")
-    return str(value)
+    return text(key, str(value))
 
 
 def finite_number(key: str, value: Any) -> float:
@@ -523,8 +523,7 @@ def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
 
 
 def check_p_gt(p_gt: float, key: str = "p_gt") -> float:
-    """Validate a glass-transition pressure (absolute, Pa)."""
-    v = finite_number(key, p_gt)
-    if not v > P_ATM:
-        raise CradleInputError(key, f"must exceed atmospheric pressure {P_ATM} Pa, got {p_gt!r} Pa")
-    return v
+    """Validate a glass-transition pressure (absolute, Pa): in (p_atm, P_GT_MAX], as at every door."""
+    if isinstance(p_gt, str) and NUMERIC_TEXT.match(p_gt):  # as PyYAML reads 5.5e8
+        p_gt = float(p_gt)
+    return p_gt_value(key, p_gt)

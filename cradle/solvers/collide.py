@@ -7,11 +7,10 @@ on a solver's name.
 
 from __future__ import annotations
 
-import numpy as np
-
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
-from cradle.physics.models import Model, build_two_body_pair, criteria_for, get_model
+from cradle.physics.inputs import boolean, integer, p_gt_values, real_number, representable_stokes, speeds
+from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, TwoBodyCase
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.registry import check_solver, get_solver, solve_pair
@@ -27,9 +26,24 @@ def two_body(
     options=None,
 ) -> TwoBodyResult:
     """A two-body case (dry striker at v0 on a wetted target at rest)."""
+    if isinstance(model, str):
+        model = get_model(model)
     solver = check_solver(model, solver)
     pair = build_two_body_pair(case, model)
     return solve_pair(pair, criteria_for(pair, model, p_gt), velocities, solver=solver, options=options)
+
+
+def _three_body_options(kwargs: dict) -> dict:
+    """The three-body options of known meaning, strictly typed (a solver refuses unknown ones)."""
+    out = dict(kwargs)
+    if "max_collisions" in out:
+        out["max_collisions"] = integer("max_collisions", out["max_collisions"], minimum=2)
+    for flag in ("cascade_shortcut", "continuous_gaps"):
+        if flag in out:
+            out[flag] = boolean(flag, out[flag])
+    if out.get("x_f23") is not None:
+        out["x_f23"] = real_number("x_f23", out["x_f23"], "m")
+    return out
 
 
 def collide(
@@ -68,7 +82,9 @@ def collide(
     Raises
     ------
     CradleInputError
-        An unknown model or solver, a solver the model does not allow, or bad speeds.
+        An unknown model or solver, a solver the model does not allow, options of the wrong type,
+        or speeds and pressures outside the bounds of :mod:`cradle.physics.inputs` (real numbers only:
+        booleans, complex, masked arrays and durations are refused).
     """
     if isinstance(model, str):
         model = get_model(model)
@@ -76,14 +92,14 @@ def collide(
         raise CradleInputError("model", f"must be a model name or a Model, got {model!r}")
     if not isinstance(case, (ThreeBodyCase, TwoBodyCase)):
         raise CradleInputError("case", f"not a case object: {case!r}")
-    try:
-        velocities = np.atleast_1d(np.asarray(velocities, dtype=float))
-    except (TypeError, ValueError):
-        raise CradleInputError("velocities", f"must be numbers (m/s), got {velocities!r}") from None
-    if velocities.ndim != 1:
-        raise CradleInputError("velocities", f"must be a scalar or 1-D, got shape {velocities.shape}")
-    if velocities.size == 0 or not np.all(np.isfinite(velocities) & (velocities > 0)):
-        raise CradleInputError("velocities", "must be positive, finite striker speeds (m/s), at least one")
+    if solver is not None and not isinstance(solver, str):
+        raise CradleInputError("solver", f"must be a solver name or None, got {solver!r}")
+    velocities = speeds("velocities", velocities)
+    stokes_pair = build_pairs(case, get_model("current"))[0] if isinstance(case, ThreeBodyCase) else \
+        build_two_body_pair(case, model)
+    representable_stokes("velocities", velocities, stokes_pair.stokes_velocity, f"case {case.name!r}")
+    p_gt = p_gt_values("p_gt", p_gt, velocities.size)
+    kwargs = _three_body_options(kwargs)
     solver = check_solver(model, solver)
     if isinstance(case, ThreeBodyCase):
         return get_solver(solver).function("three_body", model)(

@@ -26,6 +26,7 @@ from typing import Callable
 import numpy as np
 
 from cradle.errors import CradleInputError
+from cradle.physics.inputs import real_array
 from cradle.physics.models import Criteria, Model
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import TwoBodyResult
@@ -106,7 +107,7 @@ def check_solver(model: Model, solver: str | None) -> str:
 
 def check_velocities(v0, what: str = "relative approach speeds") -> np.ndarray:
     """Speeds as a 1-D float array, every one positive and finite."""
-    v0 = np.atleast_1d(np.asarray(v0, dtype=float))
+    v0 = real_array("velocity", v0, "m/s", allow_empty=True)
     if v0.size and not (np.all(np.isfinite(v0)) and np.all(v0 > 0)):
         bad = v0[~(np.isfinite(v0) & (v0 > 0))][0]
         raise CradleInputError("velocity", f"{what} must be positive and finite, got {bad!r} m/s")

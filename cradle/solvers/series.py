@@ -55,6 +55,7 @@ import numpy as np
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
+from cradle.physics.inputs import boolean, integer, real_array
 from cradle.physics.models import MODELS, Model, build_pairs, criteria_for
 from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
 from cradle.solvers.base import STATUS_CODE
@@ -125,12 +126,13 @@ def series(
     ``continuous_gaps``: each repeat of a pair starts where its last collision left it (the
     simultaneous model's bookkeeping, module docstring); the closed form only.
     """
-    v0 = np.atleast_1d(np.asarray(velocities, dtype=float))
+    v0 = real_array("velocities", velocities, "m/s", allow_empty=True)
     if v0.size and not (np.all(np.isfinite(v0)) and np.all(v0 > 0)):
         bad = v0[~(np.isfinite(v0) & (v0 > 0))][0]
         raise CradleInputError("velocity", f"impact velocities must be positive and finite, got {bad!r} m/s")
-    if int(max_collisions) < 2:
-        raise CradleInputError("max_collisions", f"must be >= 2, got {max_collisions!r}")
+    max_collisions = integer("max_collisions", max_collisions, minimum=2)
+    cascade_shortcut = boolean("cascade_shortcut", cascade_shortcut)
+    continuous_gaps = boolean("continuous_gaps", continuous_gaps)
     if masses is None:
         masses = (pair12.mass1, pair12.mass2, pair23.mass2)
     m = np.asarray(masses, dtype=float)
@@ -144,6 +146,8 @@ def series(
     if continuous_gaps and entry.series is None:
         raise CradleInputError("continuous_gaps", f"the series model with continuous gaps runs on the closed form "
                                f"only (a collision starting at any gap inside the film), not on solver {solver!r}")
+    if entry.series is not None and options is not None:
+        raise CradleInputError("options", f"solver {solver!r} takes no options, got {options!r}")
     if entry.series is not None:
         # the whole series of each lane in one call (closed form: cradle/solvers/closed_form_kernel.py)
         out = entry.function("series")(pair12, pair23, crits[0], crits[1], v0, m, int(max_collisions),

@@ -1,5 +1,7 @@
-"""The strict YAML reading of config files (duplicate keys, YAML 1.1 number spellings,
-alias bombs) and the one-line message of a JSON-schema failure."""
+"""The strict YAML reading of every file cradle reads (workflow configs, data files, the
+command line's ``--config`` and ``--config-dir``, :func:`cradle.load_library`): duplicate
+keys, YAML 1.1 number spellings, alias bombs, encodings and paths that are not files are
+refused with the file and key; and the one-line message of a JSON-schema failure."""
 
 from __future__ import annotations
 
@@ -155,26 +157,42 @@ def _yaml11_reading(text: str) -> str:
     return str(sign * int(t, 8))
 
 
-def load_yaml_strict(path: str | Path) -> dict:
-    """Read a YAML mapping strictly (see :class:`_StrictLoader`); errors name the file and key."""
+def load_yaml_strict(path: str | Path, key: str | None = None) -> dict:
+    """Read a YAML mapping strictly (see :class:`_StrictLoader`); errors name the file and key.
+
+    ``key`` (a config key or argument, e.g. ``materials_file``) names a refusal of the file as a
+    whole (missing, a directory, not UTF-8, not YAML); a refusal inside it names its key path.
+    """
     path = Path(path)
+
+    def refuse(message: str) -> CradleInputError:
+        return CradleInputError(key, f"{path}: {message}") if key else CradleInputError(str(path), message)
+
+    if path.is_dir():
+        raise refuse("is a directory, not a YAML file")
     try:
         with open(path, encoding="utf-8") as fh:
             data = yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except FileNotFoundError:
-        raise CradleInputError(str(path), "file not found") from None
+        raise refuse("file not found") from None
+    except PermissionError:
+        raise refuse("cannot be read (permission denied)") from None
+    except UnicodeDecodeError as exc:
+        raise refuse(f"is not UTF-8 text (byte {exc.object[exc.start:exc.start + 1]!r} at offset "
+                     f"{exc.start}); save the file as UTF-8") from None
+    except OSError as exc:
+        raise refuse(f"cannot be read: {exc.strerror or exc}") from None
     except yaml.YAMLError as exc:
-        raise CradleInputError(str(path), f"is not valid YAML: {exc}") from None
+        raise refuse(f"is not valid YAML: {exc}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise CradleInputError(str(path), "must hold a mapping at the top level")
+        raise refuse("must hold a mapping at the top level")
     if expanded_size(data) > MAX_CONFIG_VALUES:
-        raise CradleInputError(str(path), f"expands to more than {MAX_CONFIG_VALUES:,} values through "
-                               "YAML aliases (an alias bomb?)")
-    for key, text in _yaml11_numbers(data, "", set()):
+        raise refuse(f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases (an alias bomb?)")
+    for where, text in _yaml11_numbers(data, "", set()):
         raise CradleInputError(
-            key, f"{text!r} is a YAML 1.1 number ({_yaml11_reading(text)}), not what it looks like; "
+            where, f"{text!r} is a YAML 1.1 number ({_yaml11_reading(text)}), not what it looks like; "
             f"write the number without a leading zero or ':' (or quote it if it is text) [{path}]")
     return data
 
