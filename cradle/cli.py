@@ -17,25 +17,27 @@ import argparse
 import json
 import logging
 import math
+import os
 import sys
 import time
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
-import yaml
 
 from cradle._version import __version__
 from cradle.analysis.transitions import critical_stokes, searched_note
 from cradle.bench import main as bench_main
-from cradle.config.study import load_raw_library
+from cradle.config import TOP_LEVEL_KEYS
+from cradle.config.study import check_limits, load_raw_library
 from cradle.config.uncertainty import study_from_config
 from cradle.errors import CradleInputError
 from cradle.io.datasets import write_dataset, write_text
-from cradle.io.library import DEFAULT_DATA_DIR, load_library
+from cradle.io.library import DEFAULT_DATA_DIR, build_library, load_library
 from cradle.io.uncertainty import uncertainty_dataset
+from cradle.io.yaml_strict import load_yaml_strict
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import MODELS, get_model
+from cradle.physics.inputs import speeds
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES, check_p_gt
 from cradle.plot.uncertainty import plot_robust_bands
 from cradle.progress import Progress, chunks
@@ -45,6 +47,8 @@ from cradle.solvers.collide import collide
 from cradle.solvers.ode import ODE_METHODS, ODEOptions
 from cradle.solvers.registry import check_solver
 from cradle.solvers.series import velocity_for_stokes
+
+logger = logging.getLogger("cradle.cli")
 
 
 def _float(text: str) -> float:
@@ -99,6 +103,22 @@ def _cases(lib) -> None:
                   f"{c.x0 * 1e6:>9g} {'-':>9} {'-':>9} {'-':>14}")
 
 
+def json_row(row: dict) -> dict:
+    """``row`` with every non-finite number as null (JSON has no NaN or infinity); the fields so
+    replaced are listed in ``nonfinite`` and an ``ok`` status becomes ``nonfinite``."""
+    out, bad = {}, {}
+    for k, value in row.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            bad[k] = "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+            value = None
+        out[k] = value
+    if bad:
+        out["nonfinite"] = bad
+        if out.get("status") == "ok":
+            out["status"] = "nonfinite"
+    return out
+
+
 def _num(x) -> float | None:
     x = float(x)
     return None if math.isnan(x) else x
@@ -123,9 +143,7 @@ def _collide(lib, args) -> int:
     model = _option("--model", get_model, args.model)
     solver = _option("--solver", check_solver, model, args.solver)
     p_gt = check_p_gt(args.p_gt, "--p-gt")
-    v = np.asarray(args.velocity, dtype=float)
-    if not np.all(np.isfinite(v) & (v > 0)):
-        raise CradleInputError("--velocity", f"impact velocities must be positive and finite m/s, got {args.velocity}")
+    v = _option("--velocity", speeds, "velocities", args.velocity)
     if solver != "ode":
         for opt, value in (("--method", args.method), ("--rtol", args.rtol)):
             if value is not None:
@@ -140,7 +158,7 @@ def _collide(lib, args) -> int:
         for sl in chunks(v.size, progress):  # speeds are independent: each chunk reported as it ends
             rows += _collide_rows(case, model, solver, v[sl], p_gt, options)
     if args.json:
-        print(json.dumps(rows, indent=1))
+        print(json.dumps([json_row(r) for r in rows], indent=1, allow_nan=False))
         return 0
     for r in rows:
         if case.kind == "three_body":
@@ -154,9 +172,18 @@ def _collide(lib, args) -> int:
     return 0
 
 
+#: The API argument behind each ``cradle collide`` option.
+_COLLIDE_OPTIONS = {"velocities": "--velocity", "p_gt": "--p-gt", "model": "--model", "solver": "--solver",
+                    "options": "--method", "method": "--method", "rtol": "--rtol"}
+
+
 def _collide_rows(case, model, solver, v, p_gt, options) -> list[dict]:
     """One row per speed of ``v`` (the output of ``cradle collide``)."""
-    res = collide(case, model, v, p_gt=p_gt, solver=solver, options=options)
+    try:
+        res = collide(case, model, v, p_gt=p_gt, solver=solver, options=options)
+    except CradleInputError as exc:
+        option = _COLLIDE_OPTIONS.get(exc.key.split("[")[0], exc.key)
+        raise CradleInputError(option, str(exc).split(": ", 1)[-1]) from None
     rows = []
     if case.kind == "three_body":
         for i in range(v.size):
@@ -202,30 +229,59 @@ def _critical(lib, args) -> int:
     return 1 if undecided else 0
 
 
-def _uncertainty(argv: Sequence[str] | None = None) -> int:
+#: The sections of a workflow config that ``cradle uncertainty --config`` reads.
+UNCERTAINTY_READS = ("data_dir", "materials_file", "oils_file", "cases_file", "materials", "oils", "cases",
+                     "limits", "uncertainty")
+
+
+def _uncertainty(argv: Sequence[str] | None = None, config_dir: str | None = None) -> int:
     """``cradle uncertainty [--config config/config.yaml] [--study default] [--out DIR]``: one uncertainty study."""
-
-
-
-    ap = argparse.ArgumentParser(prog="cradle uncertainty", description="robust and ambiguous outcome bands over uncertain inputs")
-    ap.add_argument("--config", default=None, help="YAML with an 'uncertainty' mapping of studies")
+    ap = argparse.ArgumentParser(prog="cradle uncertainty", description="robust and ambiguous outcome bands over "
+                                 "uncertain inputs; --config reads a workflow config's library (data_dir, *_file "
+                                 "and inline materials, oils, cases), limits and uncertainty section")
+    ap.add_argument("--config", default=None, help="a workflow config YAML with an 'uncertainty' mapping of studies")
     ap.add_argument("--study", default="default", help="study name in the config (default: %(default)s)")
     ap.add_argument("--out", default="results/uncertainty", help="output directory (default: %(default)s)")
     args = ap.parse_args(argv)
-    entry = {}
+    cfg: dict = {}
     if args.config:
-        with open(args.config, encoding="utf-8") as fh:
-            cfg = yaml.safe_load(fh) or {}
-        studies = cfg.get("uncertainty", {}) or {}
+        cfg = load_yaml_strict(args.config, "--config")
+        unknown = [k for k in cfg if k not in TOP_LEVEL_KEYS]
+        if unknown:
+            raise CradleInputError(f"--config: {unknown[0]}", f"unknown top-level key (a misspelled section?); "
+                                   f"allowed: {', '.join(TOP_LEVEL_KEYS)}")
+        ignored = [k for k in cfg if k not in UNCERTAINTY_READS]
+        if ignored:
+            logger.warning("cradle uncertainty reads only %s of %s; ignored: %s",
+                           ", ".join(k for k in UNCERTAINTY_READS if k in cfg), args.config, ", ".join(ignored))
+    if config_dir is not None:
+        if any(k in cfg for k in ("data_dir", "materials_file", "oils_file", "cases_file")):
+            raise CradleInputError("--config-dir", f"{args.config} names its own data files (data_dir or *_file); "
+                                   "give one or the other")
+        cfg["data_dir"] = str(config_dir)
+    elif not any(k in cfg for k in ("data_dir", "materials_file", "oils_file", "cases_file")):
+        cfg["data_dir"] = str(DEFAULT_DATA_DIR)  # the package's data files, as cradle.load_library() reads
+    try:
+        raw = load_raw_library(cfg)
+    except CradleInputError as exc:
+        if config_dir is None or exc.key != "data_dir":
+            raise
+        raise CradleInputError("--config-dir", str(exc).split(": ", 1)[-1]) from None
+    library = build_library(raw["materials"], raw["oils"], raw["cases"])
+    studies = cfg.get("uncertainty") or {}
+    if args.config and not isinstance(studies, dict):
+        raise CradleInputError("uncertainty", f"must map study names to study settings, got {studies!r}")
+    if args.config:
         if args.study not in studies:
             raise CradleInputError(f"uncertainty.{args.study}", f"no such study; available: {', '.join(studies) or '(none)'}")
         entry = studies[args.study]
-    study = study_from_config(args.study, entry, load_library())
+    else:
+        entry = {}
+    study = study_from_config(args.study, entry, library, check_limits(cfg.get("limits"))["max_lanes"])
     t0 = time.perf_counter()
     ds = uncertainty_dataset(study, progress=print)
     out = Path(args.out)
-    library = load_raw_library({"data_dir": str(DEFAULT_DATA_DIR)})  # what load_library() above read
-    write_dataset(ds, out / f"{study.name}.nc", spec={"uncertainty": {args.study: entry}}, library=library)
+    write_dataset(ds, out / f"{study.name}.nc", spec={"uncertainty": {args.study: entry}}, library=raw)
     plot_robust_bands(ds).savefig(out / f"{study.name}.png", dpi=150)
 
     write_text(table2_robustness_markdown(ds), out / f"{study.name}_table2.md")
@@ -248,29 +304,59 @@ def terminal_logging(stream=None) -> logging.Handler | None:
     return handler
 
 
+#: Exit statuses: bad input (an error naming the option), an undecided critical St, a failed
+#: write of the output (sysexits' EX_IOERR), a reader that closed the pipe (128 + SIGPIPE, as a
+#: Unix filter killed by SIGPIPE reports).
+EXIT_BAD_INPUT, EXIT_UNDECIDED, EXIT_IO_ERROR, EXIT_BROKEN_PIPE = 2, 1, 74, 141
+
+#: API argument names and the command-line option that carries them.
+_GLOBAL_OPTIONS = {"config_dir": "--config-dir"}
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     level = logging.getLogger("cradle").level
     handler = terminal_logging()
     try:
-        return _main(argv)
+        status = _main(argv)
+        if sys.stdout is not None:
+            sys.stdout.flush()  # a full disk or a closed pipe shows here, not at interpreter exit
+        return status
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+    except OSError as exc:
+        if exc.filename is None:  # writing stdout failed (a file the command wrote names itself)
+            _silence_stdout()
+            print(f"cradle: error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
+            return EXIT_IO_ERROR
+        print(f"cradle: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_IO_ERROR
     finally:
         if handler is not None:
             logging.getLogger("cradle").removeHandler(handler)
             logging.getLogger("cradle").setLevel(level)
 
 
-def _main(argv: list[str]) -> int:
-    if argv[:1] == ["uncertainty"]:
-        try:
-            return _uncertainty(argv[1:])
-        except CradleInputError as exc:
-            print(f"cradle: error: {exc}", file=sys.stderr)
-            return 2
-    parser = _parser()
-    args = parser.parse_args(argv)
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush of unwritten output fails
+    no more (the recipe of Python's signal documentation for SIGPIPE)."""
     try:
-        lib = load_library(args.config_dir)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, AttributeError, ValueError):
+        pass
+
+
+def _main(argv: list[str]) -> int:
+    parser = _parser()
+    args, rest = parser.parse_known_args(argv)
+    if args.command != "uncertainty" and rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
+    try:
+        if args.command == "uncertainty":
+            return _uncertainty(rest, config_dir=args.config_dir)
+        lib = _option_of(load_library, args.config_dir)
         if args.command == "cases":
             _cases(lib)
             return 0
@@ -282,8 +368,18 @@ def _main(argv: list[str]) -> int:
             return bench_main(quick=args.quick)
     except CradleInputError as exc:
         print(f"cradle: error: {exc}", file=sys.stderr)
-        return 2
-    return 1
+        return EXIT_BAD_INPUT
+    raise AssertionError(f"unhandled command {args.command!r}")  # argparse allows only the commands above
+
+
+def _option_of(fn, *a):
+    """Call ``fn``; an input error keyed by an argument name is re-keyed to its command-line option."""
+    try:
+        return fn(*a)
+    except CradleInputError as exc:
+        if exc.key in _GLOBAL_OPTIONS:
+            raise CradleInputError(_GLOBAL_OPTIONS[exc.key], str(exc).split(": ", 1)[-1]) from None
+        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

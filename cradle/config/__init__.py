@@ -18,7 +18,7 @@ from cradle.config.figures import check_figure_config
 from cradle.config.piezoviscous import check_config as check_piezoviscous_config
 from cradle.config.regime import regime_studies_from_config
 from cradle.config.simultaneous import check_config as check_simultaneous_config
-from cradle.config.study import LIBRARY_KEYS, MAX_CONFIG_VALUES, Studies, load_studies
+from cradle.config.study import LIBRARY_KEYS, MAX_CONFIG_VALUES, Studies, check_limits, load_studies
 from cradle.config.uncertainty import studies_from_config as uncertainty_studies_from_config
 from cradle.config.work_precision import studies_from_config as work_precision_studies_from_config
 from cradle.errors import CradleInputError
@@ -137,16 +137,17 @@ def validate(config: Mapping[str, Any], base_dir: str | Path = ".") -> Config:
     studies = load_studies(config, base_dir=base_dir)
     _check_names(studies, config)
     library = studies.library
+    max_lanes = check_limits(config.get("limits"))["max_lanes"]
     return Config(
         studies=studies,
         figures=check_figure_config(config["figures"], studies, library) if "figures" in config else None,
-        uncertainty=uncertainty_studies_from_config(config.get("uncertainty"), library),
+        uncertainty=uncertainty_studies_from_config(config.get("uncertainty"), library, max_lanes),
         simultaneous=(check_simultaneous_config(config["simultaneous"], studies, library)
                       if "simultaneous" in config else None),
-        work_precision=work_precision_studies_from_config(config.get("work_precision"), library)
+        work_precision=work_precision_studies_from_config(config.get("work_precision"), library, max_lanes)
         if config.get("work_precision") else {},
         regime_maps=regime_studies_from_config(config["regime_maps"], library) if config.get("regime_maps") else {},
-        calibration=(calibration_settings_from_config(config["calibration"], library)
+        calibration=(calibration_settings_from_config(config["calibration"], library, max_lanes=max_lanes)
                      if "calibration" in config else None),
         piezoviscous=(check_piezoviscous_config(config["piezoviscous"], library)
                       if "piezoviscous" in config else None),

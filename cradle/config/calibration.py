@@ -11,6 +11,7 @@ from cradle.config.uncertainty import parse_input_range
 from cradle.errors import CradleInputError
 from cradle.io.library import Library
 from cradle.physics.constants import P_GT_DEFAULT, X0_23_MEASUREMENT_ERROR
+from cradle.physics.inputs import DEFAULT_MAX_LANES, size_guard
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt
 
@@ -48,7 +49,7 @@ def _sub(entry: Mapping[str, Any], key: str, allowed: Sequence[str], where: str)
 
 
 def settings_from_config(entry: Mapping[str, Any] | None, library: Library,
-                         where: str = "calibration") -> CalibrationSettings:
+                         where: str = "calibration", max_lanes: int = DEFAULT_MAX_LANES) -> CalibrationSettings:
     """Validate a ``calibration:`` config mapping against ``library``.
 
     Each case's x_0,2-3 range is the uncertainty study's ``{lower: roughness, plus: ...}``
@@ -103,14 +104,22 @@ def settings_from_config(entry: Mapping[str, Any] | None, library: Library,
         raise CradleInputError(f"{where}.x0_23_um.step", f"must be positive (um), got {step!r}")
     x_ranges = {c.name: parse_input_range(c, "x0_23_um", {"lower": "roughness", "plus": plus}, P_GT_DEFAULT,
                                           f"{where}.x0_23_um ({c.name})") for c in cases}
+    p_count = _int(f"{where}.p_gt_Pa.count", p.get("count", 81), 2)
+    n_stokes = _int(f"{where}.n_stokes", entry.get("n_stokes", 16), 2)
+    # the plane's grid, counted before it is built: x0_23 steps x (p_gt rows + the 3 reported ones) x n_stokes
+    x_lo = min(r.lower for r in x_ranges.values())
+    x_hi = max(r.upper for r in x_ranges.values())
+    n_x = math.floor((x_hi - x_lo) / (step * 1e-6)) + 1 + 3 * len(cases)
+    size_guard(f"{where}.x0_23_um.step", n_x * (p_count + 4) * n_stokes, max_lanes,
+               f"{n_x:,} x0_23 steps x {p_count + 4} p_gt rows x {n_stokes} St points")
     rtol = _num(f"{where}.rtol", entry.get("rtol", 1e-3))
     if not 0 < rtol < 0.1:
         raise CradleInputError(f"{where}.rtol", f"must lie in (0, 0.1), got {rtol!r}")
     return CalibrationSettings(
         model=model, cases=tuple(cases), x0_23_ranges=x_ranges, p_gt_range=p_range,
-        p_gt_count=_int(f"{where}.p_gt_Pa.count", p.get("count", 81), 2),
+        p_gt_count=p_count,
         x0_23_plus=plus * 1e-6, x0_23_step=step * 1e-6,
-        n_stokes=_int(f"{where}.n_stokes", entry.get("n_stokes", 16), 2), rtol=rtol,
+        n_stokes=n_stokes, rtol=rtol,
         k_section=_int(f"{where}.k_section", entry.get("k_section", 16), 1),
         description=str(entry.get("description", "")),
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -16,6 +17,7 @@ from cradle.analysis.uncertainty import (
 )
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, ROUGHNESS_APPROACH
+from cradle.physics.inputs import DEFAULT_MAX_LANES, size_guard
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt, finite_number
 
@@ -137,11 +139,13 @@ def _int(where, value, lo):
     return value
 
 
-def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> UncertaintyStudy:
+def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
+                      max_lanes: int = DEFAULT_MAX_LANES) -> UncertaintyStudy:
     """Build and validate an uncertainty study from its config mapping.
 
     Every case's box corners are built as cases, so an impossible box (e_d > 1,
-    x0 <= x_b, ...) fails here, before any work starts.
+    x0 <= x_b, ...) fails here, before any work starts; so does a tensor grid of
+    more than ``max_lanes`` points (samples of every input x n_stokes, summed over cases).
     """
     p = f"uncertainty.{name}"
     if entry is not None and not isinstance(entry, Mapping):
@@ -191,7 +195,9 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> Un
     for cn in case_inputs:
         if cn not in names:
             raise CradleInputError(f"{p}.case_inputs.{cn}", f"is not one of the study's cases {names}")
+    n_stokes = _int(f"{p}.n_stokes", entry.get("n_stokes", 160), 8)
     ranges = {}
+    points = 0
     for c in cases:
         spec = dict(inputs)
         own = case_inputs.get(c.name, {}) or {}
@@ -207,11 +213,14 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> Un
             if s is None:  # a case may switch an input's range off
                 continue
             rs.append(parse_input_range(c, key, s, p_gt, where))
+        points += math.prod(r.samples for r in rs) * n_stokes
+        size_guard(f"{p}.inputs", points, max_lanes, "the product of every input's samples x n_stokes, summed "
+                   f"over the cases up to {c.name}")
         _check_corners(c, rs, f"{p}.inputs")
         ranges[c.name] = tuple(rs)
     return UncertaintyStudy(
         name=name, model=model, cases=tuple(cases), ranges=ranges, p_gt_nominal=p_gt, st_range=st_range,
-        n_stokes=_int(f"{p}.n_stokes", entry.get("n_stokes", 160), 8), rtol=rtol,
+        n_stokes=n_stokes, rtol=rtol,
         k_section=_int(f"{p}.k_section", entry.get("k_section", 32), 1),
         refine_levels=_int(f"{p}.refine_levels", entry.get("refine_levels", 3), 0),
         n_check=_int(f"{p}.n_check", entry.get("n_check", 16), 0),
@@ -239,10 +248,11 @@ def _check_corners(case: ThreeBodyCase, ranges: Sequence[InputRange], where: str
             raise CradleInputError(where, f"case {case.name}: the box corner ({desc}) is not a valid case: {exc}") from None
 
 
-def studies_from_config(section: Mapping[str, Any] | None, library) -> dict[str, UncertaintyStudy]:
+def studies_from_config(section: Mapping[str, Any] | None, library,
+                        max_lanes: int = DEFAULT_MAX_LANES) -> dict[str, UncertaintyStudy]:
     """All studies of the config's top-level ``uncertainty:`` mapping, validated (parse time)."""
     if section is None:
         return {}
     if not isinstance(section, Mapping):
         raise CradleInputError("uncertainty", f"must map study names to study settings, got {section!r}")
-    return {str(n): study_from_config(str(n), e, library) for n, e in section.items()}
+    return {str(n): study_from_config(str(n), e, library, max_lanes) for n, e in section.items()}

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 from cradle.analysis.workprecision import WorkPrecisionSpec
 from cradle.errors import CradleInputError
+from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, size_guard
 from cradle.physics.models import get_model
 
 
-def studies_from_config(cfg, library) -> dict[str, tuple[WorkPrecisionSpec, bool]]:
+def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dict[str, tuple[WorkPrecisionSpec, bool]]:
     """Validate the ``work_precision:`` mapping of config/config.yaml.
 
     Each entry: the :class:`WorkPrecisionSpec` fields plus ``default`` (bool: a default
-    workflow target). Returns name -> (spec, default). Errors name the key path.
+    workflow target). Returns name -> (spec, default). Errors name the key path; ``repeats``
+    is an integer and the collisions a study runs (problems x methods x rtols x repeats)
+    fit the budget ``max_lanes``.
     """
     if not isinstance(cfg, dict) or not cfg:
         raise CradleInputError("work_precision", "must be a mapping of study name -> settings")
@@ -28,6 +31,8 @@ def studies_from_config(cfg, library) -> dict[str, tuple[WorkPrecisionSpec, bool
             field = WorkPrecisionSpec.__dataclass_fields__.get(key)
             if field is not None and isinstance(field.default, tuple) and not isinstance(value, list):
                 raise CradleInputError(f"{where}.{key}", f"must be a list, got {value!r}")
+        if "repeats" in entry:
+            integer(f"{where}.repeats", entry["repeats"], minimum=1)
         try:
             spec = WorkPrecisionSpec.from_config(entry)
         except CradleInputError as exc:
@@ -45,5 +50,10 @@ def studies_from_config(cfg, library) -> dict[str, tuple[WorkPrecisionSpec, bool
         for c in spec.three_body_cases:
             if c not in library.cases or library.cases[c].kind != "three_body":
                 raise CradleInputError(f"{where}.three_body_cases", f"unknown three-body case {c!r}")
+        problems = 2 * len(spec.cases) * len(spec.stokes_factors) + len(spec.three_body_cases) * len(
+            spec.three_body_stokes)
+        size_guard(f"{where}.repeats", problems * len(spec.methods) * len(spec.rtols) * int(spec.repeats), max_lanes,
+                   f"{problems} problems x {len(spec.methods)} methods x {len(spec.rtols)} rtols x "
+                   f"{spec.repeats} repeats, each a timed collision")
         out[name] = (spec, default)
     return out

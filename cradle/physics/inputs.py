@@ -91,7 +91,7 @@ def real_array(key: str, value: Any, unit: str = "", allow_empty: bool = False) 
                 raise CradleInputError(key, f"must be a scalar or 1-D, got a nested sequence at item {i}")
             why = _kind_refusal(item)
             if why is not None:
-                raise CradleInputError(f"{key}[{i}]", f"must be a real number{_in(unit)}, got {item!r} ({why})")
+                raise CradleInputError(key, f"must be real numbers{_in(unit)}; item {i} is {item!r} ({why})")
     elif not isinstance(value, np.ndarray):
         return np.array([real_number(key, value, unit)])
     arr = np.asarray(value)
@@ -179,7 +179,9 @@ def p_gt_values(key: str, value: Any, n: int | None = None) -> float | np.ndarra
         raise CradleInputError(key, f"holds {arr.size} values; give one pressure or one per speed ({n})")
     bad = ~((arr > P_ATM) & (arr <= P_GT_MAX))
     if np.any(bad):
-        p_gt_value(f"{key}[{int(np.flatnonzero(bad)[0])}]", float(arr[bad][0]))
+        i = int(np.flatnonzero(bad)[0])
+        raise CradleInputError(key, f"must exceed atmospheric pressure {P_ATM} Pa and not exceed {P_GT_MAX:g} Pa; "
+                               f"item {i} is {float(arr[i])!r} Pa")
     return arr
 
 

@@ -19,6 +19,8 @@ def plot_robust_bands(ds, st_limits: tuple[float, float] | None = None):
     colors = OUTCOME_COLORS
     cases = [str(c) for c in ds.case.values]
     fig, ax = plt.subplots(figsize=(10, 0.8 * len(cases) + 2.2))
+    if st_limits is None and not np.any(np.isfinite(ds.experimental_st_lower.values)):
+        st_limits = (float(ds.stokes[0]), float(ds.stokes[-1]))  # no case has an experimental range
     if st_limits is None:
         lo = float(np.nanmin(ds.experimental_st_lower)) / 3
         hi = float(np.nanmax(ds.experimental_st_upper)) * 10
