@@ -23,6 +23,7 @@ from cradle.config.uncertainty import studies_from_config as uncertainty_studies
 from cradle.config.work_precision import studies_from_config as work_precision_studies_from_config
 from cradle.errors import CradleInputError
 from cradle.io.library import Library
+from cradle.physics.inputs import name as check_name
 
 #: Every top-level key a workflow config may hold.
 SECTIONS = ("studies", "figures", "uncertainty", "simultaneous", "work_precision", "regime_maps", "calibration",
@@ -43,6 +44,25 @@ DERIVED_PRODUCTS = {
     "benchmarks": "the job benchmarks (results/benchmarks/)",
     "regime": "the regime-map datasets (results/regime/)",
 }
+
+
+#: The workflow's rule names: a work-precision study or a regime map becomes a rule of its own
+#: name (``snakemake -c2 <name>``), so it may not take one of these (a test keeps the list
+#: equal to the rules in workflow/rules/).
+RULE_NAMES = (
+    "aggregate", "all", "bench", "calibration", "calibration_study", "compile_kernels", "figure",
+    "figure_boundaries", "figure_critical", "grid_error", "piezoviscous", "piezoviscous_case",
+    "piezoviscous_collect", "piezoviscous_figures", "piezoviscous_three_body_ew", "piezoviscous_two_body",
+    "regime_map_study", "report_tables", "reproduction_report", "simultaneous", "simultaneous_compare",
+    "simultaneous_figure", "simultaneous_table", "simultaneous_work_precision", "study", "sweep", "table2",
+    "table2_extended", "uncertainty_study", "uncertainty_table2_robustness", "work_precision_study",
+)
+#: Figures the workflow writes as results/figures/<name>.png (a named section may not take them).
+FIGURE_FILES = ("fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "calibration",
+                "critical")
+#: Sections whose entries name files and, for the first two, rules.
+NAMED_TARGET_SECTIONS = ("work_precision", "regime_maps")
+NAMED_SECTIONS = NAMED_TARGET_SECTIONS + ("uncertainty",)
 
 
 def _check_tree(node: Any, path: str, seen: dict) -> int:
@@ -75,6 +95,26 @@ def _check_names(studies: Studies, config: Mapping[str, Any]) -> None:
         if name in DERIVED_PRODUCTS:
             raise CradleInputError(f"studies.{name}", f"study name {name!r} collides with "
                                    f"{DERIVED_PRODUCTS[name]}; choose another name")
+    targets: dict[str, str] = {}
+    for section in NAMED_SECTIONS:
+        entries = config.get(section)
+        if not isinstance(entries, Mapping):
+            continue
+        for name in entries:
+            key = f"{section}.{name}"
+            check_name(key, name, "name")
+            if section not in NAMED_TARGET_SECTIONS:
+                continue
+            if name in RULE_NAMES:
+                raise CradleInputError(key, f"name {name!r} is a workflow rule's name (the entry becomes a rule "
+                                       "of its own name); choose another name")
+            if name in FIGURE_FILES:
+                raise CradleInputError(key, f"name {name!r} would write results/figures/{name}.png, a figure of "
+                                       "the workflow; choose another name")
+            if name in targets:
+                raise CradleInputError(key, f"{targets[name]}.{name} has the same name (both would be the rule "
+                                       f"{name!r} and write results/figures/{name}.png); rename one")
+            targets[name] = section
     wp = config.get("work_precision")
     if isinstance(wp, Mapping):
         for name in wp:

@@ -23,6 +23,24 @@ FIG09_KEYS = ("case", "model", "p_gt", "stokes")
 #: Models whose three-body St axis is traced with the closed form (the boundary figures).
 BOUNDARY_MODELS = tuple(n for n, m in MODELS.items() if m.solver == "closed_form")
 ST_LIMITS = (1e-8, 1e8)
+#: The case pairs Figures 10-12 compare (the paper's panels), drawn under model "current".
+EFFECT_PAIRS = {
+    "fig10": (("hmu_cs_tk", "lmu_cs_tk"), ("hmu_ss_tn", "lmu_ss_tn")),
+    "fig11": (("hmu_cs_tk", "hmu_ss_tk"), ("lmu_cs_tn", "lmu_ss_tn")),
+    "fig12": (("hmu_cs_tk", "hmu_cs_tn"), ("lmu_ss_tk", "lmu_ss_tn")),
+}
+#: The case and models Figure 5 draws (with and without the 2-3 bridge).
+FIG05_CASE, FIG05_MODELS = "hmu_cs_tk", ("current", "no-bridge")
+#: The model Figures 8 and 10-12 draw.
+EFFECT_MODEL = "current"
+
+
+def figure_needs(fig08_cases) -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
+    """Figure -> (cases, models) it reads from the three-body study."""
+    needs = {"fig05": ((FIG05_CASE,), FIG05_MODELS), "fig08": (tuple(fig08_cases), (EFFECT_MODEL,))}
+    for fig, pairs in EFFECT_PAIRS.items():
+        needs[fig] = (tuple(c for pair in pairs for c in pair), (EFFECT_MODEL,))
+    return needs
 MAX_GRID = 100_000
 
 
@@ -129,6 +147,13 @@ def check_figure_config(cfg, studies=None, library=None) -> dict:
         if studies is not None and c not in three.cases:
             raise CradleInputError(f"{p}.fig08_cases[{i}]", f"case {c!r} is not in study "
                                    f"{cfg['threebody_study']!r} ({', '.join(three.cases)})")
+    if studies is not None:
+        for fig, (cases, models) in figure_needs(f8).items():
+            lacking = [c for c in cases if c not in three.cases] + [m for m in models if m not in three.models]
+            if lacking:
+                raise CradleInputError(f"{p}.threebody_study", f"study {cfg['threebody_study']!r} lacks "
+                                       f"{', '.join(map(repr, lacking))}, which {fig} draws (it needs cases "
+                                       f"{', '.join(cases)} and models {', '.join(models)}); add them to the study")
     for key in ("st_max_threebody", "st_max_twobody"):
         out[key] = _num(f"{p}.{key}", cfg[key], 0.0, ST_LIMITS[1])
     out["critical"] = _st_window(f"{p}.critical", cfg["critical"], CRITICAL_KEYS, "st_min", "st_max")

@@ -44,6 +44,7 @@ from matplotlib.collections import PolyCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
+from cradle.config.figures import EFFECT_PAIRS, FIG05_CASE, FIG05_MODELS  # noqa: E402
 from cradle.physics.parameters import OUTCOME_NAMES  # noqa: E402
 from cradle.solvers.series import stokes_number
 
@@ -279,8 +280,8 @@ def _ew_panel(ax, ds: xr.Dataset, critical: xr.Dataset, case: str, models, p_gt,
     return xmax
 
 
-def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = "hmu_cs_tk", p_gt: float | None = None,
-          experiments: Mapping[str, Experiment] | None = None, models=("current", "no-bridge"),
+def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = FIG05_CASE, p_gt: float | None = None,
+          experiments: Mapping[str, Experiment] | None = None, models=FIG05_MODELS,
           st_max: float | None = None):
     """Figure 5: e_w of both pairs against St, with and without the bridge, outcome regions and St_c."""
     p_gt = _pick_p_gt(ds, p_gt)
@@ -365,21 +366,21 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
 
 def fig10(ds, critical, **kw):
     """Figure 10: effect of oil viscosity."""
-    return fig_effect(ds, critical, [("hmu_cs_tk", "lmu_cs_tk"), ("hmu_ss_tn", "lmu_ss_tn")],
+    return fig_effect(ds, critical, EFFECT_PAIRS["fig10"],
                       "Figure 10: effect of oil viscosity (12000 cP against 5120 cP)",
                       ["chrome steel, thicker layer", "stainless steel, thinner layer"], **kw)
 
 
 def fig11(ds, critical, **kw):
     """Figure 11: effect of particle material (dry restitution coefficient)."""
-    return fig_effect(ds, critical, [("hmu_cs_tk", "hmu_ss_tk"), ("lmu_cs_tn", "lmu_ss_tn")],
+    return fig_effect(ds, critical, EFFECT_PAIRS["fig11"],
                       "Figure 11: effect of particle material (chrome steel e_d = 0.99, stainless steel e_d = 0.90)",
                       ["12000 cP, thicker layer", "5120 cP, thinner layer"], **kw)
 
 
 def fig12(ds, critical, **kw):
     """Figure 12: effect of oil-layer thickness."""
-    return fig_effect(ds, critical, [("hmu_cs_tk", "hmu_cs_tn"), ("lmu_ss_tk", "lmu_ss_tn")],
+    return fig_effect(ds, critical, EFFECT_PAIRS["fig12"],
                       "Figure 12: effect of oil-layer thickness (thick against thin)",
                       ["12000 cP, chrome steel", "5120 cP, stainless steel"], **kw)
 
