@@ -234,29 +234,23 @@ UNCERTAINTY_READS = ("data_dir", "materials_file", "oils_file", "cases_file", "m
                      "limits", "uncertainty")
 
 
-def _uncertainty(argv: Sequence[str] | None = None, config_dir: str | None = None) -> int:
-    """``cradle uncertainty [--config config/config.yaml] [--study default] [--out DIR]``: one uncertainty study."""
-    ap = argparse.ArgumentParser(prog="cradle uncertainty", description="robust and ambiguous outcome bands over "
-                                 "uncertain inputs; --config reads a workflow config's library (data_dir, *_file "
-                                 "and inline materials, oils, cases), limits and uncertainty section")
-    ap.add_argument("--config", default=None, help="a workflow config YAML with an 'uncertainty' mapping of studies")
-    ap.add_argument("--study", default="default", help="study name in the config (default: %(default)s)")
-    ap.add_argument("--out", default="results/uncertainty", help="output directory (default: %(default)s)")
-    args = ap.parse_args(argv)
+def uncertainty_inputs(config: str | None, study_name: str, config_dir: str | None = None):
+    """What ``cradle uncertainty`` runs: (study, its config entry, the raw library) from a workflow
+    config file (its library, limits and ``uncertainty.<study_name>``), read as the workflow reads it."""
     cfg: dict = {}
-    if args.config:
-        cfg = load_yaml_strict(args.config, "--config")
+    if config:
+        cfg = load_yaml_strict(config, "--config")
         unknown = [k for k in cfg if k not in TOP_LEVEL_KEYS]
         if unknown:
-            raise CradleInputError(f"--config: {unknown[0]}", f"unknown top-level key (a misspelled section?); "
+            raise CradleInputError(str(unknown[0]), f"unknown top-level key of {config} (a misspelled section?); "
                                    f"allowed: {', '.join(TOP_LEVEL_KEYS)}")
         ignored = [k for k in cfg if k not in UNCERTAINTY_READS]
         if ignored:
             logger.warning("cradle uncertainty reads only %s of %s; ignored: %s",
-                           ", ".join(k for k in UNCERTAINTY_READS if k in cfg), args.config, ", ".join(ignored))
+                           ", ".join(k for k in UNCERTAINTY_READS if k in cfg), config, ", ".join(ignored))
     if config_dir is not None:
         if any(k in cfg for k in ("data_dir", "materials_file", "oils_file", "cases_file")):
-            raise CradleInputError("--config-dir", f"{args.config} names its own data files (data_dir or *_file); "
+            raise CradleInputError("--config-dir", f"{config} names its own data files (data_dir or *_file); "
                                    "give one or the other")
         cfg["data_dir"] = str(config_dir)
     elif not any(k in cfg for k in ("data_dir", "materials_file", "oils_file", "cases_file")):
@@ -269,15 +263,28 @@ def _uncertainty(argv: Sequence[str] | None = None, config_dir: str | None = Non
         raise CradleInputError("--config-dir", str(exc).split(": ", 1)[-1]) from None
     library = build_library(raw["materials"], raw["oils"], raw["cases"])
     studies = cfg.get("uncertainty") or {}
-    if args.config and not isinstance(studies, dict):
+    if config and not isinstance(studies, dict):
         raise CradleInputError("uncertainty", f"must map study names to study settings, got {studies!r}")
-    if args.config:
-        if args.study not in studies:
-            raise CradleInputError(f"uncertainty.{args.study}", f"no such study; available: {', '.join(studies) or '(none)'}")
-        entry = studies[args.study]
+    if config:
+        if study_name not in studies:
+            raise CradleInputError(f"uncertainty.{study_name}", f"no such study; available: {', '.join(studies) or '(none)'}")
+        entry = studies[study_name]
     else:
         entry = {}
-    study = study_from_config(args.study, entry, library, check_limits(cfg.get("limits"))["max_lanes"])
+    study = study_from_config(study_name, entry, library, check_limits(cfg.get("limits"))["max_lanes"])
+    return study, entry, raw
+
+
+def _uncertainty(argv: Sequence[str] | None = None, config_dir: str | None = None) -> int:
+    """``cradle uncertainty [--config config/config.yaml] [--study default] [--out DIR]``: one uncertainty study."""
+    ap = argparse.ArgumentParser(prog="cradle uncertainty", description="robust and ambiguous outcome bands over "
+                                 "uncertain inputs; --config reads a workflow config's library (data_dir, *_file "
+                                 "and inline materials, oils, cases), limits and uncertainty section")
+    ap.add_argument("--config", default=None, help="a workflow config YAML with an 'uncertainty' mapping of studies")
+    ap.add_argument("--study", default="default", help="study name in the config (default: %(default)s)")
+    ap.add_argument("--out", default="results/uncertainty", help="output directory (default: %(default)s)")
+    args = ap.parse_args(argv)
+    study, entry, raw = uncertainty_inputs(args.config, args.study, config_dir)
     t0 = time.perf_counter()
     ds = uncertainty_dataset(study, progress=print)
     out = Path(args.out)

@@ -17,7 +17,6 @@ against e_w/outcome agglomerate|rebound).
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
@@ -32,6 +31,7 @@ from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and t
     MAX_CONFIG_VALUES,
     check_config_files,
     expanded_size,
+    load_yaml_cached,
     load_yaml_strict,
     schema_error_message,
 )
@@ -469,19 +469,6 @@ def _plain(obj: Any) -> Any:
     return obj
 
 
-_DATA_FILES: dict[tuple, dict] = {}
-
-
-def _read_data_file(path: Path, where: str) -> dict:
-    """A data file read strictly, once per (path, modification time, size): validating many
-    configs (the fuzzer, a Snakefile parsed per job) re-reads the same three files."""
-    st = path.stat()
-    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
-    if key not in _DATA_FILES:
-        _DATA_FILES[key] = load_yaml_strict(path, where)
-    return copy.deepcopy(_DATA_FILES[key])
-
-
 def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> dict:
     """Materials, oils and cases from the data files, with the config's inline entries merged over them.
 
@@ -502,7 +489,7 @@ def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> d
         where = key if config.get(key) else "data_dir"
         if not path.exists():
             raise CradleInputError(where, f"file not found: {path}")
-        data = _read_data_file(path, where)
+        data = load_yaml_cached(path, where)
         extra = config.get(what)
         if extra is not None and not isinstance(extra, Mapping):
             raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")

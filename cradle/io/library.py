@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from cradle.errors import CradleInputError
-from cradle.io.yaml_strict import load_yaml_strict
+from cradle.io.yaml_strict import load_yaml_cached
 from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _check_keys, _lookup
 
 #: The data files that ship with the package.
@@ -91,11 +91,11 @@ def load_library(
         raise CradleInputError("config_dir", f"{config_dir}: not a directory (it holds materials.yaml, oils.yaml, "
                                "cases.yaml)")
     cdir = Path(config_dir) if config_dir is not None else DEFAULT_DATA_DIR
-    mats = load_yaml_strict(Path(materials_file) if materials_file else cdir / "materials.yaml",
+    mats = load_yaml_cached(Path(materials_file) if materials_file else cdir / "materials.yaml",
                             "materials_file" if materials_file else "config_dir")
-    oils = load_yaml_strict(Path(oils_file) if oils_file else cdir / "oils.yaml",
+    oils = load_yaml_cached(Path(oils_file) if oils_file else cdir / "oils.yaml",
                             "oils_file" if oils_file else "config_dir")
-    cases = load_yaml_strict(Path(cases_file) if cases_file else cdir / "cases.yaml",
+    cases = load_yaml_cached(Path(cases_file) if cases_file else cdir / "cases.yaml",
                              "cases_file" if cases_file else "config_dir")
     return build_library(
         _merge(mats, extra_materials), _merge(oils, extra_oils), _merge(cases, extra_cases)

@@ -5,6 +5,7 @@ refused with the file and key; and the one-line message of a JSON-schema failure
 
 from __future__ import annotations
 
+import copy
 import re
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -195,6 +196,23 @@ def load_yaml_strict(path: str | Path, key: str | None = None) -> dict:
             where, f"{text!r} is a YAML 1.1 number ({_yaml11_reading(text)}), not what it looks like; "
             f"write the number without a leading zero or ':' (or quote it if it is text) [{path}]")
     return data
+
+
+_CACHE: dict[tuple, dict] = {}
+
+
+def load_yaml_cached(path: str | Path, key: str | None = None) -> dict:
+    """:func:`load_yaml_strict`, read once per (path, modification time, size): validating many
+    configs (a fuzzer, a Snakefile parsed per job, a command per call) re-reads the same data files."""
+    path = Path(path)
+    try:
+        st = path.stat()
+    except OSError:
+        return load_yaml_strict(path, key)  # refused with the reader's message
+    cache_key = (str(path.resolve()), st.st_mtime_ns, st.st_size, path.is_dir())
+    if cache_key not in _CACHE:
+        _CACHE[cache_key] = load_yaml_strict(path, key)
+    return copy.deepcopy(_CACHE[cache_key])
 
 
 def check_config_files(paths: Sequence[str | Path]) -> None:
