@@ -18,6 +18,7 @@ import json
 import logging
 import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -58,6 +59,16 @@ def _float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
 
 
+#: Every spelling of a negative number (argparse's own reads "-1e-300" as an option and refuses it
+#: before the value's check could name the option and the allowed range).
+_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-(?:inf|infinity|nan)$", re.IGNORECASE)
+
+
+def _numbers_as_values(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    parser._negative_number_matcher = _NEGATIVE_NUMBER
+    return parser
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cradle", description="Wetted-particle collisions (Donahue et al. 2010).",
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -68,7 +79,8 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("cases", help="list the cases with their key parameters")
     sub.add_parser("uncertainty", help="one uncertainty study (cradle uncertainty --help for its options)", add_help=False)
 
-    c = sub.add_parser("collide", help="collide a case at one or more impact velocities", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    c = _numbers_as_values(sub.add_parser("collide", help="collide a case at one or more impact velocities",
+                                          formatter_class=argparse.ArgumentDefaultsHelpFormatter))
     c.add_argument("--case", required=True)
     c.add_argument("--velocity", required=True, nargs="+", type=_float, metavar="V", help="striker speed, m/s")
     c.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT, help="glass-transition pressure, Pa (absolute)")
@@ -79,7 +91,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--rtol", type=_float, default=None, help="relative tolerance for --solver ode (default 1e-8)")
     c.add_argument("--json", action="store_true", help="print a JSON list, one object per velocity")
 
-    k = sub.add_parser("critical", help="critical Stokes numbers of a three-body case", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    k = _numbers_as_values(sub.add_parser("critical", help="critical Stokes numbers of a three-body case",
+                                          formatter_class=argparse.ArgumentDefaultsHelpFormatter))
     k.add_argument("--case", required=True)
     k.add_argument("--model", default="current")
     k.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT)
@@ -142,8 +155,8 @@ def _collide(lib, args) -> int:
     case = _option("--case", lib.case, args.case)
     model = _option("--model", get_model, args.model)
     solver = _option("--solver", check_solver, model, args.solver)
-    p_gt = check_p_gt(args.p_gt, "--p-gt")
     v = _option("--velocity", speeds, "velocities", args.velocity)
+    p_gt = check_p_gt(args.p_gt, "--p-gt")
     if solver != "ode":
         for opt, value in (("--method", args.method), ("--rtol", args.rtol)):
             if value is not None:

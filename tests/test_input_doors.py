@@ -186,6 +186,7 @@ def test_api_refuses_non_real_speeds(velocities, why):
 @pytest.mark.parametrize("kwargs, key", [
     (dict(max_collisions=2.5), "max_collisions"),
     (dict(max_collisions=True), "max_collisions"),
+    (dict(max_collisions=np.timedelta64(500, "s")), "max_collisions"),  # NumPy counts it an integer
     (dict(cascade_shortcut="no"), "cascade_shortcut"),
     (dict(cascade_shortcut=0), "cascade_shortcut"),
     (dict(continuous_gaps="yes"), "continuous_gaps"),

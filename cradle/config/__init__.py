@@ -95,6 +95,15 @@ def _check_names(studies: Studies, config: Mapping[str, Any]) -> None:
         if name in DERIVED_PRODUCTS:
             raise CradleInputError(f"studies.{name}", f"study name {name!r} collides with "
                                    f"{DERIVED_PRODUCTS[name]}; choose another name")
+    wp = config.get("work_precision")
+    if isinstance(wp, Mapping):
+        for name in wp:
+            if name in studies:
+                raise CradleInputError(f"work_precision.{name}", f"both study {name!r} and work-precision "
+                                       f"study {name!r} would write results/{name}.nc; rename one")
+            if name in DERIVED_PRODUCTS:
+                raise CradleInputError(f"work_precision.{name}", f"name {name!r} collides with "
+                                       f"{DERIVED_PRODUCTS[name]}")
     targets: dict[str, str] = {}
     for section in NAMED_SECTIONS:
         entries = config.get(section)
@@ -115,15 +124,6 @@ def _check_names(studies: Studies, config: Mapping[str, Any]) -> None:
                 raise CradleInputError(key, f"{targets[name]}.{name} has the same name (both would be the rule "
                                        f"{name!r} and write results/figures/{name}.png); rename one")
             targets[name] = section
-    wp = config.get("work_precision")
-    if isinstance(wp, Mapping):
-        for name in wp:
-            if name in studies:
-                raise CradleInputError(f"work_precision.{name}", f"both study {name!r} and work-precision "
-                                       f"study {name!r} would write results/{name}.nc; rename one")
-            if name in DERIVED_PRODUCTS:
-                raise CradleInputError(f"work_precision.{name}", f"name {name!r} collides with "
-                                       f"{DERIVED_PRODUCTS[name]}")
 
 
 @dataclass(frozen=True)

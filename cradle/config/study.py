@@ -48,7 +48,7 @@ from cradle.io.datasets import (
 )
 from cradle.io.library import Library, _merge, build_library
 from cradle.physics.constants import P_ATM
-from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, boolean, integer
+from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, boolean, integer, representable_stokes
 from cradle.physics.inputs import name as check_name
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, finite_number
@@ -261,6 +261,7 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
     """Build what every job will build (pairs, criteria, Stokes numbers) at the grids' extremes,
     so that a value no computation can represent is refused here, not inside a job."""
     x_rows = [None] if x_f23 is None else [x_f23[0], x_f23[-1]]
+    ends = np.array([velocity[0], velocity[-1]])
     with np.errstate(all="raise"):
         for case in cases:
             for m in models:
@@ -270,19 +271,16 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
                         for xf in x_rows:
                             for pair in build_pairs(case, model, x_f23=xf):
                                 criteria_for(pair, model, np.array([p_gt[0], p_gt[-1]]))
-                        st = stokes_number(case, np.array([velocity[0], velocity[-1]]))
+                        stokes_pair = build_pairs(case, get_model("current"))[0]  # St of the 1-2 pair (eq 1)
                     else:
-                        pair = build_two_body_pair(case, model)
-                        criteria_for(pair, model, np.array([p_gt[0], p_gt[-1]]))
-                        st = np.array([velocity[0], velocity[-1]]) / pair.stokes_velocity
+                        stokes_pair = build_two_body_pair(case, model)
+                        criteria_for(stokes_pair, model, np.array([p_gt[0], p_gt[-1]]))
                 except CradleInputError as exc:
                     raise CradleInputError(f"{p}.{exc.key}", str(exc).split(": ", 1)[-1]) from None
                 except (ArithmeticError, FloatingPointError) as exc:
                     raise CradleInputError(p, f"case {case.name!r}, model {m!r}: not representable ({exc})") from None
-                if not np.all(np.isfinite(st) & (st > 0)):
-                    raise CradleInputError(
-                        f"{p}.velocity", f"gives Stokes numbers {st[0]:g}-{st[-1]:g} for case {case.name!r}, "
-                        "not finite and positive")
+                # the Stokes number as the API checks it (cradle.physics.inputs)
+                representable_stokes(f"{p}.velocity", ends, stokes_pair.stokes_velocity, f"case {case.name!r}")
 
 
 # --------------------------------------------------------------------------- studies
@@ -564,9 +562,10 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         solvers.append(s)
 
     max_points = limits["max_lanes"]
+    # speeds, then pressures: the order in which the API and the command line check them
+    velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
     p_gt = grid(f"{p}.p_gt", d.get("p_gt", [5.5e8]), "Pa", P_ATM, f"atmospheric pressure {P_ATM:g} Pa",
                 upper=P_GT_MAX, max_points=max_points)
-    velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
     p_blocks = _blocks(f"{p}.p_gt_blocks", d.get("p_gt_blocks", 1), p_gt.size, "p_gt")
     v_blocks = _blocks(f"{p}.velocity_blocks", d.get("velocity_blocks", 1), velocity.size, "velocity")
 

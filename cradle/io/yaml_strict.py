@@ -6,6 +6,7 @@ refused with the file and key; and the one-line message of a JSON-schema failure
 from __future__ import annotations
 
 import copy
+import hashlib
 import re
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -165,54 +166,64 @@ def load_yaml_strict(path: str | Path, key: str | None = None) -> dict:
     whole (missing, a directory, not UTF-8, not YAML); a refusal inside it names its key path.
     """
     path = Path(path)
+    return _parse(_read_text(path, key), path, key)
 
-    def refuse(message: str) -> CradleInputError:
-        return CradleInputError(key, f"{path}: {message}") if key else CradleInputError(str(path), message)
 
+def _refusal(path: Path, key: str | None, message: str) -> CradleInputError:
+    return CradleInputError(key, f"{path}: {message}") if key else CradleInputError(str(path), message)
+
+
+def _read_text(path: Path, key: str | None) -> str:
     if path.is_dir():
-        raise refuse("is a directory, not a YAML file")
+        raise _refusal(path, key, "is a directory, not a YAML file")
     try:
         with open(path, encoding="utf-8") as fh:
-            data = yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+            return fh.read()
     except FileNotFoundError:
-        raise refuse("file not found") from None
+        raise _refusal(path, key, "file not found") from None
     except PermissionError:
-        raise refuse("cannot be read (permission denied)") from None
+        raise _refusal(path, key, "cannot be read (permission denied)") from None
     except UnicodeDecodeError as exc:
-        raise refuse(f"is not UTF-8 text (byte {exc.object[exc.start:exc.start + 1]!r} at offset "
-                     f"{exc.start}); save the file as UTF-8") from None
+        raise _refusal(path, key, f"is not UTF-8 text (byte {exc.object[exc.start:exc.start + 1]!r} at offset "
+                       f"{exc.start}); save the file as UTF-8") from None
     except OSError as exc:
-        raise refuse(f"cannot be read: {exc.strerror or exc}") from None
+        raise _refusal(path, key, f"cannot be read: {exc.strerror or exc}") from None
+
+
+def _parse(text: str, path: Path, key: str | None) -> dict:
+    try:
+        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
-        raise refuse(f"is not valid YAML: {exc}") from None
+        raise _refusal(path, key, f"is not valid YAML: {exc}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise refuse("must hold a mapping at the top level")
+        raise _refusal(path, key, "must hold a mapping at the top level")
     if expanded_size(data) > MAX_CONFIG_VALUES:
-        raise refuse(f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases (an alias bomb?)")
-    for where, text in _yaml11_numbers(data, "", set()):
+        raise _refusal(path, key, f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases "
+                       "(an alias bomb?)")
+    for where, number in _yaml11_numbers(data, "", set()):
         raise CradleInputError(
-            where, f"{text!r} is a YAML 1.1 number ({_yaml11_reading(text)}), not what it looks like; "
+            where, f"{number!r} is a YAML 1.1 number ({_yaml11_reading(number)}), not what it looks like; "
             f"write the number without a leading zero or ':' (or quote it if it is text) [{path}]")
     return data
 
 
-_CACHE: dict[tuple, dict] = {}
+#: Parsed files by the SHA-256 of their text (a parse depends on the text only; refusals,
+#: which name the path, are not kept).
+_PARSED: dict[str, dict] = {}
 
 
 def load_yaml_cached(path: str | Path, key: str | None = None) -> dict:
-    """:func:`load_yaml_strict`, read once per (path, modification time, size): validating many
-    configs (a fuzzer, a Snakefile parsed per job, a command per call) re-reads the same data files."""
+    """:func:`load_yaml_strict`, parsed once per distinct content: validating many configs (a
+    fuzzer, a Snakefile parsed per job, a command per call) re-reads the same data files. The
+    file is read every time, so an edit is seen whatever its time stamp says."""
     path = Path(path)
-    try:
-        st = path.stat()
-    except OSError:
-        return load_yaml_strict(path, key)  # refused with the reader's message
-    cache_key = (str(path.resolve()), st.st_mtime_ns, st.st_size, path.is_dir())
-    if cache_key not in _CACHE:
-        _CACHE[cache_key] = load_yaml_strict(path, key)
-    return copy.deepcopy(_CACHE[cache_key])
+    text = _read_text(path, key)
+    digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    if digest not in _PARSED:
+        _PARSED[digest] = _parse(text, path, key)
+    return copy.deepcopy(_PARSED[digest])
 
 
 def check_config_files(paths: Sequence[str | Path]) -> None:

@@ -113,7 +113,8 @@ def real_array(key: str, value: Any, unit: str = "", allow_empty: bool = False) 
 
 def integer(key: str, value: Any, minimum: int | None = None, maximum: int | None = None) -> int:
     """``value`` as an int (Python or NumPy integer, not a bool, not 2.0) within [minimum, maximum]."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+    # (NumPy's timedelta64 is an integer type: a duration is refused all the same)
+    if isinstance(value, (bool, np.bool_, np.timedelta64)) or not isinstance(value, (int, np.integer)):
         raise CradleInputError(key, f"must be an integer, got {value!r}")
     v = int(value)
     if minimum is not None and v < minimum:

@@ -94,11 +94,12 @@ def collide(
         raise CradleInputError("case", f"not a case object: {case!r}")
     if solver is not None and not isinstance(solver, str):
         raise CradleInputError("solver", f"must be a solver name or None, got {solver!r}")
+    # bounds first (speeds, then pressures), then what the case makes of them, as the workflow checks
     velocities = speeds("velocities", velocities)
+    p_gt = p_gt_values("p_gt", p_gt, velocities.size)
     stokes_pair = build_pairs(case, get_model("current"))[0] if isinstance(case, ThreeBodyCase) else \
         build_two_body_pair(case, model)
     representable_stokes("velocities", velocities, stokes_pair.stokes_velocity, f"case {case.name!r}")
-    p_gt = p_gt_values("p_gt", p_gt, velocities.size)
     kwargs = _three_body_options(kwargs)
     solver = check_solver(model, solver)
     if isinstance(case, ThreeBodyCase):
