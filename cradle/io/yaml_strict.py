@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import io
 import re
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -191,8 +192,10 @@ def _read_text(path: Path, key: str | None) -> str:
 
 
 def _parse(text: str, path: Path, key: str | None) -> dict:
+    stream = io.StringIO(text)
+    stream.name = str(path)  # the marks of a YAML error name the file
     try:
-        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+        data = yaml.load(stream, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
         raise _refusal(path, key, f"is not valid YAML: {exc}") from None
     if data is None:
