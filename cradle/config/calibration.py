@@ -11,7 +11,7 @@ from cradle.config.uncertainty import parse_input_range
 from cradle.errors import CradleInputError
 from cradle.io.library import Library
 from cradle.physics.constants import P_GT_DEFAULT, X0_23_MEASUREMENT_ERROR
-from cradle.physics.inputs import DEFAULT_MAX_LANES, size_guard
+from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, known_keys, number, size_guard
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt
 
@@ -21,30 +21,11 @@ P_GT_KEYS = ("lower", "upper", "count")
 X0_23_KEYS = ("plus", "step")
 
 
-def _num(where: str, value: Any) -> float:
-    if isinstance(value, str):  # PyYAML reads 1e8 (no exponent sign) as text
-        try:
-            value = float(value)
-        except ValueError:
-            pass
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise CradleInputError(where, f"must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _int(where: str, value: Any, lo: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-        raise CradleInputError(where, f"must be an integer >= {lo}, got {value!r}")
-    return value
-
-
 def _sub(entry: Mapping[str, Any], key: str, allowed: Sequence[str], where: str) -> dict:
     sub = entry.get(key, {}) or {}
     if not isinstance(sub, Mapping):
         raise CradleInputError(f"{where}.{key}", f"must be a mapping with keys {', '.join(allowed)}, got {sub!r}")
-    unknown = sorted(set(sub) - set(allowed))
-    if unknown:
-        raise CradleInputError(f"{where}.{key}.{unknown[0]}", f"unknown key; allowed: {', '.join(allowed)}")
+    known_keys(sub, allowed, f"{where}.{key}")
     return dict(sub)
 
 
@@ -59,9 +40,7 @@ def settings_from_config(entry: Mapping[str, Any] | None, library: Library,
     if entry is not None and not isinstance(entry, Mapping):
         raise CradleInputError(where, f"must be a mapping, got {entry!r}")
     entry = dict(entry or {})
-    unknown = sorted(set(entry) - set(CONFIG_KEYS))
-    if unknown:
-        raise CradleInputError(f"{where}.{unknown[0]}", f"unknown key; allowed: {', '.join(CONFIG_KEYS)}")
+    known_keys(entry, CONFIG_KEYS, where)
     model_name = entry.get("model", "current")
     if not isinstance(model_name, str):
         raise CradleInputError(f"{where}.model", f"must be a model name, got {model_name!r}")
@@ -88,31 +67,31 @@ def settings_from_config(entry: Mapping[str, Any] | None, library: Library,
                                    "outcomes (velocity_range_m_s, experimental_outcomes) to calibrate against")
         cases.append(case)
     p = _sub(entry, "p_gt_Pa", P_GT_KEYS, where)
-    p_lo = check_p_gt(_num(f"{where}.p_gt_Pa.lower", p.get("lower", 1e8)), f"{where}.p_gt_Pa.lower")
-    p_hi = check_p_gt(_num(f"{where}.p_gt_Pa.upper", p.get("upper", 1e9)), f"{where}.p_gt_Pa.upper")
+    p_lo = check_p_gt(number(f"{where}.p_gt_Pa.lower", p.get("lower", 1e8)), f"{where}.p_gt_Pa.lower")
+    p_hi = check_p_gt(number(f"{where}.p_gt_Pa.upper", p.get("upper", 1e9)), f"{where}.p_gt_Pa.upper")
     if not p_lo < p_hi:
         raise CradleInputError(f"{where}.p_gt_Pa", f"lower {p_lo:g} Pa must be below upper {p_hi:g} Pa")
     # the plane's bounds as an input range (its nominal, any value inside, is not used)
     p_range = parse_input_range(cases[0], "p_gt_Pa", {"lower": p_lo, "upper": p_hi, "spacing": "log"},
                                 math.sqrt(p_lo * p_hi), f"{where}.p_gt_Pa")
     x = _sub(entry, "x0_23_um", X0_23_KEYS, where)
-    plus = _num(f"{where}.x0_23_um.plus", x.get("plus", X0_23_MEASUREMENT_ERROR * 1e6))
-    step = _num(f"{where}.x0_23_um.step", x.get("step", 1.0))
+    plus = number(f"{where}.x0_23_um.plus", x.get("plus", X0_23_MEASUREMENT_ERROR * 1e6))
+    step = number(f"{where}.x0_23_um.step", x.get("step", 1.0))
     if not plus > 0:
         raise CradleInputError(f"{where}.x0_23_um.plus", f"must be positive (um), got {plus!r}")
     if not step > 0:
         raise CradleInputError(f"{where}.x0_23_um.step", f"must be positive (um), got {step!r}")
     x_ranges = {c.name: parse_input_range(c, "x0_23_um", {"lower": "roughness", "plus": plus}, P_GT_DEFAULT,
                                           f"{where}.x0_23_um ({c.name})") for c in cases}
-    p_count = _int(f"{where}.p_gt_Pa.count", p.get("count", 81), 2)
-    n_stokes = _int(f"{where}.n_stokes", entry.get("n_stokes", 16), 2)
+    p_count = integer(f"{where}.p_gt_Pa.count", p.get("count", 81), 2)
+    n_stokes = integer(f"{where}.n_stokes", entry.get("n_stokes", 16), 2)
     # the plane's grid, counted before it is built: x0_23 steps x (p_gt rows + the 3 reported ones) x n_stokes
     x_lo = min(r.lower for r in x_ranges.values())
     x_hi = max(r.upper for r in x_ranges.values())
     n_x = math.floor((x_hi - x_lo) / (step * 1e-6)) + 1 + 3 * len(cases)
     size_guard(f"{where}.x0_23_um.step", n_x * (p_count + 4) * n_stokes, max_lanes,
                f"{n_x:,} x0_23 steps x {p_count + 4} p_gt rows x {n_stokes} St points")
-    rtol = _num(f"{where}.rtol", entry.get("rtol", 1e-3))
+    rtol = number(f"{where}.rtol", entry.get("rtol", 1e-3))
     if not 0 < rtol < 0.1:
         raise CradleInputError(f"{where}.rtol", f"must lie in (0, 0.1), got {rtol!r}")
     return CalibrationSettings(
@@ -120,7 +99,7 @@ def settings_from_config(entry: Mapping[str, Any] | None, library: Library,
         p_gt_count=p_count,
         x0_23_plus=plus * 1e-6, x0_23_step=step * 1e-6,
         n_stokes=n_stokes, rtol=rtol,
-        k_section=_int(f"{where}.k_section", entry.get("k_section", 16), 1),
+        k_section=integer(f"{where}.k_section", entry.get("k_section", 16), 1),
         description=str(entry.get("description", "")),
     )
 

@@ -12,6 +12,7 @@ from typing import Any, Mapping
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM
+from cradle.physics.inputs import integer, known_keys, number
 from cradle.physics.models import MODELS
 
 FIGURE_KEYS = ("threebody_study", "twobody_studies", "table_study", "fig08_cases", "st_max_threebody",
@@ -45,36 +46,13 @@ MAX_GRID = 100_000
 
 
 def _num(key: str, v: Any, lo: float = 0.0, hi: float = math.inf, lo_text: str = "0") -> float:
-    if isinstance(v, str):
-        try:
-            v = float(v)
-        except ValueError:
-            raise CradleInputError(key, f"must be a number, got {v!r}") from None
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise CradleInputError(key, f"must be a number, got {v!r}")
-    x = float(v)
-    if not math.isfinite(x):
-        raise CradleInputError(key, f"must be finite, got {v!r}")
-    if not (lo < x <= hi):
-        raise CradleInputError(key, f"must exceed {lo_text} and not exceed {hi:g}, got {v!r}")
-    return x
-
-
-def _int(key: str, v: Any, lo: int, hi: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise CradleInputError(key, f"must be an integer in [{lo}, {hi}], got {v!r}")
-    return v
+    return number(key, v, above=lo, at_most=hi, above_text=lo_text)
 
 
 def _keys(key: str, d: Any, allowed, required=()) -> Mapping:
     if not isinstance(d, Mapping):
         raise CradleInputError(key, f"must be a mapping with keys {', '.join(allowed)}, got {d!r}")
-    unknown = sorted(str(k) for k in set(d) - set(allowed))
-    if unknown:
-        raise CradleInputError(f"{key}.{unknown[0]}", f"unknown key; allowed: {', '.join(allowed)}")
-    for k in required:
-        if k not in d:
-            raise CradleInputError(f"{key}.{k}", "is required but missing")
+    known_keys(d, allowed, key, required)
     return d
 
 
@@ -85,7 +63,7 @@ def _st_window(key: str, d: Any, keys=STOKES_KEYS, lo_name="min", hi_name="max")
     if not hi > lo:
         raise CradleInputError(f"{key}.{hi_name}", f"must exceed {lo_name} = {lo:g} (empty or reversed range), got {hi:g}")
     out = dict(d)
-    out.update({lo_name: lo, hi_name: hi, "n_grid": _int(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
+    out.update({lo_name: lo, hi_name: hi, "n_grid": integer(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
                 "rtol": _num(f"{key}.rtol", d["rtol"], 0.0, 0.1)})
     return out
 
@@ -96,7 +74,7 @@ def _rows(key: str, d: Any, lo_bound: float, lo_text: str, hi_bound: float) -> d
     hi = _num(f"{key}.max", d["max"], lo_bound, hi_bound, lo_text)
     if not hi > lo:
         raise CradleInputError(f"{key}.max", f"must exceed min = {lo:g} (empty or reversed range), got {hi:g}")
-    return {"min": lo, "max": hi, "count": _int(f"{key}.count", d["count"], 2, 4000)}
+    return {"min": lo, "max": hi, "count": integer(f"{key}.count", d["count"], 2, 4000)}
 
 
 def _case(key: str, name: Any, library) -> str:

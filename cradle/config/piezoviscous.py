@@ -4,6 +4,7 @@ errors name the key)."""
 from __future__ import annotations
 
 from cradle.errors import CradleInputError
+from cradle.physics.inputs import integer
 from cradle.physics.parameters import positive_number
 from cradle.physics.piezoviscosity import LAWS
 
@@ -32,12 +33,6 @@ CONFIG_DEFAULTS = {
 _TWO_BODY_MODELS = ("ehd-pv", "kd2006", "current", "drg2002")
 
 
-def _int(key, v, lo, hi):
-    if not (isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi):
-        raise CradleInputError(key, f"must be an integer in [{lo}, {hi}], got {v!r}")
-    return v
-
-
 def _names(key, v, available, what):
     if isinstance(v, str):
         v = [v]
@@ -57,7 +52,7 @@ def _stokes_grid(key, spec):
     lo, hi = positive_number(f"{key}.min", spec["min"]), positive_number(f"{key}.max", spec["max"])
     if not hi > lo:
         raise CradleInputError(key, f"max must exceed min, got {spec!r}")
-    return {"min": lo, "max": hi, "count": _int(f"{key}.count", spec["count"], 2, 2000)}
+    return {"min": lo, "max": hi, "count": integer(f"{key}.count", spec["count"], 2, 2000)}
 
 
 def check_config(section, library=None) -> dict:
@@ -83,8 +78,8 @@ def check_config(section, library=None) -> dict:
     if not hi > lo:
         raise CradleInputError(f"{p}.st_range", f"st_max must exceed st_min, got {sr!r}")
     cfg["st_range"] = [lo, hi]
-    cfg["n_grid"] = _int(f"{p}.n_grid", cfg["n_grid"], 3, 10000)
-    cfg["alpha_band_n_grid"] = _int(f"{p}.alpha_band_n_grid", cfg["alpha_band_n_grid"], 3, 10000)
+    cfg["n_grid"] = integer(f"{p}.n_grid", cfg["n_grid"], 3, 10000)
+    cfg["alpha_band_n_grid"] = integer(f"{p}.alpha_band_n_grid", cfg["alpha_band_n_grid"], 3, 10000)
     cfg["rtol"] = positive_number(f"{p}.rtol", cfg["rtol"])
     if not cfg["rtol"] < 0.1:
         raise CradleInputError(f"{p}.rtol", f"must lie in (0, 0.1), got {cfg['rtol']!r}")

@@ -48,10 +48,19 @@ from cradle.io.datasets import (
 )
 from cradle.io.library import Library, _merge, build_library
 from cradle.physics.constants import P_ATM
-from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, boolean, integer, representable_stokes
+from cradle.physics.inputs import (
+    DEFAULT_MAX_LANES,
+    P_GT_MAX,
+    VELOCITY_MAX,
+    boolean,
+    integer,
+    known_keys,
+    number,
+    representable_stokes,
+)
 from cradle.physics.inputs import name as check_name
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
-from cradle.physics.parameters import Case, ThreeBodyCase, finite_number
+from cradle.physics.parameters import Case, ThreeBodyCase
 from cradle.progress import Progress, chunks, track
 from cradle.solvers.collide import collide
 from cradle.solvers.ode import ODE_METHODS, ODEOptions
@@ -90,21 +99,6 @@ SPACINGS = ("log", "linear")
 # --------------------------------------------------------------------------- value helpers
 
 
-def _num(key: str, value: Any) -> float:
-    """A finite number; numeric strings such as '5.5e8' (how PyYAML reads them) are accepted."""
-    if isinstance(value, str) and _NUMERIC_STRING_RE.match(value):
-        value = float(value)
-    return finite_number(key, value)
-
-
-def _int(key: str, value: Any, minimum: int = 1) -> int:
-    return integer(key, value, minimum)
-
-
-def _bool(key: str, value: Any) -> bool:
-    return boolean(key, value)
-
-
 def _names(key: str, value: Any) -> tuple[str, ...]:
     if isinstance(value, str):
         value = [value]
@@ -118,16 +112,6 @@ def _names(key: str, value: Any) -> tuple[str, ...]:
             raise CradleInputError(f"{key}[{i}]", f"{v!r} is listed twice")
         out.append(v)
     return tuple(out)
-
-
-def _check_keys(d: Mapping[str, Any], allowed: Sequence[str], path: str) -> None:
-    unknown = sorted(set(d) - set(allowed))
-    if unknown:
-        raise CradleInputError(
-            f"{path}.{unknown[0]}",
-            f"unknown key{'s ' + ', '.join(map(repr, unknown)) if len(unknown) > 1 else ''}; "
-            f"allowed keys are {', '.join(allowed)}",
-        )
 
 
 def _increasing(key: str, values: np.ndarray, unit: str) -> None:
@@ -173,11 +157,11 @@ def grid(
     if not isinstance(spec, Mapping):
         raise CradleInputError(key, f"must be a list or a mapping {{min, max, count, spacing}}, got {spec!r}")
     if "values" in spec:
-        _check_keys(spec, ("values",), key)
+        known_keys(spec, ("values",), key)
         vals = spec["values"]
         if not isinstance(vals, (list, tuple)) or len(vals) == 0:
             raise CradleInputError(vkey, f"must be a non-empty list, got {vals!r}")
-        arr = np.array([_num(f"{vkey}[{i}]", v) for i, v in enumerate(vals)])
+        arr = np.array([number(f"{vkey}[{i}]", v) for i, v in enumerate(vals)])
         for i, v in enumerate(arr):
             if not v > lower:
                 raise CradleInputError(f"{vkey}[{i}]", f"must exceed {lower_text}, got {v:g} {unit}")
@@ -185,13 +169,13 @@ def grid(
                 raise CradleInputError(f"{vkey}[{i}]", f"must not exceed {upper:g} {unit}, got {v:g} {unit}")
         _increasing(vkey, arr, unit)
         return arr
-    _check_keys(spec, ("min", "max", "count", "spacing"), key)
+    known_keys(spec, ("min", "max", "count", "spacing"), key)
     for k in ("min", "max", "count"):
         if k not in spec:
             raise CradleInputError(f"{key}.{k}", "is required (or give values: [...])")
-    lo = _num(f"{key}.min", spec["min"])
-    hi = _num(f"{key}.max", spec["max"])
-    n = _int(f"{key}.count", spec["count"], minimum=1)
+    lo = number(f"{key}.min", spec["min"])
+    hi = number(f"{key}.max", spec["max"])
+    n = integer(f"{key}.count", spec["count"], minimum=1)
     spacing = spec.get("spacing", "log")
     if spacing not in SPACINGS:
         raise CradleInputError(f"{key}.spacing", f"must be one of {', '.join(SPACINGS)}, got {spacing!r}")
@@ -216,7 +200,7 @@ def grid(
 
 
 def _blocks(key: str, value: Any, n: int, what: str) -> int:
-    b = _int(key, value, minimum=1)
+    b = integer(key, value, minimum=1)
     if b > n:
         raise CradleInputError(key, f"{b} blocks is more than the {n} {what} values of the study")
     return b
@@ -245,12 +229,12 @@ def check_limits(cfg: Any) -> dict:
         return dict(DEFAULT_LIMITS)
     if not isinstance(cfg, Mapping):
         raise CradleInputError("limits", f"must be a mapping {{{', '.join(LIMIT_KEYS)}}}, got {cfg!r}")
-    _check_keys(cfg, LIMIT_KEYS, "limits")
+    known_keys(cfg, LIMIT_KEYS, "limits")
     out = dict(DEFAULT_LIMITS)
     if "max_lanes" in cfg:
-        out["max_lanes"] = _int("limits.max_lanes", cfg["max_lanes"], minimum=1)
+        out["max_lanes"] = integer("limits.max_lanes", cfg["max_lanes"], minimum=1)
     if "max_cpu_hours" in cfg:
-        v = _num("limits.max_cpu_hours", cfg["max_cpu_hours"])
+        v = number("limits.max_cpu_hours", cfg["max_cpu_hours"])
         if not v > 0:
             raise CradleInputError("limits.max_cpu_hours", f"must be positive, got {v!r}")
         out["max_cpu_hours"] = v
@@ -517,7 +501,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     check_name(p, name, "study name")
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
-    _check_keys(d, STUDY_KEYS, p)
+    known_keys(d, STUDY_KEYS, p)
     for req in ("cases", "models", "velocity"):
         if req not in d:
             raise CradleInputError(f"{p}.{req}", "is required but missing")
@@ -582,15 +566,15 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                     f"{p}.x_f23", f"x_f,2-3 = {x_um[0]!r} um is below x_0,2-3 = {x0 * 1e6:.12g} um of case {c!r}"
                 )
 
-    max_coll = _int(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
+    max_coll = integer(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
     ode = d.get("ode") or {}
     if not isinstance(ode, Mapping):
         raise CradleInputError(f"{p}.ode", f"must be a mapping of ODE options, got {ode!r}")
-    _check_keys(ode, ODE_KEYS, f"{p}.ode")
+    known_keys(ode, ODE_KEYS, f"{p}.ode")
     ode = dict(ode)
     for k in ("rtol", "atol", "v_threshold", "t_max"):
         if k in ode and ode[k] is not None:
-            ode[k] = _num(f"{p}.ode.{k}", ode[k])
+            ode[k] = number(f"{p}.ode.{k}", ode[k])
     if "method" in ode and ode["method"] not in ODE_METHODS:
         raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}")
     try:
@@ -623,7 +607,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                                f"{v_blocks} velocity block(s); a single job has no blocks (drop the blocks or use 'split')")
     single_job = jobs == "single" or (jobs == "auto" and not blocked and cpu_h * 3600.0 <= SINGLE_JOB_MAX_CPU_S)
 
-    table = _bool(f"{p}.table", d.get("table", False))
+    table = boolean(f"{p}.table", d.get("table", False))
     if table and kind != "three_body":
         raise CradleInputError(f"{p}.table", "Table 2 rows are three-body cases; this study is two-body")
     description = d.get("description", "")
@@ -641,9 +625,9 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         velocity_blocks=v_blocks,
         x_f23=x_f23,
         max_collisions=max_coll,
-        cascade_shortcut=_bool(f"{p}.cascade_shortcut", d.get("cascade_shortcut", True)),
+        cascade_shortcut=boolean(f"{p}.cascade_shortcut", d.get("cascade_shortcut", True)),
         ode=ode,
-        default=_bool(f"{p}.default", d.get("default", True)),
+        default=boolean(f"{p}.default", d.get("default", True)),
         table=table,
         description=description,
         library=_library_subset(raw, cases),

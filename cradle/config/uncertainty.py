@@ -17,7 +17,7 @@ from cradle.analysis.uncertainty import (
 )
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, ROUGHNESS_APPROACH
-from cradle.physics.inputs import DEFAULT_MAX_LANES, size_guard
+from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, size_guard
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt, finite_number
 
@@ -120,9 +120,7 @@ def parse_input_range(
             f"{where}.lower", f"{lower / factor:.6g} um must exceed the roughness x_b = "
             f"{case.material.roughness * 1e6:.6g} um; write lower: roughness to approach it"
         )
-    samples = spec.get("samples", DEFAULT_SAMPLES.get(key, DEFAULT_SAMPLES_OTHER))
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
-        raise CradleInputError(f"{where}.samples", f"must be an integer >= 2, got {samples!r}")
+    samples = integer(f"{where}.samples", spec.get("samples", DEFAULT_SAMPLES.get(key, DEFAULT_SAMPLES_OTHER)), 2)
     spacing = spec.get("spacing", "linear")
     if spacing not in ("linear", "log"):
         raise CradleInputError(f"{where}.spacing", f"must be 'linear' or 'log', got {spacing!r}")
@@ -131,12 +129,6 @@ def parse_input_range(
     if key == "p_gt_Pa":
         check_p_gt(lower, f"{where}.lower")
     return InputRange(key=key, lower=lower, upper=upper, nominal=nominal, samples=samples, spacing=spacing)
-
-
-def _int(where, value, lo):
-    if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-        raise CradleInputError(where, f"must be an integer >= {lo}, got {value!r}")
-    return value
 
 
 def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
@@ -195,7 +187,7 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
     for cn in case_inputs:
         if cn not in names:
             raise CradleInputError(f"{p}.case_inputs.{cn}", f"is not one of the study's cases {names}")
-    n_stokes = _int(f"{p}.n_stokes", entry.get("n_stokes", 160), 8)
+    n_stokes = integer(f"{p}.n_stokes", entry.get("n_stokes", 160), 8)
     ranges = {}
     points = 0
     for c in cases:
@@ -221,10 +213,10 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
     return UncertaintyStudy(
         name=name, model=model, cases=tuple(cases), ranges=ranges, p_gt_nominal=p_gt, st_range=st_range,
         n_stokes=n_stokes, rtol=rtol,
-        k_section=_int(f"{p}.k_section", entry.get("k_section", 32), 1),
-        refine_levels=_int(f"{p}.refine_levels", entry.get("refine_levels", 3), 0),
-        n_check=_int(f"{p}.n_check", entry.get("n_check", 16), 0),
-        n_output=_int(f"{p}.n_output", entry.get("n_output", 1200), 10),
+        k_section=integer(f"{p}.k_section", entry.get("k_section", 32), 1),
+        refine_levels=integer(f"{p}.refine_levels", entry.get("refine_levels", 3), 0),
+        n_check=integer(f"{p}.n_check", entry.get("n_check", 16), 0),
+        n_output=integer(f"{p}.n_output", entry.get("n_output", 1200), 10),
         description=_description(f"{p}.description", entry.get("description", "")),
     )
 

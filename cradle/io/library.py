@@ -14,7 +14,8 @@ from typing import Any, Mapping
 
 from cradle.errors import CradleInputError
 from cradle.io.yaml_strict import load_yaml_cached
-from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _check_keys, _lookup
+from cradle.physics.inputs import known_keys
+from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _lookup
 
 #: The data files that ship with the package.
 DEFAULT_DATA_DIR = Path(str(files("cradle") / "data"))
@@ -50,7 +51,7 @@ def build_library(
     mats = {n: Material.from_config(n, d) for n, d in (materials or {}).items()}
     oil_objs = {n: Oil.from_config(n, d) for n, d in (oils or {}).items()}
     cases = cases or {}
-    _check_keys(cases, ("three_body", "two_body"), "cases")
+    known_keys(cases, ("three_body", "two_body"), "cases")
     out: dict[str, Case] = {}
     for n, d in (cases.get("three_body") or {}).items():
         out[n] = ThreeBodyCase.from_config(n, d, mats, oil_objs)

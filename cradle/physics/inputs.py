@@ -31,6 +31,7 @@ import math
 import numbers
 import re
 import unicodedata
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -45,6 +46,8 @@ P_GT_MAX = 1e11  # Pa
 DEFAULT_MAX_LANES = 20_000_000
 #: Names that become file names and workflow targets (matched as a whole: no trailing newline).
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")
+#: A number written as text (PyYAML reads ``5.5e8``, without a sign in the exponent, as text).
+NUMERIC_TEXT = re.compile(r"\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*")
 #: Text characters allowed in a description beside printable ones.
 _MULTILINE = frozenset("\n\t")
 
@@ -113,15 +116,50 @@ def real_array(key: str, value: Any, unit: str = "", allow_empty: bool = False) 
 
 def integer(key: str, value: Any, minimum: int | None = None, maximum: int | None = None) -> int:
     """``value`` as an int (Python or NumPy integer, not a bool, not 2.0) within [minimum, maximum]."""
+    allowed = ("" if minimum is None and maximum is None else f" >= {minimum}" if maximum is None
+               else f" <= {maximum:,}" if minimum is None else f" in [{minimum}, {maximum:,}]")
     # (NumPy's timedelta64 is an integer type: a duration is refused all the same)
     if isinstance(value, (bool, np.bool_, np.timedelta64)) or not isinstance(value, (int, np.integer)):
-        raise CradleInputError(key, f"must be an integer, got {value!r}")
+        raise CradleInputError(key, f"must be an integer{allowed}, got {value!r}")
     v = int(value)
-    if minimum is not None and v < minimum:
-        raise CradleInputError(key, f"must be >= {minimum}, got {value!r}")
-    if maximum is not None and v > maximum:
-        raise CradleInputError(key, f"must be <= {maximum:,}, got {value!r}")
+    if (minimum is not None and v < minimum) or (maximum is not None and v > maximum):
+        raise CradleInputError(key, f"must be an integer{allowed}, got {value!r}")
     return v
+
+
+def number(key: str, value: Any, above: float | None = None, at_most: float | None = None,
+           above_text: str | None = None, unit: str = "") -> float:
+    """A finite real number from a config (a number written as text, as PyYAML reads ``5.5e8``,
+    is a number), optionally in (above, at_most]; ``above_text`` says what ``above`` is."""
+    if isinstance(value, str) and NUMERIC_TEXT.fullmatch(value):
+        value = float(value)
+    why = _kind_refusal(value)
+    if why is not None:
+        raise CradleInputError(key, f"must be a number, got {value!r} ({why})")
+    v = float(value)
+    if not math.isfinite(v):
+        raise CradleInputError(key, f"must be finite, got {value!r}")
+    if (above is not None and not v > above) or (at_most is not None and not v <= at_most):
+        lo = above_text or (f"{above:g}" if above is not None else "")
+        rule = (f"must exceed {lo} and not exceed {at_most:g}" if above is not None and at_most is not None
+                else f"must exceed {lo}" if above is not None else f"must not exceed {at_most:g}")
+        raise CradleInputError(key, f"{rule}{_in(unit)}, got {value!r}")
+    return v
+
+
+def known_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str, required: Iterable[str] = ()) -> None:
+    """Refuse a key of ``d`` not in ``allowed`` (a misspelling is not ignored) and a missing required one."""
+    allowed = tuple(allowed)
+    unknown = sorted(str(k) for k in set(d) - set(allowed))
+    if unknown:
+        raise CradleInputError(
+            f"{path}.{unknown[0]}",
+            f"unknown key{'s ' + ', '.join(map(repr, unknown)) if len(unknown) > 1 else ''}; "
+            f"allowed keys are {', '.join(allowed)}",
+        )
+    for k in required:
+        if k not in d:
+            raise CradleInputError(f"{path}.{k}", "is required but missing")
 
 
 def boolean(key: str, value: Any) -> bool:

@@ -8,12 +8,11 @@ and every object below holds SI values only (m, kg, s, Pa).
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any, Mapping
 
 from cradle.errors import CradleInputError
-from cradle.physics.inputs import p_gt_value, text
+from cradle.physics.inputs import NUMERIC_TEXT, known_keys, number, p_gt_value, text
 from cradle.physics.lubrication import excess_thickness, reduced, theta_pair
 
 OUTCOME_NAMES = ("FA", "NC", "RNC", "FS")
@@ -38,8 +37,6 @@ PHYSICAL_BOUNDS = {
     "x0_um": (1e-6, 1e5),
     "velocity_range_m_s": (0.0, 1e4),
 }
-#: A number written as text (PyYAML reads ``5.5e8``, without a sign in the exponent, as text).
-NUMERIC_TEXT = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
 
 
 def positive_number(key: str, value: Any) -> float:
@@ -67,30 +64,13 @@ def _text(key: str, value: Any) -> str:
 def finite_number(key: str, value: Any) -> float:
     """``value`` as a finite float; ``CradleInputError`` naming ``key`` otherwise (bools are not numbers;
     a number written as text, as PyYAML reads ``5.5e8``, is a number)."""
-    if isinstance(value, str) and NUMERIC_TEXT.match(value):
-        value = float(value)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CradleInputError(key, f"must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise CradleInputError(key, f"must be finite, got {value!r}")
-    return v
+    return number(key, value)
 
 
 def _require(d: Mapping[str, Any], key: str, path: str) -> Any:
     if key not in d:
         raise CradleInputError(f"{path}.{key}", "is required but missing")
     return d[key]
-
-
-def _check_keys(d: Mapping[str, Any], allowed: Iterable[str], path: str) -> None:
-    allowed = set(allowed)
-    unknown = sorted(set(d) - allowed)
-    if unknown:
-        raise CradleInputError(
-            f"{path}.{unknown[0]}",
-            f"unknown key; allowed keys are {', '.join(sorted(allowed))}",
-        )
 
 
 def _outcomes(key: str, value: Any, allowed: tuple[str, ...] = OUTCOME_NAMES) -> tuple[str, ...]:
@@ -162,7 +142,7 @@ class Material:
         p = f"materials.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        known_keys(d, cls.KEYS, p)
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
@@ -215,7 +195,7 @@ class Oil:
         p = f"oils.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        known_keys(d, cls.KEYS, p)
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
@@ -417,7 +397,7 @@ class ThreeBodyCase:
         p = f"cases.three_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        known_keys(d, cls.KEYS, p)
         material = _lookup(materials, _require(d, "material", p), f"{p}.material", "material")
         oil = _lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil")
         x0_12 = _positive(f"{p}.x0_12_um", _require(d, "x0_12_um", p)) * 1e-6
@@ -501,7 +481,7 @@ class TwoBodyCase:
         p = f"cases.two_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        _check_keys(d, cls.KEYS, p)
+        known_keys(d, cls.KEYS, p)
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
@@ -524,6 +504,6 @@ def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
 
 def check_p_gt(p_gt: float, key: str = "p_gt") -> float:
     """Validate a glass-transition pressure (absolute, Pa): in (p_atm, P_GT_MAX], as at every door."""
-    if isinstance(p_gt, str) and NUMERIC_TEXT.match(p_gt):  # as PyYAML reads 5.5e8
+    if isinstance(p_gt, str) and NUMERIC_TEXT.fullmatch(p_gt):  # as PyYAML reads 5.5e8
         p_gt = float(p_gt)
     return p_gt_value(key, p_gt)
