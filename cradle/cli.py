@@ -24,7 +24,6 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-
 from cradle._version import __version__
 from cradle.analysis.transitions import critical_stokes, searched_note
 from cradle.bench import main as bench_main
@@ -37,15 +36,15 @@ from cradle.io.library import DEFAULT_DATA_DIR, build_library, load_library
 from cradle.io.uncertainty import uncertainty_dataset
 from cradle.io.yaml_strict import load_yaml_strict
 from cradle.physics.constants import P_GT_DEFAULT
-from cradle.physics.models import MODELS, get_model
 from cradle.physics.inputs import speeds
+from cradle.physics.models import MODELS, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES, check_p_gt
 from cradle.plot.uncertainty import plot_robust_bands
 from cradle.progress import Progress, chunks
 from cradle.report.uncertainty import claim_11_summary, table2_robustness_markdown
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.collide import collide
-from cradle.solvers.ode import ODE_METHODS, ODEOptions
+from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
 from cradle.solvers.registry import check_solver
 from cradle.solvers.series import velocity_for_stokes
 
