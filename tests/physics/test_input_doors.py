@@ -19,7 +19,7 @@ from cradle.errors import CradleInputError
 from cradle.io.library import DEFAULT_DATA_DIR
 from cradle.io.yaml_strict import load_yaml_strict
 from cradle.physics.inputs import P_GT_MAX, VELOCITY_MAX
-from cradle.solvers.ode import ODEOptions
+from cradle.solvers.ode.solver import ODEOptions
 
 from pathlib import Path
 
