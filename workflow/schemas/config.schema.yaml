@@ -1,13 +1,22 @@
 # JSON Schema (draft 2020-12) of config/config.yaml, checked by snakemake.utils.validate
 # in workflow/rules/common.smk before any job is scheduled. It checks structure and types;
-# cradle.study.load_studies then checks the physics (ranges, names, blocks) with messages
+# cradle.config.validate then checks every section (ranges, names, blocks, sizes) with messages
 # that name the key path. Units: p_gt in Pa, velocity in m/s, x_f23 in um.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: cradle workflow config
 type: object
-# Top level: other rules files may read their own keys, so unknown top-level keys are allowed;
-# inside a study every key is checked (a typo is an error).
+# Top level: exactly cradle.config.TOP_LEVEL_KEYS (a misspelled section is an error here, as in
+# cradle.config.validate; a test keeps the two lists equal). The sections without a schema below
+# are checked by their validators only; inside a study every key is checked (a typo is an error).
+additionalProperties: false
 properties:
+  figures: {description: "Figures 5-12 (cradle.config.figures)"}
+  uncertainty: {description: "uncertainty studies (cradle.config.uncertainty)"}
+  simultaneous: {description: "the simultaneous model's study (cradle.config.simultaneous)"}
+  work_precision: {description: "work-precision studies (cradle.config.work_precision)"}
+  regime_maps: {description: "regime maps (cradle.config.regime)"}
+  calibration: {description: "the calibration study (cradle.config.calibration)"}
+  piezoviscous: {description: "the piezoviscous study (cradle.config.piezoviscous)"}
   data_dir:
     type: string
     description: directory holding materials.yaml, oils.yaml, cases.yaml (relative to the working directory)
