@@ -46,7 +46,9 @@ class _StrictLoader(yaml.SafeLoader):
 #: Plain scalars YAML 1.1 reads as numbers a person would not: octal, binary, sexagesimal.
 _YAML11_ONLY_TAG = "tag:cradle,2024:yaml11-number"
 _YAML11_ONLY_RE = re.compile(
-    r"^(?:[-+]?0[0-7_]+|[-+]?0b[01_]+|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$"
+    # octal (and a leading zero YAML 1.1 reads as text: 08), binary, sexagesimal as PyYAML reads them
+    r"^(?:[-+]?0[0-9_]+|[-+]?0b[01_]+|[-+]?[1-9][0-9_]*(?::[0-5]?[0-9])+"
+    r"|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\.[0-9_]*)$"
 )
 #: YAML 1.2 floats (PyYAML's 1.1 pattern needs a dot and a signed exponent).
 _FLOAT_RE = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)(?:[eE][-+]?[0-9]+)?$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$")
@@ -157,6 +159,8 @@ def _yaml11_reading(text: str) -> str:
         for part in t.split(":"):
             value = value * 60 + float(part)
         return f"{sign * value:g}"
+    if set(t) - set("01234567"):
+        return f"text; YAML 1.2 reads {int(t) * sign}"
     return str(sign * int(t, 8))
 
 
@@ -206,9 +210,12 @@ def _parse(text: str, path: Path, key: str | None) -> dict:
         raise _refusal(path, key, f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases "
                        "(an alias bomb?)")
     for where, number in _yaml11_numbers(data, "", set()):
+        reading = _yaml11_reading(number)
+        what = (f"is {reading.replace(';', ' in YAML 1.1;', 1)} (ambiguous)" if reading.startswith("text")
+                else f"is a YAML 1.1 number ({reading}), not what it looks like")
         raise CradleInputError(
-            where, f"{number!r} is a YAML 1.1 number ({_yaml11_reading(number)}), not what it looks like; "
-            f"write the number without a leading zero or ':' (or quote it if it is text) [{path}]")
+            where, f"{number!r} {what}; write the number without a leading zero or ':' (or quote it if it is "
+            f"text) [{path}]")
     return data
 
 

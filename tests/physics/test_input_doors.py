@@ -78,6 +78,20 @@ def test_uncertainty_config_read_strictly(tmp_path, text, what):
     assert what in str(refusal(uncertainty_inputs, str(tmp_path / "c.yaml"), "u"))
 
 
+@pytest.mark.parametrize("text, reads", [("0:0", "0:0"), ("1:2:x", "1:2:x"), ("0.5", 0.5), ("5.5e8", 5.5e8)])
+def test_plain_scalars_that_are_no_yaml11_number_read_as_written(tmp_path, text, reads):
+    (tmp_path / "f.yaml").write_text(f"a: {text}\n")
+    assert load_yaml_strict(tmp_path / "f.yaml") == {"a": reads}
+
+
+@pytest.mark.parametrize("text, what", [("08", "text in YAML 1.1; YAML 1.2 reads 8"), ("00", "(0)"),
+                                        ("1:30", "(90)"), ("0b101", "(5)")])
+def test_ambiguous_plain_scalars_refused(tmp_path, text, what):
+    (tmp_path / "f.yaml").write_text(f"a: {text}\n")
+    exc = refusal(load_yaml_strict, tmp_path / "f.yaml")
+    assert exc.key == "a" and what in str(exc)
+
+
 # --------------------------------------------------------------------------- uncertainty --config (4)
 
 

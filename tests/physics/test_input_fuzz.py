@@ -136,7 +136,15 @@ LIBRARY_FIELDS = [
 _counter = itertools.count()
 RAW = {w: yaml.safe_load((DEFAULT_DATA_DIR / f"{w}.yaml").read_text(encoding="utf-8"))
        for w in ("materials", "oils", "cases")}
-DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+
+class DUMPER(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
+    """Text always quoted: the test compares values through the doors, not YAML spellings (how a
+    plain scalar reads is the strict reader's rule, tested in test_input_doors.py)."""
+
+
+DUMPER.add_representer(str, lambda dumper, s: dumper.represent_scalar("tag:yaml.org,2002:str", s, style='"'))
 
 
 def _library_value():
