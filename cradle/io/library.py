@@ -15,7 +15,7 @@ from typing import Any, Mapping
 from cradle.errors import CradleInputError
 from cradle.io.yaml_strict import load_yaml_cached
 from cradle.physics.inputs import known_keys
-from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, _lookup
+from cradle.physics.parameters import Case, Material, Oil, ThreeBodyCase, TwoBodyCase, lookup_entry
 
 #: The data files that ship with the package.
 DEFAULT_DATA_DIR = Path(str(files("cradle") / "data"))
@@ -33,7 +33,7 @@ class Library:
     cases: Mapping[str, Case]
 
     def case(self, name: str) -> Case:
-        return _lookup(self.cases, name, "case", "case")
+        return lookup_entry(self.cases, name, "case", "case")
 
     @property
     def three_body_cases(self) -> list[str]:
@@ -62,11 +62,11 @@ def build_library(
     return Library(materials=mats, oils=oil_objs, cases=out)
 
 
-def _merge(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
+def merge_entries(base: Mapping[str, Any], extra: Mapping[str, Any] | None) -> dict:
     merged = dict(base)
     for k, v in (extra or {}).items():
         if isinstance(v, Mapping) and isinstance(merged.get(k), Mapping):
-            merged[k] = _merge(merged[k], v)
+            merged[k] = merge_entries(merged[k], v)
         else:
             merged[k] = v
     return merged
@@ -99,5 +99,5 @@ def load_library(
     cases = load_yaml_cached(Path(cases_file) if cases_file else cdir / "cases.yaml",
                              "cases_file" if cases_file else "config_dir")
     return build_library(
-        _merge(mats, extra_materials), _merge(oils, extra_oils), _merge(cases, extra_cases)
+        merge_entries(mats, extra_materials), merge_entries(oils, extra_oils), merge_entries(cases, extra_cases)
     )

@@ -398,8 +398,8 @@ class ThreeBodyCase:
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
         known_keys(d, cls.KEYS, p)
-        material = _lookup(materials, _require(d, "material", p), f"{p}.material", "material")
-        oil = _lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil")
+        material = lookup_entry(materials, _require(d, "material", p), f"{p}.material", "material")
+        oil = lookup_entry(oils, _require(d, "oil", p), f"{p}.oil", "oil")
         x0_12 = _positive(f"{p}.x0_12_um", _require(d, "x0_12_um", p)) * 1e-6
         x0_23 = _positive(f"{p}.x0_23_um", _require(d, "x0_23_um", p)) * 1e-6
         has_x = "x_excess_23_um" in d
@@ -485,8 +485,8 @@ class TwoBodyCase:
         return cls(
             name=name,
             label=_text(f"{p}.label", d.get("label", name)),
-            material=_lookup(materials, _require(d, "material", p), f"{p}.material", "material"),
-            oil=_lookup(oils, _require(d, "oil", p), f"{p}.oil", "oil"),
+            material=lookup_entry(materials, _require(d, "material", p), f"{p}.material", "material"),
+            oil=lookup_entry(oils, _require(d, "oil", p), f"{p}.oil", "oil"),
             x0=_positive(f"{p}.x0_um", _require(d, "x0_um", p)) * 1e-6,
         )
 
@@ -494,7 +494,7 @@ class TwoBodyCase:
 Case = ThreeBodyCase | TwoBodyCase
 
 
-def _lookup(table: Mapping[str, Any], name: Any, key: str, what: str):
+def lookup_entry(table: Mapping[str, Any], name: Any, key: str, what: str):
     if not isinstance(name, str) or name not in table:
         raise CradleInputError(
             key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}"
