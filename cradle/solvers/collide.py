@@ -102,6 +102,7 @@ def collide(
     representable_stokes("velocities", velocities, stokes_pair.stokes_velocity, f"case {case.name!r}")
     kwargs = _three_body_options(kwargs)
     solver = check_solver(model, solver)
+    get_solver(solver).check_options(options)
     if isinstance(case, ThreeBodyCase):
         return get_solver(solver).function("three_body", model)(
             case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs

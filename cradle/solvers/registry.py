@@ -317,6 +317,7 @@ def solve_pair(
         Unknown solver, or a speed that is not positive and finite.
     """
     v0 = check_velocities(v0)
-    return get_solver(solver).function("two_body")(pair, criteria, v0, options, final_gap=final_gap)
+    entry = get_solver(solver)
+    return entry.function("two_body")(pair, criteria, v0, entry.check_options(options), final_gap=final_gap)
 
 

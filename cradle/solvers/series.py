@@ -146,8 +146,7 @@ def series(
     if continuous_gaps and entry.series is None:
         raise CradleInputError("continuous_gaps", f"the series model with continuous gaps runs on the closed form "
                                f"only (a collision starting at any gap inside the film), not on solver {solver!r}")
-    if entry.series is not None and options is not None:
-        raise CradleInputError("options", f"solver {solver!r} takes no options, got {options!r}")
+    entry.check_options(options)
     if entry.series is not None:
         # the whole series of each lane in one call (closed form: cradle/solvers/closed_form/kernel.py)
         out = entry.function("series")(pair12, pair23, crits[0], crits[1], v0, m, int(max_collisions),

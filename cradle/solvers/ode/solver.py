@@ -190,8 +190,6 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
 
 
 def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None) -> TwoBodyResult:
-    if options is not None and not isinstance(options, ODEOptions):
-        raise CradleInputError("options", f"solver 'ode' takes ODEOptions, got {type(options).__name__} {options!r}")
     opt = options or ODEOptions()
     K = pair.stokes_velocity
     if opt.method in COMPILED_ODE_METHODS:
