@@ -26,17 +26,17 @@ from typing import Any, Mapping, Sequence, cast
 
 import numpy as np
 
+from cradle.errors import CradleInputError
+from cradle.io.library import Library, build_library, merge_entries
 from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
-    NUMERIC_STRING_RE,
     MAX_CONFIG_VALUES,
+    NUMERIC_STRING_RE,
     check_config_files,
     expanded_size,
     load_yaml_cached,
     load_yaml_strict,
     schema_error_message,
 )
-from cradle.errors import CradleInputError
-from cradle.io.library import Library, merge_entries, build_library
 from cradle.physics.constants import P_ATM
 from cradle.physics.inputs import (
     DEFAULT_MAX_LANES,

@@ -86,8 +86,10 @@ def real_number(key: str, value: Any, unit: str = "") -> float:
 def real_array(key: str, value: Any, unit: str = "", allow_empty: bool = False) -> np.ndarray:
     """``value`` (a scalar or a 1-D sequence or array of real numbers) as a 1-D float array, finite."""
     if isinstance(value, np.ma.MaskedArray):
-        raise CradleInputError(key, "a masked array is refused (its mask would be dropped); "
-                               "pass the values to compute, e.g. arr.compressed()")
+        raise CradleInputError(
+            key,
+            "a masked array is refused (its mask would be dropped); pass the values to compute, e.g. arr.compressed()",
+        )
     if isinstance(value, (list, tuple)):
         for i, item in enumerate(value):
             if isinstance(item, (list, tuple, np.ndarray)):
@@ -99,8 +101,15 @@ def real_array(key: str, value: Any, unit: str = "", allow_empty: bool = False) 
         return np.array([real_number(key, value, unit)])
     arr = np.asarray(value)
     if arr.dtype.kind not in "iuf":
-        what = {"b": "booleans", "c": "complex numbers", "m": "durations", "M": "dates", "U": "text",
-                "S": "bytes", "O": "objects"}.get(arr.dtype.kind, str(arr.dtype))
+        what = {
+            "b": "booleans",
+            "c": "complex numbers",
+            "m": "durations",
+            "M": "dates",
+            "U": "text",
+            "S": "bytes",
+            "O": "objects",
+        }.get(arr.dtype.kind, str(arr.dtype))
         raise CradleInputError(key, f"must be real numbers{_in(unit)}, got an array of {what} ({arr.dtype})")
     arr = np.atleast_1d(arr.astype(float))
     if arr.ndim != 1:
@@ -116,8 +125,15 @@ def real_array(key: str, value: Any, unit: str = "", allow_empty: bool = False) 
 
 def integer(key: str, value: Any, minimum: int | None = None, maximum: int | None = None) -> int:
     """``value`` as an int (Python or NumPy integer, not a bool, not 2.0) within [minimum, maximum]."""
-    allowed = ("" if minimum is None and maximum is None else f" >= {minimum}" if maximum is None
-               else f" <= {maximum:,}" if minimum is None else f" in [{minimum}, {maximum:,}]")
+    allowed = (
+        ""
+        if minimum is None and maximum is None
+        else f" >= {minimum}"
+        if maximum is None
+        else f" <= {maximum:,}"
+        if minimum is None
+        else f" in [{minimum}, {maximum:,}]"
+    )
     # (NumPy's timedelta64 is an integer type: a duration is refused all the same)
     if isinstance(value, (bool, np.bool_, np.timedelta64)) or not isinstance(value, (int, np.integer)):
         raise CradleInputError(key, f"must be an integer{allowed}, got {value!r}")
@@ -127,8 +143,14 @@ def integer(key: str, value: Any, minimum: int | None = None, maximum: int | Non
     return v
 
 
-def number(key: str, value: Any, above: float | None = None, at_most: float | None = None,
-           above_text: str | None = None, unit: str = "") -> float:
+def number(
+    key: str,
+    value: Any,
+    above: float | None = None,
+    at_most: float | None = None,
+    above_text: str | None = None,
+    unit: str = "",
+) -> float:
     """A finite real number from a config (a number written as text, as PyYAML reads ``5.5e8``,
     is a number), optionally in (above, at_most]; ``above_text`` says what ``above`` is."""
     if isinstance(value, str) and NUMERIC_TEXT.fullmatch(value):
@@ -141,8 +163,13 @@ def number(key: str, value: Any, above: float | None = None, at_most: float | No
         raise CradleInputError(key, f"must be finite, got {value!r}")
     if (above is not None and not v > above) or (at_most is not None and not v <= at_most):
         lo = above_text or (f"{above:g}" if above is not None else "")
-        rule = (f"must exceed {lo} and not exceed {at_most:g}" if above is not None and at_most is not None
-                else f"must exceed {lo}" if above is not None else f"must not exceed {at_most:g}")
+        rule = (
+            f"must exceed {lo} and not exceed {at_most:g}"
+            if above is not None and at_most is not None
+            else f"must exceed {lo}"
+            if above is not None
+            else f"must not exceed {at_most:g}"
+        )
         raise CradleInputError(key, f"{rule}{_in(unit)}, got {value!r}")
     return v
 
@@ -178,8 +205,11 @@ def speeds(key: str, value: Any) -> np.ndarray:
     bad = ~((v > 0) & (v <= VELOCITY_MAX))
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
-        raise CradleInputError(key, f"impact speeds must lie in (0, {VELOCITY_MAX:g}] m/s; "
-                               f"{'item ' + str(i) + ' is ' if v.size > 1 else 'got '}{float(v[i])!r} m/s")
+        raise CradleInputError(
+            key,
+            f"impact speeds must lie in (0, {VELOCITY_MAX:g}] m/s; "
+            f"{'item ' + str(i) + ' is ' if v.size > 1 else 'got '}{float(v[i])!r} m/s",
+        )
     return v
 
 
@@ -192,19 +222,24 @@ def representable_stokes(key: str, v: np.ndarray, stokes_velocity: float, what: 
         try:
             st = np.asarray(v, dtype=float) / stokes_velocity
         except FloatingPointError as exc:
-            raise CradleInputError(key, f"{what}: the Stokes number of speed {span} m/s is not representable "
-                                   f"({exc}; St = v / {stokes_velocity:g} m/s)") from None
+            raise CradleInputError(
+                key,
+                f"{what}: the Stokes number of speed {span} m/s is not representable "
+                f"({exc}; St = v / {stokes_velocity:g} m/s)",
+            ) from None
     if not np.all(np.isfinite(st) & (st >= np.finfo(float).tiny)):
-        raise CradleInputError(key, f"{what}: speed {span} m/s gives Stokes numbers {np.min(st):g}-{np.max(st):g}, "
-                               "not finite and positive")
+        raise CradleInputError(
+            key, f"{what}: speed {span} m/s gives Stokes numbers {np.min(st):g}-{np.max(st):g}, not finite and positive"
+        )
 
 
 def p_gt_value(key: str, value: Any) -> float:
     """A glass-transition pressure (absolute, Pa) in (p_atm, P_GT_MAX]."""
     v = real_number(key, value, "Pa")
     if not P_ATM < v <= P_GT_MAX:
-        raise CradleInputError(key, f"must exceed atmospheric pressure {P_ATM} Pa and not exceed "
-                               f"{P_GT_MAX:g} Pa, got {value!r} Pa")
+        raise CradleInputError(
+            key, f"must exceed atmospheric pressure {P_ATM} Pa and not exceed {P_GT_MAX:g} Pa, got {value!r} Pa"
+        )
     return v
 
 
@@ -219,8 +254,11 @@ def p_gt_values(key: str, value: Any, n: int | None = None) -> float | np.ndarra
     bad = ~((arr > P_ATM) & (arr <= P_GT_MAX))
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
-        raise CradleInputError(key, f"must exceed atmospheric pressure {P_ATM} Pa and not exceed {P_GT_MAX:g} Pa; "
-                               f"item {i} is {float(arr[i])!r} Pa")
+        raise CradleInputError(
+            key,
+            f"must exceed atmospheric pressure {P_ATM} Pa and not exceed {P_GT_MAX:g} Pa; "
+            f"item {i} is {float(arr[i])!r} Pa",
+        )
     return arr
 
 
@@ -232,8 +270,11 @@ def name(key: str, value: Any, what: str = "name") -> str:
     if not isinstance(value, str):
         raise CradleInputError(key, f"a {what} must be text, got {type(value).__name__} {value!r}")
     if not NAME_PATTERN.fullmatch(value):
-        raise CradleInputError(key, f"{what} {value!r} may hold letters, digits, '_', '.', '-' only, "
-                               "starting with a letter or digit (it names files)")
+        raise CradleInputError(
+            key,
+            f"{what} {value!r} may hold letters, digits, '_', '.', '-' only, "
+            "starting with a letter or digit (it names files)",
+        )
     return value
 
 
@@ -243,8 +284,11 @@ def text(key: str, value: Any, multiline: bool = False) -> str:
         raise CradleInputError(key, f"must be text, got {type(value).__name__} {value!r}")
     for i, ch in enumerate(value):
         if unicodedata.category(ch) in ("Cc", "Cs") and not (multiline and ch in _MULTILINE):
-            raise CradleInputError(key, f"holds the control character {ch!r} at position {i} "
-                                   f"(text is stored as written; remove it), got {value!r}")
+            raise CradleInputError(
+                key,
+                f"holds the control character {ch!r} at position {i} "
+                f"(text is stored as written; remove it), got {value!r}",
+            )
     return value
 
 
@@ -255,8 +299,9 @@ def size_guard(key: str, n: int, max_points: int, what: str) -> None:
     """Refuse a section that would allocate more than ``max_points`` points (``what`` says how
     ``n`` was counted), before it is built."""
     if n > max_points:
-        raise CradleInputError(key, f"asks for {n:,} points ({what}); at most {max_points:,} fit the "
-                               "budget (limits.max_lanes)")
+        raise CradleInputError(
+            key, f"asks for {n:,} points ({what}); at most {max_points:,} fit the budget (limits.max_lanes)"
+        )
 
 
 def _in(unit: str) -> str:

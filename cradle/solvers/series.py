@@ -62,7 +62,6 @@ from cradle.solvers.base import STATUS_CODE
 from cradle.solvers.registry import get_solver, solve_pair
 
 
-
 def outcome_code(agglomerated_12, agglomerated_23):
     """FA=0 (both), NC=1 (1-2 only), RNC=2 (2-3 only), FS=3 (neither)."""
     a12 = np.asarray(agglomerated_12, bool)

@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,8 +21,6 @@ from cradle.io.library import DEFAULT_DATA_DIR
 from cradle.io.yaml_strict import load_yaml_strict
 from cradle.physics.inputs import P_GT_MAX, VELOCITY_MAX
 from cradle.solvers.ode.solver import ODEOptions
-
-from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 LIB = cradle.load_library()
@@ -57,8 +56,9 @@ OCTAL = ("x0_12_um: 412", "x0_12_um: 0412")
 DUPLICATE = ("    x0_12_um: 412\n", "    x0_12_um: 412\n    x0_12_um: 500\n")
 
 
-@pytest.mark.parametrize("old, new, what", [OCTAL + ("YAML 1.1 number",), DUPLICATE + ("duplicate key",)],
-                         ids=["octal", "duplicate"])
+@pytest.mark.parametrize(
+    "old, new, what", [OCTAL + ("YAML 1.1 number",), DUPLICATE + ("duplicate key",)], ids=["octal", "duplicate"]
+)
 def test_data_files_read_strictly_by_load_library_and_config_dir(tmp_path, capsys, old, new, what):
     d = data_dir(tmp_path, lambda t: t.replace(old, new, 1))
     exc = refusal(cradle.load_library, d)
@@ -69,10 +69,13 @@ def test_data_files_read_strictly_by_load_library_and_config_dir(tmp_path, capsy
     assert what in str(refusal(validate, {"data_dir": str(d)}))
 
 
-@pytest.mark.parametrize("text, what", [
-    ("uncertainty:\n  u:\n    n_stokes: 020\n", "YAML 1.1 number (16)"),
-    ("uncertainty:\n  u:\n    n_stokes: 20\n    n_stokes: 30\n", "duplicate key"),
-])
+@pytest.mark.parametrize(
+    "text, what",
+    [
+        ("uncertainty:\n  u:\n    n_stokes: 020\n", "YAML 1.1 number (16)"),
+        ("uncertainty:\n  u:\n    n_stokes: 20\n    n_stokes: 30\n", "duplicate key"),
+    ],
+)
 def test_uncertainty_config_read_strictly(tmp_path, text, what):
     (tmp_path / "c.yaml").write_text(text)
     assert what in str(refusal(uncertainty_inputs, str(tmp_path / "c.yaml"), "u"))
@@ -84,8 +87,9 @@ def test_plain_scalars_that_are_no_yaml11_number_read_as_written(tmp_path, text,
     assert load_yaml_strict(tmp_path / "f.yaml") == {"a": reads}
 
 
-@pytest.mark.parametrize("text, what", [("08", "text in YAML 1.1; YAML 1.2 reads 8"), ("00", "(0)"),
-                                        ("1:30", "(90)"), ("0b101", "(5)")])
+@pytest.mark.parametrize(
+    "text, what", [("08", "text in YAML 1.1; YAML 1.2 reads 8"), ("00", "(0)"), ("1:30", "(90)"), ("0b101", "(5)")]
+)
 def test_ambiguous_plain_scalars_refused(tmp_path, text, what):
     (tmp_path / "f.yaml").write_text(f"a: {text}\n")
     exc = refusal(load_yaml_strict, tmp_path / "f.yaml")
@@ -100,7 +104,8 @@ def test_uncertainty_config_reads_inline_library(tmp_path):
         "oils:\n  thin: {viscosity_cP: 100, density_kg_m3: 960}\n"
         "cases:\n  three_body:\n    mine: {material: chrome_steel_52100, oil: thin, x0_12_um: 50, x0_23_um: 50,"
         " x_excess_23_um: 60}\n"
-        "uncertainty:\n  u:\n    cases: [mine]\n    inputs:\n      x0_23_um: {lower: roughness, plus: 5}\n")
+        "uncertainty:\n  u:\n    cases: [mine]\n    inputs:\n      x0_23_um: {lower: roughness, plus: 5}\n"
+    )
     study, entry, raw = uncertainty_inputs(str(tmp_path / "c.yaml"), "u")
     assert [c.name for c in study.cases] == ["mine"]
     assert study.cases[0].oil.viscosity == pytest.approx(0.1)  # 100 cP, not the packaged 12000 cP
@@ -165,8 +170,9 @@ def test_p_gt_bound_same_everywhere(capsys):
     assert capsys.readouterr().err.startswith("cradle: error: --p-gt:")
     assert main(["critical", "--case", "lmu_cs_tn", "--p-gt", "1e300"]) == 2
     assert refusal(cradle.collide, LMU, "current", [0.5], p_gt=1e300).key == "p_gt"
-    cfg = workflow_config(studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity": [0.5],
-                                         "p_gt": [1e300]}})
+    cfg = workflow_config(
+        studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity": [0.5], "p_gt": [1e300]}}
+    )
     assert refusal(validate, cfg).key == "studies.s.p_gt[0]"
     assert cradle.collide(LMU, "current", [0.5], p_gt=P_GT_MAX).outcome.size == 1
 
@@ -181,34 +187,40 @@ def test_p_gt_array_of_another_length_refused():
 # --------------------------------------------------------------------------- types (8, 19)
 
 
-@pytest.mark.parametrize("velocities, why", [
-    (np.array([0.5 + 0.1j]), "complex"),
-    (np.array([0.5 + 0j]), "complex"),
-    (np.ma.array([0.5, 0.6], mask=[False, True]), "masked"),
-    (True, "boolean"),
-    ([0.5, True], "boolean"),
-    (np.array([True]), "booleans"),
-    (datetime.timedelta(seconds=1), "duration"),
-    (np.array([1], dtype="m8[s]"), "durations"),
-    ("0.5", "text"),
-])
+@pytest.mark.parametrize(
+    "velocities, why",
+    [
+        (np.array([0.5 + 0.1j]), "complex"),
+        (np.array([0.5 + 0j]), "complex"),
+        (np.ma.array([0.5, 0.6], mask=[False, True]), "masked"),
+        (True, "boolean"),
+        ([0.5, True], "boolean"),
+        (np.array([True]), "booleans"),
+        (datetime.timedelta(seconds=1), "duration"),
+        (np.array([1], dtype="m8[s]"), "durations"),
+        ("0.5", "text"),
+    ],
+)
 def test_api_refuses_non_real_speeds(velocities, why):
     exc = refusal(cradle.collide, LMU, "current", velocities)
     assert exc.key == "velocities" and why in str(exc)
 
 
-@pytest.mark.parametrize("kwargs, key", [
-    (dict(max_collisions=2.5), "max_collisions"),
-    (dict(max_collisions=True), "max_collisions"),
-    (dict(max_collisions=np.timedelta64(500, "s")), "max_collisions"),  # NumPy counts it an integer
-    (dict(cascade_shortcut="no"), "cascade_shortcut"),
-    (dict(cascade_shortcut=0), "cascade_shortcut"),
-    (dict(continuous_gaps="yes"), "continuous_gaps"),
-    (dict(options="fast"), "options"),
-    (dict(options=ODEOptions()), "options"),
-    (dict(p_gt=True), "p_gt"),
-    (dict(p_gt=5.5e8 + 0j), "p_gt"),
-])
+@pytest.mark.parametrize(
+    "kwargs, key",
+    [
+        (dict(max_collisions=2.5), "max_collisions"),
+        (dict(max_collisions=True), "max_collisions"),
+        (dict(max_collisions=np.timedelta64(500, "s")), "max_collisions"),  # NumPy counts it an integer
+        (dict(cascade_shortcut="no"), "cascade_shortcut"),
+        (dict(cascade_shortcut=0), "cascade_shortcut"),
+        (dict(continuous_gaps="yes"), "continuous_gaps"),
+        (dict(options="fast"), "options"),
+        (dict(options=ODEOptions()), "options"),
+        (dict(p_gt=True), "p_gt"),
+        (dict(p_gt=5.5e8 + 0j), "p_gt"),
+    ],
+)
 def test_api_refuses_options_of_the_wrong_type(kwargs, key):
     assert refusal(cradle.collide, LMU, "current", [0.5], **kwargs).key == key
 
@@ -228,9 +240,15 @@ def test_numpy_integers_and_floats_are_numbers():
 
 
 def test_velocity_grid_of_non_distinct_points_refused():
-    cfg = workflow_config(studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"],
-                                         "velocity": {"min": 1.0, "max": 1.0000000000000002, "count": 5,
-                                                      "spacing": "linear"}}})
+    cfg = workflow_config(
+        studies={
+            "s": {
+                "cases": ["lmu_cs_tn"],
+                "models": ["current"],
+                "velocity": {"min": 1.0, "max": 1.0000000000000002, "count": 5, "spacing": "linear"},
+            }
+        }
+    )
     exc = refusal(validate, cfg)
     assert exc.key == "studies.s.velocity.count" and "not distinct" in str(exc)
 
@@ -280,7 +298,9 @@ def test_calibration_grid_refused_before_work():
 def test_work_precision_repeats_refused_before_work():
     exc = refusal(validate, workflow_config(work_precision={"wp": {"repeats": 10**9}}))
     assert exc.key == "work_precision.wp.repeats"
-    assert refusal(validate, workflow_config(work_precision={"wp": {"repeats": 2.5}})).key == "work_precision.wp.repeats"
+    assert (
+        refusal(validate, workflow_config(work_precision={"wp": {"repeats": 2.5}})).key == "work_precision.wp.repeats"
+    )
 
 
 def test_the_default_config_fits_every_size_guard():
@@ -343,8 +363,12 @@ def _cradle(args, **kw):
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
 def test_full_disk_is_a_one_line_error():
     with open("/dev/full", "w") as full:
-        proc = subprocess.run([sys.executable, "-m", "cradle", "collide", "--case", "lmu_cs_tn", "--velocity", "0.5"],
-                              env=dict(os.environ, PYTHONPATH=str(REPO)), stdout=full, stderr=subprocess.PIPE)
+        proc = subprocess.run(
+            [sys.executable, "-m", "cradle", "collide", "--case", "lmu_cs_tn", "--velocity", "0.5"],
+            env=dict(os.environ, PYTHONPATH=str(REPO)),
+            stdout=full,
+            stderr=subprocess.PIPE,
+        )
     err = proc.stderr.decode()
     assert proc.returncode == 74
     assert err.count("\n") == 1 and "No space left on device" in err and "Traceback" not in err
@@ -352,8 +376,12 @@ def test_full_disk_is_a_one_line_error():
 
 def test_broken_pipe_ends_quietly():
     speeds = [str(0.1 + 0.001 * i) for i in range(3000)]
-    proc = subprocess.Popen([sys.executable, "-m", "cradle", "collide", "--case", "lmu_cs_tn", "--velocity", *speeds],
-                            env=dict(os.environ, PYTHONPATH=str(REPO)), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cradle", "collide", "--case", "lmu_cs_tn", "--velocity", *speeds],
+        env=dict(os.environ, PYTHONPATH=str(REPO)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     proc.stdout.read(10)
     proc.stdout.close()  # the reader goes away, as `| head -c 10` does
     err = proc.stderr.read().decode()

@@ -40,8 +40,11 @@ EXAMPLES = {"speeds_and_pressures": 450, "library_values": 200, "argument_types"
 
 def _settings(name):
     # the profile's count when it asks for more (HYPOTHESIS_PROFILE=fuzz), else this test's share
-    return settings(max_examples=max(EXAMPLES[name], settings.default.max_examples), deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+    return settings(
+        max_examples=max(EXAMPLES[name], settings.default.max_examples),
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+    )
 
 
 def test_example_budget_of_the_input_fuzzers():
@@ -50,13 +53,30 @@ def test_example_budget_of_the_input_fuzzers():
 
 #: Numbers inside the declared box, at its edges and far outside it (subnormals, huge, signs).
 def numbers(lo, hi):
-    edge = [lo, hi, math.nextafter(hi, math.inf), math.nextafter(lo, -math.inf), 0.0, -0.0, -lo, 5e-324, 2e-323,
-            1e-300, 1e300, 1e308, math.inf, -math.inf, math.nan]
+    edge = [
+        lo,
+        hi,
+        math.nextafter(hi, math.inf),
+        math.nextafter(lo, -math.inf),
+        0.0,
+        -0.0,
+        -lo,
+        5e-324,
+        2e-323,
+        1e-300,
+        1e300,
+        1e308,
+        math.inf,
+        -math.inf,
+        math.nan,
+    ]
     return st.one_of(
         st.floats(min_value=lo, max_value=hi),
-        st.floats(min_value=lo, max_value=hi).map(lambda x: math.exp(math.log(lo) + (math.log(hi) - math.log(lo))
-                                                                     * ((x - lo) / (hi - lo)))) if lo > 0 else
-        st.floats(min_value=lo, max_value=hi),
+        st.floats(min_value=lo, max_value=hi).map(
+            lambda x: math.exp(math.log(lo) + (math.log(hi) - math.log(lo)) * ((x - lo) / (hi - lo)))
+        )
+        if lo > 0
+        else st.floats(min_value=lo, max_value=hi),
         st.sampled_from(edge),
         st.floats(allow_nan=True, allow_infinity=True),
     )
@@ -91,8 +111,10 @@ def _cli(case, v, p):
 
 
 def _workflow(case, v, p):
-    cfg = {"data_dir": str(DEFAULT_DATA_DIR),
-           "studies": {"s": {"cases": [case], "models": ["current"], "velocity": [v], "p_gt": [p]}}}
+    cfg = {
+        "data_dir": str(DEFAULT_DATA_DIR),
+        "studies": {"s": {"cases": [case], "models": ["current"], "velocity": [v], "p_gt": [p]}},
+    }
     try:
         study = load_studies(cfg)["s"]
     except CradleInputError as exc:
@@ -134,9 +156,10 @@ LIBRARY_FIELDS = [
     ("cases", "three_body.lmu_cs_tn", "x0_23_um"),
 ]
 _counter = itertools.count()
-RAW = {w: yaml.safe_load((DEFAULT_DATA_DIR / f"{w}.yaml").read_text(encoding="utf-8"))
-       for w in ("materials", "oils", "cases")}
-
+RAW = {
+    w: yaml.safe_load((DEFAULT_DATA_DIR / f"{w}.yaml").read_text(encoding="utf-8"))
+    for w in ("materials", "oils", "cases")
+}
 
 
 class DUMPER(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
@@ -150,9 +173,12 @@ DUMPER.add_representer(str, lambda dumper, s: dumper.represent_scalar("tag:yaml.
 def _library_value():
     return st.one_of(
         st.sampled_from(LIBRARY_FIELDS).flatmap(
-            lambda f: st.tuples(st.just(f), numbers(*PHYSICAL_BOUNDS.get(f[2], (1e-3, 1.0))))),
-        st.tuples(st.just(("materials", "chrome_steel_52100", "label")),
-                  st.text(alphabet=st.characters(codec="utf-8", exclude_categories=["Cs"]), max_size=6)),
+            lambda f: st.tuples(st.just(f), numbers(*PHYSICAL_BOUNDS.get(f[2], (1e-3, 1.0))))
+        ),
+        st.tuples(
+            st.just(("materials", "chrome_steel_52100", "label")),
+            st.text(alphabet=st.characters(codec="utf-8", exclude_categories=["Cs"]), max_size=6),
+        ),
     )
 
 
@@ -188,9 +214,11 @@ def test_library_values_same_in_data_files_inline_and_api(data_root, fv):
     _set(inline, entry, field, value)
     _set(raw[what], entry, field, value)
     results = []
-    for door in (lambda: cradle.load_library(d),
-                 lambda: validate({"data_dir": str(DEFAULT_DATA_DIR), what: inline}).library,
-                 lambda: build_library(raw["materials"], raw["oils"], raw["cases"])):
+    for door in (
+        lambda: cradle.load_library(d),
+        lambda: validate({"data_dir": str(DEFAULT_DATA_DIR), what: inline}).library,
+        lambda: build_library(raw["materials"], raw["oils"], raw["cases"]),
+    ):
         try:
             lib = door()
         except CradleInputError as exc:
@@ -213,11 +241,17 @@ def test_library_values_same_in_data_files_inline_and_api(data_root, fv):
 
 def _odd_values():
     return st.one_of(
-        st.booleans(), st.complex_numbers(allow_nan=False, allow_infinity=False, max_magnitude=10),
-        st.text(max_size=4), st.just(datetime.timedelta(seconds=1)), st.just(np.timedelta64(1, "s")),
+        st.booleans(),
+        st.complex_numbers(allow_nan=False, allow_infinity=False, max_magnitude=10),
+        st.text(max_size=4),
+        st.just(datetime.timedelta(seconds=1)),
+        st.just(np.timedelta64(1, "s")),
         st.just(np.timedelta64(500, "s")),
-        st.just(np.datetime64("2020-01-01")), st.none(), st.just(object()),
-        st.floats(min_value=0.05, max_value=5.0), st.integers(min_value=-3, max_value=600),
+        st.just(np.datetime64("2020-01-01")),
+        st.none(),
+        st.just(object()),
+        st.floats(min_value=0.05, max_value=5.0),
+        st.integers(min_value=-3, max_value=600),
         st.sampled_from([np.float32(0.5), np.int64(3), np.bool_(True), np.complex64(1.0)]),
     )
 
@@ -236,8 +270,11 @@ def _odd_arrays():
 
 
 def _is_real(x) -> bool:
-    return (isinstance(x, (int, float, np.integer, np.floating))
-            and not isinstance(x, (bool, np.bool_, np.timedelta64)) and np.isfinite(x))
+    return (
+        isinstance(x, (int, float, np.integer, np.floating))
+        and not isinstance(x, (bool, np.bool_, np.timedelta64))
+        and np.isfinite(x)
+    )
 
 
 @_settings("argument_types")
@@ -251,14 +288,17 @@ def test_api_takes_real_numbers_integers_and_booleans_only(velocities, max_colli
         assert exc.key in ("velocities", "max_collisions", "cascade_shortcut"), exc
         items = velocities.tolist() if isinstance(velocities, np.ndarray) else velocities
         items = items if isinstance(items, list) else [items]
-        ok_v = (not isinstance(velocities, np.ma.MaskedArray)
-                and not (isinstance(velocities, np.ndarray) and velocities.dtype.kind not in "iuf")
-                and all(_is_real(x) and 0 < x <= VELOCITY_MAX for x in items))
+        ok_v = (
+            not isinstance(velocities, np.ma.MaskedArray)
+            and not (isinstance(velocities, np.ndarray) and velocities.dtype.kind not in "iuf")
+            and all(_is_real(x) and 0 < x <= VELOCITY_MAX for x in items)
+        )
         if exc.key == "velocities":
             assert not ok_v, (velocities, exc)
         elif exc.key == "max_collisions":
-            assert not (_is_real(max_collisions) and isinstance(max_collisions, (int, np.integer))
-                        and max_collisions >= 2), exc
+            assert not (
+                _is_real(max_collisions) and isinstance(max_collisions, (int, np.integer)) and max_collisions >= 2
+            ), exc
         else:
             assert not isinstance(cascade, (bool, np.bool_)), exc
         return
@@ -268,8 +308,12 @@ def test_api_takes_real_numbers_integers_and_booleans_only(velocities, max_colli
     if kw:
         assert isinstance(cascade, (bool, np.bool_)) and isinstance(max_collisions, (int, np.integer))
         assert not isinstance(max_collisions, (bool, np.bool_, np.timedelta64))
-    ref = cradle.collide(c, "current", [float(x) for x in v], **{k: (bool(x) if k == "cascade_shortcut" else int(x))
-                                                                for k, x in kw.items()})
+    ref = cradle.collide(
+        c,
+        "current",
+        [float(x) for x in v],
+        **{k: (bool(x) if k == "cascade_shortcut" else int(x)) for k, x in kw.items()},
+    )
     assert np.array_equal(res.stokes, ref.stokes)
 
 
@@ -277,13 +321,24 @@ def test_api_takes_real_numbers_integers_and_booleans_only(velocities, max_colli
 
 
 @_settings("velocity_grids")
-@given(lo=numbers(1e-6, VELOCITY_MAX), span=st.one_of(st.floats(0, 10), st.sampled_from([0.0, 2.2e-16, 4.4e-16, 1e-15])),
-       count=st.integers(1, 60), spacing=st.sampled_from(["log", "linear"]))
+@given(
+    lo=numbers(1e-6, VELOCITY_MAX),
+    span=st.one_of(st.floats(0, 10), st.sampled_from([0.0, 2.2e-16, 4.4e-16, 1e-15])),
+    count=st.integers(1, 60),
+    spacing=st.sampled_from(["log", "linear"]),
+)
 def test_velocity_grid_coordinates_are_distinct_and_accepted_by_the_api(lo, span, count, spacing):
     hi = lo * (1 + span) if math.isfinite(lo) else lo
-    cfg = {"data_dir": str(DEFAULT_DATA_DIR),
-           "studies": {"s": {"cases": ["lmu_cs_tn"], "models": ["current"],
-                             "velocity": {"min": lo, "max": hi, "count": count, "spacing": spacing}}}}
+    cfg = {
+        "data_dir": str(DEFAULT_DATA_DIR),
+        "studies": {
+            "s": {
+                "cases": ["lmu_cs_tn"],
+                "models": ["current"],
+                "velocity": {"min": lo, "max": hi, "count": count, "spacing": spacing},
+            }
+        },
+    }
     try:
         study = load_studies(cfg)["s"]
     except CradleInputError as exc:
