@@ -12,6 +12,7 @@ from typing import Any, Mapping
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM
+from cradle.physics.inputs import integer, known_keys, number
 from cradle.physics.models import MODELS
 from cradle.solvers.registry import get_solver
 
@@ -24,40 +25,35 @@ FIG09_KEYS = ("case", "model", "p_gt", "stokes")
 #: Models whose three-body St axis is traced with the closed form (the boundary figures): exact solvers.
 BOUNDARY_MODELS = tuple(n for n, m in MODELS.items() if get_solver(m.solver).exact)
 ST_LIMITS = (1e-8, 1e8)
+#: The case pairs Figures 10-12 compare (the paper's panels), drawn under model "current".
+EFFECT_PAIRS = {
+    "fig10": (("hmu_cs_tk", "lmu_cs_tk"), ("hmu_ss_tn", "lmu_ss_tn")),
+    "fig11": (("hmu_cs_tk", "hmu_ss_tk"), ("lmu_cs_tn", "lmu_ss_tn")),
+    "fig12": (("hmu_cs_tk", "hmu_cs_tn"), ("lmu_ss_tk", "lmu_ss_tn")),
+}
+#: The case and models Figure 5 draws (with and without the 2-3 bridge).
+FIG05_CASE, FIG05_MODELS = "hmu_cs_tk", ("current", "no-bridge")
+#: The model Figures 8 and 10-12 draw.
+EFFECT_MODEL = "current"
+
+
+def figure_needs(fig08_cases) -> dict[str, tuple[tuple[str, ...], tuple[str, ...]]]:
+    """Figure -> (cases, models) it reads from the three-body study."""
+    needs = {"fig05": ((FIG05_CASE,), FIG05_MODELS), "fig08": (tuple(fig08_cases), (EFFECT_MODEL,))}
+    for fig, pairs in EFFECT_PAIRS.items():
+        needs[fig] = (tuple(c for pair in pairs for c in pair), (EFFECT_MODEL,))
+    return needs
 MAX_GRID = 100_000
 
 
 def _num(key: str, v: Any, lo: float = 0.0, hi: float = math.inf, lo_text: str = "0") -> float:
-    if isinstance(v, str):
-        try:
-            v = float(v)
-        except ValueError:
-            raise CradleInputError(key, f"must be a number, got {v!r}") from None
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise CradleInputError(key, f"must be a number, got {v!r}")
-    x = float(v)
-    if not math.isfinite(x):
-        raise CradleInputError(key, f"must be finite, got {v!r}")
-    if not (lo < x <= hi):
-        raise CradleInputError(key, f"must exceed {lo_text} and not exceed {hi:g}, got {v!r}")
-    return x
-
-
-def _int(key: str, v: Any, lo: int, hi: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise CradleInputError(key, f"must be an integer in [{lo}, {hi}], got {v!r}")
-    return v
+    return number(key, v, above=lo, at_most=hi, above_text=lo_text)
 
 
 def _keys(key: str, d: Any, allowed, required=()) -> Mapping:
     if not isinstance(d, Mapping):
         raise CradleInputError(key, f"must be a mapping with keys {', '.join(allowed)}, got {d!r}")
-    unknown = sorted(str(k) for k in set(d) - set(allowed))
-    if unknown:
-        raise CradleInputError(f"{key}.{unknown[0]}", f"unknown key; allowed: {', '.join(allowed)}")
-    for k in required:
-        if k not in d:
-            raise CradleInputError(f"{key}.{k}", "is required but missing")
+    known_keys(d, allowed, key, required)
     return d
 
 
@@ -68,7 +64,7 @@ def _st_window(key: str, d: Any, keys=STOKES_KEYS, lo_name="min", hi_name="max")
     if not hi > lo:
         raise CradleInputError(f"{key}.{hi_name}", f"must exceed {lo_name} = {lo:g} (empty or reversed range), got {hi:g}")
     out = dict(d)
-    out.update({lo_name: lo, hi_name: hi, "n_grid": _int(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
+    out.update({lo_name: lo, hi_name: hi, "n_grid": integer(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
                 "rtol": _num(f"{key}.rtol", d["rtol"], 0.0, 0.1)})
     return out
 
@@ -79,7 +75,7 @@ def _rows(key: str, d: Any, lo_bound: float, lo_text: str, hi_bound: float) -> d
     hi = _num(f"{key}.max", d["max"], lo_bound, hi_bound, lo_text)
     if not hi > lo:
         raise CradleInputError(f"{key}.max", f"must exceed min = {lo:g} (empty or reversed range), got {hi:g}")
-    return {"min": lo, "max": hi, "count": _int(f"{key}.count", d["count"], 2, 4000)}
+    return {"min": lo, "max": hi, "count": integer(f"{key}.count", d["count"], 2, 4000)}
 
 
 def _case(key: str, name: Any, library) -> str:
@@ -130,6 +126,13 @@ def check_figure_config(cfg, studies=None, library=None) -> dict:
         if studies is not None and c not in three.cases:
             raise CradleInputError(f"{p}.fig08_cases[{i}]", f"case {c!r} is not in study "
                                    f"{cfg['threebody_study']!r} ({', '.join(three.cases)})")
+    if studies is not None:
+        for fig, (cases, models) in figure_needs(f8).items():
+            lacking = [c for c in cases if c not in three.cases] + [m for m in models if m not in three.models]
+            if lacking:
+                raise CradleInputError(f"{p}.threebody_study", f"study {cfg['threebody_study']!r} lacks "
+                                       f"{', '.join(map(repr, lacking))}, which {fig} draws (it needs cases "
+                                       f"{', '.join(cases)} and models {', '.join(models)}); add them to the study")
     for key in ("st_max_threebody", "st_max_twobody"):
         out[key] = _num(f"{p}.{key}", cfg[key], 0.0, ST_LIMITS[1])
     out["critical"] = _st_window(f"{p}.critical", cfg["critical"], CRITICAL_KEYS, "st_min", "st_max")

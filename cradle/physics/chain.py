@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cradle.errors import CradleInputError
+from cradle.physics.inputs import known_keys
 from cradle.physics.lubrication import excess_thickness, reduced, theta_pair
 from cradle.physics.models import Model
 from cradle.physics.parameters import (
@@ -36,7 +37,6 @@ from cradle.physics.parameters import (
     ThreeBodyCase,
     TwoBodyCase,
     bounded_positive,
-    check_keys,
     finite_number,
     lookup_entry,
     require_key,
@@ -232,7 +232,7 @@ class ChainCase:
         p = f"cases.chains.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
-        check_keys(d, cls.KEYS, p)
+        known_keys(d, cls.KEYS, p)
         raw_bodies = require_key(d, "bodies", p)
         if not isinstance(raw_bodies, list) or not raw_bodies:
             raise CradleInputError(f"{p}.bodies", f"must be a non-empty list of bodies, got {raw_bodies!r}")
@@ -269,7 +269,7 @@ def _velocity_range(key: str, vr: Any) -> tuple[float, float]:
 def _body_from_config(p: str, i: int, d: Any, materials: Mapping[str, Material]) -> Body:
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping (material, radius_mm or wall), got {d!r}")
-    check_keys(d, ChainCase.BODY_KEYS, p)
+    known_keys(d, ChainCase.BODY_KEYS, p)
     material = lookup_entry(materials, require_key(d, "material", p), f"{p}.material", "material")
     name = text_value(f"{p}.name", d.get("name", str(i + 1)))
     wall = d.get("wall", False)
@@ -286,7 +286,7 @@ def _body_from_config(p: str, i: int, d: Any, materials: Mapping[str, Material])
 def _contact_from_config(p: str, d: Any, bodies: Mapping[str, Body], oils: Mapping[str, Oil]) -> Contact:
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
-    check_keys(d, ChainCase.CONTACT_KEYS, p)
+    known_keys(d, ChainCase.CONTACT_KEYS, p)
     between = require_key(d, "between", p)
     if not isinstance(between, (list, tuple)) or len(between) != 2:
         raise CradleInputError(f"{p}.between", f"must name two bodies [a, b], got {between!r}")

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from cradle.errors import CradleInputError
+from cradle.physics.inputs import real_array
 from cradle.physics.models import Criteria, Model
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import TwoBodyResult
@@ -289,7 +290,7 @@ def check_solver(model: Model, solver: str | None) -> str:
 
 def check_velocities(v0, what: str = "relative approach speeds") -> np.ndarray:
     """Speeds as a 1-D float array, every one positive and finite."""
-    v0 = np.atleast_1d(np.asarray(v0, dtype=float))
+    v0 = real_array("velocity", v0, "m/s", allow_empty=True)
     if v0.size and not (np.all(np.isfinite(v0)) and np.all(v0 > 0)):
         bad = v0[~(np.isfinite(v0) & (v0 > 0))][0]
         raise CradleInputError("velocity", f"{what} must be positive and finite, got {bad!r} m/s")
@@ -326,6 +327,7 @@ def solve_pair(
         Unknown solver, or a speed that is not positive and finite.
     """
     v0 = check_velocities(v0)
-    return get_solver(solver).function("two_body")(pair, criteria, v0, options, final_gap=final_gap)
+    entry = get_solver(solver)
+    return entry.function("two_body")(pair, criteria, v0, entry.check_options(options), final_gap=final_gap)
 
 
