@@ -17,6 +17,7 @@ properties:
   regime_maps: {description: "regime maps (cradle.config.regime)"}
   calibration: {description: "the calibration study (cradle.config.calibration)"}
   piezoviscous: {description: "the piezoviscous study (cradle.config.piezoviscous)"}
+  chains: {description: "the chain studies (cradle.config.chains)"}
   data_dir:
     type: string
     description: directory holding materials.yaml, oils.yaml, cases.yaml (relative to the working directory)
