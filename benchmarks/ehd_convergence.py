@@ -43,13 +43,15 @@ def st_c(pair, oil, model, n, lo=1.0, hi=4.0, rtol=1e-4):
 
 
 def richardson(f):
-    """(observed order, error of the middle grid's value, error of the finest) by
-    cradle.analysis.convergence.richardson (NaN where the differences are not asymptotic)."""
+    """(observed order, error of the middle grid's value, error of the finest, verdict) by
+    cradle.analysis.convergence.richardson: outside the asymptotic range (differences not shrinking
+    monotonically, or the order more than ORDER_WINDOW from the formal order) the order is NaN or
+    as observed, the middle grid's error the largest difference (an estimate), the finest's NaN."""
     r = richardson_estimate(*f)
-    if not bool(r["asymptotic"]):
-        return math.nan, math.nan, math.nan
     p = float(r["order"])
-    return p, float(r["error"]), abs(f[1] - f[2]) / (2.0**p - 1.0)
+    if not bool(r["asymptotic"]):
+        return p, float(r["error"]), math.nan, str(r["verdict"])
+    return p, float(r["error"]), abs(f[1] - f[2]) / (2.0**p - 1.0), str(r["verdict"])
 
 
 def main():
@@ -62,17 +64,18 @@ def main():
     model = cradle.get_model(a.model)
     t0 = time.process_time()
     print(f"model {a.model}, grids {a.grids}; columns: f_n f_2n f_4n | observed order p | "
-          f"Richardson error of the {a.grids[1]}-cell value | of the {a.grids[2]}-cell value")
+          f"Richardson error of the {a.grids[1]}-cell value | of the {a.grids[2]}-cell value | asymptotic or not")
     for name in ("tb_hmu_ss", "tb_lmu_cs"):
         case = lib.case(name)
         pair = build_two_body_pair(case, model)
         for St in a.st:
             f = [run(pair, case.oil, a.model, n, St).e_w for n in a.grids]
-            p, e_mid, e_fine = richardson(f)
-            print(f"{name} e_w(St={St:g}): {f[0]:.6f} {f[1]:.6f} {f[2]:.6f} | p = {p:.2f} | {e_mid:.2e} | {e_fine:.2e}")
+            p, e_mid, e_fine, verdict = richardson(f)
+            print(f"{name} e_w(St={St:g}): {f[0]:.6f} {f[1]:.6f} {f[2]:.6f} | p = {p:.2f} | {e_mid:.2e} | "
+                  f"{e_fine:.2e} | {verdict}")
         f = [st_c(pair, case.oil, a.model, n) for n in a.grids]
-        p, e_mid, e_fine = richardson(f)
-        print(f"{name} St_c: {f[0]:.5f} {f[1]:.5f} {f[2]:.5f} | p = {p:.2f} | {e_mid:.2e} | {e_fine:.2e}")
+        p, e_mid, e_fine, verdict = richardson(f)
+        print(f"{name} St_c: {f[0]:.5f} {f[1]:.5f} {f[2]:.5f} | p = {p:.2f} | {e_mid:.2e} | {e_fine:.2e} | {verdict}")
     print(f"# CPU {time.process_time() - t0:.1f} s")
 
 

@@ -247,6 +247,10 @@ def _g(x, digits: int = 4) -> str:
     return "n/a" if x is None or not math.isfinite(float(x)) else f"{float(x):.{digits}g}"
 
 
+def _range(asymptotic) -> str:
+    return "asymptotic" if asymptotic else "not asymptotic"
+
+
 def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
     """The kd2006 part of the EHD page from every dataset with grid-refinement estimates.
 
@@ -273,17 +277,22 @@ def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
             lines += ["| St | " + " | ".join(_g(x) for x in st) + " |", "|---|" + "---|" * len(st),
                       "| e_w | " + " | ".join(_g(x) + (" (flagged)" if f else "") for x, f in zip(ew, flagged))
                       + " |", ""]
-            lines += [(f"Grid refinement ({g[0]} / {g[1]} / {g[2]} cells): observed order p and the Richardson "
-                       f"error of the {g[1]}-cell value; an order marked n/a means the differences do not shrink "
-                       "monotonically there, and the error given is then the larger difference (a bound)."), ""]
-            lines += [f"| quantity | {g[0]} | {g[1]} | {g[2]} | p | error of the {g[1]}-cell value |",
-                      "|---|---|---|---|---|---|"]
+            lines += [(f"Grid refinement ({g[0]} / {g[1]} / {g[2]} cells): observed order p and the error of the "
+                       f"{g[1]}-cell value. Richardson's estimate is used only where the differences shrink "
+                       "monotonically and p lies near the scheme's formal order (column 'range': asymptotic); "
+                       "elsewhere the row says 'not asymptotic' and the error given is the largest difference "
+                       "between neighbouring grids, an estimate and not a bound (p n/a: the differences do not "
+                       "shrink monotonically)."), ""]
+            lines += [f"| quantity | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
+                      "|---|---|---|---|---|---|---|"]
             for k, s_ in enumerate(est["stokes"]):
                 vals = [est["e_w"][n][k] for n in range(3)]
                 lines.append(f"| e_w(St {_g(s_, 3)}) | " + " | ".join(f"{v:.6f}" for v in vals)
-                             + f" | {_g(est['e_w_order'][k], 3)} | {_g(est['e_w_error'][k], 2)} |")
+                             + f" | {_g(est['e_w_order'][k], 3)} | {_range(est['e_w_asymptotic'][k])} "
+                             f"| {_g(est['e_w_error'][k], 2)} |")
             lines.append("| St_c | " + " | ".join(f"{v:.5f}" for v in est["st_c"])
-                         + f" | {_g(est['st_c_order'], 3)} | {_g(est['st_c_error'], 2)} |")
+                         + f" | {_g(est['st_c_order'], 3)} | {_range(est['st_c_asymptotic'])} "
+                         f"| {_g(est['st_c_error'], 2)} |")
             lines += ["", (f"St_c bisected to {est['st_c_rtol']:g} relative on each grid; {est['failed']} "
                            f"collisions of the estimate did not end with status ok; {est['cpu_s']:.1f} s of CPU."), ""]
         if method:

@@ -35,11 +35,39 @@ def test_vectorised_and_outside_the_asymptotic_range():
     assert r["asymptotic"].tolist() == [True, True, False, False, False]
     assert r["order"][:2] == pytest.approx([2.0, 1.0])
     assert r["error"][:2] == pytest.approx([0.01, 0.1])
-    # no observed order: the larger difference is the error bound, exact data has none
+    # no observed order: the larger difference is the error estimate, exact data has none
     assert math.isnan(r["order"][2]) and r["error"][2] == pytest.approx(0.02)
+    assert r["verdict"].tolist() == ["asymptotic"] * 2 + ["not asymptotic"] * 3
     assert r["error"][3] == pytest.approx(0.09) and r["error"][4] == 0.0
     with pytest.raises(CradleInputError, match="ratio"):
         richardson(1.0, 1.0, 1.0, ratio=1.0)
+
+
+def test_an_order_far_from_the_formal_one_is_not_asymptotic():
+    """Differences 1.4e-4 then 7.7e-7 shrink monotonically but at an observed order 7.5: a chance
+    cancellation, not convergence of a second-order scheme. Reported "not asymptotic", with the
+    largest difference (1.4e-4) as the error estimate instead of Richardson's 8e-7 and no
+    extrapolated value; the same with order 4.4. Inside the window (order 2.9 and 1.1) accepted."""
+    d1 = 1.4e-4
+    for order, accepted in ((7.5, False), (4.4, False), (2.9, True), (1.1, True), (0.6, False)):
+        e = d1 / (2.0**order - 1.0)  # the default grid's error of f = 0.05 + C h^order; coarse - default = d1
+        d2 = e * (1.0 - 2.0**-order)
+        r = richardson(0.05 + e * 2.0**order, 0.05 + e, 0.05 + e / 2.0**order)
+        assert float(r["order"]) == pytest.approx(order, rel=1e-9)  # the observed order is still reported
+        assert bool(r["asymptotic"]) is accepted
+        if accepted:
+            assert str(r["verdict"]) == "asymptotic"
+            assert float(r["error"]) == pytest.approx(e, rel=1e-9)
+            assert float(r["extrapolated"]) == pytest.approx(0.05, abs=1e-12)
+        else:
+            assert str(r["verdict"]) == "not asymptotic"
+            assert float(r["error"]) == pytest.approx(d1, rel=1e-12)
+            assert math.isnan(float(r["extrapolated"]))
+    # a first-order scheme's window is around 1: order 2.9 falls outside it
+    d2 = d1 / 2.0**2.9
+    assert not bool(richardson(0.05 + d1 + d2, 0.05 + d2, 0.05, formal_order=1.0)["asymptotic"])
+    with pytest.raises(CradleInputError, match="order_window"):
+        richardson(1.0, 1.0, 1.0, order_window=0.0)
 
 
 def test_estimates_travel_in_the_dataset_attributes():
@@ -57,6 +85,9 @@ def test_estimates_travel_in_the_dataset_attributes():
     assert json.loads(ds.attrs["grid_error"])[0]["e_w_error"] == [1.3e-4, 5.8e-4]
     assert grid_error_of(xr.Dataset()) == []
     assert ds.attrs["grid_error_failed_tb_x_kd2006"] == 0
+    assert ds.attrs["st_c_grid_asymptotic_tb_x_kd2006"] == 1 and ds.attrs["e_w_grid_asymptotic_tb_x_kd2006"] == 0
+    assert "not a bound" in ds.attrs["grid_error_method"] and "within 1 of the scheme's formal order 2" in \
+        ds.attrs["grid_error_method"]
 
 
 def test_failed_collisions_are_counted_and_leave_the_error_undecided():

@@ -36,8 +36,9 @@ def test_ehd_page_reads_the_grid_error_attributes(tmp_path):
     missing = _gen_results().generate(lambda path, data: pages.__setitem__(path, data), tmp_path)
     page = pages["results/ehd.md"]
     assert "### tb_x, model kd2006 (`results/fig07_kd_x.nc`)" in page and "other.nc" not in page
-    assert "| St_c | 2.25502 | 2.26083 | 2.26230 | 1.98 | 0.002 |" in page
-    assert "| e_w(St 30) | 0.832000 | 0.831400 | 0.831400 | n/a | 0.00058 |" in page
+    assert "| St_c | 2.25502 | 2.26083 | 2.26230 | 1.98 | asymptotic | 0.002 |" in page
+    assert "| e_w(St 30) | 0.832000 | 0.831400 | 0.831400 | n/a | not asymptotic | 0.00058 |" in page
+    assert "an estimate and not a bound" in page
     assert "| e_w | 0.01 | 0.8314 |" in page and "Method: Richardson from three grids." in page
     assert "kd2006 datasets with grid_error attributes" not in missing
     # without such a dataset the page says how to build it

@@ -7,9 +7,14 @@ scheme of order p has f_h = f* + C h^p + o(h^p), so
     f_default - f* = (f_default - f_fine) r^p / (r^p - 1)
 
 (the observed order and the Richardson estimate of the default grid's error). Both hold only
-in the asymptotic range: when the two differences do not shrink monotonically (opposite
-signs, or the finer one the larger) no order is observed, and the larger difference is
-returned as the error, a bound rather than an estimate (``asymptotic`` False).
+in the asymptotic range, which the three values test: the estimate is accepted only where the
+two differences shrink monotonically (same sign, the finer one the smaller) *and* the observed
+order lies within ``ORDER_WINDOW`` of the scheme's formal order (``FORMAL_ORDER``). An order far
+from the formal one (e.g. 7.5 when the scheme is second order) is a chance cancellation between
+the two differences, not convergence, and its Richardson error would be absurdly small.
+Elsewhere the sequence is reported "not asymptotic" and the largest difference between
+neighbouring grids is given as the error *estimate*: it is no bound (the error of a sequence
+that has not reached its asymptotic range can be larger).
 
 :func:`ehd_grid_error` applies this to the formal EHD model (solver ``ehd``): e_w at given St
 and the critical St on the default radial grid and on half and twice as many cells.
@@ -34,25 +39,60 @@ if TYPE_CHECKING:
     from cradle.solvers.ehd import EHDSettings
 
 
-def richardson(coarse, default, fine, ratio: float = 2.0) -> dict:
+#: Formal order of the radial finite-volume discretisation of the EHD films (central fluxes on
+#: the stretched grid, midpoint quadrature of the deflection integral): second order in the cell
+#: size. The ehd and ehd-pv solvers share it.
+FORMAL_ORDER = 2.0
+
+#: Half-width of the window around the formal order inside which an observed order is accepted.
+ORDER_WINDOW = 1.0
+
+#: Words for the two kinds of error a grid study reports (datasets, tables, logs).
+ASYMPTOTIC = "asymptotic"
+NOT_ASYMPTOTIC = "not asymptotic"
+
+
+def richardson(coarse, default, fine, ratio: float = 2.0, formal_order: float = FORMAL_ORDER,
+               order_window: float = ORDER_WINDOW) -> dict:
     """Observed order and Richardson error of the ``default`` values (arrays broadcast together).
 
-    ``ratio``: the grid refinement factor between consecutive grids (> 1). Returns ``order``
-    (NaN where none is observed), ``error`` (the estimated |f_default - f*|; where not
-    asymptotic, the larger of the two differences), ``extrapolated`` (f*, NaN where not
-    asymptotic) and ``asymptotic`` (bool), each an array of the broadcast shape.
+    ``ratio``: the grid refinement factor between consecutive grids (> 1). ``formal_order`` and
+    ``order_window``: the estimate is accepted only where the differences shrink monotonically
+    and the observed order lies in [formal_order - order_window, formal_order + order_window].
+    Returns ``order`` (the observed order where the differences shrink monotonically, else NaN),
+    ``asymptotic`` (bool: the estimate accepted), ``error`` (the Richardson estimate of
+    |f_default - f*| where asymptotic; elsewhere the largest difference between neighbouring
+    grids, an estimate and not a bound), ``extrapolated`` (f*, NaN where not asymptotic) and
+    ``verdict`` (``"asymptotic"`` or ``"not asymptotic"``), each an array of the broadcast shape.
     """
     if not ratio > 1:
         raise CradleInputError("ratio", f"grid refinement factor must be > 1, got {ratio!r}")
+    if not (formal_order > 0 and math.isfinite(formal_order)):
+        raise CradleInputError("formal_order", f"must be a positive number, got {formal_order!r}")
+    if not (order_window > 0 and math.isfinite(order_window)):
+        raise CradleInputError("order_window", f"must be a positive number, got {order_window!r}")
     c, d, f = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (coarse, default, fine)))
     d1, d2 = c - d, d - f
     with np.errstate(divide="ignore", invalid="ignore"):
-        asym = (d1 * d2 > 0) & (np.abs(d1) > np.abs(d2))
-        order = np.where(asym, np.log(np.abs(d1) / np.abs(d2)) / math.log(ratio), np.nan)
+        monotone = (d1 * d2 > 0) & (np.abs(d1) > np.abs(d2))
+        order = np.where(monotone, np.log(np.abs(d1) / np.abs(d2)) / math.log(ratio), np.nan)
+        # the window is closed (its ends accepted up to rounding of the logarithms)
+        asym = monotone & (np.abs(order - formal_order) <= order_window * (1.0 + 1e-9))
         rp = ratio**order
         error = np.where(asym, np.abs(d2) * rp / (rp - 1.0), np.maximum(np.abs(d1), np.abs(d2)))
         extrapolated = np.where(asym, d - d2 * rp / (rp - 1.0), np.nan)
-    return {"order": order, "error": error, "extrapolated": extrapolated, "asymptotic": asym}
+    verdict = np.where(asym, ASYMPTOTIC, NOT_ASYMPTOTIC)
+    return {"order": order, "error": error, "extrapolated": extrapolated, "asymptotic": asym, "verdict": verdict}
+
+
+def richardson_method(ratio: float = 2.0, formal_order: float = FORMAL_ORDER,
+                      order_window: float = ORDER_WINDOW) -> str:
+    """The sentence that says how :func:`richardson` decides (for dataset attributes and pages)."""
+    return (f"observed order p = ln(|f_coarse - f_default| / |f_default - f_fine|) / ln {ratio:g}; the Richardson "
+            f"error of the default value |f_default - f_fine| r^p / (r^p - 1) is accepted only where the "
+            f"differences shrink monotonically and p lies within {order_window:g} of the scheme's formal order "
+            f"{formal_order:g}; elsewhere the sequence is '{NOT_ASYMPTOTIC}' and the largest difference between "
+            "neighbouring grids is given as the error estimate (an estimate, not a bound)")
 
 
 def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | None = None, ratio: int = 2,
@@ -65,8 +105,9 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
     the last value (for the finest, as wide as the last difference, widened if it does not
     bracket).
     Returns plain data (lists, floats): ``grids``, ``stokes``, ``e_w`` (one list per grid),
-    ``e_w_order``, ``e_w_error``, ``e_w_asymptotic``, ``st_c`` (per grid), ``st_c_order``,
-    ``st_c_error``, ``st_c_asymptotic``, ``failed`` (e_w collisions whose solver status was not
+    ``e_w_order``, ``e_w_error``, ``e_w_asymptotic``, ``e_w_verdict``, ``st_c`` (per grid),
+    ``st_c_order``, ``st_c_error``, ``st_c_asymptotic``, ``st_c_verdict`` (:func:`richardson`),
+    ``formal_order``, ``order_window``, ``failed`` (e_w collisions whose solver status was not
     ok: their e_w is NaN), ``st_c_failed`` (the same in the St_c searches) and ``cpu_s``.
     """
     from cradle.solvers.ehd import EHDSettings  # the optional EHD solver loads only when used
@@ -108,10 +149,14 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
         "e_w_order": ew["order"].tolist(),
         "e_w_error": ew["error"].tolist(),
         "e_w_asymptotic": ew["asymptotic"].tolist(),
+        "e_w_verdict": ew["verdict"].tolist(),
         "st_c": st_c,
         "st_c_order": float(sc["order"]),
         "st_c_error": float(sc["error"]),
         "st_c_asymptotic": bool(sc["asymptotic"]),
+        "st_c_verdict": str(sc["verdict"]),
+        "formal_order": FORMAL_ORDER,
+        "order_window": ORDER_WINDOW,
         "st_c_rtol": float(st_c_rtol),
         "failed": failed,
         "st_c_failed": int(sum(st_c_failed)),

@@ -29,6 +29,7 @@ import numpy as np
 import xarray as xr
 
 from cradle._version import __version__
+from cradle.analysis.convergence import richardson_method
 from cradle.cf import cf_attrs, flag_attrs
 from cradle.io.library import build_library
 from cradle.io.provenance import digest, prepare_for_netcdf
@@ -447,8 +448,10 @@ def add_grid_error(ds: xr.Dataset, estimates: Sequence[Mapping[str, Any]]) -> xr
     results, one per case) in its attributes.
 
     ``grid_error``: every estimate as JSON (grids, St, e_w per grid, observed orders, errors, St_c
-    per grid); per case and model the summaries ``e_w_grid_error_<case>_<model>`` (largest
-    Richardson error of e_w over the estimate's St), ``st_c_<case>_<model>`` (the default grid's
+    per grid, verdicts); per case and model the summaries ``e_w_grid_error_<case>_<model>`` (largest
+    error estimate of e_w over the estimate's St), ``e_w_grid_asymptotic_<case>_<model>`` and
+    ``st_c_grid_asymptotic_<case>_<model>`` (1 where every estimate passed the asymptotic check of
+    :func:`cradle.analysis.convergence.richardson`, else 0: the error is then the largest difference), ``st_c_<case>_<model>`` (the default grid's
     St_c), ``st_c_grid_error_<case>_<model>`` and ``grid_error_failed_<case>_<model>`` (collisions
     of the estimate whose solver failed: their values are left out); ``grid_error_method`` says how
     they were made.
@@ -464,15 +467,15 @@ def add_grid_error(ds: xr.Dataset, estimates: Sequence[Mapping[str, Any]]) -> xr
             ds.attrs[f"e_w_grid_error_{key}"] = float(np.nanmax(errors)) if np.isfinite(errors).any() else math.nan
             ds.attrs[f"st_c_{key}"] = float(r["st_c"][1])
             ds.attrs[f"st_c_grid_error_{key}"] = float(r["st_c_error"])
+            ds.attrs[f"e_w_grid_asymptotic_{key}"] = int(all(r["e_w_asymptotic"]))
+            ds.attrs[f"st_c_grid_asymptotic_{key}"] = int(bool(r["st_c_asymptotic"]))
             ds.attrs[f"grid_error_failed_{key}"] = int(r.get("failed", 0)) + int(r.get("st_c_failed", 0))
     if rows:
         g = rows[0]["grids"]
         ds.attrs[GRID_ERROR_ATTR] = json.dumps(rows, sort_keys=True)
         ds.attrs["grid_error_method"] = (
-            f"Richardson extrapolation from {g[0]}, {g[1]} (the grid of the results) and {g[2]} radial cells: observed "
-            "order p = log2(|f_coarse - f_default| / |f_default - f_fine|), error of the default value |f_default - "
-            "f_fine| 2^p / (2^p - 1); where the differences do not shrink monotonically the larger one is given (a "
-            "bound, e_w_asymptotic false). St_c bisected on each grid (cradle.analysis.convergence.ehd_grid_error)")
+            f"Richardson extrapolation from {g[0]}, {g[1]} (the grid of the results) and {g[2]} radial cells: "
+            + richardson_method() + ". St_c bisected on each grid (cradle.analysis.convergence.ehd_grid_error)")
     return ds
 
 
