@@ -177,6 +177,34 @@ def test_markdown_names_every_case_and_the_answer(ds):
     assert [r["case"] for r in table] == [str(label) for label in ds.case_label.values]
     assert f"**{ds.attrs['one_p_gt_for_all_cases'].capitalize()}.**" in text
     assert ds.attrs["p_gt_common_to_matching_cases"] in text
+    assert "## What the study shows, and what it does not" in text and "It does not show which p_gt" in text
+
+
+def test_scope_text_places_the_common_rows_on_the_plane(ds):
+    """The rows common to the matching cases, counted here from the matches array directly, and
+    whether they include the plane's first row (its lower edge)."""
+    from cradle.report.calibration import common_rows_at_edge, scope_text
+
+    m = ds["matches"].values.astype(bool)  # case, x0_23, p_gt
+    matching = [i for i in range(m.shape[0]) if m[i].any()]
+    common = [k for k in range(m.shape[2]) if matching and all(m[i, :, k].any() for i in matching)]
+    rows, where = common_rows_at_edge(ds)
+    assert rows == [float(ds["p_gt"].values[k]) for k in common]
+    if not common:
+        assert where == "none"
+    else:
+        assert (where == "lower edge") == (common[0] == 0)
+    text = scope_text(ds)
+    assert f"in {len(matching)} of {ds.case.size} cases a match exists" in text
+    # a synthetic plane whose only common row is the first: said to lie at the lower edge
+    fake = ds.copy(deep=True)
+    mm = np.zeros_like(fake["matches"].values)
+    mm[:, 0, 0] = 1
+    mm[0, 0, 1] = 1
+    fake["matches"].values[...] = mm
+    fake.attrs["cases_with_a_match"] = " ".join(str(c) for c in fake.case.values)
+    assert common_rows_at_edge(fake) == ([float(fake["p_gt"].values[0])], "lower edge")
+    assert "at the plane's lower edge" in scope_text(fake) and "no lower bound" in scope_text(fake)
 
 
 def test_figure_has_one_labelled_panel_per_case(ds):

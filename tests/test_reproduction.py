@@ -46,23 +46,51 @@ def _pair(first, separated):
     return {"first": {n: first.get(n, 0) for n in names}, "separated": {n: separated.get(n, 0) for n in names}}
 
 
-def test_claim5_decided_on_deciding_rebounds():
-    # x_gt decides every rebound that separates
+def test_claim5_read_literally_with_the_deciding_rebounds_beside_it():
+    # x_gt first in every lane of both pairs (lanes without a rebound meet no criterion at all)
     ok = {"a": {"12": _pair({"none": 3, "gt": 5}, {"gt": 2}), "23": _pair({"gt": 8}, {"gt": 8})}}
     assert R.claim_5(ok).verdict == R.HOLDS
-    # x_r comes first in one lane, but that pair agglomerates: it decides nothing, the claim still holds
+    # x_r comes first in one lane that then agglomerates: read literally the claim fails there,
+    # the secondary (deciding rebounds) count still has x_gt deciding every separation
     quiet = {"a": {"12": _pair({"none": 3, "gt": 5, "r": 1}, {"gt": 2}), "23": _pair({"gt": 8}, {"gt": 8})}}
-    assert R.claim_5(quiet).verdict == R.HOLDS
-    assert "x_gt comes first in every lane in 0 of 1" in R.claim_5(quiet).explanation
-    # x_r decides a separation: the claim fails there
-    bad = {"a": {"12": _pair({"gt": 5, "r": 1}, {"gt": 2, "r": 1}), "23": _pair({"gt": 8}, {"gt": 8})}}
-    assert R.claim_5(bad).verdict == R.NOT
-    assert R.claim_5({**ok, "b": bad["a"]}).verdict == R.PARTLY
-    # no pair separates anywhere in range: no deciding rebound, premise absent
-    none = {"a": {"12": _pair({"none": 3, "r": 2}, {}), "23": _pair({"gt": 8}, {})}}
-    assert R.claim_5(none).verdict == R.PREMISE_ABSENT
-    # cases without a deciding rebound do not count against the others
-    assert R.claim_5({**ok, "c": none["a"]}).verdict == R.HOLDS
+    assert R.claim_5(quiet).verdict == R.NOT
+    text = R.claim_5(quiet).explanation
+    assert "x_gt comes first in every lane in 0 of 1" in text and "x_gt decides every such rebound in 1 of the 1" in text
+    assert R.claim_5({**ok, "b": quiet["a"]}).verdict == R.PARTLY
+    # no pair separates: no deciding rebound, but the literal reading still decides
+    none = {"a": {"12": _pair({"none": 3, "gt": 2}, {}), "23": _pair({"gt": 8}, {})}}
+    assert R.claim_5(none).verdict == R.HOLDS and "1 cases have none" in R.claim_5(none).explanation
+    assert R.claim_5({}).verdict == R.UNDECIDED
+
+
+def test_claim5_verdict_pinned_to_independently_counted_first_criteria():
+    """lmu_ss_tk under the series model at p_gt = 5.5e8 Pa: pair 1-2's first collision (the
+    striker at v0 against ball 2 at rest) is counted here directly with the two-body solver at
+    speeds across the experimental range: it reaches x_r first, never x_gt. The claim read
+    literally therefore fails in that case, whatever pair 2-3 does."""
+    import numpy as np
+
+    from cradle.physics.models import build_pairs, criteria_for, get_model
+    from cradle.solvers.base import CRITERION_NAMES
+    from cradle.solvers.registry import solve_pair
+
+    case = LIB.case("lmu_ss_tk")
+    model = get_model("current")
+    p12 = build_pairs(case, model)[0]
+    v = np.linspace(*case.velocity_range, 12)
+    res = solve_pair(p12, criteria_for(p12, model, 5.5e8), v, final_gap=True)
+    codes = np.asarray(res.criterion)
+    first = {name: int(np.sum(codes == k)) for k, name in enumerate(CRITERION_NAMES)}
+    assert first["r"] > 0 and first["gt"] == 0
+    separated = {name: 0 for name in CRITERION_NAMES}
+    counts = {"lmu_ss_tk": {"12": {"first": first, "separated": separated},
+                            "23": {"first": {**separated, "gt": 12}, "separated": separated}},
+              "other": {"12": {"first": {**separated, "gt": 12}, "separated": {**separated, "gt": 3}},
+                        "23": {"first": {**separated, "gt": 12}, "separated": {**separated, "gt": 3}}}}
+    c = R.claim_5(counts)
+    assert c.verdict == R.PARTLY
+    assert c.numbers[0].startswith(f"lmu_ss_tk: x_r or x_b first in {first['r'] + first['b']} lanes")
+    assert c.numbers[1].startswith("other: x_gt first in every lane")
 
 
 def test_claim10_premise_absent_and_tested_elsewhere():
@@ -95,12 +123,17 @@ def test_claim7_undecidable_without_kd_and_flips_with_it():
 
 
 def test_claim9_10_11():
-    g = {"x_min": {"re_max": 0.01, "ca_min": 5000.0, "re_case": "a", "ca_case": "a"},
+    g = {"paper": {"re_max": 0.0605, "ca_min": 3383.0, "re_case": "a", "ca_case": "b"},
          "x_0": {"re_max": 0.07, "ca_min": 100.0, "re_case": "a", "ca_case": "a"}}
+    # 0.06 and 3400 are quoted to their digits: 0.0605 and 3383 are those numbers
     assert R.claim_9(g).verdict == R.HOLDS
     assert R.claim_9(g, primary="x_0").verdict == R.NOT
-    g["x_min"]["ca_min"] = 3000.0
+    g["paper"]["ca_min"] = 3300.0  # below what "3400" stands for
     assert R.claim_9(g).verdict == R.PARTLY
+    g["paper"]["re_max"] = 0.066
+    assert R.claim_9(g).verdict == R.NOT
+    assert R._quoted_interval(0.06) == pytest.approx((0.055, 0.065))
+    assert R._quoted_interval(3400.0) == pytest.approx((3350.0, 3450.0))
     assert R.claim_10({"l": [0.01, 0.03]}).verdict == R.HOLDS
     assert R.claim_10({"l": [0.01, 0.3]}).verdict == R.NOT
     same = {"a": {"nominal": ("FA", "RNC", "FS"), "x_b": ("FA", "RNC", "FS"), "+10um": ("FA", "RNC", "FS")}}
@@ -127,6 +160,26 @@ def test_x0_23_bounds_change_the_model_case():
 
     assert seqs["nominal"] == case_sequence(case, st_range=(0.1, 30.0))[0]
     assert seqs["+10um"] == case_sequence(replace(case, x0_23=20e-6), st_range=(0.1, 30.0))[0]
+
+
+def test_claim9_reproduces_the_papers_numbers_with_its_definitions():
+    """Section 3.1 with x = x_0,1-2, the particle radius and the striker's initial speed, computed
+    here by hand from the library's data over the eight cases' experimental speed ranges: the
+    largest Re is at the top speed of the case with the largest x_0,1-2 v_max, the smallest Ca at
+    the lowest speed of the case with the smallest v_min / x_0,1-2; they reproduce the paper's 0.06
+    and 3400 to 1 %, and claim 9 holds on them."""
+    names = ("hmu_ss_tk", "hmu_cs_tk", "hmu_ss_tn", "hmu_cs_tn", "lmu_ss_tk", "lmu_cs_tk", "lmu_ss_tn", "lmu_cs_tn")
+    cases = [LIB.case(n) for n in names]
+    re_hand = max(c.oil.density * c.velocity_range[1] * c.x0_12 / c.oil.viscosity for c in cases)
+    ca_hand = min(3 * c.oil.viscosity * c.material.radius * c.velocity_range[0] / (c.oil.surface_tension * c.x0_12)
+                  for c in cases)
+    assert re_hand == pytest.approx(0.06, rel=0.01) and ca_hand == pytest.approx(3400.0, rel=0.01)
+    g = R.dimensionless_groups(cases, n_speeds=3)
+    assert g["paper"]["re_max"] == pytest.approx(re_hand, rel=1e-12)
+    assert g["paper"]["ca_min"] == pytest.approx(ca_hand, rel=1e-12)
+    c = R.claim_9(g)
+    assert c.verdict == R.HOLDS and c.numbers[0].startswith("the paper's definitions: x = paper")
+    assert any(n.startswith("variant: x = x_min") for n in c.numbers)
 
 
 def test_dimensionless_groups_against_hand_numbers():

@@ -21,7 +21,7 @@ from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress, chunks, counting
 from cradle.solvers.collide import collide
-from cradle.solvers.ehd_pv import PiezoviscousSettings
+from cradle.solvers.ehd_pv import PiezoviscousSettings, three_body_evaluator
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import stokes_number
 
@@ -33,28 +33,6 @@ def alpha_values(oil) -> dict[str, float]:
     """alpha (1/Pa) at the low end, nominal value and high end of the oil's range (NaN when absent)."""
     lo, hi = oil.pressure_viscosity_range or (math.nan, math.nan)
     return {"low": float(lo), "nominal": float(oil.pressure_viscosity), "high": float(hi)}
-
-
-class _CountingEvaluator:
-    """St -> ehd-pv three-body outcome codes, counting collisions, CPU time and flagged lanes."""
-
-    def __init__(self, case: ThreeBodyCase, settings: PiezoviscousSettings):
-        self.case, self.settings = case, settings
-        self.K = build_pairs(case, get_model("ehd-pv"))[0].stokes_velocity
-        self.n = 0
-        self.cpu = 0.0
-        self.flagged: list[tuple[float, str]] = []
-
-    def __call__(self, st):
-        st = np.atleast_1d(np.asarray(st, dtype=float))
-        t = time.process_time()
-        r = collide(self.case, "ehd-pv", st * self.K, options=self.settings)
-        self.cpu += time.process_time() - t
-        self.n += st.size
-        for s, status, capped in zip(st, r.solver_status, r.capped):
-            if status != 0 or capped:
-                self.flagged.append((float(s), f"status {int(status)}{', capped' if capped else ''}"))
-        return r.outcome
 
 
 def _traced(evaluate, st_range, n_grid, rtol, st_lo, st_hi) -> dict:
@@ -89,13 +67,17 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
     for point in ALPHA_POINTS:
         if point != "nominal" and not cfg["alpha_band"]:
             continue
-        ev = _CountingEvaluator(case, PiezoviscousSettings(law=cfg["law"], alpha_per_Pa=alphas[point]))
+        lanes: list = []
+        timing: list = []
+        ev = three_body_evaluator(case, options=PiezoviscousSettings(law=cfg["law"], alpha_per_Pa=alphas[point]),
+                                  flagged=lanes, timing=timing)
         grid = cfg["n_grid"] if point == "nominal" else cfg["alpha_band_n_grid"]
         # the bisection decides how many speeds it needs: the lines give the count and rate so far
         with Progress(f"ehd-pv {case.name}, {point} alpha: St trace", None, "speeds") as progress:
             row["ehd_pv"][point] = _traced(counting(ev, progress), cfg["st_range"], grid, cfg["rtol"], st_lo, st_hi)
-        n, cpu = n + ev.n, cpu + ev.cpu
-        flagged += [(point, s, why) for s, why in ev.flagged]
+        row["ehd_pv"][point]["flagged"] = len(lanes)
+        n, cpu = n + len(timing), cpu + sum(timing)
+        flagged += [(point, s, why) for s, why, _ in lanes]
     row.update(n_collisions=n, cpu_s=cpu, cpu_per_collision_s=cpu / n if n else math.nan,
                flagged=len(flagged), flagged_lanes=flagged)
     return row
@@ -122,13 +104,26 @@ def _two_body_evaluator(case: TwoBodyCase, model: str, alpha: float | None, law:
 
 
 def two_body_st_c(case: TwoBodyCase, model: str, cfg: dict, alpha: float | None = None,
-                  st_range=(0.3, 100.0), n_grid: int = 16, progress: Progress | None = None) -> float:
+                  st_range=(0.3, 100.0), n_grid: int = 16, progress: Progress | None = None,
+                  failed: list | None = None) -> float:
     """First St at which the pair rebounds (NaN: never in ``st_range``); closed-form models through
     :func:`cradle.analysis.boundaries.two_body_critical_stokes`, EHD models by bisection of the
-    rebound flag with :func:`cradle.analysis.transitions.transitions` to ``cfg['rtol']``."""
+    rebound flag with :func:`cradle.analysis.transitions.transitions` to ``cfg['rtol']``.
+
+    A collision whose solver status is not ok counts as agglomerated in the search (its e_w is
+    no value); ``failed``, if given, gets the St of every such collision, so that the caller
+    flags the St_c it found."""
     if get_model(model).solver == "closed_form":
         return float(two_body_critical_stokes(case, model, P_GT_DEFAULT, st_range, 400, 1e-10))
-    run = _two_body_evaluator(case, model, alpha, cfg["law"], progress)
+    evaluate = _two_body_evaluator(case, model, alpha, cfg["law"], progress)
+
+    def run(st):
+        out = evaluate(st)
+        if failed is not None:
+            bad = np.asarray(out[2]) != 0
+            failed.extend(float(s) for s in np.atleast_1d(np.asarray(st, dtype=float))[bad])
+        return out
+
     first = int(run(st_range[0])[0][0])
     if first == 0:
         return float(st_range[0])
@@ -145,7 +140,7 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
     alphas = alpha_values(case.oil)
     out = {"case": case.name, "label": case.label, "viscosity_cP": case.viscosity_cP, "stokes": st.tolist(),
            "models": list(cfg["two_body_models"]), "e_w": {}, "status": {}, "st_c": {}, "alpha_per_Pa": alphas,
-           "ehd_pv_st_c_band": {}}
+           "ehd_pv_st_c_band": {}, "st_c_failed": {}, "ehd_pv_st_c_band_failed": {}}
     t0 = time.process_time()
     # curves and bisections of every model: how many speeds in all is known only at the end
     with Progress(f"two-body {case.name}: curves and St_c", None, "speeds") as progress:
@@ -154,12 +149,18 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
             _, e_w, status = _two_body_evaluator(case, model, alpha, cfg["law"], progress)(st)
             out["e_w"][model] = [float(x) for x in e_w]
             out["status"][model] = [int(x) for x in status]
-            out["st_c"][model] = two_body_st_c(case, model, cfg, alpha, progress=progress)
+            failed: list = []
+            out["st_c"][model] = two_body_st_c(case, model, cfg, alpha, progress=progress, failed=failed)
+            out["st_c_failed"][model] = len(failed)
         for point in ALPHA_POINTS:
             if point == "nominal":
-                out["ehd_pv_st_c_band"][point] = out["st_c"]["ehd-pv"]
+                out["ehd_pv_st_c_band"][point] = out["st_c"].get("ehd-pv", math.nan)
+                out["ehd_pv_st_c_band_failed"][point] = out["st_c_failed"].get("ehd-pv", 0)
             elif cfg["alpha_band"]:
-                out["ehd_pv_st_c_band"][point] = two_body_st_c(case, "ehd-pv", cfg, alphas[point], progress=progress)
+                failed = []
+                out["ehd_pv_st_c_band"][point] = two_body_st_c(case, "ehd-pv", cfg, alphas[point], progress=progress,
+                                                               failed=failed)
+                out["ehd_pv_st_c_band_failed"][point] = len(failed)
     out["cpu_s"] = time.process_time() - t0
     return out
 

@@ -77,6 +77,20 @@ def viscosity(law: ViscosityLaw, p_Pa, mu0_Pa_s: float):
     return roelands_viscosity(p_Pa, mu0_Pa_s, law.alpha_per_Pa)
 
 
+def log_viscosity_ratio(law: ViscosityLaw, p_Pa, mu0_Pa_s: float):
+    """ln(mu(p)/mu0), computed in log space: finite for every finite p, where mu itself
+    overflows once the rise passes ~709 e-folds. Barus: alpha p; Roelands (p >= 0):
+    (ln mu0 + 9.67)((1 + p/p_r)^Z - 1), with (1 + p/p_r)^Z - 1 = expm1(Z log1p(p/p_r))."""
+    p = np.asarray(p_Pa, float)
+    if law.law == "barus":
+        return law.alpha_per_Pa * p
+    if law.alpha_per_Pa == 0.0:
+        return np.zeros_like(p)
+    c = math.log(mu0_Pa_s) + ROELANDS_LN_MU_INF
+    z = roelands_index(mu0_Pa_s, law.alpha_per_Pa)
+    return c * np.expm1(z * np.log1p(p / ROELANDS_P_R_PA))
+
+
 def reduced_pressure(law: ViscosityLaw, p_Pa: float, mu0_Pa_s: float) -> float:
     """q(p) = int_0^p mu0/mu(s) ds [Pa]: closed form for Barus, adaptive quadrature for Roelands."""
     a = law.alpha_per_Pa

@@ -1,4 +1,5 @@
-"""The calibration study's Markdown summary: per case the p_gt interval, and one p_gt for all cases?"""
+"""The calibration study's Markdown summary: per case the p_gt interval, one p_gt for all cases?, and
+what the study shows and what it does not."""
 
 from __future__ import annotations
 
@@ -60,7 +61,8 @@ def calibration_markdown(ds: xr.Dataset) -> str:
         f"match in {format_pressure(lo_rep)}-{format_pressure(hi_rep)} Pa",
         f"St_c,1-2 / St_c,2-3 at p_gt = {format_pressure(p[0])} Pa", "in-range sequences over the box (points)",
     )
-    lines = ["# Calibration: what the experiments imply about p_gt and x_0,2-3", "", intro, "",
+    lines = ["# Calibration: where the model's sequence matches the experiments on the (p_gt, x_0,2-3) plane",
+             "", intro, "",
              markdown_table([_case_row(ds.sel(case=c)) for c in ds.case.values], header)]
     n = ds.case.size
     matching = ds.attrs["cases_with_a_match"].split()
@@ -77,10 +79,56 @@ def calibration_markdown(ds: xr.Dataset) -> str:
     if none:
         lines += ["", "Cases with no match anywhere on the plane: "
                   + ", ".join(_no_match_text(ds.sel(case=c)) for c in none) + "."]
+    lines += ["", "## What the study shows, and what it does not", "", scope_text(ds)]
     lines += ["", (f"Lanes at the collision cap: {int(ds.capped_lanes.sum())}. Largest St bracket left: "
                    f"{float(ds.max_bracket_width.max()):.2g} (rtol {ds.attrs['rtol']:g}). Compute time "
                    f"{ds.attrs['total_compute_time_s']:.1f} s.")]
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["calibration_markdown"]
+def common_rows_at_edge(ds: xr.Dataset) -> tuple[list[float], str]:
+    """The p_gt rows at which every case with a match has one (some x_0,2-3), and where they lie
+    on the plane: ``"lower edge"`` / ``"upper edge"`` when they include the first / last row
+    (the matching region may go on beyond the plane), ``"inside"``, or ``"none"``."""
+    any_x = ds["matches"].values.astype(bool).any(axis=1)  # case, p_gt
+    has = any_x.any(axis=1)
+    if not has.any():
+        return [], "none"
+    rows = any_x[has].all(axis=0)
+    p = ds["p_gt"].values
+    if not rows.any():
+        return [], "none"
+    where = "lower edge" if rows[0] else ("upper edge" if rows[-1] else "inside")
+    return [float(x) for x in p[rows]], where
+
+
+def scope_text(ds: xr.Dataset) -> str:
+    """What the calibration shows (where a match exists, where the common p_gt lies) and what it
+    does not (a measured p_gt), computed from the Dataset."""
+    n = ds.case.size
+    matching = ds.attrs["cases_with_a_match"].split()
+    rows, where = common_rows_at_edge(ds)
+    p = ds["p_gt"].values
+    text = (f"It shows where on the plane the series model's in-range sequence equals the observed one: in "
+            f"{len(matching)} of {n} cases a match exists somewhere")
+    if not matching:
+        return text + "; in none, so the experiments single out no p_gt for this model."
+    text += f" ({', '.join(matching)})"
+    if not rows:
+        text += ", but no p_gt row is common to them."
+    else:
+        text += (f"; the p_gt rows common to them ({ds.attrs['p_gt_common_to_matching_cases']} Pa) lie "
+                 + {"lower edge": f"at the plane's lower edge ({format_pressure(p[0])} Pa): the matching region may "
+                                  "continue below the smallest p_gt examined, so the data give no lower bound",
+                    "upper edge": f"at the plane's upper edge ({format_pressure(p[-1])} Pa): the matching region may "
+                                  "continue above the largest p_gt examined, so the data give no upper bound",
+                    "inside": "inside the plane"}[where] + ".")
+    text += (" It does not show which p_gt the experiments imply: a match is a sequence agreement over the "
+             "experimental St ranges, reached mainly by moving the model's St_c towards those ranges (the series "
+             "model over-predicts the observed St_c, as the paper states), so where the common rows sit at the "
+             "plane's edge the result restates that over-prediction rather than measuring p_gt; and cases "
+             "without a match are not reconciled by any p_gt on the plane.")
+    return text
+
+
+__all__ = ["calibration_markdown", "common_rows_at_edge", "scope_text"]

@@ -162,9 +162,11 @@ def claim_5(counts: Mapping[str, Mapping[str, Mapping[str, Mapping[str, int]]]])
     ``counts[case][pair]["separated"][criterion]``: of those, the lanes in which the pair
     went on to separate, i.e. the rebounds that decided the outcome.
 
-    The verdict is decided on the rebounds that decide an outcome: a rebound at x_r or x_b
-    that is followed by agglomeration changes no outcome. A case in which no pair separates
-    inside the experimental range has no deciding rebound and is undecided.
+    The verdict reads the paper literally ("for the parameter space examined here, x_gt is always
+    encountered before x_r or x_b"): a case holds where no in-range lane of either pair meets x_r
+    or x_b first. A lane without any rebound meets neither and does not count against it. Beside
+    it, as a secondary line, the narrower count on the rebounds that decide an outcome (the pair
+    then separates).
     """
     numbers, decided, ok, literal = [], 0, 0, 0
     for case, per_pair in counts.items():
@@ -175,21 +177,20 @@ def claim_5(counts: Mapping[str, Mapping[str, Mapping[str, Mapping[str, int]]]])
         if sep_total:
             decided += 1
             ok += sep_other == 0
-        numbers.append(f"{case}: " + "; ".join(
+        head = "x_gt first in every lane" if first_other == 0 else f"x_r or x_b first in {first_other} lanes"
+        numbers.append(f"{case}: {head}; " + "; ".join(
             f"pair {p[0]}-{p[1]}: first criterion " + (", ".join(f"{k} {v}" for k, v in per_pair[p]["first"].items() if v)
                                                        or "none")
             + "; deciding (pair separates) " + (", ".join(f"{k} {v}" for k, v in per_pair[p]["separated"].items() if v)
                                                 or "none")
-            for p in per_pair) + ("" if sep_total else " (no pair separates in range: undecided)"))
-    verdict = _count_verdict(ok, decided) if decided else PREMISE_ABSENT
+            for p in per_pair))
     return Claim(5, "x_gt is reached before x_r and x_b throughout the experimental parameter space",
-                 verdict, numbers, "results/table2.nc (first_criterion_12/_23, outcome)",
-                 f"Decided on the rebounds that decide an outcome (the pair then separates): x_gt decides every "
-                 f"such rebound in {ok} of the {decided} cases that have one inside the experimental range; "
-                 f"{len(counts) - decided} cases have none (every pair agglomerates there), so they cannot decide "
-                 f"the claim. Read literally (the first criterion met, whatever follows), x_gt comes first in every "
-                 f"lane in {literal} of {len(counts)} cases: a rebound at x_r or x_b that ends in agglomeration "
-                 "changes no outcome.")
+                 _count_verdict(literal, len(counts)), numbers, "results/table2.nc (first_criterion_12/_23, outcome)",
+                 f"Read as the paper states it (the first criterion met in every lane inside the experimental "
+                 f"ranges): x_gt comes first in every lane in {literal} of {len(counts)} cases. Secondary, on the "
+                 f"narrower premise of the rebounds that decide an outcome (the pair then separates): x_gt decides "
+                 f"every such rebound in {ok} of the {decided} cases that have one; {len(counts) - decided} cases "
+                 "have none (every pair agglomerates in range).")
 
 
 def claim_6(comparisons: Sequence[tuple[str, str, str, float, float, float, float]]) -> Claim:
@@ -248,28 +249,52 @@ def claim_8(ratios: Mapping[str, float]) -> Claim:
                  f"between 10 and 100 in {strict} of {len(ratios)} (the others lie just above 100).")
 
 
+#: Reading of claim 9 with the paper's own definitions (section 3.1): x = x_0,1-2, the particle
+#: radius, the striker's initial speed (the initial relative speed of pair 1-2).
+PAPER_READING = "paper"
+
+
+def _quoted_interval(value: float) -> tuple[float, float]:
+    """The interval a number quoted to its significant digits stands for: 0.06 -> [0.055, 0.065),
+    3400 -> [3350, 3450) (half a unit of the last quoted digit either side)."""
+    digits = f"{value:g}".lstrip("0.").rstrip("0") or "0"
+    exponent = math.floor(math.log10(abs(value))) - (len(digits.replace(".", "")) - 1)
+    half = 0.5 * 10.0**exponent
+    return value - half, value + half
+
+
 def claim_9(groups: Mapping[str, Mapping[str, float]], re_limit: float = 0.06, ca_limit: float = 3400.0,
-            primary: str = "x_min") -> Claim:
+            primary: str = PAPER_READING) -> Claim:
     """Re < 0.06 and Ca > 3400 over the experimental parameters (section 3.1).
 
-    ``groups[reading] = {'re_max': .., 'ca_min': .., 're_case': .., 'ca_case': ..}``;
-    the verdict uses ``primary`` (x = the minimum separation, as section 3.1 defines it).
+    ``groups[reading] = {'re_max': .., 'ca_min': .., 're_case': .., 'ca_case': ..}``. The verdict
+    uses ``primary``: by default the paper's own definitions (:data:`PAPER_READING`), under which
+    the paper's two numbers are its extremes over the experimental parameters, quoted to their
+    digits: the claim holds for Re where max Re lies below the upper end of what 0.06 stands for
+    (< 0.065), for Ca where min Ca reaches the lower end of what 3400 stands for (>= 3350). The
+    other readings are shown beside it.
     """
+    re_hi = _quoted_interval(re_limit)[1]
+    ca_lo = _quoted_interval(ca_limit)[0]
     g = groups[primary]
-    a = g["re_max"] < re_limit
-    b = g["ca_min"] > ca_limit
+    a = g["re_max"] < re_hi
+    b = g["ca_min"] >= ca_lo
     numbers = []
     for reading, v in groups.items():
-        numbers.append(f"x = {reading}: max Re = {v['re_max']:.3g} ({v['re_case']}; "
-                       f"{'<' if v['re_max'] < re_limit else '>='} {re_limit}), "
-                       f"min Ca = {v['ca_min']:.4g} ({v['ca_case']}; {'>' if v['ca_min'] > ca_limit else '<='} {ca_limit:g})")
+        tag = "the paper's definitions: " if reading == PAPER_READING else "variant: "
+        numbers.append(f"{tag}x = {reading}: max Re = {v['re_max']:.3g} ({v['re_case']}; paper {re_limit:g}), "
+                       f"min Ca = {v['ca_min']:.4g} ({v['ca_case']}; paper {ca_limit:g})")
     return Claim(9, "Re < 0.06 and Ca > 3400 over the experimental parameters (section 3.1)",
                  _count_verdict(a + b, 2), numbers, "computed from config data and the closed form",
-                 "Re = rho |v| x / mu and Ca = 3 mu a~ v / (sigma x) with v the pair's initial relative speed "
-                 "(the paper bases Ca on it; it bounds Re from above) over the experimental velocity range of every "
-                 "case and both pairs; sigma = 0.0215 N/m from config/oils.yaml (the paper's '2.4 N/m^2' is "
-                 "erratum 3). Verdict on x = x_min, the minimum separation (the rebound or agglomeration gap of the "
-                 "pair's first collision), as section 3.1 defines x; x = x_0 is the conservative alternative.")
+                 "Decided with the paper's own definitions (section 3.1): Re = rho v x / mu and Ca = 3 mu a v / "
+                 "(sigma x) with x = x_0,1-2, a the particle radius and v the striker's initial speed (the initial "
+                 "relative speed of pair 1-2, on which the paper bases Ca), over every case's experimental speed "
+                 "range; sigma = 0.0215 N/m from config/oils.yaml (the paper's '2.4 N/m^2' is erratum 3). The "
+                 "paper's 0.06 and 3400 are its extremes quoted to one and two digits, so the claim holds where "
+                 f"max Re < {re_hi:g} and min Ca >= {ca_lo:g}. Variants beside it: x = x_min (the gap at which "
+                 "the pair's first approach ended) and x = x_0 of each pair, both with the reduced radius and both "
+                 "pairs (the 2-3 pair at its speed after the 1-2 collision); with the reduced radius Ca is half "
+                 "the paper's, which is a change of convention, not a failure of the regime (Re << 1, Ca >> 1).")
 
 
 def claim_10(rnc_ew12: Mapping[str, Sequence[float]], threshold: float = 0.1,
@@ -407,18 +432,25 @@ def x0_23_bound_sequences(
 
 
 def dimensionless_groups(cases: Sequence[ThreeBodyCase], n_speeds: int = 40, p_gt: float = P_GT_DEFAULT) -> dict:
-    """Max Re and min Ca over the experimental parameters, for x = x_min and x = x_0 (section 3.1).
+    """Max Re and min Ca over the experimental parameters (section 3.1), in three readings: the
+    paper's (:data:`PAPER_READING`: pair 1-2, x = x_0,1-2, the particle radius, the striker's speed),
+    and x = x_min and x = x_0 of both pairs with the reduced radius.
 
-    For each case, over ``n_speeds`` striker speeds in its experimental range, the
+    For the last two, for each case, over ``n_speeds`` striker speeds in its experimental range, the
     first 1-2 collision (relative speed v0) and the first 2-3 collision (relative
     speed v2 after the 1-2 collision) under the current model; x_min is the gap
     at which that collision's approach ended (rebound or agglomeration gap).
     """
     model = get_model("current")
-    best = {r: {"re_max": -math.inf, "ca_min": math.inf, "re_case": "", "ca_case": ""} for r in ("x_min", "x_0")}
+    readings = (PAPER_READING, "x_min", "x_0")
+    best = {r: {"re_max": -math.inf, "ca_min": math.inf, "re_case": "", "ca_case": ""} for r in readings}
     for case in cases:
         lo, hi = case.velocity_range
         v0 = np.linspace(lo, hi, n_speeds)
+        # the paper's definitions: x = x_0,1-2, the particle radius, the initial relative speed v0
+        mu, sigma = case.oil.viscosity, case.oil.surface_tension
+        _extremes(best[PAPER_READING], case.name, case.oil.density * v0 * case.x0_12 / mu,
+                  3 * mu * case.material.radius * v0 / (sigma * case.x0_12))
         p12, p23 = build_pairs(case, model)
         m1, m2, _ = case.particle_masses
         r12 = solve_pair(p12, criteria_for(p12, model, p_gt), v0, final_gap=True)
@@ -428,14 +460,15 @@ def dimensionless_groups(cases: Sequence[ThreeBodyCase], n_speeds: int = 40, p_g
             x_min = np.where(np.isfinite(res.rebound_gap), res.rebound_gap, res.final_gap)
             rho, mu, sigma, a = case.oil.density, case.oil.viscosity, case.oil.surface_tension, pair.reduced_radius
             for reading, x in (("x_min", x_min), ("x_0", np.full_like(v, pair.film.x0))):
-                re = rho * np.abs(v) * x / mu
-                ca = 3 * mu * a * v / (sigma * x)
-                b = best[reading]
-                if np.nanmax(re) > b["re_max"]:
-                    b["re_max"], b["re_case"] = float(np.nanmax(re)), case.name
-                if np.nanmin(ca) < b["ca_min"]:
-                    b["ca_min"], b["ca_case"] = float(np.nanmin(ca)), case.name
+                _extremes(best[reading], case.name, rho * np.abs(v) * x / mu, 3 * mu * a * v / (sigma * x))
     return best
+
+
+def _extremes(b: dict, case: str, re, ca) -> None:
+    if np.nanmax(re) > b["re_max"]:
+        b["re_max"], b["re_case"] = float(np.nanmax(re)), case
+    if np.nanmin(ca) < b["ca_min"]:
+        b["ca_min"], b["ca_case"] = float(np.nanmin(ca)), case
 
 
 # --------------------------------------------------------------------------- report

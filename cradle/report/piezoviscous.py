@@ -205,6 +205,11 @@ def to_dataset(rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body:
         data["two_body_st_c"] = (("two_body_case", "two_body_model"),
                                  np.array([[t["st_c"][m] for m in models] for t in two_body]),
                                  {"units": "1", "long_name": "two-body critical Stokes number (first rebound)"})
+        data["two_body_st_c_failed"] = (("two_body_case", "two_body_model"),
+                                        np.array([[t.get("st_c_failed", {}).get(m, 0) for m in models]
+                                                  for t in two_body], np.int32),
+                                        {"units": "1", "long_name": "collisions of the two-body St_c search whose "
+                                         "solver failed (counted agglomerated): the St_c is flagged where > 0"})
         data["two_body_ehd_pv_st_c"] = (("two_body_case", "alpha_point"),
                                         np.array([[t["ehd_pv_st_c_band"].get(p, math.nan) for p in pts]
                                                   for t in two_body]),

@@ -161,7 +161,10 @@ class EHDResult:
     e_w: float  #: separating relative speed / v0 (0 when agglomerated or not converged)
     agglomerated: bool
     min_gap_m: float  #: smallest film thickness anywhere, over the accepted steps
-    peak_pressure_Pa: float  #: largest gauge pressure, over the accepted steps
+    #: largest gauge pressure at any node over the accepted steps: a grid diagnostic, not a
+    #: physical result, where the film freezes (a one-cell spike on the axis that grows with the
+    #: grid); use mean_contact_pressure_Pa
+    peak_pressure_Pa: float
     max_deformation_m: float  #: largest sum of the two surface deflections
     status: str  #: ok | time_limit | nfev_limit | solver_failed | film_collapse | lcp_failed
     message: str
@@ -175,6 +178,13 @@ class EHDResult:
     n_radial: int = 0
     method: str = ""
     history: dict | None = field(default=None, repr=False, compare=False)
+    #: quantities that converge under grid refinement (NaN when the film carried no force):
+    peak_force_N: float = float("nan")  #: largest film force 2 pi int p r dr over the accepted steps
+    #: the force at its peak over the contact area pi a_c^2, a_c^2 = (5/2) int p r^3 dr / int p r dr
+    mean_contact_pressure_Pa: float = float("nan")
+    central_gap_m: float = float("nan")  #: film thickness on the axis at the peak force
+    #: largest radius out to which the viscosity exceeds 1000 mu0 (0: never; kd2006: always 0)
+    frozen_radius_m: float = float("nan")
 
     @property
     def ok(self) -> bool:
@@ -505,11 +515,14 @@ _BDF_STATUS = {-1: ("solver_failed", "step size fell below the floating-point re
                -4: ("solver_failed", "non-finite state")}
 
 
+_NO_HISTORY = np.zeros((0, 3 + kf.N_FILM_MEASURES))
+
+
 def _integrate(sysm: _System, y0: np.ndarray, T_end: float, s: EHDSettings, ev):
     """Run the chosen integrator to the first terminal event.
 
-    Returns (status, message, T, y, event index or -1, history rows (T, X, V, force, max P,
-    min H, max deflection, int P W R dR / eps), njev, n_steps).
+    Returns (status, message, T, y, event index or -1, history rows (T, X, V and the film's
+    measures of ``ehd_films.film_measures``), njev, n_steps).
     """
     kinds, films, levels, dirs, aux = ev
     if s.method == COMPILED_METHOD:
@@ -539,20 +552,17 @@ def _integrate(sysm: _System, y0: np.ndarray, T_end: float, s: EHDSettings, ev):
         sol = solve_ivp(sysm.rhs, (0.0, T_end), y0, method=method, rtol=s.rtol, atol=s.atol,
                         events=[make(k) for k in range(len(kinds))], **kw)
     except _NfevLimit as exc:
-        return "nfev_limit", f"{s.method}: {exc}", math.nan, y0, -1, np.zeros((0, 8)), 0, 0
+        return "nfev_limit", f"{s.method}: {exc}", math.nan, y0, -1, _NO_HISTORY, 0, 0
     except _LCPFailure as exc:
-        return "lcp_failed", str(exc), math.nan, y0, -1, np.zeros((0, 8)), 0, 0
+        return "lcp_failed", str(exc), math.nan, y0, -1, _NO_HISTORY, 0, 0
     except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
-        return "solver_failed", f"{type(exc).__name__}: {exc}", math.nan, y0, -1, np.zeros((0, 8)), 0, 0
+        return "solver_failed", f"{type(exc).__name__}: {exc}", math.nan, y0, -1, _NO_HISTORY, 0, 0
     n = sysm.n
     rows = []
-    for k in range(sol.t.size):
-        try:
-            Rw, P, Wd, H = sysm._parts(sol.y[:, k])
-            rows.append((sol.t[k], sol.y[n, k], sol.y[n + 1, k], Rw**2 * (sysm.qw @ P), P.max(), H.min(),
-                         sysm.eps * Wd.max(), Rw**2 * (sysm.qw @ (P * Wd[:n]))))
-        except _LCPFailure:
-            rows.append((sol.t[k], sol.y[n, k], sol.y[n + 1, k]) + (math.nan,) * 5)
+    m = np.empty(kf.N_FILM_MEASURES)
+    for k in range(sol.t.size):  # the compiled integrator's measures, one implementation
+        kf.film_measures(sysm.sys, 0, np.ascontiguousarray(sol.y[:, k], float), m)
+        rows.append((sol.t[k], sol.y[n, k], sol.y[n + 1, k], *m))
     hist = np.array(rows)
     if sol.status == -1:
         return "solver_failed", f"{s.method}: {sol.message}", sol.t[-1], sol.y[:, -1], -1, hist, sol.njev, sol.t.size - 1
@@ -622,11 +632,13 @@ def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa
     Tk, Xk, Vk = hist[:, 0], hist[:, 1], hist[:, 2]
     with np.errstate(invalid="ignore"):
         hmin, pmax, wmax = np.nanmin(hist[:, 5]), np.nanmax(hist[:, 4]), np.nanmax(hist[:, 6])
+    conv = _converged_measures(hist, pscale, reduced_radius_m, x0_m)
     history = None
     if s.keep_history:
         history = dict(T=Tk + T_s, X=Xk.copy(), V=Vk.copy(), force=hist[:, 3].copy(), p_max=hist[:, 4].copy(),
                        h_min=hist[:, 5].copy(), w_max=hist[:, 6].copy(),
-                       energy_bound=Vk**2 + eps / (3.0 * St) * hist[:, 7])
+                       energy_bound=Vk**2 + eps / (3.0 * St) * hist[:, 7], h_axis=hist[:, 8].copy(),
+                       frozen_radius=hist[:, 9].copy(), pressure_moment3=hist[:, 10].copy())
     turn = np.nonzero(Vk <= 0)[0]
     if turn.size:
         t_contact = float(T_s + Tk[turn[0]])
@@ -666,7 +678,35 @@ def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa
         max_deformation_m=float(wmax * x0_m), status=status, message=message,
         nfev=int(sysm.nfev), njev=int(njev), n_steps=int(nsteps),
         wall_time_s=time.perf_counter() - t0, e_w_raw=e_raw, t_contact=t_contact, x_turn_m=x_turn,
-        n_radial=n, method=s.method, history=history)
+        n_radial=n, method=s.method, history=history, **conv)
+
+
+def _converged_measures(hist: np.ndarray, pscale: float, reduced_radius_m: float, x0_m: float) -> dict:
+    """The film quantities that converge under grid refinement (integrals and level crossings of
+    the pressure field, unlike its axis-cell peak), over the accepted steps: the peak film force,
+    at the step of that peak the mean pressure over the contact and the film thickness on the
+    axis, and the largest frozen-film radius. Radii scale with sqrt(a x0), the force with
+    2 pi p_scale a x0 (F = 2 pi int p r dr)."""
+    force = hist[:, 3]
+    if not np.any(np.isfinite(force)) or not np.nanmax(force) > 0:
+        return {}
+    k = int(np.nanargmax(force))
+    rscale = math.sqrt(reduced_radius_m * x0_m)
+    area = math.pi * contact_radius_squared(force[k], hist[k, 10]) * rscale**2
+    peak = 2.0 * math.pi * pscale * rscale**2 * float(force[k])
+    frozen = hist[:, 9]
+    return dict(peak_force_N=peak, mean_contact_pressure_Pa=peak / area if area > 0 else math.nan,
+                central_gap_m=float(hist[k, 8]) * x0_m,
+                frozen_radius_m=float(np.nanmax(frozen)) * rscale if np.any(np.isfinite(frozen)) else math.nan)
+
+
+def contact_radius_squared(first_moment: float, third_moment: float) -> float:
+    """a_c^2 = (5/2) int p r^3 dr / int p r dr: the radius of the pressurised contact from two
+    moments of the pressure, exact (a_c = a) for Hertz's p = p0 sqrt(1 - r^2/a^2) and defined
+    for any profile, so it converges where the profile does (a one-cell spike barely moves it)."""
+    if not first_moment > 0:
+        return math.nan
+    return 2.5 * third_moment / first_moment
 
 
 def _pressure_of_reduced(Q: np.ndarray, visc) -> np.ndarray:

@@ -53,7 +53,12 @@ def solve_ehd_pair(pair: Pair, criteria, velocities, settings: EHDSettings | Non
         diagnostics={
             "epsilon": np.array([r.epsilon for r in rows]),
             "min_gap_m": np.array([r.min_gap_m for r in rows]),
-            "peak_pressure_Pa": np.array([r.peak_pressure_Pa for r in rows]),
+            # the largest nodal pressure: a grid diagnostic (see EHDResult.peak_pressure_Pa)
+            "grid_peak_pressure_Pa": np.array([r.peak_pressure_Pa for r in rows]),
+            "peak_force_N": np.array([r.peak_force_N for r in rows]),
+            "mean_contact_pressure_Pa": np.array([r.mean_contact_pressure_Pa for r in rows]),
+            "central_gap_m": np.array([r.central_gap_m for r in rows]),
+            "frozen_radius_m": np.array([r.frozen_radius_m for r in rows]),
             "max_deformation_m": np.array([r.max_deformation_m for r in rows]),
             "n_steps": np.array([r.n_steps for r in rows]),
             "wall_time_s": np.array([r.wall_time_s for r in rows]),

@@ -16,6 +16,7 @@ and :func:`solve_ehd_pv_pair` (a :class:`cradle.params.Pair`, the common two-bod
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,8 @@ from cradle.solvers.ehd import EHDResult, EHDSettings, _collide
 from cradle.solvers.ehd_adapter import solve_ehd_pair
 from cradle.errors import CradleInputError
 from cradle.physics.models import build_pairs, get_model
-from cradle.physics.piezoviscosity import LAWS, ViscosityLaw, dimensionless_law, viscosity
+from cradle.physics.piezoviscosity import LAWS, ViscosityLaw, dimensionless_law, log_viscosity_ratio
+from cradle.solvers.base import STATUS_NAMES
 from cradle.solvers.ehd_three_body import ThreeBodyEHDSettings, collide_three_body
 
 DEFAULT_LAW = "barus"
@@ -56,7 +58,8 @@ def ehd_pv_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float,
     """Two-body piezoviscous EHD collision; ``viscosity_Pa_s`` is mu0 (atmospheric pressure).
 
     Returns the :class:`cradle.ehd.EHDResult` of the collision; numerical trouble is reported in
-    its status (e_w = 0 then). The largest viscosity reached is mu(peak_pressure_Pa).
+    its status (e_w = 0 then). The converged film measures (peak force, mean contact pressure,
+    central gap, frozen radius) are fields of the result; ``peak_pressure_Pa`` is a grid diagnostic.
     """
     if not isinstance(law, ViscosityLaw):
         raise CradleInputError("law", f"must be a cradle.physics.piezoviscosity.ViscosityLaw, got {law!r}")
@@ -78,20 +81,21 @@ def law_for(source, settings: PiezoviscousSettings) -> ViscosityLaw:
 
 
 def log10_viscosity_rise(law: ViscosityLaw, mu0_Pa_s: float, p_Pa: float) -> float:
-    """log10(mu(p)/mu0): how many orders of magnitude the viscosity rose at gauge pressure p."""
+    """log10(mu(p)/mu0): how many orders of magnitude the viscosity rose at gauge pressure p,
+    computed in log space (Barus: alpha p / ln 10; Roelands: (ln mu0 + 9.67)((1 + p/p_r)^Z - 1)
+    / ln 10), finite for every finite p (mu itself would overflow beyond ~700 e-folds)."""
     if not math.isfinite(p_Pa):
         return math.nan
-    if law.law == "barus":
-        return law.alpha_per_Pa * p_Pa / math.log(10.0)
-    return math.log10(float(viscosity(law, p_Pa, mu0_Pa_s)) / mu0_Pa_s)
+    return float(log_viscosity_ratio(law, p_Pa, mu0_Pa_s)) / math.log(10.0)
 
 
 def solve_ehd_pv_pair(pair, criteria, velocities, options: PiezoviscousSettings | None = None,
                       final_gap: bool = True):
     """Registry entry ``ehd-pv`` (two bodies; no rebound criteria, ``criteria`` unused): model
     ehd-pv on one pair (alpha from the pair's oil unless the options give it) at each speed: the common two-body result
-    (:class:`cradle.twobody.TwoBodyResult`), with ``log10_viscosity_rise`` (at the peak
-    pressure) and the law's alpha in ``diagnostics``."""
+    (:class:`cradle.twobody.TwoBodyResult`), with ``log10_viscosity_rise`` (at the mean contact
+    pressure), ``grid_peak_log10_viscosity_rise`` (at the largest nodal pressure: a grid
+    diagnostic) and the law's alpha in ``diagnostics``."""
     opts = options or PiezoviscousSettings()
     if not isinstance(opts, PiezoviscousSettings):
         raise CradleInputError("options", f"model ehd-pv takes PiezoviscousSettings, not {type(opts).__name__}")
@@ -101,8 +105,11 @@ def solve_ehd_pv_pair(pair, criteria, velocities, options: PiezoviscousSettings 
         return ehd_pv_collision(v, p.reduced_mass, p.reduced_radius, p.viscosity, p.theta, p.film.x0, law, s)
 
     res = solve_ehd_pair(pair, None, velocities, opts.ehd, collision=collision)
+    # the rise at the mean contact pressure converges; at the axis cell's peak it is a grid diagnostic
     res.diagnostics["log10_viscosity_rise"] = np.array(
-        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["peak_pressure_Pa"]])
+        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["mean_contact_pressure_Pa"]])
+    res.diagnostics["grid_peak_log10_viscosity_rise"] = np.array(
+        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["grid_peak_pressure_Pa"]])
     res.diagnostics["alpha_per_Pa"] = np.full(res.v0.size, law.alpha_per_Pa)
     res.solver = "ehd-pv"
     return res
@@ -121,15 +128,29 @@ def three_body(case, model, velocities, p_gt=None, solver=None, options: Piezovi
                               model_name=getattr(model, "name", "ehd-pv"))
 
 
-def three_body_evaluator(case, x_f23: float | None = None, options: PiezoviscousSettings | None = None):
+def three_body_evaluator(case, x_f23: float | None = None, options: PiezoviscousSettings | None = None,
+                         flagged: list | None = None, timing: list | None = None):
     """St (of the 1-2 pair) -> outcome codes of model ehd-pv on a three-body case (one collision per
-    value: about 0.2-0.5 s of CPU each, so keep the St grids of critical-St searches coarse)."""
+    value: about 0.2-0.5 s of CPU each, so keep the St grids of critical-St searches coarse).
+
+    Lanes that end flagged (solver status not ok: failure, time limit, evaluation cap; counted as
+    FA) are appended to ``flagged`` as (St, status name, message), as the simultaneous model's
+    evaluator does, so that a caller reports them; ``timing`` gets each collision's CPU seconds.
+    """
     opts = options or PiezoviscousSettings()
     K = build_pairs(case, get_model("ehd-pv"), x_f23=x_f23)[0].stokes_velocity
     law = law_for(case.oil, opts)
 
     def evaluate(st):
         st = np.atleast_1d(np.asarray(st, dtype=float))
-        return collide_three_body(case, st * K, law, opts.three_body, x_f23=x_f23).outcome
+        t = time.process_time()
+        r = collide_three_body(case, st * K, law, opts.three_body, x_f23=x_f23)
+        if timing is not None:
+            timing.extend([(time.process_time() - t) / st.size] * st.size)
+        if flagged is not None:
+            for s, status, capped, msg in zip(st, r.solver_status, r.capped, r.messages):
+                if status != 0 or capped:
+                    flagged.append((float(s), STATUS_NAMES[int(status)] + (", capped" if capped else ""), msg))
+        return r.outcome
 
     return evaluate

@@ -299,17 +299,17 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
         message = message or f"{outcome} at T = {T:.4g} L12/v0"
     else:
         outcome, e12, e23 = "FA", 0.0, 0.0
-    H = np.concatenate(hist_parts) if hist_parts else np.zeros((0, 16))
+    H = np.concatenate(hist_parts) if hist_parts else np.zeros((0, 6 + 2 * kf.N_FILM_MEASURES))
     cols = 1 + 2 + 3
     with np.errstate(invalid="ignore"):
-        hmin = tuple(float(np.nanmin(H[:, cols + 5 * f + 2]) * L[f]) if np.any(np.isfinite(H[:, cols + 5 * f + 2]))
+        hmin = tuple(float(np.nanmin(H[:, cols + kf.N_FILM_MEASURES * f + 2]) * L[f]) if np.any(np.isfinite(H[:, cols + kf.N_FILM_MEASURES * f + 2]))
                      else math.nan for f in range(2))
-        pk = tuple(float(np.nanmax(H[:, cols + 5 * f + 1]) * pscale[f]) if np.any(np.isfinite(H[:, cols + 5 * f + 1]))
+        pk = tuple(float(np.nanmax(H[:, cols + kf.N_FILM_MEASURES * f + 1]) * pscale[f]) if np.any(np.isfinite(H[:, cols + kf.N_FILM_MEASURES * f + 1]))
                    else math.nan for f in range(2))
     history = None
     if keep_history:
         history = dict(T=H[:, 0], X12=H[:, 1], X23=H[:, 2], V1=H[:, 3], V2=H[:, 4], V3=H[:, 5],
-                       force12=H[:, cols], force23=H[:, cols + 5])
+                       force12=H[:, cols], force23=H[:, cols + kf.N_FILM_MEASURES])
     ok = status == "ok"
     return ThreeBodyEHDResult(
         v0=float(v0), outcome=outcome if ok else "FA", e_w12=float(e12) if ok else 0.0,

@@ -63,6 +63,8 @@ from cradle.solvers.ehd_films.film import (
     rigid_force,
 )
 from cradle.solvers.ehd_films.layout import (
+    LN_FROZEN_VISCOSITY_RATIO,
+    N_FILM_MEASURES,
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
@@ -132,6 +134,7 @@ from cradle.solvers.ehd_films.linalg import (
     vecmat,
 )
 from cradle.solvers.ehd_films.viscosity import (
+    log_viscosity_ratio,
     reduced_pressure,
 )
 
@@ -208,6 +211,9 @@ __all__ = [
     "dot",
     "event_value",
     "film_measures",
+    "LN_FROZEN_VISCOSITY_RATIO",
+    "N_FILM_MEASURES",
+    "log_viscosity_ratio",
     "film_rw",
     "film_speed",
     "film_state",

@@ -30,6 +30,7 @@ from cradle.solvers.ehd_films.events import (
     film_measures,
 )
 from cradle.solvers.ehd_films.layout import (
+    N_FILM_MEASURES,
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
@@ -180,8 +181,8 @@ def _fail_status(S):
 
 @njit(cache=True)
 def _record(S, hist, nh, t, y):
-    """Append one point: t, every X_f, every V_b, then per film int P R dR, max P, min H, max deflection,
-    int P W R dR / eps (see ehd_films.film_measures)."""
+    """Append one point: t, every X_f, every V_b, then per film its N_FILM_MEASURES measures
+    (int P R dR, max P, min H, max deflection, int P W R dR / eps, ...; see ehd_films.film_measures)."""
     ipar_ = _ipar(S)
     mode_ = _mode(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
@@ -195,14 +196,14 @@ def _record(S, hist, nh, t, y):
     for b in range(nb):
         hist[nh, 1 + nf + b] = y[nf * n + nf + b]
     c = 1 + nf + nb
-    m = np.empty(5)
+    m = np.empty(N_FILM_MEASURES)
     for f in range(nf):
         if mode_[f] == 1:
             film_measures(S, f, y, m)
         else:
             m[:] = np.nan
-        for q in range(5):
-            hist[nh, c + 5 * f + q] = m[q]
+        for q in range(N_FILM_MEASURES):
+            hist[nh, c + N_FILM_MEASURES * f + q] = m[q]
     return hist, nh + 1
 
 
@@ -276,7 +277,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     njev = 0
     nlu = 0
     n_steps = 0
-    hist = np.empty((256, 1 + ipar_[1] + ipar_[2] + 5 * ipar_[1]))
+    hist = np.empty((256, 1 + ipar_[1] + ipar_[2] + N_FILM_MEASURES * ipar_[1]))
     hist, nh = _record(S, hist, 0, t, y)
     f0 = np.empty(N)
     fbuf = np.empty(N)

@@ -20,40 +20,68 @@ from cradle.solvers.ehd_films.layout import (
     EV_SPEED_UP,
     EV_SPENT2,
     F_EPS,
+    F_VA,
+    F_VB,
+    F_VC,
+    F_VISC,
+    LN_FROZEN_VISCOSITY_RATIO,
+    N_FILM_MEASURES,
     _cav,
     _fpar,
     _ipar,
     _mass,
     _mode,
     _qw,
+    _xi,
 )
 from cradle.solvers.ehd_films.linalg import (
     dot,
 )
+from cradle.solvers.ehd_films.viscosity import log_viscosity_ratio
 
 
 @njit(cache=True)
 def film_measures(S, f, y, out):
-    """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps) of film f in resolved
-    mode (the last is twice the stored elastic energy / eps, >= 0 for P >= 0); False if the
-    pressure solve failed (out is then NaN)."""
+    """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps, H on the axis, frozen
+    radius, int P R^3 dR) of film f in resolved mode (N_FILM_MEASURES values; the fifth is twice
+    the stored elastic energy / eps, >= 0 for P >= 0; the frozen radius is the outermost R at which
+    ln(mu/mu0) falls through LN_FROZEN_VISCOSITY_RATIO, linear between nodes, 0 where the film
+    is nowhere frozen). False if the pressure solve failed (out is then NaN)."""
     ipar_ = _ipar(S)
     cav_ = _cav(S)
     fpar_ = _fpar(S)
     qw_ = _qw(S)
+    xi_ = _xi(S)
     n = ipar_[0]
     ok, X, Rw, P, Wd, H = film_state(S, f, y, False, cav_[f])
     if not ok:
-        out[:] = np.nan
+        for q in range(N_FILM_MEASURES):
+            out[q] = np.nan
         return False
     out[0] = Rw * Rw * dot(qw_, P)
     out[1] = np.max(P)
     out[2] = np.min(H)
     out[3] = fpar_[f, F_EPS] * np.max(Wd)
     acc = 0.0
+    acc3 = 0.0
     for i in range(n):
         acc += qw_[i] * P[i] * Wd[i]
+        acc3 += qw_[i] * xi_[i] * xi_[i] * P[i]
     out[4] = Rw * Rw * acc
+    out[5] = H[0]
+    code = int(fpar_[f, F_VISC])
+    va, vb, vc = fpar_[f, F_VA], fpar_[f, F_VB], fpar_[f, F_VC]
+    rf = 0.0
+    lr_out = 0.0  # the meniscus node: no gauge pressure
+    for i in range(n - 1, -1, -1):
+        lr = log_viscosity_ratio(P[i], code, va, vb, vc)
+        if lr >= LN_FROZEN_VISCOSITY_RATIO:
+            w = (lr - LN_FROZEN_VISCOSITY_RATIO) / (lr - lr_out)
+            rf = xi_[i] + w * (xi_[i + 1] - xi_[i])
+            break
+        lr_out = lr
+    out[6] = Rw * rf
+    out[7] = Rw * Rw * Rw * Rw * acc3
     return True
 
 
@@ -79,7 +107,7 @@ def event_value(S, y, kind, f, level, aux):
     if kind == EV_FREE and film_speed(S, f, y) >= 0.0:
         return 1.0
     # kinds that need the film state: one pass over the films concerned
-    m = np.empty(5)
+    m = np.empty(N_FILM_MEASURES)
     f_lo, f_hi = (0, nf) if kind == EV_ENERGY else (f, f + 1)
     E = 0.0
     for g in range(f_lo, f_hi):

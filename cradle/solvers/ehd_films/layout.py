@@ -12,6 +12,14 @@ F_EPS, F_LAM, F_PC, F_RDOM, F_VISC, F_VA, F_VB, F_VC, F_FLOOR = range(9)
 N_FPAR = 9
 VISC_ISO, VISC_BARUS, VISC_ROELANDS = 0, 1, 2
 
+# ---- per-film measures (film_measures, one history column each) -----------------------------
+#: int P R dR, max P, min H, max eps*Wd, int P W R dR / eps, H on the axis, frozen radius
+#: (R where ln(mu/mu0) falls through LN_FROZEN_VISCOSITY_RATIO, 0 if nowhere), int P R^3 dR
+N_FILM_MEASURES = 8
+#: a film is "frozen" where its viscosity exceeds 1000 mu0: it drains 1000 times slower than the
+#: isoviscous film, on the collision's time scale not at all
+LN_FROZEN_VISCOSITY_RATIO = 6.907755278982137  # ln 1000
+
 # ---- counters (cnt[k]) ---------------------------------------------------------------------
 C_NFEV, C_LCP_FAIL, C_NONFINITE = range(3)
 

@@ -97,3 +97,16 @@ def reduced_pressure(P, code, va, vb, vc):
             acc += _GL8_W[q] * math.exp(-Cr * u + e1 * math.log1p(u))
         return pr / Zr * L * acc, fl
     return pr / Zr * (_roelands_tail(Cr, Zr, 1.0) - _roelands_tail(Cr, Zr, Y)), fl
+
+
+@njit(cache=True)
+def log_viscosity_ratio(P, code, va, vb, vc):
+    """ln(mu/mu0) at the dimensionless gauge pressure P, computed in log space (finite for every
+    finite P: no exp of the rise is taken). Same laws and continuations as ``reduced_pressure``."""
+    if code == 0:
+        return 0.0
+    if code == 1:
+        return va * P
+    if P <= 0.0:
+        return 0.0
+    return va * math.expm1(vb * math.log1p(P / vc))
