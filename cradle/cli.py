@@ -145,11 +145,12 @@ def _collide(lib, args) -> int:
     for r in rows:
         if case.kind == "three_body":
             print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w12={r['e_w12']:<9.5f} e_w23={r['e_w23']:<9.5f} "
-                  f"{r['outcome']:<4} collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
+                  f"{r['outcome']:<4}{' collisions=' + str(r['n_collisions']) if 'n_collisions' in r else ''}"
+                  f"{' CAPPED' if r['capped'] else ''}"
                   f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
         else:
             print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w={r['e_w']:<9.5f} "
-                  f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound' + ('' if r['criterion'] == 'none' else ' (' + r['criterion'] + ')')}"
+                  f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound' + ('' if r.get('criterion', 'none') == 'none' else ' (' + r['criterion'] + ')')}"
                   f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
     return 0
 
@@ -179,7 +180,31 @@ def _collide_rows(case, model, solver, v, p_gt, options) -> list[dict]:
                 status=_status(STATUS_NAMES[res.status[i]], res.diagnostics.get("marginal"), i),
                 nfev=int(res.nfev[i]),
             ))
-    return rows
+    return [_keys_that_apply(model, res, r, i) for i, r in enumerate(rows)]
+
+
+#: per-collision diagnostics of the film models that converge under grid refinement (printed)
+CONVERGED_DIAGNOSTICS = ("peak_force_N", "mean_contact_pressure_Pa", "central_gap_m", "frozen_radius_m",
+                         "log10_viscosity_rise")
+
+
+def _keys_that_apply(model, res, row: dict, i: int) -> dict:
+    """A model without rebound criteria (the film models: the rebound is elastic) has no p_gt, no
+    criterion and, three-body, no sequence of collisions to count: those keys are dropped. Its
+    solver message and its converged diagnostics are added."""
+    if model.glass_transition or model.roughness or model.xr_mode != "none":
+        return row
+    for key in ("p_gt", "criterion", "first_criterion_12", "first_criterion_23"):
+        row.pop(key, None)
+    if "e_w12" in row:
+        row.pop("n_collisions", None)
+    if getattr(res, "messages", None):
+        row["message"] = res.messages[i]
+    diagnostics = getattr(res, "diagnostics", None) or {}
+    for key in CONVERGED_DIAGNOSTICS:
+        if key in diagnostics:
+            row[key] = _num(diagnostics[key][i]) if math.isfinite(float(diagnostics[key][i])) else None
+    return row
 
 
 def _critical(lib, args) -> int:

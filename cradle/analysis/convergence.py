@@ -16,16 +16,15 @@ Elsewhere the sequence is reported "not asymptotic" and the largest difference b
 neighbouring grids is given as the error *estimate*: it is no bound (the error of a sequence
 that has not reached its asymptotic range can be larger).
 
-:func:`ehd_grid_error` applies this to the formal EHD model (solver ``ehd``): e_w at given St
-and the critical St on the default radial grid and on half and twice as many cells.
+:func:`ehd_grid_error` applies this to the film models (solvers ``ehd`` and ``ehd-pv``): e_w at
+given St and the critical St on the default radial grid and on half and twice as many cells.
 """
 
 from __future__ import annotations
 
+import importlib
 import math
 import time
-from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -35,8 +34,6 @@ from cradle.physics.models import Model, criteria_for
 from cradle.physics.parameters import Pair
 from cradle.solvers.registry import solve_pair
 
-if TYPE_CHECKING:
-    from cradle.solvers.ehd import EHDSettings
 
 
 #: Formal order of the radial finite-volume discretisation of the EHD films (central fluxes on
@@ -95,11 +92,26 @@ def richardson_method(ratio: float = 2.0, formal_order: float = FORMAL_ORDER,
             "neighbouring grids is given as the error estimate (an estimate, not a bound)")
 
 
-def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | None = None, ratio: int = 2,
-                   st_c_range=(1.0, 30.0), st_c_rtol: float = 2e-5) -> dict:
-    """Richardson error of the formal EHD model's e_w at ``stokes`` and of its critical St.
+def _default_grid_settings(solver: str):
+    """The default settings of a film solver (one of :data:`GRID_SOLVERS`)."""
+    if solver not in GRID_SOLVERS:
+        raise CradleInputError("model", f"the grid study needs a model whose solver discretises the film "
+                               f"({', '.join(GRID_SOLVERS)}), got solver {solver!r}")
+    module, name = GRID_SOLVERS[solver].split(":")  # the optional EHD solvers load only when used
+    return getattr(importlib.import_module(module), name)()
 
-    Each collision is computed with ``settings.n_radial`` cells (default 48) and with that
+
+#: Solvers that discretise the film on a radial grid, and their settings types (which carry
+#: ``radial_cells`` and ``with_radial_cells``).
+GRID_SOLVERS = {"ehd": "cradle.solvers.ehd:EHDSettings", "ehd-pv": "cradle.solvers.ehd_pv:PiezoviscousSettings"}
+
+
+def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int = 2,
+                   st_c_range=(1.0, 30.0), st_c_rtol: float = 2e-5) -> dict:
+    """Richardson error of a film model's e_w at ``stokes`` and of its critical St (solvers
+    ``ehd`` and ``ehd-pv``, :data:`GRID_SOLVERS`).
+
+    Each collision is computed with the settings' ``radial_cells`` (default 48) and with that
     number divided and multiplied by ``ratio``. St_c is bisected to ``st_c_rtol`` relative,
     first on the coarse grid over ``st_c_range``, then on each finer grid in a bracket around
     the last value (for the finest, as wide as the last difference, widened if it does not
@@ -108,39 +120,42 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
     ``e_w_order``, ``e_w_error``, ``e_w_asymptotic``, ``e_w_verdict``, ``st_c`` (per grid),
     ``st_c_order``, ``st_c_error``, ``st_c_asymptotic``, ``st_c_verdict`` (:func:`richardson`),
     ``formal_order``, ``order_window``, ``failed`` (e_w collisions whose solver status was not
-    ok: their e_w is NaN), ``st_c_failed`` (the same in the St_c searches) and ``cpu_s``.
+    ok: their e_w is NaN), ``st_c_failed`` (the same in the St_c searches), ``outcome_changes``
+    (St at which the outcome, rebound or agglomeration, differs between the grids) and ``cpu_s``.
     """
-    from cradle.solvers.ehd import EHDSettings  # the optional EHD solver loads only when used
-
-    if model.solver != "ehd":
-        raise CradleInputError("model", f"the EHD grid study needs a model of solver 'ehd', got {model.name!r}")
-    base = settings or EHDSettings()
-    n = int(base.n_radial)
+    base = settings if settings is not None else _default_grid_settings(model.solver)
+    _default_grid_settings(model.solver)  # the model's solver must discretise the film
+    n = int(base.radial_cells)
     if n % ratio:
         raise CradleInputError("n_radial", f"{n} cells cannot be divided by the refinement factor {ratio}")
     grids = [n // ratio, n, n * ratio]
-    opts = [replace(base, n_radial=g) for g in grids]
+    opts = [base.with_radial_cells(g) for g in grids]
+    solver = model.solver
     crit = criteria_for(pair, model)
     st = np.atleast_1d(np.asarray(stokes, dtype=float))
     t0 = time.process_time()
-    e_w, failed = [], 0
+    e_w, agglomerated, failed = [], [], 0
     for o in opts:
-        res = solve_pair(pair, crit, st * pair.stokes_velocity, solver="ehd", options=o, final_gap=False)
+        res = solve_pair(pair, crit, st * pair.stokes_velocity, solver=solver, options=o, final_gap=False)
         bad = np.asarray(res.status) != 0
         e_w.append(np.where(bad, np.nan, res.e_w))  # a failed collision's e_w is no value to extrapolate
+        agglomerated.append(np.where(bad, -1, res.agglomerated.astype(int)))
         failed += int(np.sum(bad))
     ew = richardson(*e_w, ratio=ratio)
     # St_c from the cheapest grid up, each search bracketed by what the coarser grids gave
     # (the expensive fine grid within the last difference of its neighbour): fewer collisions
     st_c_failed: list[int] = []
-    st_c = [pair_critical_stokes(pair, crit, st_c_range, n_grid=6, rtol=st_c_rtol, solver="ehd", options=opts[0],
+    st_c = [pair_critical_stokes(pair, crit, st_c_range, n_grid=6, rtol=st_c_rtol, solver=solver, options=opts[0],
                                  failed=st_c_failed)]
-    st_c.append(_bracketed_critical(pair, crit, opts[1], st_c[0], -0.01, 0.01, st_c_range, st_c_rtol, st_c_failed))
+    st_c.append(_bracketed_critical(pair, crit, opts[1], st_c[0], -0.01, 0.01, st_c_range, st_c_rtol, st_c_failed,
+                                    solver))
     step = (st_c[1] - st_c[0]) / st_c[1] if all(map(math.isfinite, st_c)) else 0.01
     # converging, the next value moves the same way by less: bracket that side, a little of the other
     margin = 2 * st_c_rtol
     lo, hi = (-margin, max(step, margin)) if step >= 0 else (min(step, -margin), margin)
-    st_c.append(_bracketed_critical(pair, crit, opts[2], st_c[1], lo, hi, st_c_range, st_c_rtol, st_c_failed))
+    st_c.append(_bracketed_critical(pair, crit, opts[2], st_c[1], lo, hi, st_c_range, st_c_rtol, st_c_failed,
+                                    solver))
+    changes = [float(s_) for k, s_ in enumerate(st) if len({int(a[k]) for a in agglomerated if a[k] >= 0}) > 1]
     sc = richardson(*st_c, ratio=ratio)
     return {
         "grids": grids,
@@ -160,21 +175,22 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings: EHDSettings | Non
         "st_c_rtol": float(st_c_rtol),
         "failed": failed,
         "st_c_failed": int(sum(st_c_failed)),
+        "outcome_changes": changes,
         "cpu_s": time.process_time() - t0,
     }
 
 
 def _bracketed_critical(pair, crit, options, guess: float, below: float, above: float, st_range,
-                        rtol: float, failed: list) -> float:
+                        rtol: float, failed: list, solver: str = "ehd") -> float:
     """St_c on another grid, searched first in [guess (1 + below), guess (1 + above)] around
     ``guess`` (a neighbouring grid's), the bracket doubled on the side that fails until it holds
     the change, over ``st_range`` when nothing else brackets it."""
     if not math.isfinite(guess):
-        return pair_critical_stokes(pair, crit, st_range, n_grid=6, rtol=rtol, solver="ehd", options=options,
+        return pair_critical_stokes(pair, crit, st_range, n_grid=6, rtol=rtol, solver=solver, options=options,
                                     failed=failed)
     for _ in range(12):
         lo, hi = guess * (1.0 + below), guess * (1.0 + above)
-        s = pair_critical_stokes(pair, crit, (lo, hi), n_grid=2, rtol=rtol, solver="ehd", options=options,
+        s = pair_critical_stokes(pair, crit, (lo, hi), n_grid=2, rtol=rtol, solver=solver, options=options,
                                  failed=failed)
         if math.isfinite(s) and s > lo:
             return s
@@ -182,5 +198,5 @@ def _bracketed_critical(pair, crit, options, guess: float, below: float, above: 
             below = max(2.0 * below, -0.9)
         else:  # agglomerated at hi still: it lies higher
             above = 2.0 * above
-    return pair_critical_stokes(pair, crit, st_range, n_grid=6, rtol=rtol, solver="ehd", options=options,
+    return pair_critical_stokes(pair, crit, st_range, n_grid=6, rtol=rtol, solver=solver, options=options,
                                     failed=failed)

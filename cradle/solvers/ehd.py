@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
@@ -121,6 +121,15 @@ class EHDSettings:
     min_gap_floor: float = 1e-7
     keep_history: bool = False
 
+    @property
+    def radial_cells(self) -> int:
+        """Cells of the radial grid (the grid-refinement studies vary it)."""
+        return int(self.n_radial)
+
+    def with_radial_cells(self, n: int) -> EHDSettings:
+        """These settings on a radial grid of ``n`` cells."""
+        return replace(self, n_radial=int(n))
+
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> None:
             raise ValueError(f"EHDSettings.{name} = {getattr(self, name)!r}: {why}")
@@ -180,9 +189,9 @@ class EHDResult:
     history: dict | None = field(default=None, repr=False, compare=False)
     #: quantities that converge under grid refinement (NaN when the film carried no force):
     peak_force_N: float = float("nan")  #: largest film force 2 pi int p r dr over the accepted steps
-    #: the force at its peak over the contact area pi a_c^2, a_c^2 = (5/2) int p r^3 dr / int p r dr
+    #: largest mean pressure over the contact, F / (pi a_c^2), a_c^2 = (5/2) int p r^3 dr / int p r dr
     mean_contact_pressure_Pa: float = float("nan")
-    central_gap_m: float = float("nan")  #: film thickness on the axis at the peak force
+    central_gap_m: float = float("nan")  #: smallest film thickness on the axis over the accepted steps
     #: largest radius out to which the viscosity exceeds 1000 mu0 (0: never; kd2006: always 0)
     frozen_radius_m: float = float("nan")
 
@@ -683,20 +692,24 @@ def _collide(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa
 
 def _converged_measures(hist: np.ndarray, pscale: float, reduced_radius_m: float, x0_m: float) -> dict:
     """The film quantities that converge under grid refinement (integrals and level crossings of
-    the pressure field, unlike its axis-cell peak), over the accepted steps: the peak film force,
-    at the step of that peak the mean pressure over the contact and the film thickness on the
-    axis, and the largest frozen-film radius. Radii scale with sqrt(a x0), the force with
+    the pressure field, unlike its axis-cell peak), each the extreme over the accepted steps (at an
+    extreme the sampling of the steps errs only to second order in the step): the largest film
+    force, the largest mean pressure over the contact, the smallest film thickness on the axis
+    and the largest frozen-film radius. Radii scale with sqrt(a x0), the force with
     2 pi p_scale a x0 (F = 2 pi int p r dr)."""
     force = hist[:, 3]
     if not np.any(np.isfinite(force)) or not np.nanmax(force) > 0:
         return {}
-    k = int(np.nanargmax(force))
     rscale = math.sqrt(reduced_radius_m * x0_m)
-    area = math.pi * contact_radius_squared(force[k], hist[k, 10]) * rscale**2
-    peak = 2.0 * math.pi * pscale * rscale**2 * float(force[k])
-    frozen = hist[:, 9]
-    return dict(peak_force_N=peak, mean_contact_pressure_Pa=peak / area if area > 0 else math.nan,
-                central_gap_m=float(hist[k, 8]) * x0_m,
+    fscale = 2.0 * math.pi * pscale * rscale**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a2 = np.where(force > 0, 2.5 * hist[:, 10] / force, np.nan)  # contact_radius_squared, per step
+        # F / (pi a_c^2) = 2 pi p_scale rscale^2 F~ / (pi a2 rscale^2): 2 F~ / a2 in units of p_scale
+        mean = np.where(a2 > 0, 2.0 * force / a2, np.nan)
+    frozen, axis = hist[:, 9], hist[:, 8]
+    return dict(peak_force_N=fscale * float(np.nanmax(force)),
+                mean_contact_pressure_Pa=pscale * float(np.nanmax(mean)) if np.any(np.isfinite(mean)) else math.nan,
+                central_gap_m=float(np.nanmin(axis)) * x0_m if np.any(np.isfinite(axis)) else math.nan,
                 frozen_radius_m=float(np.nanmax(frozen)) * rscale if np.any(np.isfinite(frozen)) else math.nan)
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -42,6 +42,15 @@ class PiezoviscousSettings:
     ehd: EHDSettings = field(default_factory=EHDSettings)
     #: numerics of the three-body run (None: ThreeBodyEHDSettings())
     three_body: ThreeBodyEHDSettings | None = None
+
+    @property
+    def radial_cells(self) -> int:
+        """Cells of the two-body radial grid (the grid-refinement studies vary it)."""
+        return self.ehd.radial_cells
+
+    def with_radial_cells(self, n: int) -> PiezoviscousSettings:
+        """These settings on a two-body radial grid of ``n`` cells."""
+        return replace(self, ehd=self.ehd.with_radial_cells(n))
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
