@@ -27,6 +27,13 @@ CONFIG_DEFAULTS = {
     # Figure 8 analogue: three-body e_w,12 and e_w,23 against St (linear St grid)
     "three_body_cases": ["hmu_cs_tk", "lmu_cs_tn"],
     "three_body_stokes": {"min": 0.5, "max": 20.0, "count": 16},
+    # grid refinement (half and twice the default radial cells): three-body St_c and in-range
+    # outcomes of these cases, two-body e_w at these St and St_c; false: none
+    "grid_error": True,
+    "grid_error_cases": ["hmu_cs_tk", "lmu_cs_tn"],
+    "grid_error_points": 5,
+    "grid_error_rtol": 5e-4,
+    "grid_error_two_body_stokes": [3.0, 10.0],
 }
 
 _TWO_BODY_MODELS = ("ehd-pv", "kd2006", "current", "drg2002")
@@ -99,6 +106,19 @@ def check_config(section, library=None) -> dict:
     cfg["two_body_models"] = _names(f"{p}.two_body_models", cfg["two_body_models"], _TWO_BODY_MODELS, "model")
     if "ehd-pv" not in cfg["two_body_models"]:
         raise CradleInputError(f"{p}.two_body_models", f"must include 'ehd-pv', got {cfg['two_body_models']!r}")
+    if not isinstance(cfg["grid_error"], bool):
+        raise CradleInputError(f"{p}.grid_error", f"must be true or false, got {cfg['grid_error']!r}")
+    cfg["grid_error_cases"] = _names(f"{p}.grid_error_cases", cfg["grid_error_cases"], cfg["cases"],
+                                     "case of piezoviscous.cases")
+    cfg["grid_error_points"] = _int(f"{p}.grid_error_points", cfg["grid_error_points"], 2, 100)
+    cfg["grid_error_rtol"] = positive_number(f"{p}.grid_error_rtol", cfg["grid_error_rtol"])
+    if not cfg["grid_error_rtol"] < 0.01:
+        raise CradleInputError(f"{p}.grid_error_rtol", f"must lie in (0, 0.01), got {cfg['grid_error_rtol']!r}")
+    gs = cfg["grid_error_two_body_stokes"]
+    if not (isinstance(gs, (list, tuple)) and gs):
+        raise CradleInputError(f"{p}.grid_error_two_body_stokes", f"must be a non-empty list of St, got {gs!r}")
+    cfg["grid_error_two_body_stokes"] = [positive_number(f"{p}.grid_error_two_body_stokes[{i}]", x)
+                                         for i, x in enumerate(gs)]
     cfg["two_body_stokes"] = _stokes_grid(f"{p}.two_body_stokes", cfg["two_body_stokes"])
     cfg["three_body_stokes"] = _stokes_grid(f"{p}.three_body_stokes", cfg["three_body_stokes"])
     if library is not None:

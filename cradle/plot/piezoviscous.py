@@ -120,6 +120,7 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
             ax.legend(fontsize=7.5)
             continue
         n = len(rows)
+        marked = False
         for i, r in enumerate(rows):
             x0 = r["viscosity_cP"] * (1 + 0.05 * (i % 4 - 1.5))
             ax.plot([x0, x0], [r["st_exp_min"], r["st_exp_max"]], color="0.6", lw=5, alpha=0.6, solid_capstyle="butt",
@@ -147,6 +148,11 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
                                 capsize=2, lw=0.8)
                 ax.plot([x], [y], marker=sty["marker"], color=sty["color"], ls="none", ms=5,
                         label=m + (" (bar: alpha range)" if m == "ehd-pv" else "") if i == 0 else None)
+                if m == "ehd-pv" and (r.get("grid_error") or {}).get("outcome_changes"):
+                    # an in-range outcome of this case changes on grid refinement
+                    ax.plot([x], [y], marker="o", mfc="none", mec="red", ms=11, ls="none",
+                            label="ehd-pv: outcome changes on grid refinement" if not marked else None)
+                    marked = True
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xticks(visc)

@@ -3,6 +3,7 @@ models), a dataset, and the claim-13 verdict."""
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping, Sequence
 
@@ -11,6 +12,7 @@ import xarray as xr
 
 from cradle import __version__
 from cradle.analysis.piezoviscous import ALPHA_POINTS
+from cradle.io.datasets import add_grid_error
 from cradle.physics.constants import CF_CONVENTIONS
 from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED, Claim
 from cradle.report.table2 import EHD_PV_COLUMNS
@@ -33,6 +35,26 @@ def _band(row: Mapping, pair: str) -> str:
     if "low" not in pv or "high" not in pv:
         return ""
     return f"{_g(pv['low'][f'st_c{pair}'])} – {_g(pv['high'][f'st_c{pair}'])}"
+
+
+def _grid_error(row: Mapping, pair: str) -> str:
+    """"St_c +- its grid error estimate" of the default grid (with "not asymptotic" where the
+    Richardson check failed), or "" where the case had no grid study."""
+    ge = row.get("grid_error")
+    if not ge:
+        return ""
+    err = ge[f"st_c{pair}_error"]
+    tag = "" if ge[f"st_c{pair}_asymptotic"] else " (not asymptotic)"
+    return f"± {_g(err, '.2g')}{tag}"
+
+
+def outcome_changes(row: Mapping) -> list[float]:
+    """The St (experimental range) whose ehd-pv outcome changes on grid refinement (none: [])."""
+    return list((row.get("grid_error") or {}).get("outcome_changes", []))
+
+
+#: marker of a value whose outcome changes on grid refinement (tables and figures)
+GRID_MARK = "†"
 
 
 def alpha_provenance(rows: Sequence[Mapping]) -> str:
@@ -97,9 +119,28 @@ def table_markdown(rows: Sequence[Mapping], simultaneous: Mapping[str, Mapping] 
             f"{_g(r['series']['st_c12'])} / {_g(r['series']['st_c23'])}",
             str(s.get("simultaneous_in_range", "–")) or "–",
             f"{_g(_float(s.get('simultaneous_st_c12')))} / {_g(_float(s.get('simultaneous_st_c23')))}",
-            _seq(nom["in_range"]), _seq(nom["full"]), f"{_g(nom['st_c12'])} / {_g(nom['st_c23'])}",
+            _seq(nom["in_range"]) + (f" {GRID_MARK}" if outcome_changes(r) else ""), _seq(nom["full"]),
+            f"{_g(nom['st_c12'])} {_grid_error(r, '12')} / {_g(nom['st_c23'])} {_grid_error(r, '23')}".replace("  ", " "),
             _band(r, "12") or "–", _band(r, "23") or "–", str(r["flagged"])])
     lines.append(markdown_table(cells, head))
+    studied = [r for r in rows if r.get("grid_error")]
+    if studied:
+        g = studied[0]["grid_error"]["grids"]
+        lines += ["", (f"Grid error (cases {', '.join(r['case'] for r in studied)}): St_c bisected to "
+                       f"{studied[0]['grid_error']['rtol']:g} on {g[0]} / {g[1]} / {g[2]} radial cells per film; "
+                       f"± the estimated error of the {g[1]}-cell value (Richardson where the sequence is "
+                       "asymptotic, else the largest difference between grids: an estimate, not a bound). "
+                       f"{GRID_MARK}: an outcome inside the experimental range changes on refinement.")]
+        for r in studied:
+            ge = r["grid_error"]
+            lines.append("")
+            lines.append(f"- {r['case']}: St_c,1-2 per grid {', '.join(_g(x) for x in ge['st_c12'])}; St_c,2-3 "
+                         f"{', '.join(_g(x) for x in ge['st_c23'])}; observed order {_g(ge['st_c12_order'], '.3g')} / "
+                         f"{_g(ge['st_c23_order'], '.3g')}; outcomes at St "
+                         f"{', '.join(_g(x, '.3g') for x in ge['stokes'])}: "
+                         + "; ".join(f"{n} cells {' '.join(o)}" for n, o in zip(g, ge["outcomes"]))
+                         + (f" (changes at St {', '.join(_g(x, '.3g') for x in ge['outcome_changes'])})"
+                            if ge["outcome_changes"] else " (unchanged)"))
     return "\n".join(lines) + "\n"
 
 
@@ -126,8 +167,11 @@ def claim_13(rows: Sequence[Mapping]) -> Claim:
     for r in rows:
         got, exp = tuple(r["ehd_pv"]["nominal"]["in_range"]), tuple(r["experimental"])
         seq_ok += got == exp
+        changes = outcome_changes(r)
         numbers.append(f"{r['case']}: ehd-pv in range {_seq(got)}, experiment {_seq(exp)} "
-                       f"({'same' if got == exp else 'differs'})")
+                       f"({'same' if got == exp else 'differs'})"
+                       + (f" {GRID_MARK} outcome changes on grid refinement at St "
+                          f"{', '.join(_g(x, '.3g') for x in changes)}" if changes else ""))
     trend_ok = trend_n = 0
     for hi, lo in _viscosity_pairs(rows):
         for pair in ("12", "23"):
@@ -145,8 +189,13 @@ def claim_13(rows: Sequence[Mapping]) -> Claim:
         verdict = NOT
     else:
         verdict = PARTLY
+    unstable = [r["case"] for r in rows if outcome_changes(r)]
+    studied = [r["case"] for r in rows if r.get("grid_error")]
+    grid = (f"Grid refinement of {len(studied)} cases ({', '.join(studied)}): "
+            + (f"outcomes in range change on refinement in {', '.join(unstable)} ({GRID_MARK}), so their "
+               "sequences are not grid-converged. " if unstable else "no in-range outcome changes. ")) if studied else ""
     explanation = (f"In-range sequence equal to the experiment's in {seq_ok} of {len(rows)} cases; St_c lower at "
-                   f"the higher viscosity in {trend_ok} of {trend_n} comparisons (nominal alpha). "
+                   f"the higher viscosity in {trend_ok} of {trend_n} comparisons (nominal alpha). " + grid
                    + alpha_provenance(rows))
     return Claim(13, CLAIM13, verdict, numbers, "results/piezoviscous.nc, results/piezoviscous/*.png", explanation)
 
@@ -189,6 +238,15 @@ def to_dataset(rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body:
         "cpu_per_collision": ("case", [r["cpu_per_collision_s"] for r in rows],
                               {"units": "s", "long_name": "CPU time per ehd-pv three-body collision"}),
         "flagged": ("case", [r["flagged"] for r in rows], {"units": "1", "long_name": "flagged ehd-pv lanes"}),
+        "grid_outcome_changes": ("case", np.array([len(outcome_changes(r)) for r in rows], np.int32), {
+            "units": "1", "long_name": "in-range St points whose ehd-pv outcome changes on grid refinement (0 where "
+            "unchanged or not studied; see the grid_error_three_body attribute)"}),
+        "st_c12_grid_error": ("case", [float((r.get("grid_error") or {}).get("st_c12_error", math.nan)) for r in rows],
+                              {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,1-2 (NaN: not "
+                               "studied)"}),
+        "st_c23_grid_error": ("case", [float((r.get("grid_error") or {}).get("st_c23_error", math.nan)) for r in rows],
+                              {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,2-3 (NaN: not "
+                               "studied)"}),
         "alpha_status": ("case", np.array([r.get("alpha_status", "unverified") for r in rows], object),
                          {"long_name": "origin of alpha in oils.yaml (measured, literature_range, unverified)"}),
     }
@@ -237,4 +295,9 @@ def to_dataset(rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body:
              "law": settings["law"], "st_min": float(settings["st_range"][0]), "st_max": float(settings["st_range"][1]),
              "n_grid": int(settings["n_grid"]), "alpha_band_n_grid": int(settings["alpha_band_n_grid"]),
              "rtol": float(settings["rtol"])}
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    studied = [r["grid_error"] for r in rows if r.get("grid_error")]
+    if studied:
+        attrs["grid_error_three_body"] = json.dumps(studied, sort_keys=True)
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    two = [t["grid_error"] for t in two_body if t.get("grid_error")]
+    return add_grid_error(ds, two) if two else ds
