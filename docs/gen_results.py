@@ -251,8 +251,41 @@ def _range(asymptotic) -> str:
     return "asymptotic" if asymptotic else "not asymptotic"
 
 
-def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
-    """The kd2006 part of the EHD page from every dataset with grid-refinement estimates.
+#: Film measures of the grid studies, as the page names them (the last is no physical result).
+FILM_MEASURE_NAMES = {
+    "peak_force_N": ("peak film force", "N"),
+    "mean_contact_pressure_Pa": ("largest mean contact pressure", "Pa"),
+    "central_gap_m": ("smallest central film thickness", "m"),
+    "frozen_radius_m": ("largest frozen-film radius (viscosity > 1000 mu0)", "m"),
+    "grid_peak_pressure_Pa": ("largest nodal pressure (grid diagnostic, not a result)", "Pa"),
+}
+
+
+def _film_measures_table(est: dict) -> list[str]:
+    """The film measures of one grid study per St and grid, with observed order and verdict."""
+    film = est.get("film_measures") or {}
+    if not film:
+        return []
+    g = est["grids"]
+    lines = [(f"Film measures on {g[0]} / {g[1]} / {g[2]} cells (each the extreme over the accepted steps). The "
+              "largest nodal pressure sits in the axis cell once the film centre freezes and grows with the grid: "
+              "it is shown as the grid diagnostic it is, never as a result; the mean contact pressure "
+              "(force over the contact area from two pressure moments) is the converged pressure."), "",
+             f"| quantity | St | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
+             "|---|---|---|---|---|---|---|---|"]
+    for key, (name, unit) in FILM_MEASURE_NAMES.items():
+        if key not in film:
+            continue
+        m = film[key]
+        for k, st in enumerate(est["stokes"]):
+            vals = [m["values"][n][k] for n in range(3)]
+            lines.append(f"| {name} [{unit}] | {_g(st, 3)} | " + " | ".join(_g(v, 5) for v in vals)
+                         + f" | {_g(m['order'][k], 3)} | {_range(m['asymptotic'][k])} | {_g(m['error'][k], 2)} |")
+    return lines + [""]
+
+
+def grid_error_page(results: Path, model: str = "kd2006") -> tuple[list[str], list[str]]:
+    """The ``model`` part of the EHD page from every dataset with grid-refinement estimates.
 
     Returns (Markdown lines, the datasets read). Everything is read from the files: e_w of the
     lanes, and the ``grid_error`` attribute (JSON) that the workflow's grid-error jobs wrote.
@@ -268,7 +301,9 @@ def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
         used.append(path.name)
         method = attrs.get("grid_error_method", "")
         for est in json.loads(attrs["grid_error"]):
-            case, model, g = est["case"], est["model"], est["grids"]
+            if est["model"] != model:
+                continue
+            case, g = est["case"], est["grids"]
             lines += [f"### {case}, model {model} (`results/{path.name}`)", ""]
             st, ew, flagged = lanes.get((case, model), ((), (), ()))
             worst = max((e for e in est["e_w_error"] if math.isfinite(e)), default=math.nan)
@@ -295,6 +330,7 @@ def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
                          f"| {_g(est['st_c_error'], 2)} |")
             lines += ["", (f"St_c bisected to {est['st_c_rtol']:g} relative on each grid; {est['failed']} "
                            f"collisions of the estimate did not end with status ok; {est['cpu_s']:.1f} s of CPU."), ""]
+            lines += _film_measures_table(est)
         if method:
             lines += [f"Method: {method}.", ""]
     return lines, used
@@ -320,6 +356,12 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
         missing.append("kd2006 datasets with grid_error attributes")
         lines += [f"No dataset with kd2006 results in this build: {BUILD_HINT}.", ""]
     lines += ["## Model ehd-pv", ""]
+    pv_body, _ = grid_error_page(results, "ehd-pv")
+    if pv_body:
+        lines += ["### Two-body grid refinement (`results/piezoviscous.nc`)", ""] + [
+            x.replace("### ", "#### ", 1) if x.startswith("### ") else x for x in pv_body]
+    else:
+        lines += [f"Two-body ehd-pv grid refinement not in this build: {PIEZOVISCOUS_HINT}.", ""]
     for title, rel, what in EHD_PV_TABLES:
         lines += [f"### {title}", "", f"`results/{rel}`: {what}.", ""]
         src = results / rel

@@ -101,6 +101,11 @@ def _default_grid_settings(solver: str):
     return getattr(importlib.import_module(module), name)()
 
 
+#: Per-collision film quantities of the EHD solvers whose grid convergence the study reports:
+#: the converged measures, and the largest nodal pressure as the grid diagnostic it is.
+FILM_MEASURES = ("peak_force_N", "mean_contact_pressure_Pa", "central_gap_m", "frozen_radius_m",
+                 "grid_peak_pressure_Pa")
+
 #: Solvers that discretise the film on a radial grid, and their settings types (which carry
 #: ``radial_cells`` and ``with_radial_cells``).
 GRID_SOLVERS = {"ehd": "cradle.solvers.ehd:EHDSettings", "ehd-pv": "cradle.solvers.ehd_pv:PiezoviscousSettings"}
@@ -121,7 +126,9 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
     ``st_c_order``, ``st_c_error``, ``st_c_asymptotic``, ``st_c_verdict`` (:func:`richardson`),
     ``formal_order``, ``order_window``, ``failed`` (e_w collisions whose solver status was not
     ok: their e_w is NaN), ``st_c_failed`` (the same in the St_c searches), ``outcome_changes``
-    (St at which the outcome, rebound or agglomeration, differs between the grids) and ``cpu_s``.
+    (St at which the outcome, rebound or agglomeration, differs between the grids),
+    ``film_measures`` (per :data:`FILM_MEASURES` key the solver reports: ``values`` per grid and
+    St, and its ``order``, ``error``, ``asymptotic``, ``verdict``) and ``cpu_s``.
     """
     base = settings if settings is not None else _default_grid_settings(model.solver)
     _default_grid_settings(model.solver)  # the model's solver must discretise the film
@@ -135,13 +142,22 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
     st = np.atleast_1d(np.asarray(stokes, dtype=float))
     t0 = time.process_time()
     e_w, agglomerated, failed = [], [], 0
+    measures: dict[str, list] = {}
     for o in opts:
         res = solve_pair(pair, crit, st * pair.stokes_velocity, solver=solver, options=o, final_gap=False)
         bad = np.asarray(res.status) != 0
         e_w.append(np.where(bad, np.nan, res.e_w))  # a failed collision's e_w is no value to extrapolate
         agglomerated.append(np.where(bad, -1, res.agglomerated.astype(int)))
         failed += int(np.sum(bad))
+        for key in FILM_MEASURES:
+            if key in res.diagnostics:
+                measures.setdefault(key, []).append(np.where(bad, np.nan, np.asarray(res.diagnostics[key], float)))
     ew = richardson(*e_w, ratio=ratio)
+    film = {}
+    for key, vals in measures.items():
+        r = richardson(*vals, ratio=ratio)
+        film[key] = {"values": [v.tolist() for v in vals], "order": r["order"].tolist(), "error": r["error"].tolist(),
+                     "asymptotic": r["asymptotic"].tolist(), "verdict": r["verdict"].tolist()}
     # St_c from the cheapest grid up, each search bracketed by what the coarser grids gave
     # (the expensive fine grid within the last difference of its neighbour): fewer collisions
     st_c_failed: list[int] = []
@@ -176,6 +192,7 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
         "failed": failed,
         "st_c_failed": int(sum(st_c_failed)),
         "outcome_changes": changes,
+        "film_measures": film,
         "cpu_s": time.process_time() - t0,
     }
 
