@@ -58,10 +58,20 @@ BUILD_HINT = "`snakemake -c2` (the default run) builds it"
 PIEZOVISCOUS_HINT = "`snakemake -c2 piezoviscous` (not part of the default run) builds it"
 
 #: (title, path under the results directory, what it is) of the ehd-pv products on the EHD page.
+EHD_PV_FIGURES = [
+    ("The piezoviscous St_c shift: film history just above the ehd-pv St_c, beside kd2006",
+     "piezoviscous/film_history.png"),
+    ("The inverse question: outcome along St against alpha, per Table 2 case", "piezoviscous/alpha_sweep.png"),
+    ("St_c against viscosity, every model (ehd-pv: outcome changes on grid refinement ringed)",
+     "piezoviscous/st_c_viscosity.png"),
+]
+
 EHD_PV_TABLES = [
     ("Table 2, model ehd-pv", "piezoviscous/table2_ehd_pv.md",
      "the piezoviscous EHD model's sequences and St_c per Table 2 case, beside the experiment"),
     ("Claim 13", "piezoviscous/claim13.md", "the piezoviscous model against the experiments, decided from its run"),
+    ("The alpha sweep", "piezoviscous/alpha_sweep.md",
+     "in-range sequence and St_c of every case at each swept pressure-viscosity coefficient"),
 ]
 
 #: Performance targets of this project on a 2-core machine: bench line -> (comparison, value).
@@ -369,6 +379,10 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
             lines.append(demote(fix_links(src.read_text(encoding="utf-8"), src, results, copied, "results"), 3))
         else:
             lines += [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""]
+    for title, rel in EHD_PV_FIGURES:
+        lines += [f"### {title}", ""]
+        lines += ([f"![{title}]({rel})", "", f"`results/{rel}`", ""] if rel in copied
+                  else [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""])
     return "\n".join(lines), missing
 
 
@@ -376,7 +390,7 @@ def generate(write, results: Path) -> list[str]:
     """Write every page through ``write(path, text_or_bytes)``; return the missing products."""
     missing: list[str] = []
     copied: set[str] = set()
-    for _, rel in FIGURES:
+    for _, rel in FIGURES + EHD_PV_FIGURES:
         src = results / rel
         if src.is_file():
             write(f"results/{rel}", src.read_bytes())

@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from cradle.analysis.boundaries import two_body_critical_stokes
+from cradle.analysis.piezoviscous_alpha import alpha_sweep, film_history
 from cradle.analysis.piezoviscous_grid import three_body_grid_error, two_body_grid_error
 from cradle.analysis.transitions import sequence_over, series_evaluator, trace_outcomes, transitions
 from cradle.physics.constants import P_GT_DEFAULT
@@ -81,6 +82,8 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
         flagged += [(point, s, why) for s, why, _ in lanes]
     row.update(n_collisions=n, cpu_s=cpu, cpu_per_collision_s=cpu / n if n else math.nan,
                flagged=len(flagged), flagged_lanes=flagged)
+    if cfg.get("alpha_sweep"):
+        row["alpha_sweep"] = alpha_sweep(case, cfg, st_lo, st_hi)
     if cfg.get("grid_error") and case.name in cfg.get("grid_error_cases", ()):
         nom = row["ehd_pv"]["nominal"]
         row["grid_error"] = three_body_grid_error(case, cfg, nom["st_c12"], nom["st_c23"], st_lo, st_hi)
@@ -165,6 +168,9 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
                 out["ehd_pv_st_c_band"][point] = two_body_st_c(case, "ehd-pv", cfg, alphas[point], progress=progress,
                                                                failed=failed)
                 out["ehd_pv_st_c_band_failed"][point] = len(failed)
+    st_c = out["st_c"].get("ehd-pv", math.nan)
+    if math.isfinite(st_c):  # the film history just above St_c (the figure of the St_c shift)
+        out["film_history"] = film_history(case, cfg["law"], alphas["nominal"], 1.05 * st_c)
     if cfg.get("grid_error"):
         out["grid_error"] = two_body_grid_error(case, cfg)
     out["cpu_s"] = time.process_time() - t0

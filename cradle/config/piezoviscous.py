@@ -3,6 +3,8 @@ errors name the key)."""
 
 from __future__ import annotations
 
+import math
+
 from cradle.errors import CradleInputError
 from cradle.physics.parameters import positive_number
 from cradle.physics.piezoviscosity import LAWS
@@ -34,6 +36,12 @@ CONFIG_DEFAULTS = {
     "grid_error_points": 5,
     "grid_error_rtol": 5e-4,
     "grid_error_two_body_stokes": [3.0, 10.0],
+    # the inverse question: every case traced at these alpha (Barus; 0 = isoviscous) and with
+    # Roelands at the nominal alpha; false: not run
+    "alpha_sweep": True,
+    "alpha_sweep_per_GPa": [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0],
+    "alpha_sweep_n_grid": 8,
+    "alpha_sweep_roelands": True,
 }
 
 _TWO_BODY_MODELS = ("ehd-pv", "kd2006", "current", "drg2002")
@@ -119,6 +127,21 @@ def check_config(section, library=None) -> dict:
         raise CradleInputError(f"{p}.grid_error_two_body_stokes", f"must be a non-empty list of St, got {gs!r}")
     cfg["grid_error_two_body_stokes"] = [positive_number(f"{p}.grid_error_two_body_stokes[{i}]", x)
                                          for i, x in enumerate(gs)]
+    for key in ("alpha_sweep", "alpha_sweep_roelands"):
+        if not isinstance(cfg[key], bool):
+            raise CradleInputError(f"{p}.{key}", f"must be true or false, got {cfg[key]!r}")
+    sw = cfg["alpha_sweep_per_GPa"]
+    if not (isinstance(sw, (list, tuple)) and sw):
+        raise CradleInputError(f"{p}.alpha_sweep_per_GPa", f"must be a non-empty list of alpha (1/GPa), got {sw!r}")
+    vals = []
+    for i, a in enumerate(sw):
+        if isinstance(a, bool) or not isinstance(a, (int, float)) or not (math.isfinite(a) and 0 <= a <= 200):
+            raise CradleInputError(f"{p}.alpha_sweep_per_GPa[{i}]", f"must be a number in [0, 200] /GPa, got {a!r}")
+        vals.append(float(a))
+    if len(set(vals)) != len(vals):
+        raise CradleInputError(f"{p}.alpha_sweep_per_GPa", f"lists a value twice: {sw!r}")
+    cfg["alpha_sweep_per_GPa"] = sorted(vals)
+    cfg["alpha_sweep_n_grid"] = _int(f"{p}.alpha_sweep_n_grid", cfg["alpha_sweep_n_grid"], 3, 10000)
     cfg["two_body_stokes"] = _stokes_grid(f"{p}.two_body_stokes", cfg["two_body_stokes"])
     cfg["three_body_stokes"] = _stokes_grid(f"{p}.three_body_stokes", cfg["three_body_stokes"])
     if library is not None:

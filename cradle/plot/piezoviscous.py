@@ -166,3 +166,30 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
     fig.suptitle("Critical Stokes numbers against viscosity, every model, beside the experiments", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def fig_film_history(histories: Sequence[Mapping]):
+    """Per two-body case, the film history just above the ehd-pv St_c beside kd2006 at the same
+    St: central and minimum film thickness, frozen-film radius, and the energy bound (kinetic plus
+    stored elastic energy) against time."""
+    fig, axes = plt.subplots(len(histories), 3, figsize=(13.0, 3.4 * len(histories)), squeeze=False)
+    for row, h in zip(axes, histories):
+        for name, color in (("ehd-pv", MODEL_STYLE["ehd-pv"]["color"]), ("kd2006", MODEL_STYLE["kd2006"]["color"])):
+            d = h[name]
+            row[0].plot(d["T"], d["h_axis"], color=color, label=f"{name}: central")
+            row[0].plot(d["T"], d["h_min"], color=color, ls="--", label=f"{name}: minimum")
+            row[1].plot(d["T"], d["frozen_radius"], color=color, label=name)
+            row[2].plot(d["T"], d["energy_bound"], color=color, label=f"{name} (e_w = {d['e_w']:.3g})")
+        row[0].set_ylabel("film thickness / x0")
+        row[1].set_ylabel("frozen radius (mu > 1000 mu0) / sqrt(a x0)")
+        row[2].set_ylabel("(kinetic + elastic energy) / initial kinetic")
+        row[2].set_yscale("log")
+        for ax in row:
+            ax.set_xlabel("time (x0 / v0)")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+        row[0].set_title(f"{h['case']}, St = {h['stokes']:.4g} ({h['law']}, alpha = {h['alpha_per_Pa'] * 1e9:g} /GPa)",
+                         fontsize=9)
+    fig.suptitle("Film history just above the ehd-pv St_c: the centre freezes into a dimple, then drains", fontsize=10)
+    fig.tight_layout()
+    return fig

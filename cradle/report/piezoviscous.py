@@ -14,6 +14,7 @@ from cradle import __version__
 from cradle.analysis.piezoviscous import ALPHA_POINTS
 from cradle.io.datasets import add_grid_error
 from cradle.physics.constants import CF_CONVENTIONS
+from cradle.report.piezoviscous_alpha import alpha_sweep_variables
 from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED, Claim
 from cradle.report.table2 import EHD_PV_COLUMNS
 from cradle.report.tables import csv_text, markdown_table
@@ -295,6 +296,9 @@ def to_dataset(rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body:
              "law": settings["law"], "st_min": float(settings["st_range"][0]), "st_max": float(settings["st_range"][1]),
              "n_grid": int(settings["n_grid"]), "alpha_band_n_grid": int(settings["alpha_band_n_grid"]),
              "rtol": float(settings["rtol"])}
+    sweep_data, sweep_coords = alpha_sweep_variables(rows)
+    data.update(sweep_data)
+    coords.update(sweep_coords)
     studied = [r["grid_error"] for r in rows if r.get("grid_error")]
     if studied:
         attrs["grid_error_three_body"] = json.dumps(studied, sort_keys=True)

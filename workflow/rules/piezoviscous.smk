@@ -20,7 +20,8 @@ PV_NC = f"{RESULTS}/piezoviscous.nc"
 PV_TABLE = f"{PV_DIR}/table2_ehd_pv.csv"
 PV_CLAIM = f"{PV_DIR}/claim13.md"
 PV_FIGURES = [
-    f"{PV_DIR}/{n}.png" for n in ("two_body_ew", "three_body_ew", "st_c_viscosity")
+    f"{PV_DIR}/{n}.png"
+    for n in ("two_body_ew", "three_body_ew", "st_c_viscosity", "alpha_sweep", "film_history")
 ]
 SIM_TABLE = f"{RESULTS}/simultaneous/table2_simultaneous.csv"
 
@@ -125,6 +126,7 @@ if PV_CFG is not None:
             nc=PV_NC,
             csv=PV_TABLE,
             md=f"{PV_DIR}/table2_ehd_pv.md",
+            alpha=f"{PV_DIR}/alpha_sweep.md",
             claim=PV_CLAIM,
         log:
             f"{RESULTS}/logs/piezoviscous/collect.log",

@@ -1,10 +1,11 @@
-"""Snakemake script (rule piezoviscous_collect): case rows -> dataset, ehd-pv table, claim 13."""
+"""Snakemake script (rule piezoviscous_collect): case rows -> dataset, ehd-pv table, alpha-sweep table, claim 13."""
 
 import json
 
 from cradle.io.datasets import write_dataset, write_text
 from cradle.io.rows import read_json_rows, read_rows_by_case
 from cradle.report.piezoviscous import claim_13, table_csv, table_markdown, to_dataset
+from cradle.report.piezoviscous_alpha import alpha_table_markdown, claim13_details
 from cradle.report.simultaneous import claim_markdown
 from cradle.scripting import mock_snakemake, run
 
@@ -16,8 +17,9 @@ def main(snakemake, log):
     write_dataset(to_dataset(rows, two_body, three_body, json.loads(snakemake.params.settings)), snakemake.output.nc)
     write_text(table_csv(rows), snakemake.output.csv)
     write_text(table_markdown(rows, simultaneous), snakemake.output.md)
+    write_text(alpha_table_markdown(rows), snakemake.output.alpha)
     claim = claim_13(rows)
-    write_text(claim_markdown(claim), snakemake.output.claim)
+    write_text(claim_markdown(claim, claim13_details(rows, two_body)), snakemake.output.claim)
     log.info(f"{len(rows)} cases; claim 13: {claim.verdict}")
 
 
