@@ -30,9 +30,10 @@ CONFIG_DEFAULTS = {
     "three_body_cases": ["hmu_cs_tk", "lmu_cs_tn"],
     "three_body_stokes": {"min": 0.5, "max": 20.0, "count": 16},
     # grid refinement (half and twice the default radial cells): three-body St_c and in-range
-    # outcomes of these cases, two-body e_w at these St and St_c; false: none
+    # outcomes of these cases (null: the three_body_cases), two-body e_w at these St and St_c;
+    # false: none
     "grid_error": True,
-    "grid_error_cases": ["hmu_cs_tk", "lmu_cs_tn"],
+    "grid_error_cases": None,
     "grid_error_points": 5,
     "grid_error_rtol": 5e-4,
     "grid_error_two_body_stokes": [3.0, 10.0],
@@ -116,6 +117,8 @@ def check_config(section, library=None) -> dict:
         raise CradleInputError(f"{p}.two_body_models", f"must include 'ehd-pv', got {cfg['two_body_models']!r}")
     if not isinstance(cfg["grid_error"], bool):
         raise CradleInputError(f"{p}.grid_error", f"must be true or false, got {cfg['grid_error']!r}")
+    if cfg["grid_error_cases"] is None:
+        cfg["grid_error_cases"] = list(cfg["three_body_cases"])
     cfg["grid_error_cases"] = _names(f"{p}.grid_error_cases", cfg["grid_error_cases"], cfg["cases"],
                                      "case of piezoviscous.cases")
     cfg["grid_error_points"] = _int(f"{p}.grid_error_points", cfg["grid_error_points"], 2, 100)
