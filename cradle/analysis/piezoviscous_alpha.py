@@ -31,7 +31,7 @@ def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo:
     ev = three_body_evaluator(case, options=PiezoviscousSettings(law=law, alpha_per_Pa=alpha_per_Pa),
                               flagged=flagged, timing=timing)
     tr = trace_outcomes(ev, tuple(cfg["st_range"]), cfg["alpha_sweep_n_grid"], cfg["rtol"])
-    return {"law": law, "alpha_per_GPa": alpha_per_Pa * GPA, "first": OUTCOME_NAMES[int(tr["first"])],
+    return {"law": law, "alpha_per_GPa": float(f"{alpha_per_Pa * GPA:.12g}"), "first": OUTCOME_NAMES[int(tr["first"])],
             "full": list(tr["sequence"]),
             "in_range": list(sequence_over(tr["first"], [(t.stokes, t.after) for t in tr["transitions"]],
                                            st_lo, st_hi)),
