@@ -108,7 +108,8 @@ FILM_MEASURES = ("peak_force_N", "mean_contact_pressure_Pa", "central_gap_m", "f
 
 #: Solvers that discretise the film on a radial grid, and their settings types (which carry
 #: ``radial_cells`` and ``with_radial_cells``).
-GRID_SOLVERS = {"ehd": "cradle.solvers.ehd:EHDSettings", "ehd-pv": "cradle.solvers.ehd_pv:PiezoviscousSettings"}
+GRID_SOLVERS = {"ehd": "cradle.solvers.ehd.collision:EHDSettings",
+                "ehd-pv": "cradle.solvers.ehd.piezoviscous:PiezoviscousSettings"}
 
 
 def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int = 2,

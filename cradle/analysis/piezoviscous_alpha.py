@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import math
 import time
+from itertools import pairwise
 
 from cradle.analysis.transitions import sequence_over, trace_outcomes
 from cradle.physics.models import build_two_body_pair, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase
 from cradle.physics.piezoviscosity import ViscosityLaw
-from cradle.solvers.ehd import EHDSettings, ehd_collision
-from cradle.solvers.ehd_pv import PiezoviscousSettings, ehd_pv_collision, three_body_evaluator
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
+from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, ehd_pv_collision, three_body_evaluator
 
 GPA = 1e9
 
@@ -80,9 +81,9 @@ def is_monotone(values: list[float]) -> str:
     v = [x for x in values if math.isfinite(x)]
     if len(v) < 2:
         return "undecided"
-    if all(b >= a for a, b in zip(v, v[1:])):
+    if all(b >= a for a, b in pairwise(v)):
         return "rising"
-    if all(b <= a for a, b in zip(v, v[1:])):
+    if all(b <= a for a, b in pairwise(v)):
         return "falling"
     return "not monotone"
 

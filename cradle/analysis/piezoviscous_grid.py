@@ -22,9 +22,9 @@ from cradle.analysis.convergence import ehd_grid_error, richardson
 from cradle.analysis.transitions import pair_agglomerated
 from cradle.physics.models import build_two_body_pair, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
-from cradle.solvers.ehd import EHDSettings
-from cradle.solvers.ehd_pv import PiezoviscousSettings, three_body_evaluator
-from cradle.solvers.ehd_three_body import ThreeBodyEHDSettings
+from cradle.solvers.ehd.collision import EHDSettings
+from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, three_body_evaluator
+from cradle.solvers.ehd.three_body import ThreeBodyEHDSettings
 
 #: refinement factor between the grids of the study
 RATIO = 2

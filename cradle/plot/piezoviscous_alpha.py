@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from itertools import pairwise
 
 import matplotlib
 
@@ -36,7 +37,7 @@ def fig_alpha_sweep(rows: Sequence[Mapping]):
     for ax, r in zip(axes.ravel(), rows):
         sw = r["alpha_sweep"]
         alphas = [p["alpha_per_GPa"] for p in sw["barus"]]
-        step = min((b - a for a, b in zip(alphas, alphas[1:])), default=5.0)
+        step = min((b - a for a, b in pairwise(alphas)), default=5.0)
         points = [(p["alpha_per_GPa"], p) for p in sw["barus"]]
         if sw.get("roelands"):
             points.append((alphas[-1] + 1.5 * step, sw["roelands"]))

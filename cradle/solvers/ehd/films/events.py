@@ -1,0 +1,137 @@
+"""Diagnostics of a film and the event functions of the integrator, compiled.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from cradle.solvers.ehd.films.film import (
+    film_speed,
+    film_state,
+)
+from cradle.solvers.ehd.films.layout import (
+    EV_COLLAPSE,
+    EV_ENERGY,
+    EV_FREE,
+    EV_GAP_DOWN,
+    EV_GAP_UP,
+    EV_SPEED_DOWN,
+    EV_SPEED_UP,
+    EV_SPENT2,
+    F_EPS,
+    F_VA,
+    F_VB,
+    F_VC,
+    F_VISC,
+    LN_FROZEN_VISCOSITY_RATIO,
+    N_FILM_MEASURES,
+    sys_cav,
+    sys_fpar,
+    sys_ipar,
+    sys_mass,
+    sys_mode,
+    sys_qw,
+    sys_xi,
+)
+from cradle.solvers.ehd.films.linalg import (
+    dot,
+)
+from cradle.solvers.ehd.films.viscosity import log_viscosity_ratio
+
+
+@njit(cache=True)
+def film_measures(S, f, y, out):
+    """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps, H on the axis, frozen
+    radius, int P R^3 dR) of film f in resolved mode (N_FILM_MEASURES values; the fifth is twice
+    the stored elastic energy / eps, >= 0 for P >= 0; the frozen radius is the outermost R at which
+    ln(mu/mu0) falls through LN_FROZEN_VISCOSITY_RATIO, linear between nodes, 0 where the film
+    is nowhere frozen). False if the pressure solve failed (out is then NaN)."""
+    ipar_ = sys_ipar(S)
+    cav_ = sys_cav(S)
+    fpar_ = sys_fpar(S)
+    qw_ = sys_qw(S)
+    xi_ = sys_xi(S)
+    n = ipar_[0]
+    ok, X, Rw, P, Wd, H = film_state(S, f, y, False, cav_[f])
+    if not ok:
+        for q in range(N_FILM_MEASURES):
+            out[q] = np.nan
+        return False
+    out[0] = Rw * Rw * dot(qw_, P)
+    out[1] = np.max(P)
+    out[2] = np.min(H)
+    out[3] = fpar_[f, F_EPS] * np.max(Wd)
+    acc = 0.0
+    acc3 = 0.0
+    for i in range(n):
+        acc += qw_[i] * P[i] * Wd[i]
+        acc3 += qw_[i] * xi_[i] * xi_[i] * P[i]
+    out[4] = Rw * Rw * acc
+    out[5] = H[0]
+    code = int(fpar_[f, F_VISC])
+    va, vb, vc = fpar_[f, F_VA], fpar_[f, F_VB], fpar_[f, F_VC]
+    rf = 0.0
+    lr_out = 0.0  # the meniscus node: no gauge pressure
+    for i in range(n - 1, -1, -1):
+        lr = log_viscosity_ratio(P[i], code, va, vb, vc)
+        if lr >= LN_FROZEN_VISCOSITY_RATIO:
+            w = (lr - LN_FROZEN_VISCOSITY_RATIO) / (lr - lr_out)
+            rf = xi_[i] + w * (xi_[i + 1] - xi_[i])
+            break
+        lr_out = lr
+    out[6] = Rw * rf
+    out[7] = Rw * Rw * Rw * Rw * acc3
+    return True
+
+
+@njit(cache=True)
+def event_value(S, y, kind, f, level, aux):
+    """Value of one event function at state y (see the EV_* kinds).
+
+    EV_SPENT2 (two-body, aux[0] = St): V^2 + (eps/(3 St)) int P W R dR, the bound on the
+    final separation speed squared. EV_ENERGY: sum_b mass_b V_b^2 + sum_f aux[f] int P W R dR
+    (twice the kinetic plus stored elastic energy in the caller's units).
+    """
+    ipar_ = sys_ipar(S)
+    mode_ = sys_mode(S)
+    mass_ = sys_mass(S)
+    fpar_ = sys_fpar(S)
+    n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
+    if kind == EV_GAP_UP or kind == EV_GAP_DOWN:
+        return y[nf * n + f] - level
+    if kind == EV_SPEED_UP or kind == EV_SPEED_DOWN:
+        return film_speed(S, f, y) - level
+    if kind < 0:
+        return 1.0
+    if kind == EV_FREE and film_speed(S, f, y) >= 0.0:
+        return 1.0
+    # kinds that need the film state: one pass over the films concerned
+    m = np.empty(N_FILM_MEASURES)
+    f_lo, f_hi = (0, nf) if kind == EV_ENERGY else (f, f + 1)
+    E = 0.0
+    for g in range(f_lo, f_hi):
+        if mode_[g] == 0:
+            if kind != EV_ENERGY:
+                return 1.0
+            continue
+        if not film_measures(S, g, y, m):
+            return 1.0
+        if kind == EV_COLLAPSE:
+            return m[2] - level
+        if kind == EV_FREE:
+            return m[1] - level
+        if kind == EV_SPENT2:
+            V = y[nf * n + nf]
+            return V * V + fpar_[0, F_EPS] / (3.0 * aux[0]) * m[4] - level
+        E += aux[g] * m[4]
+    if kind == EV_ENERGY:
+        for b in range(nb):
+            V = y[nf * n + nf + b]
+            E += mass_[b] * V * V
+        return E - level
+    return 1.0
+
+
+# ============================================================================================
+# The compiled integrator
