@@ -29,16 +29,23 @@ GPA = 1e9
 def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo: float, st_hi: float) -> dict:
     flagged: list = []
     timing: list = []
-    ev = three_body_evaluator(case, options=PiezoviscousSettings(law=law, alpha_per_Pa=alpha_per_Pa),
-                              flagged=flagged, timing=timing)
+    ev = three_body_evaluator(
+        case, options=PiezoviscousSettings(law=law, alpha_per_Pa=alpha_per_Pa), flagged=flagged, timing=timing
+    )
     tr = trace_outcomes(ev, tuple(cfg["st_range"]), cfg["alpha_sweep_n_grid"], cfg["rtol"])
-    return {"law": law, "alpha_per_GPa": float(f"{alpha_per_Pa * GPA:.12g}"), "first": OUTCOME_NAMES[int(tr["first"])],
-            "full": list(tr["sequence"]),
-            "in_range": list(sequence_over(tr["first"], [(t.stokes, t.after) for t in tr["transitions"]],
-                                           st_lo, st_hi)),
-            "st_c12": float(tr["st_c12"]), "st_c23": float(tr["st_c23"]),
-            "transitions": [(t.stokes, OUTCOME_NAMES[t.after]) for t in tr["transitions"]],
-            "flagged": len(flagged), "n_collisions": len(timing), "cpu_s": float(sum(timing))}
+    return {
+        "law": law,
+        "alpha_per_GPa": float(f"{alpha_per_Pa * GPA:.12g}"),
+        "first": OUTCOME_NAMES[int(tr["first"])],
+        "full": list(tr["sequence"]),
+        "in_range": list(sequence_over(tr["first"], [(t.stokes, t.after) for t in tr["transitions"]], st_lo, st_hi)),
+        "st_c12": float(tr["st_c12"]),
+        "st_c23": float(tr["st_c23"]),
+        "transitions": [(t.stokes, OUTCOME_NAMES[t.after]) for t in tr["transitions"]],
+        "flagged": len(flagged),
+        "n_collisions": len(timing),
+        "cpu_s": float(sum(timing)),
+    }
 
 
 def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float) -> dict:
@@ -48,13 +55,21 @@ def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float) -> d
     empty: no swept alpha does)."""
     t0 = time.process_time()
     barus = [_point(case, "barus", a / GPA, cfg, st_lo, st_hi) for a in sorted(cfg["alpha_sweep_per_GPa"])]
-    roelands = (_point(case, "roelands", float(case.oil.pressure_viscosity), cfg, st_lo, st_hi)
-                if cfg["alpha_sweep_roelands"] else None)
+    roelands = (
+        _point(case, "roelands", float(case.oil.pressure_viscosity), cfg, st_lo, st_hi)
+        if cfg["alpha_sweep_roelands"]
+        else None
+    )
     exp = list(case.experimental_outcomes)
-    return {"case": case.name, "experimental": exp, "barus": barus, "roelands": roelands,
-            "matching_alpha_per_GPa": [p["alpha_per_GPa"] for p in barus if p["in_range"] == exp],
-            "roelands_matches": bool(roelands is not None and roelands["in_range"] == exp),
-            "cpu_s": time.process_time() - t0}
+    return {
+        "case": case.name,
+        "experimental": exp,
+        "barus": barus,
+        "roelands": roelands,
+        "matching_alpha_per_GPa": [p["alpha_per_GPa"] for p in barus if p["in_range"] == exp],
+        "roelands_matches": bool(roelands is not None and roelands["in_range"] == exp),
+        "cpu_s": time.process_time() - t0,
+    }
 
 
 def sweep_answer(sweeps: list[dict]) -> str:
@@ -65,15 +80,22 @@ def sweep_answer(sweeps: list[dict]) -> str:
     alphas = sorted({p["alpha_per_GPa"] for s in sweeps for p in s["barus"]})
     span = f"{alphas[0]:g}-{alphas[-1]:g} /GPa ({len(alphas)} values, Barus)" if alphas else "no alpha"
     if not hits:
-        return (f"No swept alpha ({span}) gives the experiments' in-range sequence in any of the "
-                f"{len(sweeps)} cases.")
-    common = set.intersection(*(set(s["matching_alpha_per_GPa"]) for s in sweeps)) if len(hits) == len(sweeps) \
-        else set()
-    per = "; ".join(f"{s['case']}: alpha = {', '.join(f'{a:g}' for a in s['matching_alpha_per_GPa'])} /GPa"
-                    for s in hits)
-    return (f"Over {span}, the experiments' in-range sequence is reached in {len(hits)} of {len(sweeps)} cases "
-            f"({per}); " + (f"one alpha serves every case: {', '.join(f'{a:g}' for a in sorted(common))} /GPa."
-                            if common else "no single swept alpha serves every case."))
+        return f"No swept alpha ({span}) gives the experiments' in-range sequence in any of the {len(sweeps)} cases."
+    common = (
+        set.intersection(*(set(s["matching_alpha_per_GPa"]) for s in sweeps)) if len(hits) == len(sweeps) else set()
+    )
+    per = "; ".join(
+        f"{s['case']}: alpha = {', '.join(f'{a:g}' for a in s['matching_alpha_per_GPa'])} /GPa" for s in hits
+    )
+    return (
+        f"Over {span}, the experiments' in-range sequence is reached in {len(hits)} of {len(sweeps)} cases "
+        f"({per}); "
+        + (
+            f"one alpha serves every case: {', '.join(f'{a:g}' for a in sorted(common))} /GPa."
+            if common
+            else "no single swept alpha serves every case."
+        )
+    )
 
 
 def is_monotone(values: list[float]) -> str:
@@ -88,8 +110,6 @@ def is_monotone(values: list[float]) -> str:
     return "not monotone"
 
 
-
-
 def film_history(case, law: str, alpha_per_Pa: float, st: float, n_radial: int = 48) -> dict:
     """The film history of one two-body collision at St ``st`` under ehd-pv (``law``, alpha) and
     under kd2006 (the same film, isoviscous): time (x0/v0), central and minimum film thickness
@@ -100,12 +120,19 @@ def film_history(case, law: str, alpha_per_Pa: float, st: float, n_radial: int =
     args = (v0, pair.reduced_mass, pair.reduced_radius, pair.viscosity, pair.theta, pair.film.x0)
     s = EHDSettings(n_radial=n_radial, keep_history=True)
     out = {"case": case.name, "stokes": float(st), "alpha_per_Pa": float(alpha_per_Pa), "law": law}
-    for name, r in (("ehd-pv", ehd_pv_collision(*args, ViscosityLaw(law, alpha_per_Pa), settings=s)),
-                    ("kd2006", ehd_collision(*args, settings=s))):
+    for name, r in (
+        ("ehd-pv", ehd_pv_collision(*args, ViscosityLaw(law, alpha_per_Pa), settings=s)),
+        ("kd2006", ehd_collision(*args, settings=s)),
+    ):
         h = r.history or {}
-        out[name] = {"e_w": float(r.e_w), "status": r.status,
-                     **{k: [float(x) for x in h.get(k, [])] for k in
-                        ("T", "V", "h_axis", "h_min", "frozen_radius", "energy_bound")}}
+        out[name] = {
+            "e_w": float(r.e_w),
+            "status": r.status,
+            **{
+                k: [float(x) for x in h.get(k, [])]
+                for k in ("T", "V", "h_axis", "h_min", "frozen_radius", "energy_bound")
+            },
+        }
     return out
 
 

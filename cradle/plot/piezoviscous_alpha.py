@@ -32,7 +32,7 @@ def fig_alpha_sweep(rows: Sequence[Mapping]):
     cols = min(4, n)
     nrows = math.ceil(n / cols)
     fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, 3.4 * nrows), squeeze=False)
-    for ax in axes.ravel()[len(rows):]:
+    for ax in axes.ravel()[len(rows) :]:
         ax.set_visible(False)
     for ax, r in zip(axes.ravel(), rows):
         sw = r["alpha_sweep"]
@@ -56,15 +56,19 @@ def fig_alpha_sweep(rows: Sequence[Mapping]):
         ax.set_xlabel("alpha (1/GPa; R: Roelands, nominal)")
         ax.set_ylabel("St (pair 1-2)")
         match = sw["matching_alpha_per_GPa"]
-        ax.set_title(f"{r['case']} (exp. {', '.join(sw['experimental'])}); match: "
-                     + (", ".join(f"{a:g}" for a in match) if match else "none"), fontsize=8)
+        ax.set_title(
+            f"{r['case']} (exp. {', '.join(sw['experimental'])}); match: "
+            + (", ".join(f"{a:g}" for a in match) if match else "none"),
+            fontsize=8,
+        )
     handles = [Patch(color=c, label=k) for k, c in OUTCOME_COLORS.items()]
-    handles += [plt.Line2D([], [], color="k", label="St_c,1-2"), plt.Line2D([], [], color="k", ls="--",
-                                                                            label="St_c,2-3"),
-                plt.Line2D([], [], color="k", ls=":", label="experimental St range")]
+    handles += [
+        plt.Line2D([], [], color="k", label="St_c,1-2"),
+        plt.Line2D([], [], color="k", ls="--", label="St_c,2-3"),
+        plt.Line2D([], [], color="k", ls=":", label="experimental St range"),
+    ]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8)
-    fig.suptitle("ehd-pv outcome along St against the pressure-viscosity coefficient (alpha unverified)",
-                 fontsize=10)
+    fig.suptitle("ehd-pv outcome along St against the pressure-viscosity coefficient (alpha unverified)", fontsize=10)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))
     return fig
 

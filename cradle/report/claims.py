@@ -281,8 +281,9 @@ def claim_9(groups: Mapping[str, Mapping[str, float]], re_limit: float = 0.06, c
     b = g["ca_min"] >= ca_lo
     numbers = []
     for reading, v in groups.items():
-        tag = "the paper's definitions: " if reading == PAPER_READING else "variant: "
-        numbers.append(f"{tag}x = {reading}: max Re = {v['re_max']:.3g} ({v['re_case']}; paper {re_limit:g}), "
+        tag = ("the paper's definitions (x = x_0,1-2, the particle radius, the initial speed)"
+               if reading == PAPER_READING else f"variant: x = {reading}, the reduced radius")
+        numbers.append(f"{tag}: max Re = {v['re_max']:.3g} ({v['re_case']}; paper {re_limit:g}), "
                        f"min Ca = {v['ca_min']:.4g} ({v['ca_case']}; paper {ca_limit:g})")
     return Claim(9, "Re < 0.06 and Ca > 3400 over the experimental parameters (section 3.1)",
                  _count_verdict(a + b, 2), numbers, "computed from config data and the closed form",

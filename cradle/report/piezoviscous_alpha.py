@@ -39,13 +39,19 @@ def alpha_table_markdown(rows: Sequence[Mapping]) -> str:
     if not sweeps:
         return "\n".join(lines + ["The alpha sweep was not run (`piezoviscous.alpha_sweep: false`).", ""])
     alphas = [p["alpha_per_GPa"] for p in sweeps[0]["barus"]]
-    lines += [("Barus at each alpha (0: the isoviscous three-body EHD model), Roelands at the oil's nominal "
-               "alpha; each cell: the sequence inside the experimental St range, then St_c,1-2 / St_c,2-3. "
-               "**Bold**: equal to the observed sequence. alpha is not measured for these oils (oils.yaml "
-               "status 'unverified'): the sweep asks which alpha, if any, the experiments would need."), ""]
+    lines += [
+        (
+            "Barus at each alpha (0: the isoviscous three-body EHD model), Roelands at the oil's nominal "
+            "alpha; each cell: the sequence inside the experimental St range, then St_c,1-2 / St_c,2-3. "
+            "**Bold**: equal to the observed sequence. alpha is not measured for these oils (oils.yaml "
+            "status 'unverified'): the sweep asks which alpha, if any, the experiments would need."
+        ),
+        "",
+    ]
     head = ["case", "experiment"] + [f"Barus {a:g} /GPa" for a in alphas] + ["Roelands (nominal)"]
     cells = []
     for s in sweeps:
+
         def cell(p, exp=s["experimental"]):
             if p is None:
                 return "–"
@@ -53,6 +59,7 @@ def alpha_table_markdown(rows: Sequence[Mapping]) -> str:
             seq = f"**{seq}**" if list(p["in_range"]) == list(exp) else seq
             flag = f" ({p['flagged']} flagged)" if p["flagged"] else ""
             return f"{seq}; {_g(p['st_c12'])} / {_g(p['st_c23'])}{flag}"
+
         cells.append([s["case"], _seq(s["experimental"])] + [cell(p) for p in s["barus"]] + [cell(s["roelands"])])
     lines.append(markdown_table(cells, tuple(head)))
     lines += ["", sweep_answer(sweeps), ""]
@@ -76,10 +83,12 @@ def shift_paragraph(rows: Sequence[Mapping], two_body: Sequence[Mapping]) -> str
         iso = by.get(0.0)
         if iso is None:
             continue
-        parts.append(f"three-body {s['case']}: St_c,1-2 {_g(iso['st_c12'])} (alpha = 0) -> {_g(nom['st_c12'])} "
-                     f"({_pct(nom['st_c12'], iso['st_c12'])}), St_c,2-3 {_g(iso['st_c23'])} -> "
-                     f"{_g(nom['st_c23'])} ({_pct(nom['st_c23'], iso['st_c23'])}); St_c,1-2 against alpha "
-                     f"{is_monotone([p['st_c12'] for p in s['barus']])}")
+        parts.append(
+            f"three-body {s['case']}: St_c,1-2 {_g(iso['st_c12'])} (alpha = 0) -> {_g(nom['st_c12'])} "
+            f"({_pct(nom['st_c12'], iso['st_c12'])}), St_c,2-3 {_g(iso['st_c23'])} -> "
+            f"{_g(nom['st_c23'])} ({_pct(nom['st_c23'], iso['st_c23'])}); St_c,1-2 against alpha "
+            f"{is_monotone([p['st_c12'] for p in s['barus']])}"
+        )
     if not parts:
         return ""
     rises = falls = 0
@@ -93,18 +102,24 @@ def shift_paragraph(rows: Sequence[Mapping], two_body: Sequence[Mapping]) -> str
         if iso is not None:
             rises += nom["st_c12"] > iso["st_c12"]
             falls += nom["st_c12"] < iso["st_c12"]
-    sign = ("St_c rises with the pressure-dependent viscosity" if rises and not falls else
-            "St_c falls with the pressure-dependent viscosity" if falls and not rises else
-            f"the sign of the St_c shift differs between cases ({rises} rise, {falls} fall)")
-    return ("**The piezoviscous St_c shift.** " + sign + " at the nominal alpha: " + "; ".join(parts) + ". "
-            "Mechanism (the model's film history, `results/piezoviscous/film_history.png`): the film centre "
-            "freezes under the rising pressure into a dimple that holds liquid while the rim thins; late in "
-            "the approach the frozen dimple drains and dissipates much of the elastic energy stored in the "
-            "solids, energy a viscous film would have returned, so a larger St is needed to rebound. The "
-            "paper remarks only that Barnocky & Davis (1989) found the effect of a pressure-dependent "
-            "viscosity weak for their parameter space; a shift of the size above, compared with the grid "
-            "errors, is not weak in this model at this alpha, and its sign pushes the three-body model "
-            "away from the experiments' lower St_c. alpha itself is unverified (oils.yaml).")
+    sign = (
+        "St_c rises with the pressure-dependent viscosity"
+        if rises and not falls
+        else "St_c falls with the pressure-dependent viscosity"
+        if falls and not rises
+        else f"the sign of the St_c shift differs between cases ({rises} rise, {falls} fall)"
+    )
+    return (
+        "**The piezoviscous St_c shift.** " + sign + " at the nominal alpha: " + "; ".join(parts) + ". "
+        "Mechanism (the model's film history, `results/piezoviscous/film_history.png`): the film centre "
+        "freezes under the rising pressure into a dimple that holds liquid while the rim thins; late in "
+        "the approach the frozen dimple drains and dissipates much of the elastic energy stored in the "
+        "solids, energy a viscous film would have returned, so a larger St is needed to rebound. The "
+        "paper remarks only that Barnocky & Davis (1989) found the effect of a pressure-dependent "
+        "viscosity weak for their parameter space; a shift of the size above, compared with the grid "
+        "errors, is not weak in this model at this alpha, and its sign pushes the three-body model "
+        "away from the experiments' lower St_c. alpha itself is unverified (oils.yaml)."
+    )
 
 
 def claim13_details(rows: Sequence[Mapping], two_body: Sequence[Mapping]) -> str:
@@ -115,9 +130,11 @@ def claim13_details(rows: Sequence[Mapping], two_body: Sequence[Mapping]) -> str
         text.append(shift)
     sweeps = sweeps_of(rows)
     if sweeps:
-        text.append("**The inverse question for alpha.** " + sweep_answer(sweeps) + " Table: "
-                    "`results/piezoviscous/alpha_sweep.md`; figure: `results/piezoviscous/alpha_sweep.png`. "
-                    "alpha's status stays 'unverified'.")
+        text.append(
+            "**The inverse question for alpha.** " + sweep_answer(sweeps) + " Table: "
+            "`results/piezoviscous/alpha_sweep.md`; figure: `results/piezoviscous/alpha_sweep.png`. "
+            "alpha's status stays 'unverified'."
+        )
     return "\n\n".join(text)
 
 
@@ -145,14 +162,30 @@ def alpha_sweep_variables(rows: Sequence[Mapping]) -> tuple[dict, dict]:
     data = {
         "sweep_st_c12": (dims, grid("st_c12"), {"units": "1", "long_name": "ehd-pv St_c,1-2, Barus, swept alpha"}),
         "sweep_st_c23": (dims, grid("st_c23"), {"units": "1", "long_name": "ehd-pv St_c,2-3, Barus, swept alpha"}),
-        "sweep_sequence_in_range": (dims, grid("in_range", _seq),
-                                    {"long_name": "ehd-pv sequence in the experimental St range, swept alpha"}),
+        "sweep_sequence_in_range": (
+            dims,
+            grid("in_range", _seq),
+            {"long_name": "ehd-pv sequence in the experimental St range, swept alpha"},
+        ),
         "sweep_flagged": (dims, grid("flagged"), {"units": "1", "long_name": "flagged lanes of the sweep point"}),
-        "roelands_st_c12": ("case", roel("st_c12"), {"units": "1", "long_name": "ehd-pv St_c,1-2, Roelands, nominal alpha"}),
-        "roelands_st_c23": ("case", roel("st_c23"), {"units": "1", "long_name": "ehd-pv St_c,2-3, Roelands, nominal alpha"}),
+        "roelands_st_c12": (
+            "case",
+            roel("st_c12"),
+            {"units": "1", "long_name": "ehd-pv St_c,1-2, Roelands, nominal alpha"},
+        ),
+        "roelands_st_c23": (
+            "case",
+            roel("st_c23"),
+            {"units": "1", "long_name": "ehd-pv St_c,2-3, Roelands, nominal alpha"},
+        ),
     }
-    coords = {"alpha_sweep": ("alpha_sweep", np.array(alphas) * 1e-9,
-                              {"units": "Pa-1", "long_name": "swept pressure-viscosity coefficient (unverified)"})}
+    coords = {
+        "alpha_sweep": (
+            "alpha_sweep",
+            np.array(alphas) * 1e-9,
+            {"units": "Pa-1", "long_name": "swept pressure-viscosity coefficient (unverified)"},
+        )
+    }
     return data, coords
 
 

@@ -30,14 +30,16 @@ def _fake_evaluator(case, options=None, flagged=None, timing=None):
             timing.extend([0.0] * st.size)
         s12, s23 = st >= 2.0 + a / 5.0, st >= 1.5
         return np.where(s12 & s23, 3, np.where(s23, 1, np.where(s12, 2, 0))).astype(np.int8)
+
     return ev
 
 
 def test_sweep_traces_every_alpha_and_answers_which_matches(monkeypatch):
     monkeypatch.setattr(A, "three_body_evaluator", _fake_evaluator)
     case = LIB.case("hmu_cs_tk")  # experiment: FA, RNC, FS
-    cfg = check_config({"alpha_sweep_per_GPa": [10, 0, 5], "alpha_sweep_n_grid": 6, "rtol": 1e-4,
-                        "st_range": [0.5, 10.0]})
+    cfg = check_config(
+        {"alpha_sweep_per_GPa": [10, 0, 5], "alpha_sweep_n_grid": 6, "rtol": 1e-4, "st_range": [0.5, 10.0]}
+    )
     sw = A.alpha_sweep(case, cfg, 1.0, 5.0)
     assert [p["alpha_per_GPa"] for p in sw["barus"]] == [0.0, 5.0, 10.0]  # ascending
     for p, a in zip(sw["barus"], (0.0, 5.0, 10.0)):
@@ -52,11 +54,13 @@ def test_sweep_traces_every_alpha_and_answers_which_matches(monkeypatch):
 
 
 def test_sweep_keys_are_validated():
-    for section, key in (({"alpha_sweep_per_GPa": []}, "alpha_sweep_per_GPa"),
-                         ({"alpha_sweep_per_GPa": [0, -1]}, "alpha_sweep_per_GPa[1]"),
-                         ({"alpha_sweep_per_GPa": [5, 5]}, "alpha_sweep_per_GPa"),
-                         ({"alpha_sweep_roelands": 1}, "alpha_sweep_roelands"),
-                         ({"alpha_sweep_n_grid": 2}, "alpha_sweep_n_grid")):
+    for section, key in (
+        ({"alpha_sweep_per_GPa": []}, "alpha_sweep_per_GPa"),
+        ({"alpha_sweep_per_GPa": [0, -1]}, "alpha_sweep_per_GPa[1]"),
+        ({"alpha_sweep_per_GPa": [5, 5]}, "alpha_sweep_per_GPa"),
+        ({"alpha_sweep_roelands": 1}, "alpha_sweep_roelands"),
+        ({"alpha_sweep_n_grid": 2}, "alpha_sweep_n_grid"),
+    ):
         with pytest.raises(CradleInputError) as exc:
             check_config(section)
         assert str(exc.value).startswith(f"piezoviscous.{key}:")
@@ -65,12 +69,30 @@ def test_sweep_keys_are_validated():
 
 def _sweep_row(case, st_c12_by_alpha, exp=("FA", "RNC", "FS")):
     row = _row(case, 12000, list(exp), ["FA", "NC", "FS"], st_c12_by_alpha[15.0], 1.9)
-    pts = [{"law": "barus", "alpha_per_GPa": a, "first": "FA", "full": ["FA", "NC", "FS"],
-            "in_range": ["FA", "RNC", "FS"] if a == 30.0 else ["FA", "NC", "FS"], "st_c12": s, "st_c23": 1.9,
-            "transitions": [(1.9, "NC"), (s, "FS")], "flagged": 0, "n_collisions": 9, "cpu_s": 1.0}
-           for a, s in sorted(st_c12_by_alpha.items())]
-    row["alpha_sweep"] = {"case": case, "experimental": list(exp), "barus": pts, "roelands": {**pts[-1], "law": "roelands"},
-                          "matching_alpha_per_GPa": [30.0] if 30.0 in st_c12_by_alpha else [], "roelands_matches": False}
+    pts = [
+        {
+            "law": "barus",
+            "alpha_per_GPa": a,
+            "first": "FA",
+            "full": ["FA", "NC", "FS"],
+            "in_range": ["FA", "RNC", "FS"] if a == 30.0 else ["FA", "NC", "FS"],
+            "st_c12": s,
+            "st_c23": 1.9,
+            "transitions": [(1.9, "NC"), (s, "FS")],
+            "flagged": 0,
+            "n_collisions": 9,
+            "cpu_s": 1.0,
+        }
+        for a, s in sorted(st_c12_by_alpha.items())
+    ]
+    row["alpha_sweep"] = {
+        "case": case,
+        "experimental": list(exp),
+        "barus": pts,
+        "roelands": {**pts[-1], "law": "roelands"},
+        "matching_alpha_per_GPa": [30.0] if 30.0 in st_c12_by_alpha else [],
+        "roelands_matches": False,
+    }
     return row
 
 
@@ -79,8 +101,14 @@ def test_table_paragraph_and_dataset_say_what_the_sweep_found():
     md = alpha_table_markdown(rows)
     line = next(x for x in md.splitlines() if x.startswith("| hmu_cs_tk"))
     cells = [c.strip() for c in line.strip("|").split("|")]
-    assert cells == ["hmu_cs_tk", "FA, RNC, FS", "FA, NC, FS; 2 / 1.9", "FA, NC, FS; 2.94 / 1.9",
-                     "**FA, RNC, FS**; 3.2 / 1.9", "**FA, RNC, FS**; 3.2 / 1.9"]
+    assert cells == [
+        "hmu_cs_tk",
+        "FA, RNC, FS",
+        "FA, NC, FS; 2 / 1.9",
+        "FA, NC, FS; 2.94 / 1.9",
+        "**FA, RNC, FS**; 3.2 / 1.9",
+        "**FA, RNC, FS**; 3.2 / 1.9",
+    ]
     two = _two_body_row("tb_hmu_ss")
     two["st_c"] = {"ehd-pv": 2.39, "kd2006": 2.261, "current": 3.0}
     text = shift_paragraph(rows, [two])

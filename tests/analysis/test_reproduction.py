@@ -178,8 +178,8 @@ def test_claim9_reproduces_the_papers_numbers_with_its_definitions():
     assert g["paper"]["re_max"] == pytest.approx(re_hand, rel=1e-12)
     assert g["paper"]["ca_min"] == pytest.approx(ca_hand, rel=1e-12)
     c = R.claim_9(g)
-    assert c.verdict == R.HOLDS and c.numbers[0].startswith("the paper's definitions: x = paper")
-    assert any(n.startswith("variant: x = x_min") for n in c.numbers)
+    assert c.verdict == R.HOLDS and c.numbers[0].startswith("the paper's definitions (x = x_0,1-2")
+    assert any(n.startswith("variant: x = x_min, the reduced radius") for n in c.numbers)
 
 
 def test_dimensionless_groups_against_hand_numbers():
