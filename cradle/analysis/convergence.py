@@ -22,7 +22,6 @@ given St and the critical St on the default radial grid and on half and twice as
 
 from __future__ import annotations
 
-import importlib
 import math
 import time
 
@@ -32,7 +31,7 @@ from cradle.analysis.transitions import pair_critical_stokes
 from cradle.errors import CradleInputError
 from cradle.physics.models import Model, criteria_for
 from cradle.physics.parameters import Pair
-from cradle.solvers.registry import solve_pair
+from cradle.solvers.registry import get_solver, solve_pair
 
 
 
@@ -92,30 +91,15 @@ def richardson_method(ratio: float = 2.0, formal_order: float = FORMAL_ORDER,
             "neighbouring grids is given as the error estimate (an estimate, not a bound)")
 
 
-def _default_grid_settings(solver: str):
-    """The default settings of a film solver (one of :data:`GRID_SOLVERS`)."""
-    if solver not in GRID_SOLVERS:
-        raise CradleInputError("model", f"the grid study needs a model whose solver discretises the film "
-                               f"({', '.join(GRID_SOLVERS)}), got solver {solver!r}")
-    module, name = GRID_SOLVERS[solver].split(":")  # the optional EHD solvers load only when used
-    return getattr(importlib.import_module(module), name)()
-
-
 #: Per-collision film quantities of the EHD solvers whose grid convergence the study reports:
 #: the converged measures, and the largest nodal pressure as the grid diagnostic it is.
 FILM_MEASURES = ("peak_force_N", "mean_contact_pressure_Pa", "central_gap_m", "frozen_radius_m",
                  "grid_peak_pressure_Pa")
 
-#: Solvers that discretise the film on a radial grid, and their settings types (which carry
-#: ``radial_cells`` and ``with_radial_cells``).
-GRID_SOLVERS = {"ehd": "cradle.solvers.ehd.collision:EHDSettings",
-                "ehd-pv": "cradle.solvers.ehd.piezoviscous:PiezoviscousSettings"}
-
-
 def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int = 2,
                    st_c_range=(1.0, 30.0), st_c_rtol: float = 2e-5) -> dict:
     """Richardson error of a film model's e_w at ``stokes`` and of its critical St (solvers
-    ``ehd`` and ``ehd-pv``, :data:`GRID_SOLVERS`).
+    whose registry entry is ``grid_discretised``: ``ehd`` and ``ehd-pv``).
 
     Each collision is computed with the settings' ``radial_cells`` (default 48) and with that
     number divided and multiplied by ``ratio``. St_c is bisected to ``st_c_rtol`` relative,
@@ -131,8 +115,12 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
     ``film_measures`` (per :data:`FILM_MEASURES` key the solver reports: ``values`` per grid and
     St, and its ``order``, ``error``, ``asymptotic``, ``verdict``) and ``cpu_s``.
     """
-    base = settings if settings is not None else _default_grid_settings(model.solver)
-    _default_grid_settings(model.solver)  # the model's solver must discretise the film
+    entry = get_solver(model.solver)
+    if not entry.grid_discretised:
+        raise CradleInputError("model", f"the grid study needs a model whose solver discretises the film on a grid, "
+                               f"got {model.name!r} (solver {model.solver!r})")
+    # the solver's settings carry radial_cells and with_radial_cells
+    base = settings if settings is not None else entry.options_type()
     n = int(base.radial_cells)
     if n % ratio:
         raise CradleInputError("n_radial", f"{n} cells cannot be divided by the refinement factor {ratio}")

@@ -24,7 +24,7 @@ from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress, chunks, counting
 from cradle.solvers.collide import collide
 from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, three_body_evaluator
-from cradle.solvers.registry import solve_pair
+from cradle.solvers.registry import get_solver, solve_pair
 from cradle.solvers.series import stokes_number
 
 #: the alpha values of a band: the ends of the oil's reported range and its nominal value
@@ -97,7 +97,7 @@ def _two_body_evaluator(case: TwoBodyCase, model: str, alpha: float | None, law:
     K = pair.stokes_velocity
     if model == "ehd-pv":
         crit, opts = None, PiezoviscousSettings(law=law, alpha_per_Pa=alpha)
-    elif m.solver == "closed_form":
+    elif get_solver(m.solver).exact:
         crit, opts = criteria_for(pair, m, P_GT_DEFAULT), None
     else:
         crit, opts = None, None
@@ -120,7 +120,7 @@ def two_body_st_c(case: TwoBodyCase, model: str, cfg: dict, alpha: float | None 
     A collision whose solver status is not ok counts as agglomerated in the search (its e_w is
     no value); ``failed``, if given, gets the St of every such collision, so that the caller
     flags the St_c it found."""
-    if get_model(model).solver == "closed_form":
+    if get_solver(get_model(model).solver).exact:
         return float(two_body_critical_stokes(case, model, P_GT_DEFAULT, st_range, 400, 1e-10))
     evaluate = _two_body_evaluator(case, model, alpha, cfg["law"], progress)
 

@@ -33,9 +33,8 @@ from cradle.io.provenance import digest
 from cradle.solvers.compiled.groups import (
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
-    groups_of,
 )
-from cradle.solvers.ode.solver import COMPILED_ODE_METHODS
+from cradle.solvers.registry import kernel_groups_of
 
 try:
     check_config_files(workflow.configfiles)
@@ -57,7 +56,7 @@ except CradleInputError as exc:
 STUDIES = CFG.studies
 #: The data library's digest (sha256 of its canonical JSON): the `library` param of every rule that
 #: reads the library; each job reads the library itself and checks it against this digest
-#: (cradle.scripting.job_library).
+#: (job_library of workflow/scripts/_helpers.py).
 LIBRARY_DIGEST = digest(CFG.raw_library)
 
 RESULTS = "results"
@@ -130,9 +129,7 @@ def kernels(*groups):
 def study_kernels(wildcards):
     """The kernel groups a study's jobs run."""
     study = STUDIES[wildcards.study]
-    return kernels(
-        *groups_of(study.solvers, study.ode.get("method"), COMPILED_ODE_METHODS)
-    )
+    return kernels(*kernel_groups_of(study.solvers, study.spec()))
 
 
 TABLE_STUDIES_RE = names_regex(n for n in STUDIES if STUDIES[n].table)
