@@ -89,7 +89,11 @@ def test_every_entry_declares_what_callers_ask():
         if entry.three_body_evaluator is not None:
             assert entry.solves_three_body
     assert [n for n, e in SOLVERS.items() if e.exact] == ["closed_form"]
-    assert [n for n, e in SOLVERS.items() if e.grid_discretised] == ["ehd"]
+    assert [n for n, e in SOLVERS.items() if e.grid_discretised] == ["ehd", "ehd-pv"]
+    for name, entry in SOLVERS.items():  # the grid study refines through the options
+        if entry.grid_discretised:
+            opts = entry.options_type()
+            assert opts.with_radial_cells(2 * opts.radial_cells).radial_cells == 2 * opts.radial_cells, name
 
 
 def test_an_entry_refuses_options_of_another_solver():
