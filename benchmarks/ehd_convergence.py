@@ -15,13 +15,11 @@ import argparse
 import math
 import time
 
-import numpy as np
-
 import cradle
 from cradle.analysis.convergence import richardson as richardson_estimate
 from cradle.physics.models import build_two_body_pair
-from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
 from cradle.physics.piezoviscosity import ViscosityLaw
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
 from cradle.solvers.ehd.piezoviscous import ehd_pv_collision
 
 

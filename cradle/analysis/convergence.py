@@ -33,8 +33,6 @@ from cradle.physics.models import Model, criteria_for
 from cradle.physics.parameters import Pair
 from cradle.solvers.registry import get_solver, solve_pair
 
-
-
 #: Formal order of the radial finite-volume discretisation of the EHD films (central fluxes on
 #: the stretched grid, midpoint quadrature of the deflection integral): second order in the cell
 #: size. The ehd and ehd-pv solvers share it.

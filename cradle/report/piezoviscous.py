@@ -14,8 +14,8 @@ from cradle import __version__
 from cradle.analysis.piezoviscous import ALPHA_POINTS
 from cradle.io.datasets import add_grid_error
 from cradle.physics.constants import CF_CONVENTIONS
-from cradle.report.piezoviscous_alpha import alpha_sweep_variables
 from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED, Claim
+from cradle.report.piezoviscous_alpha import alpha_sweep_variables
 from cradle.report.table2 import EHD_PV_COLUMNS
 from cradle.report.tables import csv_text, markdown_table
 

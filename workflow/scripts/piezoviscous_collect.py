@@ -2,12 +2,13 @@
 
 import json
 
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import write_dataset, write_text
 from cradle.io.rows import read_json_rows, read_rows_by_case
 from cradle.report.piezoviscous import claim_13, table_csv, table_markdown, to_dataset
 from cradle.report.piezoviscous_alpha import alpha_table_markdown, claim13_details
 from cradle.report.simultaneous import claim_markdown
-from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

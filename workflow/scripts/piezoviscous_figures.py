@@ -2,10 +2,11 @@
 alpha sweep and the two-body film history."""
 
 
+from _helpers import mock_snakemake, run
+
 from cradle.io.rows import read_json_rows, read_rows_by_case
 from cradle.plot.piezoviscous import fig_film_history, fig_st_c_viscosity, fig_three_body_ew, fig_two_body_ew
 from cradle.plot.piezoviscous_alpha import fig_alpha_sweep
-from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -57,7 +57,6 @@ from cradle.solvers.ehd.scales import ehd_epsilon, ehd_pressure_scale
 from cradle.solvers.series import ThreeBodyResult, outcome_code
 
 
-
 @dataclass(frozen=True)
 class ThreeBodyEHDSettings:
     """Numerics of the three-body EHD run (EHD grid, tolerances and thresholds in ``ehd``; the

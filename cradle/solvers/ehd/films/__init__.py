@@ -36,6 +36,7 @@ from cradle.solvers.compiled.cache import package_group
 # before the modules below are imported: their decorators choose the cache locator
 KERNEL_FILES = package_group(__file__, depends_on=(_shared_linalg.__file__, _shared_roots.__file__))
 
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 from cradle.solvers.ehd.films.bdf import (
     EPS,
     MAX_FACTOR,
@@ -65,8 +66,6 @@ from cradle.solvers.ehd.films.film import (
     rigid_force,
 )
 from cradle.solvers.ehd.films.layout import (
-    LN_FROZEN_VISCOSITY_RATIO,
-    N_FILM_MEASURES,
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
@@ -93,7 +92,9 @@ from cradle.solvers.ehd.films.layout import (
     I_N,
     I_NB,
     I_NF,
+    LN_FROZEN_VISCOSITY_RATIO,
     N_CNT,
+    N_FILM_MEASURES,
     N_FPAR,
     N_HEAD,
     O_A,
@@ -124,7 +125,6 @@ from cradle.solvers.ehd.films.layout import (
     make_system,
     modes,
 )
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,

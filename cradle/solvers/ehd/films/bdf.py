@@ -21,6 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
+from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
 from cradle.solvers.ehd.films.equations import (
     jac_into,
     rhs_into,
@@ -30,17 +32,15 @@ from cradle.solvers.ehd.films.events import (
     film_measures,
 )
 from cradle.solvers.ehd.films.layout import (
-    N_FILM_MEASURES,
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
+    N_FILM_MEASURES,
     sys_cav,
     sys_cnt,
     sys_ipar,
     sys_mode,
 )
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve
-from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
