@@ -17,33 +17,42 @@ against e_w/outcome agglomerate|rebound).
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence, cast
 
 import numpy as np
 
-from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
-    NUMERIC_STRING_RE,
+from cradle.errors import CradleInputError
+from cradle.io.library import Library, build_library, merge_entries
+from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and tests read them here)
     MAX_CONFIG_VALUES,
+    NUMERIC_STRING_RE,
     check_config_files,
     expanded_size,
+    load_yaml_cached,
     load_yaml_strict,
     schema_error_message,
 )
-from cradle.errors import CradleInputError
-from cradle.io.library import Library, merge_entries, build_library
 from cradle.physics.constants import P_ATM
+from cradle.physics.inputs import (
+    DEFAULT_MAX_LANES,
+    P_GT_MAX,
+    VELOCITY_MAX,
+    boolean,
+    integer,
+    known_keys,
+    number,
+    representable_stokes,
+)
+from cradle.physics.inputs import name as check_name
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
-from cradle.physics.parameters import ThreeBodyCase, finite_number
+from cradle.physics.parameters import ThreeBodyCase
 from cradle.solvers.ode.solver import ODE_METHODS, RENAMED_ODE_METHODS, ODEOptions
 from cradle.solvers.registry import get_solver
-from cradle.solvers.series import stokes_number
 
 #: Keys a study may have (anything else is a typo and an error).
 STUDY_KEYS = (
@@ -73,32 +82,9 @@ LIBRARY_KEYS = ("data_dir", "materials_file", "oils_file", "cases_file", "materi
 ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
 SPACINGS = ("log", "linear")
 
-#: Names that become file names and wildcard values.
-_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]*")  # whole names only: always fullmatch (a `$` would pass "nl\n")
 
 
 # --------------------------------------------------------------------------- value helpers
-
-
-def _num(key: str, value: Any) -> float:
-    """A finite number; numeric strings such as '5.5e8' (how PyYAML reads them) are accepted."""
-    if isinstance(value, str) and NUMERIC_STRING_RE.match(value):
-        value = float(value)
-    return finite_number(key, value)
-
-
-def _int(key: str, value: Any, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise CradleInputError(key, f"must be an integer, got {value!r}")
-    if value < minimum:
-        raise CradleInputError(key, f"must be >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _bool(key: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise CradleInputError(key, f"must be true or false, got {value!r}")
-    return value
 
 
 def _names(key: str, value: Any) -> tuple[str, ...]:
@@ -114,16 +100,6 @@ def _names(key: str, value: Any) -> tuple[str, ...]:
             raise CradleInputError(f"{key}[{i}]", f"{v!r} is listed twice")
         out.append(v)
     return tuple(out)
-
-
-def _check_keys(d: Mapping[str, Any], allowed: Sequence[str], path: str) -> None:
-    unknown = sorted(set(d) - set(allowed))
-    if unknown:
-        raise CradleInputError(
-            f"{path}.{unknown[0]}",
-            f"unknown key{'s ' + ', '.join(map(repr, unknown)) if len(unknown) > 1 else ''}; "
-            f"allowed keys are {', '.join(allowed)}",
-        )
 
 
 def _increasing(key: str, values: np.ndarray, unit: str) -> None:
@@ -169,11 +145,11 @@ def grid(
     if not isinstance(spec, Mapping):
         raise CradleInputError(key, f"must be a list or a mapping {{min, max, count, spacing}}, got {spec!r}")
     if "values" in spec:
-        _check_keys(spec, ("values",), key)
+        known_keys(spec, ("values",), key)
         vals = spec["values"]
         if not isinstance(vals, (list, tuple)) or len(vals) == 0:
             raise CradleInputError(vkey, f"must be a non-empty list, got {vals!r}")
-        arr = np.array([_num(f"{vkey}[{i}]", v) for i, v in enumerate(vals)])
+        arr = np.array([number(f"{vkey}[{i}]", v) for i, v in enumerate(vals)])
         for i, v in enumerate(arr):
             if not v > lower:
                 raise CradleInputError(f"{vkey}[{i}]", f"must exceed {lower_text}, got {v:g} {unit}")
@@ -181,13 +157,13 @@ def grid(
                 raise CradleInputError(f"{vkey}[{i}]", f"must not exceed {upper:g} {unit}, got {v:g} {unit}")
         _increasing(vkey, arr, unit)
         return arr
-    _check_keys(spec, ("min", "max", "count", "spacing"), key)
+    known_keys(spec, ("min", "max", "count", "spacing"), key)
     for k in ("min", "max", "count"):
         if k not in spec:
             raise CradleInputError(f"{key}.{k}", "is required (or give values: [...])")
-    lo = _num(f"{key}.min", spec["min"])
-    hi = _num(f"{key}.max", spec["max"])
-    n = _int(f"{key}.count", spec["count"], minimum=1)
+    lo = number(f"{key}.min", spec["min"])
+    hi = number(f"{key}.max", spec["max"])
+    n = integer(f"{key}.count", spec["count"], minimum=1)
     spacing = spec.get("spacing", "log")
     if spacing not in SPACINGS:
         raise CradleInputError(f"{key}.spacing", f"must be one of {', '.join(SPACINGS)}, got {spacing!r}")
@@ -205,11 +181,14 @@ def grid(
         return np.array([lo])
     arr = np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)
     arr[0], arr[-1] = lo, hi  # exact end points
+    if not np.all(np.diff(arr) > 0):  # the grid is a dataset coordinate: its values must be distinct
+        raise CradleInputError(f"{key}.count", f"{n} {spacing} points between {lo!r} and {hi!r} {unit} are not "
+                               "distinct floating-point numbers; widen the range or lower the count")
     return arr
 
 
 def _blocks(key: str, value: Any, n: int, what: str) -> int:
-    b = _int(key, value, minimum=1)
+    b = integer(key, value, minimum=1)
     if b > n:
         raise CradleInputError(key, f"{b} blocks is more than the {n} {what} values of the study")
     return b
@@ -218,15 +197,14 @@ def _blocks(key: str, value: Any, n: int, what: str) -> int:
 # --------------------------------------------------------------------------- budget and probes
 
 #: Upper bounds of study grids: beyond them a value is a typo, not an experiment.
-VELOCITY_MAX = 1e3  # m/s
-P_GT_MAX = 1e11  # Pa
+#: (VELOCITY_MAX, P_GT_MAX: cradle.physics.inputs, the bounds of every door)
 X_F23_MAX_UM = 1e5  # um (10 cm)
 #: Memory of a job: a base, plus per lane the dataset variables and the solver's work arrays.
 JOB_BASE_MB = 1000
 BYTES_PER_LANE = 2000
 #: The default budget (``limits:`` in the config overrides it).
 LIMIT_KEYS = ("max_lanes", "max_cpu_hours")
-DEFAULT_LIMITS = {"max_lanes": 20_000_000, "max_cpu_hours": 48.0}
+DEFAULT_LIMITS = {"max_lanes": DEFAULT_MAX_LANES, "max_cpu_hours": 48.0}
 
 
 def check_limits(cfg: Any) -> dict:
@@ -235,12 +213,12 @@ def check_limits(cfg: Any) -> dict:
         return dict(DEFAULT_LIMITS)
     if not isinstance(cfg, Mapping):
         raise CradleInputError("limits", f"must be a mapping {{{', '.join(LIMIT_KEYS)}}}, got {cfg!r}")
-    _check_keys(cfg, LIMIT_KEYS, "limits")
+    known_keys(cfg, LIMIT_KEYS, "limits")
     out = dict(DEFAULT_LIMITS)
     if "max_lanes" in cfg:
-        out["max_lanes"] = _int("limits.max_lanes", cfg["max_lanes"], minimum=1)
+        out["max_lanes"] = integer("limits.max_lanes", cfg["max_lanes"], minimum=1)
     if "max_cpu_hours" in cfg:
-        v = _num("limits.max_cpu_hours", cfg["max_cpu_hours"])
+        v = number("limits.max_cpu_hours", cfg["max_cpu_hours"])
         if not v > 0:
             raise CradleInputError("limits.max_cpu_hours", f"must be positive, got {v!r}")
         out["max_cpu_hours"] = v
@@ -251,6 +229,7 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
     """Build what every job will build (pairs, criteria, Stokes numbers) at the grids' extremes,
     so that a value no computation can represent is refused here, not inside a job."""
     x_rows = [None] if x_f23 is None else [x_f23[0], x_f23[-1]]
+    ends = np.array([velocity[0], velocity[-1]])
     with np.errstate(all="raise"):
         for case in cases:
             for m in models:
@@ -260,19 +239,16 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
                         for xf in x_rows:
                             for pair in build_pairs(case, model, x_f23=xf):
                                 criteria_for(pair, model, np.array([p_gt[0], p_gt[-1]]))
-                        st = stokes_number(case, np.array([velocity[0], velocity[-1]]))
+                        stokes_pair = build_pairs(case, get_model("current"))[0]  # St of the 1-2 pair (eq 1)
                     else:
-                        pair = build_two_body_pair(case, model)
-                        criteria_for(pair, model, np.array([p_gt[0], p_gt[-1]]))
-                        st = np.array([velocity[0], velocity[-1]]) / pair.stokes_velocity
+                        stokes_pair = build_two_body_pair(case, model)
+                        criteria_for(stokes_pair, model, np.array([p_gt[0], p_gt[-1]]))
                 except CradleInputError as exc:
                     raise CradleInputError(f"{p}.{exc.key}", str(exc).split(": ", 1)[-1]) from None
                 except (ArithmeticError, FloatingPointError) as exc:
                     raise CradleInputError(p, f"case {case.name!r}, model {m!r}: not representable ({exc})") from None
-                if not np.all(np.isfinite(st) & (st > 0)):
-                    raise CradleInputError(
-                        f"{p}.velocity", f"gives Stokes numbers {st[0]:g}-{st[-1]:g} for case {case.name!r}, "
-                        "not finite and positive")
+                # the Stokes number as the API checks it (cradle.physics.inputs)
+                representable_stokes(f"{p}.velocity", ends, stokes_pair.stokes_velocity, f"case {case.name!r}")
 
 
 # --------------------------------------------------------------------------- studies
@@ -459,19 +435,6 @@ def _plain(obj: Any) -> Any:
     return obj
 
 
-_DATA_FILES: dict[tuple, dict] = {}
-
-
-def _read_data_file(path: Path) -> dict:
-    """A data file read strictly, once per (path, modification time, size): validating many
-    configs (the fuzzer, a Snakefile parsed per job) re-reads the same three files."""
-    st = path.stat()
-    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
-    if key not in _DATA_FILES:
-        _DATA_FILES[key] = load_yaml_strict(path)
-    return copy.deepcopy(_DATA_FILES[key])
-
-
 def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> dict:
     """Materials, oils and cases from the data files, with the config's inline entries merged over them.
 
@@ -489,9 +452,10 @@ def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> d
         if not isinstance(fname, str):
             raise CradleInputError(key, f"must be a file path, got {fname!r}")
         path = Path(fname) if Path(fname).is_absolute() else base / fname
+        where = key if config.get(key) else "data_dir"
         if not path.exists():
-            raise CradleInputError(key if config.get(key) else "data_dir", f"file not found: {path}")
-        data = _read_data_file(path)
+            raise CradleInputError(where, f"file not found: {path}")
+        data = load_yaml_cached(path, where)
         extra = config.get(what)
         if extra is not None and not isinstance(extra, Mapping):
             raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")
@@ -518,11 +482,10 @@ def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studi
 
 def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: Mapping[str, float]) -> Study:
     p = f"studies.{name}"
-    if not _NAME_RE.fullmatch(name):
-        raise CradleInputError(p, "a study name may hold letters, digits, '_', '.', '-' only (it names files)")
+    check_name(p, name, "study name")  # matched whole (a `$` would pass "nl\n")
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
-    _check_keys(d, STUDY_KEYS, p)
+    known_keys(d, STUDY_KEYS, p)
     for req in ("cases", "models", "velocity"):
         if req not in d:
             raise CradleInputError(f"{p}.{req}", "is required but missing")
@@ -534,8 +497,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
             raise CradleInputError(
                 f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}"
             )
-        if not _NAME_RE.fullmatch(c):
-            raise CradleInputError(f"{p}.cases[{i}]", f"case name {c!r} cannot name a file")
+        check_name(f"{p}.cases[{i}]", c, "case name")
         kinds.add(library.cases[c].kind)
     if len(kinds) > 1:
         raise CradleInputError(
@@ -568,9 +530,10 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         solvers.append(s)
 
     max_points = int(limits["max_lanes"])
+    # speeds, then pressures: the order in which the API and the command line check them
+    velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
     p_gt = grid(f"{p}.p_gt", d.get("p_gt", [5.5e8]), "Pa", P_ATM, f"atmospheric pressure {P_ATM:g} Pa",
                 upper=P_GT_MAX, max_points=max_points)
-    velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
     p_blocks = _blocks(f"{p}.p_gt_blocks", d.get("p_gt_blocks", 1), p_gt.size, "p_gt")
     v_blocks = _blocks(f"{p}.velocity_blocks", d.get("velocity_blocks", 1), velocity.size, "velocity")
 
@@ -587,15 +550,15 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                     f"{p}.x_f23", f"x_f,2-3 = {x_um[0]!r} um is below x_0,2-3 = {x0 * 1e6:.12g} um of case {c!r}"
                 )
 
-    max_coll = _int(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
+    max_coll = integer(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
     ode = d.get("ode") or {}
     if not isinstance(ode, Mapping):
         raise CradleInputError(f"{p}.ode", f"must be a mapping of ODE options, got {ode!r}")
-    _check_keys(ode, ODE_KEYS, f"{p}.ode")
+    known_keys(ode, ODE_KEYS, f"{p}.ode")
     ode = dict(ode)
     for k in ("rtol", "atol", "v_threshold", "t_max"):
         if k in ode and ode[k] is not None:
-            ode[k] = _num(f"{p}.ode.{k}", ode[k])
+            ode[k] = number(f"{p}.ode.{k}", ode[k])
     if "method" in ode and ode["method"] in RENAMED_ODE_METHODS:
         raise CradleInputError(f"{p}.ode.method", f"{ode['method']!r} is now spelled "
                                f"{RENAMED_ODE_METHODS[ode['method']]!r} (compiled methods are named compiled_*)")
@@ -631,7 +594,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                                f"{v_blocks} velocity block(s); a single job has no blocks (drop the blocks or use 'split')")
     single_job = jobs == "single" or (jobs == "auto" and not blocked and cpu_h * 3600.0 <= SINGLE_JOB_MAX_CPU_S)
 
-    table = _bool(f"{p}.table", d.get("table", False))
+    table = boolean(f"{p}.table", d.get("table", False))
     if table and kind != "three_body":
         raise CradleInputError(f"{p}.table", "Table 2 rows are three-body cases; this study is two-body")
     description = d.get("description", "")
@@ -649,9 +612,9 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         velocity_blocks=v_blocks,
         x_f23=x_f23,
         max_collisions=max_coll,
-        cascade_shortcut=_bool(f"{p}.cascade_shortcut", d.get("cascade_shortcut", True)),
+        cascade_shortcut=boolean(f"{p}.cascade_shortcut", d.get("cascade_shortcut", True)),
         ode=ode,
-        default=_bool(f"{p}.default", d.get("default", True)),
+        default=boolean(f"{p}.default", d.get("default", True)),
         table=table,
         description=description,
         library=library_subset(raw, cases),

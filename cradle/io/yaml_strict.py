@@ -1,8 +1,13 @@
-"""The strict YAML reading of config files (duplicate keys, YAML 1.1 number spellings,
-alias bombs) and the one-line message of a JSON-schema failure."""
+"""The strict YAML reading of every file cradle reads (workflow configs, data files, the
+command line's ``--config`` and ``--config-dir``, :func:`cradle.load_library`): duplicate
+keys, YAML 1.1 number spellings, alias bombs, encodings and paths that are not files are
+refused with the file and key; and the one-line message of a JSON-schema failure."""
 
 from __future__ import annotations
 
+import copy
+import hashlib
+import io
 import re
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -41,7 +46,9 @@ class _StrictLoader(yaml.SafeLoader):
 #: Plain scalars YAML 1.1 reads as numbers a person would not: octal, binary, sexagesimal.
 _YAML11_ONLY_TAG = "tag:cradle,2024:yaml11-number"
 _YAML11_ONLY_RE = re.compile(
-    r"^(?:[-+]?0[0-7_]+|[-+]?0b[01_]+|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$"
+    # octal (and a leading zero YAML 1.1 reads as text: 08), binary, sexagesimal as PyYAML reads them
+    r"^(?:[-+]?0[0-9_]+|[-+]?0b[01_]+|[-+]?[1-9][0-9_]*(?::[0-5]?[0-9])+"
+    r"|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\.[0-9_]*)$"
 )
 #: YAML 1.2 floats (PyYAML's 1.1 pattern needs a dot and a signed exponent).
 _FLOAT_RE = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)(?:[eE][-+]?[0-9]+)?$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$")
@@ -152,31 +159,81 @@ def _yaml11_reading(text: str) -> str:
         for part in t.split(":"):
             value = value * 60 + float(part)
         return f"{sign * value:g}"
+    if set(t) - set("01234567"):
+        return f"text; YAML 1.2 reads {int(t) * sign}"
     return str(sign * int(t, 8))
 
 
-def load_yaml_strict(path: str | Path) -> dict:
-    """Read a YAML mapping strictly (see :class:`_StrictLoader`); errors name the file and key."""
+def load_yaml_strict(path: str | Path, key: str | None = None) -> dict:
+    """Read a YAML mapping strictly (see :class:`_StrictLoader`); errors name the file and key.
+
+    ``key`` (a config key or argument, e.g. ``materials_file``) names a refusal of the file as a
+    whole (missing, a directory, not UTF-8, not YAML); a refusal inside it names its key path.
+    """
     path = Path(path)
+    return _parse(_read_text(path, key), path, key)
+
+
+def _refusal(path: Path, key: str | None, message: str) -> CradleInputError:
+    return CradleInputError(key, f"{path}: {message}") if key else CradleInputError(str(path), message)
+
+
+def _read_text(path: Path, key: str | None) -> str:
+    if path.is_dir():
+        raise _refusal(path, key, "is a directory, not a YAML file")
     try:
         with open(path, encoding="utf-8") as fh:
-            data = yaml.load(fh, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+            return fh.read()
     except FileNotFoundError:
-        raise CradleInputError(str(path), "file not found") from None
+        raise _refusal(path, key, "file not found") from None
+    except PermissionError:
+        raise _refusal(path, key, "cannot be read (permission denied)") from None
+    except UnicodeDecodeError as exc:
+        raise _refusal(path, key, f"is not UTF-8 text (byte {exc.object[exc.start:exc.start + 1]!r} at offset "
+                       f"{exc.start}); save the file as UTF-8") from None
+    except OSError as exc:
+        raise _refusal(path, key, f"cannot be read: {exc.strerror or exc}") from None
+
+
+def _parse(text: str, path: Path, key: str | None) -> dict:
+    stream = io.StringIO(text)
+    stream.name = str(path)  # the marks of a YAML error name the file
+    try:
+        data = yaml.load(stream, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
-        raise CradleInputError(str(path), f"is not valid YAML: {exc}") from None
+        raise _refusal(path, key, f"is not valid YAML: {exc}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise CradleInputError(str(path), "must hold a mapping at the top level")
+        raise _refusal(path, key, "must hold a mapping at the top level")
     if expanded_size(data) > MAX_CONFIG_VALUES:
-        raise CradleInputError(str(path), f"expands to more than {MAX_CONFIG_VALUES:,} values through "
-                               "YAML aliases (an alias bomb?)")
-    for key, text in _yaml11_numbers(data, "", set()):
+        raise _refusal(path, key, f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases "
+                       "(an alias bomb?)")
+    for where, number in _yaml11_numbers(data, "", set()):
+        reading = _yaml11_reading(number)
+        what = (f"is {reading.replace(';', ' in YAML 1.1;', 1)} (ambiguous)" if reading.startswith("text")
+                else f"is a YAML 1.1 number ({reading}), not what it looks like")
         raise CradleInputError(
-            key, f"{text!r} is a YAML 1.1 number ({_yaml11_reading(text)}), not what it looks like; "
-            f"write the number without a leading zero or ':' (or quote it if it is text) [{path}]")
+            where, f"{number!r} {what}; write the number without a leading zero or ':' (or quote it if it is "
+            f"text) [{path}]")
     return data
+
+
+#: Parsed files by the SHA-256 of their text (a parse depends on the text only; refusals,
+#: which name the path, are not kept).
+_PARSED: dict[str, dict] = {}
+
+
+def load_yaml_cached(path: str | Path, key: str | None = None) -> dict:
+    """:func:`load_yaml_strict`, parsed once per distinct content: validating many configs (a
+    fuzzer, a Snakefile parsed per job, a command per call) re-reads the same data files. The
+    file is read every time, so an edit is seen whatever its time stamp says."""
+    path = Path(path)
+    text = _read_text(path, key)
+    digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    if digest not in _PARSED:
+        _PARSED[digest] = _parse(text, path, key)
+    return copy.deepcopy(_PARSED[digest])
 
 
 def check_config_files(paths: Sequence[str | Path]) -> None:
