@@ -116,7 +116,7 @@ def check_config(section, library=None) -> dict:
         cfg["grid_error_cases"] = list(cfg["three_body_cases"])
     cfg["grid_error_cases"] = _names(f"{p}.grid_error_cases", cfg["grid_error_cases"], cfg["cases"],
                                      "case of piezoviscous.cases")
-    cfg["grid_error_points"] = _int(f"{p}.grid_error_points", cfg["grid_error_points"], 2, 100)
+    cfg["grid_error_points"] = integer(f"{p}.grid_error_points", cfg["grid_error_points"], 2, 100)
     cfg["grid_error_rtol"] = positive_number(f"{p}.grid_error_rtol", cfg["grid_error_rtol"])
     if not cfg["grid_error_rtol"] < 0.01:
         raise CradleInputError(f"{p}.grid_error_rtol", f"must lie in (0, 0.01), got {cfg['grid_error_rtol']!r}")
@@ -139,7 +139,7 @@ def check_config(section, library=None) -> dict:
     if len(set(vals)) != len(vals):
         raise CradleInputError(f"{p}.alpha_sweep_per_GPa", f"lists a value twice: {sw!r}")
     cfg["alpha_sweep_per_GPa"] = sorted(vals)
-    cfg["alpha_sweep_n_grid"] = _int(f"{p}.alpha_sweep_n_grid", cfg["alpha_sweep_n_grid"], 3, 10000)
+    cfg["alpha_sweep_n_grid"] = integer(f"{p}.alpha_sweep_n_grid", cfg["alpha_sweep_n_grid"], 3, 10000)
     cfg["two_body_stokes"] = _stokes_grid(f"{p}.two_body_stokes", cfg["two_body_stokes"])
     cfg["three_body_stokes"] = _stokes_grid(f"{p}.three_body_stokes", cfg["three_body_stokes"])
     if library is not None:
