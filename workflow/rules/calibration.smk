@@ -35,6 +35,7 @@ if CFG.calibration is not None:
         params:
             library=lambda w: LIBRARY_DIGEST,
             entry=lambda w: canonical_json(config["calibration"] or {}),
+            max_lanes=MAX_LANES,
         script:
             "../scripts/calibration.py"
 

@@ -24,6 +24,7 @@ from cradle.config import validate as validate_config
 from cradle.config.study import (
     canonical_json,
     check_config_files,
+    check_limits,
     schema_error_message,
     spec_digest,
 )
@@ -62,6 +63,8 @@ STUDIES = CFG.studies
 #: reads the library; each job reads the library itself and checks it against this digest
 #: (job_library of workflow/scripts/_helpers.py).
 LIBRARY_DIGEST = digest(CFG.raw_library)
+#: The lane budget the config was checked against; jobs that re-read a section check it again.
+MAX_LANES = check_limits(config.get("limits"))["max_lanes"]
 
 RESULTS = "results"
 

@@ -14,7 +14,13 @@
 
 PV_FIGURES = [
     f"{PV_DIR}/{n}.png"
-    for n in ("two_body_ew", "three_body_ew", "st_c_viscosity", "alpha_sweep", "film_history")
+    for n in (
+        "two_body_ew",
+        "three_body_ew",
+        "st_c_viscosity",
+        "alpha_sweep",
+        "film_history",
+    )
 ]
 
 

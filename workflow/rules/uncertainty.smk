@@ -34,6 +34,7 @@ if UNC_STUDIES:
         params:
             library=lambda w: LIBRARY_DIGEST,
             entry=lambda w: canonical_json(config["uncertainty"][w.ustudy]),
+            max_lanes=MAX_LANES,
         script:
             "../scripts/uncertainty.py"
 

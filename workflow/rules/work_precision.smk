@@ -37,6 +37,7 @@ if WP_STUDIES:
         params:
             library=LIBRARY_DIGEST,
             entry=lambda w: canonical_json(config["work_precision"][w.wp]),
+            max_lanes=MAX_LANES,
         script:
             "../scripts/work_precision.py"
 

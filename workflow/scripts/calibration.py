@@ -12,7 +12,7 @@ from _helpers import job_case_library, mock_snakemake, run
 
 def main(snakemake, log):
     settings = settings_from_config(json.loads(snakemake.params.entry),
-                                    job_case_library(snakemake))
+                                    job_case_library(snakemake), max_lanes=int(snakemake.params.max_lanes))
     ds = calibration_study(settings)
     out = snakemake.output
     write_dataset(ds, out.nc)

@@ -13,7 +13,7 @@ from _helpers import job_case_library, mock_snakemake, run
 
 def main(snakemake, log):
     study = study_from_config(snakemake.wildcards.ustudy, json.loads(snakemake.params.entry),
-                              job_case_library(snakemake))
+                              job_case_library(snakemake), int(snakemake.params.max_lanes))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ds = uncertainty_dataset(study, progress=lambda msg: log.info(msg))

@@ -12,7 +12,8 @@ from _helpers import job_case_library, mock_snakemake, run
 def main(snakemake, log):
     lib = job_case_library(snakemake)
     name = snakemake.wildcards.wp
-    spec, _ = studies_from_config({name: json.loads(snakemake.params.entry)}, lib)[name]
+    spec, _ = studies_from_config({name: json.loads(snakemake.params.entry)}, lib,
+                                  int(snakemake.params.max_lanes))[name]
     ds = run_work_precision(spec, library=lib)
     ds.attrs["source"] = ds.attrs["source"].replace("study work_precision", f"study {name}")
     write_dataset(ds, snakemake.output.nc)
