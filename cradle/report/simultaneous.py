@@ -103,7 +103,7 @@ def table_markdown(rows: list[dict], title: str = "") -> str:
             (f"p_gt = {r0['p_gt']:.3g} Pa. Sequences traced along St over {r0['st_range'][0]:g}-"
              f"{r0['st_range'][1]:g} ({r0['n_grid']}-point log grid, bisection to rtol {r0['rtol']:g}); 'in range' "
              "over the experimental St range of the case. Series: model `current`, closed form. Simultaneous: model "
-             f"`simultaneous` (cradle.solvers.simultaneous.model, {r0.get('integrator', 'integrator not recorded')}). "
+             f"`simultaneous` (cradle.solvers.simultaneous, {r0.get('integrator', 'integrator not recorded')}). "
              "St_c: first St at which the pair is no longer agglomerated. The attribution of the St_c shifts to the "
              "gap bookkeeping and to simultaneity is the table below."),
             "",
@@ -346,7 +346,7 @@ def simultaneous_claim_verdict(rows: list[dict], ew_difference: float | None = N
         "decided on this part. Series -> simultaneous directly (bookkeeping and simultaneity together, the "
         f"comparison as the paper states it): St_c and windows within the allowance in {n_direct} of {n}. The paper's own "
         "three-body treatment is unpublished ('in-house, preliminary'); this verdict is for the simultaneous model of "
-        "cradle.solvers.simultaneous.model (both films act at once, the current model's rebound criteria per film)."
+        "cradle.solvers.simultaneous (both films act at once, the current model's rebound criteria per film)."
     )
     return Claim(12, statement, verdict, numbers, source, expl)
 
