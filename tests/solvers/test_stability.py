@@ -177,12 +177,12 @@ def test_decision_margin_matches_the_closed_form_e_w_when_separated():
 
 
 def test_very_large_p_gt_hands_the_rebound_to_the_other_criteria():
-    """p_gt -> infinity: x_gt -> 0, so the rebound happens at x_r or x_b and e_w tends to the
-    model without the glass transition."""
+    """p_gt -> infinity (here the largest p_gt the inputs allow, 1e11 Pa): x_gt -> 0, so the
+    rebound happens at x_r or x_b and e_w tends to the model without the glass transition."""
     no_gt = replace(C12, p_gt=None)
     v0 = _v(P12, [5.0, 30.0, 200.0])
     ref = solve_pair(P12, no_gt, v0)
-    huge = criteria_for(P12, MODEL, 1e16)
+    huge = criteria_for(P12, MODEL, 1e11)
     cf = solve_pair(P12, huge, v0)
     assert np.all(cf.criterion != CRITERION_CODE["gt"])
     np.testing.assert_allclose(cf.e_w, ref.e_w, rtol=1e-9, atol=1e-12)
