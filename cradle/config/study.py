@@ -616,7 +616,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     try:
         ODEOptions(**ode)
     except CradleInputError as exc:
-        raise CradleInputError(f"{p}.ode.{exc.key}", str(exc).split(": ", 1)[1]) from None
+        raise CradleInputError(f"{p}.{exc.key}" if exc.key.startswith("ode.") else f"{p}.ode.{exc.key}", str(exc).split(": ", 1)[1]) from None
     except TypeError as exc:
         raise CradleInputError(f"{p}.ode", str(exc)) from None
 

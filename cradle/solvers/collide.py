@@ -7,15 +7,22 @@ on a solver's name.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
-from cradle.physics.models import Model, build_two_body_pair, criteria_for, get_model
+from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, TwoBodyCase
+from cradle.physics.validity import DEFAULT_THRESHOLDS, VALIDITY_BIT, ValidityThresholds, combine, pair_validity
+from cradle.physics.validity import describe as describe_validity
 from cradle.solvers.base import TwoBodyResult
+from cradle.solvers.invariants import check_three_body
 from cradle.solvers.registry import check_solver, get_solver, solve_pair
 from cradle.solvers.series import ThreeBodyResult
+
+_log = logging.getLogger("cradle.validity")
 
 
 def two_body(
@@ -39,6 +46,7 @@ def collide(
     p_gt: float = P_GT_DEFAULT,
     solver: str | None = None,
     options=None,
+    validity: ValidityThresholds | None = None,
     **kwargs,
 ) -> ThreeBodyResult | TwoBodyResult:
     """Collide ``case`` under ``model`` at striker speeds ``velocities``.
@@ -58,6 +66,11 @@ def collide(
         A solver the model allows (:data:`cradle.solvers.registry.SOLVERS`); default: the model's.
     options
         The solver's options (``ODEOptions``, ``SimultaneousOptions``, ``EHDSettings``).
+    validity
+        Thresholds of the validity checks (:class:`cradle.physics.validity.ValidityThresholds`;
+        default: its defaults). Their values and flags go into ``result.diagnostics``
+        (``reynolds``, ``capillary``, ``gap_ratio``, ``outside_validity``), with the invariant
+        checks (``invariant``, ``roundoff_clipped``: :mod:`cradle.solvers.invariants`).
     **kwargs
         Three-body options of the solver (``x_f23``, ``max_collisions``, ...).
 
@@ -84,13 +97,53 @@ def collide(
         raise CradleInputError("velocities", f"must be a scalar or 1-D, got shape {velocities.shape}")
     if velocities.size == 0 or not np.all(np.isfinite(velocities) & (velocities > 0)):
         raise CradleInputError("velocities", "must be positive, finite striker speeds (m/s), at least one")
+    if validity is None:
+        validity = DEFAULT_THRESHOLDS
+    elif not isinstance(validity, ValidityThresholds):
+        raise CradleInputError("validity", f"must be a ValidityThresholds, got {validity!r}")
     solver = check_solver(model, solver)
     if isinstance(case, ThreeBodyCase):
-        return get_solver(solver).function("three_body", model)(
+        res = get_solver(solver).function("three_body", model)(
             case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs
         )
-    if isinstance(case, TwoBodyCase):
+        check_three_body(res, case.particle_masses)
+    else:
         if kwargs:
             raise CradleInputError(sorted(kwargs)[0], "is a three-body option; a two-body case takes none")
-        return two_body(case, model, velocities, p_gt=p_gt, solver=solver, options=options)
-    raise CradleInputError("case", f"not a case object: {case!r}")
+        res = two_body(case, model, velocities, p_gt=p_gt, solver=solver, options=options)
+    res.diagnostics.update(case_validity(case, model, velocities, validity, x_f23=kwargs.get("x_f23")))
+    _log_validity(res.diagnostics["outside_validity"], case, velocities)
+    return res
+
+
+def case_validity(case: Case, model: Model, velocities, thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
+                  x_f23: float | None = None) -> dict:
+    """The validity checks (:mod:`cradle.physics.validity`) of a case at striker speeds ``velocities``.
+
+    Three bodies: the 1-2 pair at v0, the 2-3 pair at the bounds of its first approach speed,
+    which lies between the 1-2 pair's common speed m1 v0 / (m1 + m2) (agglomeration) and the dry
+    rebound's m1 (1 + e_d) v0 / (m1 + m2): Re at the upper bound, Ca and St at the lower."""
+    v = np.atleast_1d(np.asarray(velocities, dtype=float))
+    rho, sigma = case.oil.density, case.oil.surface_tension
+    if isinstance(case, TwoBodyCase):
+        return pair_validity(build_two_body_pair(case, model), rho, sigma, v, thresholds)
+    p12, p23 = build_pairs(case, model, x_f23=x_f23)
+    m1, m2, _ = case.particle_masses
+    low = m1 / (m1 + m2) * v
+    high = (1.0 + p12.dry_restitution) * low
+    c23_low = pair_validity(p23, rho, sigma, low, thresholds)
+    c23_high = pair_validity(p23, rho, sigma, high, thresholds)
+    re_bit = VALIDITY_BIT["reynolds"]
+    c23 = dict(c23_low, reynolds=c23_high["reynolds"],
+               outside_validity=((c23_low["outside_validity"] & ~re_bit) | (c23_high["outside_validity"] & re_bit))
+               .astype(np.int8))
+    return combine(pair_validity(p12, rho, sigma, v, thresholds), c23)
+
+
+def _log_validity(bits: np.ndarray, case: Case, velocities) -> None:
+    bad = np.flatnonzero(bits)
+    if bad.size:
+        v = np.atleast_1d(velocities)
+        names = sorted({n for b in bits[bad] for n in describe_validity(b).split(", ")})
+        _log.warning("case %s: %d of %d lanes outside the models' validity (%s), v0 %.4g..%.4g m/s",
+                     case.name, bad.size, bits.size, ", ".join(names), v[bad].min(), v[bad].max())

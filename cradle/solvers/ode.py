@@ -6,8 +6,11 @@ Dormand-Prince 5(4) as solve_ivp's RK45, compiled (cradle/solvers/compiled_ode.p
 A ``v = 0`` event never fires (v decays exponentially in time), so agglomeration is declared
 when |v| < ``v_threshold`` * v0, and every run has a time limit; a run that stops on the limit
 is flagged, not hidden. Each decision is checked at run time against the exact speed-gap
-relation (:func:`decision_margin`): a lane decided within the integrator's error of the
-agglomerate/separate boundary is flagged ``marginal``.
+relation (:func:`decision_margin`), and every lane is re-checked against the closed form
+(the same equations, solved exactly): a lane whose decision, or whose e_w beyond the
+integrator's error band, disagrees with it is flagged ``marginal`` (misclassified or
+inaccurate). Tolerances a method cannot honour are refused (:data:`RTOL_FLOOR`, atol at most
+rtol); the ones used are recorded in ``diagnostics`` (``rtol``, ``atol``).
 """
 
 from __future__ import annotations
@@ -35,6 +38,14 @@ COMPILED_ODE_METHODS = {"DOPRI5": "cradle.solvers.compiled_ode:collisions"}
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
 
 
+#: The tolerances a method can honour (every method alike: scipy's solve_ivp raises rtol below 100 eps to
+#: 100 eps, the compiled DOPRI5 has the same error norm, and below it a step's error estimate is roundoff;
+#: an explicit method near the floor on the stiff approach takes ~1e9 evaluations per collision).
+RTOL_FLOOR = 100.0 * float(np.finfo(float).eps)
+RTOL_MAX = 0.1
+ATOL_FLOOR = 1e-300
+
+
 def compiled_integrator(method: str):
     """The compiled integrator ``method`` (a key of COMPILED_ODE_METHODS)."""
     return resolve(COMPILED_ODE_METHODS[method])
@@ -59,12 +70,20 @@ class ODEOptions:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise CradleInputError(name, f"must be a finite number, got {value!r}")
-        if self.atol is not None and not self.atol > 0:
-            raise CradleInputError("atol", f"must be positive, got {self.atol!r}")
         if not isinstance(self.jacobian, bool):
             raise CradleInputError("jacobian", f"must be true or false, got {self.jacobian!r}")
-        if not 0 < self.rtol < 1:
-            raise CradleInputError("rtol", f"must lie in (0, 1), got {self.rtol!r}")
+        if not RTOL_FLOOR <= self.rtol <= RTOL_MAX:
+            raise CradleInputError("ode.rtol", f"must lie in [{RTOL_FLOOR:.3g}, {RTOL_MAX:g}] (100 eps, below which "
+                                   f"{self.method}'s error estimate is roundoff), got {self.rtol!r}")
+        if self.atol is not None and not ATOL_FLOOR <= self.atol <= self.rtol:
+            raise CradleInputError("ode.atol", f"must lie in [{ATOL_FLOOR:g}, rtol = {self.rtol:g}] (the state is "
+                                   f"dimensionless, gap in x0 and speed in v0, both at most 1: an atol above rtol "
+                                   f"overrides the relative tolerance everywhere), got {self.atol!r}")
+
+    @property
+    def atol_used(self) -> float:
+        """The absolute tolerance the integrator runs with (the default: rtol * 1e-6)."""
+        return self.atol if self.atol is not None else self.rtol * 1e-6
         if not 0 < self.v_threshold < 1:
             raise CradleInputError("v_threshold", f"must lie in (0, 1), got {self.v_threshold!r}")
         if not self.t_max > 0:
@@ -81,7 +100,7 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
     st = v0 / K
     a = 0.0 if math.isinf(xm) else x0 / xm
     inv_st = 1.0 / st
-    atol = opt.atol if opt.atol is not None else opt.rtol * 1e-6
+    atol = opt.atol_used
     mu, rad = pair.viscosity, pair.reduced_radius
     xr_const = elastohydrodynamic_gap_of(crit.xr_coefficient, v0) if crit.xr_mode == "initial" else None
 
@@ -188,7 +207,7 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
     opt = options or ODEOptions()
     K = pair.stokes_velocity
     if opt.method in COMPILED_ODE_METHODS:
-        atol = opt.atol if opt.atol is not None else opt.rtol * 1e-6
+        atol = opt.atol_used
         out = compiled_integrator(opt.method)(pair, crit, v0, opt.rtol, atol, opt.v_threshold, opt.t_max)
         res = TwoBodyResult(v0=v0, stokes=v0 / K, e_w=np.where(out["agglomerated"], 0.0, out["separating_speed"] / v0),
                             **out, solver=f"ode:{opt.method}",
@@ -223,14 +242,29 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
 
     margin = decision_margin(pair, crit, res, opt)
     band = MARGIN_FACTOR * max(opt.rtol, opt.v_threshold)
-    marginal = np.isfinite(margin) & (np.abs(margin) < band)
-    res.diagnostics.update(decision_margin=margin, marginal=marginal)
+    near = np.isfinite(margin) & (np.abs(margin) < band)
+    # Every lane is re-checked against the closed form, which solves the same equations exactly
+    # (microseconds a lane): a lane is marginal where the decision or e_w disagrees with it beyond
+    # the band. The margin test alone missed wrong decisions and flagged right ones.
+    exact = _closed_form_reference(pair, crit, v0)
+    disagrees = (res.status == STATUS_CODE["ok"]) & (exact.status == STATUS_CODE["ok"]) & (
+        (res.agglomerated != exact.agglomerated) | ~(np.abs(res.e_w - exact.e_w) <= band))
+    marginal = disagrees
+    res.diagnostics.update(decision_margin=margin, near_boundary=near, closed_form_e_w=exact.e_w,
+                           closed_form_disagrees=disagrees, marginal=marginal, rtol=opt.rtol, atol=opt.atol_used)
     for i in np.flatnonzero(marginal):
-        msg = (f"ode {opt.method} rtol={opt.rtol:g}: St={res.stokes[i]:.8g} agglomerate/separate decision within "
-               f"{margin[i]:.2e} v0 of the boundary (< {band:.1e}); the outcome may be misclassified")
+        msg = (f"ode {opt.method} rtol={opt.rtol:g} atol={opt.atol_used:g}: St={res.stokes[i]:.8g} "
+               f"{'agglomerated' if res.agglomerated[i] else 'separated'} with e_w={res.e_w[i]:.6g}, the closed form "
+               f"{'agglomerated' if exact.agglomerated[i] else 'separated'} with e_w={exact.e_w[i]:.6g} (decision "
+               f"margin {margin[i]:.2e} v0, band {band:.1e}): misclassified or inaccurate, flagged")
         res.messages[i] += "; " + msg
         _log.warning(msg)
     return res
+
+
+def _closed_form_reference(pair: Pair, crit: Criteria, v0: np.ndarray) -> TwoBodyResult:
+    """The exact answer to the problem the integrator solved (same pair, criteria and speeds)."""
+    return resolve("cradle.solvers.closed_form:solve_closed_form")(pair, crit, v0)
 
 
 #: A decision margin below MARGIN_FACTOR * max(rtol, v_threshold) is flagged marginal.

@@ -29,6 +29,7 @@ from cradle.errors import CradleInputError
 from cradle.physics.models import Criteria, Model
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import TwoBodyResult
+from cradle.solvers.invariants import check_two_body
 
 
 @dataclass(frozen=True)
@@ -143,6 +144,7 @@ def solve_pair(
         Unknown solver, or a speed that is not positive and finite.
     """
     v0 = check_velocities(v0)
-    return get_solver(solver).function("two_body")(pair, criteria, v0, options, final_gap=final_gap)
+    res = get_solver(solver).function("two_body")(pair, criteria, v0, options, final_gap=final_gap)
+    return check_two_body(res, pair.dry_restitution)
 
 

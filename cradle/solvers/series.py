@@ -94,6 +94,9 @@ class ThreeBodyResult:
     #: time integrators only: a pair decision of the lane lay within the integrator's error of the
     #: agglomerate/separate boundary (a possible misclassification; see README)
     marginal: np.ndarray | None = None
+    #: per-lane checks added where the result is made (``invariant``, ``roundoff_clipped``; the
+    #: validity checks of :mod:`cradle.physics.validity`)
+    diagnostics: dict = field(default_factory=dict)
 
     @property
     def outcome_names(self) -> list[str]:
@@ -225,12 +228,26 @@ def series(
     # An agglomerated pair moves as one: its e_w is 0 by definition (section 3.3).
     e12 = np.where(agg[:, 0], 0.0, e12)
     e23 = np.where(agg[:, 1], 0.0, e23)
+    outcome = outcome_code(agg[:, 0], agg[:, 1])
+    if solver != "closed_form" and "closed_form" in model.solvers:
+        # Pair errors within the integrator's tolerance can still flip a later collision of the
+        # series: the whole lane is re-checked against the exact series of the same model.
+        exact = series(pair12, pair23, model, v0, p_gt=p_gt, masses=masses, max_collisions=max_collisions,
+                       cascade_shortcut=cascade_shortcut)
+        band = 100.0 * max(getattr(options, "rtol", 0.0), getattr(options, "v_threshold", 0.0))
+        wrong = ~capped & ~exact.capped & (status == STATUS_CODE["ok"]) & (
+            (outcome != exact.outcome) | ~(np.abs(e12 - exact.e_w12) <= band) | ~(np.abs(e23 - exact.e_w23) <= band))
+        for lane in np.flatnonzero(wrong & ~marginal):
+            messages.append(f"v0={v0[lane]:.6g} m/s: {solver} gives {OUTCOME_NAMES[outcome[lane]]} (e_w12="
+                            f"{e12[lane]:.6g}, e_w23={e23[lane]:.6g}), the closed form {OUTCOME_NAMES[exact.outcome[lane]]} "
+                            f"(e_w12={exact.e_w12[lane]:.6g}, e_w23={exact.e_w23[lane]:.6g}): flagged")
+        marginal |= wrong
     return ThreeBodyResult(
         velocity=v0,
         stokes=v0 / pair12.stokes_velocity,
         e_w12=e12,
         e_w23=e23,
-        outcome=outcome_code(agg[:, 0], agg[:, 1]),
+        outcome=outcome,
         n_collisions=n_coll,
         capped=capped,
         shortcut=shortcut,

@@ -1,0 +1,120 @@
+"""The domain of validity of the collision models: the paper's own checks, per lane.
+
+The models assume Stokes flow in the gap (Reynolds number Re << 1), viscous forces far above
+capillary forces (capillary number Ca >> 1) and gaps far below the particle radius (the
+lubrication approximation), section 3.1 of the paper. Each is evaluated here for a pair at
+its approach speed, and one more check marks the limit of the floating-point arithmetic:
+
+* ``Re = rho_liquid |v| x / mu`` with v the pair's relative approach speed at the start of its
+  collision and x = x0, the pair's initial gap. Along the approach |v| <= v0 and x <= x0, so
+  this is the largest Re the collision can reach; it is also the reading that reproduces the
+  paper's bound (Re < 0.06 over Table 2's speeds: 0.061 here with x = x0, 0.0035 with x the
+  rebound gap).
+* ``Ca = 3 mu a~ v / (sigma x)`` on the initial relative speed (as the paper says), with
+  x = x0: the smallest Ca along the approach at that speed.
+* ``gap_ratio = x0 / a~``: the lubrication force (eq 4) is the leading term in x / a~.
+* ``St`` at the edge of the arithmetic's reach: the closed form computes the layer
+  integral I(x, x0) = ln(x0/x) - 2 (x0 - x)/x_max + (x0^2 - x^2)/(2 x_max^2) in absolute
+  arithmetic with an error of about eps (|ln(x0 / 1 m)| + 3); the speed v/K = St - I is
+  trusted to 1e-3 only where St exceeds that error ``STOKES_RESOLUTION`` times.
+  Below it (St ~ 1e-17, a nearly weightless particle in a very viscous oil) the approach
+  stops within roundoff of x0 and the decision is noise.
+
+The thresholds live in :class:`ValidityThresholds` (defaults below, configurable through
+the workflow config's ``validity:`` section, :mod:`cradle.config.validity`). A lane that
+fails one is flagged ``outside_validity`` with a bit per check (:data:`VALIDITY_FLAGS`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from cradle.errors import CradleInputError
+
+#: Bits of the ``outside_validity`` flag (CF ``flag_masks``), in this order.
+VALIDITY_FLAGS = ("reynolds", "capillary", "gap_ratio", "stokes_unresolved")
+VALIDITY_BIT = {name: 1 << i for i, name in enumerate(VALIDITY_FLAGS)}
+
+#: St must exceed the arithmetic's error of the layer integral this many times.
+STOKES_RESOLUTION = 1e3
+
+_EPS = float(np.finfo(float).eps)
+
+
+@dataclass(frozen=True)
+class ValidityThresholds:
+    """Where a lane leaves the models' assumptions (section 3.1).
+
+    ``re_max``: Re << 1, taken as one decade below unity (Table 2's cases reach 0.061);
+    ``ca_min``: Ca >> 1, one decade above unity (Table 2's smallest, with x = x0: about 1.7e3);
+    ``gap_ratio_max``: x0 << a~, one decade below unity (Table 2's largest: 0.066);
+    ``stokes_resolution``: see the module docstring.
+    """
+
+    re_max: float = 0.1
+    ca_min: float = 10.0
+    gap_ratio_max: float = 0.1
+    stokes_resolution: float = STOKES_RESOLUTION
+
+    def __post_init__(self) -> None:
+        for name in ("re_max", "ca_min", "gap_ratio_max", "stokes_resolution"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                    or not value > 0:
+                raise CradleInputError(f"validity.{name}", f"must be a positive finite number, got {value!r}")
+
+
+DEFAULT_THRESHOLDS = ValidityThresholds()
+
+
+def reynolds(liquid_density: float, speed, gap: float, viscosity: float) -> np.ndarray:
+    """Re = rho |v| x / mu of the liquid in the gap (section 3.1)."""
+    return liquid_density * np.abs(np.asarray(speed, dtype=float)) * gap / viscosity
+
+
+def capillary(viscosity: float, reduced_radius: float, speed, surface_tension: float, gap: float) -> np.ndarray:
+    """Ca = 3 mu a~ v / (sigma x) (section 3.1)."""
+    return 3.0 * viscosity * reduced_radius * np.abs(np.asarray(speed, dtype=float)) / (surface_tension * gap)
+
+
+def stokes_floor(x0: float, resolution: float = STOKES_RESOLUTION) -> float:
+    """The smallest St whose closed-form decision the arithmetic resolves (module docstring)."""
+    return resolution * _EPS * (abs(math.log(x0)) + 3.0)
+
+
+def pair_validity(pair, liquid_density: float, surface_tension: float, speed,
+                  thresholds: ValidityThresholds = DEFAULT_THRESHOLDS) -> dict[str, np.ndarray]:
+    """The checks of one pair at relative approach speeds ``speed`` (m/s).
+
+    Returns per lane ``reynolds``, ``capillary``, ``gap_ratio`` and the bits ``outside_validity``
+    (int8, :data:`VALIDITY_FLAGS`)."""
+    v = np.atleast_1d(np.asarray(speed, dtype=float))
+    x0, a = pair.film.x0, pair.reduced_radius
+    re = reynolds(liquid_density, v, x0, pair.viscosity)
+    ca = capillary(pair.viscosity, a, v, surface_tension, x0)
+    gap = np.full(v.shape, x0 / a)
+    st = v / pair.stokes_velocity
+    bits = (np.where(re > thresholds.re_max, VALIDITY_BIT["reynolds"], 0)
+            | np.where(ca < thresholds.ca_min, VALIDITY_BIT["capillary"], 0)
+            | np.where(gap > thresholds.gap_ratio_max, VALIDITY_BIT["gap_ratio"], 0)
+            | np.where(st < stokes_floor(x0, thresholds.stokes_resolution), VALIDITY_BIT["stokes_unresolved"], 0))
+    return {"reynolds": re, "capillary": ca, "gap_ratio": gap, "outside_validity": bits.astype(np.int8)}
+
+
+def combine(*checks: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The checks of several pairs of a lane as one: the largest Re and gap ratio, the smallest
+    Ca, every bit that any pair sets."""
+    return {
+        "reynolds": np.maximum.reduce([c["reynolds"] for c in checks]),
+        "capillary": np.minimum.reduce([c["capillary"] for c in checks]),
+        "gap_ratio": np.maximum.reduce([c["gap_ratio"] for c in checks]),
+        "outside_validity": np.bitwise_or.reduce([c["outside_validity"] for c in checks]).astype(np.int8),
+    }
+
+
+def describe(bits: int) -> str:
+    """The names of the checks a lane's ``outside_validity`` bits say it fails ("" if none)."""
+    return ", ".join(name for name in VALIDITY_FLAGS if int(bits) & VALIDITY_BIT[name])
