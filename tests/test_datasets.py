@@ -123,10 +123,11 @@ def test_capped_lanes_are_flagged_counted_and_kept():
     res = cradle.collide(LIB.case("hmu_ss_tk"), "current", np.asarray(st.velocity), p_gt=4e8, max_collisions=2)
     assert res.capped.sum() > 0  # the test is not vacuous
     np.testing.assert_array_equal(ds["capped"].sel(p_gt=4e8).squeeze(("case", "model")), res.capped.astype(np.int8))
-    np.testing.assert_array_equal(ds["flagged"].values, ds["capped"].values | (ds["solver_status"].values != 0))
+    np.testing.assert_array_equal(ds["flagged"].values, ds["capped"].values | (ds["solver_status"].values != 0)
+                                  | (ds["outside_validity"].values != 0))
     n = int(ds["capped"].sum())
     assert any(f"{n} capped" in line for line in log)
-    assert flag_summary(ds)[0].startswith(f"study s: {n} flagged lanes")
+    assert flag_summary(ds)[0].startswith(f"study s: {int(ds['flagged'].sum())} flagged lanes")
     # Table 2 marks the rows of flagged lanes
     merged = merge_parts([ds, run_part(st.job_spec("lmu_cs_tn", 0, 0))[0]], st.spec())
     rows = table_rows(merged, n_grid=60, rtol=1e-6)

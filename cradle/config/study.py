@@ -53,6 +53,7 @@ from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, crit
 from cradle.physics.parameters import Case, ThreeBodyCase, finite_number
 from cradle.progress import Progress, chunks, track
 from cradle.solvers.collide import collide
+from cradle.solvers.invariants import CHECK_FIELDS, check_fields
 from cradle.solvers.ode import ODE_METHODS, ODEOptions
 from cradle.solvers.series import stokes_number
 
@@ -684,7 +685,6 @@ def case_stokes(case: Case, velocity) -> np.ndarray:
     """Stokes number (eq 1) of the 1-2 pair (three-body) or the pair (two-body) at striker speeds."""
     v = np.asarray(velocity, dtype=float)
     if isinstance(case, ThreeBodyCase):
-
         return stokes_number(case, v)
     return v / build_two_body_pair(case, get_model("current")).stokes_velocity
 
@@ -695,9 +695,9 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
     if isinstance(case, ThreeBodyCase):
         res = collide(case, model, velocity, p_gt=p, solver=solver, options=options, x_f23=xf,
                       max_collisions=spec["max_collisions"], cascade_shortcut=spec["cascade_shortcut"])
-        values = {n: getattr(res, n) for n in names if n != "marginal"}
+        values = {n: getattr(res, n) for n in names if n != "marginal" and n not in CHECK_FIELDS}
         values["marginal"] = np.zeros(velocity.size, np.int8) if res.marginal is None else res.marginal
-        bad = (res.solver_status != 0) | (values["marginal"] != 0)
+        bad = (res.solver_status != 0) | (values["marginal"] != 0) | (check_fields(res)["invariant"] != 0)
     else:
         res = collide(case, model, velocity, p_gt=p, solver=solver, options=options)
         values = {
@@ -711,7 +711,8 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
             "nfev": res.nfev,
             "marginal": np.asarray(res.diagnostics.get("marginal", np.zeros(velocity.size, bool))),
         }
-        bad = (res.status != 0) | (values["marginal"] != 0)
+        bad = (res.status != 0) | (values["marginal"] != 0) | (check_fields(res)["invariant"] != 0)
+    values.update(check_fields(res))
     msgs = [m for m in res.messages if m] if solver != "closed_form" else []
     return values, np.asarray(bad), msgs
 

@@ -34,13 +34,41 @@ from cradle.io.library import build_library
 from cradle.io.provenance import digest, prepare_for_netcdf
 from cradle.physics.models import MODELS
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
+from cradle.physics.validity import VALIDITY_FLAGS
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
+from cradle.solvers.invariants import INVARIANT_FLAGS, ROUNDOFF
 
 REFERENCES = (
     "Donahue, Hrenya, Davis, Nakagawa, Zelinskaya & Joseph (2010), Stokes' cradle: normal "
     "three-body collisions between wetted particles, J. Fluid Mech."
 )
 BOOL_FLAGS = flag_attrs(("false", "true"))
+
+
+def _mask_attrs(names) -> dict:
+    """CF ``flag_masks`` (one bit per name) of a bit-field variable."""
+    return {"flag_masks": np.array([1 << i for i in range(len(names))], np.int8), "flag_meanings": " ".join(names),
+            "valid_range": np.array([0, (1 << len(names)) - 1], np.int8)}
+
+
+#: name -> (dtype, attrs) of the per-lane checks every dataset carries (cradle.solvers.invariants,
+#: cradle.physics.validity).
+CHECK_VARIABLES: dict[str, tuple[Any, dict]] = {
+    "invariant": (np.int8, {"units": "1", "long_name": "invariants the lane's result breaks (e_w outside "
+                            "[0, e_d] beyond roundoff, outcome inconsistent with e_w, non-finite values, kinetic "
+                            "energy rising); 0: none", **_mask_attrs(INVARIANT_FLAGS)}),
+    "roundoff_clipped": (np.int8, {"units": "1", "long_name": f"an e_w within {ROUNDOFF:g} (relative) outside "
+                                   "its bound was clipped onto it (roundoff, counted, not flagged)", **BOOL_FLAGS}),
+    "outside_validity": (np.int8, {"units": "1", "long_name": "checks of the models' assumptions the lane fails "
+                                   "(Re << 1, Ca >> 1, gap << radius: section 3.1; St resolved by the "
+                                   "arithmetic); 0: inside", **_mask_attrs(VALIDITY_FLAGS)}),
+    "reynolds": (np.float64, {"units": "1", "long_name": "largest Reynolds number rho |v| x0 / mu of the lane's "
+                              "pairs at their first approach speed (section 3.1, x = x0)"}),
+    "capillary": (np.float64, {"units": "1", "long_name": "smallest capillary number 3 mu a~ v / (sigma x0) of "
+                               "the lane's pairs at their first approach speed (section 3.1, x = x0)"}),
+    "gap_ratio": (np.float64, {"units": "1", "long_name": "largest initial gap over reduced radius x0 / a~ of "
+                               "the lane's pairs"}),
+}
 
 
 #: name -> (dtype, attrs) of the per-lane variables of three-body datasets.
@@ -71,6 +99,7 @@ THREE_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
                            "outcome may be misclassified; always 0 for the closed form)", **BOOL_FLAGS}),
     "n_rebounds_12": (np.int32, {"units": "1", "long_name": "1-2 collisions that reached a rebound criterion"}),
     "n_rebounds_23": (np.int32, {"units": "1", "long_name": "2-3 collisions that reached a rebound criterion"}),
+    **CHECK_VARIABLES,
 }
 THREE_BODY_FIELDS = tuple(THREE_BODY_VARIABLES)
 #: The results whose trustworthiness ``flagged`` and ``solver_status`` describe (CF ``ancillary_variables``).
@@ -95,13 +124,14 @@ TWO_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
     "marginal": (np.int8, {"units": "1", "long_name": "a time integrator decided the collision within "
                            "its error of the agglomerate/separate boundary (the outcome may be "
                            "misclassified; always 0 for the closed form)", **BOOL_FLAGS}),
+    **CHECK_VARIABLES,
 }
 TWO_BODY_FIELDS = tuple(TWO_BODY_VARIABLES)
 
 FLAGGED_ATTRS = {
     "units": "1",
     "long_name": "lane flagged: collision cap hit, solver status not ok, a marginal time-integrator "
-    "decision, or non-finite e_w",
+    "decision, non-finite e_w, a broken invariant, or outside the models' validity",
     "standard_name": "quality_flag",
     "flag_values": np.array([0, 1], np.int8),
     "flag_meanings": "ok flagged",
@@ -210,12 +240,16 @@ def build_dataset(
             | (data_vars["marginal"][1] != 0)
             | ~np.isfinite(data_vars["e_w12"][1])
             | ~np.isfinite(data_vars["e_w23"][1])
+            | (data_vars["invariant"][1] != 0)
+            | (data_vars["outside_validity"][1] != 0)
         )
     else:
         bad = (
             (data_vars["solver_status"][1] != 0)
             | (data_vars["marginal"][1] != 0)
             | ~np.isfinite(data_vars["e_w"][1])
+            | (data_vars["invariant"][1] != 0)
+            | (data_vars["outside_validity"][1] != 0)
         )
     data_vars["flagged"] = (dims, bad.astype(np.int8), dict(FLAGGED_ATTRS))
     coords: dict[str, Any] = {
@@ -247,7 +281,9 @@ def study_attrs(kind: str, study: str, description: str = "", study_spec=None, h
         "collision_kind": kind,
         "cradle_version": __version__,
         "comment": "flagged = 1 marks lanes that hit the collision cap, whose solver status is not ok, "
-        "whose time-integrator decision is marginal, or whose e_w is not finite; they are kept, never dropped",
+        "whose time-integrator decision is marginal, whose e_w is not finite, that break an invariant "
+        "(variable invariant) or lie outside the models' validity (variable outside_validity); they are kept, "
+        "never dropped",
     }
     if study_spec is not None:
         spec = {k: v for k, v in study_spec.items() if k not in ("velocity", "p_gt", "x_f23")}
@@ -369,10 +405,27 @@ def flag_summary(ds: xr.Dataset) -> list[str]:
             nonfinite = int(np.sum(np.any([~np.isfinite(sub[v].values) for v in ew], axis=0)))
             if nonfinite:
                 parts.append(f"{nonfinite} non-finite e_w")
+            parts += _bit_counts(sub, "invariant", "breaking invariant") + _bit_counts(sub, "outside_validity",
+                                                                                       "outside validity")
             lines.append(f"FLAGGED case={case} model={model}: {k} of {sub['flagged'].size} lanes ({', '.join(parts)})")
     study = ds.attrs.get("study", "?")
-    lines.insert(0, f"study {study}: {total} flagged lanes of {n}" + ("" if total else " (none)"))
+    clipped = int(ds["roundoff_clipped"].sum()) if "roundoff_clipped" in ds else 0
+    lines.insert(0, f"study {study}: {total} flagged lanes of {n}" + ("" if total else " (none)")
+                 + (f"; {clipped} lanes with an e_w clipped onto its bound (roundoff <= {ROUNDOFF:g})" if clipped else ""))
     return lines
+
+
+def _bit_counts(sub: xr.Dataset, name: str, what: str) -> list[str]:
+    """'<k> <what> <meaning>' for each bit of the flag-mask variable ``name`` that some lane sets."""
+    if name not in sub:
+        return []
+    values = sub[name].values.astype(np.int64)
+    out = []
+    for mask, meaning in zip(sub[name].attrs["flag_masks"], sub[name].attrs["flag_meanings"].split()):
+        k = int(np.sum((values & int(mask)) != 0))
+        if k:
+            out.append(f"{k} {what} {meaning}")
+    return out
 
 
 def _stale_temps(path: Path):

@@ -123,3 +123,18 @@ def flagged_by_invariants(res) -> np.ndarray:
     bits = res.diagnostics.get("invariant")
     n = len(res.e_w) if hasattr(res, "e_w") else len(res.e_w12)
     return np.zeros(n, bool) if bits is None else np.asarray(bits) != 0
+
+
+#: Per-lane dataset fields of the checks, from a result's ``diagnostics`` (invariants and validity).
+CHECK_FIELDS = ("invariant", "roundoff_clipped", "outside_validity", "reynolds", "capillary", "gap_ratio")
+
+
+def check_fields(res) -> dict[str, np.ndarray]:
+    """The :data:`CHECK_FIELDS` of a checked result (zeros / NaN where a check did not run)."""
+    n = len(res.e_w) if hasattr(res, "e_w") else len(res.e_w12)
+    d = res.diagnostics
+    out = {name: np.asarray(d.get(name, np.zeros(n, np.int8)), dtype=np.int8)
+           for name in ("invariant", "roundoff_clipped", "outside_validity")}
+    out.update({name: np.asarray(d.get(name, np.full(n, np.nan)), dtype=float)
+                for name in ("reynolds", "capillary", "gap_ratio")})
+    return out
