@@ -9,7 +9,8 @@ before it is returned (:func:`cradle.solvers.registry.solve_pair`,
 * two bodies: 0 <= e_w <= e_d (the pair can only lose energy: the dry impact keeps e_d of the
   speed and the liquid takes more), and ``agglomerated`` exactly where e_w = 0;
 * three bodies: no pair still approaching at the end (e_w12, e_w23 >= 0), the outcome
-  consistent with the e_w (an agglomerated pair has e_w = 0, a separated one e_w > 0), and the
+  consistent with the e_w (an agglomerated pair has e_w = 0; a separated one may end at rest
+  relative to its neighbour, as pair 1-2 of the dry Newton's cradle), and the
   kinetic energy after the collision at most the striker's before it.
 
 A value outside its bound by at most ``ROUNDOFF`` (relative to the bound's scale) is roundoff:
@@ -104,7 +105,8 @@ def check_three_body(res, masses) -> object:
         below = finite & (e < 0.0)
         clip = below & (e >= -ROUNDOFF)
         bits |= np.where(below & ~clip & ~capped, INVARIANT_BIT["e_w_negative"], 0).astype(np.int8)
-        inconsistent = finite & ~capped & ((agg & (np.abs(e) > ROUNDOFF)) | (~agg & ~(e > 0.0) & ~clip))
+        # a separated pair may end at rest relative to its neighbour (e_d = 1: the dry cradle's 1-2)
+        inconsistent = finite & ~capped & agg & (np.abs(e) > ROUNDOFF)
         bits |= np.where(inconsistent, INVARIANT_BIT["outcome_inconsistent"], 0).astype(np.int8)
         clipped |= clip
         new.append(np.where(clip, 0.0, e))

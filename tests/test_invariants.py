@@ -1,0 +1,282 @@
+"""Invariants on every solver result, the models' domain of validity, and run-time checks of the
+time integrators: reproductions of quiet wrong results, and property tests over the declared
+input box."""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as hs
+
+import cradle
+from cradle.config.study import load_studies, run_part
+from cradle.errors import CradleInputError
+from cradle.physics.parameters import PHYSICAL_BOUNDS, Material, Oil, ThreeBodyCase, TwoBodyCase
+from cradle.physics.validity import VALIDITY_BIT, ValidityThresholds, stokes_floor
+from cradle.solvers.base import TwoBodyResult
+from cradle.solvers.invariants import INVARIANT_BIT, ROUNDOFF, check_three_body, check_two_body
+from cradle.solvers.ode import RTOL_FLOOR, ODEOptions
+from cradle.solvers.series import ThreeBodyResult
+
+LIB = cradle.load_library()
+
+# --------------------------------------------------------------------------- extreme Stokes numbers
+
+# A nearly weightless, soft particle in a very viscous oil: St ~ 1e-17, every value inside the
+# declared physical bounds.
+FEATHER = Material(name="feather", dry_restitution=0.99, youngs_modulus=0.12e9, poisson_ratio=0.28,
+                   density=0.0035, radius=0.157e-3, roughness=1e-6)
+TAR = Oil(name="tar", viscosity=3.1e6, density=970.0, surface_tension=0.0215)
+FEATHER_TWO = TwoBodyCase(name="feather_two", material=FEATHER, oil=TAR, x0=157e-6)
+FEATHER_THREE = ThreeBodyCase(name="feather_three", material=FEATHER, oil=TAR, x0_12=157e-6, x0_23=10e-6,
+                              x_excess_23=300e-6)
+FEATHER_SPEEDS = np.linspace(1e-4, 1.2e-4, 5)
+
+
+@pytest.mark.parametrize("model", ["drg2002", "current"])
+def test_unresolved_stokes_numbers_are_flagged_whatever_the_solver(model):
+    for solver in ("closed_form", "ode"):
+        res = cradle.collide(FEATHER_TWO, model, FEATHER_SPEEDS, solver=solver)
+        assert np.all(res.stokes < 1e-16)
+        bits = res.diagnostics["outside_validity"]
+        assert np.all(bits & VALIDITY_BIT["stokes_unresolved"])
+        # whatever the arithmetic produced, no e_w above e_d is left unflagged
+        above = res.e_w > FEATHER.dry_restitution
+        assert np.all(res.diagnostics["invariant"][above] & INVARIANT_BIT["e_w_above_e_d"])
+    three = cradle.collide(FEATHER_THREE, model, FEATHER_SPEEDS)
+    assert np.all(three.diagnostics["outside_validity"] & VALIDITY_BIT["stokes_unresolved"])
+
+
+def test_unresolved_stokes_lanes_are_flagged_in_the_dataset():
+    lib = {"materials": {"feather": {"dry_restitution": 0.99, "youngs_modulus_GPa": 0.12, "poisson_ratio": 0.28,
+                                     "density_kg_m3": 0.0035, "radius_mm": 0.157, "roughness_um": 1.0}},
+           "oils": {"tar": {"viscosity_cP": 3.1e9, "density_kg_m3": 970.0, "surface_tension_N_m": 0.0215}},
+           "cases": {"two_body": {"feather": {"material": "feather", "oil": "tar", "x0_um": 157}}}}
+    studies = load_studies({**lib, "studies": {"s": {"cases": ["feather"], "models": ["drg2002"],
+                                                     "velocity": {"min": 1e-4, "max": 1.2e-4, "count": 5}}}})
+    ds, log = run_part(studies["s"].job_spec("feather", 0, 0))
+    assert int(ds["flagged"].sum()) == 5
+    assert np.all(ds["outside_validity"].values & VALIDITY_BIT["stokes_unresolved"])
+    assert "stokes_unresolved" in ds["outside_validity"].attrs["flag_meanings"]
+    assert any("outside validity stokes_unresolved" in line for line in log)
+
+
+def test_stokes_floor_is_where_the_layer_integral_loses_its_digits():
+    # I(x, x0) near x0 carries an absolute roundoff of ~eps (|ln x0| + 3): below the floor the
+    # approach speed St - I has fewer than three correct digits
+    x0 = 157e-6
+    u0 = math.log(x0)
+    u = np.nextafter(u0, -np.inf)  # the closest gap below x0 the arithmetic can represent in ln x
+    assert u0 - u > 1e-3 * stokes_floor(x0) / 1e3  # one ulp of ln x is above 1e-3 of the floor's St
+    assert stokes_floor(x0) == pytest.approx(1e3 * np.finfo(float).eps * (abs(u0) + 3.0))
+
+
+# --------------------------------------------------------------------------- validity of the paper's cases
+
+
+def test_paper_cases_inside_validity_over_their_experimental_speeds():
+    for name in LIB.three_body_cases:
+        case = LIB.case(name)
+        v = np.linspace(*case.velocity_range, 25)
+        res = cradle.collide(case, "current", v)
+        assert not np.any(res.diagnostics["outside_validity"]), name
+        # the paper's bound Re < 0.06 over Table 2 (section 3.1), with x = x0: at most 0.061
+        assert res.diagnostics["reynolds"].max() < 0.062
+        assert res.diagnostics["capillary"].min() > 1e3
+
+
+def test_reynolds_number_is_rho_v_x0_over_mu_and_thresholds_configurable():
+    case = LIB.case("tb_lmu_cs")
+    res = cradle.collide(case, "current", [1.0, 4.0])
+    expected = case.oil.density * np.array([1.0, 4.0]) * case.x0 / case.oil.viscosity
+    np.testing.assert_allclose(res.diagnostics["reynolds"], expected, rtol=1e-14)
+    assert res.diagnostics["outside_validity"][1] & VALIDITY_BIT["reynolds"]  # Re = 0.136 > 0.1
+    loose = cradle.collide(case, "current", [1.0, 4.0], validity=ValidityThresholds(re_max=1.0))
+    assert not np.any(loose.diagnostics["outside_validity"])
+    with pytest.raises(CradleInputError, match="validity.re_max"):
+        ValidityThresholds(re_max=-1.0)
+
+
+# --------------------------------------------------------------------------- time integrators
+
+
+def test_lsoda_misclassification_near_the_fs_boundary_is_flagged():
+    case = LIB.case("lmu_cs_tn")
+    v = np.linspace(0.879, 0.918, 5)
+    exact = cradle.collide(case, "current", v)
+    assert exact.outcome_names == ["FS"] * 5
+    res = cradle.collide(case, "current", v, solver="ode", options=ODEOptions(method="LSODA", rtol=1e-3))
+    wrong = res.outcome != exact.outcome
+    assert wrong.any()  # the integrator really is wrong here
+    assert np.all(res.marginal[wrong])
+    assert any("closed form FS" in m for m in res.messages)
+
+
+def test_accurate_integrator_lanes_are_not_flagged():
+    case = LIB.case("lmu_cs_tn")
+    v = np.linspace(0.2, 3.0, 30)
+    res = cradle.collide(case, "current", v, solver="ode", options=ODEOptions(method="Radau", rtol=1e-10,
+                                                                             atol=1e-16))
+    assert not res.marginal.any()
+    assert np.array_equal(res.outcome, cradle.collide(case, "current", v).outcome)
+
+
+def test_loose_absolute_tolerance_is_refused_and_a_wrong_pair_decision_flagged():
+    with pytest.raises(CradleInputError, match=r"ode\.atol.*1\.0"):
+        ODEOptions(method="Radau", rtol=1e-6, atol=1.0)
+    # the pair level: an integrator run whose pair decision differs from the closed form is flagged
+    case = LIB.case("lmu_cs_tn")
+    res = cradle.collide(case, "current", [0.8], solver="ode", options=ODEOptions(method="Radau", rtol=1e-6,
+                                                                                 atol=1e-6))
+    exact = cradle.collide(case, "current", [0.8])
+    agree = (res.outcome == exact.outcome) & (np.abs(res.e_w23 - exact.e_w23) <= 1e-4)
+    assert np.all(agree | res.marginal)
+
+
+@pytest.mark.parametrize("method,rtol", [("Radau", 1e-16), ("LSODA", 1e-20), ("DOPRI5", 1e-25), ("BDF", 0.5)])
+def test_tolerances_a_method_cannot_honour_are_refused(method, rtol):
+    with pytest.raises(CradleInputError, match=r"ode\.rtol") as exc:
+        ODEOptions(method=method, rtol=rtol)
+    assert repr(rtol) in str(exc.value) and f"{RTOL_FLOOR:.3g}" in str(exc.value)
+    with pytest.raises(CradleInputError, match=r"studies\.s\.ode\.rtol"):
+        load_studies({"studies": {"s": {"cases": ["hmu_cs_tk"], "models": ["current"], "solver": "ode",
+                                        "ode": {"method": method, "rtol": rtol}, "velocity": {"values": [0.5]}}}})
+
+
+def test_tolerance_used_is_recorded():
+    opt = ODEOptions(method="Radau", rtol=1e-7)
+    res = cradle.collide(LIB.case("tb_lmu_cs"), "current", [0.5], solver="ode", options=opt)
+    assert res.diagnostics["rtol"] == 1e-7 and res.diagnostics["atol"] == pytest.approx(1e-13)
+
+
+# --------------------------------------------------------------------------- the invariant checks themselves
+
+
+def _two_body(e_w, agglomerated, v0=1.0):
+    n = len(e_w)
+    e_w = np.asarray(e_w, float)
+    return TwoBodyResult(v0=np.full(n, v0), stokes=np.ones(n), separating_speed=e_w * v0, e_w=e_w,
+                         agglomerated=np.asarray(agglomerated, bool), rebound_gap=np.ones(n),
+                         criterion=np.zeros(n, np.int8), immediate=np.zeros(n, bool), final_gap=np.ones(n),
+                         phase=np.zeros(n, np.int8), status=np.zeros(n, np.int8), nfev=np.zeros(n, np.int64))
+
+
+def test_roundoff_above_e_d_is_clipped_and_counted_beyond_it_flagged(caplog):
+    ed = 0.9
+    res = _two_body([ed * (1 + 2e-7), ed * (1 + 10 * ROUNDOFF), 0.5, 0.0, -1e-3, 0.0], [0, 0, 0, 1, 0, 0])
+    with caplog.at_level(logging.WARNING, "cradle.invariants"):
+        check_two_body(res, ed)
+    bits = res.diagnostics["invariant"]
+    assert res.e_w[0] == ed and res.separating_speed[0] == ed and res.diagnostics["roundoff_clipped"][0]
+    assert bits[0] == 0
+    assert bits[1] & INVARIANT_BIT["e_w_above_e_d"] and res.e_w[1] > ed  # not clipped: flagged
+    assert bits[2] == 0 and bits[3] == 0
+    assert bits[4] & INVARIANT_BIT["e_w_negative"]
+    assert bits[5] & INVARIANT_BIT["outcome_inconsistent"]  # separated with e_w = 0
+    assert "e_w_above_e_d" in caplog.text
+
+
+def test_energy_rise_and_inconsistent_outcome_of_three_bodies_are_flagged():
+    m = (1.0, 1.0, 1.0)
+    v0 = np.ones(3)
+    final = np.array([[0.0, 0.0, 1.0],     # dry Newton's cradle: energy kept, NC consistent
+                      [0.0, 0.1, 1.2],     # energy rises
+                      [0.0, 0.0, 1.0]])    # said FA, but 2-3 separates
+    e12 = final[:, 1] - final[:, 0]
+    e23 = final[:, 2] - final[:, 1]
+    res = ThreeBodyResult(velocity=v0, stokes=v0, e_w12=e12, e_w23=e23, outcome=np.array([1, 3, 0], np.int8),
+                          n_collisions=np.ones(3, np.int32), capped=np.zeros(3, bool), shortcut=np.zeros(3, bool),
+                          first_criterion_12=np.zeros(3, np.int8), first_criterion_23=np.zeros(3, np.int8),
+                          final_velocities=final, solver_status=np.zeros(3, np.int8), nfev=np.zeros(3, np.int64),
+                          n_rebounds_12=np.zeros(3, np.int32), n_rebounds_23=np.zeros(3, np.int32))
+    check_three_body(res, m)
+    bits = res.diagnostics["invariant"]
+    assert bits[0] == 0
+    assert bits[1] & INVARIANT_BIT["energy_rise"]
+    assert bits[2] & INVARIANT_BIT["outcome_inconsistent"]
+
+
+# --------------------------------------------------------------------------- property tests over the input box
+
+
+def _log_uniform(lo, hi):
+    return hs.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0**e)
+
+
+B = PHYSICAL_BOUNDS
+MATERIALS = hs.builds(
+    lambda ed, e, nu, rho, a, xb: Material(name="m", dry_restitution=ed, youngs_modulus=e * 1e9, poisson_ratio=nu,
+                                           density=rho, radius=a * 1e-3, roughness=xb * 1e-6),
+    hs.floats(0.05, 1.0), _log_uniform(*B["youngs_modulus_GPa"]), hs.floats(-0.9, 0.49),
+    _log_uniform(*B["density_kg_m3"]), _log_uniform(*B["radius_mm"]), _log_uniform(1e-3, 10.0))
+OILS = hs.builds(lambda mu: Oil(name="o", viscosity=mu * 1e-3, density=970.0, surface_tension=0.0215),
+                 _log_uniform(*B["viscosity_cP"]))
+#: gap as a multiple of the roughness (a film thinner than x_b is refused at the door)
+GAP_FACTORS = _log_uniform(1.01, 1e4)
+SPEEDS = hs.lists(_log_uniform(1e-6, 1e2), min_size=1, max_size=6)
+MODELS = hs.sampled_from(["current", "drg2002", "no-bridge", "ennis1991"])
+
+#: Examples of the closed-form property tests (the ci profile's count is for the slower ones).
+CLOSED_FORM_EXAMPLES = max(1000, settings.default.max_examples)
+
+
+def _assert_invariants_hold(res, e_d, masses=None):
+    """Independently of the checks: lanes inside validity obey the invariants."""
+    inside = res.diagnostics["outside_validity"] == 0
+    assert not np.any(res.diagnostics["invariant"][inside]), (res.diagnostics["invariant"], res.diagnostics)
+    if masses is None:
+        e_w = res.e_w[inside]
+        assert np.all(np.isfinite(e_w)) and np.all((e_w >= 0) & (e_w <= e_d))
+        assert np.array_equal(res.agglomerated[inside], e_w == 0)
+    else:
+        ok = inside & ~res.capped
+        v = res.final_velocities[ok]
+        assert np.all(0.5 * (v**2 @ np.asarray(masses)) <= 0.5 * masses[0] * res.velocity[ok] ** 2 * (1 + ROUNDOFF))
+        assert np.all(res.e_w12[ok] >= 0) and np.all(res.e_w23[ok] >= 0)
+
+
+@settings(max_examples=CLOSED_FORM_EXAMPLES)
+@given(material=MATERIALS, oil=OILS, gap=GAP_FACTORS, speeds=SPEEDS, model=MODELS)
+def test_closed_form_two_body_obeys_the_invariants(material, oil, gap, speeds, model):
+    case = TwoBodyCase(name="c", material=material, oil=oil, x0=material.roughness * gap)
+    res = cradle.collide(case, model, speeds)
+    _assert_invariants_hold(res, material.dry_restitution)
+
+
+@settings(max_examples=CLOSED_FORM_EXAMPLES)
+@given(material=MATERIALS, oil=OILS, g12=GAP_FACTORS, g23=GAP_FACTORS, excess=hs.floats(1.0, 200.0),
+       speeds=SPEEDS, model=MODELS)
+def test_closed_form_three_body_obeys_the_invariants(material, oil, g12, g23, excess, speeds, model):
+    xb = material.roughness
+    case = ThreeBodyCase(name="c", material=material, oil=oil, x0_12=xb * g12, x0_23=xb * g23,
+                         x_excess_23=xb * g23 * excess)
+    res = cradle.collide(case, model, speeds)
+    _assert_invariants_hold(res, material.dry_restitution, case.particle_masses)
+
+
+@settings(max_examples=60)
+@given(material=MATERIALS, oil=OILS, gap=GAP_FACTORS, speeds=hs.lists(_log_uniform(1e-4, 1e1), min_size=1,
+                                                                      max_size=2),
+       method=hs.sampled_from(["Radau", "LSODA", "DOPRI5"]), rtol=_log_uniform(1e-10, 1e-4))
+def test_time_integrator_two_body_obeys_the_invariants_or_is_flagged(material, oil, gap, speeds, method, rtol):
+    case = TwoBodyCase(name="c", material=material, oil=oil, x0=material.roughness * gap)
+    res = cradle.collide(case, "current", speeds, solver="ode", options=ODEOptions(method=method, rtol=rtol))
+    inside = (res.diagnostics["outside_validity"] == 0) & (res.status == 0)
+    assert not np.any(res.diagnostics["invariant"][inside])
+    # where the integrator disagrees with the exact closed form, the lane is flagged
+    exact = cradle.collide(case, "current", speeds)
+    differs = inside & (res.agglomerated != exact.agglomerated)
+    assert np.all(res.diagnostics["marginal"][differs])
+
+
+@settings(max_examples=8)
+@given(speeds=hs.lists(_log_uniform(0.05, 5.0), min_size=1, max_size=2),
+       case=hs.sampled_from(["hmu_cs_tk", "lmu_ss_tn"]))
+def test_simultaneous_three_body_obeys_the_invariants(speeds, case):
+    c = LIB.case(case)
+    res = cradle.collide(c, "simultaneous", speeds)
+    _assert_invariants_hold(res, c.material.dry_restitution, c.particle_masses)
