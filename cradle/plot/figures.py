@@ -30,6 +30,7 @@ from cradle.plot.style import (
     EW_LABEL,
     FLAGGED_LABEL,
     MODEL_STYLES,
+    OUTSIDE_VALIDITY_LABEL,
     OUTCOME_COLORS,
     PAIR_LABELS,
     PAIR_STYLES,
@@ -131,6 +132,22 @@ def mark_flagged(ax, ds: xr.Dataset, case: str, model: str, variable: str, p_gt:
         return None
     st = ds["stokes"].sel(case=case).values
     y = ds[variable].sel(sel).values
+    shade = None
+    if "outside_validity" in ds and "invariant" in ds:
+        outside = ds["outside_validity"].sel(sel).values != 0
+        # lanes flagged only for leaving the models' assumptions are shaded, not crossed
+        only = outside & (ds["invariant"].sel(sel).values == 0) & (ds["solver_status"].sel(sel).values == 0) \
+            & (ds["marginal"].sel(sel).values == 0) & np.isfinite(y)
+        if "capped" in ds:
+            only &= ds["capped"].sel(sel).values == 0
+        if outside.any():
+            first = OUTSIDE_VALIDITY_LABEL not in ax.get_legend_handles_labels()[1]  # one legend entry per axes
+            shade = ax.axvspan(st[outside].min(), st[outside].max(), color="0.85", zorder=0,
+                               label=OUTSIDE_VALIDITY_LABEL if first else "_nolegend_")
+            shade = shade if first else None
+        bad &= ~only
+    if not bad.any():
+        return shade
     (h,) = ax.plot(st[bad], y[bad], linestyle="none", marker="x", color="red", markersize=6, zorder=6,
                    label=FLAGGED_LABEL)
     return h
@@ -337,7 +354,7 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
                                label=f"{PAIR_LABELS[var]}, {_label(case)}", zorder=4)
                 handles.append(h)
                 hf = mark_flagged(ax, ds, case, model, var, p_gt)
-                if hf is not None and FLAGGED_LABEL not in [x.get_label() for x in handles]:
+                if hf is not None and hf.get_label() not in [x.get_label() for x in handles]:
                     handles.append(hf)
             st_c = float(critical["st_c12"].sel(case=case, model=model))
             if math.isfinite(st_c):

@@ -32,4 +32,5 @@ ST_LABEL = "Stokes number St (eq 1, dimensionless)"
 EW_LABEL = "wet restitution coefficient e_w (dimensionless)"
 
 
-FLAGGED_LABEL = "flagged lane (collision cap or solver status; see the dataset)"
+FLAGGED_LABEL = "flagged lane (collision cap, solver status, marginal or broken invariant; see the dataset)"
+OUTSIDE_VALIDITY_LABEL = "outside the models' validity (Re, Ca, gap/radius or St; see the dataset)"

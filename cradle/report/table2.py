@@ -118,11 +118,15 @@ def table_rows(
                     notes = _critical_notes(crit, st, outcome)
                     n_capped = int(lane["capped"].sum())
                     n_marginal = int(lane["marginal"].sum()) if "marginal" in lane else 0
-                    decided = n_capped == 0 and n_marginal == 0
+                    n_broken = int((lane["invariant"] != 0).sum()) if "invariant" in lane else 0
+                    decided = n_capped == 0 and n_marginal == 0 and n_broken == 0
+                    notes += check_notes(lane, velocity)
                     if not decided:
                         notes.insert(0, "match columns undecided: the sequence holds "
                                      + " and ".join(w for w in (f"{n_capped} capped" if n_capped else "",
-                                                                 f"{n_marginal} marginal" if n_marginal else "") if w)
+                                                                 f"{n_marginal} marginal" if n_marginal else "",
+                                                                 f"{n_broken} invariant-breaking" if n_broken else "")
+                                                    if w)
                                      + " lanes")
                     n_flag = int(lane["flagged"].sum())
                     if n_flag:
@@ -286,3 +290,20 @@ def title_for(ds: xr.Dataset) -> str:
         f"{v.size} striker speeds {v[0]:g}-{v[-1]:g} m/s; St_c by bisection (closed form, rtol 1e-10); "
         "v in m/s, gaps in um."
     )
+
+
+def check_notes(lane, velocity) -> list[str]:
+    """Notes of one Table 2 row on its lanes outside the models' validity and those breaking an invariant
+    (``outside_validity`` and ``invariant`` bit fields of the dataset; nothing if the dataset has none)."""
+    notes = []
+    for name, what in (("outside_validity", "outside validity"), ("invariant", "breaking an invariant")):
+        if name not in lane:
+            continue
+        values = lane[name].values.astype(int)
+        bad = values != 0
+        if bad.any():
+            meanings = [m for mask, m in zip(lane[name].attrs["flag_masks"], lane[name].attrs["flag_meanings"].split())
+                        if np.any(values & int(mask))]
+            notes.append(f"{int(bad.sum())} lanes {what} ({', '.join(meanings)}; v0 {velocity[bad].min():.3g}-"
+                         f"{velocity[bad].max():.3g} m/s)")
+    return notes
