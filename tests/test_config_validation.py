@@ -80,7 +80,7 @@ BAD = [
     ("x_f23 on two-body", {"studies": {"s": {**GOOD, "cases": ["tb_hmu_ss"], "x_f23": [100]}}},
      "studies.s.x_f23", "two-body"),
     ("unknown ode option", _cfg({"ode": {"metod": "Radau"}}), "studies.s.ode.metod", "unknown key"),
-    ("bad ode rtol", _cfg({"ode": {"rtol": 2.0}}), "studies.s.ode.rtol", "(0, 1)"),
+    ("bad ode rtol", _cfg({"ode": {"rtol": 2.0}}), "studies.s.ode.rtol", "[2.22e-14, 0.1]"),
     ("max_collisions too small", _cfg({"max_collisions": 1}), "studies.s.max_collisions", ">= 2"),
     ("study name with a slash", {"studies": {"a/b": GOOD}}, "studies.a/b", "names files"),
     ("table on two-body", {"studies": {"s": {**GOOD, "cases": ["tb_hmu_ss"], "table": True}}},
