@@ -38,20 +38,44 @@ FEATHER_SPEEDS = np.linspace(1e-4, 1.2e-4, 5)
 
 
 @pytest.mark.parametrize("model", ["drg2002", "current"])
-def test_unresolved_stokes_numbers_are_flagged_whatever_the_solver(model):
-    for solver in ("closed_form", "ode"):
-        res = cradle.collide(FEATHER_TWO, model, FEATHER_SPEEDS, solver=solver)
-        assert np.all(res.stokes < 1e-16)
-        bits = res.diagnostics["outside_validity"]
-        assert np.all(bits & VALIDITY_BIT["stokes_unresolved"])
-        # whatever the arithmetic produced, no e_w above e_d is left unflagged
-        above = res.e_w > FEATHER.dry_restitution
-        assert np.all(res.diagnostics["invariant"][above] & INVARIANT_BIT["e_w_above_e_d"])
-    three = cradle.collide(FEATHER_THREE, model, FEATHER_SPEEDS)
+def test_tiny_stokes_numbers_agree_with_the_integrator(model):
+    # The layer integral near x0 used to cancel to ~1e-15 absolute against St ~ 1e-17 (e_w = 10 and
+    # more with e_d = 0.99); in its stable form the closed form agrees with the time integrator.
+    cf = cradle.collide(FEATHER_TWO, model, FEATHER_SPEEDS)
+    ode = cradle.collide(FEATHER_TWO, model, FEATHER_SPEEDS, solver="ode")
+    assert np.all(cf.stokes < 1e-16)
+    assert np.array_equal(cf.agglomerated, ode.agglomerated) and np.all(cf.e_w <= FEATHER.dry_restitution)
+    assert np.all(cf.agglomerated)  # the approach stops ~3e-6 x0 inside the film, long before any criterion
+    assert not np.any(cf.diagnostics["invariant"])
+    # the x0 = x_max film resolves such a St; the case is still outside validity (x0 = 2 a~)
+    assert not np.any(cf.diagnostics["outside_validity"] & VALIDITY_BIT["stokes_unresolved"])
+    assert np.all(cf.diagnostics["outside_validity"] & VALIDITY_BIT["gap_ratio"])
+
+
+def test_stable_layer_integral_against_exact_arithmetic():
+    from decimal import Decimal, getcontext
+
+    from cradle.solvers.closed_form_kernel import _layer_integral_stable
+
+    getcontext().prec = 50
+    for xa_over_xb, xb, xm in [(1 - 3e-6, 1e-4, 1e-4), (1 - 1e-9, 1e-4, 3e-4), (0.5, 1e-4, 3e-4), (1e-2, 1e-4, 1e-4),
+                               (0.96, 2e-5, 1e-3)]:
+        ua, ub = math.log(xb * xa_over_xb), math.log(xb)
+        a, b, m = Decimal(ua).exp(), Decimal(ub).exp(), Decimal(xm)
+        exact = float((Decimal(ub) - Decimal(ua)) - 2 * (b - a) / m + (b * b - a * a) / (2 * m * m))
+        assert _layer_integral_stable(ua, ub, math.exp(ub) / xm) == pytest.approx(exact, rel=1e-9)
+
+
+def test_unresolved_stokes_numbers_of_the_bridge_film_are_flagged():
+    # the 2-3 film (x0 < x_max) resolves St only to ~1e-9: the feather's 2-3 pair is beyond it
+    three = cradle.collide(FEATHER_THREE, "current", FEATHER_SPEEDS)
     assert np.all(three.diagnostics["outside_validity"] & VALIDITY_BIT["stokes_unresolved"])
+    floor = stokes_floor(10e-6, 300e-6)
+    assert 1e-10 < floor < 1e-8
+    assert stokes_floor(157e-6, 157e-6) < 1e-30
 
 
-def test_unresolved_stokes_lanes_are_flagged_in_the_dataset():
+def test_outside_validity_lanes_are_flagged_in_the_dataset():
     lib = {"materials": {"feather": {"dry_restitution": 0.99, "youngs_modulus_GPa": 0.12, "poisson_ratio": 0.28,
                                      "density_kg_m3": 0.0035, "radius_mm": 0.157, "roughness_um": 1.0}},
            "oils": {"tar": {"viscosity_cP": 3.1e9, "density_kg_m3": 970.0, "surface_tension_N_m": 0.0215}},
@@ -60,19 +84,10 @@ def test_unresolved_stokes_lanes_are_flagged_in_the_dataset():
                                                      "velocity": {"min": 1e-4, "max": 1.2e-4, "count": 5}}}})
     ds, log = run_part(studies["s"].job_spec("feather", 0, 0))
     assert int(ds["flagged"].sum()) == 5
-    assert np.all(ds["outside_validity"].values & VALIDITY_BIT["stokes_unresolved"])
-    assert "stokes_unresolved" in ds["outside_validity"].attrs["flag_meanings"]
-    assert any("outside validity stokes_unresolved" in line for line in log)
-
-
-def test_stokes_floor_is_where_the_layer_integral_loses_its_digits():
-    # I(x, x0) near x0 carries an absolute roundoff of ~eps (|ln x0| + 3): below the floor the
-    # approach speed St - I has fewer than three correct digits
-    x0 = 157e-6
-    u0 = math.log(x0)
-    u = np.nextafter(u0, -np.inf)  # the closest gap below x0 the arithmetic can represent in ln x
-    assert u0 - u > 1e-3 * stokes_floor(x0) / 1e3  # one ulp of ln x is above 1e-3 of the floor's St
-    assert stokes_floor(x0) == pytest.approx(1e3 * np.finfo(float).eps * (abs(u0) + 3.0))
+    assert np.all(ds["outside_validity"].values & VALIDITY_BIT["gap_ratio"])
+    assert np.all(ds["e_w"].values == 0) and not np.any(ds["invariant"].values)
+    assert "gap_ratio" in ds["outside_validity"].attrs["flag_meanings"]
+    assert any("outside validity gap_ratio" in line for line in log)
 
 
 # --------------------------------------------------------------------------- validity of the paper's cases

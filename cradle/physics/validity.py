@@ -13,12 +13,13 @@ its approach speed, and one more check marks the limit of the floating-point ari
 * ``Ca = 3 mu a~ v / (sigma x)`` on the initial relative speed (as the paper says), with
   x = x0: the smallest Ca along the approach at that speed.
 * ``gap_ratio = x0 / a~``: the lubrication force (eq 4) is the leading term in x / a~.
-* ``St`` at the edge of the arithmetic's reach: the closed form computes the layer
-  integral I(x, x0) = ln(x0/x) - 2 (x0 - x)/x_max + (x0^2 - x^2)/(2 x_max^2) in absolute
-  arithmetic with an error of about eps (|ln(x0 / 1 m)| + 3); the speed v/K = St - I is
-  trusted to 1e-3 only where St exceeds that error ``STOKES_RESOLUTION`` times.
-  Below it (St ~ 1e-17, a nearly weightless particle in a very viscous oil) the approach
-  stops within roundoff of x0 and the decision is noise.
+* ``St`` at the edge of the arithmetic's reach: at a small St the approach stops just inside
+  x0, where I(x*, x0) = St (I the layer integral). The closed form finds its roots in u = ln x
+  to delta = tol (1 + |ln x0|) (tol its root tolerance), so near x0 the layer integral is
+  known to I(delta) ~ delta (1 - x0/x_max)^2 + delta^2 (1 - (x0/x_max)^2)/2 + delta^3/3, and
+  the speed v/K = St - I is trusted to 1e-3 only where St exceeds I(delta)
+  ``STOKES_RESOLUTION`` times. With x0 = x_max (the two-body film, the 1-2 film) that floor
+  is ~1e-34; with x0 < x_max (the 2-3 film) ~1e-9. Below it the decision is noise.
 
 The thresholds live in :class:`ValidityThresholds` (defaults below, configurable through
 the workflow config's ``validity:`` section, :mod:`cradle.config.validity`). A lane that
@@ -80,14 +81,23 @@ def capillary(viscosity: float, reduced_radius: float, speed, surface_tension: f
     return 3.0 * viscosity * reduced_radius * np.abs(np.asarray(speed, dtype=float)) / (surface_tension * gap)
 
 
-def stokes_floor(x0: float, resolution: float = STOKES_RESOLUTION) -> float:
+#: Default resolution of ln x of the closed form's roots (its root tolerance; collide passes the solver's own).
+GAP_LOG_TOLERANCE = 1e-13
+
+
+def stokes_floor(x0: float, x_max: float, resolution: float = STOKES_RESOLUTION,
+                 log_tolerance: float = GAP_LOG_TOLERANCE) -> float:
     """The smallest St whose closed-form decision the arithmetic resolves (module docstring)."""
-    return resolution * _EPS * (abs(math.log(x0)) + 3.0)
+    delta = max(log_tolerance * (1.0 + abs(math.log(x0))), _EPS)
+    w0 = 0.0 if math.isinf(x_max) else x0 / x_max
+    return resolution * (delta * (1.0 - w0) ** 2 + 0.5 * delta**2 * (1.0 - w0) * (1.0 + w0) + delta**3 / 3.0)
 
 
 def pair_validity(pair, liquid_density: float, surface_tension: float, speed,
-                  thresholds: ValidityThresholds = DEFAULT_THRESHOLDS) -> dict[str, np.ndarray]:
-    """The checks of one pair at relative approach speeds ``speed`` (m/s).
+                  thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
+                  log_tolerance: float = GAP_LOG_TOLERANCE) -> dict[str, np.ndarray]:
+    """The checks of one pair at relative approach speeds ``speed`` (m/s); ``log_tolerance``: the
+    closed form's root tolerance in ln x.
 
     Returns per lane ``reynolds``, ``capillary``, ``gap_ratio`` and the bits ``outside_validity``
     (int8, :data:`VALIDITY_FLAGS`)."""
@@ -100,7 +110,8 @@ def pair_validity(pair, liquid_density: float, surface_tension: float, speed,
     bits = (np.where(re > thresholds.re_max, VALIDITY_BIT["reynolds"], 0)
             | np.where(ca < thresholds.ca_min, VALIDITY_BIT["capillary"], 0)
             | np.where(gap > thresholds.gap_ratio_max, VALIDITY_BIT["gap_ratio"], 0)
-            | np.where(st < stokes_floor(x0, thresholds.stokes_resolution), VALIDITY_BIT["stokes_unresolved"], 0))
+            | np.where(st < stokes_floor(x0, pair.film.x_max, thresholds.stokes_resolution, log_tolerance),
+                       VALIDITY_BIT["stokes_unresolved"], 0))
     return {"reynolds": re, "capillary": ca, "gap_ratio": gap, "outside_validity": bits.astype(np.int8)}
 
 

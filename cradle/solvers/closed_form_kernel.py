@@ -129,24 +129,51 @@ def lane_p_gt(p_gt, n: int) -> tuple[np.ndarray, int]:
 # ---------------------------------------------------------------------------- scalar physics
 
 
+#: Below this |r| the tail of -log(1 - r) is summed as a series (no cancellation).
+_SERIES_R = 0.05
+
+
+@njit(**_JIT)
+def _log_tail(r):
+    """-log(1 - r) - r - r^2/2 = sum_{k>=3} r^k / k, accurate also where r -> 0."""
+    if abs(r) >= _SERIES_R:
+        return -math.log1p(-r) - r - 0.5 * r * r
+    term = r * r * r
+    out = 0.0
+    for k in range(3, 40):
+        out += term / k
+        if abs(term) <= 1e-17 * abs(out):
+            break
+        term *= r
+    return out
+
+
+@njit(**_JIT)
+def _layer_integral_stable(ua, ub, sb):
+    """I(x_a, x_b) of a finite layer with the gaps as logarithms and sb = x_b / x_max.
+
+    With r = 1 - x_a/x_b: I = tail(r) + r (1 - sb)^2 + r^2 (1 - sb)(1 + sb)/2, a sum of terms of
+    one sign for 0 <= r < 1. The textbook form ln(x_b/x_a) - 2 (x_b - x_a)/x_max + ... cancels
+    to an absolute error of ~eps (|ln x| + 3) where x_a -> x_b (I of order 1e-17 at St ~ 1e-17)."""
+    r = -math.expm1(ua - ub)
+    d = 1.0 - sb
+    return _log_tail(r) + r * d * d + 0.5 * r * r * d * (1.0 + sb)
+
+
 @njit(**_JIT)
 def _layer_integral_log(ua, ub, xm, finite):
     """I(x_a, x_b) of the layer (physics-notes section 1) with the gaps as logarithms."""
-    out = ub - ua
     if finite:
-        xa = math.exp(ua)
-        xb = math.exp(ub)
-        out = out - 2.0 * (xb - xa) / xm + (xb * xb - xa * xa) / (2.0 * (xm * xm))
-    return out
+        return _layer_integral_stable(ua, ub, math.exp(ub) / xm)
+    return ub - ua
 
 
 @njit(**_JIT)
 def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
     """``_layer_integral_log`` with the exponentials xa = e^ua, xb = e^ub already known."""
-    out = ub - ua
     if finite:
-        out = out - 2.0 * (xb - xa) / xm + (xb * xb - xa * xa) / (2.0 * (xm * xm))
-    return out
+        return _layer_integral_stable(ua, ub, xb / xm)
+    return ub - ua
 
 
 @njit(**_JIT)
@@ -158,11 +185,8 @@ def _eval(kind, u, x, P, st, c, ua):
     s = x * P[P_INV_XM]  # x / x_max
     if kind == _F_FINAL_GAP:
         return _layer_integral_log(ua, u, P[P_XM], finite) - c, (1.0 - s) ** 2
-    # I(x, x0) from one exponential: x0 = e^{u0} is a parameter
-    approach = P[P_U0] - u
-    if finite:
-        s0 = P[P_S0]
-        approach = approach - 2.0 * (s0 - s) + 0.5 * (s0 * s0 - s * s)
+    # I(x, x0); x0 / x_max is a parameter
+    approach = _layer_integral_stable(u, P[P_U0], P[P_S0]) if finite else P[P_U0] - u
     if kind == _F_AGGLOMERATION:
         return approach - st, -((1.0 - s) ** 2)
     vh = st - approach  # v(x)/K on the approach

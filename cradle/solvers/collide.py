@@ -8,6 +8,7 @@ on a solver's name.
 from __future__ import annotations
 
 import logging
+from functools import partial
 
 import numpy as np
 
@@ -15,11 +16,12 @@ from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, TwoBodyCase
-from cradle.physics.validity import DEFAULT_THRESHOLDS, VALIDITY_BIT, ValidityThresholds, combine, pair_validity
+from cradle.physics.validity import DEFAULT_THRESHOLDS, VALIDITY_BIT, ValidityThresholds, combine
+from cradle.physics.validity import pair_validity as pair_checks
 from cradle.physics.validity import describe as describe_validity
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.invariants import check_three_body
-from cradle.solvers.registry import check_solver, get_solver, solve_pair
+from cradle.solvers.registry import check_solver, get_solver, resolve, solve_pair
 from cradle.solvers.series import ThreeBodyResult
 
 _log = logging.getLogger("cradle.validity")
@@ -125,19 +127,21 @@ def case_validity(case: Case, model: Model, velocities, thresholds: ValidityThre
     rebound's m1 (1 + e_d) v0 / (m1 + m2): Re at the upper bound, Ca and St at the lower."""
     v = np.atleast_1d(np.asarray(velocities, dtype=float))
     rho, sigma = case.oil.density, case.oil.surface_tension
+    # the closed form's resolution of ln x (its root tolerance)
+    check = partial(pair_checks, log_tolerance=resolve("cradle.solvers.closed_form_kernel:NEWTON_TOL"))
     if isinstance(case, TwoBodyCase):
-        return pair_validity(build_two_body_pair(case, model), rho, sigma, v, thresholds)
+        return check(build_two_body_pair(case, model), rho, sigma, v, thresholds)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
     m1, m2, _ = case.particle_masses
     low = m1 / (m1 + m2) * v
     high = (1.0 + p12.dry_restitution) * low
-    c23_low = pair_validity(p23, rho, sigma, low, thresholds)
-    c23_high = pair_validity(p23, rho, sigma, high, thresholds)
+    c23_low = check(p23, rho, sigma, low, thresholds)
+    c23_high = check(p23, rho, sigma, high, thresholds)
     re_bit = VALIDITY_BIT["reynolds"]
     c23 = dict(c23_low, reynolds=c23_high["reynolds"],
                outside_validity=((c23_low["outside_validity"] & ~re_bit) | (c23_high["outside_validity"] & re_bit))
                .astype(np.int8))
-    return combine(pair_validity(p12, rho, sigma, v, thresholds), c23)
+    return combine(check(p12, rho, sigma, v, thresholds), c23)
 
 
 def _log_validity(bits: np.ndarray, case: Case, velocities) -> None:
