@@ -134,10 +134,11 @@ _SERIES_R = 0.05
 
 
 @njit(**_JIT)
-def _log_tail(r):
-    """-log(1 - r) - r - r^2/2 = sum_{k>=3} r^k / k, accurate also where r -> 0."""
+def _log_tail(r, log_ratio):
+    """-log(1 - r) - r - r^2/2 = sum_{k>=3} r^k / k, accurate also where r -> 0; ``log_ratio`` is
+    -log(1 - r) as the caller knows it exactly (the difference of two logarithms)."""
     if abs(r) >= _SERIES_R:
-        return -math.log1p(-r) - r - 0.5 * r * r
+        return log_ratio - r - 0.5 * r * r
     term = r * r * r
     out = 0.0
     for k in range(3, 40):
@@ -157,7 +158,7 @@ def _layer_integral_stable(ua, ub, sb):
     to an absolute error of ~eps (|ln x| + 3) where x_a -> x_b (I of order 1e-17 at St ~ 1e-17)."""
     r = -math.expm1(ua - ub)
     d = 1.0 - sb
-    return _log_tail(r) + r * d * d + 0.5 * r * r * d * (1.0 + sb)
+    return _log_tail(r, ub - ua) + r * d * d + 0.5 * r * r * d * (1.0 + sb)
 
 
 @njit(**_JIT)
