@@ -128,7 +128,7 @@ def case_validity(case: Case, model: Model, velocities, thresholds: ValidityThre
     v = np.atleast_1d(np.asarray(velocities, dtype=float))
     rho, sigma = case.oil.density, case.oil.surface_tension
     # the closed form's resolution of ln x (its root tolerance)
-    check = partial(pair_checks, log_tolerance=resolve("cradle.solvers.closed_form_kernel:NEWTON_TOL"))
+    check = partial(pair_checks, log_tolerance=resolve("cradle.solvers.closed_form.kernel:NEWTON_TOL"))
     if isinstance(case, TwoBodyCase):
         return check(build_two_body_pair(case, model), rho, sigma, v, thresholds)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
