@@ -26,7 +26,7 @@ from cradle.io.library import Library
 
 #: Every top-level key a workflow config may hold.
 SECTIONS = ("studies", "figures", "uncertainty", "simultaneous", "work_precision", "regime_maps", "calibration",
-            "limits", "piezoviscous")
+            "limits", "piezoviscous", "validity")
 TOP_LEVEL_KEYS = LIBRARY_KEYS + SECTIONS
 
 #: File names (without extension) that the workflow writes directly under results/ for

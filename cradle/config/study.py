@@ -22,7 +22,7 @@ import hashlib
 import json
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -36,11 +36,13 @@ from cradle.config.yaml_strict import (  # noqa: F401 (re-exported: common.smk a
     load_yaml_strict,
     schema_error_message,
 )
+from cradle.config.validity import thresholds_from_config, thresholds_spec
 from cradle.errors import CradleInputError
 from cradle.io.library import Library, _merge, build_library
 from cradle.physics.constants import P_ATM
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, finite_number
+from cradle.physics.validity import ValidityThresholds
 from cradle.solvers.ode.solver import ODE_METHODS, ODEOptions
 from cradle.solvers.series import stokes_number
 
@@ -304,6 +306,8 @@ class Study:
     library: Mapping[str, Any] = field(repr=False)  # raw config data of the cases it uses
     single_job: bool = False  # the whole study in one workflow job (no parts, no aggregate)
     estimated_cpu_s: float = 0.0  # from LANE_SECONDS: the budget check and the job split
+    #: thresholds of the validity checks (the config's ``validity:`` section; cradle.physics.validity)
+    validity: Mapping[str, float] = field(default_factory=lambda: thresholds_spec(ValidityThresholds()))
 
     # ----- blocks and jobs
     def p_gt_block(self, i: int) -> list[float]:
@@ -356,6 +360,7 @@ class Study:
             "max_collisions": self.max_collisions,
             "cascade_shortcut": self.cascade_shortcut,
             "ode": dict(self.ode),
+            "validity": dict(self.validity),
         }
 
     def job_spec(self, case: str, p_block: int, v_block: int) -> dict:
@@ -395,6 +400,7 @@ def job_spec_of(study_spec: Mapping[str, Any], case: str, p_block: int, v_block:
     common = ("study", "kind", "description", "models", "solvers", "max_collisions", "cascade_shortcut", "ode")
     return {
         **{k: study_spec[k] for k in common},
+        "validity": dict(study_spec.get("validity", thresholds_spec(ValidityThresholds()))),
         "case": case,
         "library": library_subset(study_spec["library"], [case]),
         "p_gt_block": p_block,
@@ -515,7 +521,9 @@ def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studi
     for name in studies_cfg:
         if not isinstance(name, str):
             raise CradleInputError(f"studies.{name!r}", f"a study name must be text, got {type(name).__name__} {name!r}")
-    studies = {name: _study(name, d, library, raw, limits) for name, d in studies_cfg.items()}
+    validity = thresholds_spec(thresholds_from_config(config.get("validity")))
+    studies = {name: replace(_study(name, d, library, raw, limits), validity=validity)
+               for name, d in studies_cfg.items()}
     return Studies(library=library, raw_library=raw, studies=studies)
 
 

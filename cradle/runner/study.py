@@ -25,6 +25,7 @@ from cradle.io.datasets import (
 )
 from cradle.physics.models import build_two_body_pair, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase
+from cradle.physics.validity import ValidityThresholds
 from cradle.progress import Progress, chunks, track
 from cradle.solvers.collide import collide
 from cradle.solvers.invariants import CHECK_FIELDS, check_fields
@@ -44,14 +45,15 @@ def case_stokes(case: Case, velocity) -> np.ndarray:
 def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: float, xf, spec, names):
     """One (model, p_gt, x_f23) group of a job at some of its speeds: (per-lane values, flagged lanes, messages)."""
     model = get_model(mname)
+    validity = ValidityThresholds(**spec.get("validity", {}))
     if isinstance(case, ThreeBodyCase):
-        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options, x_f23=xf,
+        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options, x_f23=xf, validity=validity,
                       max_collisions=spec["max_collisions"], cascade_shortcut=spec["cascade_shortcut"])
         values = {n: getattr(res, n) for n in names if n != "marginal" and n not in CHECK_FIELDS}
         values["marginal"] = np.zeros(velocity.size, np.int8) if res.marginal is None else res.marginal
         bad = (res.solver_status != 0) | (values["marginal"] != 0) | (check_fields(res)["invariant"] != 0)
     else:
-        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options)
+        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options, validity=validity)
         values = {
             "e_w": res.e_w,
             "separating_speed": res.separating_speed,

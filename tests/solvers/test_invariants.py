@@ -296,3 +296,17 @@ def test_simultaneous_three_body_obeys_the_invariants(speeds, case):
     c = LIB.case(case)
     res = cradle.collide(c, "simultaneous", speeds)
     _assert_invariants_hold(res, c.material.dry_restitution, c.particle_masses)
+
+
+def test_validity_section_reaches_the_jobs_and_is_checked():
+    cfg = {"studies": {"s": {"cases": ["tb_lmu_cs"], "models": ["current"], "velocity": {"values": [1.0, 4.0]}}}}
+    ds, _ = run_part(load_studies(cfg)["s"].job_spec("tb_lmu_cs", 0, 0))
+    assert ds["outside_validity"].values[0, 0, 0].tolist() == [0, VALIDITY_BIT["reynolds"]]  # Re 0.034, 0.136
+    loose = load_studies({**cfg, "validity": {"re_max": 1.0}})["s"]
+    assert loose.job_spec("tb_lmu_cs", 0, 0)["validity"]["re_max"] == 1.0
+    ds, _ = run_part(loose.job_spec("tb_lmu_cs", 0, 0))
+    assert not ds["outside_validity"].any() and not ds["flagged"].any()
+    for bad, key in (({"re_max": 0}, "validity.re_max"), ({"remax": 1}, "validity.remax"), ([1], "validity")):
+        with pytest.raises(CradleInputError) as exc:
+            load_studies({**cfg, "validity": bad})
+        assert exc.value.key == key

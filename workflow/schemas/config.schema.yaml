@@ -36,6 +36,15 @@ properties:
     properties:
       max_lanes: {type: integer, minimum: 1}
       max_cpu_hours: {$ref: "#/$defs/number"}
+  validity:
+    type: object
+    description: thresholds of the per-lane validity checks (cradle.physics.validity; defaults there)
+    additionalProperties: false
+    properties:
+      re_max: {$ref: "#/$defs/number"}
+      ca_min: {$ref: "#/$defs/number"}
+      gap_ratio_max: {$ref: "#/$defs/number"}
+      stokes_resolution: {$ref: "#/$defs/number"}
   studies:
     type: object
     propertyNames:
