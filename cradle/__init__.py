@@ -25,6 +25,7 @@ from cradle.io.library import Library, load_library
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT
 from cradle.physics.models import MODELS, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase, TwoBodyCase
+from cradle.physics.validity import ValidityThresholds
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.collide import collide, two_body
 from cradle.solvers.ode.solver import ODEOptions
@@ -35,5 +36,5 @@ __all__ = [
     "__version__", "collide", "two_body", "three_body", "series", "solve_pair", "ODEOptions",
     "MODELS", "get_model", "build_pairs", "criteria_for", "load_library", "Library",
     "ThreeBodyCase", "TwoBodyCase", "ThreeBodyResult", "TwoBodyResult", "CradleInputError",
-    "P_ATM", "P_GT_DEFAULT",
+    "P_ATM", "P_GT_DEFAULT", "ValidityThresholds",
 ]
