@@ -63,8 +63,12 @@ class ValidityThresholds:
     def __post_init__(self) -> None:
         for name in ("re_max", "ca_min", "gap_ratio_max", "stokes_resolution"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or not value > 0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or not value > 0
+            ):
                 raise CradleInputError(f"validity.{name}", f"must be a positive finite number, got {value!r}")
 
 
@@ -85,17 +89,23 @@ def capillary(viscosity: float, reduced_radius: float, speed, surface_tension: f
 GAP_LOG_TOLERANCE = 1e-13
 
 
-def stokes_floor(x0: float, x_max: float, resolution: float = STOKES_RESOLUTION,
-                 log_tolerance: float = GAP_LOG_TOLERANCE) -> float:
+def stokes_floor(
+    x0: float, x_max: float, resolution: float = STOKES_RESOLUTION, log_tolerance: float = GAP_LOG_TOLERANCE
+) -> float:
     """The smallest St whose closed-form decision the arithmetic resolves (module docstring)."""
     delta = max(log_tolerance * (1.0 + abs(math.log(x0))), _EPS)
     w0 = 0.0 if math.isinf(x_max) else x0 / x_max
     return resolution * (delta * (1.0 - w0) ** 2 + 0.5 * delta**2 * (1.0 - w0) * (1.0 + w0) + delta**3 / 3.0)
 
 
-def pair_validity(pair, liquid_density: float, surface_tension: float, speed,
-                  thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
-                  log_tolerance: float = GAP_LOG_TOLERANCE) -> dict[str, np.ndarray]:
+def pair_validity(
+    pair,
+    liquid_density: float,
+    surface_tension: float,
+    speed,
+    thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
+    log_tolerance: float = GAP_LOG_TOLERANCE,
+) -> dict[str, np.ndarray]:
     """The checks of one pair at relative approach speeds ``speed`` (m/s); ``log_tolerance``: the
     closed form's root tolerance in ln x.
 
@@ -107,11 +117,16 @@ def pair_validity(pair, liquid_density: float, surface_tension: float, speed,
     ca = capillary(pair.viscosity, a, v, surface_tension, x0)
     gap = np.full(v.shape, x0 / a)
     st = v / pair.stokes_velocity
-    bits = (np.where(re > thresholds.re_max, VALIDITY_BIT["reynolds"], 0)
-            | np.where(ca < thresholds.ca_min, VALIDITY_BIT["capillary"], 0)
-            | np.where(gap > thresholds.gap_ratio_max, VALIDITY_BIT["gap_ratio"], 0)
-            | np.where(st < stokes_floor(x0, pair.film.x_max, thresholds.stokes_resolution, log_tolerance),
-                       VALIDITY_BIT["stokes_unresolved"], 0))
+    bits = (
+        np.where(re > thresholds.re_max, VALIDITY_BIT["reynolds"], 0)
+        | np.where(ca < thresholds.ca_min, VALIDITY_BIT["capillary"], 0)
+        | np.where(gap > thresholds.gap_ratio_max, VALIDITY_BIT["gap_ratio"], 0)
+        | np.where(
+            st < stokes_floor(x0, pair.film.x_max, thresholds.stokes_resolution, log_tolerance),
+            VALIDITY_BIT["stokes_unresolved"],
+            0,
+        )
+    )
     return {"reynolds": re, "capillary": ca, "gap_ratio": gap, "outside_validity": bits.astype(np.int8)}
 
 

@@ -135,8 +135,14 @@ def check_fields(res) -> dict[str, np.ndarray]:
     """The :data:`CHECK_FIELDS` of a checked result (zeros / NaN where a check did not run)."""
     n = len(res.e_w) if hasattr(res, "e_w") else len(res.e_w12)
     d = res.diagnostics
-    out = {name: np.asarray(d.get(name, np.zeros(n, np.int8)), dtype=np.int8)
-           for name in ("invariant", "roundoff_clipped", "outside_validity")}
-    out.update({name: np.asarray(d.get(name, np.full(n, np.nan)), dtype=float)
-                for name in ("reynolds", "capillary", "gap_ratio")})
+    out = {
+        name: np.asarray(d.get(name, np.zeros(n, np.int8)), dtype=np.int8)
+        for name in ("invariant", "roundoff_clipped", "outside_validity")
+    }
+    out.update(
+        {
+            name: np.asarray(d.get(name, np.full(n, np.nan)), dtype=float)
+            for name in ("reynolds", "capillary", "gap_ratio")
+        }
+    )
     return out

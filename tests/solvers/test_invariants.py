@@ -14,10 +14,10 @@ from hypothesis import strategies as hs
 
 import cradle
 from cradle.config.study import load_studies
-from cradle.runner.study import run_part
 from cradle.errors import CradleInputError
 from cradle.physics.parameters import PHYSICAL_BOUNDS, Material, Oil, ThreeBodyCase, TwoBodyCase
 from cradle.physics.validity import VALIDITY_BIT, ValidityThresholds, stokes_floor
+from cradle.runner.study import run_part
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.invariants import INVARIANT_BIT, ROUNDOFF, check_three_body, check_two_body
 from cradle.solvers.ode.solver import RTOL_FLOOR, ODEOptions
@@ -29,12 +29,20 @@ LIB = cradle.load_library()
 
 # A nearly weightless, soft particle in a very viscous oil: St ~ 1e-17, every value inside the
 # declared physical bounds.
-FEATHER = Material(name="feather", dry_restitution=0.99, youngs_modulus=0.12e9, poisson_ratio=0.28,
-                   density=0.0035, radius=0.157e-3, roughness=1e-6)
+FEATHER = Material(
+    name="feather",
+    dry_restitution=0.99,
+    youngs_modulus=0.12e9,
+    poisson_ratio=0.28,
+    density=0.0035,
+    radius=0.157e-3,
+    roughness=1e-6,
+)
 TAR = Oil(name="tar", viscosity=3.1e6, density=970.0, surface_tension=0.0215)
 FEATHER_TWO = TwoBodyCase(name="feather_two", material=FEATHER, oil=TAR, x0=157e-6)
-FEATHER_THREE = ThreeBodyCase(name="feather_three", material=FEATHER, oil=TAR, x0_12=157e-6, x0_23=10e-6,
-                              x_excess_23=300e-6)
+FEATHER_THREE = ThreeBodyCase(
+    name="feather_three", material=FEATHER, oil=TAR, x0_12=157e-6, x0_23=10e-6, x_excess_23=300e-6
+)
 FEATHER_SPEEDS = np.linspace(1e-4, 1.2e-4, 5)
 
 
@@ -59,8 +67,13 @@ def test_stable_layer_integral_against_exact_arithmetic():
     from cradle.solvers.closed_form.kernel import _layer_integral_stable
 
     getcontext().prec = 50
-    for xa_over_xb, xb, xm in [(1 - 3e-6, 1e-4, 1e-4), (1 - 1e-9, 1e-4, 3e-4), (0.5, 1e-4, 3e-4), (1e-2, 1e-4, 1e-4),
-                               (0.96, 2e-5, 1e-3)]:
+    for xa_over_xb, xb, xm in [
+        (1 - 3e-6, 1e-4, 1e-4),
+        (1 - 1e-9, 1e-4, 3e-4),
+        (0.5, 1e-4, 3e-4),
+        (1e-2, 1e-4, 1e-4),
+        (0.96, 2e-5, 1e-3),
+    ]:
         ua, ub = math.log(xb * xa_over_xb), math.log(xb)
         a, b, m = Decimal(ua).exp(), Decimal(ub).exp(), Decimal(xm)
         exact = float((Decimal(ub) - Decimal(ua)) - 2 * (b - a) / m + (b * b - a * a) / (2 * m * m))
@@ -77,12 +90,28 @@ def test_unresolved_stokes_numbers_of_the_bridge_film_are_flagged():
 
 
 def test_outside_validity_lanes_are_flagged_in_the_dataset():
-    lib = {"materials": {"feather": {"dry_restitution": 0.99, "youngs_modulus_GPa": 0.12, "poisson_ratio": 0.28,
-                                     "density_kg_m3": 0.0035, "radius_mm": 0.157, "roughness_um": 1.0}},
-           "oils": {"tar": {"viscosity_cP": 3.1e9, "density_kg_m3": 970.0, "surface_tension_N_m": 0.0215}},
-           "cases": {"two_body": {"feather": {"material": "feather", "oil": "tar", "x0_um": 157}}}}
-    studies = load_studies({**lib, "studies": {"s": {"cases": ["feather"], "models": ["drg2002"],
-                                                     "velocity": {"min": 1e-4, "max": 1.2e-4, "count": 5}}}})
+    lib = {
+        "materials": {
+            "feather": {
+                "dry_restitution": 0.99,
+                "youngs_modulus_GPa": 0.12,
+                "poisson_ratio": 0.28,
+                "density_kg_m3": 0.0035,
+                "radius_mm": 0.157,
+                "roughness_um": 1.0,
+            }
+        },
+        "oils": {"tar": {"viscosity_cP": 3.1e9, "density_kg_m3": 970.0, "surface_tension_N_m": 0.0215}},
+        "cases": {"two_body": {"feather": {"material": "feather", "oil": "tar", "x0_um": 157}}},
+    }
+    studies = load_studies(
+        {
+            **lib,
+            "studies": {
+                "s": {"cases": ["feather"], "models": ["drg2002"], "velocity": {"min": 1e-4, "max": 1.2e-4, "count": 5}}
+            },
+        }
+    )
     ds, log = run_part(studies["s"].job_spec("feather", 0, 0))
     assert int(ds["flagged"].sum()) == 5
     assert np.all(ds["outside_validity"].values & VALIDITY_BIT["gap_ratio"])
@@ -135,8 +164,7 @@ def test_lsoda_misclassification_near_the_fs_boundary_is_flagged():
 def test_accurate_integrator_lanes_are_not_flagged():
     case = LIB.case("lmu_cs_tn")
     v = np.linspace(0.2, 3.0, 30)
-    res = cradle.collide(case, "current", v, solver="ode", options=ODEOptions(method="Radau", rtol=1e-10,
-                                                                             atol=1e-16))
+    res = cradle.collide(case, "current", v, solver="ode", options=ODEOptions(method="Radau", rtol=1e-10, atol=1e-16))
     assert not res.marginal.any()
     assert np.array_equal(res.outcome, cradle.collide(case, "current", v).outcome)
 
@@ -146,8 +174,7 @@ def test_loose_absolute_tolerance_is_refused_and_a_wrong_pair_decision_flagged()
         ODEOptions(method="Radau", rtol=1e-6, atol=1.0)
     # the pair level: an integrator run whose pair decision differs from the closed form is flagged
     case = LIB.case("lmu_cs_tn")
-    res = cradle.collide(case, "current", [0.8], solver="ode", options=ODEOptions(method="Radau", rtol=1e-6,
-                                                                                 atol=1e-6))
+    res = cradle.collide(case, "current", [0.8], solver="ode", options=ODEOptions(method="Radau", rtol=1e-6, atol=1e-6))
     exact = cradle.collide(case, "current", [0.8])
     agree = (res.outcome == exact.outcome) & (np.abs(res.e_w23 - exact.e_w23) <= 1e-4)
     assert np.all(agree | res.marginal)
@@ -159,8 +186,19 @@ def test_tolerances_a_method_cannot_honour_are_refused(method, rtol):
         ODEOptions(method=method, rtol=rtol)
     assert repr(rtol) in str(exc.value) and f"{RTOL_FLOOR:.3g}" in str(exc.value)
     with pytest.raises(CradleInputError, match=r"studies\.s\.ode\.rtol"):
-        load_studies({"studies": {"s": {"cases": ["hmu_cs_tk"], "models": ["current"], "solver": "ode",
-                                        "ode": {"method": method, "rtol": rtol}, "velocity": {"values": [0.5]}}}})
+        load_studies(
+            {
+                "studies": {
+                    "s": {
+                        "cases": ["hmu_cs_tk"],
+                        "models": ["current"],
+                        "solver": "ode",
+                        "ode": {"method": method, "rtol": rtol},
+                        "velocity": {"values": [0.5]},
+                    }
+                }
+            }
+        )
 
 
 def test_tolerance_used_is_recorded():
@@ -175,10 +213,20 @@ def test_tolerance_used_is_recorded():
 def _two_body(e_w, agglomerated, v0=1.0):
     n = len(e_w)
     e_w = np.asarray(e_w, float)
-    return TwoBodyResult(v0=np.full(n, v0), stokes=np.ones(n), separating_speed=e_w * v0, e_w=e_w,
-                         agglomerated=np.asarray(agglomerated, bool), rebound_gap=np.ones(n),
-                         criterion=np.zeros(n, np.int8), immediate=np.zeros(n, bool), final_gap=np.ones(n),
-                         phase=np.zeros(n, np.int8), status=np.zeros(n, np.int8), nfev=np.zeros(n, np.int64))
+    return TwoBodyResult(
+        v0=np.full(n, v0),
+        stokes=np.ones(n),
+        separating_speed=e_w * v0,
+        e_w=e_w,
+        agglomerated=np.asarray(agglomerated, bool),
+        rebound_gap=np.ones(n),
+        criterion=np.zeros(n, np.int8),
+        immediate=np.zeros(n, bool),
+        final_gap=np.ones(n),
+        phase=np.zeros(n, np.int8),
+        status=np.zeros(n, np.int8),
+        nfev=np.zeros(n, np.int64),
+    )
 
 
 def test_roundoff_above_e_d_is_clipped_and_counted_beyond_it_flagged(caplog):
@@ -199,16 +247,32 @@ def test_roundoff_above_e_d_is_clipped_and_counted_beyond_it_flagged(caplog):
 def test_energy_rise_and_inconsistent_outcome_of_three_bodies_are_flagged():
     m = (1.0, 1.0, 1.0)
     v0 = np.ones(3)
-    final = np.array([[0.0, 0.0, 1.0],     # dry Newton's cradle: energy kept, NC consistent
-                      [0.0, 0.1, 1.2],     # energy rises
-                      [0.0, 0.0, 1.0]])    # said FA, but 2-3 separates
+    final = np.array(
+        [
+            [0.0, 0.0, 1.0],  # dry Newton's cradle: energy kept, NC consistent
+            [0.0, 0.1, 1.2],  # energy rises
+            [0.0, 0.0, 1.0],  # said FA, but 2-3 separates
+        ]
+    )
     e12 = final[:, 1] - final[:, 0]
     e23 = final[:, 2] - final[:, 1]
-    res = ThreeBodyResult(velocity=v0, stokes=v0, e_w12=e12, e_w23=e23, outcome=np.array([1, 3, 0], np.int8),
-                          n_collisions=np.ones(3, np.int32), capped=np.zeros(3, bool), shortcut=np.zeros(3, bool),
-                          first_criterion_12=np.zeros(3, np.int8), first_criterion_23=np.zeros(3, np.int8),
-                          final_velocities=final, solver_status=np.zeros(3, np.int8), nfev=np.zeros(3, np.int64),
-                          n_rebounds_12=np.zeros(3, np.int32), n_rebounds_23=np.zeros(3, np.int32))
+    res = ThreeBodyResult(
+        velocity=v0,
+        stokes=v0,
+        e_w12=e12,
+        e_w23=e23,
+        outcome=np.array([1, 3, 0], np.int8),
+        n_collisions=np.ones(3, np.int32),
+        capped=np.zeros(3, bool),
+        shortcut=np.zeros(3, bool),
+        first_criterion_12=np.zeros(3, np.int8),
+        first_criterion_23=np.zeros(3, np.int8),
+        final_velocities=final,
+        solver_status=np.zeros(3, np.int8),
+        nfev=np.zeros(3, np.int64),
+        n_rebounds_12=np.zeros(3, np.int32),
+        n_rebounds_23=np.zeros(3, np.int32),
+    )
     check_three_body(res, m)
     bits = res.diagnostics["invariant"]
     assert bits[0] == 0
@@ -225,12 +289,26 @@ def _log_uniform(lo, hi):
 
 B = PHYSICAL_BOUNDS
 MATERIALS = hs.builds(
-    lambda ed, e, nu, rho, a, xb: Material(name="m", dry_restitution=ed, youngs_modulus=e * 1e9, poisson_ratio=nu,
-                                           density=rho, radius=a * 1e-3, roughness=xb * 1e-6),
-    hs.floats(0.05, 1.0), _log_uniform(*B["youngs_modulus_GPa"]), hs.floats(-0.9, 0.49),
-    _log_uniform(*B["density_kg_m3"]), _log_uniform(*B["radius_mm"]), _log_uniform(1e-3, 10.0))
-OILS = hs.builds(lambda mu: Oil(name="o", viscosity=mu * 1e-3, density=970.0, surface_tension=0.0215),
-                 _log_uniform(*B["viscosity_cP"]))
+    lambda ed, e, nu, rho, a, xb: Material(
+        name="m",
+        dry_restitution=ed,
+        youngs_modulus=e * 1e9,
+        poisson_ratio=nu,
+        density=rho,
+        radius=a * 1e-3,
+        roughness=xb * 1e-6,
+    ),
+    hs.floats(0.05, 1.0),
+    _log_uniform(*B["youngs_modulus_GPa"]),
+    hs.floats(-0.9, 0.49),
+    _log_uniform(*B["density_kg_m3"]),
+    _log_uniform(*B["radius_mm"]),
+    _log_uniform(1e-3, 10.0),
+)
+OILS = hs.builds(
+    lambda mu: Oil(name="o", viscosity=mu * 1e-3, density=970.0, surface_tension=0.0215),
+    _log_uniform(*B["viscosity_cP"]),
+)
 #: gap as a multiple of the roughness (a film thinner than x_b is refused at the door)
 GAP_FACTORS = _log_uniform(1.01, 1e4)
 SPEEDS = hs.lists(_log_uniform(1e-6, 1e2), min_size=1, max_size=6)
@@ -264,20 +342,33 @@ def test_closed_form_two_body_obeys_the_invariants(material, oil, gap, speeds, m
 
 
 @settings(max_examples=CLOSED_FORM_EXAMPLES)
-@given(material=MATERIALS, oil=OILS, g12=GAP_FACTORS, g23=GAP_FACTORS, excess=hs.floats(1.0, 200.0),
-       speeds=SPEEDS, model=MODELS)
+@given(
+    material=MATERIALS,
+    oil=OILS,
+    g12=GAP_FACTORS,
+    g23=GAP_FACTORS,
+    excess=hs.floats(1.0, 200.0),
+    speeds=SPEEDS,
+    model=MODELS,
+)
 def test_closed_form_three_body_obeys_the_invariants(material, oil, g12, g23, excess, speeds, model):
     xb = material.roughness
-    case = ThreeBodyCase(name="c", material=material, oil=oil, x0_12=xb * g12, x0_23=xb * g23,
-                         x_excess_23=xb * g23 * excess)
+    case = ThreeBodyCase(
+        name="c", material=material, oil=oil, x0_12=xb * g12, x0_23=xb * g23, x_excess_23=xb * g23 * excess
+    )
     res = cradle.collide(case, model, speeds)
     _assert_invariants_hold(res, material.dry_restitution, case.particle_masses)
 
 
 @settings(max_examples=60)
-@given(material=MATERIALS, oil=OILS, gap=GAP_FACTORS, speeds=hs.lists(_log_uniform(1e-4, 1e1), min_size=1,
-                                                                      max_size=2),
-       method=hs.sampled_from(["Radau", "LSODA", "DOPRI5"]), rtol=_log_uniform(1e-10, 1e-4))
+@given(
+    material=MATERIALS,
+    oil=OILS,
+    gap=GAP_FACTORS,
+    speeds=hs.lists(_log_uniform(1e-4, 1e1), min_size=1, max_size=2),
+    method=hs.sampled_from(["Radau", "LSODA", "DOPRI5"]),
+    rtol=_log_uniform(1e-10, 1e-4),
+)
 def test_time_integrator_two_body_obeys_the_invariants_or_is_flagged(material, oil, gap, speeds, method, rtol):
     case = TwoBodyCase(name="c", material=material, oil=oil, x0=material.roughness * gap)
     res = cradle.collide(case, "current", speeds, solver="ode", options=ODEOptions(method=method, rtol=rtol))
@@ -290,8 +381,9 @@ def test_time_integrator_two_body_obeys_the_invariants_or_is_flagged(material, o
 
 
 @settings(max_examples=8)
-@given(speeds=hs.lists(_log_uniform(0.05, 5.0), min_size=1, max_size=2),
-       case=hs.sampled_from(["hmu_cs_tk", "lmu_ss_tn"]))
+@given(
+    speeds=hs.lists(_log_uniform(0.05, 5.0), min_size=1, max_size=2), case=hs.sampled_from(["hmu_cs_tk", "lmu_ss_tn"])
+)
 def test_simultaneous_three_body_obeys_the_invariants(speeds, case):
     c = LIB.case(case)
     res = cradle.collide(c, "simultaneous", speeds)
@@ -310,3 +402,39 @@ def test_validity_section_reaches_the_jobs_and_is_checked():
         with pytest.raises(CradleInputError) as exc:
             load_studies({**cfg, "validity": bad})
         assert exc.value.key == key
+
+
+def test_outside_validity_is_shaded_in_figures_and_noted_in_table2():
+    import matplotlib.pyplot as plt
+
+    from cradle.io.datasets import merge_parts
+    from cradle.plot.figures import mark_flagged
+    from cradle.plot.style import FLAGGED_LABEL, OUTSIDE_VALIDITY_LABEL
+    from cradle.report.table2 import table_rows
+
+    two = load_studies(
+        {"studies": {"s": {"cases": ["tb_lmu_cs"], "models": ["current"], "velocity": {"values": [1.0, 4.0]}}}}
+    )["s"]
+    ds, _ = run_part(two.job_spec("tb_lmu_cs", 0, 0))
+    fig, ax = plt.subplots()
+    handle = mark_flagged(ax, ds, "tb_lmu_cs", "current", "e_w")
+    labels = ax.get_legend_handles_labels()[1]
+    assert handle is not None and handle.get_label() == OUTSIDE_VALIDITY_LABEL and FLAGGED_LABEL not in labels
+    plt.close(fig)
+    three = load_studies(
+        {
+            "studies": {
+                "t": {
+                    "cases": ["hmu_ss_tk"],
+                    "models": ["current"],
+                    "table": True,
+                    "velocity": {"min": 0.1, "max": 3.5, "count": 30},
+                }
+            }
+        }
+    )["t"]
+    merged = merge_parts([run_part(three.job_spec(*job))[0] for job in three.jobs()], three.spec())
+    (row,) = table_rows(merged, n_grid=60, rtol=1e-6)
+    n_out = int((merged["outside_validity"] != 0).sum())
+    assert n_out > 0 and f"{n_out} lanes outside validity (reynolds" in row["notes"]
+    assert row["matches_paper"] is not None  # validity flags note lanes, they do not undecide the row
