@@ -77,7 +77,10 @@ def test_stable_layer_integral_against_exact_arithmetic():
         ua, ub = math.log(xb * xa_over_xb), math.log(xb)
         a, b, m = Decimal(ua).exp(), Decimal(ub).exp(), Decimal(xm)
         exact = float((Decimal(ub) - Decimal(ua)) - 2 * (b - a) / m + (b * b - a * a) / (2 * m * m))
-        assert _layer_integral_stable(ua, ub, math.exp(ub) / xm) == pytest.approx(exact, rel=1e-9)
+        ratio = math.exp(ua) / math.exp(ub)
+        # r = 1 - x_a/x_b carries ~eps absolute: I to ~eps/r relative (far below the roots' 1e-13 in ln x)
+        tol = max(1e-9, 10 * np.finfo(float).eps / (1 - xa_over_xb))
+        assert _layer_integral_stable(ua, ub, ratio, math.exp(ub) / xm) == pytest.approx(exact, rel=tol)
 
 
 def test_unresolved_stokes_numbers_of_the_bridge_film_are_flagged():

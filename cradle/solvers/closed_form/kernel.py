@@ -150,13 +150,14 @@ def _log_tail(r, log_ratio):
 
 
 @njit(**_JIT)
-def _layer_integral_stable(ua, ub, sb):
-    """I(x_a, x_b) of a finite layer with the gaps as logarithms and sb = x_b / x_max.
+def _layer_integral_stable(ua, ub, ratio, sb):
+    """I(x_a, x_b) of a finite layer: the gaps as logarithms, ratio = x_a / x_b, sb = x_b / x_max.
 
     With r = 1 - x_a/x_b: I = tail(r) + r (1 - sb)^2 + r^2 (1 - sb)(1 + sb)/2, a sum of terms of
     one sign for 0 <= r < 1. The textbook form ln(x_b/x_a) - 2 (x_b - x_a)/x_max + ... cancels
-    to an absolute error of ~eps (|ln x| + 3) where x_a -> x_b (I of order 1e-17 at St ~ 1e-17)."""
-    r = -math.expm1(ua - ub)
+    to an absolute error of ~eps (|ln x| + 3) where x_a -> x_b (I of order 1e-17 at St ~ 1e-17);
+    here r carries an absolute error of ~eps and I a relative one of ~eps / r."""
+    r = 1.0 - ratio
     d = 1.0 - sb
     return _log_tail(r, ub - ua) + r * d * d + 0.5 * r * r * d * (1.0 + sb)
 
@@ -165,7 +166,7 @@ def _layer_integral_stable(ua, ub, sb):
 def _layer_integral_log(ua, ub, xm, finite):
     """I(x_a, x_b) of the layer (physics-notes section 1) with the gaps as logarithms."""
     if finite:
-        return _layer_integral_stable(ua, ub, math.exp(ub) / xm)
+        return _layer_integral_stable(ua, ub, math.exp(ua - ub), math.exp(ub) / xm)
     return ub - ua
 
 
@@ -173,7 +174,7 @@ def _layer_integral_log(ua, ub, xm, finite):
 def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
     """``_layer_integral_log`` with the exponentials xa = e^ua, xb = e^ub already known."""
     if finite:
-        return _layer_integral_stable(ua, ub, xb / xm)
+        return _layer_integral_stable(ua, ub, xa / xb, xb / xm)
     return ub - ua
 
 
@@ -187,7 +188,7 @@ def _eval(kind, u, x, P, st, c, ua):
     if kind == _F_FINAL_GAP:
         return _layer_integral_log(ua, u, P[P_XM], finite) - c, (1.0 - s) ** 2
     # I(x, x0); x0 / x_max is a parameter
-    approach = _layer_integral_stable(u, P[P_U0], P[P_S0]) if finite else P[P_U0] - u
+    approach = _layer_integral_stable(u, P[P_U0], x / P[P_EXP_U0], P[P_S0]) if finite else P[P_U0] - u
     if kind == _F_AGGLOMERATION:
         return approach - st, -((1.0 - s) ** 2)
     vh = st - approach  # v(x)/K on the approach
