@@ -137,6 +137,8 @@ def solve_pair(
     Returns
     -------
     TwoBodyResult
+        Checked by :func:`cradle.solvers.invariants.check_two_body` (roundoff clipped and counted,
+        broken invariants in ``diagnostics["invariant"]``).
 
     Raises
     ------
