@@ -229,7 +229,7 @@ def series(
     e12 = np.where(agg[:, 0], 0.0, e12)
     e23 = np.where(agg[:, 1], 0.0, e23)
     outcome = outcome_code(agg[:, 0], agg[:, 1])
-    if solver != "closed_form" and "closed_form" in model.solvers:
+    if not entry.exact and "closed_form" in model.solvers:
         # Pair errors within the integrator's tolerance can still flip a later collision of the
         # series: the whole lane is re-checked against the exact series of the same model.
         exact = series(pair12, pair23, model, v0, p_gt=p_gt, masses=masses, max_collisions=max_collisions,

@@ -183,7 +183,7 @@ def test_loose_absolute_tolerance_is_refused_and_a_wrong_pair_decision_flagged()
     assert np.all(agree | res.marginal)
 
 
-@pytest.mark.parametrize("method,rtol", [("Radau", 1e-16), ("LSODA", 1e-20), ("DOPRI5", 1e-25), ("BDF", 0.5)])
+@pytest.mark.parametrize("method,rtol", [("Radau", 1e-16), ("LSODA", 1e-20), ("compiled_dopri5", 1e-25), ("BDF", 0.5)])
 def test_tolerances_a_method_cannot_honour_are_refused(method, rtol):
     with pytest.raises(CradleInputError, match=r"ode\.rtol") as exc:
         ODEOptions(method=method, rtol=rtol)
@@ -369,7 +369,7 @@ def test_closed_form_three_body_obeys_the_invariants(material, oil, g12, g23, ex
     oil=OILS,
     gap=GAP_FACTORS,
     speeds=hs.lists(_log_uniform(1e-4, 1e1), min_size=1, max_size=2),
-    method=hs.sampled_from(["Radau", "LSODA", "DOPRI5"]),
+    method=hs.sampled_from(["Radau", "LSODA", "compiled_dopri5"]),
     rtol=_log_uniform(1e-10, 1e-4),
 )
 def test_time_integrator_two_body_obeys_the_invariants_or_is_flagged(material, oil, gap, speeds, method, rtol):
