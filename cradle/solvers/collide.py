@@ -17,8 +17,8 @@ from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, TwoBodyCase
 from cradle.physics.validity import DEFAULT_THRESHOLDS, VALIDITY_BIT, ValidityThresholds, combine
-from cradle.physics.validity import pair_validity as pair_checks
 from cradle.physics.validity import describe as describe_validity
+from cradle.physics.validity import pair_validity as pair_checks
 from cradle.solvers.base import TwoBodyResult
 from cradle.solvers.invariants import check_three_body
 from cradle.solvers.registry import check_solver, get_solver, resolve, solve_pair
