@@ -279,6 +279,12 @@ def check_solver(model: Model, solver: str | None) -> str:
     return solver
 
 
+def exact_solver_for(model: Model) -> str | None:
+    """The first exact solver (``SolverEntry.exact``) that ``model`` allows, or None: the reference a
+    time integrator's result is re-checked against."""
+    return next((name for name in model.solvers if name in SOLVERS and SOLVERS[name].exact), None)
+
+
 def check_velocities(v0, what: str = "relative approach speeds") -> np.ndarray:
     """Speeds as a 1-D float array, every one positive and finite."""
     v0 = np.atleast_1d(np.asarray(v0, dtype=float))

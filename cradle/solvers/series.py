@@ -58,8 +58,7 @@ from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import MODELS, Model, build_pairs, criteria_for
 from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
 from cradle.solvers.base import STATUS_CODE
-from cradle.solvers.registry import get_solver, solve_pair
-
+from cradle.solvers.registry import exact_solver_for, get_solver, solve_pair
 
 
 def outcome_code(agglomerated_12, agglomerated_23):
@@ -229,17 +228,18 @@ def series(
     e12 = np.where(agg[:, 0], 0.0, e12)
     e23 = np.where(agg[:, 1], 0.0, e23)
     outcome = outcome_code(agg[:, 0], agg[:, 1])
-    if not entry.exact and "closed_form" in model.solvers:
+    reference = None if entry.exact else exact_solver_for(model)
+    if reference is not None:
         # Pair errors within the integrator's tolerance can still flip a later collision of the
         # series: the whole lane is re-checked against the exact series of the same model.
-        exact = series(pair12, pair23, model, v0, p_gt=p_gt, masses=masses, max_collisions=max_collisions,
-                       cascade_shortcut=cascade_shortcut)
+        exact = series(pair12, pair23, model, v0, p_gt=p_gt, solver=reference, masses=masses,
+                       max_collisions=max_collisions, cascade_shortcut=cascade_shortcut)
         band = 100.0 * max(getattr(options, "rtol", 0.0), getattr(options, "v_threshold", 0.0))
         wrong = ~capped & ~exact.capped & (status == STATUS_CODE["ok"]) & (
             (outcome != exact.outcome) | ~(np.abs(e12 - exact.e_w12) <= band) | ~(np.abs(e23 - exact.e_w23) <= band))
         for lane in np.flatnonzero(wrong & ~marginal):
             messages.append(f"v0={v0[lane]:.6g} m/s: {solver} gives {OUTCOME_NAMES[outcome[lane]]} (e_w12="
-                            f"{e12[lane]:.6g}, e_w23={e23[lane]:.6g}), the closed form {OUTCOME_NAMES[exact.outcome[lane]]} "
+                            f"{e12[lane]:.6g}, e_w23={e23[lane]:.6g}), the exact {reference} {OUTCOME_NAMES[exact.outcome[lane]]} "
                             f"(e_w12={exact.e_w12[lane]:.6g}, e_w23={exact.e_w23[lane]:.6g}): flagged")
         marginal |= wrong
     return ThreeBodyResult(

@@ -161,7 +161,7 @@ def test_lsoda_misclassification_near_the_fs_boundary_is_flagged():
     wrong = res.outcome != exact.outcome
     assert wrong.any()  # the integrator really is wrong here
     assert np.all(res.marginal[wrong])
-    assert any("closed form FS" in m for m in res.messages)
+    assert any("the exact closed_form FS" in m for m in res.messages)
 
 
 def test_accurate_integrator_lanes_are_not_flagged():
