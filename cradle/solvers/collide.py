@@ -169,5 +169,6 @@ def _log_validity(bits: np.ndarray, case: Case, velocities) -> None:
     if bad.size:
         v = np.atleast_1d(velocities)
         names = sorted({n for b in bits[bad] for n in describe_validity(b).split(", ")})
-        _log.warning("case %s: %d of %d lanes outside the models' validity (%s), v0 %.4g..%.4g m/s",
+        # info, not a warning: the lanes are flagged where stored (dataset, tables, job log summary)
+        _log.info("case %s: %d of %d lanes outside the models' validity (%s), v0 %.4g..%.4g m/s",
                      case.name, bad.size, bits.size, ", ".join(names), v[bad].min(), v[bad].max())
