@@ -44,6 +44,7 @@ from cradle.io.variables import (  # noqa: F401 (re-exported: the field names ar
     stokes_attrs,
 )
 from cradle.physics.models import MODELS
+from cradle.solvers.invariants import ROUNDOFF
 
 REFERENCES = (
     "Donahue, Hrenya, Davis, Nakagawa, Zelinskaya & Joseph (2010), Stokes' cradle: normal "
@@ -129,12 +130,16 @@ def build_dataset(
             | (data_vars["marginal"][1] != 0)
             | ~np.isfinite(data_vars["e_w12"][1])
             | ~np.isfinite(data_vars["e_w23"][1])
+            | (data_vars["invariant"][1] != 0)
+            | (data_vars["outside_validity"][1] != 0)
         )
     else:
         bad = (
             (data_vars["solver_status"][1] != 0)
             | (data_vars["marginal"][1] != 0)
             | ~np.isfinite(data_vars["e_w"][1])
+            | (data_vars["invariant"][1] != 0)
+            | (data_vars["outside_validity"][1] != 0)
         )
     data_vars["flagged"] = (dims, bad.astype(np.int8), dict(FLAGGED_ATTRS))
     coords: dict[str, Any] = {
@@ -166,7 +171,9 @@ def study_attrs(kind: str, study: str, description: str = "", study_spec=None, h
         "collision_kind": kind,
         "cradle_version": __version__,
         "comment": "flagged = 1 marks lanes that hit the collision cap, whose solver status is not ok, "
-        "whose time-integrator decision is marginal, or whose e_w is not finite; they are kept, never dropped",
+        "whose time-integrator decision is marginal, whose e_w is not finite, that break an invariant "
+        "(variable invariant) or lie outside the models' validity (variable outside_validity); they are kept, "
+        "never dropped",
     }
     if study_spec is not None:
         spec = {k: v for k, v in study_spec.items() if k not in ("velocity", "p_gt", "x_f23")}
@@ -342,10 +349,27 @@ def flag_summary(ds: xr.Dataset) -> list[str]:
             nonfinite = int(np.sum(np.any([~np.isfinite(sub[v].values) for v in ew], axis=0)))
             if nonfinite:
                 parts.append(f"{nonfinite} non-finite e_w")
+            parts += _bit_counts(sub, "invariant", "breaking invariant") + _bit_counts(sub, "outside_validity",
+                                                                                       "outside validity")
             lines.append(f"FLAGGED case={case} model={model}: {k} of {sub['flagged'].size} lanes ({', '.join(parts)})")
     study = ds.attrs.get("study", "?")
-    lines.insert(0, f"study {study}: {total} flagged lanes of {n}" + ("" if total else " (none)"))
+    clipped = int(ds["roundoff_clipped"].sum()) if "roundoff_clipped" in ds else 0
+    lines.insert(0, f"study {study}: {total} flagged lanes of {n}" + ("" if total else " (none)")
+                 + (f"; {clipped} lanes with an e_w clipped onto its bound (roundoff <= {ROUNDOFF:g})" if clipped else ""))
     return lines
+
+
+def _bit_counts(sub: xr.Dataset, name: str, what: str) -> list[str]:
+    """'<k> <what> <meaning>' for each bit of the flag-mask variable ``name`` that some lane sets."""
+    if name not in sub:
+        return []
+    values = sub[name].values.astype(np.int64)
+    out = []
+    for mask, meaning in zip(sub[name].attrs["flag_masks"], sub[name].attrs["flag_meanings"].split()):
+        k = int(np.sum((values & int(mask)) != 0))
+        if k:
+            out.append(f"{k} {what} {meaning}")
+    return out
 
 
 def _stale_temps(path: Path):

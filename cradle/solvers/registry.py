@@ -29,6 +29,7 @@ from cradle.physics.inputs import real_array
 from cradle.physics.models import Criteria, Model
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import TwoBodyResult
+from cradle.solvers.invariants import check_two_body
 
 if TYPE_CHECKING:
     from cradle.physics.parameters import ThreeBodyCase
@@ -280,6 +281,12 @@ def check_solver(model: Model, solver: str | None) -> str:
     return solver
 
 
+def exact_solver_for(model: Model) -> str | None:
+    """The first exact solver (``SolverEntry.exact``) that ``model`` allows, or None: the reference a
+    time integrator's result is re-checked against."""
+    return next((name for name in model.solvers if name in SOLVERS and SOLVERS[name].exact), None)
+
+
 def check_velocities(v0, what: str = "relative approach speeds") -> np.ndarray:
     """Speeds as a 1-D float array, every one positive and finite."""
     v0 = real_array("velocity", v0, "m/s", allow_empty=True)
@@ -312,6 +319,8 @@ def solve_pair(
     Returns
     -------
     TwoBodyResult
+        Checked by :func:`cradle.solvers.invariants.check_two_body` (roundoff clipped and counted,
+        broken invariants in ``diagnostics["invariant"]``).
 
     Raises
     ------
@@ -320,6 +329,7 @@ def solve_pair(
     """
     v0 = check_velocities(v0)
     entry = get_solver(solver)
-    return entry.function("two_body")(pair, criteria, v0, entry.check_options(options), final_gap=final_gap)
+    res = entry.function("two_body")(pair, criteria, v0, entry.check_options(options), final_gap=final_gap)
+    return check_two_body(res, pair.dry_restitution)
 
 
