@@ -14,7 +14,9 @@ script says so). cradle is imported from the clone (PYTHONPATH), so the code tim
 clone's. CPU time comes from the kernel's accounting of the snakemake process and all the
 processes it waited for (os.wait4), not from Snakemake's benchmark files, whose cpu_time
 samples a running job and misses short ones. Run it on a quiet machine: with other work on
-the cores the wall time grows and the CPU time a little (shared caches).
+the cores the wall time grows and the CPU time a little (shared caches). The single-core reference
+workload of cradle.bench.reference (machine_reference_s) is timed before and after the run, so
+that the figures can be compared across machines as multiples of it.
 """
 
 from __future__ import annotations
@@ -37,6 +39,14 @@ def _load() -> str:
         return " ".join(Path("/proc/loadavg").read_text().split()[:3])
     except OSError:
         return "unknown"
+
+
+def machine_reference_s() -> float:
+    """The single-core reference workload of cradle.bench.reference (the figure the targets are scaled by)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    r = subprocess.run([sys.executable, "-m", "cradle.bench.reference"], cwd=ROOT, env=env, capture_output=True,
+                       text=True, check=True)
+    return float(r.stdout.split()[1])
 
 
 def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, float | str]:
@@ -85,7 +95,9 @@ def main(argv: list[str] | None = None) -> int:
         if clone.exists():
             sys.exit(f"{clone} exists; name a new folder for --keep")
         subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        ref_start = machine_reference_s()
         r = time_run(clone, args.cores, args.warm, scratch)
+        ref_end = machine_reference_s()
         if not args.keep:
             shutil.rmtree(clone)
     mode = "warm" if args.warm else "cold"
@@ -97,6 +109,8 @@ def main(argv: list[str] | None = None) -> int:
         f"default_run_{mode}_cpu_s {r['cpu']:.1f} s",
         f"# user {r['user']:.1f} s, sys {r['sys']:.1f} s; {r['jobs']:.0f} jobs; "
         f"kernel warm-up (compile or cache load) {r['compile_cpu']:.1f} s CPU of it",
+        f"machine_reference_s {ref_start:.4f} s",
+        f"machine_reference_at_end_s {ref_end:.4f} s",
     ]
     print("\n".join(lines))
     if args.output:

@@ -111,7 +111,7 @@ if RM_STUDIES:
                 f"{RESULTS}/figures/{_rm_name}.png",
 
 
-# `cradle bench` (cradle/bench.py) as a named target: `snakemake -c2 bench` writes its lines to
+# `cradle bench` (cradle/bench/) as a named target: `snakemake -c2 bench` writes its lines to
 # results/bench.txt, which the docs' performance page shows (docs/gen_results.py). Not a default
 # target: it takes minutes and wants a quiet machine (every core of a local run).
 rule bench:
