@@ -181,6 +181,7 @@ work_precision:
     three_body_cases: [lmu_cs_tn]
     three_body_stokes: [below, between, above]
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5]
+    optional_methods: [CVODE_BDF, CVODE_Adams, LSODA_compiled]   # where installed (extra peers)
     rtols: [1.0e-3, 1.0e-5, 1.0e-8]
     repeats: 3
   work_precision_full:       # not a default target (several minutes): every tolerance
@@ -192,6 +193,7 @@ work_precision:
     three_body_cases: [lmu_cs_tn, hmu_cs_tk]
     three_body_stokes: [below, near_low, between, near_high, above]
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5]
+    optional_methods: [CVODE_BDF, CVODE_Adams, LSODA_compiled]
     rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
     repeats: 3
 

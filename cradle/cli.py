@@ -42,7 +42,7 @@ from cradle.progress import Progress, chunks
 from cradle.report.uncertainty import claim_11_summary, table2_robustness_markdown
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.collide import collide
-from cradle.solvers.ode import ODE_METHODS, ODEOptions
+from cradle.solvers.ode import ALL_ODE_METHODS, ODEOptions
 from cradle.solvers.registry import check_solver
 from cradle.solvers.series import velocity_for_stokes
 
@@ -70,7 +70,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT, help="glass-transition pressure, Pa (absolute)")
     c.add_argument("--model", default="current", help=f"one of {', '.join(MODELS)}")
     c.add_argument("--solver", default=None, help="closed_form (default), ode, or ehd (kd2006)")
-    c.add_argument("--method", default=None, help=f"solve_ivp method for --solver ode: {', '.join(ODE_METHODS)} "
+    c.add_argument("--method", default=None, help=f"solve_ivp method for --solver ode: {', '.join(ALL_ODE_METHODS)} "
                    "(default Radau)")
     c.add_argument("--rtol", type=_float, default=None, help="relative tolerance for --solver ode (default 1e-8)")
     c.add_argument("--json", action="store_true", help="print a JSON list, one object per velocity")
@@ -132,8 +132,8 @@ def _collide(lib, args) -> int:
                 raise CradleInputError(opt, f"applies to --solver ode only; this run uses solver {solver!r}")
     options = None
     if solver == "ode":
-        if args.method is not None and args.method not in ODE_METHODS:
-            raise CradleInputError("--method", f"unknown method {args.method!r}; allowed: {', '.join(ODE_METHODS)}")
+        if args.method is not None and args.method not in ALL_ODE_METHODS:
+            raise CradleInputError("--method", f"unknown method {args.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
         options = _option("--rtol", ODEOptions, args.method or "Radau", 1e-8 if args.rtol is None else args.rtol)
     rows = []
     with Progress(f"collide {case.name} {model.name} ({solver})", v.size, "speeds") as progress:

@@ -42,14 +42,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cradle.analysis.transitions import critical_stokes, pair_critical_stokes
-from cradle.errors import CradleInputError
 from cradle.cf import cf_attrs, flag_attrs
+from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair
 from cradle.progress import track
 from cradle.solvers.base import STATUS_CODE, STATUS_NAMES, TwoBodyResult
-from cradle.solvers.ode import MARGIN_FACTOR, ODE_METHODS, ODEOptions, decision_margin
+from cradle.solvers.ode import MARGIN_FACTOR, ODE_METHODS, PEER_ODE_METHODS, ODEOptions, decision_margin, peer_installed
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
 
@@ -170,6 +170,9 @@ class WorkPrecisionSpec:
     three_body_cases: tuple[str, ...] = ("lmu_cs_tn",)
     three_body_stokes: tuple[str, ...] = ("below", "between", "above")
     methods: tuple[str, ...] = ODE_METHODS
+    #: integrators of other packages (cradle.solvers.ode.PEER_ODE_METHODS) run after ``methods``
+    #: where their package is installed; the others are named in the dataset and the figure
+    optional_methods: tuple[str, ...] = ()
     rtols: tuple[float, ...] = (1e-3, 1e-5, 1e-8)
     repeats: int = 3
     budget_s: float = 0.2
@@ -178,8 +181,18 @@ class WorkPrecisionSpec:
 
     def __post_init__(self) -> None:
         for m in self.methods:
-            if m not in ODE_METHODS:
-                raise CradleInputError("methods", f"unknown ODE method {m!r}; allowed: {', '.join(ODE_METHODS)}")
+            if m not in ODE_METHODS and m not in PEER_ODE_METHODS:
+                raise CradleInputError("methods", f"unknown ODE method {m!r}; allowed: {', '.join(ODE_METHODS)} "
+                                       f"(and, installed with the extra peers, {', '.join(PEER_ODE_METHODS)})")
+            if m in PEER_ODE_METHODS and not peer_installed(m):
+                raise CradleInputError("methods", f"ODE method {m!r} is not installed (pip install 'cradle[peers]'); "
+                                       "list it under optional_methods to run it only where it is")
+        for m in self.optional_methods:
+            if m not in PEER_ODE_METHODS:
+                raise CradleInputError("optional_methods", f"unknown optional ODE method {m!r}; allowed: "
+                                       f"{', '.join(PEER_ODE_METHODS)}")
+            if m in self.methods:
+                raise CradleInputError("optional_methods", f"{m!r} is also in methods; name it once")
         for r in self.rtols:
             if not 0 < r < 1:
                 raise CradleInputError("rtols", f"each rtol must lie in (0, 1), got {r!r}")
@@ -195,7 +208,7 @@ class WorkPrecisionSpec:
             raise CradleInputError("methods", "the study needs at least one method and one rtol")
 
     @classmethod
-    def from_config(cls, cfg: dict) -> "WorkPrecisionSpec":
+    def from_config(cls, cfg: dict) -> WorkPrecisionSpec:
         """From a config mapping (keys as the field names; unknown keys are an error)."""
         allowed = set(cls.__dataclass_fields__)
         for k in cfg:
@@ -235,6 +248,10 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
 
     lib = library
     model = get_model(spec.model)
+    methods = spec.methods + tuple(m for m in spec.optional_methods if peer_installed(m))
+    not_installed = [m for m in spec.optional_methods if not peer_installed(m)]
+    for m in not_installed:
+        log.warning("work-precision: optional method %s is not installed (pip install 'cradle[peers]'); left out", m)
     problems = []  # dicts: kind, case, pair, stokes, label, callables
     for cname in spec.cases:
         case = lib.case(cname)
@@ -254,7 +271,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         for name, st in _three_body_stokes(case, model, spec.p_gt, spec.three_body_stokes):
             problems.append(dict(kind="three_body", case=cname, pairs=(p12, p23), masses=case.particle_masses,
                                  stokes=st, point=name, st_c=math.nan, factor=math.nan))
-    n_p, n_m, n_r = len(problems), len(spec.methods), len(spec.rtols)
+    n_p, n_m, n_r = len(problems), len(methods), len(spec.rtols)
     shape = (n_p, n_m, n_r)
     err_ew = np.full(shape, np.nan)
     err_gap = np.full(shape, np.nan)
@@ -284,7 +301,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             cf_lane[ip] = t_b / vb.size
             ref_ew[ip], ref_ew23[ip], ref_code[ip] = ref.e_w12[0], ref.e_w23[0], ref.outcome[0]
             cf_iters[ip] = ref.nfev[0]
-            for im, meth in enumerate(spec.methods):
+            for im, meth in enumerate(methods):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
@@ -317,7 +334,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             cf_lane[ip] = t_b / vb.size
             ref_ew[ip], ref_code[ip] = ref.e_w[0], int(ref.agglomerated[0])
             cf_iters[ip] = ref.nfev[0]
-            for im, meth in enumerate(spec.methods):
+            for im, meth in enumerate(methods):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
@@ -361,8 +378,9 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         },
         coords={
             "problem": ("problem", np.arange(n_p), {"units": "1", "long_name": "problem index"}),
-            "method": ("method", list(spec.methods),
-                       {"long_name": "time integrator (scipy.integrate.solve_ivp method, or DOPRI5: compiled)"}),
+            "method": ("method", list(methods),
+                       {"long_name": "time integrator (scipy.integrate.solve_ivp method; DOPRI5: compiled; CVODE_BDF, "
+                                     "CVODE_Adams: SUNDIALS CVODE by scikit-sundae; LSODA_compiled: numbalsoda)"}),
             "rtol": ("rtol", np.asarray(spec.rtols, float), {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"}),
             "kind": ("problem", kinds, {"long_name": "two_body_12, two_body_23 or three_body"}),
             "case": ("problem", [pb["case"] for pb in problems], {"long_name": "Table 2 case"}),
@@ -381,6 +399,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "repeats": int(spec.repeats),
             "margin_factor": MARGIN_FACTOR,
             "n_failed_runs": int((status != 0).sum()),
+            "methods_not_installed": " ".join(not_installed),
             "messages": "\n".join(messages[:200]),
         },
     )

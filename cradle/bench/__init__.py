@@ -35,17 +35,18 @@ simultaneous_per_collision_ms
     and the same for solve_ivp's LSODA at rtol 1e-8 (the previous default).
 simultaneous_speedup_vs_solve_ivp
     CPU per collision of LSODA (rtol 1e-8) / simultaneous_per_collision, same lanes.
-compiled_ode_per_collision_us
-    the compiled Dormand-Prince 5(4) with event location (ODE method ``DOPRI5``,
-    cradle/solvers/compiled_ode.py) at the loosest rtol of 1e-5..1e-10 (half decades to 1e-8)
-    whose worst e_w error against the closed form is <= 1e-6 with no failed or misclassified
-    run, on the two-body
-    problems of the work-precision study (both films of lµ_cs_tn and hµ_cs_tk at 0.3, 0.999,
-    1.001 and 3 times each pair's critical St); one thread, a batch of lanes per problem (no
-    Python per collision); mean over the problems of the time per collision.
-speedup_closed_form_vs_compiled_ode
-    compiled_ode_per_collision / the closed form's time per collision on the same problems,
-    batched the same way, one thread.
+compiled_ode_per_collision_us, lsoda_compiled_per_collision_us, cvode_per_collision_us
+    the batch integrators of :mod:`cradle.bench.peers` at equal accuracy: the project's compiled
+    Dormand-Prince 5(4) (ODE method ``DOPRI5``), numbalsoda's LSODA (``LSODA_compiled``) and
+    SUNDIALS CVODE (the faster of ``CVODE_BDF`` and ``CVODE_Adams``; Python right-hand side, as
+    scikit-sundae calls it), each at the loosest rtol of 1e-5..1e-11 whose worst e_w error against
+    the closed form is <= 1e-6 with no failed or misclassified run, on the two-body problems of
+    the work-precision study (both films of lµ_cs_tn and hµ_cs_tk at 0.3, 0.999, 1.001 and 3
+    times each pair's critical St); one thread, a batch of lanes per problem; mean over the
+    problems of the time per collision. NaN where the peer is not installed (extra ``peers``).
+speedup_closed_form_vs_compiled_ode, speedup_closed_form_vs_best_peer
+    compiled_ode_per_collision (respectively the fastest of the three lines above) / the closed
+    form's time per collision on the same problems, batched the same way, one thread.
 closed_form_single_lane_us
     one ``solve_pair`` call with one speed (what one collision costs a caller, Python
     included), mean over the same problems.
@@ -100,12 +101,12 @@ from cradle.analysis.workprecision import (
     run_work_precision,
     time_call,
 )
+from cradle.bench import peers
 from cradle.bench import reference as machine_reference
 from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.piezoviscosity import ViscosityLaw
-from cradle.solvers.ode import compiled_integrator
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
 from cradle.solvers.simultaneous import SimultaneousOptions, simultaneous
@@ -346,8 +347,6 @@ def _simultaneous_figures(lib, quick: bool, emit, out) -> None:
         f"{REFERENCE_OPTIONS.rtol:g})")
 
 
-#: rtols tried for the compiled integrator, loosest first.
-COMPILED_ODE_RTOLS = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 1e-9, 1e-10)
 LANE_COUNTS = (1_000, 10_000, 100_000, 1_000_000, 4_000_000)
 
 
@@ -381,42 +380,38 @@ def _per_lane(fn, lanes: int, repeats: int) -> float:
 
 
 def _compiled_figures(lib, quick: bool, emit, out) -> None:
-    collisions = compiled_integrator("DOPRI5")
-
     problems = _two_body_problems(lib, WorkPrecisionSpec())
-    n_ode, n_cf = (50, 500) if quick else (200, 2000)
+    n_cf = 500 if quick else 2000
     repeats = 2 if quick else 3
     refs = [solve_pair(p, c, [st * p.stokes_velocity]) for p, c, st in problems]
-    chosen = None
-    for rtol in COMPILED_ODE_RTOLS:
-        times, worst, failed = [], 0.0, 0
-        for (pair, crit, st), ref in zip(problems, refs):
-            v = np.full(n_ode, st * pair.stokes_velocity)
-            o = collisions(pair, crit, v[:1], rtol, 1e-6 * rtol, 1e-9, 1e6)
-            times.append(_per_lane(lambda p=pair, c=crit, v=v, r=rtol: collisions(p, c, v, r, 1e-6 * r, 1e-9, 1e6),
-                                   n_ode, repeats))
-            e_w = 0.0 if o["agglomerated"][0] else o["separating_speed"][0] / v[0]
-            worst = max(worst, abs(e_w - ref.e_w[0]))
-            failed += int(o["status"][0] != 0 or o["agglomerated"][0] != ref.agglomerated[0]
-                          or o["criterion"][0] != ref.criterion[0])
-        out(f"# compiled DOPRI5 rtol {rtol:g}: {np.mean(times) * 1e6:.3g} us per collision, worst e_w error "
-            f"{worst:.2g}, {failed} failed of {len(problems)}")
-        if worst <= 1e-6 and not failed:
-            chosen = (rtol, float(np.mean(times)), worst)
-            break
     with threads(1):
         cf = [_per_lane(lambda p=p, c=c, v=np.full(n_cf, st * p.stokes_velocity): solve_pair(p, c, v), n_cf, 5)
               for p, c, st in problems]
     t_cf = float(np.mean(cf))
-    if chosen is None:
-        out("# the compiled integrator reached no rtol with e_w error <= 1e-6 and no failed run")
-        emit("compiled_ode_per_collision_us", math.nan, "us")
-        emit("speedup_closed_form_vs_compiled_ode", math.nan, "x")
+    out(f"# closed form: {t_cf * 1e6:.3g} us per collision on the {len(problems)} two-body problems (one thread)")
+    # lanes per problem: the Python-driven CVODE costs milliseconds per collision
+    lanes = {"DOPRI5": 50 if quick else 200, "LSODA_compiled": 10 if quick else 50, "CVODE_BDF": 2 if quick else 5,
+             "CVODE_Adams": 2 if quick else 5}
+    found = {m: peers.at_target(m, problems, refs, n, 1 if m.startswith("CVODE") else repeats, ODE_TARGET_ERROR, out)
+             for m, n in lanes.items()}
+
+    def per_collision(methods):
+        ts = [found[m][1] for m in methods if found[m] is not None]
+        return min(ts) if ts else math.nan
+
+    t_dopri, t_lsoda, t_cvode = per_collision(["DOPRI5"]), per_collision(["LSODA_compiled"]), \
+        per_collision(["CVODE_BDF", "CVODE_Adams"])
+    emit("compiled_ode_per_collision_us", t_dopri * 1e6, "us")
+    emit("speedup_closed_form_vs_compiled_ode", t_dopri / t_cf, "x")
+    emit("lsoda_compiled_per_collision_us", t_lsoda * 1e6, "us")
+    emit("cvode_per_collision_us", t_cvode * 1e6, "us")
+    best = min((m for m in found if found[m] is not None), key=lambda m: found[m][1], default=None)
+    if best is None:
+        out(f"# no integrator reached worst e_w error <= {ODE_TARGET_ERROR:g} without a failed run")
+        emit("speedup_closed_form_vs_best_peer", math.nan, "x")
     else:
-        out(f"# compiled ode: DOPRI5 at rtol {chosen[0]:g} (worst e_w error {chosen[2]:.2g} over "
-            f"{len(problems)} two-body problems); closed form {t_cf * 1e6:.3g} us per collision, same problems")
-        emit("compiled_ode_per_collision_us", chosen[1] * 1e6, "us")
-        emit("speedup_closed_form_vs_compiled_ode", chosen[1] / t_cf, "x")
+        out(f"# best peer at worst e_w error <= {ODE_TARGET_ERROR:g}: {best} at rtol {found[best][0]:g}")
+        emit("speedup_closed_form_vs_best_peer", found[best][1] / t_cf, "x")
     single = [time_call(lambda p=p, c=c, v=np.array([st * p.stokes_velocity]): solve_pair(p, c, v), 20, 0.05)[1]
               for p, c, st in problems]
     emit("closed_form_single_lane_us", float(np.mean(single)) * 1e6, "us")

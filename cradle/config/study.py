@@ -53,7 +53,7 @@ from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, crit
 from cradle.physics.parameters import Case, ThreeBodyCase, finite_number
 from cradle.progress import Progress, chunks, track
 from cradle.solvers.collide import collide
-from cradle.solvers.ode import ODE_METHODS, ODEOptions
+from cradle.solvers.ode import ALL_ODE_METHODS, ODEOptions
 from cradle.solvers.series import stokes_number
 
 #: Keys a study may have (anything else is a typo and an error).
@@ -611,8 +611,8 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     for k in ("rtol", "atol", "v_threshold", "t_max"):
         if k in ode and ode[k] is not None:
             ode[k] = _num(f"{p}.ode.{k}", ode[k])
-    if "method" in ode and ode["method"] not in ODE_METHODS:
-        raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}")
+    if "method" in ode and ode["method"] not in ALL_ODE_METHODS:
+        raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
     try:
         ODEOptions(**ode)
     except CradleInputError as exc:

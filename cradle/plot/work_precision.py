@@ -66,10 +66,12 @@ def plot_work_precision(ds):
     rts = sorted(float(r) for r in ds.rtol.values)
     rt = ", ".join(f"{r:g}" for r in rts[::-1]) if len(rts) <= 4 else f"{rts[-1]:g} ... {rts[0]:g} ({len(rts)} values)"
     fig.suptitle(
-        f"Work-precision: time integrators (solve_ivp; DOPRI5 compiled) against the closed form (reference), "
+        f"Work-precision: time integrators (solve_ivp; DOPRI5 compiled; CVODE by scikit-sundae, LSODA_compiled by "
+        f"numbalsoda) against the closed form (reference), "
         f"model {ds.attrs['model']}, "
         f"p_gt = {ds.attrs['p_gt_Pa']:.3g} Pa\ncases {cases}; rtol {rt} (points left to right: looser to tighter); "
-        f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)",
+        f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)"
+        + (f"; not installed here: {ds.attrs['methods_not_installed']}" if ds.attrs.get("methods_not_installed") else ""),
         fontsize=9,
     )
     from matplotlib.lines import Line2D

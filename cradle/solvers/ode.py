@@ -31,12 +31,36 @@ _log = logging.getLogger("cradle.ode")
 #: Compiled integrators by method name, as "module:function" resolved on first use (numba loads
 #: only when one runs): ``collisions(pair, criteria, v0, rtol, atol, v_threshold, t_max) -> dict``.
 COMPILED_ODE_METHODS = {"DOPRI5": "cradle.solvers.compiled_ode:collisions"}
-#: solve_ivp methods, then the compiled ones
+#: solve_ivp methods, then the compiled ones: always available
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
+#: Integrators of other packages (extra ``peers``), same interface as COMPILED_ODE_METHODS: SUNDIALS
+#: CVODE through scikit-sundae, LSODA compiled through numbalsoda (cradle/solvers/peer_ode.py).
+PEER_ODE_METHODS = {
+    "CVODE_BDF": "cradle.solvers.peer_ode:cvode_bdf_collisions",
+    "CVODE_Adams": "cradle.solvers.peer_ode:cvode_adams_collisions",
+    "LSODA_compiled": "cradle.solvers.peer_ode:lsoda_compiled_collisions",
+}
+#: the import name and the distribution of each peer's package
+PEER_PACKAGES = {"CVODE_BDF": ("sksundae", "scikit-sundae"), "CVODE_Adams": ("sksundae", "scikit-sundae"),
+                 "LSODA_compiled": ("numbalsoda", "numbalsoda")}
+#: every method name an ODEOptions accepts
+ALL_ODE_METHODS = ODE_METHODS + tuple(PEER_ODE_METHODS)
+
+
+def peer_installed(method: str) -> bool:
+    """Whether the package of the peer integrator ``method`` can be imported here."""
+    from importlib.util import find_spec
+
+    return find_spec(PEER_PACKAGES[method][0]) is not None
 
 
 def compiled_integrator(method: str):
-    """The compiled integrator ``method`` (a key of COMPILED_ODE_METHODS)."""
+    """The batch integrator ``method`` (a key of COMPILED_ODE_METHODS or PEER_ODE_METHODS)."""
+    if method in PEER_ODE_METHODS:
+        if not peer_installed(method):
+            raise CradleInputError("method", f"ODE method {method!r} needs the package {PEER_PACKAGES[method][1]!r}, "
+                                   "which is not installed (pip install 'cradle[peers]')")
+        return resolve(PEER_ODE_METHODS[method])
     return resolve(COMPILED_ODE_METHODS[method])
 
 
@@ -53,8 +77,11 @@ class ODEOptions:
     jacobian: bool = True  # pass the analytic Jacobian to implicit methods
 
     def __post_init__(self) -> None:
-        if self.method not in ODE_METHODS:
-            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ODE_METHODS)}")
+        if self.method not in ALL_ODE_METHODS:
+            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
+        if self.method in PEER_ODE_METHODS and not peer_installed(self.method):
+            raise CradleInputError("method", f"ODE method {self.method!r} needs the package "
+                                   f"{PEER_PACKAGES[self.method][1]!r}, which is not installed (pip install 'cradle[peers]')")
         for name in ("rtol", "v_threshold", "t_max") + (("atol",) if self.atol is not None else ()):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -187,7 +214,7 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
 def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None) -> TwoBodyResult:
     opt = options or ODEOptions()
     K = pair.stokes_velocity
-    if opt.method in COMPILED_ODE_METHODS:
+    if opt.method in COMPILED_ODE_METHODS or opt.method in PEER_ODE_METHODS:
         atol = opt.atol if opt.atol is not None else opt.rtol * 1e-6
         out = compiled_integrator(opt.method)(pair, crit, v0, opt.rtol, atol, opt.v_threshold, opt.t_max)
         res = TwoBodyResult(v0=v0, stokes=v0 / K, e_w=np.where(out["agglomerated"], 0.0, out["separating_speed"] / v0),

@@ -96,7 +96,7 @@ $defs:
         type: object
         additionalProperties: false
         properties:
-          method: {enum: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5]}
+          method: {enum: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5, CVODE_BDF, CVODE_Adams, LSODA_compiled]}
           rtol: {$ref: "#/$defs/number"}
           atol: {anyOf: [{type: "null"}, {$ref: "#/$defs/number"}]}
           v_threshold: {$ref: "#/$defs/number"}
