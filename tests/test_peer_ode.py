@@ -53,8 +53,10 @@ def test_peer_error_falls_with_rtol(method):
     pair, crit, st_c = _pairs()[0]
     v = np.array([3.0]) * st_c * pair.stokes_velocity
     ref = solve_pair(pair, crit, v)
-    err = [abs(solve_pair(pair, crit, v, solver="ode", options=ODEOptions(method=method, rtol=r)).e_w[0] - ref.e_w[0])
-           for r in (1e-5, 1e-9)]
+    err = [
+        abs(solve_pair(pair, crit, v, solver="ode", options=ODEOptions(method=method, rtol=r)).e_w[0] - ref.e_w[0])
+        for r in (1e-5, 1e-9)
+    ]
     assert err[1] < err[0] / 30
 
 
@@ -62,8 +64,13 @@ def test_peer_error_falls_with_rtol(method):
 def test_peer_reports_the_time_limit(method):
     pytest.importorskip(PACKAGE[method])
     pair, crit, st_c = _pairs()[0]
-    res = solve_pair(pair, crit, [0.3 * st_c * pair.stokes_velocity], solver="ode",
-                     options=ODEOptions(method=method, rtol=1e-8, t_max=1e-3))
+    res = solve_pair(
+        pair,
+        crit,
+        [0.3 * st_c * pair.stokes_velocity],
+        solver="ode",
+        options=ODEOptions(method=method, rtol=1e-8, t_max=1e-3),
+    )
     assert res.status[0] == STATUS_CODE["time_limit"] and "time_limit" in res.messages[0]
 
 
@@ -76,8 +83,15 @@ def test_absent_peer_is_a_clear_error_and_an_optional_method_is_left_out(monkeyp
         ODEOptions(method="CVODE_BDF")
     with pytest.raises(CradleInputError, match="not installed.*optional_methods"):
         WorkPrecisionSpec(methods=("DOPRI5", "CVODE_BDF"))
-    spec = WorkPrecisionSpec(cases=("lmu_cs_tn",), stokes_factors=(3.0,), three_body_cases=(), methods=("DOPRI5",),
-                             optional_methods=("LSODA_compiled",), rtols=(1e-6,), repeats=1)
+    spec = WorkPrecisionSpec(
+        cases=("lmu_cs_tn",),
+        stokes_factors=(3.0,),
+        three_body_cases=(),
+        methods=("DOPRI5",),
+        optional_methods=("LSODA_compiled",),
+        rtols=(1e-6,),
+        repeats=1,
+    )
     ds = run_work_precision(spec, library=LIB)
     assert list(ds.method.values) == ["DOPRI5"] and ds.attrs["methods_not_installed"] == "LSODA_compiled"
     with pytest.raises(CradleInputError, match="optional_methods"):

@@ -38,8 +38,11 @@ def at_target(method: str, problems, refs, lanes: int, repeats: int, target: flo
                 o = collisions(pair, crit, v, rtol, 1e-6 * rtol, V_THRESHOLD, T_MAX)
                 e_w = 0.0 if o["agglomerated"][0] else o["separating_speed"][0] / v[0]
                 worst = max(worst, abs(e_w - ref.e_w[0]))
-                failed += int(o["status"][0] != 0 or o["agglomerated"][0] != ref.agglomerated[0]
-                              or o["criterion"][0] != ref.criterion[0])
+                failed += int(
+                    o["status"][0] != 0
+                    or o["agglomerated"][0] != ref.agglomerated[0]
+                    or o["criterion"][0] != ref.criterion[0]
+                )
             out(f"# {method} rtol {rtol:g}: worst e_w error {worst:.2g}, {failed} failed of {len(problems)}")
             if worst <= target and not failed:
                 break
@@ -48,8 +51,11 @@ def at_target(method: str, problems, refs, lanes: int, repeats: int, target: flo
         times = []
         for pair, crit, st in problems:
             v = np.full(lanes, st * pair.stokes_velocity)
-            _, t, _ = time_call(lambda p=pair, c=crit, v=v: collisions(p, c, v, rtol, 1e-6 * rtol, V_THRESHOLD, T_MAX),
-                                repeats, math.inf)
+            _, t, _ = time_call(
+                lambda p=pair, c=crit, v=v: collisions(p, c, v, rtol, 1e-6 * rtol, V_THRESHOLD, T_MAX),
+                repeats,
+                math.inf,
+            )
             times.append(t / lanes)
     t_mean = float(np.mean(times))
     out(f"# {method} at rtol {rtol:g}: {t_mean * 1e6:.4g} us per collision (worst e_w error {worst:.2g})")

@@ -56,8 +56,14 @@ def seconds(repeats: int = 9) -> float:
 def measure() -> float:
     """machine_reference_s measured in a fresh interpreter with BLAS on one thread."""
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    r = subprocess.run([sys.executable, "-m", "cradle.bench.reference"], capture_output=True, text=True, env=env,
-                       timeout=300, check=False)
+    r = subprocess.run(
+        [sys.executable, "-m", "cradle.bench.reference"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        check=False,
+    )
     if r.returncode:
         raise RuntimeError(f"machine reference workload failed: {r.stderr.strip()[-2000:]}")
     return float(r.stdout.split()[1])

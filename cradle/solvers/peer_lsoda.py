@@ -57,8 +57,7 @@ def _hermite(s, h, xa, va, xb, vb, inv_st, a):
     fxb, fvb = -vb, -inv_st * vb * wb * wb / xb
     s2, s3 = s * s, s * s * s
     h00, h10, h01, h11 = 2 * s3 - 3 * s2 + 1.0, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2
-    return (h00 * xa + h10 * h * fxa + h01 * xb + h11 * h * fxb,
-            h00 * va + h10 * h * fva + h01 * vb + h11 * h * fvb)
+    return (h00 * xa + h10 * h * fxa + h01 * xb + h11 * h * fxb, h00 * va + h10 * h * fva + h01 * vb + h11 * h * fvb)
 
 
 @njit
@@ -109,7 +108,7 @@ def _phase(funcptr, phase, X, V, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshol
     g_old0, g_old1 = _events(phase, X, V, q, v0, p_gt, xr, v_threshold)
     i0 = 0
     while i0 < grid.size - 1:
-        times = grid[i0: min(i0 + CHUNK, grid.size - 1) + 1].copy()
+        times = grid[i0 : min(i0 + CHUNK, grid.size - 1) + 1].copy()
         sol, ok = lsoda(funcptr, y, times, data, rtol, atol, MAX_STEPS)
         if not ok:
             return _FAILED, -1, y[0], y[1], int(data[2])

@@ -106,13 +106,22 @@ def _lanes(integrate, pair, criteria, v0, rtol, atol, v_threshold, t_max) -> dic
     n = v0.size
     p, stride = lane_p_gt(criteria.p_gt, n)
     q = pair_parameters(pair, criteria)
-    out = dict(separating_speed=np.empty(n), agglomerated=np.empty(n, bool), rebound_gap=np.empty(n),
-               criterion=np.empty(n, np.int8), immediate=np.empty(n, bool), final_gap=np.empty(n),
-               phase=np.empty(n, np.int8), status=np.empty(n, np.int8), nfev=np.empty(n, np.int64))
+    out = dict(
+        separating_speed=np.empty(n),
+        agglomerated=np.empty(n, bool),
+        rebound_gap=np.empty(n),
+        criterion=np.empty(n, np.int8),
+        immediate=np.empty(n, bool),
+        final_gap=np.empty(n),
+        phase=np.empty(n, np.int8),
+        status=np.empty(n, np.int8),
+        nfev=np.empty(n, np.int64),
+    )
     cols = list(out.values())
     for i in range(n):
-        row = _collision(integrate, q, float(v0[i]), float(p[i * stride]), float(rtol), float(atol),
-                         float(v_threshold), float(t_max))
+        row = _collision(
+            integrate, q, float(v0[i]), float(p[i * stride]), float(rtol), float(atol), float(v_threshold), float(t_max)
+        )
         for col, value in zip(cols, row):
             col[i] = value
     return out
@@ -144,8 +153,9 @@ def _cvode_phase(method):
 
         events.terminal = [True, True]
         events.direction = list(_DIRECTIONS[phase])
-        solver = CVODE(rhs, method=method, rtol=rtol, atol=atol, jacfn=jac, eventsfn=events, num_events=2,
-                       max_num_steps=1_000_000)
+        solver = CVODE(
+            rhs, method=method, rtol=rtol, atol=atol, jacfn=jac, eventsfn=events, num_events=2, max_num_steps=1_000_000
+        )
         r = solver.solve(np.array([0.0, t_max]), np.array([X, V]))
         nfev = int(r.nfev)
         if not r.success:
