@@ -107,3 +107,35 @@ def test_config_errors_name_the_key():
         studies_from_config({"a": {"default": "yes"}}, LIB)
     ok = studies_from_config({"a": {"default": True, "rtols": [1e-4]}}, LIB)
     assert ok["a"][1] is True and ok["a"][0].rtols == (1e-4,)
+
+
+def test_time_call_stops_once_its_two_fastest_runs_agree(monkeypatch):
+    import cradle.analysis.workprecision as wp
+
+    clock = [0.0]  # binary fractions: exact sums
+    monkeypatch.setattr(wp.time, "perf_counter", lambda: clock[0])
+
+    def runs(durations):
+        it = iter(durations)
+        calls = []
+
+        def fn():
+            calls.append(1)
+            clock[0] += next(it)
+            return len(calls)
+
+        return fn, calls
+
+    # a slow first run (a one-off cost), then two that agree within 10 %: three runs, the fastest kept
+    fn, calls = runs([2**-4, 2**-7, 2**-7 + 2**-11, 2**-7])
+    result, best, n = wp.time_call(fn, repeats=3, budget_s=1.0, precision=0.1)
+    assert (result, best, n, len(calls)) == (1, 2**-7, 3, 3)
+    # runs that never agree: capped at repeats + 1
+    fn, calls = runs([2**-7, 2**-6, 2**-5, 2**-4, 2**-3])
+    assert wp.time_call(fn, repeats=3, budget_s=1.0, precision=0.1)[1:] == (2**-7, 4)
+    # past the budget: two runs at least, then no more
+    fn, calls = runs([2**-1, 2**-2, 2**-3])
+    assert wp.time_call(fn, repeats=3, budget_s=0.2, precision=0.1)[1:] == (2**-2, 2)
+    # without a precision: an untimed warm-up, then up to repeats timed runs within the budget
+    fn, calls = runs([2**-1, 2**-7, 2**-7, 2**-7])
+    assert wp.time_call(fn, repeats=3, budget_s=1.0)[1:] == (2**-7, 3)

@@ -142,15 +142,34 @@ def misclassification_band(
 # ---------------------------------------------------------------------------- timing
 
 
-def time_call(fn, repeats: int = 3, budget_s: float = 0.2):
-    """(result, min wall time, timed runs): one untimed warm-up, then up to
-    ``repeats`` timed runs while their total stays under ``budget_s`` (at least one)."""
+def time_call(fn, repeats: int = 3, budget_s: float = 0.2, precision: float | None = None):
+    """(result, min wall time, timed runs).
+
+    ``precision`` None: one untimed warm-up, then up to ``repeats`` timed runs while their total
+    stays under ``budget_s`` (at least one). ``precision`` a number: every run is timed, the first
+    included, and the runs stop as soon as the two fastest agree within that relative precision
+    (at least two runs; at most ``repeats`` + 1, or fewer once their total passes ``budget_s``):
+    a first run slowed by a one-off cost (imports, a compile) does not agree and is followed by
+    more.
+    """
+    if precision is None:
+        result = fn()
+        times = []
+        while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+        return result, min(times), len(times)
+    t0 = time.perf_counter()
     result = fn()
-    times = []
-    while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
+    times = [time.perf_counter() - t0]
+    while len(times) < max(1, repeats) + 1 and (len(times) < 2 or sum(times) < budget_s):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+        fastest, second = sorted(times)[:2]
+        if second <= (1.0 + precision) * fastest:
+            break
     return result, min(times), len(times)
 
 
@@ -176,6 +195,9 @@ class WorkPrecisionSpec:
     rtols: tuple[float, ...] = (1e-3, 1e-5, 1e-8)
     repeats: int = 3
     budget_s: float = 0.2
+    #: the timing of a run stops once its two fastest repeats agree within this relative precision
+    #: (:func:`time_call`)
+    timing_precision: float = 0.1
     v_threshold: float = ODEOptions.v_threshold
     t_max: float = ODEOptions.t_max
 
@@ -202,6 +224,9 @@ class WorkPrecisionSpec:
         for s in self.three_body_stokes:
             if s not in THREE_BODY_POINTS:
                 raise CradleInputError("three_body_stokes", f"unknown point {s!r}; allowed: {', '.join(THREE_BODY_POINTS)}")
+        if isinstance(self.timing_precision, bool) or not isinstance(self.timing_precision, (int, float)) \
+                or not 0 < self.timing_precision < 1:
+            raise CradleInputError("timing_precision", f"must be a number in (0, 1), got {self.timing_precision!r}")
         if int(self.repeats) < 1:
             raise CradleInputError("repeats", f"must be >= 1, got {self.repeats!r}")
         if not self.methods or not self.rtols:
@@ -295,7 +320,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             def run(solver, opt=None, v=v0, p12=p12, p23=p23, masses=pb["masses"]):
                 return series(p12, p23, model, v, p_gt=spec.p_gt, solver=solver, options=opt, masses=masses)
 
-            ref, cf_single[ip], _ = time_call(lambda: run("closed_form"), spec.repeats, spec.budget_s)
+            ref, cf_single[ip], _ = time_call(lambda: run("closed_form"), spec.repeats, spec.budget_s, spec.timing_precision)
             vb = np.full(10_000, v0[0])
             _, t_b, _ = time_call(lambda: run("closed_form", v=vb), 1, 0.0)
             cf_lane[ip] = t_b / vb.size
@@ -305,7 +330,8 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
-                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(lambda: run("ode", opt), spec.repeats, spec.budget_s)
+                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(lambda: run("ode", opt), spec.repeats, spec.budget_s,
+                                                                                   spec.timing_precision)
                     except Exception as exc:  # noqa: BLE001 (a failing method is a result of the study)
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(f"{pb['case']} three-body St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
@@ -328,7 +354,8 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         else:
             pair, crit = pb["pair"], pb["crit"]
             v0 = np.array([pb["stokes"] * pair.stokes_velocity])
-            ref, cf_single[ip], _ = time_call(lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s)
+            ref, cf_single[ip], _ = time_call(lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s,
+                                                spec.timing_precision)
             vb = np.full(10_000, v0[0])
             _, t_b, _ = time_call(lambda: solve_pair(pair, crit, vb), 1, 0.0)
             cf_lane[ip] = t_b / vb.size
@@ -339,7 +366,8 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
                         res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
-                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), spec.repeats, spec.budget_s)
+                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), spec.repeats, spec.budget_s,
+                            spec.timing_precision)
                     except Exception as exc:  # noqa: BLE001
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(f"{pb['case']} pair {pb['kind'][-2:]} St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
@@ -368,7 +396,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "status": (dims, status, dict(run_flags, long_name="run status (failures are not ok)")),
             "marginal": (dims, marginal, {**flag_attrs(("resolved", "marginal")),
                                           "long_name": "agglomerate/separate decision within the integrator's error of the boundary"}),
-            "n_timed_runs": (dims, n_timed, {"units": "1", "long_name": "timed warm runs (after one untimed warm-up)"}),
+            "n_timed_runs": (dims, n_timed, {"units": "1", "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)"}),
             "reference_e_w": (("problem",), ref_ew, {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"}),
             "reference_e_w23": (("problem",), ref_ew23, {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"}),
             "reference_code": (("problem",), ref_code, {"units": "1", "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)"}),
@@ -397,6 +425,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "v_threshold": float(spec.v_threshold),
             "t_max": float(spec.t_max),
             "repeats": int(spec.repeats),
+            "timing_precision": float(spec.timing_precision),
             "margin_factor": MARGIN_FACTOR,
             "n_failed_runs": int((status != 0).sum()),
             "methods_not_installed": " ".join(not_installed),
