@@ -26,7 +26,7 @@ from cradle.solvers.kernel_groups import (
     group_sources_stamp,
     groups_of,
 )
-from cradle.solvers.ode import COMPILED_ODE_METHODS
+from cradle.solvers.ode import COMPILED_ODE_METHODS, PEER_ODE_METHODS
 
 try:
     check_config_files(workflow.configfiles)
@@ -104,7 +104,7 @@ def study_kernels(wildcards):
     """The kernel groups a study's jobs run."""
     study = STUDIES[wildcards.study]
     return kernels(
-        *groups_of(study.solvers, study.ode.get("method"), COMPILED_ODE_METHODS)
+        *groups_of(study.solvers, study.ode.get("method"), (*COMPILED_ODE_METHODS, *PEER_ODE_METHODS))
     )
 
 
