@@ -389,11 +389,10 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
               for p, c, st in problems]
     t_cf = float(np.mean(cf))
     out(f"# closed form: {t_cf * 1e6:.3g} us per collision on the {len(problems)} two-body problems (one thread)")
-    # lanes per problem: the Python-driven CVODE costs milliseconds per collision
-    lanes = {"DOPRI5": 50 if quick else 200, "LSODA_compiled": 10 if quick else 50, "CVODE_BDF": 2 if quick else 5,
-             "CVODE_Adams": 2 if quick else 5}
-    found = {m: peers.at_target(m, problems, refs, n, 1 if m.startswith("CVODE") else repeats, ODE_TARGET_ERROR, out)
-             for m, n in lanes.items()}
+    # (lanes per problem, timed repeats): the Python-driven CVODE costs milliseconds per collision
+    sizes = {"DOPRI5": (50 if quick else 200, repeats), "LSODA_compiled": (10 if quick else 50, repeats),
+             "CVODE_BDF": (2 if quick else 5, 1), "CVODE_Adams": (2 if quick else 5, 1)}
+    found = {m: peers.at_target(m, problems, refs, n, r, ODE_TARGET_ERROR, out) for m, (n, r) in sizes.items()}
 
     def per_collision(methods):
         ts = [found[m][1] for m in methods if found[m] is not None]
