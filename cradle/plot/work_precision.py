@@ -22,7 +22,7 @@ def plot_work_precision(ds):
     """
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(12.5, 5.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(14.5, 5.6), constrained_layout=True)
     colors = plt.get_cmap("tab10")
     fail_y = 3.0
     groups = [(("two_body_12", "two_body_23"), "-", "o", "two-body"), (("three_body",), "--", "s", "three-body")]
@@ -83,5 +83,6 @@ def plot_work_precision(ds):
     handles, labels = axes[1].get_legend_handles_labels()
     handles.append(Line2D([], [], ls="none", marker="X", ms=9, mfc="0.6", mec="red", mew=1.5))
     labels.append("at least one failed run (failed/total)")
-    axes[1].legend(handles, labels, fontsize=7, ncol=2, loc="upper right")
+    # beside the panels: with the peers there are up to ten methods, too many to sit over the data
+    axes[1].legend(handles, labels, fontsize=7, ncol=1, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return fig
