@@ -38,6 +38,7 @@ REQUIRED = (
 )
 
 
+@pytest.mark.slow  # every benchmark, small: a minute or more, compiles included
 def test_cradle_bench_quick_prints_one_line_per_figure():
     out = subprocess.run([sys.executable, "-m", "cradle", "bench", "--quick"], capture_output=True, text=True,
                          timeout=300)
