@@ -65,7 +65,7 @@ EHD_PV_TABLES = [
 ]
 
 #: Performance targets of this project on the reference machine (2 cores, on which the
-#: single-core workload of cradle.bench.reference takes REFERENCE_MACHINE_S): bench line ->
+#: single-core workload of cradle.machine_reference takes REFERENCE_MACHINE_S): bench line ->
 #: (comparison, value). A time measured on another machine is judged after scaling it by
 #: REFERENCE_MACHINE_S / machine_reference_s of the same run; ratios (unit x) are not scaled.
 PERFORMANCE_TARGETS = {
@@ -80,7 +80,7 @@ PERFORMANCE_TARGETS = {
     "default_run_warm_wall_s": ("<=", 60.0),
     "default_run_warm_cpu_s": ("<=", 100.0),
 }
-#: machine_reference_s on the reference machine (cradle.bench.reference.REFERENCE_MACHINE_S).
+#: machine_reference_s on the reference machine (cradle.machine_reference.REFERENCE_MACHINE_S).
 REFERENCE_MACHINE_S = 0.15
 #: Seconds per unit of the time units the bench prints.
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
@@ -118,9 +118,21 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def machine_reference(figures: list[tuple[str, str, str]]) -> float:
-    """Mean machine_reference_s of a measurement file (start and end), NaN if it has none."""
-    vals = [float(v) for n, v, _ in figures if n in ("machine_reference_s", "machine_reference_at_end_s")]
+#: Lines that are CPU times (the rest are wall times): scaled by machine_reference_cpu_s.
+CPU_TIME_LINES = {"ehd_per_collision_s", "ehd_pv_per_collision_s", "ehd_pv_three_body_per_collision_s",
+                  "simultaneous_per_collision_ms", "ehd_compile_or_load_s"}
+
+
+def is_cpu_time(name: str) -> bool:
+    return name in CPU_TIME_LINES or "cpu" in name
+
+
+def machine_reference(figures: list[tuple[str, str, str]], cpu: bool = False) -> float:
+    """Mean machine_reference_s (``cpu``: machine_reference_cpu_s) of a measurement file (start
+    and end), NaN if it has none."""
+    names = ("machine_reference_cpu_s", "machine_reference_cpu_at_end_s") if cpu else \
+        ("machine_reference_s", "machine_reference_at_end_s")
+    vals = [float(v) for n, v, _ in figures if n in names]
     vals = [v for v in vals if v == v and v > 0]
     return sum(vals) / len(vals) if vals else float("nan")
 
@@ -167,10 +179,11 @@ def performance_page(results: Path) -> tuple[str, list[str]]:
         "site was built; nothing here is typed. What each line measures, and why, is on",
         "[Performance](../performance.md). Wall times depend on the load of the machine; each file",
         "says the load it was measured under. Each file also holds `machine_reference_s`, a fixed",
-        "single-core workload timed at its start and end (`cradle.bench.reference`): every time is",
-        "shown also as a multiple of it (the mean of the two), and the targets, set on a machine on",
-        f"which it takes {REFERENCE_MACHINE_S:g} s, are judged on the time scaled to that machine",
-        f"(time x {REFERENCE_MACHINE_S:g} s / machine_reference_s).",
+        "single-core workload timed at its start and end (`cradle.machine_reference`), and the CPU",
+        "time of the same runs, `machine_reference_cpu_s`: every time is shown also as a multiple of",
+        "the mean of the two figures of its kind (CPU times of the CPU figure, wall times of the",
+        f"wall figure), and the targets, set on a machine on which the workload takes {REFERENCE_MACHINE_S:g} s,",
+        f"are judged on the time scaled to that machine (time x {REFERENCE_MACHINE_S:g} s / reference).",
         "",
     ]
     for rel, how in PERFORMANCE_SOURCES:
@@ -181,10 +194,12 @@ def performance_page(results: Path) -> tuple[str, list[str]]:
             lines += [f"Not in this build: {how} writes it.", ""]
             continue
         figures, notes = bench_lines(src.read_text(encoding="utf-8"))
-        ref = machine_reference(figures)
-        lines += ["| line | value | unit | x machine_reference_s | target (reference machine, 2 cores) |",
+        wall_ref, cpu_ref = machine_reference(figures), machine_reference(figures, cpu=True)
+        lines += ["| line | value | unit | x machine reference | target (reference machine, 2 cores) |",
                   "|---|---|---|---|---|"]
-        lines += [f"| `{n}` | {v} | {u} | {_multiple(v, u, ref)} | {_target_cell(n, v, u, ref)} |" for n, v, u in figures]
+        for n, v, u in figures:
+            ref = cpu_ref if is_cpu_time(n) else wall_ref
+            lines.append(f"| `{n}` | {v} | {u} | {_multiple(v, u, ref)} | {_target_cell(n, v, u, ref)} |")
         lines.append("")
         if notes:
             lines += ["Notes printed with it:", ""] + [f"* {note}" for note in notes] + [""]

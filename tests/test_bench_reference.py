@@ -1,4 +1,4 @@
-"""The machine-reference workload of cradle.bench.reference: the same workload as the tool the
+"""The machine-reference workload of cradle.machine_reference: the same workload as the tool the
 performance targets were set with, so that both print the same figure on one machine."""
 
 import ast
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from cradle.bench import reference
+from cradle import machine_reference as reference
 
 #: the shared machine-reference tool, where this checkout sits beside it
 SHARED_TOOL = Path(__file__).resolve().parents[3] / "shared" / "tools" / "machine_reference.py"

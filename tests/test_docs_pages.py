@@ -11,7 +11,9 @@ _spec.loader.exec_module(gen)
 
 BENCH = """# machine: 2 core(s) available
 machine_reference_s 0.3 s
+machine_reference_cpu_s 0.2 s
 three_body_closed_form_per_point_us 0.61 us
+ehd_per_collision_s 0.06 s
 regime_map_1000x1000_s 0.42 s
 speedup_closed_form_vs_best_peer nan x
 not a figure line
@@ -21,7 +23,8 @@ machine_reference_at_end_s 0.3 s
 
 def test_bench_lines_split_figures_from_notes():
     figures, notes = gen.bench_lines(BENCH)
-    assert figures == [("machine_reference_s", "0.3", "s"), ("three_body_closed_form_per_point_us", "0.61", "us"),
+    assert figures == [("machine_reference_s", "0.3", "s"), ("machine_reference_cpu_s", "0.2", "s"),
+                       ("three_body_closed_form_per_point_us", "0.61", "us"), ("ehd_per_collision_s", "0.06", "s"),
                        ("regime_map_1000x1000_s", "0.42", "s"), ("speedup_closed_form_vs_best_peer", "nan", "x"),
                        ("machine_reference_at_end_s", "0.3", "s")]
     assert notes == ["machine: 2 core(s) available", "not a figure line"]
@@ -55,5 +58,8 @@ def test_performance_page_shows_each_file_or_how_to_make_it(tmp_path):
     page, missing = gen.performance_page(tmp_path)
     assert missing == ["default_run.txt"]
     assert "| `regime_map_1000x1000_s` | 0.42 | s | 1.4 | <= 0.3: met (0.21 on the reference machine) |" in page
+    # a CPU time is scaled by the CPU figure of the same runs
+    assert "| `ehd_per_collision_s` | 0.06 | s | 0.3 | <= 0.04: met (0.045 on the reference machine) |" not in page
+    assert "| `ehd_per_collision_s` | 0.06 | s | 0.3 | <= 0.04: missed (0.045 on the reference machine) |" in page
     assert "* machine: 2 core(s) available" in page
     assert "tools/time_default_run.py --output results/default_run.txt" in page

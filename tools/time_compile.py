@@ -9,8 +9,8 @@ Each group is compiled by its warm-up (cradle.solvers.warmup, what the workflow'
 compile_kernels jobs run) in a fresh interpreter whose NUMBA_CACHE_DIR is an empty folder, so
 everything the group needs is compiled. `compile_cpu_s_<group>` is the CPU time (user + sys) of
 the warm-up call, `process_cpu_s_<group>` that of the whole interpreter (imports included).
-The single-core reference workload (machine_reference_s, cradle.bench.reference) is timed
-before and after, so that the figures can be compared across machines as multiples of it.
+The single-core reference workload (cradle.machine_reference; its CPU time,
+machine_reference_cpu_s, since these figures are CPU times) is timed before and after, so that the figures can be compared across machines as multiples of it.
 """
 
 from __future__ import annotations
@@ -38,11 +38,11 @@ def _env(**extra: str) -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), **extra)
 
 
-def machine_reference_s() -> float:
+def machine_reference_cpu_s() -> float:
     r = subprocess.run(
-        [sys.executable, "-m", "cradle.bench.reference"], env=_env(), capture_output=True, text=True, check=True
+        [sys.executable, "-m", "cradle.machine_reference"], env=_env(), capture_output=True, text=True, check=True
     )
-    return float(r.stdout.split()[1])
+    return float(r.stdout.split()[4])  # the CPU time: these figures are CPU times
 
 
 def compile_group(group: str) -> tuple[float, float]:
@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
             f"# numba compile per kernel group, empty cache, {time.strftime('%Y-%m-%d %H:%M %Z')}; "
             f"load average at start {load}"
         ),
-        f"machine_reference_s {machine_reference_s():.4f} s",
+        f"machine_reference_cpu_s {machine_reference_cpu_s():.4f} s",
     ]
     print("\n".join(lines), flush=True)
     total = 0.0
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     load = " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "unknown"
     tail = [
         f"compile_cpu_s_total {total:.2f} s",
-        f"machine_reference_at_end_s {machine_reference_s():.4f} s",
+        f"machine_reference_cpu_at_end_s {machine_reference_cpu_s():.4f} s",
         f"# load average at end {load}",
     ]
     print("\n".join(tail))

@@ -15,7 +15,7 @@ clone's. CPU time comes from the kernel's accounting of the snakemake process an
 processes it waited for (os.wait4), not from Snakemake's benchmark files, whose cpu_time
 samples a running job and misses short ones. Run it on a quiet machine: with other work on
 the cores the wall time grows and the CPU time a little (shared caches). The single-core reference
-workload of cradle.bench.reference (machine_reference_s) is timed before and after the run, so
+workload of cradle.machine_reference (machine_reference_s) is timed before and after the run, so
 that the figures can be compared across machines as multiples of it.
 """
 
@@ -41,12 +41,14 @@ def _load() -> str:
         return "unknown"
 
 
-def machine_reference_s() -> float:
-    """The single-core reference workload of cradle.bench.reference (the figure the targets are scaled by)."""
+def machine_reference_s() -> tuple[float, float]:
+    """(wall, CPU) seconds of the single-core reference workload of cradle.machine_reference (the
+    figures the targets are scaled by)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    r = subprocess.run([sys.executable, "-m", "cradle.bench.reference"], cwd=ROOT, env=env, capture_output=True,
+    r = subprocess.run([sys.executable, "-m", "cradle.machine_reference"], cwd=ROOT, env=env, capture_output=True,
                        text=True, check=True)
-    return float(r.stdout.split()[1])
+    words = r.stdout.split()
+    return float(words[1]), float(words[4])
 
 
 def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, float | str]:
@@ -109,8 +111,10 @@ def main(argv: list[str] | None = None) -> int:
         f"default_run_{mode}_cpu_s {r['cpu']:.1f} s",
         f"# user {r['user']:.1f} s, sys {r['sys']:.1f} s; {r['jobs']:.0f} jobs; "
         f"kernel warm-up (compile or cache load) {r['compile_cpu']:.1f} s CPU of it",
-        f"machine_reference_s {ref_start:.4f} s",
-        f"machine_reference_at_end_s {ref_end:.4f} s",
+        f"machine_reference_s {ref_start[0]:.4f} s",
+        f"machine_reference_cpu_s {ref_start[1]:.4f} s",
+        f"machine_reference_at_end_s {ref_end[0]:.4f} s",
+        f"machine_reference_cpu_at_end_s {ref_end[1]:.4f} s",
     ]
     print("\n".join(lines))
     if args.output:

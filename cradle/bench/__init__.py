@@ -1,10 +1,13 @@
 """``cradle bench``: speed figures, one line per figure: ``NAME VALUE UNIT``.
 
 machine_reference_s, machine_reference_at_end_s
-    the fixed single-core workload of :mod:`cradle.bench.reference` (best of nine runs, one
+    the fixed single-core workload of :mod:`cradle.machine_reference` (best of nine runs, one
     thread), at the start and at the end of the bench: how fast this machine is while the
     figures are taken. The performance targets hold on a machine where it takes 0.15 s; compare
     figures from different machines as multiples of it.
+machine_reference_cpu_s, machine_reference_cpu_at_end_s
+    the process CPU time of the same runs: the scale of the CPU-time figures (on a loaded
+    machine the wall time of the workload grows with the load, its CPU time much less).
 
 Every figure is measured here, on this machine, when the command runs (wall time, minimum of
 repeated warm runs unless said otherwise; the compiled kernels use every available core unless
@@ -102,7 +105,7 @@ from cradle.analysis.workprecision import (
     time_call,
 )
 from cradle.bench import peers
-from cradle.bench import reference as machine_reference
+from cradle import machine_reference
 from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
@@ -145,7 +148,9 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
     out(f"# machine: {available_cores()} core(s) available; cradle {__version__}; {time.strftime('%Y-%m-%d %H:%M %Z')}; "
         f"load average at start {_load()}")
     # how fast this machine is, at the start and at the end (the load may change in between)
-    emit("machine_reference_s", machine_reference.measure(), "s")
+    ref_wall, ref_cpu = machine_reference.measure_wall_and_cpu()
+    emit("machine_reference_s", ref_wall, "s")
+    emit("machine_reference_cpu_s", ref_cpu, "s")
 
     # --- closed-form three-body series, vectorised
     n = 10_000 if quick else 100_000
@@ -228,7 +233,9 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
     # --- simultaneous three-body model
     _simultaneous_figures(lib, quick, emit, out)
     _compiled_figures(lib, quick, emit, out)
-    emit("machine_reference_at_end_s", machine_reference.measure(), "s")
+    ref_wall, ref_cpu = machine_reference.measure_wall_and_cpu()
+    emit("machine_reference_at_end_s", ref_wall, "s")
+    emit("machine_reference_cpu_at_end_s", ref_cpu, "s")
     out(f"# load average at end {_load()}")
     return figures
 

@@ -181,9 +181,8 @@ def cvode_adams_collisions(pair, criteria, v0, rtol: float, atol: float, v_thres
 
 def lsoda_compiled_collisions(pair, criteria, v0, rtol: float, atol: float, v_threshold: float, t_max: float) -> dict:
     """Collisions by numbalsoda's LSODA (ODE method ``LSODA_compiled``); arrays as compiled_ode.collisions."""
-    from cradle.solvers.peer_lsoda import lsoda_phase
-
-    return _lanes(lsoda_phase, pair, criteria, v0, rtol, atol, v_threshold, t_max)
+    # numbalsoda loads only when this method runs
+    return _lanes(resolve("cradle.solvers.peer_lsoda:lsoda_phase"), pair, criteria, v0, rtol, atol, v_threshold, t_max)
 
 
 __all__ = ["cvode_adams_collisions", "cvode_bdf_collisions", "lsoda_compiled_collisions"]
