@@ -94,6 +94,7 @@ import time
 
 import numpy as np
 
+from cradle import machine_reference
 from cradle._version import __version__
 from cradle.analysis.regime import available_cores, regime_map, trace_critical_stokes
 from cradle.analysis.simultaneous import REFERENCE_OPTIONS
@@ -105,15 +106,14 @@ from cradle.analysis.workprecision import (
     time_call,
 )
 from cradle.bench import peers
-from cradle import machine_reference
 from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.piezoviscosity import ViscosityLaw
+from cradle.solvers.compiled.threads import threads
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
-from cradle.solvers.simultaneous import SimultaneousOptions, simultaneous
-from cradle.solvers.threads import threads
+from cradle.solvers.simultaneous.model import SimultaneousOptions, simultaneous
 
 #: e_w error the "best ODE" must reach.
 ODE_TARGET_ERROR = 1e-6
@@ -244,7 +244,7 @@ def ehd_per_collision(lib, quick: bool = False, repeats: int = 3) -> tuple[float
     """(CPU s of the first collision in this process, best-of-``repeats`` mean CPU s per
     collision, collisions per pass, collisions not ending 'ok') of model kd2006 on the two
     Figure 7 cases."""
-    from cradle.solvers.ehd import ehd_collision
+    from cradle.solvers.ehd.collision import ehd_collision
 
     model = get_model("kd2006")
     pairs = [build_two_body_pair(lib.case(name), model) for name in ("tb_hmu_ss", "tb_lmu_cs")]
@@ -271,7 +271,7 @@ def ehd_pv_per_collision(lib, quick: bool = False, repeats: int = 3) -> tuple[fl
     """(best-of-``repeats`` mean CPU s per collision, collisions per pass, collisions not ending
     'ok') of model ehd-pv (Barus, nominal alpha) on the two Figure 7 cases, St as
     :func:`ehd_per_collision` (after one warm-up collision)."""
-    from cradle.solvers.ehd_pv import ehd_pv_collision
+    from cradle.solvers.ehd.piezoviscous import ehd_pv_collision
 
     model = get_model("ehd-pv")
     pairs = [build_two_body_pair(lib.case(name), model) for name in ("tb_hmu_ss", "tb_lmu_cs")]
@@ -294,7 +294,7 @@ def ehd_pv_per_collision(lib, quick: bool = False, repeats: int = 3) -> tuple[fl
 def ehd_pv_three_body_per_collision(lib, quick: bool = False, repeats: int = 2) -> tuple[float, int, int]:
     """(best-of-``repeats`` mean CPU s per collision, collisions per pass, runs not ending 'ok')
     of model ehd-pv on hµ_cs_tk and lµ_ss_tk (nominal alpha, default numerics)."""
-    from cradle.solvers.ehd_three_body import collide_case
+    from cradle.solvers.ehd.three_body import collide_case
 
     st = (2.45, 6.0) if quick else (1.0, 2.45, 6.0, 20.0)
     jobs = []
@@ -445,7 +445,7 @@ from cradle import MODELS, build_pairs, criteria_for
 lib = cradle.load_library(); case = lib.case("lmu_cs_tn"); m = MODELS["current"]
 p12, p23 = build_pairs(case, m)
 t0 = time.perf_counter()
-import cradle.solvers.closed_form_kernel
+import cradle.solvers.closed_form.kernel
 for n in (1, 2000):
     cradle.solve_pair(p12, criteria_for(p12, m), np.full(n, 0.1))
     cradle.series(p12, p23, m, np.full(n, 0.1), masses=case.particle_masses)

@@ -15,8 +15,8 @@ import math
 import numpy as np
 
 from cradle.analysis.workprecision import time_call
-from cradle.solvers.ode import PEER_ODE_METHODS, compiled_integrator, peer_installed
-from cradle.solvers.threads import threads
+from cradle.solvers.compiled.threads import threads
+from cradle.solvers.ode.solver import PEER_ODE_METHODS, compiled_integrator, peer_installed
 
 #: rtols tried, loosest first (atol = 1e-6 rtol, as the ode solver's default).
 RTOLS = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 1e-11)
