@@ -25,8 +25,9 @@ ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
 # numpy (and its BLAS threads) already loaded without these settings, e.g. by the package before
 # ``python -m``: the figure is then taken in a fresh interpreter
 _BLAS_LOADED_UNSET = "numpy" in sys.modules and any(os.environ.get(k) != v for k, v in ONE_THREAD.items())
-for _name, _value in ONE_THREAD.items():
-    os.environ.setdefault(_name, _value)
+if __name__ == "__main__":  # only as a program: importing this module leaves the environment alone
+    for _name, _value in ONE_THREAD.items():
+        os.environ.setdefault(_name, _value)
 
 import subprocess
 import time

@@ -4,11 +4,14 @@ performance targets were set with, so that both print the same figure on one mac
 import ast
 import inspect
 import math
+import os
 from pathlib import Path
 
 import pytest
 
-from cradle import machine_reference as reference
+ENV_AT_START = dict(os.environ)
+
+from cradle import machine_reference as reference  # noqa: E402
 
 #: the shared machine-reference tool, where this checkout sits beside it
 SHARED_TOOL = Path(__file__).resolve().parents[4] / "shared" / "tools" / "machine_reference.py"
@@ -45,6 +48,8 @@ def test_same_workload_as_the_shared_tool():
 
 
 def test_measure_runs_the_workload_in_a_fresh_interpreter():
+    # importing the module changed no thread setting of this process (numba reads OMP_NUM_THREADS)
+    assert all(os.environ.get(k) == ENV_AT_START.get(k) for k in reference.ONE_THREAD)
     t = reference.measure()
     assert 0.01 < t < 30.0
     assert reference.on_reference_machine(2.0, 2 * reference.REFERENCE_MACHINE_S) == pytest.approx(1.0)
