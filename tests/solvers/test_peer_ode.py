@@ -16,7 +16,7 @@ from cradle.solvers.registry import solve_pair
 
 LIB = cradle.load_library()
 MODEL = get_model("current")
-PACKAGE = {"CVODE_BDF": "sksundae", "CVODE_Adams": "sksundae", "LSODA_compiled": "numbalsoda"}
+PACKAGE = {"cvode_bdf": "sksundae", "cvode_adams": "sksundae", "numbalsoda_lsoda": "numbalsoda"}
 
 
 def _pairs():
@@ -28,7 +28,7 @@ def _pairs():
     return out
 
 
-@pytest.mark.parametrize("method", ["CVODE_BDF", "CVODE_Adams", "LSODA_compiled"])
+@pytest.mark.parametrize("method", ["cvode_bdf", "cvode_adams", "numbalsoda_lsoda"])
 def test_peer_matches_the_closed_form(method):
     pytest.importorskip(PACKAGE[method])
     for pair, crit, st_c in _pairs():
@@ -47,7 +47,7 @@ def test_peer_matches_the_closed_form(method):
         assert res.solver == f"ode:{method}"
 
 
-@pytest.mark.parametrize("method", ["CVODE_BDF", "LSODA_compiled"])
+@pytest.mark.parametrize("method", ["cvode_bdf", "numbalsoda_lsoda"])
 def test_peer_error_falls_with_rtol(method):
     pytest.importorskip(PACKAGE[method])
     pair, crit, st_c = _pairs()[0]
@@ -60,7 +60,7 @@ def test_peer_error_falls_with_rtol(method):
     assert err[1] < err[0] / 30
 
 
-@pytest.mark.parametrize("method", ["CVODE_Adams", "LSODA_compiled"])
+@pytest.mark.parametrize("method", ["cvode_adams", "numbalsoda_lsoda"])
 def test_peer_reports_the_time_limit(method):
     pytest.importorskip(PACKAGE[method])
     pair, crit, st_c = _pairs()[0]
@@ -79,22 +79,22 @@ def test_absent_peer_is_a_clear_error_and_an_optional_method_is_left_out(monkeyp
     import cradle.analysis.workprecision as wp
 
     monkeypatch.setattr(wp, "peer_installed", lambda m: False)
-    with pytest.raises(CradleInputError, match=r"method.*'CVODE_BDF'.*scikit-sundae.*not installed"):
-        ODEOptions(method="CVODE_BDF")
+    with pytest.raises(CradleInputError, match=r"method.*'cvode_bdf'.*scikit-sundae.*not installed"):
+        ODEOptions(method="cvode_bdf")
     with pytest.raises(CradleInputError, match="not installed.*optional_methods"):
-        WorkPrecisionSpec(methods=("DOPRI5", "CVODE_BDF"))
+        WorkPrecisionSpec(methods=("compiled_dopri5", "cvode_bdf"))
     spec = WorkPrecisionSpec(
         cases=("lmu_cs_tn",),
         stokes_factors=(3.0,),
         three_body_cases=(),
-        methods=("DOPRI5",),
-        optional_methods=("LSODA_compiled",),
+        methods=("compiled_dopri5",),
+        optional_methods=("numbalsoda_lsoda",),
         rtols=(1e-6,),
         repeats=1,
     )
     ds = run_work_precision(spec, library=LIB)
-    assert list(ds.method.values) == ["DOPRI5"] and ds.attrs["methods_not_installed"] == "LSODA_compiled"
+    assert list(ds.method.values) == ["compiled_dopri5"] and ds.attrs["methods_not_installed"] == "numbalsoda_lsoda"
     with pytest.raises(CradleInputError, match="optional_methods"):
-        WorkPrecisionSpec(methods=("DOPRI5",), optional_methods=("RK45",))
+        WorkPrecisionSpec(methods=("compiled_dopri5",), optional_methods=("RK45",))
     with pytest.raises(CradleInputError, match="optional_methods"):
-        WorkPrecisionSpec(methods=("DOPRI5",), optional_methods=("Euler",))
+        WorkPrecisionSpec(methods=("compiled_dopri5",), optional_methods=("Euler",))

@@ -27,15 +27,18 @@ from cradle.config.study import (
     schema_error_message,
     spec_digest,
 )
-from cradle.config.grid_error import grid_error_models, grid_error_paths, grid_error_spec
+from cradle.config.grid_error import (
+    grid_error_models,
+    grid_error_paths,
+    grid_error_spec,
+)
 from cradle.io.datasets import PartError, check_part, check_result
 from cradle.io.provenance import digest
 from cradle.solvers.compiled.groups import (
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
-    groups_of,
 )
-from cradle.solvers.ode.solver import COMPILED_ODE_METHODS, PEER_ODE_METHODS
+from cradle.solvers.registry import kernel_groups_of
 
 try:
     check_config_files(workflow.configfiles)
@@ -57,7 +60,7 @@ except CradleInputError as exc:
 STUDIES = CFG.studies
 #: The data library's digest (sha256 of its canonical JSON): the `library` param of every rule that
 #: reads the library; each job reads the library itself and checks it against this digest
-#: (cradle.scripting.job_library).
+#: (job_library of workflow/scripts/_helpers.py).
 LIBRARY_DIGEST = digest(CFG.raw_library)
 
 RESULTS = "results"
@@ -130,9 +133,7 @@ def kernels(*groups):
 def study_kernels(wildcards):
     """The kernel groups a study's jobs run."""
     study = STUDIES[wildcards.study]
-    return kernels(
-        *groups_of(study.solvers, study.ode.get("method"), (*COMPILED_ODE_METHODS, *PEER_ODE_METHODS))
-    )
+    return kernels(*kernel_groups_of(study.solvers, study.spec()))
 
 
 TABLE_STUDIES_RE = names_regex(n for n in STUDIES if STUDIES[n].table)
@@ -197,7 +198,10 @@ def stale_inputs(path, check):
                 f"{exc}; no data file is newer and --rerun-triggers leaves out params, so nothing "
                 "would rebuild it: remove it, or run with the default --rerun-triggers"
             )
-        print(f"{'would rebuild' if _is_dryrun() else 'rebuilding'} {exc}", file=sys.stderr)
+        print(
+            f"{'would rebuild' if _is_dryrun() else 'rebuilding'} {exc}",
+            file=sys.stderr,
+        )
         return DATA_FILES
     return []
 
@@ -210,7 +214,9 @@ def library_stale_inputs(*paths):
         out = []
         for path in paths:
             path = path.format(**dict(wildcards.items()))
-            out += stale_inputs(path, lambda p: check_result(p, LIBRARY_DIGEST, "data_digest"))
+            out += stale_inputs(
+                path, lambda p: check_result(p, LIBRARY_DIGEST, "data_digest")
+            )
         return sorted(set(out))
 
     return inputs
@@ -229,7 +235,9 @@ def dataset_stale_inputs(wildcards):
     """`stale_inputs` of a study's dataset, checked against the study's spec."""
     study = STUDIES[wildcards.study]
     expected = digest(json.loads(study_spec(wildcards)))
-    return stale_inputs(study.dataset_path(RESULTS), lambda p: check_result(p, expected))
+    return stale_inputs(
+        study.dataset_path(RESULTS), lambda p: check_result(p, expected)
+    )
 
 
 def grid_error_stale_inputs(wildcards):

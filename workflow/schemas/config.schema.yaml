@@ -1,6 +1,6 @@
 # JSON Schema (draft 2020-12) of config/config.yaml, checked by snakemake.utils.validate
 # in workflow/rules/common.smk before any job is scheduled. It checks structure and types;
-# cradle.study.load_studies then checks the physics (ranges, names, blocks) with messages
+# cradle.config.study.load_studies then checks the physics (ranges, names, blocks) with messages
 # that name the key path. Units: p_gt in Pa, velocity in m/s, x_f23 in um.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: cradle workflow config
@@ -96,7 +96,7 @@ $defs:
         type: object
         additionalProperties: false
         properties:
-          method: {enum: [RK45, RK23, DOP853, Radau, BDF, LSODA, DOPRI5, CVODE_BDF, CVODE_Adams, LSODA_compiled]}
+          method: {enum: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]}
           rtol: {$ref: "#/$defs/number"}
           atol: {anyOf: [{type: "null"}, {$ref: "#/$defs/number"}]}
           v_threshold: {$ref: "#/$defs/number"}

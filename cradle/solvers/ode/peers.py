@@ -18,8 +18,8 @@ rounding. LSODA's outputs between its steps come from its own interpolation, so 
 costs no extra steps. The right-hand side of both is the analytic one; CVODE also gets the
 analytic Jacobian (as the implicit ``solve_ivp`` methods of the ``ode`` solver do).
 
-Method names in :class:`cradle.solvers.ode.ODEOptions`: ``CVODE_BDF``, ``CVODE_Adams`` and
-``LSODA_compiled`` (cradle.solvers.ode.PEER_ODE_METHODS); the packages are optional (extra ``peers``). CVODE calls the Python
+Method names in :class:`cradle.solvers.ode.ODEOptions`: ``cvode_bdf``, ``cvode_adams`` and
+``numbalsoda_lsoda`` (cradle.solvers.ode.PEER_ODE_METHODS); the packages are optional (extra ``peers``). CVODE calls the Python
 right-hand side (scikit-sundae's interface); the LSODA phases run compiled, one Python call per
 phase.
 """
@@ -175,17 +175,17 @@ def _cvode_phase(method):
 
 
 def cvode_bdf_collisions(pair, criteria, v0, rtol: float, atol: float, v_threshold: float, t_max: float) -> dict:
-    """Collisions by CVODE's BDF (ODE method ``CVODE_BDF``); arrays as ode.compiled.collisions."""
+    """Collisions by CVODE's BDF (ODE method ``cvode_bdf``); arrays as ode.compiled.collisions."""
     return _lanes(_cvode_phase("BDF"), pair, criteria, v0, rtol, atol, v_threshold, t_max)
 
 
 def cvode_adams_collisions(pair, criteria, v0, rtol: float, atol: float, v_threshold: float, t_max: float) -> dict:
-    """Collisions by CVODE's Adams-Moulton (ODE method ``CVODE_Adams``); arrays as ode.compiled.collisions."""
+    """Collisions by CVODE's Adams-Moulton (ODE method ``cvode_adams``); arrays as ode.compiled.collisions."""
     return _lanes(_cvode_phase("Adams"), pair, criteria, v0, rtol, atol, v_threshold, t_max)
 
 
 def lsoda_compiled_collisions(pair, criteria, v0, rtol: float, atol: float, v_threshold: float, t_max: float) -> dict:
-    """Collisions by numbalsoda's LSODA (ODE method ``LSODA_compiled``); arrays as ode.compiled.collisions."""
+    """Collisions by numbalsoda's LSODA (ODE method ``numbalsoda_lsoda``); arrays as ode.compiled.collisions."""
     # numbalsoda loads only when this method runs
     return _lanes(
         resolve("cradle.solvers.ode.peer_lsoda:lsoda_phase"), pair, criteria, v0, rtol, atol, v_threshold, t_max

@@ -1,6 +1,6 @@
 """The paper's route for two bodies: time integration of eqs 2-3 with terminal events.
 
-The integrator is a ``scipy.integrate.solve_ivp`` method by name, or ``DOPRI5``: the same
+The integrator is a ``scipy.integrate.solve_ivp`` method by name, or ``compiled_dopri5``: the same
 Dormand-Prince 5(4) as solve_ivp's RK45, compiled (cradle/solvers/ode/compiled.py).
 
 A ``v = 0`` event never fires (v decays exponentially in time), so agglomeration is declared
@@ -30,19 +30,21 @@ _log = logging.getLogger("cradle.ode")
 
 #: Compiled integrators by method name, as "module:function" resolved on first use (numba loads
 #: only when one runs): ``collisions(pair, criteria, v0, rtol, atol, v_threshold, t_max) -> dict``.
-COMPILED_ODE_METHODS = {"DOPRI5": "cradle.solvers.ode.compiled:collisions"}
+COMPILED_ODE_METHODS = {"compiled_dopri5": "cradle.solvers.ode.compiled:collisions"}
+#: former spellings -> the names of the one method vocabulary (compiled methods named compiled_*)
+RENAMED_ODE_METHODS = {"DOPRI5": "compiled_dopri5"}
 #: solve_ivp methods, then the compiled ones: always available
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
 #: Integrators of other packages (extra ``peers``), same interface as COMPILED_ODE_METHODS: SUNDIALS
 #: CVODE through scikit-sundae, LSODA compiled through numbalsoda (cradle/solvers/ode/peers.py).
 PEER_ODE_METHODS = {
-    "CVODE_BDF": "cradle.solvers.ode.peers:cvode_bdf_collisions",
-    "CVODE_Adams": "cradle.solvers.ode.peers:cvode_adams_collisions",
-    "LSODA_compiled": "cradle.solvers.ode.peers:lsoda_compiled_collisions",
+    "cvode_bdf": "cradle.solvers.ode.peers:cvode_bdf_collisions",
+    "cvode_adams": "cradle.solvers.ode.peers:cvode_adams_collisions",
+    "numbalsoda_lsoda": "cradle.solvers.ode.peers:lsoda_compiled_collisions",
 }
 #: the import name and the distribution of each peer's package
-PEER_PACKAGES = {"CVODE_BDF": ("sksundae", "scikit-sundae"), "CVODE_Adams": ("sksundae", "scikit-sundae"),
-                 "LSODA_compiled": ("numbalsoda", "numbalsoda")}
+PEER_PACKAGES = {"cvode_bdf": ("sksundae", "scikit-sundae"), "cvode_adams": ("sksundae", "scikit-sundae"),
+                 "numbalsoda_lsoda": ("numbalsoda", "numbalsoda")}
 #: every method name an ODEOptions accepts
 ALL_ODE_METHODS = ODE_METHODS + tuple(PEER_ODE_METHODS)
 
@@ -77,6 +79,9 @@ class ODEOptions:
     jacobian: bool = True  # pass the analytic Jacobian to implicit methods
 
     def __post_init__(self) -> None:
+        if self.method in RENAMED_ODE_METHODS:
+            raise CradleInputError("method", f"{self.method!r} is now spelled {RENAMED_ODE_METHODS[self.method]!r} "
+                                   "(compiled methods are named compiled_*; scipy's names mean scipy's)")
         if self.method not in ALL_ODE_METHODS:
             raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
         if self.method in PEER_ODE_METHODS and not peer_installed(self.method):

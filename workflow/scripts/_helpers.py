@@ -1,7 +1,10 @@
-"""What every workflow script shares: its rule log, and a way to run it outside Snakemake.
+"""What every workflow script shares: its rule log, its data library, and a way to run it
+outside Snakemake. The workflow's, not the library's: cradle itself never imports Snakemake.
 
 A script in ``workflow/scripts/`` is a short ``main(snakemake)`` that calls cradle and
-writes ``snakemake.output``. It ends with::
+writes ``snakemake.output``; it imports these helpers as ``from _helpers import run`` (Snakemake
+puts a script's folder on ``sys.path``, and so does ``python workflow/scripts/<name>.py``). It
+ends with::
 
     if __name__ == "__main__":
         snakemake = globals().get("snakemake") or mock_snakemake("rule_name", wildcard="value")
@@ -25,9 +28,9 @@ import os
 import sys
 import traceback
 import warnings
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Iterator
 
 from cradle.config.study import load_raw_library
 from cradle.errors import CradleInputError
@@ -119,7 +122,7 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
     **wildcards
         The job's wildcard values.
     """
-    from snakemake.api import (  # noqa: PLC0415 - heavy, and only for running a script by hand
+    from snakemake.api import (
         ConfigSettings,
         DAGSettings,
         OutputSettings,
@@ -127,10 +130,10 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
         SnakemakeApi,
         StorageSettings,
     )
-    from snakemake.jobs import Job  # noqa: PLC0415
-    from snakemake.script import Snakemake  # noqa: PLC0415
+    from snakemake.jobs import Job
+    from snakemake.script import Snakemake
 
-    root = Path(root) if root is not None else Path(__file__).resolve().parents[1]
+    root = Path(root) if root is not None else Path(__file__).resolve().parents[2]
     here = os.getcwd()
     os.chdir(root)
     try:
@@ -152,7 +155,7 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
                 job.input, job.output, job.params, job.wildcards, job.threads, job.resources, job.log,
                 workflow.config, job.rule.name, None,
             )
-            out.output.__dict__  # resolved now, while the workflow is alive
+            _ = out.output.__dict__  # resolved now, while the workflow is alive
             return out
     finally:
         os.chdir(here)
