@@ -29,10 +29,10 @@ if __name__ == "__main__":  # only as a program: importing this module leaves th
     for _name, _value in ONE_THREAD.items():
         os.environ.setdefault(_name, _value)
 
-import subprocess
-import time
+import subprocess  # noqa: E402 (after the thread settings)
+import time  # noqa: E402
 
-import numpy as np
+import numpy as np  # noqa: E402
 
 #: machine_reference_s on the machine on which the performance targets were set.
 REFERENCE_MACHINE_S = 0.15
@@ -78,8 +78,14 @@ def wall_and_cpu_seconds(repeats: int = 9) -> tuple[float, float]:
 def measure_wall_and_cpu() -> tuple[float, float]:
     """(machine_reference_s, machine_reference_cpu_s), measured in a fresh interpreter with BLAS
     on one thread."""
-    r = subprocess.run([sys.executable, "-m", "cradle.machine_reference"], capture_output=True, text=True,
-                       env=dict(os.environ, **ONE_THREAD), timeout=300, check=False)
+    r = subprocess.run(
+        [sys.executable, "-m", "cradle.machine_reference"],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, **ONE_THREAD),
+        timeout=300,
+        check=False,
+    )
     if r.returncode:
         raise RuntimeError(f"machine reference workload failed: {r.stderr.strip()[-2000:]}")
     words = r.stdout.split()

@@ -387,29 +387,10 @@ def _per_lane(fn, lanes: int, repeats: int) -> float:
 
 
 def _compiled_figures(lib, quick: bool, emit, out) -> None:
-    collisions = compiled_integrator("compiled_dopri5")
-
     problems = _two_body_problems(lib, WorkPrecisionSpec())
     n_cf = 500 if quick else 2000
     repeats = 2 if quick else 3
     refs = [solve_pair(p, c, [st * p.stokes_velocity]) for p, c, st in problems]
-    chosen = None
-    for rtol in COMPILED_ODE_RTOLS:
-        times, worst, failed = [], 0.0, 0
-        for (pair, crit, st), ref in zip(problems, refs):
-            v = np.full(n_ode, st * pair.stokes_velocity)
-            o = collisions(pair, crit, v[:1], rtol, 1e-6 * rtol, 1e-9, 1e6)
-            times.append(_per_lane(lambda p=pair, c=crit, v=v, r=rtol: collisions(p, c, v, r, 1e-6 * r, 1e-9, 1e6),
-                                   n_ode, repeats))
-            e_w = 0.0 if o["agglomerated"][0] else o["separating_speed"][0] / v[0]
-            worst = max(worst, abs(e_w - ref.e_w[0]))
-            failed += int(o["status"][0] != 0 or o["agglomerated"][0] != ref.agglomerated[0]
-                          or o["criterion"][0] != ref.criterion[0])
-        out(f"# compiled_dopri5 rtol {rtol:g}: {np.mean(times) * 1e6:.3g} us per collision, worst e_w error "
-            f"{worst:.2g}, {failed} failed of {len(problems)}")
-        if worst <= 1e-6 and not failed:
-            chosen = (rtol, float(np.mean(times)), worst)
-            break
     with threads(1):
         cf = [_per_lane(lambda p=p, c=c, v=np.full(n_cf, st * p.stokes_velocity): solve_pair(p, c, v), n_cf, 5)
               for p, c, st in problems]
@@ -435,10 +416,8 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
         out(f"# no integrator reached worst e_w error <= {ODE_TARGET_ERROR:g} without a failed run")
         emit("speedup_closed_form_vs_best_peer", math.nan, "x")
     else:
-        out(f"# compiled ode: compiled_dopri5 at rtol {chosen[0]:g} (worst e_w error {chosen[2]:.2g} over "
-            f"{len(problems)} two-body problems); closed form {t_cf * 1e6:.3g} us per collision, same problems")
-        emit("compiled_ode_per_collision_us", chosen[1] * 1e6, "us")
-        emit("speedup_closed_form_vs_compiled_ode", chosen[1] / t_cf, "x")
+        out(f"# best peer at worst e_w error <= {ODE_TARGET_ERROR:g}: {best} at rtol {found[best][0]:g}")
+        emit("speedup_closed_form_vs_best_peer", found[best][1] / t_cf, "x")
     single = [time_call(lambda p=p, c=c, v=np.array([st * p.stokes_velocity]): solve_pair(p, c, v), 20, 0.05)[1]
               for p, c, st in problems]
     emit("closed_form_single_lane_us", float(np.mean(single)) * 1e6, "us")
