@@ -9,8 +9,8 @@ import cradle
 from cradle.analysis.workprecision import WorkPrecisionSpec, pair_critical_stokes, run_work_precision
 from cradle.errors import CradleInputError
 from cradle.physics.models import build_pairs, criteria_for, get_model
-from cradle.solvers.ode import solver as ode_module
 from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.ode import solver as ode_module
 from cradle.solvers.ode.solver import ODEOptions
 from cradle.solvers.registry import solve_pair
 
