@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -16,6 +17,7 @@ from cradle.analysis.uncertainty import (
 )
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, ROUGHNESS_APPROACH
+from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, size_guard
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt, finite_number
 from cradle.solvers.registry import get_solver
@@ -119,9 +121,7 @@ def parse_input_range(
             f"{where}.lower", f"{lower / factor:.6g} um must exceed the roughness x_b = "
             f"{case.material.roughness * 1e6:.6g} um; write lower: roughness to approach it"
         )
-    samples = spec.get("samples", DEFAULT_SAMPLES.get(key, DEFAULT_SAMPLES_OTHER))
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
-        raise CradleInputError(f"{where}.samples", f"must be an integer >= 2, got {samples!r}")
+    samples = integer(f"{where}.samples", spec.get("samples", DEFAULT_SAMPLES.get(key, DEFAULT_SAMPLES_OTHER)), 2)
     spacing = spec.get("spacing", "linear")
     if spacing not in ("linear", "log"):
         raise CradleInputError(f"{where}.spacing", f"must be 'linear' or 'log', got {spacing!r}")
@@ -132,17 +132,13 @@ def parse_input_range(
     return InputRange(key=key, lower=lower, upper=upper, nominal=nominal, samples=samples, spacing=spacing)
 
 
-def _int(where, value, lo):
-    if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-        raise CradleInputError(where, f"must be an integer >= {lo}, got {value!r}")
-    return value
-
-
-def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> UncertaintyStudy:
+def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
+                      max_lanes: int = DEFAULT_MAX_LANES) -> UncertaintyStudy:
     """Build and validate an uncertainty study from its config mapping.
 
     Every case's box corners are built as cases, so an impossible box (e_d > 1,
-    x0 <= x_b, ...) fails here, before any work starts.
+    x0 <= x_b, ...) fails here, before any work starts; so does a tensor grid of
+    more than ``max_lanes`` points (samples of every input x n_stokes, summed over cases).
     """
     p = f"uncertainty.{name}"
     if entry is not None and not isinstance(entry, Mapping):
@@ -192,7 +188,9 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> Un
     for cn in case_inputs:
         if cn not in names:
             raise CradleInputError(f"{p}.case_inputs.{cn}", f"is not one of the study's cases {names}")
+    n_stokes = integer(f"{p}.n_stokes", entry.get("n_stokes", 160), 8)
     ranges = {}
+    points = 0
     for c in cases:
         spec = dict(inputs)
         own = case_inputs.get(c.name, {}) or {}
@@ -208,15 +206,18 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library) -> Un
             if s is None:  # a case may switch an input's range off
                 continue
             rs.append(parse_input_range(c, key, s, p_gt, where))
+        points += math.prod(r.samples for r in rs) * n_stokes
+        size_guard(f"{p}.inputs", points, max_lanes, "the product of every input's samples x n_stokes, summed "
+                   f"over the cases up to {c.name}")
         _check_corners(c, rs, f"{p}.inputs")
         ranges[c.name] = tuple(rs)
     return UncertaintyStudy(
         name=name, model=model, cases=tuple(cases), ranges=ranges, p_gt_nominal=p_gt, st_range=st_range,
-        n_stokes=_int(f"{p}.n_stokes", entry.get("n_stokes", 160), 8), rtol=rtol,
-        k_section=_int(f"{p}.k_section", entry.get("k_section", 32), 1),
-        refine_levels=_int(f"{p}.refine_levels", entry.get("refine_levels", 3), 0),
-        n_check=_int(f"{p}.n_check", entry.get("n_check", 16), 0),
-        n_output=_int(f"{p}.n_output", entry.get("n_output", 1200), 10),
+        n_stokes=n_stokes, rtol=rtol,
+        k_section=integer(f"{p}.k_section", entry.get("k_section", 32), 1),
+        refine_levels=integer(f"{p}.refine_levels", entry.get("refine_levels", 3), 0),
+        n_check=integer(f"{p}.n_check", entry.get("n_check", 16), 0),
+        n_output=integer(f"{p}.n_output", entry.get("n_output", 1200), 10),
         description=_description(f"{p}.description", entry.get("description", "")),
     )
 
@@ -240,10 +241,11 @@ def _check_corners(case: ThreeBodyCase, ranges: Sequence[InputRange], where: str
             raise CradleInputError(where, f"case {case.name}: the box corner ({desc}) is not a valid case: {exc}") from None
 
 
-def studies_from_config(section: Mapping[str, Any] | None, library) -> dict[str, UncertaintyStudy]:
+def studies_from_config(section: Mapping[str, Any] | None, library,
+                        max_lanes: int = DEFAULT_MAX_LANES) -> dict[str, UncertaintyStudy]:
     """All studies of the config's top-level ``uncertainty:`` mapping, validated (parse time)."""
     if section is None:
         return {}
     if not isinstance(section, Mapping):
         raise CradleInputError("uncertainty", f"must map study names to study settings, got {section!r}")
-    return {str(n): study_from_config(str(n), e, library) for n, e in section.items()}
+    return {str(n): study_from_config(str(n), e, library, max_lanes) for n, e in section.items()}
