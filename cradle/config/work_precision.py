@@ -52,8 +52,9 @@ def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dic
                 raise CradleInputError(f"{where}.three_body_cases", f"unknown three-body case {c!r}")
         problems = 2 * len(spec.cases) * len(spec.stokes_factors) + len(spec.three_body_cases) * len(
             spec.three_body_stokes)
-        size_guard(f"{where}.repeats", problems * len(spec.methods) * len(spec.rtols) * int(spec.repeats), max_lanes,
-                   f"{problems} problems x {len(spec.methods)} methods x {len(spec.rtols)} rtols x "
+        n_methods = len(spec.methods) + len(spec.optional_methods)  # the optional ones count where installed
+        size_guard(f"{where}.repeats", problems * n_methods * len(spec.rtols) * int(spec.repeats), max_lanes,
+                   f"{problems} problems x {n_methods} methods x {len(spec.rtols)} rtols x "
                    f"{spec.repeats} repeats, each a timed collision")
         out[name] = (spec, default)
     return out
