@@ -58,10 +58,20 @@ BUILD_HINT = "`snakemake -c2` (the default run) builds it"
 PIEZOVISCOUS_HINT = "`snakemake -c2 piezoviscous` (not part of the default run) builds it"
 
 #: (title, path under the results directory, what it is) of the ehd-pv products on the EHD page.
+EHD_PV_FIGURES = [
+    ("The piezoviscous St_c shift: film history just above the ehd-pv St_c, beside kd2006",
+     "piezoviscous/film_history.png"),
+    ("The inverse question: outcome along St against alpha, per Table 2 case", "piezoviscous/alpha_sweep.png"),
+    ("St_c against viscosity, every model (ehd-pv: outcome changes on grid refinement ringed)",
+     "piezoviscous/st_c_viscosity.png"),
+]
+
 EHD_PV_TABLES = [
     ("Table 2, model ehd-pv", "piezoviscous/table2_ehd_pv.md",
      "the piezoviscous EHD model's sequences and St_c per Table 2 case, beside the experiment"),
     ("Claim 13", "piezoviscous/claim13.md", "the piezoviscous model against the experiments, decided from its run"),
+    ("The alpha sweep", "piezoviscous/alpha_sweep.md",
+     "in-range sequence and St_c of every case at each swept pressure-viscosity coefficient"),
 ]
 
 #: Performance targets of this project on the reference machine (2 cores, on which the
@@ -300,8 +310,45 @@ def _g(x, digits: int = 4) -> str:
     return "n/a" if x is None or not math.isfinite(float(x)) else f"{float(x):.{digits}g}"
 
 
-def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
-    """The kd2006 part of the EHD page from every dataset with grid-refinement estimates.
+def _range(asymptotic) -> str:
+    return "asymptotic" if asymptotic else "not asymptotic"
+
+
+#: Film measures of the grid studies, as the page names them (the last is no physical result).
+FILM_MEASURE_NAMES = {
+    "peak_force_N": ("peak film force", "N"),
+    "mean_contact_pressure_Pa": ("largest mean contact pressure", "Pa"),
+    "central_gap_m": ("smallest central film thickness", "m"),
+    "frozen_radius_m": ("largest frozen-film radius (viscosity > 1000 mu0)", "m"),
+    "grid_peak_pressure_Pa": ("largest nodal pressure (grid diagnostic, not a result)", "Pa"),
+}
+
+
+def _film_measures_table(est: dict) -> list[str]:
+    """The film measures of one grid study per St and grid, with observed order and verdict."""
+    film = est.get("film_measures") or {}
+    if not film:
+        return []
+    g = est["grids"]
+    lines = [(f"Film measures on {g[0]} / {g[1]} / {g[2]} cells (each the extreme over the accepted steps). The "
+              "largest nodal pressure sits in the axis cell once the film centre freezes and grows with the grid: "
+              "it is shown as the grid diagnostic it is, never as a result; the mean contact pressure "
+              "(force over the contact area from two pressure moments) is the converged pressure."), "",
+             f"| quantity | St | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
+             "|---|---|---|---|---|---|---|---|"]
+    for key, (name, unit) in FILM_MEASURE_NAMES.items():
+        if key not in film:
+            continue
+        m = film[key]
+        for k, st in enumerate(est["stokes"]):
+            vals = [m["values"][n][k] for n in range(3)]
+            lines.append(f"| {name} [{unit}] | {_g(st, 3)} | " + " | ".join(_g(v, 5) for v in vals)
+                         + f" | {_g(m['order'][k], 3)} | {_range(m['asymptotic'][k])} | {_g(m['error'][k], 2)} |")
+    return lines + [""]
+
+
+def grid_error_page(results: Path, model: str = "kd2006") -> tuple[list[str], list[str]]:
+    """The ``model`` part of the EHD page from every dataset with grid-refinement estimates.
 
     Returns (Markdown lines, the datasets read). Everything is read from the files: e_w of the
     lanes, and the ``grid_error`` attribute (JSON) that the workflow's grid-error jobs wrote.
@@ -317,7 +364,9 @@ def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
         used.append(path.name)
         method = attrs.get("grid_error_method", "")
         for est in json.loads(attrs["grid_error"]):
-            case, model, g = est["case"], est["model"], est["grids"]
+            if est["model"] != model:
+                continue
+            case, g = est["case"], est["grids"]
             lines += [f"### {case}, model {model} (`results/{path.name}`)", ""]
             st, ew, flagged = lanes.get((case, model), ((), (), ()))
             worst = max((e for e in est["e_w_error"] if math.isfinite(e)), default=math.nan)
@@ -326,19 +375,25 @@ def grid_error_page(results: Path) -> tuple[list[str], list[str]]:
             lines += ["| St | " + " | ".join(_g(x) for x in st) + " |", "|---|" + "---|" * len(st),
                       "| e_w | " + " | ".join(_g(x) + (" (flagged)" if f else "") for x, f in zip(ew, flagged))
                       + " |", ""]
-            lines += [(f"Grid refinement ({g[0]} / {g[1]} / {g[2]} cells): observed order p and the Richardson "
-                       f"error of the {g[1]}-cell value; an order marked n/a means the differences do not shrink "
-                       "monotonically there, and the error given is then the larger difference (a bound)."), ""]
-            lines += [f"| quantity | {g[0]} | {g[1]} | {g[2]} | p | error of the {g[1]}-cell value |",
-                      "|---|---|---|---|---|---|"]
+            lines += [(f"Grid refinement ({g[0]} / {g[1]} / {g[2]} cells): observed order p and the error of the "
+                       f"{g[1]}-cell value. Richardson's estimate is used only where the differences shrink "
+                       "monotonically and p lies near the scheme's formal order (column 'range': asymptotic); "
+                       "elsewhere the row says 'not asymptotic' and the error given is the largest difference "
+                       "between neighbouring grids, an estimate and not a bound (p n/a: the differences do not "
+                       "shrink monotonically)."), ""]
+            lines += [f"| quantity | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
+                      "|---|---|---|---|---|---|---|"]
             for k, s_ in enumerate(est["stokes"]):
                 vals = [est["e_w"][n][k] for n in range(3)]
                 lines.append(f"| e_w(St {_g(s_, 3)}) | " + " | ".join(f"{v:.6f}" for v in vals)
-                             + f" | {_g(est['e_w_order'][k], 3)} | {_g(est['e_w_error'][k], 2)} |")
+                             + f" | {_g(est['e_w_order'][k], 3)} | {_range(est['e_w_asymptotic'][k])} "
+                             f"| {_g(est['e_w_error'][k], 2)} |")
             lines.append("| St_c | " + " | ".join(f"{v:.5f}" for v in est["st_c"])
-                         + f" | {_g(est['st_c_order'], 3)} | {_g(est['st_c_error'], 2)} |")
+                         + f" | {_g(est['st_c_order'], 3)} | {_range(est['st_c_asymptotic'])} "
+                         f"| {_g(est['st_c_error'], 2)} |")
             lines += ["", (f"St_c bisected to {est['st_c_rtol']:g} relative on each grid; {est['failed']} "
                            f"collisions of the estimate did not end with status ok; {est['cpu_s']:.1f} s of CPU."), ""]
+            lines += _film_measures_table(est)
         if method:
             lines += [f"Method: {method}.", ""]
     return lines, used
@@ -364,6 +419,12 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
         missing.append("kd2006 datasets with grid_error attributes")
         lines += [f"No dataset with kd2006 results in this build: {BUILD_HINT}.", ""]
     lines += ["## Model ehd-pv", ""]
+    pv_body, _ = grid_error_page(results, "ehd-pv")
+    if pv_body:
+        lines += ["### Two-body grid refinement (`results/piezoviscous.nc`)", ""] + [
+            x.replace("### ", "#### ", 1) if x.startswith("### ") else x for x in pv_body]
+    else:
+        lines += [f"Two-body ehd-pv grid refinement not in this build: {PIEZOVISCOUS_HINT}.", ""]
     for title, rel, what in EHD_PV_TABLES:
         lines += [f"### {title}", "", f"`results/{rel}`: {what}.", ""]
         src = results / rel
@@ -371,6 +432,10 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
             lines.append(demote(fix_links(src.read_text(encoding="utf-8"), src, results, copied, "results"), 3))
         else:
             lines += [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""]
+    for title, rel in EHD_PV_FIGURES:
+        lines += [f"### {title}", ""]
+        lines += ([f"![{title}]({rel})", "", f"`results/{rel}`", ""] if rel in copied
+                  else [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""])
     return "\n".join(lines), missing
 
 
@@ -378,7 +443,7 @@ def generate(write, results: Path) -> list[str]:
     """Write every page through ``write(path, text_or_bytes)``; return the missing products."""
     missing: list[str] = []
     copied: set[str] = set()
-    for _, rel in FIGURES:
+    for _, rel in FIGURES + EHD_PV_FIGURES:
         src = results / rel
         if src.is_file():
             write(f"results/{rel}", src.read_bytes())

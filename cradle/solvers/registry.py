@@ -237,6 +237,7 @@ SOLVERS: dict[str, SolverEntry] = {
         kernel_groups=("ehd",),
         lane_seconds=1.0,
         methods="cradle.solvers.ehd.collision:EHD_METHODS",
+        grid_discretised=True,
     ),
 }
 

@@ -36,6 +36,7 @@ from cradle.solvers.compiled.cache import package_group
 # before the modules below are imported: their decorators choose the cache locator
 KERNEL_FILES = package_group(__file__, depends_on=(_shared_linalg.__file__, _shared_roots.__file__))
 
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 from cradle.solvers.ehd.films.bdf import (
     EPS,
     MAX_FACTOR,
@@ -91,7 +92,9 @@ from cradle.solvers.ehd.films.layout import (
     I_N,
     I_NB,
     I_NF,
+    LN_FROZEN_VISCOSITY_RATIO,
     N_CNT,
+    N_FILM_MEASURES,
     N_FPAR,
     N_HEAD,
     O_A,
@@ -122,7 +125,6 @@ from cradle.solvers.ehd.films.layout import (
     make_system,
     modes,
 )
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
@@ -133,6 +135,7 @@ from cradle.solvers.ehd.films.linalg import (
     vecmat,
 )
 from cradle.solvers.ehd.films.viscosity import (
+    log_viscosity_ratio,
     reduced_pressure,
 )
 
@@ -209,6 +212,9 @@ __all__ = [
     "dot",
     "event_value",
     "film_measures",
+    "LN_FROZEN_VISCOSITY_RATIO",
+    "N_FILM_MEASURES",
+    "log_viscosity_ratio",
     "film_rw",
     "film_speed",
     "film_state",
