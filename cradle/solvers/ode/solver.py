@@ -36,8 +36,27 @@ _log = logging.getLogger("cradle.ode")
 COMPILED_ODE_METHODS = {"compiled_dopri5": "cradle.solvers.ode.compiled:collisions"}
 #: former spellings -> the names of the one method vocabulary (compiled methods named compiled_*)
 RENAMED_ODE_METHODS = {"DOPRI5": "compiled_dopri5"}
-#: solve_ivp methods, then the compiled ones
+#: solve_ivp methods, then the compiled ones: always available
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
+#: Integrators of other packages (extra ``peers``), same interface as COMPILED_ODE_METHODS: SUNDIALS
+#: CVODE through scikit-sundae, LSODA compiled through numbalsoda (cradle/solvers/ode/peers.py).
+PEER_ODE_METHODS = {
+    "cvode_bdf": "cradle.solvers.ode.peers:cvode_bdf_collisions",
+    "cvode_adams": "cradle.solvers.ode.peers:cvode_adams_collisions",
+    "numbalsoda_lsoda": "cradle.solvers.ode.peers:lsoda_compiled_collisions",
+}
+#: the import name and the distribution of each peer's package
+PEER_PACKAGES = {"cvode_bdf": ("sksundae", "scikit-sundae"), "cvode_adams": ("sksundae", "scikit-sundae"),
+                 "numbalsoda_lsoda": ("numbalsoda", "numbalsoda")}
+#: every method name an ODEOptions accepts
+ALL_ODE_METHODS = ODE_METHODS + tuple(PEER_ODE_METHODS)
+
+
+def peer_installed(method: str) -> bool:
+    """Whether the package of the peer integrator ``method`` can be imported here."""
+    from importlib.util import find_spec
+
+    return find_spec(PEER_PACKAGES[method][0]) is not None
 
 
 #: The tolerances a method can honour (every method alike: scipy's solve_ivp raises rtol below 100 eps to
@@ -49,7 +68,12 @@ ATOL_FLOOR = 1e-300
 
 
 def compiled_integrator(method: str):
-    """The compiled integrator ``method`` (a key of COMPILED_ODE_METHODS)."""
+    """The batch integrator ``method`` (a key of COMPILED_ODE_METHODS or PEER_ODE_METHODS)."""
+    if method in PEER_ODE_METHODS:
+        if not peer_installed(method):
+            raise CradleInputError("method", f"ODE method {method!r} needs the package {PEER_PACKAGES[method][1]!r}, "
+                                   "which is not installed (pip install 'cradle[peers]')")
+        return resolve(PEER_ODE_METHODS[method])
     return resolve(COMPILED_ODE_METHODS[method])
 
 
@@ -69,8 +93,11 @@ class ODEOptions:
         if self.method in RENAMED_ODE_METHODS:
             raise CradleInputError("method", f"{self.method!r} is now spelled {RENAMED_ODE_METHODS[self.method]!r} "
                                    "(compiled methods are named compiled_*; scipy's names mean scipy's)")
-        if self.method not in ODE_METHODS:
-            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ODE_METHODS)}")
+        if self.method not in ALL_ODE_METHODS:
+            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
+        if self.method in PEER_ODE_METHODS and not peer_installed(self.method):
+            raise CradleInputError("method", f"ODE method {self.method!r} needs the package "
+                                   f"{PEER_PACKAGES[self.method][1]!r}, which is not installed (pip install 'cradle[peers]')")
         for name in ("rtol", "v_threshold", "t_max") + (("atol",) if self.atol is not None else ()):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -211,7 +238,7 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
 def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None) -> TwoBodyResult:
     opt = options or ODEOptions()
     K = pair.stokes_velocity
-    if opt.method in COMPILED_ODE_METHODS:
+    if opt.method in COMPILED_ODE_METHODS or opt.method in PEER_ODE_METHODS:
         atol = opt.atol_used
         out = compiled_integrator(opt.method)(pair, crit, v0, opt.rtol, atol, opt.v_threshold, opt.t_max)
         res = TwoBodyResult(v0=v0, stokes=v0 / K, e_w=np.where(out["agglomerated"], 0.0, out["separating_speed"] / v0),
