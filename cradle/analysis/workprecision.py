@@ -42,14 +42,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cradle.analysis.transitions import critical_stokes, pair_critical_stokes
-from cradle.errors import CradleInputError
 from cradle.cf import cf_attrs, flag_attrs
+from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair
 from cradle.progress import track
 from cradle.solvers.base import STATUS_CODE, STATUS_NAMES, TwoBodyResult
-from cradle.solvers.ode.solver import MARGIN_FACTOR, ODE_METHODS, ODEOptions, decision_margin
+from cradle.solvers.ode.solver import (
+    MARGIN_FACTOR,
+    ODE_METHODS,
+    PEER_ODE_METHODS,
+    ODEOptions,
+    decision_margin,
+    peer_installed,
+)
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
 
@@ -142,15 +149,34 @@ def misclassification_band(
 # ---------------------------------------------------------------------------- timing
 
 
-def time_call(fn, repeats: int = 3, budget_s: float = 0.2):
-    """(result, min wall time, timed runs): one untimed warm-up, then up to
-    ``repeats`` timed runs while their total stays under ``budget_s`` (at least one)."""
+def time_call(fn, repeats: int = 3, budget_s: float = 0.2, precision: float | None = None):
+    """(result, min wall time, timed runs).
+
+    ``precision`` None: one untimed warm-up, then up to ``repeats`` timed runs while their total
+    stays under ``budget_s`` (at least one). ``precision`` a number: every run is timed, the first
+    included, and the runs stop as soon as the two fastest agree within that relative precision
+    (at least two runs; at most ``repeats`` + 1, or fewer once their total passes ``budget_s``):
+    a first run slowed by a one-off cost (imports, a compile) does not agree and is followed by
+    more.
+    """
+    if precision is None:
+        result = fn()
+        times = []
+        while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+        return result, min(times), len(times)
+    t0 = time.perf_counter()
     result = fn()
-    times = []
-    while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
+    times = [time.perf_counter() - t0]
+    while len(times) < max(1, repeats) + 1 and (len(times) < 2 or sum(times) < budget_s):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+        fastest, second = sorted(times)[:2]
+        if second <= (1.0 + precision) * fastest:
+            break
     return result, min(times), len(times)
 
 
@@ -170,16 +196,32 @@ class WorkPrecisionSpec:
     three_body_cases: tuple[str, ...] = ("lmu_cs_tn",)
     three_body_stokes: tuple[str, ...] = ("below", "between", "above")
     methods: tuple[str, ...] = ODE_METHODS
+    #: integrators of other packages (cradle.solvers.ode.PEER_ODE_METHODS) run after ``methods``
+    #: where their package is installed; the others are named in the dataset and the figure
+    optional_methods: tuple[str, ...] = ()
     rtols: tuple[float, ...] = (1e-3, 1e-5, 1e-8)
     repeats: int = 3
     budget_s: float = 0.2
+    #: the timing of a run stops once its two fastest repeats agree within this relative precision
+    #: (:func:`time_call`)
+    timing_precision: float = 0.1
     v_threshold: float = ODEOptions.v_threshold
     t_max: float = ODEOptions.t_max
 
     def __post_init__(self) -> None:
         for m in self.methods:
-            if m not in ODE_METHODS:
-                raise CradleInputError("methods", f"unknown ODE method {m!r}; allowed: {', '.join(ODE_METHODS)}")
+            if m not in ODE_METHODS and m not in PEER_ODE_METHODS:
+                raise CradleInputError("methods", f"unknown ODE method {m!r}; allowed: {', '.join(ODE_METHODS)} "
+                                       f"(and, installed with the extra peers, {', '.join(PEER_ODE_METHODS)})")
+            if m in PEER_ODE_METHODS and not peer_installed(m):
+                raise CradleInputError("methods", f"ODE method {m!r} is not installed (pip install 'cradle[peers]'); "
+                                       "list it under optional_methods to run it only where it is")
+        for m in self.optional_methods:
+            if m not in PEER_ODE_METHODS:
+                raise CradleInputError("optional_methods", f"unknown optional ODE method {m!r}; allowed: "
+                                       f"{', '.join(PEER_ODE_METHODS)}")
+            if m in self.methods:
+                raise CradleInputError("optional_methods", f"{m!r} is also in methods; name it once")
         for r in self.rtols:
             if not 0 < r < 1:
                 raise CradleInputError("rtols", f"each rtol must lie in (0, 1), got {r!r}")
@@ -189,13 +231,16 @@ class WorkPrecisionSpec:
         for s in self.three_body_stokes:
             if s not in THREE_BODY_POINTS:
                 raise CradleInputError("three_body_stokes", f"unknown point {s!r}; allowed: {', '.join(THREE_BODY_POINTS)}")
+        if isinstance(self.timing_precision, bool) or not isinstance(self.timing_precision, (int, float)) \
+                or not 0 < self.timing_precision < 1:
+            raise CradleInputError("timing_precision", f"must be a number in (0, 1), got {self.timing_precision!r}")
         if int(self.repeats) < 1:
             raise CradleInputError("repeats", f"must be >= 1, got {self.repeats!r}")
         if not self.methods or not self.rtols:
             raise CradleInputError("methods", "the study needs at least one method and one rtol")
 
     @classmethod
-    def from_config(cls, cfg: dict) -> "WorkPrecisionSpec":
+    def from_config(cls, cfg: dict) -> WorkPrecisionSpec:
         """From a config mapping (keys as the field names; unknown keys are an error)."""
         allowed = set(cls.__dataclass_fields__)
         for k in cfg:
@@ -235,6 +280,10 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
 
     lib = library
     model = get_model(spec.model)
+    methods = spec.methods + tuple(m for m in spec.optional_methods if peer_installed(m))
+    not_installed = [m for m in spec.optional_methods if not peer_installed(m)]
+    for m in not_installed:
+        log.warning("work-precision: optional method %s is not installed (pip install 'cradle[peers]'); left out", m)
     problems = []  # dicts: kind, case, pair, stokes, label, callables
     for cname in spec.cases:
         case = lib.case(cname)
@@ -254,7 +303,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         for name, st in _three_body_stokes(case, model, spec.p_gt, spec.three_body_stokes):
             problems.append(dict(kind="three_body", case=cname, pairs=(p12, p23), masses=case.particle_masses,
                                  stokes=st, point=name, st_c=math.nan, factor=math.nan))
-    n_p, n_m, n_r = len(problems), len(spec.methods), len(spec.rtols)
+    n_p, n_m, n_r = len(problems), len(methods), len(spec.rtols)
     shape = (n_p, n_m, n_r)
     err_ew = np.full(shape, np.nan)
     err_gap = np.full(shape, np.nan)
@@ -278,17 +327,18 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             def run(solver, opt=None, v=v0, p12=p12, p23=p23, masses=pb["masses"]):
                 return series(p12, p23, model, v, p_gt=spec.p_gt, solver=solver, options=opt, masses=masses)
 
-            ref, cf_single[ip], _ = time_call(lambda: run("closed_form"), spec.repeats, spec.budget_s)
+            ref, cf_single[ip], _ = time_call(lambda: run("closed_form"), spec.repeats, spec.budget_s, spec.timing_precision)
             vb = np.full(10_000, v0[0])
             _, t_b, _ = time_call(lambda: run("closed_form", v=vb), 1, 0.0)
             cf_lane[ip] = t_b / vb.size
             ref_ew[ip], ref_ew23[ip], ref_code[ip] = ref.e_w12[0], ref.e_w23[0], ref.outcome[0]
             cf_iters[ip] = ref.nfev[0]
-            for im, meth in enumerate(spec.methods):
+            for im, meth in enumerate(methods):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
-                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(lambda: run("ode", opt), spec.repeats, spec.budget_s)
+                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(lambda: run("ode", opt), spec.repeats, spec.budget_s,
+                                                                                   spec.timing_precision)
                     except Exception as exc:  # noqa: BLE001 (a failing method is a result of the study)
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(f"{pb['case']} three-body St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
@@ -311,18 +361,20 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         else:
             pair, crit = pb["pair"], pb["crit"]
             v0 = np.array([pb["stokes"] * pair.stokes_velocity])
-            ref, cf_single[ip], _ = time_call(lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s)
+            ref, cf_single[ip], _ = time_call(lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s,
+                                                spec.timing_precision)
             vb = np.full(10_000, v0[0])
             _, t_b, _ = time_call(lambda: solve_pair(pair, crit, vb), 1, 0.0)
             cf_lane[ip] = t_b / vb.size
             ref_ew[ip], ref_code[ip] = ref.e_w[0], int(ref.agglomerated[0])
             cf_iters[ip] = ref.nfev[0]
-            for im, meth in enumerate(spec.methods):
+            for im, meth in enumerate(methods):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
                         res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
-                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), spec.repeats, spec.budget_s)
+                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), spec.repeats, spec.budget_s,
+                            spec.timing_precision)
                     except Exception as exc:  # noqa: BLE001
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(f"{pb['case']} pair {pb['kind'][-2:]} St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
@@ -351,7 +403,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "status": (dims, status, dict(run_flags, long_name="run status (failures are not ok)")),
             "marginal": (dims, marginal, {**flag_attrs(("resolved", "marginal")),
                                           "long_name": "agglomerate/separate decision within the integrator's error of the boundary"}),
-            "n_timed_runs": (dims, n_timed, {"units": "1", "long_name": "timed warm runs (after one untimed warm-up)"}),
+            "n_timed_runs": (dims, n_timed, {"units": "1", "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)"}),
             "reference_e_w": (("problem",), ref_ew, {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"}),
             "reference_e_w23": (("problem",), ref_ew23, {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"}),
             "reference_code": (("problem",), ref_code, {"units": "1", "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)"}),
@@ -361,8 +413,9 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         },
         coords={
             "problem": ("problem", np.arange(n_p), {"units": "1", "long_name": "problem index"}),
-            "method": ("method", list(spec.methods),
-                       {"long_name": "time integrator (scipy.integrate.solve_ivp method, or compiled_dopri5)"}),
+            "method": ("method", list(methods),
+                       {"long_name": "time integrator (scipy.integrate.solve_ivp method; compiled_dopri5: compiled; cvode_bdf, "
+                                     "cvode_adams: SUNDIALS CVODE by scikit-sundae; numbalsoda_lsoda: numbalsoda)"}),
             "rtol": ("rtol", np.asarray(spec.rtols, float), {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"}),
             "kind": ("problem", kinds, {"long_name": "two_body_12, two_body_23 or three_body"}),
             "case": ("problem", [pb["case"] for pb in problems], {"long_name": "Table 2 case"}),
@@ -379,8 +432,10 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "v_threshold": float(spec.v_threshold),
             "t_max": float(spec.t_max),
             "repeats": int(spec.repeats),
+            "timing_precision": float(spec.timing_precision),
             "margin_factor": MARGIN_FACTOR,
             "n_failed_runs": int((status != 0).sum()),
+            "methods_not_installed": " ".join(not_installed),
             "messages": "\n".join(messages[:200]),
         },
     )

@@ -28,7 +28,7 @@ from cradle.physics.inputs import name as check_name
 
 #: Every top-level key a workflow config may hold.
 SECTIONS = ("studies", "figures", "uncertainty", "simultaneous", "work_precision", "regime_maps", "calibration",
-            "limits", "piezoviscous", "chains")
+            "limits", "piezoviscous", "validity", "chains")
 TOP_LEVEL_KEYS = LIBRARY_KEYS + SECTIONS
 
 #: File names (without extension) that the workflow writes directly under results/ for

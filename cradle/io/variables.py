@@ -14,9 +14,37 @@ import numpy as np
 from cradle.analysis.uncertainty import OUTCOME_FLAG_MASKS, POINT_KINDS
 from cradle.cf import flag_attrs
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
+from cradle.physics.validity import VALIDITY_FLAGS
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
+from cradle.solvers.invariants import INVARIANT_FLAGS, ROUNDOFF
 
 BOOL_FLAGS = flag_attrs(("false", "true"))
+
+
+def _mask_attrs(names) -> dict:
+    """CF ``flag_masks`` (one bit per name) of a bit-field variable."""
+    return {"flag_masks": np.array([1 << i for i in range(len(names))], np.int8), "flag_meanings": " ".join(names),
+            "valid_range": np.array([0, (1 << len(names)) - 1], np.int8)}
+
+
+#: name -> (dtype, attrs) of the per-lane checks every study dataset carries (cradle.solvers.invariants,
+#: cradle.physics.validity).
+CHECK_VARIABLES: dict[str, tuple[Any, dict]] = {
+    "invariant": (np.int8, {"units": "1", "long_name": "invariants the lane's result breaks (e_w outside "
+                            "[0, e_d] beyond roundoff, outcome inconsistent with e_w, non-finite values, kinetic "
+                            "energy rising); 0: none", **_mask_attrs(INVARIANT_FLAGS)}),
+    "roundoff_clipped": (np.int8, {"units": "1", "long_name": f"an e_w within {ROUNDOFF:g} (relative) outside "
+                                   "its bound was clipped onto it (roundoff, counted, not flagged)", **BOOL_FLAGS}),
+    "outside_validity": (np.int8, {"units": "1", "long_name": "checks of the models' assumptions the lane fails "
+                                   "(Re << 1, Ca >> 1, gap << radius: section 3.1; St resolved by the "
+                                   "arithmetic); 0: inside", **_mask_attrs(VALIDITY_FLAGS)}),
+    "reynolds": (np.float64, {"units": "1", "long_name": "largest Reynolds number rho |v| x0 / mu of the lane's "
+                              "pairs at their first approach speed (section 3.1, x = x0)"}),
+    "capillary": (np.float64, {"units": "1", "long_name": "smallest capillary number 3 mu a~ v / (sigma x0) of "
+                               "the lane's pairs at their first approach speed (section 3.1, x = x0)"}),
+    "gap_ratio": (np.float64, {"units": "1", "long_name": "largest initial gap over reduced radius x0 / a~ of "
+                               "the lane's pairs"}),
+}
 
 
 #: name -> (dtype, attrs) of the per-lane variables of three-body datasets.
@@ -89,6 +117,7 @@ THREE_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
     ),
     "n_rebounds_12": (np.int32, {"units": "1", "long_name": "1-2 collisions that reached a rebound criterion"}),
     "n_rebounds_23": (np.int32, {"units": "1", "long_name": "2-3 collisions that reached a rebound criterion"}),
+    **CHECK_VARIABLES,
 }
 THREE_BODY_FIELDS = tuple(THREE_BODY_VARIABLES)
 
@@ -118,13 +147,14 @@ TWO_BODY_VARIABLES: dict[str, tuple[Any, dict]] = {
             **BOOL_FLAGS,
         },
     ),
+    **CHECK_VARIABLES,
 }
 TWO_BODY_FIELDS = tuple(TWO_BODY_VARIABLES)
 
 FLAGGED_ATTRS = {
     "units": "1",
     "long_name": "lane flagged: collision cap hit, solver status not ok, a marginal time-integrator "
-    "decision, or non-finite e_w",
+    "decision, non-finite e_w, a broken invariant, or outside the models' validity",
     "standard_name": "quality_flag",
     "flag_values": np.array([0, 1], np.int8),
     "flag_meanings": "ok flagged",

@@ -22,7 +22,7 @@ def plot_work_precision(ds):
     """
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(12.5, 5.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(14.5, 5.6), constrained_layout=True)
     colors = plt.get_cmap("tab10")
     fail_y = 3.0
     groups = [(("two_body_12", "two_body_23"), "-", "o", "two-body"), (("three_body",), "--", "s", "three-body")]
@@ -66,10 +66,12 @@ def plot_work_precision(ds):
     rts = sorted(float(r) for r in ds.rtol.values)
     rt = ", ".join(f"{r:g}" for r in rts[::-1]) if len(rts) <= 4 else f"{rts[-1]:g} ... {rts[0]:g} ({len(rts)} values)"
     fig.suptitle(
-        f"Work-precision: time integrators (solve_ivp; compiled_dopri5) against the closed form (reference), "
+        f"Work-precision: time integrators (solve_ivp; compiled_dopri5; CVODE by scikit-sundae, numbalsoda_lsoda by "
+        f"numbalsoda) against the closed form (reference), "
         f"model {ds.attrs['model']}, "
         f"p_gt = {ds.attrs['p_gt_Pa']:.3g} Pa\ncases {cases}; rtol {rt} (points left to right: looser to tighter); "
-        f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)",
+        f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)"
+        + (f"; not installed here: {ds.attrs['methods_not_installed']}" if ds.attrs.get("methods_not_installed") else ""),
         fontsize=9,
     )
     from matplotlib.lines import Line2D
@@ -81,5 +83,6 @@ def plot_work_precision(ds):
     handles, labels = axes[1].get_legend_handles_labels()
     handles.append(Line2D([], [], ls="none", marker="X", ms=9, mfc="0.6", mec="red", mew=1.5))
     labels.append("at least one failed run (failed/total)")
-    axes[1].legend(handles, labels, fontsize=7, ncol=2, loc="upper right")
+    # beside the panels: with the peers there are up to ten methods, too many to sit over the data
+    axes[1].legend(handles, labels, fontsize=7, ncol=1, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return fig

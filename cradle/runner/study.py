@@ -26,8 +26,10 @@ from cradle.io.datasets import (
 )
 from cradle.physics.models import build_two_body_pair, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase
+from cradle.physics.validity import ValidityThresholds
 from cradle.progress import Progress, chunks, track
 from cradle.solvers.collide import collide
+from cradle.solvers.invariants import CHECK_FIELDS, check_fields
 from cradle.solvers.registry import get_solver
 from cradle.solvers.series import stokes_number
 
@@ -43,6 +45,7 @@ def case_stokes(case: Case, velocity) -> np.ndarray:
 def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: float, xf, spec, names):
     """One (model, p_gt, x_f23) group of a job at some of its speeds: (per-lane values, flagged lanes, messages)."""
     model = get_model(mname)
+    validity = ValidityThresholds(**spec.get("validity", {}))
     if isinstance(case, ThreeBodyCase):
         res = collide(
             case,
@@ -52,14 +55,15 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
             solver=solver,
             options=options,
             x_f23=xf,
+            validity=validity,
             max_collisions=spec["max_collisions"],
             cascade_shortcut=spec["cascade_shortcut"],
         )
-        values = {n: getattr(res, n) for n in names if n != "marginal"}
+        values = {n: getattr(res, n) for n in names if n != "marginal" and n not in CHECK_FIELDS}
         values["marginal"] = np.zeros(velocity.size, np.int8) if res.marginal is None else res.marginal
-        bad = (res.solver_status != 0) | (values["marginal"] != 0)
+        bad = (res.solver_status != 0) | (values["marginal"] != 0) | (check_fields(res)["invariant"] != 0)
     else:
-        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options)
+        res = collide(case, model, velocity, p_gt=p, solver=solver, options=options, validity=validity)
         values = {
             "e_w": res.e_w,
             "separating_speed": res.separating_speed,
@@ -71,7 +75,8 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
             "nfev": res.nfev,
             "marginal": np.asarray(res.diagnostics.get("marginal", np.zeros(velocity.size, bool))),
         }
-        bad = (res.status != 0) | (values["marginal"] != 0)
+        bad = (res.status != 0) | (values["marginal"] != 0) | (check_fields(res)["invariant"] != 0)
+    values.update(check_fields(res))
     msgs = [] if get_solver(solver).exact else [m for m in res.messages if m]
     return values, np.asarray(bad), msgs
 

@@ -6,8 +6,11 @@ Dormand-Prince 5(4) as solve_ivp's RK45, compiled (cradle/solvers/ode/compiled.p
 A ``v = 0`` event never fires (v decays exponentially in time), so agglomeration is declared
 when |v| < ``v_threshold`` * v0, and every run has a time limit; a run that stops on the limit
 is flagged, not hidden. Each decision is checked at run time against the exact speed-gap
-relation (:func:`decision_margin`): a lane decided within the integrator's error of the
-agglomerate/separate boundary is flagged ``marginal``.
+relation (:func:`decision_margin`), and every lane is re-checked against the closed form
+(the same equations, solved exactly): a lane whose decision, or whose e_w beyond the
+integrator's error band, disagrees with it is flagged ``marginal`` (misclassified or
+inaccurate). Tolerances a method cannot honour are refused (:data:`RTOL_FLOOR`, atol at most
+rtol); the ones used are recorded in ``diagnostics`` (``rtol``, ``atol``).
 """
 
 from __future__ import annotations
@@ -33,12 +36,44 @@ _log = logging.getLogger("cradle.ode")
 COMPILED_ODE_METHODS = {"compiled_dopri5": "cradle.solvers.ode.compiled:collisions"}
 #: former spellings -> the names of the one method vocabulary (compiled methods named compiled_*)
 RENAMED_ODE_METHODS = {"DOPRI5": "compiled_dopri5"}
-#: solve_ivp methods, then the compiled ones
+#: solve_ivp methods, then the compiled ones: always available
 ODE_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", *COMPILED_ODE_METHODS)
+#: Integrators of other packages (extra ``peers``), same interface as COMPILED_ODE_METHODS: SUNDIALS
+#: CVODE through scikit-sundae, LSODA compiled through numbalsoda (cradle/solvers/ode/peers.py).
+PEER_ODE_METHODS = {
+    "cvode_bdf": "cradle.solvers.ode.peers:cvode_bdf_collisions",
+    "cvode_adams": "cradle.solvers.ode.peers:cvode_adams_collisions",
+    "numbalsoda_lsoda": "cradle.solvers.ode.peers:lsoda_compiled_collisions",
+}
+#: the import name and the distribution of each peer's package
+PEER_PACKAGES = {"cvode_bdf": ("sksundae", "scikit-sundae"), "cvode_adams": ("sksundae", "scikit-sundae"),
+                 "numbalsoda_lsoda": ("numbalsoda", "numbalsoda")}
+#: every method name an ODEOptions accepts
+ALL_ODE_METHODS = ODE_METHODS + tuple(PEER_ODE_METHODS)
+
+
+def peer_installed(method: str) -> bool:
+    """Whether the package of the peer integrator ``method`` can be imported here."""
+    from importlib.util import find_spec
+
+    return find_spec(PEER_PACKAGES[method][0]) is not None
+
+
+#: The tolerances a method can honour (every method alike: scipy's solve_ivp raises rtol below 100 eps to
+#: 100 eps, the compiled DOPRI5 has the same error norm, and below it a step's error estimate is roundoff;
+#: an explicit method near the floor on the stiff approach takes ~1e9 evaluations per collision).
+RTOL_FLOOR = 100.0 * float(np.finfo(float).eps)
+RTOL_MAX = 0.1
+ATOL_FLOOR = 1e-300
 
 
 def compiled_integrator(method: str):
-    """The compiled integrator ``method`` (a key of COMPILED_ODE_METHODS)."""
+    """The batch integrator ``method`` (a key of COMPILED_ODE_METHODS or PEER_ODE_METHODS)."""
+    if method in PEER_ODE_METHODS:
+        if not peer_installed(method):
+            raise CradleInputError("method", f"ODE method {method!r} needs the package {PEER_PACKAGES[method][1]!r}, "
+                                   "which is not installed (pip install 'cradle[peers]')")
+        return resolve(PEER_ODE_METHODS[method])
     return resolve(COMPILED_ODE_METHODS[method])
 
 
@@ -58,18 +93,29 @@ class ODEOptions:
         if self.method in RENAMED_ODE_METHODS:
             raise CradleInputError("method", f"{self.method!r} is now spelled {RENAMED_ODE_METHODS[self.method]!r} "
                                    "(compiled methods are named compiled_*; scipy's names mean scipy's)")
-        if self.method not in ODE_METHODS:
-            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ODE_METHODS)}")
+        if self.method not in ALL_ODE_METHODS:
+            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
+        if self.method in PEER_ODE_METHODS and not peer_installed(self.method):
+            raise CradleInputError("method", f"ODE method {self.method!r} needs the package "
+                                   f"{PEER_PACKAGES[self.method][1]!r}, which is not installed (pip install 'cradle[peers]')")
         for name in ("rtol", "v_threshold", "t_max") + (("atol",) if self.atol is not None else ()):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise CradleInputError(name, f"must be a finite number, got {value!r}")
-        if self.atol is not None and not self.atol > 0:
-            raise CradleInputError("atol", f"must be positive, got {self.atol!r}")
         if not isinstance(self.jacobian, bool):
             raise CradleInputError("jacobian", f"must be true or false, got {self.jacobian!r}")
-        if not 0 < self.rtol < 1:
-            raise CradleInputError("rtol", f"must lie in (0, 1), got {self.rtol!r}")
+        if not RTOL_FLOOR <= self.rtol <= RTOL_MAX:
+            raise CradleInputError("ode.rtol", f"must lie in [{RTOL_FLOOR:.3g}, {RTOL_MAX:g}] (100 eps, below which "
+                                   f"{self.method}'s error estimate is roundoff), got {self.rtol!r}")
+        if self.atol is not None and not ATOL_FLOOR <= self.atol <= self.rtol:
+            raise CradleInputError("ode.atol", f"must lie in [{ATOL_FLOOR:g}, rtol = {self.rtol:g}] (the state is "
+                                   f"dimensionless, gap in x0 and speed in v0, both at most 1: an atol above rtol "
+                                   f"overrides the relative tolerance everywhere), got {self.atol!r}")
+
+    @property
+    def atol_used(self) -> float:
+        """The absolute tolerance the integrator runs with (the default: rtol * 1e-6)."""
+        return self.atol if self.atol is not None else self.rtol * 1e-6
         if not 0 < self.v_threshold < 1:
             raise CradleInputError("v_threshold", f"must lie in (0, 1), got {self.v_threshold!r}")
         if not self.t_max > 0:
@@ -86,7 +132,7 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
     st = v0 / K
     a = 0.0 if math.isinf(xm) else x0 / xm
     inv_st = 1.0 / st
-    atol = opt.atol if opt.atol is not None else opt.rtol * 1e-6
+    atol = opt.atol_used
     mu, rad = pair.viscosity, pair.reduced_radius
     xr_const = elastohydrodynamic_gap_of(crit.xr_coefficient, v0) if crit.xr_mode == "initial" else None
 
@@ -192,8 +238,8 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
 def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None) -> TwoBodyResult:
     opt = options or ODEOptions()
     K = pair.stokes_velocity
-    if opt.method in COMPILED_ODE_METHODS:
-        atol = opt.atol if opt.atol is not None else opt.rtol * 1e-6
+    if opt.method in COMPILED_ODE_METHODS or opt.method in PEER_ODE_METHODS:
+        atol = opt.atol_used
         out = compiled_integrator(opt.method)(pair, crit, v0, opt.rtol, atol, opt.v_threshold, opt.t_max)
         res = TwoBodyResult(v0=v0, stokes=v0 / K, e_w=np.where(out["agglomerated"], 0.0, out["separating_speed"] / v0),
                             **out, solver=f"ode:{opt.method}",
@@ -228,14 +274,29 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
 
     margin = decision_margin(pair, crit, res, opt)
     band = MARGIN_FACTOR * max(opt.rtol, opt.v_threshold)
-    marginal = np.isfinite(margin) & (np.abs(margin) < band)
-    res.diagnostics.update(decision_margin=margin, marginal=marginal)
+    near = np.isfinite(margin) & (np.abs(margin) < band)
+    # Every lane is re-checked against the closed form, which solves the same equations exactly
+    # (microseconds a lane): a lane is marginal where the decision or e_w disagrees with it beyond
+    # the band. The margin test alone missed wrong decisions and flagged right ones.
+    exact = _closed_form_reference(pair, crit, v0)
+    disagrees = (res.status == STATUS_CODE["ok"]) & (exact.status == STATUS_CODE["ok"]) & (
+        (res.agglomerated != exact.agglomerated) | ~(np.abs(res.e_w - exact.e_w) <= band))
+    marginal = disagrees
+    res.diagnostics.update(decision_margin=margin, near_boundary=near, closed_form_e_w=exact.e_w,
+                           closed_form_disagrees=disagrees, marginal=marginal, rtol=opt.rtol, atol=opt.atol_used)
     for i in np.flatnonzero(marginal):
-        msg = (f"ode {opt.method} rtol={opt.rtol:g}: St={res.stokes[i]:.8g} agglomerate/separate decision within "
-               f"{margin[i]:.2e} v0 of the boundary (< {band:.1e}); the outcome may be misclassified")
+        msg = (f"ode {opt.method} rtol={opt.rtol:g} atol={opt.atol_used:g}: St={res.stokes[i]:.8g} "
+               f"{'agglomerated' if res.agglomerated[i] else 'separated'} with e_w={res.e_w[i]:.6g}, the closed form "
+               f"{'agglomerated' if exact.agglomerated[i] else 'separated'} with e_w={exact.e_w[i]:.6g} (decision "
+               f"margin {margin[i]:.2e} v0, band {band:.1e}): misclassified or inaccurate, flagged")
         res.messages[i] += "; " + msg
         _log.warning(msg)
     return res
+
+
+def _closed_form_reference(pair: Pair, crit: Criteria, v0: np.ndarray) -> TwoBodyResult:
+    """The exact answer to the problem the integrator solved (same pair, criteria and speeds)."""
+    return resolve("cradle.solvers.closed_form.solver:solve_closed_form")(pair, crit, v0)
 
 
 #: A decision margin below MARGIN_FACTOR * max(rtol, v_threshold) is flagged marginal.

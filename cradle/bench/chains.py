@@ -1,6 +1,6 @@
 """Benchmark of the chain series closed form: lanes per second for N = 5 (and N = 3, 8).
 
-``python -m cradle.bench_chains [--quick]`` prints one line per figure; ``cradle bench`` prints
+``python -m cradle.bench.chains [--quick]`` prints one line per figure; ``cradle bench`` prints
 them too. The speed target is stated per two cores of the reference machine: the lines give the
 wall-clock rate with the threads available and the rate per CPU-second (all threads), whose
 double is the rate two idle cores reach.
@@ -51,7 +51,7 @@ def chain_figures(quick: bool = False, emit=None, out=print) -> dict[str, float]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cradle.bench_chains", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m cradle.bench.chains", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     chain_figures(ap.parse_args(argv).quick)
     return 0
