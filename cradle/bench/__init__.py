@@ -86,6 +86,7 @@ number of points from the smaller problem, as a ``#`` line says
 from __future__ import annotations
 
 import math
+from functools import partial
 import os
 import subprocess
 import sys
@@ -392,7 +393,7 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
     repeats = 2 if quick else 3
     refs = [solve_pair(p, c, [st * p.stokes_velocity]) for p, c, st in problems]
     with threads(1):
-        cf = [_per_lane(lambda p=p, c=c, v=np.full(n_cf, st * p.stokes_velocity): solve_pair(p, c, v), n_cf, 5)
+        cf = [_per_lane(partial(solve_pair, p, c, np.full(n_cf, st * p.stokes_velocity)), n_cf, 5)
               for p, c, st in problems]
     t_cf = float(np.mean(cf))
     out(f"# closed form: {t_cf * 1e6:.3g} us per collision on the {len(problems)} two-body problems (one thread)")
@@ -418,7 +419,7 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
     else:
         out(f"# best peer at worst e_w error <= {ODE_TARGET_ERROR:g}: {best} at rtol {found[best][0]:g}")
         emit("speedup_closed_form_vs_best_peer", found[best][1] / t_cf, "x")
-    single = [time_call(lambda p=p, c=c, v=np.array([st * p.stokes_velocity]): solve_pair(p, c, v), 20, 0.05)[1]
+    single = [time_call(partial(solve_pair, p, c, np.array([st * p.stokes_velocity])), 20, 0.05)[1]
               for p, c, st in problems]
     emit("closed_form_single_lane_us", float(np.mean(single)) * 1e6, "us")
 

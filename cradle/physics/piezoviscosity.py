@@ -78,7 +78,7 @@ def viscosity(law: ViscosityLaw, p_Pa: npt.ArrayLike, mu0_Pa_s: float) -> npt.ND
     return roelands_viscosity(p_Pa, mu0_Pa_s, law.alpha_per_Pa)
 
 
-def log_viscosity_ratio(law: ViscosityLaw, p_Pa, mu0_Pa_s: float):
+def log_viscosity_ratio(law: ViscosityLaw, p_Pa: npt.ArrayLike, mu0_Pa_s: float) -> np.ndarray:
     """ln(mu(p)/mu0), computed in log space: finite for every finite p, where mu itself
     overflows once the rise passes ~709 e-folds. Barus: alpha p; Roelands (p >= 0):
     (ln mu0 + 9.67)((1 + p/p_r)^Z - 1), with (1 + p/p_r)^Z - 1 = expm1(Z log1p(p/p_r))."""

@@ -32,8 +32,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from cradle.errors import CradleInputError
+from cradle.physics.parameters import Pair
 
 #: Bits of the ``outside_validity`` flag (CF ``flag_masks``), in this order.
 VALIDITY_FLAGS = ("reynolds", "capillary", "gap_ratio", "stokes_unresolved")
@@ -75,12 +77,12 @@ class ValidityThresholds:
 DEFAULT_THRESHOLDS = ValidityThresholds()
 
 
-def reynolds(liquid_density: float, speed, gap: float, viscosity: float) -> np.ndarray:
+def reynolds(liquid_density: float, speed: npt.ArrayLike, gap: float, viscosity: float) -> np.ndarray:
     """Re = rho |v| x / mu of the liquid in the gap (section 3.1)."""
     return liquid_density * np.abs(np.asarray(speed, dtype=float)) * gap / viscosity
 
 
-def capillary(viscosity: float, reduced_radius: float, speed, surface_tension: float, gap: float) -> np.ndarray:
+def capillary(viscosity: float, reduced_radius: float, speed: npt.ArrayLike, surface_tension: float, gap: float) -> np.ndarray:
     """Ca = 3 mu a~ v / (sigma x) (section 3.1)."""
     return 3.0 * viscosity * reduced_radius * np.abs(np.asarray(speed, dtype=float)) / (surface_tension * gap)
 
@@ -99,10 +101,10 @@ def stokes_floor(
 
 
 def pair_validity(
-    pair,
+    pair: Pair,
     liquid_density: float,
     surface_tension: float,
-    speed,
+    speed: npt.ArrayLike,
     thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
     log_tolerance: float = GAP_LOG_TOLERANCE,
 ) -> dict[str, np.ndarray]:
