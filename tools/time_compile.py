@@ -5,7 +5,7 @@ like `cradle bench`:
     python tools/time_compile.py closed_form ehd  # some of them
     python tools/time_compile.py --output results/compile.txt   # also write the lines there
 
-Each group is compiled by its warm-up (cradle.solvers.warmup, what the workflow's
+Each group is compiled by its warm-up (cradle.solvers.compiled.warmup, what the workflow's
 compile_kernels jobs run) in a fresh interpreter whose NUMBA_CACHE_DIR is an empty folder, so
 everything the group needs is compiled. `compile_cpu_s_<group>` is the CPU time (user + sys) of
 the warm-up call, `process_cpu_s_<group>` that of the whole interpreter (imports included).
@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _CHILD = """
 import sys, time
 t0 = time.process_time()
-from cradle.solvers.warmup import warm_up
+from cradle.solvers.compiled.warmup import warm_up
 print("warm_up", warm_up(sys.argv[1]), time.process_time() - t0)
 """
 
@@ -64,7 +64,7 @@ def compile_group(group: str) -> tuple[float, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from cradle.solvers.kernel_groups import GROUP_FILES
+    from cradle.solvers.compiled.groups import GROUP_FILES
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("groups", nargs="*", help=f"kernel groups (default: all of {', '.join(GROUP_FILES)})")

@@ -196,7 +196,7 @@ class WorkPrecisionSpec:
     three_body_cases: tuple[str, ...] = ("lmu_cs_tn",)
     three_body_stokes: tuple[str, ...] = ("below", "between", "above")
     methods: tuple[str, ...] = ODE_METHODS
-    #: integrators of other packages (cradle.solvers.ode.PEER_ODE_METHODS) run after ``methods``
+    #: integrators of other packages (cradle.solvers.ode.solver.PEER_ODE_METHODS) run after ``methods``
     #: where their package is installed; the others are named in the dataset and the figure
     optional_methods: tuple[str, ...] = ()
     rtols: tuple[float, ...] = (1e-3, 1e-5, 1e-8)

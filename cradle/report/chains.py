@@ -159,16 +159,16 @@ def striker_table_markdown(ds: xr.Dataset) -> str:
     )
 
 
-def beyond_the_paper(cradle: xr.Dataset | None, wall: xr.Dataset | None, striker: xr.Dataset | None) -> str:
+def beyond_the_paper(chain_ds: xr.Dataset | None, wall: xr.Dataset | None, striker: xr.Dataset | None) -> str:
     """The "beyond the paper" paragraph on chains, decided from the datasets (each may be absent)."""
     out = []
-    if cradle is not None:
-        ns = [int(n) for n in cradle["n_bodies"].values]
-        verdicts = [last_ball_verdict(cradle, i)[0] for i in range(len(ns))]
+    if chain_ds is not None:
+        ns = [int(n) for n in chain_ds["n_bodies"].values]
+        verdicts = [last_ball_verdict(chain_ds, i)[0] for i in range(len(ns))]
         decided = [v for v in verdicts if v is not None]
-        st_last = [float(cradle["st_c"].values[i, n - 2]) for i, n in enumerate(ns)]
-        st_first = [float(cradle["st_c"].values[i, 0]) for i in range(len(ns))]
-        inner = np.concatenate([cradle["st_c"].values[i, 1 : n - 2] for i, n in enumerate(ns)]) if max(ns) > 3 else []
+        st_last = [float(chain_ds["st_c"].values[i, n - 2]) for i, n in enumerate(ns)]
+        st_first = [float(chain_ds["st_c"].values[i, 0]) for i in range(len(ns))]
+        inner = np.concatenate([chain_ds["st_c"].values[i, 1 : n - 2] for i, n in enumerate(ns)]) if max(ns) > 3 else []
         if not decided:
             text = "whether the last ball always leaves is undecided (no last-contact St_c was bracketed)"
         elif all(decided):
@@ -180,8 +180,8 @@ def beyond_the_paper(cradle: xr.Dataset | None, wall: xr.Dataset | None, striker
             bad = [n for n, v in zip(ns, verdicts) if v is False]
             text = f"the last ball does not always leave above its St_c (N = {', '.join(map(str, bad))})"
         out.append(
-            f"**Chains of N = {ns[0]} … {ns[-1]} like spheres** ({cradle.attrs.get('model')} model, "
-            f"{cradle['material'].item()}, the striker's film at contact 1-2 and the bridged film of the targets "
+            f"**Chains of N = {ns[0]} … {ns[-1]} like spheres** ({chain_ds.attrs.get('model')} model, "
+            f"{chain_ds['material'].item()}, the striker's film at contact 1-2 and the bridged film of the targets "
             f"at every other contact): {text}. The last contact's St_c goes from {_st(st_last[0])} to "
             f"{_st(st_last[-1])} and the striker's from {_st(st_first[0])} to {_st(st_first[-1])} as N grows"
             + (

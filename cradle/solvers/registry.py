@@ -196,7 +196,7 @@ SOLVERS: dict[str, SolverEntry] = {
         "closed_form", "exact in the gap: every event a root of a monotone function (series model for three bodies)",
         two_body="cradle.solvers.closed_form.solver:solve_closed_form",
         three_body="cradle.solvers.series:three_body",
-        series="cradle.solvers.closed_form.kernel:series_arrays",
+        series="cradle.solvers.closed_form.series_kernel:series_arrays",
         exact=True,
         kernel_groups=("closed_form",),
         lane_seconds=2e-5,

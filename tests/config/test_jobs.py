@@ -116,9 +116,10 @@ def test_a_group_stamp_follows_its_own_sources_and_the_globals_frozen_into_them(
 
 def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
     from cradle.solvers.closed_form import kernel as k
+    from cradle.solvers.closed_form import series_kernel
 
     warmup.warm_up("closed_form")
-    serial, parallel = k._series_range, k._series_parallel
+    serial, parallel = series_kernel._series_range, series_kernel._series_parallel
     n_serial, n_parallel = len(serial.signatures), len(parallel.signatures)
     assert n_serial >= 1 and n_parallel >= 1
     _studies()  # a study's jobs run the same specialisations: nothing new is compiled

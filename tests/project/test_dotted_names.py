@@ -15,8 +15,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("docs", "cradle", "workflow", "Snakefile", "config/config.yaml", "README.md", "benchmarks", "tools")
 SUFFIXES = (".md", ".py", ".smk", ".yaml", ".rst")
-# a dotted name not preceded by a word character or a dot; "VISC_*" names a family of constants
-NAME = re.compile(r"(?<![\w.])cradle(?:\.[A-Za-z_]\w*)+(\*)?")
+# a dotted name not preceded by a word character or a dot; "VISC_*" names a family of constants;
+# a path's folder or a result file of the chain study named "cradle" (".../cradle.nc") is no module name
+NAME = re.compile(r"(?<![\w./])cradle(?:\.[A-Za-z_]\w*)+(\*)?(?!\w)(?<!\.nc)")
 # the docs' worked example of adding a solver names the package it would add
 EXAMPLES = ("cradle.solvers.my_family",)
 # logger names are a namespace of their own, not modules

@@ -201,11 +201,11 @@ def test_newton_edge_brackets():
     P = kernel.pair_parameters(pair, crit)
     u0 = P[kernel.P_U0]
     # I(x, x0) - 1 < 0 on [u0 - 0.5, u0]: its root lies below the bracket
-    root, it, conv = kernel._newton(kernel._F_AGGLOMERATION, u0 - 0.5, u0, True, P, 1.0, 0.0, 0.0)
+    root, it, conv = kernel.newton_in_log_gap(kernel.F_AGGLOMERATION, u0 - 0.5, u0, True, P, 1.0, 0.0, 0.0)
     assert conv and it <= 60 and root == pytest.approx(u0 - 0.5, abs=1e-12 * (1 + abs(u0)))
-    _, it0, conv0 = kernel._newton(kernel._F_AGGLOMERATION, u0, u0, True, P, 1.0, 0.0, 0.0)
+    _, it0, conv0 = kernel.newton_in_log_gap(kernel.F_AGGLOMERATION, u0, u0, True, P, 1.0, 0.0, 0.0)
     assert it0 == 0 and conv0
-    r, _, conv_nan = kernel._newton(kernel._F_AGGLOMERATION, float("nan"), u0, True, P, 1.0, 0.0, 0.0)
+    r, _, conv_nan = kernel.newton_in_log_gap(kernel.F_AGGLOMERATION, float("nan"), u0, True, P, 1.0, 0.0, 0.0)
     assert not conv_nan and np.isnan(r)
 
 
@@ -223,7 +223,7 @@ def test_agglomeration_root_is_exact():
     P = kernel.pair_parameters(pair, crit)
     for st in (1e-3, 0.3, 2.0, 9.0):
         lo = P[kernel.P_U0] - st - P[kernel.P_TWO_X0_XM]
-        u, it, conv = kernel._newton(kernel._F_AGGLOMERATION, lo, P[kernel.P_U0] - st, True, P, st, 0.0, 0.0)
+        u, it, conv = kernel.newton_in_log_gap(kernel.F_AGGLOMERATION, lo, P[kernel.P_U0] - st, True, P, st, 0.0, 0.0)
         assert conv and 1 <= it <= 10
         x = np.exp(u)
         assert float(layer_integral(x, pair.film.x0, pair.film.x_max)) == pytest.approx(st, rel=1e-12, abs=1e-14)

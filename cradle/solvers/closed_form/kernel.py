@@ -1,4 +1,5 @@
-"""Compiled closed form of the two-body collision and of the three-body series model.
+"""Compiled closed form of the two-body collision (the three-body series model on it:
+:mod:`cradle.solvers.closed_form.series_kernel`).
 
 This module is the one implementation of the closed form (physics-notes
 section 1): ``solve_pair(..., solver="closed_form")`` (through
@@ -21,10 +22,7 @@ code: no temporaries, so memory is linear in the output only. Lanes run in
 parallel (``numba.prange``) in blocks of ``BLOCK`` lanes; blocks are dealt to
 the threads interleaved over the whole batch, so lanes of very different cost
 (a long series of collisions next to an immediate agglomeration cascade) are
-shared evenly. The series model runs the whole alternating 1-2 / 2-3 series of
-one lane in the same loop (fused), with the agglomeration-cascade shortcut and
-the collision cap of :mod:`cradle.solvers.series`, and its ``continuous_gaps``
-bookkeeping (each repeat of a pair starts at the gap where its last collision left it).
+shared evenly.
 
 Compilation is cached on disk (``cache=True``): the first process compiles
 (seconds), every later process loads the machine code.
@@ -76,12 +74,12 @@ _XR_MODES = {"none": XR_NONE, "initial": XR_INITIAL, "instantaneous": XR_INSTANT
  P_HAS_GT, P_XR_MODE, P_XR_COEF, P_LOG_CK, P_HAS_XB, P_XB, P_LOG_XB, P_OUTBOUND) = range(22)
 N_PARAMS = 22
 
-# Functions whose roots the Newton iteration finds. Call sites pass them as elements of _KIND:
+# Functions whose roots the Newton iteration finds. Call sites pass them as elements of KIND:
 # a literal int argument would make numba compile one root finder per function (compile time).
-_F_AGGLOMERATION, _F_PEAK_GT, _F_GT, _F_PEAK_R, _F_R, _F_FINAL_GAP = range(6)
-_KIND = np.arange(6)
+F_AGGLOMERATION, _F_PEAK_GT, _F_GT, _F_PEAK_R, _F_R, _F_FINAL_GAP = range(6)
+KIND = np.arange(6)
 
-_JIT = dict(cache=True, error_model="numpy", nogil=True)
+JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
 
 
 def pair_parameters(pair, criteria) -> np.ndarray:
@@ -133,7 +131,7 @@ def lane_p_gt(p_gt, n: int) -> tuple[np.ndarray, int]:
 _SERIES_R = 0.05
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _log_tail(r, log_ratio):
     """-log(1 - r) - r - r^2/2 = sum_{k>=3} r^k / k, accurate also where r -> 0; ``log_ratio`` is
     -log(1 - r) as the caller knows it exactly (the difference of two logarithms)."""
@@ -149,7 +147,7 @@ def _log_tail(r, log_ratio):
     return out
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _layer_integral_stable(ua, ub, ratio, sb):
     """I(x_a, x_b) of a finite layer: the gaps as logarithms, ratio = x_a / x_b, sb = x_b / x_max.
 
@@ -162,7 +160,7 @@ def _layer_integral_stable(ua, ub, ratio, sb):
     return _log_tail(r, ub - ua) + r * d * d + 0.5 * r * r * d * (1.0 + sb)
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _layer_integral_log(ua, ub, xm, finite):
     """I(x_a, x_b) of the layer (physics-notes section 1) with the gaps as logarithms."""
     if finite:
@@ -170,7 +168,7 @@ def _layer_integral_log(ua, ub, xm, finite):
     return ub - ua
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
     """``_layer_integral_log`` with the exponentials xa = e^ua, xb = e^ub already known."""
     if finite:
@@ -178,7 +176,7 @@ def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
     return ub - ua
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _eval(kind, u, x, P, st, c, ua):
     """(f, df/du) of root function ``kind`` at u, with x = e^u (0 for an infinite layer).
     ``c``: log threshold of the criterion; ``ua``/``c`` of the final-gap function: the rebound
@@ -189,7 +187,7 @@ def _eval(kind, u, x, P, st, c, ua):
         return _layer_integral_log(ua, u, P[P_XM], finite) - c, (1.0 - s) ** 2
     # I(x, x0); x0 / x_max is a parameter
     approach = _layer_integral_stable(u, P[P_U0], x / P[P_EXP_U0], P[P_S0]) if finite else P[P_U0] - u
-    if kind == _F_AGGLOMERATION:
+    if kind == F_AGGLOMERATION:
         return approach - st, -((1.0 - s) ** 2)
     vh = st - approach  # v(x)/K on the approach
     if kind == _F_PEAK_GT:
@@ -206,14 +204,14 @@ def _eval(kind, u, x, P, st, c, ua):
     return math.log(vh) + c - 2.5 * u, ((1.0 - s) ** 2 - 2.5 * vh) / vh
 
 
-@njit(**_JIT)
-def _exp_gap(u, P):
+@njit(**JIT_OPTIONS)
+def exp_gap(u, P):
     """x = e^u where the layer is finite (the closed form needs x / x_max only there)."""
     return math.exp(u) if P[P_FINITE] != 0.0 else 0.0
 
 
-@njit(**_JIT)
-def _newton(kind, lo, hi, decreasing, P, st, c, ua):
+@njit(**JIT_OPTIONS)
+def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
     """Safeguarded Newton on a monotone function with a root in [lo, hi].
 
     A converged step (|f/f'| <= tol (1 + |u|)) is accepted before the bracket
@@ -227,7 +225,7 @@ def _newton(kind, lo, hi, decreasing, P, st, c, ua):
         return math.nan, 0, False  # NaN bracket
     u = 0.5 * (lo + hi)
     for it in range(1, NEWTON_MAXITER + 1):
-        f, df = _eval(kind, u, _exp_gap(u, P), P, st, c, ua)
+        f, df = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
         pos = f > 0.0
         if pos == decreasing:  # the root lies above u
             lo = u
@@ -246,7 +244,7 @@ def _newton(kind, lo, hi, decreasing, P, st, c, ua):
     return u, NEWTON_MAXITER, False
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
     """First crossing from above of {phi >= 0}, phi unimodal on (u*, u0]: the peak first
     (root of D = sign-of-phi', decreasing), then the crossing between the peak and u0.
@@ -257,21 +255,21 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
     d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
     upeak = u0
     if d0 < 0.0:
-        upeak, it, cv = _newton(peak_kind, ustar, u0, True, P, st, c, 0.0)
+        upeak, it, cv = newton_in_log_gap(peak_kind, ustar, u0, True, P, st, c, 0.0)
         iters += it
         worst = max(worst, it)
         conv = conv and cv
     f0, _ = _eval(phi_kind, u0, x0, P, st, c, 0.0)
     if f0 >= 0.0:
         return u0, True, iters, worst, conv
-    fp, _ = _eval(phi_kind, upeak, x0 if upeak == u0 else _exp_gap(upeak, P), P, st, c, 0.0)
+    fp, _ = _eval(phi_kind, upeak, x0 if upeak == u0 else exp_gap(upeak, P), P, st, c, 0.0)
     if fp >= 0.0:
-        uc, it, cv = _newton(phi_kind, upeak, u0, True, P, st, c, 0.0)
+        uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, True, P, st, c, 0.0)
         return uc, False, iters + it, max(worst, it), conv and cv
     return math.nan, False, iters, worst, conv
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def log_threshold(P, p_gt):
     """log((p_gt - p_atm) / (3 mu a K)): eq 11's criterion in the closed form's variables."""
     if P[P_HAS_GT] == 0.0:
@@ -279,7 +277,7 @@ def log_threshold(P, p_gt):
     return math.log((p_gt - P_ATM) / P[P_GT_SCALE])
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def collide(P, v0, log_thr, final_gap):
     """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
     glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
@@ -296,7 +294,7 @@ def collide(P, v0, log_thr, final_gap):
     iters, worst, conv = 0, 0, True
     # where the approach stops if nothing rebounds it: I(x*, x0) = St
     if finite:
-        ustar, it, cv = _newton(_KIND[_F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, True, P, st, 0.0, 0.0)
+        ustar, it, cv = newton_in_log_gap(KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, True, P, st, 0.0, 0.0)
         iters += it
         worst = max(worst, it)
         conv = conv and cv
@@ -306,7 +304,7 @@ def collide(P, v0, log_thr, final_gap):
     code = 0
     immediate = False
     if P[P_HAS_GT] != 0.0:
-        uc, imm, it, wt, cv = _first_crossing(_KIND[_F_PEAK_GT], _KIND[_F_GT], P, st, ustar, log_thr)
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -321,7 +319,7 @@ def collide(P, v0, log_thr, final_gap):
         elif lx > ustar and lx > ureb:
             ureb, code, immediate = lx, _R, False
     elif mode == XR_INSTANTANEOUS:
-        uc, imm, it, wt, cv = _first_crossing(_KIND[_F_PEAK_R], _KIND[_F_R], P, st, ustar, P[P_LOG_CK])
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK])
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -354,7 +352,7 @@ def collide(P, v0, log_thr, final_gap):
         else:
             phase = _REBOUND
             if final_gap:
-                ug, it, cv = _newton(_KIND[_F_FINAL_GAP], ureb, P[P_UF], False, P, st, u0hat, ureb)
+                ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], False, P, st, u0hat, ureb)
                 fgap = math.exp(ug)
                 iters += it
                 worst = max(worst, it)
@@ -365,7 +363,7 @@ def collide(P, v0, log_thr, final_gap):
 # ---------------------------------------------------------------------------- batches
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def _pair_range(lo, hi, P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglomerated, rebound_gap, criterion,
                 immediate, fgap, phase, status, nfev, worst_root):
     for i in range(lo, hi):
@@ -388,7 +386,7 @@ def _pair_range(lo, hi, P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglom
         worst_root[i] = wt
 
 
-@njit(**_JIT)
+@njit(**JIT_OPTIONS)
 def block_grid(n):
     """Blocks of the parallel loop as a rows x width grid: position t of the loop handles block
     (t % rows) * width + t // rows. The loop's static split hands each thread a run of
@@ -399,7 +397,7 @@ def block_grid(n):
     return rows, width
 
 
-@njit(parallel=True, **_JIT)
+@njit(parallel=True, **JIT_OPTIONS)
 def _pair_parallel(P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglomerated, rebound_gap, criterion,
                    immediate, fgap, phase, status, nfev, worst_root):
     n = v0.size
@@ -432,210 +430,6 @@ def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -
     return out
 
 
-@njit(**_JIT)
-def _start_at_gap(P, u, x):
-    """Make the approach of parameter vector ``P`` start at the gap x = e^u (m)."""
-    P[P_X0] = x
-    P[P_U0] = u
-    P[P_EXP_U0] = x
-    P[P_S0] = x * P[P_INV_XM]
-    P[P_TWO_X0_XM] = 2.0 * x * P[P_INV_XM]
-
-
-@njit(**_JIT)
-def _cascade_cannot_rebound(P, speed, penetration, log_thr):
-    """Whether a pair whose approaches start at ``P``'s start gap, none faster than ``speed``
-    (m/s), that penetrate the layer integral ``penetration`` in all, meets no rebound criterion.
-
-    The deepest gap is the root of I(x, x_start) = penetration. The glass-transition pressure
-    grows with the speed and falls with the gap, x_r grows with the speed and x_b is fixed: if
-    none holds at the deepest gap with the largest speed, none holds anywhere on the way.
-    Returns (holds, iterations, converged)."""
-    u0 = P[P_U0]
-    it, cv = 0, True
-    if P[P_FINITE] != 0.0:
-        u, it, cv = _newton(_KIND[_F_AGGLOMERATION], u0 - penetration - P[P_TWO_X0_XM], u0 - penetration, True, P,
-                            penetration, 0.0, 0.0)
-    else:
-        u = u0 - penetration
-    if not cv:
-        return False, it, cv
-    if P[P_HAS_XB] != 0.0 and not u > P[P_LOG_XB]:
-        return False, it, cv
-    if int(P[P_XR_MODE]) != XR_NONE and not 0.4 * math.log(P[P_XR_COEF] * speed) < u:
-        return False, it, cv
-    if P[P_HAS_GT] != 0.0:
-        s = _exp_gap(u, P) * P[P_INV_XM]
-        if not math.log(speed / P[P_K] * ((1.0 - s) * (1.0 + s))) - 2.0 * u - log_thr < 0.0:
-            return False, it, cv
-    return True, it, cv
-
-
-@njit(**_JIT)
-def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel):
-    """The series model of one lane (see cradle.solvers.series). ``vel`` (3,) holds the final
-    velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
-    ``continuous_gaps``. Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
-    shortcut, first criterion 1-2, first criterion 2-3, status, iterations, rebounds 1-2,
-    rebounds 2-3)."""
-    vel[0] = v0
-    vel[1] = 0.0
-    vel[2] = 0.0
-    if continuous_gaps:
-        Pw[:, :] = P2
-    agg0, agg1 = False, False
-    last0, last1 = -math.inf, -math.inf  # speed of each pair's last collision if it agglomerated
-    first0, first1 = -1, -1
-    n_coll = 0
-    reb0, reb1 = 0, 0
-    status = _OK
-    nfev = 0
-    capped = False
-    shortcut = False
-    msum = m[0] + m[1] + m[2]
-    log_thr0, log_thr1 = log_threshold(P2[0], p_gt), log_threshold(P2[1], p_gt)
-    k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
-    while True:
-        i, j = k, k + 1
-        rel = vel[i] - vel[j]
-        if not rel > 0.0:
-            break
-        if cascade_shortcut:
-            frac = m[i] / (m[i] + m[j]) if k == 0 else m[j] / (m[i] + m[j])
-            agg_other = agg1 if k == 0 else agg0
-            last_k = last0 if k == 0 else last1
-            last_other = last1 if k == 0 else last0
-            if continuous_gaps:
-                # The gaps do not reset, so an agglomeration cascade goes deeper at every collision
-                # and the speed argument below does not hold. If the other pair is agglomerated (at
-                # rest relative to each other) and every later collision agglomerates, pair k
-                # approaches at rel, rel q, rel q^2, ... and the other pair at frac times that, with
-                # q = frac_12 frac_23: end the lane when neither pair can rebound on the way.
-                settles = False
-                if agg_other:
-                    q = (m[0] / (m[0] + m[1])) * (m[2] / (m[1] + m[2]))
-                    other = 1 - k
-                    ok_k, it_k, _cv = _cascade_cannot_rebound(Pw[k], rel, rel / P2[k, P_K] / (1.0 - q),
-                                                               log_thr0 if k == 0 else log_thr1)
-                    nfev += it_k
-                    settles = ok_k
-                    if ok_k:
-                        ok_j, it_j, _cv = _cascade_cannot_rebound(
-                            Pw[other], frac * rel, frac * rel / P2[other, P_K] / (1.0 - q),
-                            log_thr1 if k == 0 else log_thr0)
-                        nfev += it_j
-                        settles = ok_j
-            else:
-                settles = agg_other and rel <= last_k and frac * rel <= last_other
-            if settles:
-                vcommon = (vel[0] * m[0] + vel[1] * m[1] + vel[2] * m[2]) / msum
-                vel[0] = vcommon
-                vel[1] = vcommon
-                vel[2] = vcommon
-                agg0, agg1 = True, True
-                shortcut = True
-                break
-        if n_coll >= max_collisions:
-            capped = True
-            break
-        if continuous_gaps:
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(Pw[k], rel, log_thr0 if k == 0 else log_thr1,
-                                                                     True)
-        else:  # the series bookkeeping: every approach from x0, no final gap needed (a constant: compiled out)
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(P2[k], rel, log_thr0 if k == 0 else log_thr1,
-                                                                     False)
-        if continuous_gaps:
-            # the pair's next approach starts where this collision left it: the gap at which it
-            # came to rest, or its film's edge x_f after separating (no force acts outside it)
-            if agg:
-                _start_at_gap(Pw[k], math.log(fg), fg)
-            else:
-                _start_at_gap(Pw[k], P2[k, P_UF], P2[k, P_XF])
-        u = sh * P2[k, P_K]
-        mi, mj = m[i], m[j]
-        vcm = (mi * vel[i] + mj * vel[j]) / (mi + mj)
-        vel[i] = vcm - u * mj / (mi + mj)
-        vel[j] = vcm + u * mi / (mi + mj)
-        rebounded = 1 if ureb > -math.inf else 0
-        if k == 0:
-            agg0 = agg
-            last0 = rel if agg else -math.inf
-            if first0 < 0:
-                first0 = code
-            reb0 += rebounded
-        else:
-            agg1 = agg
-            last1 = rel if agg else -math.inf
-            if first1 < 0:
-                first1 = code
-            reb1 += rebounded
-        n_coll += 1
-        status = max(status, _OK if cv else _NOT_CONVERGED)
-        nfev += it
-        k = 1 - k
-    return agg0, agg1, n_coll, capped, shortcut, max(first0, 0), max(first1, 0), status, nfev, reb0, reb1
-
-
-@njit(**_JIT)
-def _series_range(lo, hi, P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12,
-                  e_w23, outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
-    Pw = np.empty_like(P2)
-    for i in range(lo, hi):
-        a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-            P2, v0[i], p_gt[i * p_stride], m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i])
-        # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
-        e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
-        e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v0[i]
-        outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
-        n_coll[i] = nc
-        capped[i] = cp
-        shortcut[i] = sc
-        first12[i] = f12
-        first23[i] = f23
-        status[i] = stt
-        nfev[i] = nf
-        reb12[i] = r12
-        reb23[i] = r23
-
-
-@njit(parallel=True, **_JIT)
-def _series_parallel(P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12, e_w23,
-                     outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
-    n = v0.size
-    rows, width = block_grid(n)
-    for t in prange(rows * width):
-        b = (t % rows) * width + t // rows
-        _series_range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P2, v0, p_gt, p_stride, m, max_collisions,
-                      cascade_shortcut, continuous_gaps, e_w12, e_w23, outcome, n_coll, capped, shortcut, first12,
-                      first23, vel, status, nfev, reb12, reb23)
-
-
-def series_arrays(pair12, pair23, criteria12, criteria23, v0: np.ndarray, masses, max_collisions: int,
-                  cascade_shortcut: bool = True, continuous_gaps: bool = False) -> dict[str, np.ndarray]:
-    """The series model (closed form) at striker speeds ``v0`` (m/s, 1-D). Both pairs' criteria
-    carry the same p_gt (a scalar or one per lane). ``continuous_gaps``: see
-    :func:`cradle.solvers.series.series`. Returns the per-lane arrays of
-    :class:`cradle.solvers.series.ThreeBodyResult` (by field name)."""
-    v0 = np.ascontiguousarray(v0, dtype=float)
-    n = v0.size
-    P2 = np.stack([pair_parameters(pair12, criteria12), pair_parameters(pair23, criteria23)])
-    p, stride = lane_p_gt(criteria12.p_gt if criteria12.p_gt is not None else criteria23.p_gt, n)
-    out = dict(
-        e_w12=np.empty(n), e_w23=np.empty(n), outcome=np.empty(n, np.int8), n_collisions=np.empty(n, np.int32),
-        capped=np.empty(n, bool), shortcut=np.empty(n, bool), first_criterion_12=np.empty(n, np.int8),
-        first_criterion_23=np.empty(n, np.int8), final_velocities=np.empty((n, 3)),
-        solver_status=np.empty(n, np.int8), nfev=np.empty(n, np.int64), n_rebounds_12=np.empty(n, np.int32),
-        n_rebounds_23=np.empty(n, np.int32),
-    )
-    args = (P2, v0, p, stride, np.asarray(masses, dtype=float), int(max_collisions), bool(cascade_shortcut),
-            bool(continuous_gaps))
-    if n >= PARALLEL_MIN_LANES:
-        _series_parallel(*args, *out.values())
-    elif n:
-        _series_range(0, n, *args, *out.values())
-    return out
-
-
 __all__ = [
     "BLOCK",
     "NEWTON_MAXITER",
@@ -644,5 +438,4 @@ __all__ = [
     "closed_form_arrays",
     "collide",
     "pair_parameters",
-    "series_arrays",
 ]

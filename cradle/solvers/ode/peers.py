@@ -18,8 +18,8 @@ rounding. LSODA's outputs between its steps come from its own interpolation, so 
 costs no extra steps. The right-hand side of both is the analytic one; CVODE also gets the
 analytic Jacobian (as the implicit ``solve_ivp`` methods of the ``ode`` solver do).
 
-Method names in :class:`cradle.solvers.ode.ODEOptions`: ``cvode_bdf``, ``cvode_adams`` and
-``numbalsoda_lsoda`` (cradle.solvers.ode.PEER_ODE_METHODS); the packages are optional (extra ``peers``). CVODE calls the Python
+Method names in :class:`cradle.solvers.ode.solver.ODEOptions`: ``cvode_bdf``, ``cvode_adams`` and
+``numbalsoda_lsoda`` (cradle.solvers.ode.solver.PEER_ODE_METHODS); the packages are optional (extra ``peers``). CVODE calls the Python
 right-hand side (scikit-sundae's interface); the LSODA phases run compiled, one Python call per
 phase.
 """

@@ -1,0 +1,263 @@
+"""Compiled closed form of the three-body series model: the whole alternating 1-2 / 2-3 series
+of one lane in one loop (fused), on the two-body collision of :mod:`cradle.solvers.closed_form.kernel`.
+
+The bookkeeping is that of :mod:`cradle.solvers.series` (the agglomeration-cascade shortcut, the
+collision cap, the ``continuous_gaps`` option: each repeat of a pair starts at the gap where its
+last collision left it). Lanes run in parallel in blocks, as the two-body kernel's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from cradle.physics import constants as _constants
+from cradle.solvers import base as _base
+from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.closed_form import kernel as _kernel
+from cradle.solvers.closed_form.kernel import (
+    BLOCK,
+    F_AGGLOMERATION,
+    JIT_OPTIONS,
+    KIND,
+    PARALLEL_MIN_LANES,
+    P_EXP_U0,
+    P_FINITE,
+    P_HAS_GT,
+    P_HAS_XB,
+    P_INV_XM,
+    P_K,
+    P_LOG_XB,
+    P_S0,
+    P_TWO_X0_XM,
+    P_U0,
+    P_UF,
+    P_X0,
+    P_XF,
+    P_XR_COEF,
+    P_XR_MODE,
+    XR_NONE,
+    block_grid,
+    collide,
+    exp_gap,
+    lane_p_gt,
+    log_threshold,
+    newton_in_log_gap,
+    pair_parameters,
+)
+from cradle.solvers.compiled.cache import cache_with_dependencies
+
+# cached beside the two-body kernel, keyed also on the files whose globals are compiled in
+cache_with_dependencies(__file__, _kernel.__file__, _base.__file__, _constants.__file__)
+
+_OK = STATUS_CODE["ok"]
+_NOT_CONVERGED = STATUS_CODE["not_converged"]
+
+
+@njit(**JIT_OPTIONS)
+def _start_at_gap(P, u, x):
+    """Make the approach of parameter vector ``P`` start at the gap x = e^u (m)."""
+    P[P_X0] = x
+    P[P_U0] = u
+    P[P_EXP_U0] = x
+    P[P_S0] = x * P[P_INV_XM]
+    P[P_TWO_X0_XM] = 2.0 * x * P[P_INV_XM]
+
+
+@njit(**JIT_OPTIONS)
+def _cascade_cannot_rebound(P, speed, penetration, log_thr):
+    """Whether a pair whose approaches start at ``P``'s start gap, none faster than ``speed``
+    (m/s), that penetrate the layer integral ``penetration`` in all, meets no rebound criterion.
+
+    The deepest gap is the root of I(x, x_start) = penetration. The glass-transition pressure
+    grows with the speed and falls with the gap, x_r grows with the speed and x_b is fixed: if
+    none holds at the deepest gap with the largest speed, none holds anywhere on the way.
+    Returns (holds, iterations, converged)."""
+    u0 = P[P_U0]
+    it, cv = 0, True
+    if P[P_FINITE] != 0.0:
+        u, it, cv = newton_in_log_gap(KIND[F_AGGLOMERATION], u0 - penetration - P[P_TWO_X0_XM], u0 - penetration, True, P,
+                            penetration, 0.0, 0.0)
+    else:
+        u = u0 - penetration
+    if not cv:
+        return False, it, cv
+    if P[P_HAS_XB] != 0.0 and not u > P[P_LOG_XB]:
+        return False, it, cv
+    if int(P[P_XR_MODE]) != XR_NONE and not 0.4 * math.log(P[P_XR_COEF] * speed) < u:
+        return False, it, cv
+    if P[P_HAS_GT] != 0.0:
+        s = exp_gap(u, P) * P[P_INV_XM]
+        if not math.log(speed / P[P_K] * ((1.0 - s) * (1.0 + s))) - 2.0 * u - log_thr < 0.0:
+            return False, it, cv
+    return True, it, cv
+
+
+@njit(**JIT_OPTIONS)
+def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel):
+    """The series model of one lane (see cradle.solvers.series). ``vel`` (3,) holds the final
+    velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
+    ``continuous_gaps``. Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
+    shortcut, first criterion 1-2, first criterion 2-3, status, iterations, rebounds 1-2,
+    rebounds 2-3)."""
+    vel[0] = v0
+    vel[1] = 0.0
+    vel[2] = 0.0
+    if continuous_gaps:
+        Pw[:, :] = P2
+    agg0, agg1 = False, False
+    last0, last1 = -math.inf, -math.inf  # speed of each pair's last collision if it agglomerated
+    first0, first1 = -1, -1
+    n_coll = 0
+    reb0, reb1 = 0, 0
+    status = _OK
+    nfev = 0
+    capped = False
+    shortcut = False
+    msum = m[0] + m[1] + m[2]
+    log_thr0, log_thr1 = log_threshold(P2[0], p_gt), log_threshold(P2[1], p_gt)
+    k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
+    while True:
+        i, j = k, k + 1
+        rel = vel[i] - vel[j]
+        if not rel > 0.0:
+            break
+        if cascade_shortcut:
+            frac = m[i] / (m[i] + m[j]) if k == 0 else m[j] / (m[i] + m[j])
+            agg_other = agg1 if k == 0 else agg0
+            last_k = last0 if k == 0 else last1
+            last_other = last1 if k == 0 else last0
+            if continuous_gaps:
+                # The gaps do not reset, so an agglomeration cascade goes deeper at every collision
+                # and the speed argument below does not hold. If the other pair is agglomerated (at
+                # rest relative to each other) and every later collision agglomerates, pair k
+                # approaches at rel, rel q, rel q^2, ... and the other pair at frac times that, with
+                # q = frac_12 frac_23: end the lane when neither pair can rebound on the way.
+                settles = False
+                if agg_other:
+                    q = (m[0] / (m[0] + m[1])) * (m[2] / (m[1] + m[2]))
+                    other = 1 - k
+                    ok_k, it_k, _cv = _cascade_cannot_rebound(Pw[k], rel, rel / P2[k, P_K] / (1.0 - q),
+                                                               log_thr0 if k == 0 else log_thr1)
+                    nfev += it_k
+                    settles = ok_k
+                    if ok_k:
+                        ok_j, it_j, _cv = _cascade_cannot_rebound(
+                            Pw[other], frac * rel, frac * rel / P2[other, P_K] / (1.0 - q),
+                            log_thr1 if k == 0 else log_thr0)
+                        nfev += it_j
+                        settles = ok_j
+            else:
+                settles = agg_other and rel <= last_k and frac * rel <= last_other
+            if settles:
+                vcommon = (vel[0] * m[0] + vel[1] * m[1] + vel[2] * m[2]) / msum
+                vel[0] = vcommon
+                vel[1] = vcommon
+                vel[2] = vcommon
+                agg0, agg1 = True, True
+                shortcut = True
+                break
+        if n_coll >= max_collisions:
+            capped = True
+            break
+        if continuous_gaps:
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(Pw[k], rel, log_thr0 if k == 0 else log_thr1,
+                                                                     True)
+        else:  # the series bookkeeping: every approach from x0, no final gap needed (a constant: compiled out)
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(P2[k], rel, log_thr0 if k == 0 else log_thr1,
+                                                                     False)
+        if continuous_gaps:
+            # the pair's next approach starts where this collision left it: the gap at which it
+            # came to rest, or its film's edge x_f after separating (no force acts outside it)
+            if agg:
+                _start_at_gap(Pw[k], math.log(fg), fg)
+            else:
+                _start_at_gap(Pw[k], P2[k, P_UF], P2[k, P_XF])
+        u = sh * P2[k, P_K]
+        mi, mj = m[i], m[j]
+        vcm = (mi * vel[i] + mj * vel[j]) / (mi + mj)
+        vel[i] = vcm - u * mj / (mi + mj)
+        vel[j] = vcm + u * mi / (mi + mj)
+        rebounded = 1 if ureb > -math.inf else 0
+        if k == 0:
+            agg0 = agg
+            last0 = rel if agg else -math.inf
+            if first0 < 0:
+                first0 = code
+            reb0 += rebounded
+        else:
+            agg1 = agg
+            last1 = rel if agg else -math.inf
+            if first1 < 0:
+                first1 = code
+            reb1 += rebounded
+        n_coll += 1
+        status = max(status, _OK if cv else _NOT_CONVERGED)
+        nfev += it
+        k = 1 - k
+    return agg0, agg1, n_coll, capped, shortcut, max(first0, 0), max(first1, 0), status, nfev, reb0, reb1
+
+
+@njit(**JIT_OPTIONS)
+def _series_range(lo, hi, P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12,
+                  e_w23, outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
+    Pw = np.empty_like(P2)
+    for i in range(lo, hi):
+        a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
+            P2, v0[i], p_gt[i * p_stride], m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i])
+        # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
+        e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
+        e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v0[i]
+        outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
+        n_coll[i] = nc
+        capped[i] = cp
+        shortcut[i] = sc
+        first12[i] = f12
+        first23[i] = f23
+        status[i] = stt
+        nfev[i] = nf
+        reb12[i] = r12
+        reb23[i] = r23
+
+
+@njit(parallel=True, **JIT_OPTIONS)
+def _series_parallel(P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12, e_w23,
+                     outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
+    n = v0.size
+    rows, width = block_grid(n)
+    for t in prange(rows * width):
+        b = (t % rows) * width + t // rows
+        _series_range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P2, v0, p_gt, p_stride, m, max_collisions,
+                      cascade_shortcut, continuous_gaps, e_w12, e_w23, outcome, n_coll, capped, shortcut, first12,
+                      first23, vel, status, nfev, reb12, reb23)
+
+
+def series_arrays(pair12, pair23, criteria12, criteria23, v0: np.ndarray, masses, max_collisions: int,
+                  cascade_shortcut: bool = True, continuous_gaps: bool = False) -> dict[str, np.ndarray]:
+    """The series model (closed form) at striker speeds ``v0`` (m/s, 1-D). Both pairs' criteria
+    carry the same p_gt (a scalar or one per lane). ``continuous_gaps``: see
+    :func:`cradle.solvers.series.series`. Returns the per-lane arrays of
+    :class:`cradle.solvers.series.ThreeBodyResult` (by field name)."""
+    v0 = np.ascontiguousarray(v0, dtype=float)
+    n = v0.size
+    P2 = np.stack([pair_parameters(pair12, criteria12), pair_parameters(pair23, criteria23)])
+    p, stride = lane_p_gt(criteria12.p_gt if criteria12.p_gt is not None else criteria23.p_gt, n)
+    out = dict(
+        e_w12=np.empty(n), e_w23=np.empty(n), outcome=np.empty(n, np.int8), n_collisions=np.empty(n, np.int32),
+        capped=np.empty(n, bool), shortcut=np.empty(n, bool), first_criterion_12=np.empty(n, np.int8),
+        first_criterion_23=np.empty(n, np.int8), final_velocities=np.empty((n, 3)),
+        solver_status=np.empty(n, np.int8), nfev=np.empty(n, np.int64), n_rebounds_12=np.empty(n, np.int32),
+        n_rebounds_23=np.empty(n, np.int32),
+    )
+    args = (P2, v0, p, stride, np.asarray(masses, dtype=float), int(max_collisions), bool(cascade_shortcut),
+            bool(continuous_gaps))
+    if n >= PARALLEL_MIN_LANES:
+        _series_parallel(*args, *out.values())
+    elif n:
+        _series_range(0, n, *args, *out.values())
+    return out
+
+
+__all__ = ["series_arrays"]
