@@ -30,8 +30,7 @@ def _is_timing(name: str, attrs: dict) -> bool:
 
 def _strip(ds: xr.Dataset) -> xr.Dataset:
     ds = ds.drop_vars([v for v in ds.data_vars if _is_timing(str(v), ds[v].attrs)])
-    ds.attrs = {k: v for k, v in ds.attrs.items()
-                if k not in PROVENANCE_ATTRS and not re.search(r"time_s$", k)}
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k not in PROVENANCE_ATTRS and not re.search(r"time_s$", k)}
     return ds
 
 

@@ -37,8 +37,13 @@ CASES = {
 def case_args(name: str) -> dict:
     c = CASES[name]
     m = c["rho"] * 4.0 / 3.0 * math.pi * c["a"] ** 3
-    return dict(reduced_mass_kg=m / 2, reduced_radius_m=c["a"] / 2, viscosity_Pa_s=c["mu"],
-                theta_per_Pa=ehd_theta(c["E"], c["nu"]), x0_m=c["x0"])
+    return dict(
+        reduced_mass_kg=m / 2,
+        reduced_radius_m=c["a"] / 2,
+        viscosity_Pa_s=c["mu"],
+        theta_per_Pa=ehd_theta(c["E"], c["nu"]),
+        x0_m=c["x0"],
+    )
 
 
 def v_for(St: float, args: dict) -> float:
@@ -83,30 +88,43 @@ def main() -> None:
     wall = time.perf_counter() - t0
     cost = np.array([r.wall_time_s for *_, r, _ in out])
     cpu = np.array([c for *_, c in out])
-    print(f"Figure 7 study: {len(jobs)} collisions, n_radial = {a.n}, {a.procs} processes: "
-          f"wall {wall:.1f} s; per collision wall mean {cost.mean():.2f} s, max {cost.max():.2f} s; "
-          f"CPU mean {cpu.mean():.2f} s, max {cpu.max():.2f} s, sum {cpu.sum():.1f} s; "
-          f"load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"Figure 7 study: {len(jobs)} collisions, n_radial = {a.n}, {a.procs} processes: "
+        f"wall {wall:.1f} s; per collision wall mean {cost.mean():.2f} s, max {cost.max():.2f} s; "
+        f"CPU mean {cpu.mean():.2f} s, max {cpu.max():.2f} s, sum {cpu.sum():.1f} s; "
+        f"load average {os.getloadavg()[0]:.1f}"
+    )
     bad = [(n, St, r.status, r.message) for n, St, _, r, _ in out if r.status != "ok"]
     print(f"non-ok results: {len(bad)}", *bad, sep="\n  ")
-    print(f"{'case':10s} {'St':>7s} {'eps':>9s} {'e_w':>8s} {'h_min um':>9s} {'p_max Pa':>9s} "
-          f"{'w_max um':>9s} {'nfev':>6s} {'s':>5s}")
+    print(
+        f"{'case':10s} {'St':>7s} {'eps':>9s} {'e_w':>8s} {'h_min um':>9s} {'p_max Pa':>9s} "
+        f"{'w_max um':>9s} {'nfev':>6s} {'s':>5s}"
+    )
     for n, St, _, r, _ in out:
-        print(f"{n:10s} {St:7.3f} {r.epsilon:9.3e} {r.e_w:8.4f} {r.min_gap_m * 1e6:9.3f} "
-              f"{r.peak_pressure_Pa:9.3e} {r.max_deformation_m * 1e6:9.3f} {r.nfev:6d} {r.wall_time_s:5.2f}")
+        print(
+            f"{n:10s} {St:7.3f} {r.epsilon:9.3e} {r.e_w:8.4f} {r.min_gap_m * 1e6:9.3f} "
+            f"{r.peak_pressure_Pa:9.3e} {r.max_deformation_m * 1e6:9.3f} {r.nfev:6d} {r.wall_time_s:5.2f}"
+        )
 
     if a.convergence:
         specs = [dict(n_radial=n) for n in (32, 48, 64, 96)]
-        specs += [dict(n_radial=a.n, rtol=1e-5), dict(n_radial=a.n, rtol=1e-7, atol=1e-10),
-                  dict(n_radial=a.n, start_depth=0.02), dict(n_radial=a.n, start_depth=0.005)]
+        specs += [
+            dict(n_radial=a.n, rtol=1e-5),
+            dict(n_radial=a.n, rtol=1e-7, atol=1e-10),
+            dict(n_radial=a.n, start_depth=0.02),
+            dict(n_radial=a.n, start_depth=0.005),
+        ]
         conv_jobs = [(name, St, kw) for name in CASES for St in (3.0, 6.0, 15.0, 30.0) for kw in specs]
         with ProcessPoolExecutor(a.procs) as ex:
             res = list(ex.map(run_one, conv_jobs))
         print("\nconvergence: e_w (status, s per collision)")
         for name in CASES:
             for St in (3.0, 6.0, 15.0, 30.0):
-                row = [f"{kw}: {r.e_w:.6f} ({r.status}, {r.wall_time_s:.2f}s)"
-                       for nm, s_, kw, r, _ in res if nm == name and s_ == St]
+                row = [
+                    f"{kw}: {r.e_w:.6f} ({r.status}, {r.wall_time_s:.2f}s)"
+                    for nm, s_, kw, r, _ in res
+                    if nm == name and s_ == St
+                ]
                 print(f"{name} St={St}:", *row, sep="\n    ")
 
     if a.stc:

@@ -25,8 +25,7 @@ from cradle.solvers.ehd.piezoviscous import ehd_pv_collision
 
 def run(pair, oil, model, n, St):
     s = EHDSettings(n_radial=n)
-    args = (St * pair.stokes_velocity, pair.reduced_mass, pair.reduced_radius, pair.viscosity, pair.theta,
-            pair.film.x0)
+    args = (St * pair.stokes_velocity, pair.reduced_mass, pair.reduced_radius, pair.viscosity, pair.theta, pair.film.x0)
     if model == "kd2006":
         return ehd_collision(*args, settings=s)
     return ehd_pv_collision(*args, ViscosityLaw("barus", oil.pressure_viscosity), settings=s)
@@ -61,16 +60,20 @@ def main():
     lib = cradle.load_library()
     model = cradle.get_model(a.model)
     t0 = time.process_time()
-    print(f"model {a.model}, grids {a.grids}; columns: f_n f_2n f_4n | observed order p | "
-          f"Richardson error of the {a.grids[1]}-cell value | of the {a.grids[2]}-cell value | asymptotic or not")
+    print(
+        f"model {a.model}, grids {a.grids}; columns: f_n f_2n f_4n | observed order p | "
+        f"Richardson error of the {a.grids[1]}-cell value | of the {a.grids[2]}-cell value | asymptotic or not"
+    )
     for name in ("tb_hmu_ss", "tb_lmu_cs"):
         case = lib.case(name)
         pair = build_two_body_pair(case, model)
         for St in a.st:
             f = [run(pair, case.oil, a.model, n, St).e_w for n in a.grids]
             p, e_mid, e_fine, verdict = richardson(f)
-            print(f"{name} e_w(St={St:g}): {f[0]:.6f} {f[1]:.6f} {f[2]:.6f} | p = {p:.2f} | {e_mid:.2e} | "
-                  f"{e_fine:.2e} | {verdict}")
+            print(
+                f"{name} e_w(St={St:g}): {f[0]:.6f} {f[1]:.6f} {f[2]:.6f} | p = {p:.2f} | {e_mid:.2e} | "
+                f"{e_fine:.2e} | {verdict}"
+            )
         f = [st_c(pair, case.oil, a.model, n) for n in a.grids]
         p, e_mid, e_fine, verdict = richardson(f)
         print(f"{name} St_c: {f[0]:.5f} {f[1]:.5f} {f[2]:.5f} | p = {p:.2f} | {e_mid:.2e} | {e_fine:.2e} | {verdict}")

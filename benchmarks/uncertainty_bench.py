@@ -43,8 +43,10 @@ def main() -> int:
     ds = io_uncertainty.uncertainty_dataset(study)
     total = time.perf_counter() - t0
     for c in ds.case.values:
-        print(f"{str(c):10s} {float(ds.compute_time.sel(case=c)):6.2f} s  {int(ds.model_calls.sel(case=c)):4d} calls "
-              f"{int(ds.n_points.sel(case=c)):4d} points  check_added={float(ds.check_added_fraction.sel(case=c)):.2e}")
+        print(
+            f"{str(c):10s} {float(ds.compute_time.sel(case=c)):6.2f} s  {int(ds.model_calls.sel(case=c)):4d} calls "
+            f"{int(ds.n_points.sel(case=c)):4d} points  check_added={float(ds.check_added_fraction.sel(case=c)):.2e}"
+        )
     print(f"default study, {ds.sizes['case']} cases: {total:.1f} s wall (limit 120 s)")
     if args.quick:
         return 0

@@ -10,7 +10,7 @@ variables from :func:`flag_attrs`. The module sits outside the layers, like
 from __future__ import annotations
 
 import datetime as _dt
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from cradle.physics.constants import CF_CONVENTIONS
 
 def utc_now() -> str:
     """The current UTC time as ISO 8601 (seconds), for ``history``."""
-    return _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def cf_attrs(title: str, history: str, study: str = "") -> dict:

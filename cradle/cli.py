@@ -21,8 +21,8 @@ import os
 import re
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from cradle._version import __version__
 from cradle.analysis.chains import chain_critical_stokes
@@ -70,17 +70,27 @@ def _numbers_as_values(parser: argparse.ArgumentParser) -> argparse.ArgumentPars
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="cradle", description="Wetted-particle collisions (Donahue et al. 2010).",
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="cradle",
+        description="Wetted-particle collisions (Donahue et al. 2010).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     p.add_argument("--config-dir", default=None, help="directory with materials.yaml, oils.yaml, cases.yaml")
     sub = p.add_subparsers(dest="command", required=True)
 
     sub.add_parser("cases", help="list the cases with their key parameters")
-    sub.add_parser("uncertainty", help="one uncertainty study (cradle uncertainty --help for its options)", add_help=False)
+    sub.add_parser(
+        "uncertainty", help="one uncertainty study (cradle uncertainty --help for its options)", add_help=False
+    )
 
-    c = _numbers_as_values(sub.add_parser("collide", help="collide a case at one or more impact velocities",
-                                          formatter_class=argparse.ArgumentDefaultsHelpFormatter))
+    c = _numbers_as_values(
+        sub.add_parser(
+            "collide",
+            help="collide a case at one or more impact velocities",
+            formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        )
+    )
     c.add_argument("--case", required=True)
     c.add_argument("--velocity", required=True, nargs="+", type=_float, metavar="V", help="striker speed, m/s")
     c.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT, help="glass-transition pressure, Pa (absolute)")
@@ -89,37 +99,60 @@ def _parser() -> argparse.ArgumentParser:
     for name, entry in SOLVERS.items():  # the solvers whose integrator the command line tunes
         if entry.cli_defaults:
             d = dict(entry.cli_defaults)
-            c.add_argument("--method", default=None, help=f"solve_ivp method for --solver {name}: "
-                           f"{', '.join(entry.accepted_methods)} (default {d['method']})")
-            c.add_argument("--rtol", type=_float, default=None,
-                           help=f"relative tolerance for --solver {name} (default {d['rtol']:g})")
+            c.add_argument(
+                "--method",
+                default=None,
+                help=f"solve_ivp method for --solver {name}: "
+                f"{', '.join(entry.accepted_methods)} (default {d['method']})",
+            )
+            c.add_argument(
+                "--rtol",
+                type=_float,
+                default=None,
+                help=f"relative tolerance for --solver {name} (default {d['rtol']:g})",
+            )
     c.add_argument("--json", action="store_true", help="print a JSON list, one object per velocity")
 
-    k = _numbers_as_values(sub.add_parser("critical", help="critical Stokes numbers of a three-body case",
-                                          formatter_class=argparse.ArgumentDefaultsHelpFormatter))
+    k = _numbers_as_values(
+        sub.add_parser(
+            "critical",
+            help="critical Stokes numbers of a three-body case",
+            formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        )
+    )
     k.add_argument("--case", required=True)
     k.add_argument("--model", default="current")
     k.add_argument("--p-gt", type=_float, default=P_GT_DEFAULT)
 
-    b = sub.add_parser("bench", help="run the speed/accuracy benchmarks, one line per figure", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    b = sub.add_parser(
+        "bench",
+        help="run the speed/accuracy benchmarks, one line per figure",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     b.add_argument("--quick", action="store_true", help="smaller problem sizes (for smoke tests)")
     return p
 
 
 def _cases(lib) -> None:
-    print(f"{'case':<11} {'kind':<10} {'material':<20} {'oil':<17} {'mu/cP':>7} {'x0_12/um':>9} "
-          f"{'x0_23/um':>9} {'x_exc/um':>9} {'v range/(m/s)':>14}  experimental")
+    print(
+        f"{'case':<11} {'kind':<10} {'material':<20} {'oil':<17} {'mu/cP':>7} {'x0_12/um':>9} "
+        f"{'x0_23/um':>9} {'x_exc/um':>9} {'v range/(m/s)':>14}  experimental"
+    )
     for name, c in lib.cases.items():
         if c.kind == "chain":
             continue
         if c.kind == "three_body":
             vr = f"{c.velocity_range[0]:g}-{c.velocity_range[1]:g}"
-            print(f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
-                  f"{c.x0_12 * 1e6:>9g} {c.x0_23 * 1e6:>9g} {c.x_excess_23 * 1e6:>9.6g} {vr:>14}  "
-                  f"{','.join(c.experimental_outcomes)}")
+            print(
+                f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
+                f"{c.x0_12 * 1e6:>9g} {c.x0_23 * 1e6:>9g} {c.x_excess_23 * 1e6:>9.6g} {vr:>14}  "
+                f"{','.join(c.experimental_outcomes)}"
+            )
         else:
-            print(f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
-                  f"{c.x0 * 1e6:>9g} {'-':>9} {'-':>9} {'-':>14}")
+            print(
+                f"{name:<11} {c.kind:<10} {c.material.name:<20} {c.oil.name:<17} {c.viscosity_cP:>7g} "
+                f"{c.x0 * 1e6:>9g} {'-':>9} {'-':>9} {'-':>14}"
+            )
     chains = [n for n, c in lib.cases.items() if c.kind == "chain"]
     if chains:
         print(f"\n{'chain case':<24} {'bodies':<12} contacts (x0/um, bridge x_excess/um, e_d)")
@@ -180,8 +213,12 @@ def _collide(lib, args) -> int:
         methods = entry.accepted_methods
         if args.method is not None and args.method not in methods:
             raise CradleInputError("--method", f"unknown method {args.method!r}; allowed: {', '.join(methods)}")
-        options = _option("--rtol", lambda method, rtol: entry.options_type(method=method, rtol=rtol),
-                          args.method or defaults["method"], defaults["rtol"] if args.rtol is None else args.rtol)
+        options = _option(
+            "--rtol",
+            lambda method, rtol: entry.options_type(method=method, rtol=rtol),
+            args.method or defaults["method"],
+            defaults["rtol"] if args.rtol is None else args.rtol,
+        )
     rows = []
     with Progress(f"collide {case.name} {model.name} ({solver})", v.size, "speeds") as progress:
         for sl in chunks(v.size, progress):  # speeds are independent: each chunk reported as it ends
@@ -191,25 +228,38 @@ def _collide(lib, args) -> int:
         return 0
     for r in rows:
         if case.kind == "chain":
-            print(f"v0={r['velocity']:<8g} {r['partition']:<10} "
-                  + " ".join(f"{c}: St={st:.5g} e_w={e:.5f}" for c, st, e in zip(r['contact'], r['stokes'], r['e_w']))
-                  + f" collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
-                  + f"{'' if r['status'] == 'ok' else ' status=' + r['status']}{'' if r['valid'] else ' INVALID'}")
+            print(
+                f"v0={r['velocity']:<8g} {r['partition']:<10} "
+                + " ".join(f"{c}: St={st:.5g} e_w={e:.5f}" for c, st, e in zip(r["contact"], r["stokes"], r["e_w"]))
+                + f" collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
+                + f"{'' if r['status'] == 'ok' else ' status=' + r['status']}{'' if r['valid'] else ' INVALID'}"
+            )
         elif case.kind == "three_body":
-            print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w12={r['e_w12']:<9.5f} e_w23={r['e_w23']:<9.5f} "
-                  f"{r['outcome']:<4}{' collisions=' + str(r['n_collisions']) if 'n_collisions' in r else ''}"
-                  f"{' CAPPED' if r['capped'] else ''}"
-                  f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
+            print(
+                f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w12={r['e_w12']:<9.5f} e_w23={r['e_w23']:<9.5f} "
+                f"{r['outcome']:<4}{' collisions=' + str(r['n_collisions']) if 'n_collisions' in r else ''}"
+                f"{' CAPPED' if r['capped'] else ''}"
+                f"{'' if r['status'] == 'ok' else ' status=' + r['status']}"
+            )
         else:
-            print(f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w={r['e_w']:<9.5f} "
-                  f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound' + ('' if r.get('criterion', 'none') == 'none' else ' (' + r['criterion'] + ')')}"
-                  f"{'' if r['status'] == 'ok' else ' status=' + r['status']}")
+            print(
+                f"v0={r['velocity']:<8g} St={r['stokes']:<9.5g} e_w={r['e_w']:<9.5f} "
+                f"{'agglomerated' if r['outcome'] == 'agglomerate' else 'rebound' + ('' if r.get('criterion', 'none') == 'none' else ' (' + r['criterion'] + ')')}"
+                f"{'' if r['status'] == 'ok' else ' status=' + r['status']}"
+            )
     return 0
 
 
 #: The API argument behind each ``cradle collide`` option.
-_COLLIDE_OPTIONS = {"velocities": "--velocity", "p_gt": "--p-gt", "model": "--model", "solver": "--solver",
-                    "options": "--method", "method": "--method", "rtol": "--rtol"}
+_COLLIDE_OPTIONS = {
+    "velocities": "--velocity",
+    "p_gt": "--p-gt",
+    "model": "--model",
+    "solver": "--solver",
+    "options": "--method",
+    "method": "--method",
+    "rtol": "--rtol",
+}
 
 
 def _collide_rows(case, model, solver, v, p_gt, options) -> list[dict]:
@@ -224,31 +274,54 @@ def _collide_rows(case, model, solver, v, p_gt, options) -> list[dict]:
         return chain_rows(case, res, p_gt)
     if case.kind == "three_body":
         for i in range(v.size):
-            rows.append(dict(
-                case=case.name, model=model.name, solver=solver, velocity=float(v[i]), p_gt=p_gt,
-                stokes=float(res.stokes[i]), outcome=OUTCOME_NAMES[res.outcome[i]],
-                e_w12=float(res.e_w12[i]), e_w23=float(res.e_w23[i]),
-                n_collisions=int(res.n_collisions[i]), capped=bool(res.capped[i]),
-                first_criterion_12=CRITERION_NAMES[res.first_criterion_12[i]],
-                first_criterion_23=CRITERION_NAMES[res.first_criterion_23[i]],
-                status=_status(STATUS_NAMES[res.solver_status[i]], res.marginal, i),
-            ))
+            rows.append(
+                dict(
+                    case=case.name,
+                    model=model.name,
+                    solver=solver,
+                    velocity=float(v[i]),
+                    p_gt=p_gt,
+                    stokes=float(res.stokes[i]),
+                    outcome=OUTCOME_NAMES[res.outcome[i]],
+                    e_w12=float(res.e_w12[i]),
+                    e_w23=float(res.e_w23[i]),
+                    n_collisions=int(res.n_collisions[i]),
+                    capped=bool(res.capped[i]),
+                    first_criterion_12=CRITERION_NAMES[res.first_criterion_12[i]],
+                    first_criterion_23=CRITERION_NAMES[res.first_criterion_23[i]],
+                    status=_status(STATUS_NAMES[res.solver_status[i]], res.marginal, i),
+                )
+            )
     else:
         for i in range(v.size):
-            rows.append(dict(
-                case=case.name, model=model.name, solver=solver, velocity=float(v[i]), p_gt=p_gt,
-                stokes=float(res.stokes[i]), outcome=TWO_BODY_OUTCOMES[0 if res.agglomerated[i] else 1],
-                e_w=float(res.e_w[i]), n_collisions=1, criterion=CRITERION_NAMES[res.criterion[i]],
-                rebound_gap_um=_num(res.rebound_gap[i] * 1e6),
-                status=_status(STATUS_NAMES[res.status[i]], res.diagnostics.get("marginal"), i),
-                nfev=int(res.nfev[i]),
-            ))
+            rows.append(
+                dict(
+                    case=case.name,
+                    model=model.name,
+                    solver=solver,
+                    velocity=float(v[i]),
+                    p_gt=p_gt,
+                    stokes=float(res.stokes[i]),
+                    outcome=TWO_BODY_OUTCOMES[0 if res.agglomerated[i] else 1],
+                    e_w=float(res.e_w[i]),
+                    n_collisions=1,
+                    criterion=CRITERION_NAMES[res.criterion[i]],
+                    rebound_gap_um=_num(res.rebound_gap[i] * 1e6),
+                    status=_status(STATUS_NAMES[res.status[i]], res.diagnostics.get("marginal"), i),
+                    nfev=int(res.nfev[i]),
+                )
+            )
     return [_keys_that_apply(model, res, r, i) for i, r in enumerate(rows)]
 
 
 #: per-collision diagnostics of the film models that converge under grid refinement (printed)
-CONVERGED_DIAGNOSTICS = ("peak_force_N", "mean_contact_pressure_Pa", "central_gap_m", "frozen_radius_m",
-                         "log10_viscosity_rise")
+CONVERGED_DIAGNOSTICS = (
+    "peak_force_N",
+    "mean_contact_pressure_Pa",
+    "central_gap_m",
+    "frozen_radius_m",
+    "log10_viscosity_rise",
+)
 
 
 def _keys_that_apply(model, res, row: dict, i: int) -> dict:
@@ -295,20 +368,29 @@ def _critical(lib, args) -> int:
 def _critical_chain(case, model, p_gt) -> int:
     res = chain_critical_stokes(case, model, p_gt)
     undecided = False
-    for c, st, st_ref, v, where in zip(res["contact"], res["st_c"], res["st_c_reference"], res["velocity_c"],
-                                       res["searched"]):
+    for c, st, st_ref, v, where in zip(
+        res["contact"], res["st_c"], res["st_c_reference"], res["velocity_c"], res["searched"]
+    ):
         if math.isnan(st):
             undecided = True
             print(f"St_c,{c}: undecided ({where} the searched range of the St axis {res['st_limits']})")
             continue
-        print(f"St_c,{c} = {st:.10g}  (v0 = {v:.6g} m/s; St of contact {res['reference_contact']} = "
-              f"{st_ref:.10g})")
+        print(f"St_c,{c} = {st:.10g}  (v0 = {v:.6g} m/s; St of contact {res['reference_contact']} = {st_ref:.10g})")
     return 1 if undecided else 0
 
 
 #: The sections of a workflow config that ``cradle uncertainty --config`` reads.
-UNCERTAINTY_READS = ("data_dir", "materials_file", "oils_file", "cases_file", "materials", "oils", "cases",
-                     "limits", "uncertainty")
+UNCERTAINTY_READS = (
+    "data_dir",
+    "materials_file",
+    "oils_file",
+    "cases_file",
+    "materials",
+    "oils",
+    "cases",
+    "limits",
+    "uncertainty",
+)
 
 
 def uncertainty_inputs(config: str | None, study_name: str, config_dir: str | None = None):
@@ -319,16 +401,23 @@ def uncertainty_inputs(config: str | None, study_name: str, config_dir: str | No
         cfg = load_yaml_strict(config, "--config")
         unknown = [k for k in cfg if k not in TOP_LEVEL_KEYS]
         if unknown:
-            raise CradleInputError(str(unknown[0]), f"unknown top-level key of {config} (a misspelled section?); "
-                                   f"allowed: {', '.join(TOP_LEVEL_KEYS)}")
+            raise CradleInputError(
+                str(unknown[0]),
+                f"unknown top-level key of {config} (a misspelled section?); allowed: {', '.join(TOP_LEVEL_KEYS)}",
+            )
         ignored = [k for k in cfg if k not in UNCERTAINTY_READS]
         if ignored:
-            logger.warning("cradle uncertainty reads only %s of %s; ignored: %s",
-                           ", ".join(k for k in UNCERTAINTY_READS if k in cfg), config, ", ".join(ignored))
+            logger.warning(
+                "cradle uncertainty reads only %s of %s; ignored: %s",
+                ", ".join(k for k in UNCERTAINTY_READS if k in cfg),
+                config,
+                ", ".join(ignored),
+            )
     if config_dir is not None:
         if any(k in cfg for k in ("data_dir", "materials_file", "oils_file", "cases_file")):
-            raise CradleInputError("--config-dir", f"{config} names its own data files (data_dir or *_file); "
-                                   "give one or the other")
+            raise CradleInputError(
+                "--config-dir", f"{config} names its own data files (data_dir or *_file); give one or the other"
+            )
         cfg["data_dir"] = str(config_dir)
     elif not any(k in cfg for k in ("data_dir", "materials_file", "oils_file", "cases_file")):
         cfg["data_dir"] = str(DEFAULT_DATA_DIR)  # the package's data files, as cradle.load_library() reads
@@ -344,7 +433,9 @@ def uncertainty_inputs(config: str | None, study_name: str, config_dir: str | No
         raise CradleInputError("uncertainty", f"must map study names to study settings, got {studies!r}")
     if config:
         if study_name not in studies:
-            raise CradleInputError(f"uncertainty.{study_name}", f"no such study; available: {', '.join(studies) or '(none)'}")
+            raise CradleInputError(
+                f"uncertainty.{study_name}", f"no such study; available: {', '.join(studies) or '(none)'}"
+            )
         entry = studies[study_name]
     else:
         entry = {}
@@ -354,9 +445,12 @@ def uncertainty_inputs(config: str | None, study_name: str, config_dir: str | No
 
 def _uncertainty(argv: Sequence[str] | None = None, config_dir: str | None = None) -> int:
     """``cradle uncertainty [--config config/config.yaml] [--study default] [--out DIR]``: one uncertainty study."""
-    ap = argparse.ArgumentParser(prog="cradle uncertainty", description="robust and ambiguous outcome bands over "
-                                 "uncertain inputs; --config reads a workflow config's library (data_dir, *_file "
-                                 "and inline materials, oils, cases), limits and uncertainty section")
+    ap = argparse.ArgumentParser(
+        prog="cradle uncertainty",
+        description="robust and ambiguous outcome bands over "
+        "uncertain inputs; --config reads a workflow config's library (data_dir, *_file "
+        "and inline materials, oils, cases), limits and uncertainty section",
+    )
     ap.add_argument("--config", default=None, help="a workflow config YAML with an 'uncertainty' mapping of studies")
     ap.add_argument("--study", default="default", help="study name in the config (default: %(default)s)")
     ap.add_argument("--out", default="results/uncertainty", help="output directory (default: %(default)s)")

@@ -79,8 +79,15 @@ class Progress:
         Seconds, monotonic (``time.monotonic``; a fake one in tests).
     """
 
-    def __init__(self, label: str, total: int | None, unit: str = "items", interval: float | None = None,
-                 logger: logging.Logger | None = None, clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        label: str,
+        total: int | None,
+        unit: str = "items",
+        interval: float | None = None,
+        logger: logging.Logger | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         self.label = label
         self.total = None if total is None else max(int(total), 0)
         self.unit = unit
@@ -158,8 +165,10 @@ class Progress:
             self.start()
         now = self.clock()
         short = "" if self.total is None or self.done >= self.total else f" (stopped at {self.done} of {self.total})"
-        self._emit(f"{self.label}: {self.done} {self.unit} in {format_duration(now - self._start)}, "
-                   f"{_rate_text(self.rate(now), self.unit)}{short}")
+        self._emit(
+            f"{self.label}: {self.done} {self.unit} in {format_duration(now - self._start)}, "
+            f"{_rate_text(self.rate(now), self.unit)}{short}"
+        )
 
     def _emit(self, message: str) -> None:
         self.lines += 1

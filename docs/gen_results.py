@@ -29,12 +29,18 @@ ROOT = Path(__file__).resolve().parents[1]
 #: (title, path under the results directory, what it is) of every table on the Results page.
 TABLES = [
     ("Table 2", "table2.md", "the paper's eight three-body cases under the current model"),
-    ("Table 2, extended", "table2_extended.md",
-     "robustness over the uncertain inputs and the simultaneous model's sequence and St_c"),
+    (
+        "Table 2, extended",
+        "table2_extended.md",
+        "robustness over the uncertain inputs and the simultaneous model's sequence and St_c",
+    ),
     ("Table 2, robustness", "table2_robustness.md", "outcome bands over the paper's input ranges"),
     ("Table 2, simultaneous model", "table2_simultaneous.md", "series against simultaneous three-body model"),
-    ("Calibration", "calibration.md",
-     "the p_gt and x_0,2-3 region in which each case's observed sequence is reproduced"),
+    (
+        "Calibration",
+        "calibration.md",
+        "the p_gt and x_0,2-3 region in which each case's observed sequence is reproduced",
+    ),
 ]
 
 #: (title, path under the results directory) of every figure on the Results page.
@@ -59,19 +65,29 @@ PIEZOVISCOUS_HINT = "`snakemake -c2 piezoviscous` (not part of the default run) 
 
 #: (title, path under the results directory, what it is) of the ehd-pv products on the EHD page.
 EHD_PV_FIGURES = [
-    ("The piezoviscous St_c shift: film history just above the ehd-pv St_c, beside kd2006",
-     "piezoviscous/film_history.png"),
+    (
+        "The piezoviscous St_c shift: film history just above the ehd-pv St_c, beside kd2006",
+        "piezoviscous/film_history.png",
+    ),
     ("The inverse question: outcome along St against alpha, per Table 2 case", "piezoviscous/alpha_sweep.png"),
-    ("St_c against viscosity, every model (ehd-pv: outcome changes on grid refinement ringed)",
-     "piezoviscous/st_c_viscosity.png"),
+    (
+        "St_c against viscosity, every model (ehd-pv: outcome changes on grid refinement ringed)",
+        "piezoviscous/st_c_viscosity.png",
+    ),
 ]
 
 EHD_PV_TABLES = [
-    ("Table 2, model ehd-pv", "piezoviscous/table2_ehd_pv.md",
-     "the piezoviscous EHD model's sequences and St_c per Table 2 case, beside the experiment"),
+    (
+        "Table 2, model ehd-pv",
+        "piezoviscous/table2_ehd_pv.md",
+        "the piezoviscous EHD model's sequences and St_c per Table 2 case, beside the experiment",
+    ),
     ("Claim 13", "piezoviscous/claim13.md", "the piezoviscous model against the experiments, decided from its run"),
-    ("The alpha sweep", "piezoviscous/alpha_sweep.md",
-     "in-range sequence and St_c of every case at each swept pressure-viscosity coefficient"),
+    (
+        "The alpha sweep",
+        "piezoviscous/alpha_sweep.md",
+        "in-range sequence and St_c of every case at each swept pressure-viscosity coefficient",
+    ),
 ]
 
 #: Performance targets of this project on the reference machine (2 cores, on which the
@@ -97,8 +113,10 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
 #: (file under the results directory, what makes it) of the performance page's sources.
 PERFORMANCE_SOURCES = [
     ("bench.txt", "`snakemake -c2 bench` (runs `cradle bench`; minutes, on a quiet machine)"),
-    ("default_run.txt", "`python tools/time_default_run.py --output results/default_run.txt` "
-     "(and `--warm` for a warm numba cache)"),
+    (
+        "default_run.txt",
+        "`python tools/time_default_run.py --output results/default_run.txt` (and `--warm` for a warm numba cache)",
+    ),
 ]
 
 
@@ -129,8 +147,13 @@ def _is_number(text: str) -> bool:
 
 
 #: Lines that are CPU times (the rest are wall times): scaled by machine_reference_cpu_s.
-CPU_TIME_LINES = {"ehd_per_collision_s", "ehd_pv_per_collision_s", "ehd_pv_three_body_per_collision_s",
-                  "simultaneous_per_collision_ms", "ehd_compile_or_load_s"}
+CPU_TIME_LINES = {
+    "ehd_per_collision_s",
+    "ehd_pv_per_collision_s",
+    "ehd_pv_three_body_per_collision_s",
+    "simultaneous_per_collision_ms",
+    "ehd_compile_or_load_s",
+}
 
 
 def is_cpu_time(name: str) -> bool:
@@ -140,8 +163,11 @@ def is_cpu_time(name: str) -> bool:
 def machine_reference(figures: list[tuple[str, str, str]], cpu: bool = False) -> float:
     """Mean machine_reference_s (``cpu``: machine_reference_cpu_s) of a measurement file (start
     and end), NaN if it has none."""
-    names = ("machine_reference_cpu_s", "machine_reference_cpu_at_end_s") if cpu else \
-        ("machine_reference_s", "machine_reference_at_end_s")
+    names = (
+        ("machine_reference_cpu_s", "machine_reference_cpu_at_end_s")
+        if cpu
+        else ("machine_reference_s", "machine_reference_at_end_s")
+    )
     vals = [float(v) for n, v, _ in figures if n in names]
     vals = [v for v in vals if v == v and v > 0]
     return sum(vals) / len(vals) if vals else float("nan")
@@ -205,8 +231,10 @@ def performance_page(results: Path) -> tuple[str, list[str]]:
             continue
         figures, notes = bench_lines(src.read_text(encoding="utf-8"))
         wall_ref, cpu_ref = machine_reference(figures), machine_reference(figures, cpu=True)
-        lines += ["| line | value | unit | x machine reference | target (reference machine, 2 cores) |",
-                  "|---|---|---|---|---|"]
+        lines += [
+            "| line | value | unit | x machine reference | target (reference machine, 2 cores) |",
+            "|---|---|---|---|---|",
+        ]
         for n, v, u in figures:
             ref = cpu_ref if is_cpu_time(n) else wall_ref
             lines.append(f"| `{n}` | {v} | {u} | {_multiple(v, u, ref)} | {_target_cell(n, v, u, ref)} |")
@@ -330,20 +358,28 @@ def _film_measures_table(est: dict) -> list[str]:
     if not film:
         return []
     g = est["grids"]
-    lines = [(f"Film measures on {g[0]} / {g[1]} / {g[2]} cells (each the extreme over the accepted steps). The "
-              "largest nodal pressure sits in the axis cell once the film centre freezes and grows with the grid: "
-              "it is shown as the grid diagnostic it is, never as a result; the mean contact pressure "
-              "(force over the contact area from two pressure moments) is the converged pressure."), "",
-             f"| quantity | St | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        (
+            f"Film measures on {g[0]} / {g[1]} / {g[2]} cells (each the extreme over the accepted steps). The "
+            "largest nodal pressure sits in the axis cell once the film centre freezes and grows with the grid: "
+            "it is shown as the grid diagnostic it is, never as a result; the mean contact pressure "
+            "(force over the contact area from two pressure moments) is the converged pressure."
+        ),
+        "",
+        f"| quantity | St | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for key, (name, unit) in FILM_MEASURE_NAMES.items():
         if key not in film:
             continue
         m = film[key]
         for k, st in enumerate(est["stokes"]):
             vals = [m["values"][n][k] for n in range(3)]
-            lines.append(f"| {name} [{unit}] | {_g(st, 3)} | " + " | ".join(_g(v, 5) for v in vals)
-                         + f" | {_g(m['order'][k], 3)} | {_range(m['asymptotic'][k])} | {_g(m['error'][k], 2)} |")
+            lines.append(
+                f"| {name} [{unit}] | {_g(st, 3)} | "
+                + " | ".join(_g(v, 5) for v in vals)
+                + f" | {_g(m['order'][k], 3)} | {_range(m['asymptotic'][k])} | {_g(m['error'][k], 2)} |"
+            )
     return lines + [""]
 
 
@@ -370,29 +406,56 @@ def grid_error_page(results: Path, model: str = "kd2006") -> tuple[list[str], li
             lines += [f"### {case}, model {model} (`results/{path.name}`)", ""]
             st, ew, flagged = lanes.get((case, model), ((), (), ()))
             worst = max((e for e in est["e_w_error"] if math.isfinite(e)), default=math.nan)
-            lines += [(f"e_w on the {g[1]}-cell grid of the results, with the largest estimated discretisation "
-                       f"error of e_w ({_g(worst, 2)}, over the St of the table below):"), ""]
-            lines += ["| St | " + " | ".join(_g(x) for x in st) + " |", "|---|" + "---|" * len(st),
-                      "| e_w | " + " | ".join(_g(x) + (" (flagged)" if f else "") for x, f in zip(ew, flagged))
-                      + " |", ""]
-            lines += [(f"Grid refinement ({g[0]} / {g[1]} / {g[2]} cells): observed order p and the error of the "
-                       f"{g[1]}-cell value. Richardson's estimate is used only where the differences shrink "
-                       "monotonically and p lies near the scheme's formal order (column 'range': asymptotic); "
-                       "elsewhere the row says 'not asymptotic' and the error given is the largest difference "
-                       "between neighbouring grids, an estimate and not a bound (p n/a: the differences do not "
-                       "shrink monotonically)."), ""]
-            lines += [f"| quantity | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
-                      "|---|---|---|---|---|---|---|"]
+            lines += [
+                (
+                    f"e_w on the {g[1]}-cell grid of the results, with the largest estimated discretisation "
+                    f"error of e_w ({_g(worst, 2)}, over the St of the table below):"
+                ),
+                "",
+            ]
+            lines += [
+                "| St | " + " | ".join(_g(x) for x in st) + " |",
+                "|---|" + "---|" * len(st),
+                "| e_w | " + " | ".join(_g(x) + (" (flagged)" if f else "") for x, f in zip(ew, flagged)) + " |",
+                "",
+            ]
+            lines += [
+                (
+                    f"Grid refinement ({g[0]} / {g[1]} / {g[2]} cells): observed order p and the error of the "
+                    f"{g[1]}-cell value. Richardson's estimate is used only where the differences shrink "
+                    "monotonically and p lies near the scheme's formal order (column 'range': asymptotic); "
+                    "elsewhere the row says 'not asymptotic' and the error given is the largest difference "
+                    "between neighbouring grids, an estimate and not a bound (p n/a: the differences do not "
+                    "shrink monotonically)."
+                ),
+                "",
+            ]
+            lines += [
+                f"| quantity | {g[0]} | {g[1]} | {g[2]} | p | range | error of the {g[1]}-cell value |",
+                "|---|---|---|---|---|---|---|",
+            ]
             for k, s_ in enumerate(est["stokes"]):
                 vals = [est["e_w"][n][k] for n in range(3)]
-                lines.append(f"| e_w(St {_g(s_, 3)}) | " + " | ".join(f"{v:.6f}" for v in vals)
-                             + f" | {_g(est['e_w_order'][k], 3)} | {_range(est['e_w_asymptotic'][k])} "
-                             f"| {_g(est['e_w_error'][k], 2)} |")
-            lines.append("| St_c | " + " | ".join(f"{v:.5f}" for v in est["st_c"])
-                         + f" | {_g(est['st_c_order'], 3)} | {_range(est['st_c_asymptotic'])} "
-                         f"| {_g(est['st_c_error'], 2)} |")
-            lines += ["", (f"St_c bisected to {est['st_c_rtol']:g} relative on each grid; {est['failed']} "
-                           f"collisions of the estimate did not end with status ok; {est['cpu_s']:.1f} s of CPU."), ""]
+                lines.append(
+                    f"| e_w(St {_g(s_, 3)}) | "
+                    + " | ".join(f"{v:.6f}" for v in vals)
+                    + f" | {_g(est['e_w_order'][k], 3)} | {_range(est['e_w_asymptotic'][k])} "
+                    f"| {_g(est['e_w_error'][k], 2)} |"
+                )
+            lines.append(
+                "| St_c | "
+                + " | ".join(f"{v:.5f}" for v in est["st_c"])
+                + f" | {_g(est['st_c_order'], 3)} | {_range(est['st_c_asymptotic'])} "
+                f"| {_g(est['st_c_error'], 2)} |"
+            )
+            lines += [
+                "",
+                (
+                    f"St_c bisected to {est['st_c_rtol']:g} relative on each grid; {est['failed']} "
+                    f"collisions of the estimate did not end with status ok; {est['cpu_s']:.1f} s of CPU."
+                ),
+                "",
+            ]
             lines += _film_measures_table(est)
         if method:
             lines += [f"Method: {method}.", ""]
@@ -405,9 +468,11 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
     lines = [
         "# Formal EHD models: results and discretisation error",
         "",
-        ("Generated by `docs/gen_results.py` from the workflow's files when this site was built; nothing here "
-         "is typed by hand. The models are described on [Formal EHD model](../ehd.md) and "
-         "[Piezoviscous EHD model](../ehd_pv.md)."),
+        (
+            "Generated by `docs/gen_results.py` from the workflow's files when this site was built; nothing here "
+            "is typed by hand. The models are described on [Formal EHD model](../ehd.md) and "
+            "[Piezoviscous EHD model](../ehd_pv.md)."
+        ),
         "",
         "## Model kd2006 (Figure 7 cases)",
         "",
@@ -422,7 +487,8 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
     pv_body, _ = grid_error_page(results, "ehd-pv")
     if pv_body:
         lines += ["### Two-body grid refinement (`results/piezoviscous.nc`)", ""] + [
-            x.replace("### ", "#### ", 1) if x.startswith("### ") else x for x in pv_body]
+            x.replace("### ", "#### ", 1) if x.startswith("### ") else x for x in pv_body
+        ]
     else:
         lines += [f"Two-body ehd-pv grid refinement not in this build: {PIEZOVISCOUS_HINT}.", ""]
     for title, rel, what in EHD_PV_TABLES:
@@ -434,8 +500,11 @@ def ehd_page(results: Path, copied: set[str]) -> tuple[str, list[str]]:
             lines += [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""]
     for title, rel in EHD_PV_FIGURES:
         lines += [f"### {title}", ""]
-        lines += ([f"![{title}]({rel})", "", f"`results/{rel}`", ""] if rel in copied
-                  else [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""])
+        lines += (
+            [f"![{title}]({rel})", "", f"`results/{rel}`", ""]
+            if rel in copied
+            else [f"Not in this build: {PIEZOVISCOUS_HINT}.", ""]
+        )
     return "\n".join(lines), missing
 
 
@@ -528,8 +597,7 @@ def _dir_writer(out: Path):
 
 def _report(missing: list[str], results: Path) -> None:
     if missing:
-        print(f"gen_results: {len(missing)} product(s) missing under {results}: {', '.join(missing)}",
-              file=sys.stderr)
+        print(f"gen_results: {len(missing)} product(s) missing under {results}: {', '.join(missing)}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -283,7 +283,6 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
     )
 
 
-
 #: per-root iteration arrays (one per root-finding call) of the last closed_form call
 ROOT_ITERATIONS: list[np.ndarray] = []
 
@@ -384,8 +383,10 @@ def series(
     if per_lane:
         p_gt = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape)
     crits = (criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt))
-    lanes = [_series_lane((pair12, pair23), crits, x, m, i if per_lane else None, int(max_collisions),
-                          cascade_shortcut) for i, x in enumerate(v0)]
+    lanes = [
+        _series_lane((pair12, pair23), crits, x, m, i if per_lane else None, int(max_collisions), cascade_shortcut)
+        for i, x in enumerate(v0)
+    ]
     vel = np.array([r["velocities"] for r in lanes], dtype=float).reshape(v0.size, 3)
     agg = np.array([r["agglomerated"] for r in lanes], dtype=bool).reshape(v0.size, 2)
     first = np.array([r["first_criterion"] for r in lanes], dtype=np.int8).reshape(v0.size, 2)

@@ -183,8 +183,7 @@ def collide_pair(v0: float, p: PairProps, x0: float, x_f: float, x_max: float, p
         else:  # the pressure peak may rise above p_gt between two grid points
             k = int(np.argmax(vals))
             lo, hi = grid[min(k + 1, grid.size - 1)], grid[max(k - 1, 0)]
-            opt = minimize_scalar(lambda u: -f(u), bounds=(lo, hi), method="bounded",
-                                  options={"xatol": 1e-14})
+            opt = minimize_scalar(lambda u: -f(u), bounds=(lo, hi), method="bounded", options={"xatol": 1e-14})
             if -opt.fun >= 0.0:
                 candidates.append((math.exp(brentq(f, opt.x, hi, xtol=1e-15, rtol=1e-15)), "gt"))
     for gap, name in ((x_r(v0, p), "r"), (p.x_b, "b")):
@@ -200,8 +199,19 @@ def collide_pair(v0: float, p: PairProps, x0: float, x_f: float, x_max: float, p
     if u_out > 0.0:
         return PairResult(u_out, False, x_reb, name, x_f)
     # the outbound motion stops where K I(x_reb, x) = u_reb
-    x_rest = math.exp(brentq(lambda u: u_reb - K * layer_integral(x_reb, math.exp(u), x_max),
-                             math.log(x_reb), math.log(x_f), xtol=1e-15, rtol=1e-15)) if u_reb > 0.0 else x_reb
+    x_rest = (
+        math.exp(
+            brentq(
+                lambda u: u_reb - K * layer_integral(x_reb, math.exp(u), x_max),
+                math.log(x_reb),
+                math.log(x_f),
+                xtol=1e-15,
+                rtol=1e-15,
+            )
+        )
+        if u_reb > 0.0
+        else x_reb
+    )
     return PairResult(0.0, True, x_reb, name, x_rest)
 
 
@@ -222,8 +232,9 @@ def three_body_case(raw: dict, name: str) -> dict:
     return raw["cases"]["three_body"][name]
 
 
-def series(raw: dict, case: str, v0: float, p_gt: float = 5.5e8, x0_23: float | None = None,
-           continuous_gaps: bool = False) -> SeriesResult:
+def series(
+    raw: dict, case: str, v0: float, p_gt: float = 5.5e8, x0_23: float | None = None, continuous_gaps: bool = False
+) -> SeriesResult:
     """The series model for a Table 2 case at striker speed v0 (m/s).
 
     ``x0_23`` (m) replaces the case's initial 2-3 film (x_excess,2-3 stays as given).
@@ -258,8 +269,7 @@ def series(raw: dict, case: str, v0: float, p_gt: float = 5.5e8, x0_23: float | 
         raise RuntimeError(f"{case} at {v0} m/s: the cascade did not end in {MAX_COLLISIONS} collisions")
     e12 = 0.0 if agglomerated[0] else (v[1] - v[0]) / v0
     e23 = 0.0 if agglomerated[1] else (v[2] - v[1]) / v0
-    outcome = {(True, True): "FA", (True, False): "NC", (False, True): "RNC", (False, False): "FS"}[
-        tuple(agglomerated)]
+    outcome = {(True, True): "FA", (True, False): "NC", (False, True): "RNC", (False, False): "FS"}[tuple(agglomerated)]
     return SeriesResult(outcome, e12, e23, n, tuple(v), tuple(rebounds))
 
 
@@ -327,22 +337,37 @@ def _print_pins() -> None:
             for v in speeds:
                 r = collide_pair(v, p, *film, 5.5e8)
                 print(f"  pair {which} at {v}: e_w={r.separating_speed / v!r} gap={r.rebound_gap!r} {r.criterion}")
-    print("x_excess(12.59 mm)", repr(x_excess(12.59e-3, 12.7e-3, 10e-6)),
-          repr(x_excess_from_volume(12.59e-3, 12.7e-3, 10e-6)))
+    print(
+        "x_excess(12.59 mm)",
+        repr(x_excess(12.59e-3, 12.7e-3, 10e-6)),
+        repr(x_excess_from_volume(12.59e-3, 12.7e-3, 10e-6)),
+    )
     for case in ("tb_hmu_ss", "tb_lmu_cs"):
         c = raw["cases"]["two_body"][case]
-        print(case, "K", repr(pair_props(raw, c["material"], c["oil"]).K),
-              "St_c", repr(two_body_critical_stokes(raw, case, 2.0, 6.0)))
+        print(
+            case,
+            "K",
+            repr(pair_props(raw, c["material"], c["oil"]).K),
+            "St_c",
+            repr(two_body_critical_stokes(raw, case, 2.0, 6.0)),
+        )
         for v in (0.5, 1.0, 2.0):
             r = two_body(raw, case, v)
             print(" ", v, repr(r.separating_speed / v), repr(r.rebound_gap), r.criterion)
-    for case, p_gt, speeds in (("hmu_cs_tk", 5.5e8, (1.0, 1.38, 2.0)), ("lmu_cs_tn", 5.5e8, (0.4, 0.75, 1.2)),
-                               ("lmu_cs_tn", 2.0e8, (0.498,))):
+    for case, p_gt, speeds in (
+        ("hmu_cs_tk", 5.5e8, (1.0, 1.38, 2.0)),
+        ("lmu_cs_tn", 5.5e8, (0.4, 0.75, 1.2)),
+        ("lmu_cs_tn", 2.0e8, (0.498,)),
+    ):
         for v in speeds:
             r = series(raw, case, v, p_gt)
             print(case, p_gt, v, r.outcome, repr(r.e_w12), repr(r.e_w23), r.n_collisions)
-    for case, pair, lo, hi in (("hmu_cs_tk", "12", 4.5, 5.1), ("hmu_cs_tk", "23", 5.1, 5.5),
-                               ("lmu_cs_tn", "23", 5.0, 5.5), ("lmu_cs_tn", "12", 7.0, 8.0)):
+    for case, pair, lo, hi in (
+        ("hmu_cs_tk", "12", 4.5, 5.1),
+        ("hmu_cs_tk", "23", 5.1, 5.5),
+        ("lmu_cs_tn", "23", 5.0, 5.5),
+        ("lmu_cs_tn", "12", 7.0, 8.0),
+    ):
         print(case, f"St_c{pair}", repr(critical_stokes(raw, case, pair, lo, hi)))
 
 

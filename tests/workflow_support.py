@@ -41,9 +41,7 @@ def snakemake_cmd(*args: str) -> list[str]:
 
 
 def run_snakemake(root: Path, *args: str, timeout: float = 240) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        snakemake_cmd(*args), cwd=root, capture_output=True, text=True, timeout=timeout
-    )
+    return subprocess.run(snakemake_cmd(*args), cwd=root, capture_output=True, text=True, timeout=timeout)
 
 
 _JOB_RE = re.compile(r"^\s*(?:local)?rule (\w+):\s*$")
@@ -63,11 +61,11 @@ def planned_jobs(output: str) -> list[tuple[str, dict[str, str], str]]:
             continue
         s = line.strip()
         if s.startswith("wildcards:"):
-            for item in s[len("wildcards:"):].split(","):
+            for item in s[len("wildcards:") :].split(","):
                 k, _, v = item.strip().partition("=")
                 current[1][k] = v
         elif s.startswith("reason:"):
-            current[2] = s[len("reason:"):].strip()
+            current[2] = s[len("reason:") :].strip()
     return [(r, w, why) for r, w, why in jobs]
 
 

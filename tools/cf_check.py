@@ -48,8 +48,12 @@ def check(path: str | Path) -> dict:
 
     version = declared_cf_version(path)
     if version is None:
-        return {"version": None, "failed": {"high": ["Conventions: no CF version declared"], "medium": [], "low": []},
-                "exceptions": {}, "score": (0, 0)}
+        return {
+            "version": None,
+            "failed": {"high": ["Conventions: no CF version declared"], "medium": [], "low": []},
+            "exceptions": {},
+            "score": (0, 0),
+        }
     suite = CheckSuite()
     suite.load_all_available_checkers()
     name = f"cf:{version}"
@@ -67,14 +71,20 @@ def check(path: str | Path) -> dict:
         possible += res.value[1]
         if res.value[0] < res.value[1]:
             failed[PRIORITY.get(res.weight, "low")].append(f"{res.name}: " + " | ".join(_messages(res)))
-    return {"version": version, "failed": failed, "exceptions": {k: str(e) for k, (e, _tb) in errors.items()},
-            "score": (scored, possible)}
+    return {
+        "version": version,
+        "failed": failed,
+        "exceptions": {k: str(e) for k, (e, _tb) in errors.items()},
+        "score": (scored, possible),
+    }
 
 
 def summary_line(path: str | Path, verdict: dict) -> str:
     f = verdict["failed"]
-    return (f"{path}: CF-{verdict['version']} high {len(f['high'])} medium {len(f['medium'])} low {len(f['low'])} "
-            f"exceptions {len(verdict['exceptions'])} score {verdict['score'][0]}/{verdict['score'][1]}")
+    return (
+        f"{path}: CF-{verdict['version']} high {len(f['high'])} medium {len(f['medium'])} low {len(f['low'])} "
+        f"exceptions {len(verdict['exceptions'])} score {verdict['score'][0]}/{verdict['score'][1]}"
+    )
 
 
 def main(argv=None) -> int:

@@ -14,9 +14,23 @@ from pathlib import Path
 import xarray as xr
 
 #: Attributes that record when, where and with what a file was made, not what it holds.
-PROVENANCE = ("history", "date_created", "cradle_version", "source", "git_commit", "git_dirty", "versions",
-              "spec_digest", "data_digest", "dependency_versions", "total_compute_time_s", "compute_time",
-              "messages", "elapsed_s", "workers")
+PROVENANCE = (
+    "history",
+    "date_created",
+    "cradle_version",
+    "source",
+    "git_commit",
+    "git_dirty",
+    "versions",
+    "spec_digest",
+    "data_digest",
+    "dependency_versions",
+    "total_compute_time_s",
+    "compute_time",
+    "messages",
+    "elapsed_s",
+    "workers",
+)
 
 
 def _strip(ds: xr.Dataset) -> xr.Dataset:

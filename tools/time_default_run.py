@@ -45,8 +45,14 @@ def machine_reference_s() -> tuple[float, float]:
     """(wall, CPU) seconds of the single-core reference workload of cradle.machine_reference (the
     figures the targets are scaled by)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    r = subprocess.run([sys.executable, "-m", "cradle.machine_reference"], cwd=ROOT, env=env, capture_output=True,
-                       text=True, check=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "cradle.machine_reference"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     words = r.stdout.split()
     return float(words[1]), float(words[4])
 
@@ -59,8 +65,9 @@ def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, fl
     load_before = _load()
     t0 = time.perf_counter()
     with open(log, "w") as fh:
-        proc = subprocess.Popen([sys.executable, "-m", "snakemake", f"-c{cores}"], cwd=clone, env=env,
-                                stdout=fh, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "snakemake", f"-c{cores}"], cwd=clone, env=env, stdout=fh, stderr=subprocess.STDOUT
+        )
         _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
     text = log.read_text()
@@ -72,25 +79,33 @@ def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, fl
         m = re.search(r"cpu_seconds: ([\d.]+)", marker.read_text())
         compile_cpu += float(m.group(1)) if m else 0.0
     return {
-        "wall": wall, "cpu": usage.ru_utime + usage.ru_stime, "user": usage.ru_utime, "sys": usage.ru_stime,
-        "jobs": float(steps[-1][1]) if steps else float("nan"), "compile_cpu": compile_cpu,
-        "load_before": load_before, "load_after": _load(),
+        "wall": wall,
+        "cpu": usage.ru_utime + usage.ru_stime,
+        "user": usage.ru_utime,
+        "sys": usage.ru_stime,
+        "jobs": float(steps[-1][1]) if steps else float("nan"),
+        "compile_cpu": compile_cpu,
+        "load_before": load_before,
+        "load_after": _load(),
     }
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--warm", action="store_true", help="use numba's cache as it is (default: an empty one)")
     ap.add_argument("--cores", type=int, default=2, help="snakemake --cores (default: 2)")
     ap.add_argument("--keep", metavar="DIR", help="keep the clone with its results in DIR (default: removed)")
     ap.add_argument("--output", metavar="FILE", help="also write the lines to FILE (default: only print them)")
     args = ap.parse_args(argv)
 
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                           capture_output=True, text=True, check=True).stdout.strip()
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
-                            check=True).stdout.strip()
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.strip()
     with tempfile.TemporaryDirectory(prefix="cradle-timed-") as tmp:
         scratch = Path(tmp)
         clone = Path(args.keep).resolve() if args.keep else scratch / "clone"

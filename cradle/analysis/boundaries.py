@@ -12,12 +12,11 @@ jagged edge of a coarse grid (the paper's Figure 6 remarks on its jagged lines).
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import xarray as xr
 
-from cradle.cf import cf_attrs, flag_attrs
 from cradle.analysis.transitions import (
     PAIRS,
     first_separation,
@@ -26,12 +25,13 @@ from cradle.analysis.transitions import (
     trace_rows,
     traced_sequence,
 )
+from cradle.cf import cf_attrs, flag_attrs
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, P_GT_RANGE
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
-from cradle.solvers.registry import get_solver
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress
+from cradle.solvers.registry import get_solver
 
 OUTCOME_FLAG_ATTRS = flag_attrs(OUTCOME_NAMES)
 
@@ -101,29 +101,42 @@ def regime_boundaries(
     flag = dict(OUTCOME_FLAG_ATTRS, _FillValue=np.int8(-1))
     ds = xr.Dataset(
         {
-            "stokes_lower": ((sweep, "transition"), st_lo, {
-                "units": "1", "long_name": "Stokes number just below the outcome change (eq 1, 1-2 pair)"}),
-            "stokes_upper": ((sweep, "transition"), st_hi, {
-                "units": "1", "long_name": "Stokes number just above the outcome change (eq 1, 1-2 pair)"}),
+            "stokes_lower": (
+                (sweep, "transition"),
+                st_lo,
+                {"units": "1", "long_name": "Stokes number just below the outcome change (eq 1, 1-2 pair)"},
+            ),
+            "stokes_upper": (
+                (sweep, "transition"),
+                st_hi,
+                {"units": "1", "long_name": "Stokes number just above the outcome change (eq 1, 1-2 pair)"},
+            ),
             "outcome_before": ((sweep, "transition"), before, dict(flag, long_name="outcome below the change")),
             "outcome_after": ((sweep, "transition"), after, dict(flag, long_name="outcome above the change")),
             "outcome_first": ((sweep,), first.astype(np.int8), dict(OUTCOME_FLAG_ATTRS, long_name="outcome at st_min")),
-            "n_transitions": ((sweep,), np.array([len(t) for t in found], np.int32), {
-                "units": "1", "long_name": "number of outcome changes along the row"}),
+            "n_transitions": (
+                (sweep,),
+                np.array([len(t) for t in found], np.int32),
+                {"units": "1", "long_name": "number of outcome changes along the row"},
+            ),
         },
         coords={
             sweep: (sweep, values, row_attrs),
             "transition": ("transition", np.arange(n_tr), {"units": "1", "long_name": "index of the change along St"}),
         },
         attrs={
-            **cf_attrs(f"traced regime boundaries of {case.name} along St, swept over {sweep}",
-                       "cradle.analysis.boundaries.regime_boundaries", study),
+            **cf_attrs(
+                f"traced regime boundaries of {case.name} along St, swept over {sweep}",
+                "cradle.analysis.boundaries.regime_boundaries",
+                study,
+            ),
             "model": model.name,
             "solver": "closed_form",
             "sweep": sweep,
             "p_gt_Pa": float(p_gt) if sweep == "x_f23" else math.nan,
             "x_f23_m": (float(x_f23) if x_f23 is not None else (case.x_excess_23 if model.bridge else case.x0_23))
-            if sweep == "p_gt" else math.nan,
+            if sweep == "p_gt"
+            else math.nan,
             "st_min": float(st_range[0]),
             "st_max": float(st_range[1]),
             "n_grid": int(n_grid),
@@ -137,8 +150,10 @@ def regime_boundaries(
 def sequences_from_boundaries(ds: xr.Dataset) -> list[tuple[str, ...]]:
     """The outcome sequence of every row of a :func:`regime_boundaries` dataset."""
     n = ds.n_transitions.values
-    return [traced_sequence(ds.outcome_first.values[r], ds.outcome_after.values[r, : int(n[r])])
-            for r in range(ds.sizes[ds.attrs["sweep"]])]
+    return [
+        traced_sequence(ds.outcome_first.values[r], ds.outcome_after.values[r, : int(n[r])])
+        for r in range(ds.sizes[ds.attrs["sweep"]])
+    ]
 
 
 def case_sequence(
@@ -214,32 +229,60 @@ def critical_table(
         "model": ("model", list(models), {"long_name": "collision model"}),
         "viscosity": ("case", [a["viscosity_Pa_s"] for a in attrs], {"units": "Pa s", "long_name": "oil viscosity"}),
         "material": ("case", [a["material"] for a in attrs], {"long_name": "particle material"}),
-        "dry_restitution": ("case", [c.material.dry_restitution for c in cases],
-                            {"units": "1", "long_name": "dry restitution coefficient e_d"}),
+        "dry_restitution": (
+            "case",
+            [c.material.dry_restitution for c in cases],
+            {"units": "1", "long_name": "dry restitution coefficient e_d"},
+        ),
         "x0_12": ("case", [c.x0_12 for c in cases], {"units": "m", "long_name": "initial 1-2 film thickness"}),
         "x0_23": ("case", [c.x0_23 for c in cases], {"units": "m", "long_name": "initial 2-3 film thickness"}),
-        "x_excess_23": ("case", [c.x_excess_23 for c in cases],
-                        {"units": "m", "long_name": "excess-liquid 2-3 film thickness"}),
+        "x_excess_23": (
+            "case",
+            [c.x_excess_23 for c in cases],
+            {"units": "m", "long_name": "excess-liquid 2-3 film thickness"},
+        ),
         "transition": ("transition", np.arange(n_tr), {"units": "1", "long_name": "index of the change along St"}),
     }
     ds = xr.Dataset(
         {
-            "st_c12": (("case", "model"), st[..., 0], {"units": "1", "long_name": "critical Stokes number of pair 1-2"}),
-            "st_c23": (("case", "model"), st[..., 1], {"units": "1", "long_name": "critical Stokes number of pair 2-3"}),
-            "v_c12": (("case", "model"), st[..., 0] * K[:, None], {
-                "units": "m s-1", "long_name": "striker speed at St_c,1-2"}),
-            "v_c23": (("case", "model"), st[..., 1] * K[:, None], {
-                "units": "m s-1", "long_name": "striker speed at St_c,2-3"}),
+            "st_c12": (
+                ("case", "model"),
+                st[..., 0],
+                {"units": "1", "long_name": "critical Stokes number of pair 1-2"},
+            ),
+            "st_c23": (
+                ("case", "model"),
+                st[..., 1],
+                {"units": "1", "long_name": "critical Stokes number of pair 2-3"},
+            ),
+            "v_c12": (
+                ("case", "model"),
+                st[..., 0] * K[:, None],
+                {"units": "m s-1", "long_name": "striker speed at St_c,1-2"},
+            ),
+            "v_c23": (
+                ("case", "model"),
+                st[..., 1] * K[:, None],
+                {"units": "m s-1", "long_name": "striker speed at St_c,2-3"},
+            ),
             "outcome_first": (("case", "model"), first, dict(OUTCOME_FLAG_ATTRS, long_name="outcome at st_min")),
             "n_transitions": (("case", "model"), n_t, {"units": "1", "long_name": "number of outcome changes"}),
-            "transition_stokes": (("case", "model", "transition"), t_st, {
-                "units": "1", "long_name": "Stokes number of each outcome change (traced)"}),
-            "transition_after": (("case", "model", "transition"), t_after,
-                                 dict(OUTCOME_FLAG_ATTRS, _FillValue=np.int8(-1), long_name="outcome above the change")),
+            "transition_stokes": (
+                ("case", "model", "transition"),
+                t_st,
+                {"units": "1", "long_name": "Stokes number of each outcome change (traced)"},
+            ),
+            "transition_after": (
+                ("case", "model", "transition"),
+                t_after,
+                dict(OUTCOME_FLAG_ATTRS, _FillValue=np.int8(-1), long_name="outcome above the change"),
+            ),
         },
         coords=coords,
         attrs={
-            **cf_attrs("critical Stokes numbers per case and model", "cradle.analysis.boundaries.critical_table", study),
+            **cf_attrs(
+                "critical Stokes numbers per case and model", "cradle.analysis.boundaries.critical_table", study
+            ),
             "solver": "closed_form",
             "p_gt_Pa": float(p_gt),
             "st_min": float(st_range[0]),
@@ -276,8 +319,11 @@ def two_body_critical_table(
             "model": ("model", list(models), {"long_name": "collision model"}),
         },
         attrs={
-            **cf_attrs("two-body critical Stokes numbers per case and model",
-                       "cradle.analysis.boundaries.two_body_critical_table", study),
+            **cf_attrs(
+                "two-body critical Stokes numbers per case and model",
+                "cradle.analysis.boundaries.two_body_critical_table",
+                study,
+            ),
             "solver": "closed_form",
             "p_gt_Pa": float(p_gt),
             "not_computed": ",".join(skipped),
@@ -307,9 +353,17 @@ def fig06_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
     case = library.case(cfg["case"])
     rows = _grid_rows("figures.fig06.x_f23_um", cfg["x_f23_um"], [case.x0_23, case.x_excess_23], 1e-6)
     s = cfg["stokes"]
-    return regime_boundaries(case, cfg["model"], "x_f23", rows, p_gt=float(cfg["p_gt"]),
-                             st_range=(float(s["min"]), float(s["max"])), n_grid=int(s["n_grid"]),
-                             rtol=float(s["rtol"]), study=study)
+    return regime_boundaries(
+        case,
+        cfg["model"],
+        "x_f23",
+        rows,
+        p_gt=float(cfg["p_gt"]),
+        st_range=(float(s["min"]), float(s["max"])),
+        n_grid=int(s["n_grid"]),
+        rtol=float(s["rtol"]),
+        study=study,
+    )
 
 
 def fig09_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
@@ -318,5 +372,13 @@ def fig09_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
     case = library.case(cfg["case"])
     rows = _grid_rows("figures.fig09.p_gt", cfg["p_gt"], [3e8, P_GT_RANGE[0], P_GT_DEFAULT, P_GT_RANGE[1]])
     s = cfg["stokes"]
-    return regime_boundaries(case, cfg["model"], "p_gt", rows, st_range=(float(s["min"]), float(s["max"])),
-                             n_grid=int(s["n_grid"]), rtol=float(s["rtol"]), study=study)
+    return regime_boundaries(
+        case,
+        cfg["model"],
+        "p_gt",
+        rows,
+        st_range=(float(s["min"]), float(s["max"])),
+        n_grid=int(s["n_grid"]),
+        rtol=float(s["rtol"]),
+        study=study,
+    )

@@ -82,10 +82,13 @@ class CalibrationSettings:
 
     def spec(self) -> dict[str, Any]:
         return {
-            "model": self.model.name, "cases": [c.name for c in self.cases],
+            "model": self.model.name,
+            "cases": [c.name for c in self.cases],
             "p_gt_Pa": {"lower": self.p_gt_lower, "upper": self.p_gt_upper, "count": self.p_gt_count},
             "x0_23_um": {"lower": "roughness", "plus": self.x0_23_plus * 1e6, "step": self.x0_23_step * 1e6},
-            "n_stokes": self.n_stokes, "rtol": self.rtol, "k_section": self.k_section,
+            "n_stokes": self.n_stokes,
+            "rtol": self.rtol,
+            "k_section": self.k_section,
             "reported_p_gt_Pa": list(self.reported_p_gt),
         }
 
@@ -170,8 +173,16 @@ def case_region(case: ThreeBodyCase, settings: CalibrationSettings, x0_23: np.nd
         seqs[rows[r], c] = parts.sequence(i)
         ntr[rows[r], c] = counts[i]
     return CaseRegion(
-        case=case, in_box=in_box, sequences=seqs, n_transitions=ntr, stokes_velocity=K, st_range=(st_lo, st_hi),
-        lanes=evaluator.lanes, calls=evaluator.calls, capped=evaluator.capped, max_bracket=parts.max_width,
+        case=case,
+        in_box=in_box,
+        sequences=seqs,
+        n_transitions=ntr,
+        stokes_velocity=K,
+        st_range=(st_lo, st_hi),
+        lanes=evaluator.lanes,
+        calls=evaluator.calls,
+        capped=evaluator.capped,
+        max_bracket=parts.max_width,
         seconds=time.perf_counter() - t0,
     )
 
@@ -223,8 +234,10 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
     x0 = x0_23_axis(settings)
     regions = [case_region(c, settings, x0, p_gt) for c in track(settings.cases, "calibration", "cases")]
     # sequence labels seen anywhere: CF flag meanings
-    labels = sorted({SEQ_SEP.join(s) for r in regions for s in r.sequences[r.in_box].ravel()},
-                    key=lambda s: (len(s.split(SEQ_SEP)), s))
+    labels = sorted(
+        {SEQ_SEP.join(s) for r in regions for s in r.sequences[r.in_box].ravel()},
+        key=lambda s: (len(s.split(SEQ_SEP)), s),
+    )
     code_of = {lab: i for i, lab in enumerate(labels)}
     n_c, n_x, n_p = len(regions), x0.size, p_gt.size
     seq_code = np.full((n_c, n_x, n_p), OUTSIDE_BOX, np.int16)
@@ -239,9 +252,22 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
         ntr[ci] = r.n_transitions
     lo_rep, hi_rep = settings.reported_p_gt
     in_reported = (p_gt >= lo_rep * (1 - 1e-12)) & (p_gt <= hi_rep * (1 + 1e-12))
-    per_case: dict[str, list] = {k: [] for k in (
-        "lower", "upper", "intervals", "lower_nom", "upper_nom", "intervals_nom", "reported", "nominal_inputs",
-        "st_c12", "st_c23", "sequences_seen")}
+    per_case: dict[str, list] = {
+        k: []
+        for k in (
+            "lower",
+            "upper",
+            "intervals",
+            "lower_nom",
+            "upper_nom",
+            "intervals_nom",
+            "reported",
+            "nominal_inputs",
+            "st_c12",
+            "st_c23",
+            "sequences_seen",
+        )
+    }
     any_row = np.zeros((n_c, n_p), bool)
     nom_row = np.zeros((n_c, n_p), bool)
     for ci, r in enumerate(regions):
@@ -258,108 +284,233 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
         pn = int(np.argmin(np.abs(np.log(p_gt / P_GT_DEFAULT))))
         per_case["nominal_inputs"].append(bool(m[xn, pn]))
         # why a case cannot match: its critical St at the lowest p_gt (most rebound) and nominal x_0,2-3
-        crit = critical_stokes(r.case, settings.model, p_gt=settings.p_gt_lower, st_range=(0.05, 200.0),
-                               n_grid=60, rtol=1e-3)
+        crit = critical_stokes(
+            r.case, settings.model, p_gt=settings.p_gt_lower, st_range=(0.05, 200.0), n_grid=60, rtol=1e-3
+        )
         per_case["st_c12"].append(crit["st_c12"])
         per_case["st_c23"].append(crit["st_c23"])
         seen: dict[str, int] = {}
         for s in r.sequences[r.in_box].ravel():
             lab = ", ".join(s)
             seen[lab] = seen.get(lab, 0) + 1
-        per_case["sequences_seen"].append("; ".join(f"{k} ({v})" for k, v in sorted(seen.items(), key=lambda kv: -kv[1])))
+        per_case["sequences_seen"].append(
+            "; ".join(f"{k} ({v})" for k, v in sorted(seen.items(), key=lambda kv: -kv[1]))
+        )
     all_rows = any_row.all(axis=0)
     all_nom = nom_row.all(axis=0)
     matching_cases = [r.case.name for ci, r in enumerate(regions) if any_row[ci].any()]
     iv_all = p_gt_intervals(p_gt, all_rows)
     iv_all_nom = p_gt_intervals(p_gt, all_nom)
-    iv_matching = p_gt_intervals(p_gt, any_row[[ci for ci in range(n_c) if any_row[ci].any()]].all(axis=0)) \
-        if matching_cases else []
+    iv_matching = (
+        p_gt_intervals(p_gt, any_row[[ci for ci in range(n_c) if any_row[ci].any()]].all(axis=0))
+        if matching_cases
+        else []
+    )
     flag01 = flag_attrs(("false", "true"))
     case_dim = ("case",)
     data = {
-        "sequence_in_range": (("case", "x0_23", "p_gt"), seq_code, {
-            "long_name": "the model's outcome sequence inside the experimental velocity range (increasing speed)",
-            "units": "1", "flag_values": np.array([OUTSIDE_BOX] + list(range(len(labels))), np.int16),
-            "flag_meanings": " ".join(["outside_box"] + labels)}),
-        "matches": (("case", "x0_23", "p_gt"), matches, {
-            "long_name": "sequence inside the experimental velocity range equals the observed sequence "
-            "(0 outside the case's box)", "units": "1", **flag01}),
-        "n_transitions_in_range": (("case", "x0_23", "p_gt"), ntr, {
-            "long_name": "outcome changes inside the experimental velocity range (-1: outside the box)",
-            "units": "1"}),
-        "in_box": (("case", "x0_23"), in_box, {
-            "long_name": "x_0,2-3 lies in the case's range [x_b (1 + 1e-6), nominal + plus]", "units": "1",
-            **flag01}),
-        "case_label": (case_dim, np.array([r.case.label or r.case.name for r in regions], object),
-                       {"long_name": "case label (Table 2)"}),
-        "experimental_sequence": (case_dim, np.array([", ".join(r.case.experimental_outcomes) for r in regions],
-                                                     object), {"long_name": "observed outcome sequence (Table 2)"}),
-        "viscosity": (case_dim, np.array([r.case.oil.viscosity for r in regions]),
-                      {"long_name": "oil viscosity mu", "units": "Pa s"}),
-        "material": (case_dim, np.array([r.case.material.name for r in regions], object),
-                     {"long_name": "particle material"}),
-        "velocity_min": (case_dim, np.array([r.case.velocity_range[0] for r in regions]),
-                         {"long_name": "lowest experimental striker speed (Table 2)", "units": "m s-1"}),
-        "velocity_max": (case_dim, np.array([r.case.velocity_range[1] for r in regions]),
-                         {"long_name": "highest experimental striker speed (Table 2)", "units": "m s-1"}),
-        "stokes_min": (case_dim, np.array([r.st_range[0] for r in regions]),
-                       {"long_name": "St of the 1-2 pair at the lowest experimental speed (eq 1)", "units": "1"}),
-        "stokes_max": (case_dim, np.array([r.st_range[1] for r in regions]),
-                       {"long_name": "St of the 1-2 pair at the highest experimental speed (eq 1)", "units": "1"}),
-        "stokes_velocity": (case_dim, np.array([r.stokes_velocity for r in regions]),
-                            {"long_name": "K = 6 pi mu a~^2 / m~ of the 1-2 pair (St = v0 / K)", "units": "m s-1"}),
-        "x0_23_nominal": (case_dim, np.array([r.case.x0_23 for r in regions]),
-                          {"long_name": "measured initial 2-3 film thickness x_0,2-3 (Table 2)", "units": "m"}),
-        "x0_23_lower": (case_dim, np.array([ranges[r.case.name].lower for r in regions]),
-                        {"long_name": "lower end of the case's x_0,2-3 range (roughness x_b approached)",
-                         "units": "m"}),
-        "x0_23_upper": (case_dim, np.array([ranges[r.case.name].upper for r in regions]),
-                        {"long_name": "upper end of the case's x_0,2-3 range (nominal + plus)", "units": "m"}),
-        "x_excess_23": (case_dim, np.array([r.case.x_excess_23 for r in regions]),
-                        {"long_name": "final 2-3 film thickness x_excess,2-3 (Table 2; fixed)", "units": "m"}),
-        "matched_points": (case_dim, np.array([int(matches[ci].sum()) for ci in range(n_c)], np.int64),
-                           {"long_name": "plane points whose in-range sequence matches", "units": "1"}),
-        "box_points": (case_dim, np.array([int(in_box[ci].sum()) * n_p for ci in range(n_c)], np.int64),
-                       {"long_name": "plane points inside the case's box", "units": "1"}),
-        "p_gt_match_lower": (case_dim, np.array(per_case["lower"]), {
-            "long_name": "lowest p_gt row at which some x_0,2-3 of the box matches (NaN: none)", "units": "Pa"}),
-        "p_gt_match_upper": (case_dim, np.array(per_case["upper"]), {
-            "long_name": "highest p_gt row at which some x_0,2-3 of the box matches (NaN: none)", "units": "Pa"}),
-        "p_gt_match_intervals": (case_dim, np.array(per_case["intervals"], object), {
-            "long_name": "p_gt rows (Pa) at which some x_0,2-3 of the box matches, as runs 'first-last'"}),
-        "p_gt_match_lower_nominal_x0_23": (case_dim, np.array(per_case["lower_nom"]), {
-            "long_name": "lowest matching p_gt row at the measured x_0,2-3 (NaN: none)", "units": "Pa"}),
-        "p_gt_match_upper_nominal_x0_23": (case_dim, np.array(per_case["upper_nom"]), {
-            "long_name": "highest matching p_gt row at the measured x_0,2-3 (NaN: none)", "units": "Pa"}),
-        "p_gt_match_intervals_nominal_x0_23": (case_dim, np.array(per_case["intervals_nom"], object), {
-            "long_name": "matching p_gt rows (Pa) at the measured x_0,2-3, as runs 'first-last'"}),
-        "matches_in_reported_range": (case_dim, np.array(per_case["reported"], np.int8), {
-            "long_name": "some point with p_gt in the reported range (section 3.4) matches", "units": "1",
-            **flag01}),
-        "matches_at_nominal_inputs": (case_dim, np.array(per_case["nominal_inputs"], np.int8), {
-            "long_name": "the point p_gt = 5.5e8 Pa, measured x_0,2-3 matches", "units": "1", **flag01}),
-        "st_c12_at_p_gt_lower": (case_dim, np.array(per_case["st_c12"]), {
-            "long_name": "St_c,1-2 at the lowest p_gt of the plane and the measured x_0,2-3 (NaN: none up to "
-            "St 200)", "units": "1"}),
-        "st_c23_at_p_gt_lower": (case_dim, np.array(per_case["st_c23"]), {
-            "long_name": "St_c,2-3 at the lowest p_gt of the plane and the measured x_0,2-3", "units": "1"}),
-        "sequences_seen": (case_dim, np.array(per_case["sequences_seen"], object), {
-            "long_name": "in-range sequences over the box with their numbers of points"}),
-        "model_lanes": (case_dim, np.array([r.lanes for r in regions], np.int64),
-                        {"long_name": "series-model lanes evaluated", "units": "1"}),
-        "model_calls": (case_dim, np.array([r.calls for r in regions], np.int64),
-                        {"long_name": "series-model calls", "units": "1"}),
-        "capped_lanes": (case_dim, np.array([r.capped for r in regions], np.int64), {
-            "long_name": "lanes that hit the collision cap (outcome = state at the cap)", "units": "1"}),
-        "max_bracket_width": (case_dim, np.array([r.max_bracket for r in regions]), {
-            "long_name": "largest relative St bracket left by the k-section (> rtol only if its rounds ran out)",
-            "units": "1"}),
-        "compute_time": (case_dim, np.array([r.seconds for r in regions]),
-                         {"long_name": "wall time of the case", "units": "s"}),
-        "all_cases_match": (("p_gt",), all_rows.astype(np.int8), {
-            "long_name": "at this p_gt every case has some matching x_0,2-3 in its box", "units": "1", **flag01}),
-        "all_cases_match_nominal_x0_23": (("p_gt",), all_nom.astype(np.int8), {
-            "long_name": "at this p_gt every case matches at its measured x_0,2-3", "units": "1", **flag01}),
+        "sequence_in_range": (
+            ("case", "x0_23", "p_gt"),
+            seq_code,
+            {
+                "long_name": "the model's outcome sequence inside the experimental velocity range (increasing speed)",
+                "units": "1",
+                "flag_values": np.array([OUTSIDE_BOX] + list(range(len(labels))), np.int16),
+                "flag_meanings": " ".join(["outside_box"] + labels),
+            },
+        ),
+        "matches": (
+            ("case", "x0_23", "p_gt"),
+            matches,
+            {
+                "long_name": "sequence inside the experimental velocity range equals the observed sequence "
+                "(0 outside the case's box)",
+                "units": "1",
+                **flag01,
+            },
+        ),
+        "n_transitions_in_range": (
+            ("case", "x0_23", "p_gt"),
+            ntr,
+            {"long_name": "outcome changes inside the experimental velocity range (-1: outside the box)", "units": "1"},
+        ),
+        "in_box": (
+            ("case", "x0_23"),
+            in_box,
+            {"long_name": "x_0,2-3 lies in the case's range [x_b (1 + 1e-6), nominal + plus]", "units": "1", **flag01},
+        ),
+        "case_label": (
+            case_dim,
+            np.array([r.case.label or r.case.name for r in regions], object),
+            {"long_name": "case label (Table 2)"},
+        ),
+        "experimental_sequence": (
+            case_dim,
+            np.array([", ".join(r.case.experimental_outcomes) for r in regions], object),
+            {"long_name": "observed outcome sequence (Table 2)"},
+        ),
+        "viscosity": (
+            case_dim,
+            np.array([r.case.oil.viscosity for r in regions]),
+            {"long_name": "oil viscosity mu", "units": "Pa s"},
+        ),
+        "material": (
+            case_dim,
+            np.array([r.case.material.name for r in regions], object),
+            {"long_name": "particle material"},
+        ),
+        "velocity_min": (
+            case_dim,
+            np.array([r.case.velocity_range[0] for r in regions]),
+            {"long_name": "lowest experimental striker speed (Table 2)", "units": "m s-1"},
+        ),
+        "velocity_max": (
+            case_dim,
+            np.array([r.case.velocity_range[1] for r in regions]),
+            {"long_name": "highest experimental striker speed (Table 2)", "units": "m s-1"},
+        ),
+        "stokes_min": (
+            case_dim,
+            np.array([r.st_range[0] for r in regions]),
+            {"long_name": "St of the 1-2 pair at the lowest experimental speed (eq 1)", "units": "1"},
+        ),
+        "stokes_max": (
+            case_dim,
+            np.array([r.st_range[1] for r in regions]),
+            {"long_name": "St of the 1-2 pair at the highest experimental speed (eq 1)", "units": "1"},
+        ),
+        "stokes_velocity": (
+            case_dim,
+            np.array([r.stokes_velocity for r in regions]),
+            {"long_name": "K = 6 pi mu a~^2 / m~ of the 1-2 pair (St = v0 / K)", "units": "m s-1"},
+        ),
+        "x0_23_nominal": (
+            case_dim,
+            np.array([r.case.x0_23 for r in regions]),
+            {"long_name": "measured initial 2-3 film thickness x_0,2-3 (Table 2)", "units": "m"},
+        ),
+        "x0_23_lower": (
+            case_dim,
+            np.array([ranges[r.case.name].lower for r in regions]),
+            {"long_name": "lower end of the case's x_0,2-3 range (roughness x_b approached)", "units": "m"},
+        ),
+        "x0_23_upper": (
+            case_dim,
+            np.array([ranges[r.case.name].upper for r in regions]),
+            {"long_name": "upper end of the case's x_0,2-3 range (nominal + plus)", "units": "m"},
+        ),
+        "x_excess_23": (
+            case_dim,
+            np.array([r.case.x_excess_23 for r in regions]),
+            {"long_name": "final 2-3 film thickness x_excess,2-3 (Table 2; fixed)", "units": "m"},
+        ),
+        "matched_points": (
+            case_dim,
+            np.array([int(matches[ci].sum()) for ci in range(n_c)], np.int64),
+            {"long_name": "plane points whose in-range sequence matches", "units": "1"},
+        ),
+        "box_points": (
+            case_dim,
+            np.array([int(in_box[ci].sum()) * n_p for ci in range(n_c)], np.int64),
+            {"long_name": "plane points inside the case's box", "units": "1"},
+        ),
+        "p_gt_match_lower": (
+            case_dim,
+            np.array(per_case["lower"]),
+            {"long_name": "lowest p_gt row at which some x_0,2-3 of the box matches (NaN: none)", "units": "Pa"},
+        ),
+        "p_gt_match_upper": (
+            case_dim,
+            np.array(per_case["upper"]),
+            {"long_name": "highest p_gt row at which some x_0,2-3 of the box matches (NaN: none)", "units": "Pa"},
+        ),
+        "p_gt_match_intervals": (
+            case_dim,
+            np.array(per_case["intervals"], object),
+            {"long_name": "p_gt rows (Pa) at which some x_0,2-3 of the box matches, as runs 'first-last'"},
+        ),
+        "p_gt_match_lower_nominal_x0_23": (
+            case_dim,
+            np.array(per_case["lower_nom"]),
+            {"long_name": "lowest matching p_gt row at the measured x_0,2-3 (NaN: none)", "units": "Pa"},
+        ),
+        "p_gt_match_upper_nominal_x0_23": (
+            case_dim,
+            np.array(per_case["upper_nom"]),
+            {"long_name": "highest matching p_gt row at the measured x_0,2-3 (NaN: none)", "units": "Pa"},
+        ),
+        "p_gt_match_intervals_nominal_x0_23": (
+            case_dim,
+            np.array(per_case["intervals_nom"], object),
+            {"long_name": "matching p_gt rows (Pa) at the measured x_0,2-3, as runs 'first-last'"},
+        ),
+        "matches_in_reported_range": (
+            case_dim,
+            np.array(per_case["reported"], np.int8),
+            {"long_name": "some point with p_gt in the reported range (section 3.4) matches", "units": "1", **flag01},
+        ),
+        "matches_at_nominal_inputs": (
+            case_dim,
+            np.array(per_case["nominal_inputs"], np.int8),
+            {"long_name": "the point p_gt = 5.5e8 Pa, measured x_0,2-3 matches", "units": "1", **flag01},
+        ),
+        "st_c12_at_p_gt_lower": (
+            case_dim,
+            np.array(per_case["st_c12"]),
+            {
+                "long_name": "St_c,1-2 at the lowest p_gt of the plane and the measured x_0,2-3 (NaN: none up to "
+                "St 200)",
+                "units": "1",
+            },
+        ),
+        "st_c23_at_p_gt_lower": (
+            case_dim,
+            np.array(per_case["st_c23"]),
+            {"long_name": "St_c,2-3 at the lowest p_gt of the plane and the measured x_0,2-3", "units": "1"},
+        ),
+        "sequences_seen": (
+            case_dim,
+            np.array(per_case["sequences_seen"], object),
+            {"long_name": "in-range sequences over the box with their numbers of points"},
+        ),
+        "model_lanes": (
+            case_dim,
+            np.array([r.lanes for r in regions], np.int64),
+            {"long_name": "series-model lanes evaluated", "units": "1"},
+        ),
+        "model_calls": (
+            case_dim,
+            np.array([r.calls for r in regions], np.int64),
+            {"long_name": "series-model calls", "units": "1"},
+        ),
+        "capped_lanes": (
+            case_dim,
+            np.array([r.capped for r in regions], np.int64),
+            {"long_name": "lanes that hit the collision cap (outcome = state at the cap)", "units": "1"},
+        ),
+        "max_bracket_width": (
+            case_dim,
+            np.array([r.max_bracket for r in regions]),
+            {
+                "long_name": "largest relative St bracket left by the k-section (> rtol only if its rounds ran out)",
+                "units": "1",
+            },
+        ),
+        "compute_time": (
+            case_dim,
+            np.array([r.seconds for r in regions]),
+            {"long_name": "wall time of the case", "units": "s"},
+        ),
+        "all_cases_match": (
+            ("p_gt",),
+            all_rows.astype(np.int8),
+            {"long_name": "at this p_gt every case has some matching x_0,2-3 in its box", "units": "1", **flag01},
+        ),
+        "all_cases_match_nominal_x0_23": (
+            ("p_gt",),
+            all_nom.astype(np.int8),
+            {"long_name": "at this p_gt every case matches at its measured x_0,2-3", "units": "1", **flag01},
+        ),
     }
     coords = {
         "case": ("case", np.array([r.case.name for r in regions], object)),
@@ -372,8 +523,11 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
     st_ratio = max(float((r.st_range[1] / r.st_range[0]) ** (1.0 / (settings.n_stokes - 1))) for r in regions)
     answer = "yes" if iv_all else "no"
     ds.attrs = {
-        **cf_attrs("cradle calibration: the (p_gt, x_0,2-3) region where the model's in-range outcome sequence "
-                   "matches the experiments", "cradle.analysis.calibration.calibration_study"),
+        **cf_attrs(
+            "cradle calibration: the (p_gt, x_0,2-3) region where the model's in-range outcome sequence "
+            "matches the experiments",
+            "cradle.analysis.calibration.calibration_study",
+        ),
         "references": "Donahue, Hrenya, Davis, Nakagawa, Zelinskaya & Joseph (2010), Stokes' cradle: normal "
         "three-body collisions between wetted particles, J. Fluid Mech.; Table 2, sections 2.2 and 3.4",
         "comment": "matches = 1 where the model's outcome sequence over the experimental striker speeds "
@@ -403,8 +557,9 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
 # --------------------------------------------------------------------------- direct evaluation
 
 
-def direct_sequence(case: ThreeBodyCase, model: Model | str, p_gt: float, x0_23: float,
-                    n_speeds: int = 4000) -> tuple[str, ...]:
+def direct_sequence(
+    case: ThreeBodyCase, model: Model | str, p_gt: float, x0_23: float, n_speeds: int = 4000
+) -> tuple[str, ...]:
     """The in-range outcome sequence at one point from a dense speed grid (no k-section): a check
     of the partition method, through :func:`cradle.solvers.collide.collide`."""
     pc = perturbed_case(case, {"x0_23_um": float(x0_23)})

@@ -46,8 +46,9 @@ ASYMPTOTIC = "asymptotic"
 NOT_ASYMPTOTIC = "not asymptotic"
 
 
-def richardson(coarse, default, fine, ratio: float = 2.0, formal_order: float = FORMAL_ORDER,
-               order_window: float = ORDER_WINDOW) -> dict:
+def richardson(
+    coarse, default, fine, ratio: float = 2.0, formal_order: float = FORMAL_ORDER, order_window: float = ORDER_WINDOW
+) -> dict:
     """Observed order and Richardson error of the ``default`` values (arrays broadcast together).
 
     ``ratio``: the grid refinement factor between consecutive grids (> 1). ``formal_order`` and
@@ -79,23 +80,33 @@ def richardson(coarse, default, fine, ratio: float = 2.0, formal_order: float = 
     return {"order": order, "error": error, "extrapolated": extrapolated, "asymptotic": asym, "verdict": verdict}
 
 
-def richardson_method(ratio: float = 2.0, formal_order: float = FORMAL_ORDER,
-                      order_window: float = ORDER_WINDOW) -> str:
+def richardson_method(
+    ratio: float = 2.0, formal_order: float = FORMAL_ORDER, order_window: float = ORDER_WINDOW
+) -> str:
     """The sentence that says how :func:`richardson` decides (for dataset attributes and pages)."""
-    return (f"observed order p = ln(|f_coarse - f_default| / |f_default - f_fine|) / ln {ratio:g}; the Richardson "
-            f"error of the default value |f_default - f_fine| r^p / (r^p - 1) is accepted only where the "
-            f"differences shrink monotonically and p lies within {order_window:g} of the scheme's formal order "
-            f"{formal_order:g}; elsewhere the sequence is '{NOT_ASYMPTOTIC}' and the largest difference between "
-            "neighbouring grids is given as the error estimate (an estimate, not a bound)")
+    return (
+        f"observed order p = ln(|f_coarse - f_default| / |f_default - f_fine|) / ln {ratio:g}; the Richardson "
+        f"error of the default value |f_default - f_fine| r^p / (r^p - 1) is accepted only where the "
+        f"differences shrink monotonically and p lies within {order_window:g} of the scheme's formal order "
+        f"{formal_order:g}; elsewhere the sequence is '{NOT_ASYMPTOTIC}' and the largest difference between "
+        "neighbouring grids is given as the error estimate (an estimate, not a bound)"
+    )
 
 
 #: Per-collision film quantities of the EHD solvers whose grid convergence the study reports:
 #: the converged measures, and the largest nodal pressure as the grid diagnostic it is.
-FILM_MEASURES = ("peak_force_N", "mean_contact_pressure_Pa", "central_gap_m", "frozen_radius_m",
-                 "grid_peak_pressure_Pa")
+FILM_MEASURES = (
+    "peak_force_N",
+    "mean_contact_pressure_Pa",
+    "central_gap_m",
+    "frozen_radius_m",
+    "grid_peak_pressure_Pa",
+)
 
-def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int = 2,
-                   st_c_range=(1.0, 30.0), st_c_rtol: float = 2e-5) -> dict:
+
+def ehd_grid_error(
+    pair: Pair, model: Model, stokes, settings=None, ratio: int = 2, st_c_range=(1.0, 30.0), st_c_rtol: float = 2e-5
+) -> dict:
     """Richardson error of a film model's e_w at ``stokes`` and of its critical St (solvers
     whose registry entry is ``grid_discretised``: ``ehd`` and ``ehd-pv``).
 
@@ -115,8 +126,11 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
     """
     entry = get_solver(model.solver)
     if not entry.grid_discretised:
-        raise CradleInputError("model", f"the grid study needs a model whose solver discretises the film on a grid, "
-                               f"got {model.name!r} (solver {model.solver!r})")
+        raise CradleInputError(
+            "model",
+            f"the grid study needs a model whose solver discretises the film on a grid, "
+            f"got {model.name!r} (solver {model.solver!r})",
+        )
     # the solver's settings carry radial_cells and with_radial_cells
     base = settings if settings is not None else entry.options_type()
     n = int(base.radial_cells)
@@ -143,21 +157,29 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
     film = {}
     for key, vals in measures.items():
         r = richardson(*vals, ratio=ratio)
-        film[key] = {"values": [v.tolist() for v in vals], "order": r["order"].tolist(), "error": r["error"].tolist(),
-                     "asymptotic": r["asymptotic"].tolist(), "verdict": r["verdict"].tolist()}
+        film[key] = {
+            "values": [v.tolist() for v in vals],
+            "order": r["order"].tolist(),
+            "error": r["error"].tolist(),
+            "asymptotic": r["asymptotic"].tolist(),
+            "verdict": r["verdict"].tolist(),
+        }
     # St_c from the cheapest grid up, each search bracketed by what the coarser grids gave
     # (the expensive fine grid within the last difference of its neighbour): fewer collisions
     st_c_failed: list[int] = []
-    st_c = [pair_critical_stokes(pair, crit, st_c_range, n_grid=6, rtol=st_c_rtol, solver=solver, options=opts[0],
-                                 failed=st_c_failed)]
-    st_c.append(_bracketed_critical(pair, crit, opts[1], st_c[0], -0.01, 0.01, st_c_range, st_c_rtol, st_c_failed,
-                                    solver))
+    st_c = [
+        pair_critical_stokes(
+            pair, crit, st_c_range, n_grid=6, rtol=st_c_rtol, solver=solver, options=opts[0], failed=st_c_failed
+        )
+    ]
+    st_c.append(
+        _bracketed_critical(pair, crit, opts[1], st_c[0], -0.01, 0.01, st_c_range, st_c_rtol, st_c_failed, solver)
+    )
     step = (st_c[1] - st_c[0]) / st_c[1] if all(map(math.isfinite, st_c)) else 0.01
     # converging, the next value moves the same way by less: bracket that side, a little of the other
     margin = 2 * st_c_rtol
     lo, hi = (-margin, max(step, margin)) if step >= 0 else (min(step, -margin), margin)
-    st_c.append(_bracketed_critical(pair, crit, opts[2], st_c[1], lo, hi, st_c_range, st_c_rtol, st_c_failed,
-                                    solver))
+    st_c.append(_bracketed_critical(pair, crit, opts[2], st_c[1], lo, hi, st_c_range, st_c_rtol, st_c_failed, solver))
     changes = [float(s_) for k, s_ in enumerate(st) if len({int(a[k]) for a in agglomerated if a[k] >= 0}) > 1]
     sc = richardson(*st_c, ratio=ratio)
     return {
@@ -184,23 +206,36 @@ def ehd_grid_error(pair: Pair, model: Model, stokes, settings=None, ratio: int =
     }
 
 
-def _bracketed_critical(pair, crit, options, guess: float, below: float, above: float, st_range,
-                        rtol: float, failed: list, solver: str = "ehd") -> float:
+def _bracketed_critical(
+    pair,
+    crit,
+    options,
+    guess: float,
+    below: float,
+    above: float,
+    st_range,
+    rtol: float,
+    failed: list,
+    solver: str = "ehd",
+) -> float:
     """St_c on another grid, searched first in [guess (1 + below), guess (1 + above)] around
     ``guess`` (a neighbouring grid's), the bracket doubled on the side that fails until it holds
     the change, over ``st_range`` when nothing else brackets it."""
     if not math.isfinite(guess):
-        return pair_critical_stokes(pair, crit, st_range, n_grid=6, rtol=rtol, solver=solver, options=options,
-                                    failed=failed)
+        return pair_critical_stokes(
+            pair, crit, st_range, n_grid=6, rtol=rtol, solver=solver, options=options, failed=failed
+        )
     for _ in range(12):
         lo, hi = guess * (1.0 + below), guess * (1.0 + above)
-        s = pair_critical_stokes(pair, crit, (lo, hi), n_grid=2, rtol=rtol, solver=solver, options=options,
-                                 failed=failed)
+        s = pair_critical_stokes(
+            pair, crit, (lo, hi), n_grid=2, rtol=rtol, solver=solver, options=options, failed=failed
+        )
         if math.isfinite(s) and s > lo:
             return s
         if math.isfinite(s):  # separated at lo already: the change lies lower
             below = max(2.0 * below, -0.9)
         else:  # agglomerated at hi still: it lies higher
             above = 2.0 * above
-    return pair_critical_stokes(pair, crit, st_range, n_grid=6, rtol=rtol, solver=solver, options=options,
-                                    failed=failed)
+    return pair_critical_stokes(
+        pair, crit, st_range, n_grid=6, rtol=rtol, solver=solver, options=options, failed=failed
+    )

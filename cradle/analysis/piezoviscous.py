@@ -54,11 +54,19 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
     st_lo, st_hi = (float(s) for s in stokes_number(case, np.asarray(case.velocity_range)))
     alphas = alpha_values(case.oil)
     row = {
-        "case": case.name, "label": case.label, "viscosity_cP": case.viscosity_cP,
-        "st_exp_min": st_lo, "st_exp_max": st_hi, "experimental": tuple(case.experimental_outcomes),
-        "law": cfg["law"], "alpha_per_Pa": alphas, "alpha_status": case.oil.pressure_viscosity_status,
+        "case": case.name,
+        "label": case.label,
+        "viscosity_cP": case.viscosity_cP,
+        "st_exp_min": st_lo,
+        "st_exp_max": st_hi,
+        "experimental": tuple(case.experimental_outcomes),
+        "law": cfg["law"],
+        "alpha_per_Pa": alphas,
+        "alpha_status": case.oil.pressure_viscosity_status,
         "alpha_source": case.oil.pressure_viscosity_source,
-        "st_range": list(cfg["st_range"]), "n_grid": cfg["n_grid"], "rtol": cfg["rtol"],
+        "st_range": list(cfg["st_range"]),
+        "n_grid": cfg["n_grid"],
+        "rtol": cfg["rtol"],
         "alpha_band_n_grid": cfg["alpha_band_n_grid"],
     }
     ser = _traced(series_evaluator(case, "current", P_GT_DEFAULT), cfg["st_range"], 400, 1e-6, st_lo, st_hi)
@@ -71,8 +79,9 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
             continue
         lanes: list = []
         timing: list = []
-        ev = three_body_evaluator(case, options=PiezoviscousSettings(law=cfg["law"], alpha_per_Pa=alphas[point]),
-                                  flagged=lanes, timing=timing)
+        ev = three_body_evaluator(
+            case, options=PiezoviscousSettings(law=cfg["law"], alpha_per_Pa=alphas[point]), flagged=lanes, timing=timing
+        )
         grid = cfg["n_grid"] if point == "nominal" else cfg["alpha_band_n_grid"]
         # the bisection decides how many speeds it needs: the lines give the count and rate so far
         with Progress(f"ehd-pv {case.name}, {point} alpha: St trace", None, "speeds") as progress:
@@ -80,8 +89,13 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
         row["ehd_pv"][point]["flagged"] = len(lanes)
         n, cpu = n + len(timing), cpu + sum(timing)
         flagged += [(point, s, why) for s, why, _ in lanes]
-    row.update(n_collisions=n, cpu_s=cpu, cpu_per_collision_s=cpu / n if n else math.nan,
-               flagged=len(flagged), flagged_lanes=flagged)
+    row.update(
+        n_collisions=n,
+        cpu_s=cpu,
+        cpu_per_collision_s=cpu / n if n else math.nan,
+        flagged=len(flagged),
+        flagged_lanes=flagged,
+    )
     if cfg.get("alpha_sweep"):
         row["alpha_sweep"] = alpha_sweep(case, cfg, st_lo, st_hi)
     if cfg.get("grid_error") and case.name in cfg.get("grid_error_cases", ()):
@@ -110,9 +124,16 @@ def _two_body_evaluator(case: TwoBodyCase, model: str, alpha: float | None, law:
     return run if progress is None else counting(run, progress)
 
 
-def two_body_st_c(case: TwoBodyCase, model: str, cfg: dict, alpha: float | None = None,
-                  st_range=(0.3, 100.0), n_grid: int = 16, progress: Progress | None = None,
-                  failed: list | None = None) -> float:
+def two_body_st_c(
+    case: TwoBodyCase,
+    model: str,
+    cfg: dict,
+    alpha: float | None = None,
+    st_range=(0.3, 100.0),
+    n_grid: int = 16,
+    progress: Progress | None = None,
+    failed: list | None = None,
+) -> float:
     """First St at which the pair rebounds (NaN: never in ``st_range``); closed-form models through
     :func:`cradle.analysis.boundaries.two_body_critical_stokes`, EHD models by bisection of the
     rebound flag with :func:`cradle.analysis.transitions.transitions` to ``cfg['rtol']``.
@@ -145,9 +166,20 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
     g = cfg["two_body_stokes"]
     st = np.linspace(g["min"], g["max"], g["count"])
     alphas = alpha_values(case.oil)
-    out = {"case": case.name, "label": case.label, "viscosity_cP": case.viscosity_cP, "stokes": st.tolist(),
-           "models": list(cfg["two_body_models"]), "e_w": {}, "status": {}, "st_c": {}, "alpha_per_Pa": alphas,
-           "ehd_pv_st_c_band": {}, "st_c_failed": {}, "ehd_pv_st_c_band_failed": {}}
+    out = {
+        "case": case.name,
+        "label": case.label,
+        "viscosity_cP": case.viscosity_cP,
+        "stokes": st.tolist(),
+        "models": list(cfg["two_body_models"]),
+        "e_w": {},
+        "status": {},
+        "st_c": {},
+        "alpha_per_Pa": alphas,
+        "ehd_pv_st_c_band": {},
+        "st_c_failed": {},
+        "ehd_pv_st_c_band_failed": {},
+    }
     t0 = time.process_time()
     # curves and bisections of every model: how many speeds in all is known only at the end
     with Progress(f"two-body {case.name}: curves and St_c", None, "speeds") as progress:
@@ -165,8 +197,9 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
                 out["ehd_pv_st_c_band_failed"][point] = out["st_c_failed"].get("ehd-pv", 0)
             elif cfg["alpha_band"]:
                 failed = []
-                out["ehd_pv_st_c_band"][point] = two_body_st_c(case, "ehd-pv", cfg, alphas[point], progress=progress,
-                                                               failed=failed)
+                out["ehd_pv_st_c_band"][point] = two_body_st_c(
+                    case, "ehd-pv", cfg, alphas[point], progress=progress, failed=failed
+                )
                 out["ehd_pv_st_c_band_failed"][point] = len(failed)
     st_c = out["st_c"].get("ehd-pv", math.nan)
     if math.isfinite(st_c):  # the film history just above St_c (the figure of the St_c shift)
@@ -192,9 +225,14 @@ def three_body_curves(case: ThreeBodyCase, cfg: dict) -> dict:
     out["cpu_s"] = time.process_time() - t0
     ser = [collide(case, "current", st * build_pairs(case, get_model("current"))[0].stokes_velocity)]
     for name, parts in (("ehd-pv", pv), ("current", ser)):
+
         def joined(key, parts=parts):
             return np.concatenate([np.asarray(getattr(r, key)) for r in parts])
-        out[name] = {"e_w12": [float(x) for x in joined("e_w12")], "e_w23": [float(x) for x in joined("e_w23")],
-                     "outcome": [OUTCOME_NAMES[int(c)] for c in joined("outcome")],
-                     "flagged": int(np.sum((joined("solver_status") != 0) | joined("capped")))}
+
+        out[name] = {
+            "e_w12": [float(x) for x in joined("e_w12")],
+            "e_w23": [float(x) for x in joined("e_w23")],
+            "outcome": [OUTCOME_NAMES[int(c)] for c in joined("outcome")],
+            "flagged": int(np.sum((joined("solver_status") != 0) | joined("capped"))),
+        }
     return out

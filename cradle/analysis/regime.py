@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cradle.cf import cf_attrs, flag_attrs
 from cradle.analysis.transitions import (
     PAIRS,
     check_stokes_range,
@@ -33,15 +32,16 @@ from cradle.analysis.transitions import (
     pair_separated,
     series_row_evaluator,
 )
+from cradle.cf import cf_attrs, flag_attrs
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase
 from cradle.progress import Progress
 from cradle.solvers.base import STATUS_NAMES
+from cradle.solvers.compiled.threads import threads
 from cradle.solvers.registry import get_solver
 from cradle.solvers.series import series
-from cradle.solvers.compiled.threads import threads
 
 #: Lanes per vectorised series call in a regime map.
 DEFAULT_CHUNK = 100_000
@@ -87,9 +87,11 @@ class RegimeMap:
                 "e_w12": (dims, self.e_w12, {"units": "1", "long_name": "wet restitution of pair 1-2 (eq 9)"}),
                 "e_w23": (dims, self.e_w23, {"units": "1", "long_name": "wet restitution of pair 2-3 (eq 10)"}),
                 "n_collisions": (dims, self.n_collisions, {"units": "1", "long_name": "pair collisions in the series"}),
-                "capped": (dims, self.capped.astype(np.int8), {
-                    **flag_attrs(("ended", "capped")),
-                    "long_name": "lane reached max_collisions"}),
+                "capped": (
+                    dims,
+                    self.capped.astype(np.int8),
+                    {**flag_attrs(("ended", "capped")), "long_name": "lane reached max_collisions"},
+                ),
                 "solver_status": (dims, self.solver_status, dict(status, long_name="worst solver status")),
             },
             coords={
@@ -174,13 +176,26 @@ def regime_map(
     outcome, e12, e23, ncoll, capped, status = cols
     messages = []
     if capped.any():
-        messages.append(f"{int(capped.sum())} point(s) reached max_collisions={max_collisions}: outcome is the state at the cap")
+        messages.append(
+            f"{int(capped.sum())} point(s) reached max_collisions={max_collisions}: outcome is the state at the cap"
+        )
     if (status != 0).any():
         messages.append(f"{int((status != 0).sum())} point(s) with solver status != ok")
     return RegimeMap(
-        case=case.name, model=model.name, stokes=st, p_gt=pg,
-        x_f23=p23.film.x_f, outcome=outcome, e_w12=e12, e_w23=e23, n_collisions=ncoll,
-        capped=capped, solver_status=status, elapsed_s=elapsed, workers=workers, messages=messages,
+        case=case.name,
+        model=model.name,
+        stokes=st,
+        p_gt=pg,
+        x_f23=p23.film.x_f,
+        outcome=outcome,
+        e_w12=e12,
+        e_w23=e23,
+        n_collisions=ncoll,
+        capped=capped,
+        solver_status=status,
+        elapsed_s=elapsed,
+        workers=workers,
+        messages=messages,
     )
 
 
@@ -209,8 +224,9 @@ def trace_critical_stokes(
     model = get_model(model) if isinstance(model, str) else model
     check_stokes_range(st_range, n_grid, rtol)
     evaluate, p_rows, xf_rows = series_row_evaluator(case, model, p_gt, x_f23)
-    st = first_departure(evaluate, p_rows.size, [pair_separated(p) for p in PAIRS], st_range, n_grid, rtol,
-                         maxiter=maxiter)
+    st = first_departure(
+        evaluate, p_rows.size, [pair_separated(p) for p in PAIRS], st_range, n_grid, rtol, maxiter=maxiter
+    )
     st = np.where(st == st_range[0], np.nan, st)  # separated at the lower end: St_c below the range, undecided
     result = {f"st_c{p}": st[j] for j, p in enumerate(PAIRS)}
     result["p_gt"] = p_rows
@@ -232,8 +248,16 @@ def regime_study(entry: dict, library, study: str = ""):
     tr = trace_critical_stokes(case, entry["model"], p_rows, rtol=1e-8)
     t_trace = time.perf_counter() - t0
     ds = rm.to_dataset(study=study)
-    ds["st_c12"] = (("p_gt_trace",), tr["st_c12"], {"units": "1", "long_name": "critical St of pair 1-2 (traced, rtol 1e-8)"})
-    ds["st_c23"] = (("p_gt_trace",), tr["st_c23"], {"units": "1", "long_name": "critical St of pair 2-3 (traced, rtol 1e-8)"})
+    ds["st_c12"] = (
+        ("p_gt_trace",),
+        tr["st_c12"],
+        {"units": "1", "long_name": "critical St of pair 1-2 (traced, rtol 1e-8)"},
+    )
+    ds["st_c23"] = (
+        ("p_gt_trace",),
+        tr["st_c23"],
+        {"units": "1", "long_name": "critical St of pair 2-3 (traced, rtol 1e-8)"},
+    )
     ds = ds.assign_coords(p_gt_trace=("p_gt_trace", p_rows, {"units": "Pa", "long_name": "p_gt of the traced rows"}))
     ds.attrs["trace_elapsed_s"] = float(t_trace)
     ds.attrs["messages"] = "\n".join(rm.messages)
@@ -241,5 +265,3 @@ def regime_study(entry: dict, library, study: str = ""):
 
 
 # ---------------------------------------------------------------------------- figure
-
-

@@ -23,7 +23,12 @@ from cradle.physics.models import Model, build_pairs, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
 from cradle.progress import Progress, counting
 from cradle.solvers.series import series, stokes_number
-from cradle.solvers.simultaneous.model import SimultaneousOptions, simultaneous, simultaneous_evaluator, simultaneous_options
+from cradle.solvers.simultaneous.model import (
+    SimultaneousOptions,
+    simultaneous,
+    simultaneous_evaluator,
+    simultaneous_options,
+)
 
 #: The three models of the attribution, in order: series (closed form), series with the
 #: simultaneous model's gap bookkeeping, simultaneous. Keys of :func:`compare_with_series` rows.
@@ -38,15 +43,20 @@ def attribute_shift(series_st: float, continuous_st: float, simultaneous_st: flo
     St_c(simultaneous) - St_c(series). A part whose ends are not both finite (the pair never
     separates in the traced range under one of the models) is NaN, and so is the total then.
     """
+
     def diff(a, b):
         return float(b - a) if math.isfinite(a) and math.isfinite(b) else math.nan
 
-    return {"total": diff(series_st, simultaneous_st), "bookkeeping": diff(series_st, continuous_st),
-            "simultaneity": diff(continuous_st, simultaneous_st)}
+    return {
+        "total": diff(series_st, simultaneous_st),
+        "bookkeeping": diff(series_st, continuous_st),
+        "simultaneity": diff(continuous_st, simultaneous_st),
+    }
 
 
-def continuous_gaps_effect(case: ThreeBodyCase, model: str = "current", p_gt: float = P_GT_DEFAULT,
-                           st_range=(0.1, 1000.0), n_grid: int = 400) -> dict:
+def continuous_gaps_effect(
+    case: ThreeBodyCase, model: str = "current", p_gt: float = P_GT_DEFAULT, st_range=(0.1, 1000.0), n_grid: int = 400
+) -> dict:
     """What the continuous-gap bookkeeping changes in the series model, lane by lane on a log St grid.
 
     ``lanes``: grid points; ``repeat_lanes``: lanes in which some pair collides more than once
@@ -57,14 +67,15 @@ def continuous_gaps_effect(case: ThreeBodyCase, model: str = "current", p_gt: fl
     m = get_model(model)
     p12, p23 = build_pairs(case, m)
     v0 = np.geomspace(st_range[0], st_range[1], int(n_grid)) * p12.stokes_velocity
-    a, b = (series(p12, p23, m, v0, p_gt=p_gt, masses=case.particle_masses, continuous_gaps=cg)
-            for cg in (False, True))
+    a, b = (series(p12, p23, m, v0, p_gt=p_gt, masses=case.particle_masses, continuous_gaps=cg) for cg in (False, True))
     dew = np.maximum(np.abs(a.e_w12 - b.e_w12), np.abs(a.e_w23 - b.e_w23))
     return {
         "lanes": int(v0.size),
         "repeat_lanes": int(np.sum((a.n_collisions > 2) | (b.n_collisions > 2))),
         "outcome_changes": int(np.sum(a.outcome != b.outcome)),
-        "rebound_count_changes": int(np.sum((a.n_rebounds_12 != b.n_rebounds_12) | (a.n_rebounds_23 != b.n_rebounds_23))),
+        "rebound_count_changes": int(
+            np.sum((a.n_rebounds_12 != b.n_rebounds_12) | (a.n_rebounds_23 != b.n_rebounds_23))
+        ),
         "max_ew_difference": float(np.max(dew)) if dew.size else 0.0,
         "capped": int(np.sum(b.capped)),
     }
@@ -104,16 +115,26 @@ def compare_with_series(
         # a series model's own St_c spread over the literature's p_gt range: the yardstick of "modest"
         out = {}
         for pair in ("12", "23"):
-            vals = [critical_stokes(case, series_model, p, st_range=st_range, n_grid=n_grid, rtol=rtol,
-                                    **variant)[f"st_c{pair}"] for p in P_GT_RANGE]
+            vals = [
+                critical_stokes(case, series_model, p, st_range=st_range, n_grid=n_grid, rtol=rtol, **variant)[
+                    f"st_c{pair}"
+                ]
+                for p in P_GT_RANGE
+            ]
             out[pair] = tuple(float(v) for v in vals)
         return out
 
     def p_gt_traces(**variant):
         # the outcome changes at the ends of that p_gt range: the yardstick of a window edge's move
-        return [[(t.stokes, OUTCOME_NAMES[t.after]) for t in trace_outcomes(
-            series_evaluator(case, series_model, p, **variant), st_range, n_grid, rtol)["transitions"]]
-            for p in P_GT_RANGE]
+        return [
+            [
+                (t.stokes, OUTCOME_NAMES[t.after])
+                for t in trace_outcomes(series_evaluator(case, series_model, p, **variant), st_range, n_grid, rtol)[
+                    "transitions"
+                ]
+            ]
+            for p in P_GT_RANGE
+        ]
 
     spread = p_gt_spread()
     series_traces = p_gt_traces()
@@ -165,8 +186,12 @@ def compare_with_series(
     }
 
 
-def collapse_pairs(case: ThreeBodyCase, dry_restitution: float = 0.05, viscosity_factor: float = 0.01,
-                   model: Model | str = "simultaneous") -> tuple[Pair, Pair]:
+def collapse_pairs(
+    case: ThreeBodyCase,
+    dry_restitution: float = 0.05,
+    viscosity_factor: float = 0.01,
+    model: Model | str = "simultaneous",
+) -> tuple[Pair, Pair]:
     """A synthetic stress case for inelastic collapse: the case's films with a low e_d and a thin oil.
 
     Nearly dry, strongly inelastic impacts in a three-ball chain are the classical setting of
@@ -175,12 +200,21 @@ def collapse_pairs(case: ThreeBodyCase, dry_restitution: float = 0.05, viscosity
     """
     model = get_model(model) if isinstance(model, str) else model
     p12, p23 = build_pairs(case, model)
-    return tuple(replace(p, dry_restitution=dry_restitution, viscosity=p.viscosity * viscosity_factor)
-                 for p in (p12, p23))
+    return tuple(
+        replace(p, dry_restitution=dry_restitution, viscosity=p.viscosity * viscosity_factor) for p in (p12, p23)
+    )
 
 
-def threshold_scan(pair12: Pair, pair23: Pair, model: Model | str, stokes, masses, parameter: str,
-                   values, options: SimultaneousOptions | None = None) -> dict:
+def threshold_scan(
+    pair12: Pair,
+    pair23: Pair,
+    model: Model | str,
+    stokes,
+    masses,
+    parameter: str,
+    values,
+    options: SimultaneousOptions | None = None,
+) -> dict:
     """Outcome and e_w as ``parameter`` ('agglomeration_threshold' or 'zeno_threshold') -> 0.
 
     Returns arrays (len(values), len(stokes)): outcome, e_w12, e_w23, n_rebounds (both films),
@@ -209,9 +243,14 @@ def threshold_scan(pair12: Pair, pair23: Pair, model: Model | str, stokes, masse
 REFERENCE_OPTIONS = SimultaneousOptions(method="Radau", rtol=1e-12, atol=1e-15)
 
 
-def work_precision(case: ThreeBodyCase, stokes, methods=("compiled_radau", "LSODA", "Radau", "BDF", "RK45"),
-                   rtols=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10), reference: SimultaneousOptions = REFERENCE_OPTIONS,
-                   p_gt: float = P_GT_DEFAULT) -> list[dict]:
+def work_precision(
+    case: ThreeBodyCase,
+    stokes,
+    methods=("compiled_radau", "LSODA", "Radau", "BDF", "RK45"),
+    rtols=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10),
+    reference: SimultaneousOptions = REFERENCE_OPTIONS,
+    p_gt: float = P_GT_DEFAULT,
+) -> list[dict]:
     """The integrator's own work-precision: error in e_w against a tight-tolerance reference.
 
     One row per (method, rtol): largest |e_w - e_w,ref| over both pairs and all ``stokes``,
@@ -226,17 +265,36 @@ def work_precision(case: ThreeBodyCase, stokes, methods=("compiled_radau", "LSOD
     with Progress(f"simultaneous work-precision {case.name}", len(methods) * len(rtols), "runs") as progress:
         for method in methods:
             # first call of a compiled method in a process loads (or compiles) it: not part of its cost
-            simultaneous(p12, p23, model, v[:1], p_gt=p_gt,
-                         options=SimultaneousOptions(method=method, rtol=rtols[0]), masses=case.particle_masses)
+            simultaneous(
+                p12,
+                p23,
+                model,
+                v[:1],
+                p_gt=p_gt,
+                options=SimultaneousOptions(method=method, rtol=rtols[0]),
+                masses=case.particle_masses,
+            )
             for rtol in rtols:
-                r = simultaneous(p12, p23, model, v, p_gt=p_gt,
-                                 options=SimultaneousOptions(method=method, rtol=rtol), masses=case.particle_masses)
+                r = simultaneous(
+                    p12,
+                    p23,
+                    model,
+                    v,
+                    p_gt=p_gt,
+                    options=SimultaneousOptions(method=method, rtol=rtol),
+                    masses=case.particle_masses,
+                )
                 err = max(np.max(np.abs(r.e_w12 - ref.e_w12)), np.max(np.abs(r.e_w23 - ref.e_w23)))
-                rows.append(dict(
-                    method=method, rtol=float(rtol), error=float(err),
-                    outcome_mismatches=int(np.sum(r.outcome != ref.outcome)),
-                    cpu_per_collision=float(np.mean(r.cpu_time)), nfev_per_collision=float(np.mean(r.nfev)),
-                    flagged=int(np.sum((r.solver_status != 0) | r.capped)),
-                ))
+                rows.append(
+                    dict(
+                        method=method,
+                        rtol=float(rtol),
+                        error=float(err),
+                        outcome_mismatches=int(np.sum(r.outcome != ref.outcome)),
+                        cpu_per_collision=float(np.mean(r.cpu_time)),
+                        nfev_per_collision=float(np.mean(r.nfev)),
+                        flagged=int(np.sum((r.solver_status != 0) | r.capped)),
+                    )
+                )
                 progress.advance()
     return rows

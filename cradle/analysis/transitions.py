@@ -30,7 +30,8 @@ Two questions are asked of a model evaluated along St:
 from __future__ import annotations
 
 import math
-from typing import Callable, NamedTuple, Sequence
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -255,8 +256,17 @@ def first_departure(
                 res[sel] = cond(c[sel])
         return res
 
-    _, hi, _ = refine(evaluate, rows_b, np.concatenate(b_lo), np.concatenate(b_hi), np.concatenate(b_code),
-                      past_change, rtol, n_inner, maxiter)
+    _, hi, _ = refine(
+        evaluate,
+        rows_b,
+        np.concatenate(b_lo),
+        np.concatenate(b_hi),
+        np.concatenate(b_code),
+        past_change,
+        rtol,
+        n_inner,
+        maxiter,
+    )
     out[cond_b, rows_b] = hi
     return out
 
@@ -343,8 +353,9 @@ def series_evaluator(
     model = get_model(model) if isinstance(model, str) else model
     entry = get_solver(model.solver)
     if continuous_gaps and not entry.exact:
-        raise CradleInputError("continuous_gaps", f"a variant of the series closed form; model {model.name!r} "
-                               f"runs on {model.solver!r}")
+        raise CradleInputError(
+            "continuous_gaps", f"a variant of the series closed form; model {model.name!r} runs on {model.solver!r}"
+        )
     if not entry.solves_three_body:
         raise CradleInputError("model", f"model {model.name!r} is a two-body model; critical St here is three-body")
     if entry.three_body_evaluator is not None:  # a three-body method of its own (both films at once)
@@ -356,8 +367,17 @@ def series_evaluator(
 
     def evaluate(st):
         st = np.atleast_1d(np.asarray(st, dtype=float))
-        return series(p12, p23, model, st * K, p_gt=p_gt, solver=model.solver, masses=masses,
-                      max_collisions=max_collisions, continuous_gaps=continuous_gaps).outcome
+        return series(
+            p12,
+            p23,
+            model,
+            st * K,
+            p_gt=p_gt,
+            solver=model.solver,
+            masses=masses,
+            max_collisions=max_collisions,
+            continuous_gaps=continuous_gaps,
+        ).outcome
 
     return evaluate
 
@@ -390,8 +410,9 @@ def series_row_evaluator(
         for k, (p12, p23) in enumerate(pairs):
             sel = np.flatnonzero(g == k)
             if sel.size:
-                out[sel] = series(p12, p23, model, st[sel] * K, p_gt=p_rows[rows[sel]], masses=masses,
-                                  max_collisions=max_collisions).outcome
+                out[sel] = series(
+                    p12, p23, model, st[sel] * K, p_gt=p_rows[rows[sel]], masses=masses, max_collisions=max_collisions
+                ).outcome
         return out
 
     return evaluate, p_rows, xf_rows
@@ -429,8 +450,9 @@ def critical_stokes(
     the range. Returns ``st_c12``, ``st_c23``, ``searched12``, ``searched23`` (``"bracketed"``,
     ``"below"`` or ``"above"``) and ``st_limits``.
     """
-    ev = _one_row(series_evaluator(case, model, p_gt, x_f23, max_collisions=max_collisions,
-                                   continuous_gaps=continuous_gaps))
+    ev = _one_row(
+        series_evaluator(case, model, p_gt, x_f23, max_collisions=max_collisions, continuous_gaps=continuous_gaps)
+    )
     found, limits = extended_departures(ev, [pair_separated(p) for p in PAIRS], st_range, n_grid, rtol, st_limits)
     out: dict = {"st_limits": limits}
     for p, (s, where) in zip(PAIRS, found):
@@ -483,8 +505,15 @@ def searched_note(crit: dict, pair: str) -> str:
 
 
 def pair_critical_stokes(
-    pair: Pair, criteria, st_range=(1e-2, 1e3), n_grid: int = 400, rtol: float = 1e-12, n_inner: int = 1,
-    solver: str = "closed_form", options=None, failed: list | None = None,
+    pair: Pair,
+    criteria,
+    st_range=(1e-2, 1e3),
+    n_grid: int = 400,
+    rtol: float = 1e-12,
+    n_inner: int = 1,
+    solver: str = "closed_form",
+    options=None,
+    failed: list | None = None,
 ) -> float:
     """Two-body critical St of ``pair``: the first St at which it no longer agglomerates; NaN if none.
 

@@ -76,8 +76,9 @@ from __future__ import annotations
 import dataclasses
 import time
 import warnings
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -280,7 +281,7 @@ class Partitions:
         return out
 
     @staticmethod
-    def concat(parts: Sequence["Partitions"]) -> "Partitions":
+    def concat(parts: Sequence[Partitions]) -> Partitions:
         offs = np.cumsum([0] + [p.m for p in parts])
         sample = np.concatenate([p.sample + o for p, o in zip(parts, offs)])
         st = np.concatenate([p.st for p in parts])
@@ -313,9 +314,7 @@ def outcome_partitions(
     theta = np.atleast_2d(np.asarray(theta, dtype=float))
     st_grid = np.asarray(st_grid, dtype=float)
     m, g = theta.shape[0], st_grid.size
-    codes = np.asarray(
-        evaluate(np.tile(st_grid, m), np.repeat(theta, g, axis=0)), dtype=np.int8
-    ).reshape(m, g)
+    codes = np.asarray(evaluate(np.tile(st_grid, m), np.repeat(theta, g, axis=0)), dtype=np.int8).reshape(m, g)
     si, gi = np.nonzero(codes[:, 1:] != codes[:, :-1])
     lo, hi = st_grid[gi], st_grid[gi + 1]
     clo, chi = codes[si, gi], codes[si, gi + 1]
@@ -340,8 +339,12 @@ def outcome_partitions(
     st = np.sqrt(lo * hi)
     order = np.lexsort((st, si))
     return Partitions(
-        theta=theta, first=codes[:, 0].copy(), sample=si[order], st=st[order],
-        before=clo[order].astype(np.int8), after=chi[order].astype(np.int8),
+        theta=theta,
+        first=codes[:, 0].copy(),
+        sample=si[order],
+        st=st[order],
+        before=clo[order].astype(np.int8),
+        after=chi[order].astype(np.int8),
         max_width=max(max_width, 0.0),
     )
 
@@ -358,7 +361,9 @@ class Band:
     witness: np.ndarray  # (s, 4) index of an evaluated point realising each outcome (-1: none)
 
     def mask_at(self, st_points) -> np.ndarray:
-        idx = np.clip(np.searchsorted(self.edges, np.asarray(st_points, float), side="right") - 1, 0, self.masks.size - 1)
+        idx = np.clip(
+            np.searchsorted(self.edges, np.asarray(st_points, float), side="right") - 1, 0, self.masks.size - 1
+        )
         return self.masks[idx]
 
     @property
@@ -537,15 +542,23 @@ def robust_band(
         after = band.mask_at(probe)
         check_added = float(np.mean(after != before))
         if check_added > 0:
-            msg = (f"{n_check} check points added outcomes over {check_added:.2%} of the St axis: "
-                   "the grid and refinement alone missed them; consider more samples")
+            msg = (
+                f"{n_check} check points added outcomes over {check_added:.2%} of the St axis: "
+                "the grid and refinement alone missed them; consider more samples"
+            )
             notes.append(msg)
             warnings.warn(msg, RuntimeWarning, stacklevel=2)
     if parts.max_width > rtol:
         notes.append(f"k-section stopped with a bracket of relative width {parts.max_width:.3g} > rtol")
     return BoxResult(
-        band=band, parts=parts, kind=kind, check_added_fraction=check_added, unit_spacing=spacing,
-        evaluations=0, seconds=time.perf_counter() - t0, notes=notes,
+        band=band,
+        parts=parts,
+        kind=kind,
+        check_added_fraction=check_added,
+        unit_spacing=spacing,
+        evaluations=0,
+        seconds=time.perf_counter() - t0,
+        notes=notes,
     )
 
 
@@ -575,8 +588,14 @@ def run_case(study: UncertaintyStudy, case: ThreeBodyCase) -> tuple[BoxResult, M
     ranges = study.ranges[case.name]
     ev = ModelEvaluator(case, study.model, ranges, study.p_gt_nominal)
     res = robust_band(
-        ev, ranges, st_range=study.st_range, n_stokes=study.n_stokes, rtol=study.rtol,
-        k=study.k_section, refine_levels=study.refine_levels, n_check=study.n_check,
+        ev,
+        ranges,
+        st_range=study.st_range,
+        n_stokes=study.n_stokes,
+        rtol=study.rtol,
+        k=study.k_section,
+        refine_levels=study.refine_levels,
+        n_check=study.n_check,
     )
     res.evaluations, res.calls = ev.lanes, ev.calls
     if ev.capped:
@@ -592,8 +611,10 @@ def mask_names(mask: int) -> str:
 
 
 def _segments_text(band: Band, fmt: str = "{:.4g}") -> list[str]:
-    return [f"{fmt.format(band.edges[i])}-{fmt.format(band.edges[i + 1])} {mask_names(band.masks[i])}"
-            for i in range(band.masks.size)]
+    return [
+        f"{fmt.format(band.edges[i])}-{fmt.format(band.edges[i + 1])} {mask_names(band.masks[i])}"
+        for i in range(band.masks.size)
+    ]
 
 
 def run_cases(study: UncertaintyStudy, progress: Callable[[str], None] | None = None):
@@ -604,8 +625,10 @@ def run_cases(study: UncertaintyStudy, progress: Callable[[str], None] | None = 
         res, ev = run_case(study, case)
         results.append((case, res, ev))
         if progress:
-            progress(f"{case.name}: {res.seconds:.2f} s, {res.calls} model calls, {res.evaluations} lanes, "
-                     f"{res.parts.m} box points; " + " | ".join(_segments_text(res.band)))
+            progress(
+                f"{case.name}: {res.seconds:.2f} s, {res.calls} model calls, {res.evaluations} lanes, "
+                f"{res.parts.m} box points; " + " | ".join(_segments_text(res.band))
+            )
     return results
 
 
@@ -623,6 +646,3 @@ def case_bands(ds, case: str) -> list[tuple[float, float, int]]:
 
 
 # --------------------------------------------------------------------------- table 2 and claim 11
-
-
-

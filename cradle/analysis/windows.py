@@ -19,8 +19,7 @@ import numpy as np
 
 from cradle.analysis.uncertainty import perturbed_case
 from cradle.physics.models import build_pairs, get_model
-from cradle.physics.parameters import OUTCOME_NAMES
-from cradle.physics.parameters import ThreeBodyCase
+from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase
 from cradle.solvers.series import series
 
 
@@ -40,10 +39,12 @@ class Window:
     capped: int  # lanes in the window that hit the collision cap
 
     def text(self) -> str:
-        return (f"{self.case} at p_gt = {self.p_gt:.3g} Pa, x_0,2-3 = {self.x0_23 * 1e6:.4g} um: {self.outcome} over "
-                f"St {self.st_lower:.4g}-{self.st_upper:.4g} ({self.n_points} grid points), max e_w,1-2 = "
-                f"{self.e_w12_max:.3g}, max e_w,2-3 = {self.e_w23_max:.3g}"
-                + (f", {self.capped} capped lanes" if self.capped else ""))
+        return (
+            f"{self.case} at p_gt = {self.p_gt:.3g} Pa, x_0,2-3 = {self.x0_23 * 1e6:.4g} um: {self.outcome} over "
+            f"St {self.st_lower:.4g}-{self.st_upper:.4g} ({self.n_points} grid points), max e_w,1-2 = "
+            f"{self.e_w12_max:.3g}, max e_w,2-3 = {self.e_w23_max:.3g}"
+            + (f", {self.capped} capped lanes" if self.capped else "")
+        )
 
 
 def outcome_windows(
@@ -85,9 +86,20 @@ def outcome_windows(
             hit = res.outcome == code
             edges = np.flatnonzero(np.diff(np.concatenate([[0], hit.astype(np.int8), [0]])))
             for a, b in zip(edges[::2], edges[1::2]):
-                out.append(Window(case.name, outcome, float(p), x0, float(st[a]), float(st[b - 1]), int(b - a),
-                                  float(np.nanmax(res.e_w12[a:b])), float(np.nanmax(res.e_w23[a:b])),
-                                  int(np.sum(res.capped[a:b]))))
+                out.append(
+                    Window(
+                        case.name,
+                        outcome,
+                        float(p),
+                        x0,
+                        float(st[a]),
+                        float(st[b - 1]),
+                        int(b - a),
+                        float(np.nanmax(res.e_w12[a:b])),
+                        float(np.nanmax(res.e_w23[a:b])),
+                        int(np.sum(res.capped[a:b])),
+                    )
+                )
     return out
 
 

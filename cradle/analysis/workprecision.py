@@ -89,7 +89,11 @@ class Diagnosis:
 
 
 def diagnose_ode(
-    pair: Pair, criteria, res: TwoBodyResult, options: ODEOptions, reference: TwoBodyResult | None = None,
+    pair: Pair,
+    criteria,
+    res: TwoBodyResult,
+    options: ODEOptions,
+    reference: TwoBodyResult | None = None,
     where: str = "",
 ) -> Diagnosis:
     """Check ODE collisions ``res``; log a warning for every lane that failed or is marginal.
@@ -113,9 +117,11 @@ def diagnose_ode(
     for i in np.flatnonzero((status != 0) | marginal):
         what = RUN_STATUS_NAMES[status[i]] if status[i] else "marginal"
         extra = f" (decision margin {margin[i]:.2e} v0 < {band:.1e})" if marginal[i] else ""
-        msg = (f"{tag}{res.solver} rtol={options.rtol:g} St={res.stokes[i]:.8g}: {what}{extra}; "
-               f"ode e_w={res.e_w[i]:.6g} crit={res.criterion[i]}, closed form e_w={reference.e_w[i]:.6g} "
-               f"crit={reference.criterion[i]}")
+        msg = (
+            f"{tag}{res.solver} rtol={options.rtol:g} St={res.stokes[i]:.8g}: {what}{extra}; "
+            f"ode e_w={res.e_w[i]:.6g} crit={res.criterion[i]}, closed form e_w={reference.e_w[i]:.6g} "
+            f"crit={reference.criterion[i]}"
+        )
         msgs.append(msg)
         log.warning(msg)
     return Diagnosis(status=status, marginal=marginal, margin=margin, messages=msgs)
@@ -127,9 +133,7 @@ def checked_ode(pair: Pair, criteria, v0, options: ODEOptions, where: str = "") 
     return res, diagnose_ode(pair, criteria, res, options, where=where)
 
 
-def misclassification_band(
-    pair: Pair, criteria, st_c: float, options: ODEOptions, eps=None
-) -> dict[str, np.ndarray]:
+def misclassification_band(pair: Pair, criteria, st_c: float, options: ODEOptions, eps=None) -> dict[str, np.ndarray]:
     """ODE vs closed form at St = St_c (1 + eps) for each relative offset in ``eps``.
 
     Returns eps, misclassified (bool: agglomeration decision differs from the
@@ -142,8 +146,14 @@ def misclassification_band(
     ref = solve_pair(pair, criteria, v0)
     d = diagnose_ode(pair, criteria, res, options, reference=ref, where="band")
     wrong = res.agglomerated != ref.agglomerated
-    return {"eps": eps, "misclassified": wrong, "solver_status": res.status, "status": d.status,
-            "marginal": d.marginal, "margin": d.margin}
+    return {
+        "eps": eps,
+        "misclassified": wrong,
+        "solver_status": res.status,
+        "status": d.status,
+        "marginal": d.marginal,
+        "margin": d.margin,
+    }
 
 
 # ---------------------------------------------------------------------------- timing
@@ -211,15 +221,22 @@ class WorkPrecisionSpec:
     def __post_init__(self) -> None:
         for m in self.methods:
             if m not in ODE_METHODS and m not in PEER_ODE_METHODS:
-                raise CradleInputError("methods", f"unknown ODE method {m!r}; allowed: {', '.join(ODE_METHODS)} "
-                                       f"(and, installed with the extra peers, {', '.join(PEER_ODE_METHODS)})")
+                raise CradleInputError(
+                    "methods",
+                    f"unknown ODE method {m!r}; allowed: {', '.join(ODE_METHODS)} "
+                    f"(and, installed with the extra peers, {', '.join(PEER_ODE_METHODS)})",
+                )
             if m in PEER_ODE_METHODS and not peer_installed(m):
-                raise CradleInputError("methods", f"ODE method {m!r} is not installed (pip install 'cradle[peers]'); "
-                                       "list it under optional_methods to run it only where it is")
+                raise CradleInputError(
+                    "methods",
+                    f"ODE method {m!r} is not installed (pip install 'cradle[peers]'); "
+                    "list it under optional_methods to run it only where it is",
+                )
         for m in self.optional_methods:
             if m not in PEER_ODE_METHODS:
-                raise CradleInputError("optional_methods", f"unknown optional ODE method {m!r}; allowed: "
-                                       f"{', '.join(PEER_ODE_METHODS)}")
+                raise CradleInputError(
+                    "optional_methods", f"unknown optional ODE method {m!r}; allowed: {', '.join(PEER_ODE_METHODS)}"
+                )
             if m in self.methods:
                 raise CradleInputError("optional_methods", f"{m!r} is also in methods; name it once")
         for r in self.rtols:
@@ -230,9 +247,14 @@ class WorkPrecisionSpec:
                 raise CradleInputError("stokes_factors", f"must be positive, got {f!r}")
         for s in self.three_body_stokes:
             if s not in THREE_BODY_POINTS:
-                raise CradleInputError("three_body_stokes", f"unknown point {s!r}; allowed: {', '.join(THREE_BODY_POINTS)}")
-        if isinstance(self.timing_precision, bool) or not isinstance(self.timing_precision, (int, float)) \
-                or not 0 < self.timing_precision < 1:
+                raise CradleInputError(
+                    "three_body_stokes", f"unknown point {s!r}; allowed: {', '.join(THREE_BODY_POINTS)}"
+                )
+        if (
+            isinstance(self.timing_precision, bool)
+            or not isinstance(self.timing_precision, (int, float))
+            or not 0 < self.timing_precision < 1
+        ):
             raise CradleInputError("timing_precision", f"must be a number in (0, 1), got {self.timing_precision!r}")
         if int(self.repeats) < 1:
             raise CradleInputError("repeats", f"must be >= 1, got {self.repeats!r}")
@@ -277,7 +299,6 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
     """Run the study; returns an xarray Dataset with dims (problem, method, rtol)."""
     import xarray as xr
 
-
     lib = library
     model = get_model(spec.model)
     methods = spec.methods + tuple(m for m in spec.optional_methods if peer_installed(m))
@@ -295,14 +316,27 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
                 log.warning("%s pair %s: no critical St in range; skipped", cname, pname)
                 continue
             for f in spec.stokes_factors:
-                problems.append(dict(kind=f"two_body_{pname}", case=cname, pair=pair, crit=crit,
-                                     stokes=f * st_c, factor=f, st_c=st_c))
+                problems.append(
+                    dict(
+                        kind=f"two_body_{pname}", case=cname, pair=pair, crit=crit, stokes=f * st_c, factor=f, st_c=st_c
+                    )
+                )
     for cname in spec.three_body_cases:
         case = lib.case(cname)
         p12, p23 = build_pairs(case, model)
         for name, st in _three_body_stokes(case, model, spec.p_gt, spec.three_body_stokes):
-            problems.append(dict(kind="three_body", case=cname, pairs=(p12, p23), masses=case.particle_masses,
-                                 stokes=st, point=name, st_c=math.nan, factor=math.nan))
+            problems.append(
+                dict(
+                    kind="three_body",
+                    case=cname,
+                    pairs=(p12, p23),
+                    masses=case.particle_masses,
+                    stokes=st,
+                    point=name,
+                    st_c=math.nan,
+                    factor=math.nan,
+                )
+            )
     n_p, n_m, n_r = len(problems), len(methods), len(spec.rtols)
     shape = (n_p, n_m, n_r)
     err_ew = np.full(shape, np.nan)
@@ -327,7 +361,9 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             def run(solver, opt=None, v=v0, p12=p12, p23=p23, masses=pb["masses"]):
                 return series(p12, p23, model, v, p_gt=spec.p_gt, solver=solver, options=opt, masses=masses)
 
-            ref, cf_single[ip], _ = time_call(lambda: run("closed_form"), spec.repeats, spec.budget_s, spec.timing_precision)
+            ref, cf_single[ip], _ = time_call(
+                lambda: run("closed_form"), spec.repeats, spec.budget_s, spec.timing_precision
+            )
             vb = np.full(10_000, v0[0])
             _, t_b, _ = time_call(lambda: run("closed_form", v=vb), 1, 0.0)
             cf_lane[ip] = t_b / vb.size
@@ -337,8 +373,9 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
-                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(lambda: run("ode", opt), spec.repeats, spec.budget_s,
-                                                                                   spec.timing_precision)
+                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
+                            lambda: run("ode", opt), spec.repeats, spec.budget_s, spec.timing_precision
+                        )
                     except Exception as exc:  # noqa: BLE001 (a failing method is a result of the study)
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(f"{pb['case']} three-body St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
@@ -353,16 +390,19 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
                         s = RUN_STATUS_CODE["misclassified"]
                     status[ip, im, ir] = s
                     if s:
-                        msg = (f"{pb['case']} three-body St={pb['stokes']:.8g} {meth} rtol={rtol:g}: "
-                               f"{RUN_STATUS_NAMES[s]}; ode outcome {OUTCOME_NAMES[res.outcome[0]]}, closed form "
-                               f"{OUTCOME_NAMES[ref.outcome[0]]}" + (f"; {res.messages[0]}" if res.messages else ""))
+                        msg = (
+                            f"{pb['case']} three-body St={pb['stokes']:.8g} {meth} rtol={rtol:g}: "
+                            f"{RUN_STATUS_NAMES[s]}; ode outcome {OUTCOME_NAMES[res.outcome[0]]}, closed form "
+                            f"{OUTCOME_NAMES[ref.outcome[0]]}" + (f"; {res.messages[0]}" if res.messages else "")
+                        )
                         messages.append(msg)
                         log.warning(msg)
         else:
             pair, crit = pb["pair"], pb["crit"]
             v0 = np.array([pb["stokes"] * pair.stokes_velocity])
-            ref, cf_single[ip], _ = time_call(lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s,
-                                                spec.timing_precision)
+            ref, cf_single[ip], _ = time_call(
+                lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s, spec.timing_precision
+            )
             vb = np.full(10_000, v0[0])
             _, t_b, _ = time_call(lambda: solve_pair(pair, crit, vb), 1, 0.0)
             cf_lane[ip] = t_b / vb.size
@@ -373,11 +413,16 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
                         res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
-                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), spec.repeats, spec.budget_s,
-                            spec.timing_precision)
+                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt),
+                            spec.repeats,
+                            spec.budget_s,
+                            spec.timing_precision,
+                        )
                     except Exception as exc:  # noqa: BLE001
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
-                        messages.append(f"{pb['case']} pair {pb['kind'][-2:]} St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
+                        messages.append(
+                            f"{pb['case']} pair {pb['kind'][-2:]} St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}"
+                        )
                         log.warning(messages[-1])
                         continue
                     where = f"{pb['case']} pair {pb['kind'][-2:]}"
@@ -396,36 +441,108 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
     dims = ("problem", "method", "rtol")
     ds = xr.Dataset(
         {
-            "error_e_w": (dims, err_ew, {"units": "1", "long_name": "|e_w(ode) - e_w(closed form)| (three-body: max over both pairs)"}),
-            "error_rebound_gap": (dims, err_gap, {"units": "1", "long_name": "relative error of the gap at which rebound began"}),
+            "error_e_w": (
+                dims,
+                err_ew,
+                {"units": "1", "long_name": "|e_w(ode) - e_w(closed form)| (three-body: max over both pairs)"},
+            ),
+            "error_rebound_gap": (
+                dims,
+                err_gap,
+                {"units": "1", "long_name": "relative error of the gap at which rebound began"},
+            ),
             "wall_time": (dims, wall, {"units": "s", "long_name": "minimum wall time of the timed warm runs"}),
             "nfev": (dims, nfev, {"units": "1", "long_name": "right-hand-side evaluations"}),
             "status": (dims, status, dict(run_flags, long_name="run status (failures are not ok)")),
-            "marginal": (dims, marginal, {**flag_attrs(("resolved", "marginal")),
-                                          "long_name": "agglomerate/separate decision within the integrator's error of the boundary"}),
-            "n_timed_runs": (dims, n_timed, {"units": "1", "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)"}),
-            "reference_e_w": (("problem",), ref_ew, {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"}),
-            "reference_e_w23": (("problem",), ref_ew23, {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"}),
-            "reference_code": (("problem",), ref_code, {"units": "1", "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)"}),
-            "closed_form_time_single": (("problem",), cf_single, {"units": "s", "long_name": "closed form, one collision per call (min of warm runs)"}),
-            "closed_form_time_per_lane": (("problem",), cf_lane, {"units": "s", "long_name": "closed form, vectorised over 10000 lanes, per lane"}),
-            "closed_form_iterations": (("problem",), cf_iters, {"units": "1", "long_name": "Newton iterations of the closed form (slowest root)"}),
+            "marginal": (
+                dims,
+                marginal,
+                {
+                    **flag_attrs(("resolved", "marginal")),
+                    "long_name": "agglomerate/separate decision within the integrator's error of the boundary",
+                },
+            ),
+            "n_timed_runs": (
+                dims,
+                n_timed,
+                {
+                    "units": "1",
+                    "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)",
+                },
+            ),
+            "reference_e_w": (
+                ("problem",),
+                ref_ew,
+                {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"},
+            ),
+            "reference_e_w23": (
+                ("problem",),
+                ref_ew23,
+                {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"},
+            ),
+            "reference_code": (
+                ("problem",),
+                ref_code,
+                {
+                    "units": "1",
+                    "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)",
+                },
+            ),
+            "closed_form_time_single": (
+                ("problem",),
+                cf_single,
+                {"units": "s", "long_name": "closed form, one collision per call (min of warm runs)"},
+            ),
+            "closed_form_time_per_lane": (
+                ("problem",),
+                cf_lane,
+                {"units": "s", "long_name": "closed form, vectorised over 10000 lanes, per lane"},
+            ),
+            "closed_form_iterations": (
+                ("problem",),
+                cf_iters,
+                {"units": "1", "long_name": "Newton iterations of the closed form (slowest root)"},
+            ),
         },
         coords={
             "problem": ("problem", np.arange(n_p), {"units": "1", "long_name": "problem index"}),
-            "method": ("method", list(methods),
-                       {"long_name": "time integrator (scipy.integrate.solve_ivp method; compiled_dopri5: compiled; cvode_bdf, "
-                                     "cvode_adams: SUNDIALS CVODE by scikit-sundae; numbalsoda_lsoda: numbalsoda)"}),
-            "rtol": ("rtol", np.asarray(spec.rtols, float), {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"}),
+            "method": (
+                "method",
+                list(methods),
+                {
+                    "long_name": "time integrator (scipy.integrate.solve_ivp method; compiled_dopri5: compiled; cvode_bdf, "
+                    "cvode_adams: SUNDIALS CVODE by scikit-sundae; numbalsoda_lsoda: numbalsoda)"
+                },
+            ),
+            "rtol": (
+                "rtol",
+                np.asarray(spec.rtols, float),
+                {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"},
+            ),
             "kind": ("problem", kinds, {"long_name": "two_body_12, two_body_23 or three_body"}),
             "case": ("problem", [pb["case"] for pb in problems], {"long_name": "Table 2 case"}),
-            "stokes": ("problem", np.array([pb["stokes"] for pb in problems]), {"units": "1", "long_name": "Stokes number of the colliding pair (three-body: of pair 1-2, eq 1)"}),
-            "stokes_critical": ("problem", np.array([pb["st_c"] for pb in problems]), {"units": "1", "long_name": "two-body critical St of the pair (closed form)"}),
-            "stokes_factor": ("problem", np.array([pb["factor"] for pb in problems]), {"units": "1", "long_name": "St / St_c of the pair"}),
+            "stokes": (
+                "problem",
+                np.array([pb["stokes"] for pb in problems]),
+                {"units": "1", "long_name": "Stokes number of the colliding pair (three-body: of pair 1-2, eq 1)"},
+            ),
+            "stokes_critical": (
+                "problem",
+                np.array([pb["st_c"] for pb in problems]),
+                {"units": "1", "long_name": "two-body critical St of the pair (closed form)"},
+            ),
+            "stokes_factor": (
+                "problem",
+                np.array([pb["factor"] for pb in problems]),
+                {"units": "1", "long_name": "St / St_c of the pair"},
+            ),
         },
         attrs={
-            **cf_attrs("work-precision study: closed form against time integrators",
-                       "cradle.analysis.workprecision.run_work_precision", "work_precision"),
+            **cf_attrs(
+                "work-precision study: closed form against time integrators",
+                "cradle.analysis.workprecision.run_work_precision",
+                "work_precision",
+            ),
             "model": model.name,
             "reference_solver": "closed_form",
             "p_gt_Pa": float(spec.p_gt),
@@ -479,5 +596,3 @@ def best_ode(ds, target: float = 1e-6, kinds=("two_body_12", "two_body_23")):
 
 
 # ---------------------------------------------------------------------------- config
-
-

@@ -86,12 +86,12 @@ number of points from the smaller problem, as a ``#`` line says
 from __future__ import annotations
 
 import math
-from functools import partial
 import os
 import subprocess
 import sys
 import tempfile
 import time
+from functools import partial
 
 import numpy as np
 
@@ -99,7 +99,6 @@ from cradle import machine_reference
 from cradle._version import __version__
 from cradle.analysis.regime import available_cores, regime_map, trace_critical_stokes
 from cradle.analysis.simultaneous import REFERENCE_OPTIONS
-from cradle.bench.chains import chain_figures
 from cradle.analysis.workprecision import (
     WorkPrecisionSpec,
     best_ode,
@@ -108,6 +107,7 @@ from cradle.analysis.workprecision import (
     time_call,
 )
 from cradle.bench import peers
+from cradle.bench.chains import chain_figures
 from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
@@ -147,8 +147,10 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
 
     if quick:
         out("# quick mode: reduced sizes; *_1000x1000_s is extrapolated linearly from a 200x200 map")
-    out(f"# machine: {available_cores()} core(s) available; cradle {__version__}; {time.strftime('%Y-%m-%d %H:%M %Z')}; "
-        f"load average at start {_load()}")
+    out(
+        f"# machine: {available_cores()} core(s) available; cradle {__version__}; {time.strftime('%Y-%m-%d %H:%M %Z')}; "
+        f"load average at start {_load()}"
+    )
     # how fast this machine is, at the start and at the end (the load may change in between)
     ref_wall, ref_cpu = machine_reference.measure_wall_and_cpu()
     emit("machine_reference_s", ref_wall, "s")
@@ -173,8 +175,10 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
         rm = regime_map(case, model, st_axis, p_axis)
         t_map = min(t_map, time.perf_counter() - t0)
         cpu_map = min(cpu_map, time.process_time() - c0)
-    out(f"# regime map: process CPU {cpu_map * (1000 * 1000) / (side * side):.3g} s "
-        "for 1000 x 1000 points (all threads; on an idle machine the wall time approaches CPU / cores)")
+    out(
+        f"# regime map: process CPU {cpu_map * (1000 * 1000) / (side * side):.3g} s "
+        "for 1000 x 1000 points (all threads; on an idle machine the wall time approaches CPU / cores)"
+    )
     scale = (1000 * 1000) / (side * side)
     emit("regime_map_1000x1000_s", t_map * scale, "s")
     emit("regime_map_points_per_s", side * side / t_map, "1/s")
@@ -187,7 +191,9 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
     spec = WorkPrecisionSpec(
         cases=(),
         three_body_cases=("lmu_cs_tn",) if quick else ("lmu_cs_tn", "hmu_cs_tk"),
-        three_body_stokes=("below", "between", "above") if quick else ("below", "near_low", "between", "near_high", "above"),
+        three_body_stokes=("below", "between", "above")
+        if quick
+        else ("below", "near_low", "between", "near_high", "above"),
         methods=("RK45", "DOP853", "LSODA") if quick else ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"),
         rtols=(1e-7, 1e-8) if quick else (1e-6, 1e-7, 1e-8),
         repeats=2 if quick else 3,
@@ -200,7 +206,9 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
         emit("speedup_closed_form_vs_best_ode", math.nan, "x")
     else:
         meth, rtol, t_best, err = best
-        out(f"# best ode: {meth} at rtol {rtol:g} (worst e_w error {err:.2g} over {ds.sizes['problem']} three-body points)")
+        out(
+            f"# best ode: {meth} at rtol {rtol:g} (worst e_w error {err:.2g} over {ds.sizes['problem']} three-body points)"
+        )
         emit("ode_best_per_point_ms", t_best * 1e3, "ms")
         emit("speedup_closed_form_vs_best_ode", t_best / cf_point, "x")
     n_fail = int((ds["status"].values != 0).sum())
@@ -351,10 +359,12 @@ def _simultaneous_figures(lib, quick: bool, emit, out) -> None:
             err[key] = max(err[key], float(e))
             mismatch[key] += int(np.sum(r.outcome[::k] != ref.outcome))
     n_ref = sum(v[::k].size for *_, v in runs)
-    out(f"# simultaneous: default {default.method} rtol {default.rtol:g}: largest e_w error {err['fast']:.2g}, "
+    out(
+        f"# simultaneous: default {default.method} rtol {default.rtol:g}: largest e_w error {err['fast']:.2g}, "
         f"{mismatch['fast']} outcome(s) differ; LSODA rtol 1e-8: {t_slow * 1e3:.3g} ms per collision, "
         f"largest e_w error {err['slow']:.2g}, {mismatch['slow']} differ ({n_ref} lanes against Radau rtol "
-        f"{REFERENCE_OPTIONS.rtol:g})")
+        f"{REFERENCE_OPTIONS.rtol:g})"
+    )
 
 
 LANE_COUNTS = (1_000, 10_000, 100_000, 1_000_000, 4_000_000)
@@ -395,21 +405,30 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
     repeats = 2 if quick else 3
     refs = [solve_pair(p, c, [st * p.stokes_velocity]) for p, c, st in problems]
     with threads(1):
-        cf = [_per_lane(partial(solve_pair, p, c, np.full(n_cf, st * p.stokes_velocity)), n_cf, 5)
-              for p, c, st in problems]
+        cf = [
+            _per_lane(partial(solve_pair, p, c, np.full(n_cf, st * p.stokes_velocity)), n_cf, 5)
+            for p, c, st in problems
+        ]
     t_cf = float(np.mean(cf))
     out(f"# closed form: {t_cf * 1e6:.3g} us per collision on the {len(problems)} two-body problems (one thread)")
     # (lanes per problem, timed repeats): the Python-driven CVODE costs milliseconds per collision
-    sizes = {"compiled_dopri5": (50 if quick else 200, repeats), "numbalsoda_lsoda": (10 if quick else 50, repeats),
-             "cvode_bdf": (2 if quick else 5, 1), "cvode_adams": (2 if quick else 5, 1)}
+    sizes = {
+        "compiled_dopri5": (50 if quick else 200, repeats),
+        "numbalsoda_lsoda": (10 if quick else 50, repeats),
+        "cvode_bdf": (2 if quick else 5, 1),
+        "cvode_adams": (2 if quick else 5, 1),
+    }
     found = {m: peers.at_target(m, problems, refs, n, r, ODE_TARGET_ERROR, out) for m, (n, r) in sizes.items()}
 
     def per_collision(methods):
         ts = [found[m][1] for m in methods if found[m] is not None]
         return min(ts) if ts else math.nan
 
-    t_dopri, t_lsoda, t_cvode = per_collision(["compiled_dopri5"]), per_collision(["numbalsoda_lsoda"]), \
-        per_collision(["cvode_bdf", "cvode_adams"])
+    t_dopri, t_lsoda, t_cvode = (
+        per_collision(["compiled_dopri5"]),
+        per_collision(["numbalsoda_lsoda"]),
+        per_collision(["cvode_bdf", "cvode_adams"]),
+    )
     emit("compiled_ode_per_collision_us", t_dopri * 1e6, "us")
     emit("speedup_closed_form_vs_compiled_ode", t_dopri / t_cf, "x")
     emit("lsoda_compiled_per_collision_us", t_lsoda * 1e6, "us")
@@ -421,8 +440,9 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
     else:
         out(f"# best peer at worst e_w error <= {ODE_TARGET_ERROR:g}: {best} at rtol {found[best][0]:g}")
         emit("speedup_closed_form_vs_best_peer", found[best][1] / t_cf, "x")
-    single = [time_call(partial(solve_pair, p, c, np.array([st * p.stokes_velocity])), 20, 0.05)[1]
-              for p, c, st in problems]
+    single = [
+        time_call(partial(solve_pair, p, c, np.array([st * p.stokes_velocity])), 20, 0.05)[1] for p, c, st in problems
+    ]
     emit("closed_form_single_lane_us", float(np.mean(single)) * 1e6, "us")
 
     model = get_model("current")
@@ -462,8 +482,9 @@ def _first_call_seconds(cache_dir: str | None) -> float:
     env = dict(os.environ)
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
-    r = subprocess.run([sys.executable, "-c", _FIRST_CALL], capture_output=True, text=True, env=env, timeout=600,
-                       check=False)
+    r = subprocess.run(
+        [sys.executable, "-c", _FIRST_CALL], capture_output=True, text=True, env=env, timeout=600, check=False
+    )
     if r.returncode:
         raise RuntimeError(f"first-call benchmark failed: {r.stderr.strip()[-2000:]}")
     return float(r.stdout.split()[-1])

@@ -8,9 +8,10 @@ read. Every error is a :class:`~cradle.errors.CradleInputError` naming the key p
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from cradle.analysis.calibration import CalibrationSettings
 from cradle.config.calibration import settings_from_config as calibration_settings_from_config
@@ -27,8 +28,19 @@ from cradle.io.library import Library
 from cradle.physics.inputs import name as check_name
 
 #: Every top-level key a workflow config may hold.
-SECTIONS = ("studies", "figures", "uncertainty", "simultaneous", "work_precision", "regime_maps", "calibration",
-            "limits", "piezoviscous", "validity", "chains")
+SECTIONS = (
+    "studies",
+    "figures",
+    "uncertainty",
+    "simultaneous",
+    "work_precision",
+    "regime_maps",
+    "calibration",
+    "limits",
+    "piezoviscous",
+    "validity",
+    "chains",
+)
 TOP_LEVEL_KEYS = LIBRARY_KEYS + SECTIONS
 
 #: File names (without extension) that the workflow writes directly under results/ for
@@ -52,16 +64,40 @@ DERIVED_PRODUCTS = {
 #: name (``snakemake -c2 <name>``), so it may not take one of these (a test keeps the list
 #: equal to the rules in workflow/rules/).
 RULE_NAMES = (
-    "aggregate", "all", "bench", "calibration", "calibration_study", "compile_kernels", "figure",
-    "figure_boundaries", "figure_critical", "grid_error", "piezoviscous", "piezoviscous_case",
-    "piezoviscous_collect", "piezoviscous_figures", "piezoviscous_three_body_ew", "piezoviscous_two_body",
-    "regime_map_study", "report_tables", "reproduction_report", "simultaneous", "simultaneous_compare",
-    "simultaneous_figure", "simultaneous_table", "simultaneous_work_precision", "study", "sweep", "table2",
-    "table2_extended", "uncertainty_study", "uncertainty_table2_robustness", "work_precision_study",
+    "aggregate",
+    "all",
+    "bench",
+    "calibration",
+    "calibration_study",
+    "compile_kernels",
+    "figure",
+    "figure_boundaries",
+    "figure_critical",
+    "grid_error",
+    "piezoviscous",
+    "piezoviscous_case",
+    "piezoviscous_collect",
+    "piezoviscous_figures",
+    "piezoviscous_three_body_ew",
+    "piezoviscous_two_body",
+    "regime_map_study",
+    "report_tables",
+    "reproduction_report",
+    "simultaneous",
+    "simultaneous_compare",
+    "simultaneous_figure",
+    "simultaneous_table",
+    "simultaneous_work_precision",
+    "study",
+    "sweep",
+    "table2",
+    "table2_extended",
+    "uncertainty_study",
+    "uncertainty_table2_robustness",
+    "work_precision_study",
 )
 #: Figures the workflow writes as results/figures/<name>.png (a named section may not take them).
-FIGURE_FILES = ("fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "calibration",
-                "critical")
+FIGURE_FILES = ("fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "calibration", "critical")
 #: Sections whose entries name files and, for the first two, rules.
 NAMED_TARGET_SECTIONS = ("work_precision", "regime_maps")
 NAMED_SECTIONS = NAMED_TARGET_SECTIONS + ("uncertainty",)
@@ -78,15 +114,18 @@ def _check_tree(node: Any, path: str, seen: dict) -> int:
     if isinstance(node, Mapping):
         for k, v in node.items():
             if not isinstance(k, str):
-                raise CradleInputError(f"{path}.{k!r}" if path else repr(k),
-                                       f"a key must be text, got {type(k).__name__} {k!r}")
+                raise CradleInputError(
+                    f"{path}.{k!r}" if path else repr(k), f"a key must be text, got {type(k).__name__} {k!r}"
+                )
             size += _check_tree(v, f"{path}.{k}" if path else k, seen)
     elif isinstance(node, (list, tuple)):
         for i, v in enumerate(node):
             size += _check_tree(v, f"{path}[{i}]", seen)
     if size > MAX_CONFIG_VALUES:
-        raise CradleInputError(path or "config", f"expands to more than {MAX_CONFIG_VALUES:,} values "
-                               "(YAML aliases repeated inside each other?)")
+        raise CradleInputError(
+            path or "config",
+            f"expands to more than {MAX_CONFIG_VALUES:,} values (YAML aliases repeated inside each other?)",
+        )
     seen[nid] = size
     return size
 
@@ -95,17 +134,21 @@ def _check_names(studies: Studies, config: Mapping[str, Any]) -> None:
     """Study names must not collide with a derived product's file, nor with another section's output."""
     for name in studies:
         if name in DERIVED_PRODUCTS:
-            raise CradleInputError(f"studies.{name}", f"study name {name!r} collides with "
-                                   f"{DERIVED_PRODUCTS[name]}; choose another name")
+            raise CradleInputError(
+                f"studies.{name}", f"study name {name!r} collides with {DERIVED_PRODUCTS[name]}; choose another name"
+            )
     wp = config.get("work_precision")
     if isinstance(wp, Mapping):
         for name in wp:
             if name in studies:
-                raise CradleInputError(f"work_precision.{name}", f"both study {name!r} and work-precision "
-                                       f"study {name!r} would write results/{name}.nc; rename one")
+                raise CradleInputError(
+                    f"work_precision.{name}",
+                    f"both study {name!r} and work-precision study {name!r} would write results/{name}.nc; rename one",
+                )
             if name in DERIVED_PRODUCTS:
-                raise CradleInputError(f"work_precision.{name}", f"name {name!r} collides with "
-                                       f"{DERIVED_PRODUCTS[name]}")
+                raise CradleInputError(
+                    f"work_precision.{name}", f"name {name!r} collides with {DERIVED_PRODUCTS[name]}"
+                )
     targets: dict[str, str] = {}
     for section in NAMED_SECTIONS:
         entries = config.get(section)
@@ -117,14 +160,23 @@ def _check_names(studies: Studies, config: Mapping[str, Any]) -> None:
             if section not in NAMED_TARGET_SECTIONS:
                 continue
             if name in RULE_NAMES:
-                raise CradleInputError(key, f"name {name!r} is a workflow rule's name (the entry becomes a rule "
-                                       "of its own name); choose another name")
+                raise CradleInputError(
+                    key,
+                    f"name {name!r} is a workflow rule's name (the entry becomes a rule "
+                    "of its own name); choose another name",
+                )
             if name in FIGURE_FILES:
-                raise CradleInputError(key, f"name {name!r} would write results/figures/{name}.png, a figure of "
-                                       "the workflow; choose another name")
+                raise CradleInputError(
+                    key,
+                    f"name {name!r} would write results/figures/{name}.png, a figure of "
+                    "the workflow; choose another name",
+                )
             if name in targets:
-                raise CradleInputError(key, f"{targets[name]}.{name} has the same name (both would be the rule "
-                                       f"{name!r} and write results/figures/{name}.png); rename one")
+                raise CradleInputError(
+                    key,
+                    f"{targets[name]}.{name} has the same name (both would be the rule "
+                    f"{name!r} and write results/figures/{name}.png); rename one",
+                )
             targets[name] = section
 
 
@@ -175,8 +227,9 @@ def validate(config: Mapping[str, Any], base_dir: str | Path = ".") -> Config:
     _check_tree(config, "", {})
     for key in config:
         if key not in TOP_LEVEL_KEYS:
-            raise CradleInputError(str(key), f"unknown top-level key (a misspelled section?); allowed: "
-                                   f"{', '.join(TOP_LEVEL_KEYS)}")
+            raise CradleInputError(
+                str(key), f"unknown top-level key (a misspelled section?); allowed: {', '.join(TOP_LEVEL_KEYS)}"
+            )
     studies = load_studies(config, base_dir=base_dir)
     _check_names(studies, config)
     library = studies.library
@@ -185,14 +238,18 @@ def validate(config: Mapping[str, Any], base_dir: str | Path = ".") -> Config:
         studies=studies,
         figures=check_figure_config(config["figures"], studies, library) if "figures" in config else None,
         uncertainty=uncertainty_studies_from_config(config.get("uncertainty"), library, max_lanes),
-        simultaneous=(check_simultaneous_config(config["simultaneous"], studies, library)
-                      if "simultaneous" in config else None),
+        simultaneous=(
+            check_simultaneous_config(config["simultaneous"], studies, library) if "simultaneous" in config else None
+        ),
         work_precision=work_precision_studies_from_config(config.get("work_precision"), library, max_lanes)
-        if config.get("work_precision") else {},
+        if config.get("work_precision")
+        else {},
         regime_maps=regime_studies_from_config(config["regime_maps"], library) if config.get("regime_maps") else {},
-        calibration=(calibration_settings_from_config(config["calibration"], library, max_lanes=max_lanes)
-                     if "calibration" in config else None),
-        piezoviscous=(check_piezoviscous_config(config["piezoviscous"], library)
-                      if "piezoviscous" in config else None),
+        calibration=(
+            calibration_settings_from_config(config["calibration"], library, max_lanes=max_lanes)
+            if "calibration" in config
+            else None
+        ),
+        piezoviscous=(check_piezoviscous_config(config["piezoviscous"], library) if "piezoviscous" in config else None),
         chains=check_chains_config(config["chains"], library) if "chains" in config else None,
     )

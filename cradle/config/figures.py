@@ -8,7 +8,8 @@ right kind, case names for a three-body case, numbers finite and in range, grids
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM
@@ -16,8 +17,17 @@ from cradle.physics.inputs import integer, known_keys, number
 from cradle.physics.models import MODELS
 from cradle.solvers.registry import get_solver
 
-FIGURE_KEYS = ("threebody_study", "twobody_studies", "table_study", "fig08_cases", "st_max_threebody",
-               "st_max_twobody", "critical", "fig06", "fig09")
+FIGURE_KEYS = (
+    "threebody_study",
+    "twobody_studies",
+    "table_study",
+    "fig08_cases",
+    "st_max_threebody",
+    "st_max_twobody",
+    "critical",
+    "fig06",
+    "fig09",
+)
 CRITICAL_KEYS = ("st_min", "st_max", "n_grid", "rtol")
 STOKES_KEYS = ("min", "max", "n_grid", "rtol")
 FIG06_KEYS = ("case", "model", "p_gt", "x_f23_um", "stokes")
@@ -43,6 +53,8 @@ def figure_needs(fig08_cases) -> dict[str, tuple[tuple[str, ...], tuple[str, ...
     for fig, pairs in EFFECT_PAIRS.items():
         needs[fig] = (tuple(c for pair in pairs for c in pair), (EFFECT_MODEL,))
     return needs
+
+
 MAX_GRID = 100_000
 
 
@@ -62,10 +74,18 @@ def _st_window(key: str, d: Any, keys=STOKES_KEYS, lo_name="min", hi_name="max")
     lo = _num(f"{key}.{lo_name}", d[lo_name], ST_LIMITS[0] / 10, ST_LIMITS[1])
     hi = _num(f"{key}.{hi_name}", d[hi_name], ST_LIMITS[0] / 10, ST_LIMITS[1])
     if not hi > lo:
-        raise CradleInputError(f"{key}.{hi_name}", f"must exceed {lo_name} = {lo:g} (empty or reversed range), got {hi:g}")
+        raise CradleInputError(
+            f"{key}.{hi_name}", f"must exceed {lo_name} = {lo:g} (empty or reversed range), got {hi:g}"
+        )
     out = dict(d)
-    out.update({lo_name: lo, hi_name: hi, "n_grid": integer(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
-                "rtol": _num(f"{key}.rtol", d["rtol"], 0.0, 0.1)})
+    out.update(
+        {
+            lo_name: lo,
+            hi_name: hi,
+            "n_grid": integer(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
+            "rtol": _num(f"{key}.rtol", d["rtol"], 0.0, 0.1),
+        }
+    )
     return out
 
 
@@ -82,13 +102,17 @@ def _case(key: str, name: Any, library) -> str:
     if library is None:
         return name
     if not isinstance(name, str) or name not in library.three_body_cases:
-        raise CradleInputError(key, f"unknown three-body case {name!r}; available: {', '.join(library.three_body_cases)}")
+        raise CradleInputError(
+            key, f"unknown three-body case {name!r}; available: {', '.join(library.three_body_cases)}"
+        )
     return name
 
 
 def _model(key: str, name: Any) -> str:
     if not isinstance(name, str) or name not in BOUNDARY_MODELS:
-        raise CradleInputError(key, f"must be a closed-form three-body model ({', '.join(BOUNDARY_MODELS)}), got {name!r}")
+        raise CradleInputError(
+            key, f"must be a closed-form three-body model ({', '.join(BOUNDARY_MODELS)}), got {name!r}"
+        )
     return name
 
 
@@ -99,8 +123,9 @@ def _study(key: str, name: Any, studies, kind: str, table: bool = False):
         raise CradleInputError(key, f"no study {name!r}; defined: {', '.join(studies) or '(none)'}")
     st = studies[name]
     if st.kind != kind:
-        raise CradleInputError(key, f"study {name!r} is {st.kind.replace('_', '-')}; this figure needs a "
-                               f"{kind.replace('_', '-')} study")
+        raise CradleInputError(
+            key, f"study {name!r} is {st.kind.replace('_', '-')}; this figure needs a {kind.replace('_', '-')} study"
+        )
     if table and not st.table:
         raise CradleInputError(key, f"study {name!r} has no Table 2 (set table: true in it)")
     return st
@@ -124,15 +149,20 @@ def check_figure_config(cfg, studies=None, library=None) -> dict:
     for i, c in enumerate(f8):
         _case(f"{p}.fig08_cases[{i}]", c, library)
         if studies is not None and c not in three.cases:
-            raise CradleInputError(f"{p}.fig08_cases[{i}]", f"case {c!r} is not in study "
-                                   f"{cfg['threebody_study']!r} ({', '.join(three.cases)})")
+            raise CradleInputError(
+                f"{p}.fig08_cases[{i}]",
+                f"case {c!r} is not in study {cfg['threebody_study']!r} ({', '.join(three.cases)})",
+            )
     if studies is not None:
         for fig, (cases, models) in figure_needs(f8).items():
             lacking = [c for c in cases if c not in three.cases] + [m for m in models if m not in three.models]
             if lacking:
-                raise CradleInputError(f"{p}.threebody_study", f"study {cfg['threebody_study']!r} lacks "
-                                       f"{', '.join(map(repr, lacking))}, which {fig} draws (it needs cases "
-                                       f"{', '.join(cases)} and models {', '.join(models)}); add them to the study")
+                raise CradleInputError(
+                    f"{p}.threebody_study",
+                    f"study {cfg['threebody_study']!r} lacks "
+                    f"{', '.join(map(repr, lacking))}, which {fig} draws (it needs cases "
+                    f"{', '.join(cases)} and models {', '.join(models)}); add them to the study",
+                )
     for key in ("st_max_threebody", "st_max_twobody"):
         out[key] = _num(f"{p}.{key}", cfg[key], 0.0, ST_LIMITS[1])
     out["critical"] = _st_window(f"{p}.critical", cfg["critical"], CRITICAL_KEYS, "st_min", "st_max")
@@ -140,17 +170,22 @@ def check_figure_config(cfg, studies=None, library=None) -> dict:
     case6 = _case(f"{p}.fig06.case", f6["case"], library)
     rows6 = _rows(f"{p}.fig06.x_f23_um", f6["x_f23_um"], 0.0, "0 um", 1e5)
     if library is not None and not rows6["min"] * 1e-6 >= library.case(case6).x0_23:  # in SI, as the job
-        raise CradleInputError(f"{p}.fig06.x_f23_um.min", f"x_f,2-3 = {rows6['min']!r} um is below x_0,2-3 = "
-                               f"{library.case(case6).x0_23 * 1e6:.12g} um of case {case6!r}")
+        raise CradleInputError(
+            f"{p}.fig06.x_f23_um.min",
+            f"x_f,2-3 = {rows6['min']!r} um is below x_0,2-3 = "
+            f"{library.case(case6).x0_23 * 1e6:.12g} um of case {case6!r}",
+        )
     out["fig06"] = {
-        "case": case6, "model": _model(f"{p}.fig06.model", f6["model"]),
+        "case": case6,
+        "model": _model(f"{p}.fig06.model", f6["model"]),
         "p_gt": _num(f"{p}.fig06.p_gt", f6["p_gt"], P_ATM, 1e11, f"atmospheric pressure {P_ATM:g} Pa"),
         "x_f23_um": rows6,
         "stokes": _st_window(f"{p}.fig06.stokes", f6["stokes"]),
     }
     f9 = _keys(f"{p}.fig09", cfg["fig09"], FIG09_KEYS, FIG09_KEYS)
     out["fig09"] = {
-        "case": _case(f"{p}.fig09.case", f9["case"], library), "model": _model(f"{p}.fig09.model", f9["model"]),
+        "case": _case(f"{p}.fig09.case", f9["case"], library),
+        "model": _model(f"{p}.fig09.model", f9["model"]),
         "p_gt": _rows(f"{p}.fig09.p_gt", f9["p_gt"], P_ATM, f"atmospheric pressure {P_ATM:g} Pa", 1e11),
         "stokes": _st_window(f"{p}.fig09.stokes", f9["stokes"]),
     }

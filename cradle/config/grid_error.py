@@ -42,5 +42,10 @@ def grid_error_spec(study: Study, case: str) -> dict:
         raise CradleInputError(f"studies.{study.name}.cases", f"has no case {case!r}")
     v = np.asarray(study.velocity, dtype=float)
     mid = int(np.argmin(np.abs(np.log(v / math.sqrt(v[0] * v[-1])))))
-    return {"study": study.name, "case": case, "library": library_subset(study.library, [case]),
-            "models": grid_error_models(study), "velocity": [float(v[i]) for i in sorted({0, mid, v.size - 1})]}
+    return {
+        "study": study.name,
+        "case": case,
+        "library": library_subset(study.library, [case]),
+        "models": grid_error_models(study),
+        "velocity": [float(v[i]) for i in sorted({0, mid, v.size - 1})],
+    }

@@ -104,8 +104,9 @@ def check_config(section, library=None) -> dict:
     three = library.three_body_cases if library is not None else None
     two = library.two_body_cases if library is not None else None
     cfg["cases"] = _names(f"{p}.cases", cfg["cases"], three, "three-body case")
-    cfg["three_body_cases"] = _names(f"{p}.three_body_cases", cfg["three_body_cases"], cfg["cases"],
-                                     "case of piezoviscous.cases")
+    cfg["three_body_cases"] = _names(
+        f"{p}.three_body_cases", cfg["three_body_cases"], cfg["cases"], "case of piezoviscous.cases"
+    )
     cfg["two_body_cases"] = _names(f"{p}.two_body_cases", cfg["two_body_cases"], two, "two-body case")
     cfg["two_body_models"] = _names(f"{p}.two_body_models", cfg["two_body_models"], _TWO_BODY_MODELS, "model")
     if "ehd-pv" not in cfg["two_body_models"]:
@@ -114,8 +115,9 @@ def check_config(section, library=None) -> dict:
         raise CradleInputError(f"{p}.grid_error", f"must be true or false, got {cfg['grid_error']!r}")
     if cfg["grid_error_cases"] is None:
         cfg["grid_error_cases"] = list(cfg["three_body_cases"])
-    cfg["grid_error_cases"] = _names(f"{p}.grid_error_cases", cfg["grid_error_cases"], cfg["cases"],
-                                     "case of piezoviscous.cases")
+    cfg["grid_error_cases"] = _names(
+        f"{p}.grid_error_cases", cfg["grid_error_cases"], cfg["cases"], "case of piezoviscous.cases"
+    )
     cfg["grid_error_points"] = integer(f"{p}.grid_error_points", cfg["grid_error_points"], 2, 100)
     cfg["grid_error_rtol"] = positive_number(f"{p}.grid_error_rtol", cfg["grid_error_rtol"])
     if not cfg["grid_error_rtol"] < 0.01:
@@ -123,8 +125,9 @@ def check_config(section, library=None) -> dict:
     gs = cfg["grid_error_two_body_stokes"]
     if not (isinstance(gs, (list, tuple)) and gs):
         raise CradleInputError(f"{p}.grid_error_two_body_stokes", f"must be a non-empty list of St, got {gs!r}")
-    cfg["grid_error_two_body_stokes"] = [positive_number(f"{p}.grid_error_two_body_stokes[{i}]", x)
-                                         for i, x in enumerate(gs)]
+    cfg["grid_error_two_body_stokes"] = [
+        positive_number(f"{p}.grid_error_two_body_stokes[{i}]", x) for i, x in enumerate(gs)
+    ]
     for key in ("alpha_sweep", "alpha_sweep_roelands"):
         if not isinstance(cfg[key], bool):
             raise CradleInputError(f"{p}.{key}", f"must be true or false, got {cfg[key]!r}")
@@ -147,9 +150,15 @@ def check_config(section, library=None) -> dict:
             for i, name in enumerate(cfg[key]):
                 oil = library.case(name).oil
                 if oil.pressure_viscosity is None:
-                    raise CradleInputError(f"{p}.{key}[{i}]", f"case {name!r}: oil {oil.name!r} has no "
-                                           "pressure_viscosity_coefficient_per_GPa (model ehd-pv needs it)")
+                    raise CradleInputError(
+                        f"{p}.{key}[{i}]",
+                        f"case {name!r}: oil {oil.name!r} has no "
+                        "pressure_viscosity_coefficient_per_GPa (model ehd-pv needs it)",
+                    )
                 if cfg["alpha_band"] and oil.pressure_viscosity_range is None:
-                    raise CradleInputError(f"{p}.alpha_band", f"case {name!r}: oil {oil.name!r} has no "
-                                           "pressure_viscosity_coefficient_range_per_GPa (set alpha_band: false)")
+                    raise CradleInputError(
+                        f"{p}.alpha_band",
+                        f"case {name!r}: oil {oil.name!r} has no "
+                        "pressure_viscosity_coefficient_range_per_GPa (set alpha_band: false)",
+                    )
     return cfg

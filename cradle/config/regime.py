@@ -61,8 +61,11 @@ def regime_studies_from_config(cfg, library) -> dict[str, dict]:
         p_axis = _axis_from_config(f"{where}.p_gt_Pa", e.get("p_gt_Pa"))
         criteria_for(build_pairs(library.cases[case], model)[0], model, p_axis)  # p_gt above p_atm
         out[name] = {
-            "case": case, "model": model.name, "default": default,
+            "case": case,
+            "model": model.name,
+            "default": default,
             "stokes": _axis_from_config(f"{where}.stokes", e.get("stokes")),
-            "p_gt": p_axis, "trace_rows": rows,
+            "p_gt": p_axis,
+            "trace_rows": rows,
         }
     return out

@@ -45,14 +45,17 @@ def check_config(section, studies=None, library=None) -> dict:
         raise CradleInputError(f"{p}.work_precision", f"must be a mapping, got {wp_in!r}")
     cfg["work_precision"] = {**CONFIG_DEFAULTS["work_precision"], **(wp_in or {})}
     for key, value in (("figure_cases", cfg["figure_cases"]),) + tuple(
-            (f"work_precision.{k}", cfg["work_precision"][k]) for k in ("stokes", "methods", "rtols")):
+        (f"work_precision.{k}", cfg["work_precision"][k]) for k in ("stokes", "methods", "rtols")
+    ):
         if not isinstance(value, list) or not value:
             raise CradleInputError(f"{p}.{key}", f"must be a non-empty list, got {value!r}")
     for key in ("study",):
         if not isinstance(cfg[key], str):
             raise CradleInputError(f"{p}.{key}", f"must be a study name, got {cfg[key]!r}")
     if not isinstance(cfg["work_precision"]["case"], str):
-        raise CradleInputError(f"{p}.work_precision.case", f"must be a case name, got {cfg['work_precision']['case']!r}")
+        raise CradleInputError(
+            f"{p}.work_precision.case", f"must be a case name, got {cfg['work_precision']['case']!r}"
+        )
 
     sr = cfg["st_range"]
     if not (isinstance(sr, (list, tuple)) and len(sr) == 2):
@@ -78,7 +81,9 @@ def check_config(section, studies=None, library=None) -> dict:
         raise CradleInputError(f"{p}.work_precision", "stokes and rtols must not be empty")
     for i, m in enumerate(wp["methods"]):
         if m not in SIM_METHODS:
-            raise CradleInputError(f"{p}.work_precision.methods[{i}]", f"unknown method {m!r}; allowed: {', '.join(SIM_METHODS)}")
+            raise CradleInputError(
+                f"{p}.work_precision.methods[{i}]", f"unknown method {m!r}; allowed: {', '.join(SIM_METHODS)}"
+            )
     if studies is not None:
         name = cfg["study"]
         if name not in studies:
@@ -95,10 +100,14 @@ def check_config(section, studies=None, library=None) -> dict:
         cfg["cases"] = list(st.cases)
         for i, c in enumerate(cfg["figure_cases"]):
             if c not in st.cases:
-                raise CradleInputError(f"{p}.figure_cases[{i}]", f"case {c!r} is not in study {name!r} ({list(st.cases)})")
+                raise CradleInputError(
+                    f"{p}.figure_cases[{i}]", f"case {c!r} is not in study {name!r} ({list(st.cases)})"
+                )
     if library is not None:
         c = cfg["work_precision"]["case"]
         if c not in library.three_body_cases:
-            raise CradleInputError(f"{p}.work_precision.case", f"unknown three-body case {c!r}; available: "
-                                   f"{', '.join(library.three_body_cases)}")
+            raise CradleInputError(
+                f"{p}.work_precision.case",
+                f"unknown three-body case {c!r}; available: {', '.join(library.three_body_cases)}",
+            )
     return cfg

@@ -20,9 +20,10 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping, Sequence, cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -85,7 +86,6 @@ ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
 SPACINGS = ("log", "linear")
 
 
-
 # --------------------------------------------------------------------------- value helpers
 
 
@@ -108,8 +108,9 @@ def _increasing(key: str, values: np.ndarray, unit: str) -> None:
     if values.size > 1 and not np.all(np.diff(values) > 0):
         i = int(np.flatnonzero(np.diff(values) <= 0)[0])
         raise CradleInputError(
-            key, f"values must be strictly increasing; item {i + 1} ({values[i + 1]:g} {unit}) "
-            f"does not exceed item {i} ({values[i]:g} {unit})"
+            key,
+            f"values must be strictly increasing; item {i + 1} ({values[i + 1]:g} {unit}) "
+            f"does not exceed item {i} ({values[i]:g} {unit})",
         )
 
 
@@ -126,8 +127,14 @@ def grid_size(spec: Any) -> int:
 
 
 def grid(
-    key: str, spec: Any, unit: str, lower: float, lower_text: str, allow_list: bool = True,
-    upper: float = math.inf, max_points: int | None = None,
+    key: str,
+    spec: Any,
+    unit: str,
+    lower: float,
+    lower_text: str,
+    allow_list: bool = True,
+    upper: float = math.inf,
+    max_points: int | None = None,
 ) -> np.ndarray:
     """A 1-D grid from ``{min, max, count, spacing}``, ``{values: [...]}`` or a plain list.
 
@@ -135,8 +142,9 @@ def grid(
     ``upper``; a grid of more than ``max_points`` points is refused before it is built.
     """
     if max_points is not None and grid_size(spec) > max_points:
-        raise CradleInputError(key, f"asks for {grid_size(spec):,} points; at most {max_points:,} "
-                               "fit the lane budget (limits.max_lanes)")
+        raise CradleInputError(
+            key, f"asks for {grid_size(spec):,} points; at most {max_points:,} fit the lane budget (limits.max_lanes)"
+        )
     vkey = f"{key}.values"
     if isinstance(spec, (list, tuple)):
         if not allow_list:
@@ -184,8 +192,11 @@ def grid(
     arr = np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)
     arr[0], arr[-1] = lo, hi  # exact end points
     if not np.all(np.diff(arr) > 0):  # the grid is a dataset coordinate: its values must be distinct
-        raise CradleInputError(f"{key}.count", f"{n} {spacing} points between {lo!r} and {hi!r} {unit} are not "
-                               "distinct floating-point numbers; widen the range or lower the count")
+        raise CradleInputError(
+            f"{key}.count",
+            f"{n} {spacing} points between {lo!r} and {hi!r} {unit} are not "
+            "distinct floating-point numbers; widen the range or lower the count",
+        )
     return arr
 
 
@@ -291,9 +302,7 @@ class Study:
 
     def jobs(self) -> list[tuple[str, int, int]]:
         """(case, p_gt block, velocity block) of every job, in dataset order."""
-        return [
-            (c, i, j) for c in self.cases for i in range(self.p_gt_blocks) for j in range(self.velocity_blocks)
-        ]
+        return [(c, i, j) for c in self.cases for i in range(self.p_gt_blocks) for j in range(self.velocity_blocks)]
 
     def part_path(self, case: str, p_block: int, v_block: int, results_dir: str = "results") -> str:
         return f"{results_dir}/{self.name}/parts/{case}/p{p_block}_v{v_block}.nc"
@@ -306,8 +315,13 @@ class Study:
 
     @property
     def n_lanes(self) -> int:
-        return (len(self.cases) * len(self.models) * len(self.p_gt) * len(self.velocity)
-                * (1 if self.x_f23 is None else len(self.x_f23)))
+        return (
+            len(self.cases)
+            * len(self.models)
+            * len(self.p_gt)
+            * len(self.velocity)
+            * (1 if self.x_f23 is None else len(self.x_f23))
+        )
 
     def job_mem_mb(self) -> int:
         """Memory (MB) a sweep job declares: its lanes' share of the study, plus a base."""
@@ -386,8 +400,12 @@ def job_spec_of(study_spec: Mapping[str, Any], case: str, p_block: int, v_block:
 
 def job_specs_of(study_spec: Mapping[str, Any]) -> list[dict]:
     """Every job's spec, in dataset order (case, then p_gt block, then velocity block)."""
-    return [job_spec_of(study_spec, c, i, j) for c in study_spec["cases"]
-            for i in range(study_spec["p_gt_blocks"]) for j in range(study_spec["velocity_blocks"])]
+    return [
+        job_spec_of(study_spec, c, i, j)
+        for c in study_spec["cases"]
+        for i in range(study_spec["p_gt_blocks"])
+        for j in range(study_spec["velocity_blocks"])
+    ]
 
 
 def spec_digest(spec: Mapping[str, Any]) -> str:
@@ -481,10 +499,13 @@ def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studi
     limits = check_limits(config.get("limits"))
     for name in studies_cfg:
         if not isinstance(name, str):
-            raise CradleInputError(f"studies.{name!r}", f"a study name must be text, got {type(name).__name__} {name!r}")
+            raise CradleInputError(
+                f"studies.{name!r}", f"a study name must be text, got {type(name).__name__} {name!r}"
+            )
     validity = thresholds_spec(thresholds_from_config(config.get("validity")))
-    studies = {name: replace(_study(name, d, library, raw, limits), validity=validity)
-               for name, d in studies_cfg.items()}
+    studies = {
+        name: replace(_study(name, d, library, raw, limits), validity=validity) for name, d in studies_cfg.items()
+    }
     return Studies(library=library, raw_library=raw, studies=studies)
 
 
@@ -502,16 +523,15 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     kinds = set()
     for i, c in enumerate(cases):
         if c not in library.cases:
-            raise CradleInputError(
-                f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}"
-            )
+            raise CradleInputError(f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}")
         check_name(f"{p}.cases[{i}]", c, "case name")
         kinds.add(library.cases[c].kind)
     if len(kinds) > 1:
         raise CradleInputError(
-            f"{p}.cases", "mixes three-body and two-body cases; put them in separate studies "
+            f"{p}.cases",
+            "mixes three-body and two-body cases; put them in separate studies "
             f"(three-body: {', '.join(c for c in cases if library.cases[c].kind == 'three_body')}; "
-            f"two-body: {', '.join(c for c in cases if library.cases[c].kind == 'two_body')})"
+            f"two-body: {', '.join(c for c in cases if library.cases[c].kind == 'two_body')})",
         )
     kind = kinds.pop()
 
@@ -532,16 +552,24 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         s = solver or MODELS[m].solver
         if s not in get_model(m).solvers:
             raise CradleInputError(
-                f"{p}.solver", f"model {m!r} runs with {' or '.join(get_model(m).solvers)}, not {s!r} "
-                "(leave solver out to use each model's own solver)"
+                f"{p}.solver",
+                f"model {m!r} runs with {' or '.join(get_model(m).solvers)}, not {s!r} "
+                "(leave solver out to use each model's own solver)",
             )
         solvers.append(s)
 
     max_points = int(limits["max_lanes"])
     # speeds, then pressures: the order in which the API and the command line check them
     velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
-    p_gt = grid(f"{p}.p_gt", d.get("p_gt", [5.5e8]), "Pa", P_ATM, f"atmospheric pressure {P_ATM:g} Pa",
-                upper=P_GT_MAX, max_points=max_points)
+    p_gt = grid(
+        f"{p}.p_gt",
+        d.get("p_gt", [5.5e8]),
+        "Pa",
+        P_ATM,
+        f"atmospheric pressure {P_ATM:g} Pa",
+        upper=P_GT_MAX,
+        max_points=max_points,
+    )
     p_blocks = _blocks(f"{p}.p_gt_blocks", d.get("p_gt_blocks", 1), p_gt.size, "p_gt")
     v_blocks = _blocks(f"{p}.velocity_blocks", d.get("velocity_blocks", 1), velocity.size, "velocity")
 
@@ -568,29 +596,47 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         if k in ode and ode[k] is not None:
             ode[k] = number(f"{p}.ode.{k}", ode[k])
     if "method" in ode and ode["method"] in RENAMED_ODE_METHODS:
-        raise CradleInputError(f"{p}.ode.method", f"{ode['method']!r} is now spelled "
-                               f"{RENAMED_ODE_METHODS[ode['method']]!r} (compiled methods are named compiled_*)")
+        raise CradleInputError(
+            f"{p}.ode.method",
+            f"{ode['method']!r} is now spelled "
+            f"{RENAMED_ODE_METHODS[ode['method']]!r} (compiled methods are named compiled_*)",
+        )
     if "method" in ode and ode["method"] not in ODE_METHODS:
-        raise CradleInputError(f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}")
+        raise CradleInputError(
+            f"{p}.ode.method", f"unknown method {ode['method']!r}; allowed: {', '.join(ODE_METHODS)}"
+        )
     try:
         ODEOptions(**ode)
     except CradleInputError as exc:
-        raise CradleInputError(f"{p}.{exc.key}" if exc.key.startswith("ode.") else f"{p}.ode.{exc.key}", str(exc).split(": ", 1)[1]) from None
+        raise CradleInputError(
+            f"{p}.{exc.key}" if exc.key.startswith("ode.") else f"{p}.ode.{exc.key}", str(exc).split(": ", 1)[1]
+        ) from None
     except TypeError as exc:
         raise CradleInputError(f"{p}.ode", str(exc)) from None
 
     n_lanes = len(cases) * len(models) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23))
     if n_lanes > limits["max_lanes"]:
-        raise CradleInputError(p, f"has {n_lanes:,} lanes ({len(cases)} cases x {len(models)} models x "
-                               f"{p_gt.size} p_gt x {velocity.size} velocities"
-                               + ("" if x_f23 is None else f" x {len(x_f23)} x_f23")
-                               + f"), over the budget limits.max_lanes = {limits['max_lanes']:,}")
-    cpu_h = sum(len(cases) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23))
-                * get_solver(s).lane_seconds for s in solvers) / 3600.0
+        raise CradleInputError(
+            p,
+            f"has {n_lanes:,} lanes ({len(cases)} cases x {len(models)} models x "
+            f"{p_gt.size} p_gt x {velocity.size} velocities"
+            + ("" if x_f23 is None else f" x {len(x_f23)} x_f23")
+            + f"), over the budget limits.max_lanes = {limits['max_lanes']:,}",
+        )
+    cpu_h = (
+        sum(
+            len(cases) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23)) * get_solver(s).lane_seconds
+            for s in solvers
+        )
+        / 3600.0
+    )
     if cpu_h > limits["max_cpu_hours"]:
-        raise CradleInputError(p, f"needs about {cpu_h:.3g} CPU hours ({n_lanes:,} lanes; solvers "
-                               f"{', '.join(sorted(set(solvers)))}), over the budget limits.max_cpu_hours = "
-                               f"{limits['max_cpu_hours']:g}")
+        raise CradleInputError(
+            p,
+            f"needs about {cpu_h:.3g} CPU hours ({n_lanes:,} lanes; solvers "
+            f"{', '.join(sorted(set(solvers)))}), over the budget limits.max_cpu_hours = "
+            f"{limits['max_cpu_hours']:g}",
+        )
     _probe(p, [library.cases[c] for c in cases], models, p_gt, velocity, x_f23)
 
     jobs = d.get("jobs", "auto")
@@ -598,8 +644,11 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         raise CradleInputError(f"{p}.jobs", f"must be one of {', '.join(JOB_MODES)}, got {jobs!r}")
     blocked = p_blocks > 1 or v_blocks > 1
     if jobs == "single" and blocked:
-        raise CradleInputError(f"{p}.jobs", f"is 'single', but the study sets {p_blocks} p_gt block(s) and "
-                               f"{v_blocks} velocity block(s); a single job has no blocks (drop the blocks or use 'split')")
+        raise CradleInputError(
+            f"{p}.jobs",
+            f"is 'single', but the study sets {p_blocks} p_gt block(s) and "
+            f"{v_blocks} velocity block(s); a single job has no blocks (drop the blocks or use 'split')",
+        )
     single_job = jobs == "single" or (jobs == "auto" and not blocked and cpu_h * 3600.0 <= SINGLE_JOB_MAX_CPU_S)
 
     table = boolean(f"{p}.table", d.get("table", False))

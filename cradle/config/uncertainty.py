@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -33,8 +34,19 @@ SPEC_KEYS = ("lower", "upper", "relative", "minus", "plus", "samples", "spacing"
 
 
 STUDY_KEYS = (
-    "description", "model", "cases", "p_gt_Pa", "st_range", "n_stokes", "rtol", "k_section",
-    "inputs", "case_inputs", "refine_levels", "n_check", "n_output",
+    "description",
+    "model",
+    "cases",
+    "p_gt_Pa",
+    "st_range",
+    "n_stokes",
+    "rtol",
+    "k_section",
+    "inputs",
+    "case_inputs",
+    "refine_levels",
+    "n_check",
+    "n_output",
 )
 
 
@@ -48,8 +60,9 @@ def _nominal_si(case: ThreeBodyCase, key: str, p_gt_nominal: float, where: str) 
     if key == "bridge_height_um":
         if case.bridge_height is None:
             raise CradleInputError(
-                where, f"case {case.name!r} gives x_excess_23_um, not a bridge height; give a range "
-                "for x_excess_23_um instead (or define the case by bridge_height_um)"
+                where,
+                f"case {case.name!r} gives x_excess_23_um, not a bridge height; give a range "
+                "for x_excess_23_um instead (or define the case by bridge_height_um)",
             )
         return case.bridge_height
     return float(getattr(case, INPUTS[key][0]))
@@ -85,16 +98,17 @@ def parse_input_range(
     for side, forms in (("lower", lower_forms), ("upper", upper_forms)):
         if len(forms) != 1:
             raise CradleInputError(
-                where, f"give exactly one {side} bound ({'lower' if side == 'lower' else 'upper'}, "
-                f"{'minus' if side == 'lower' else 'plus'} or relative), got {forms or 'none'}"
+                where,
+                f"give exactly one {side} bound ({'lower' if side == 'lower' else 'upper'}, "
+                f"{'minus' if side == 'lower' else 'plus'} or relative), got {forms or 'none'}",
             )
     if "lower" in spec:
         lo = spec["lower"]
         if isinstance(lo, str):
             if lo != "roughness" or key not in FILM_INPUTS:
                 raise CradleInputError(
-                    f"{where}.lower", f"the keyword lower bound is 'roughness' (only for "
-                    f"{', '.join(FILM_INPUTS)}), got {lo!r}"
+                    f"{where}.lower",
+                    f"the keyword lower bound is 'roughness' (only for {', '.join(FILM_INPUTS)}), got {lo!r}",
                 )
             lower = case.material.roughness * (1.0 + ROUGHNESS_APPROACH)
         else:
@@ -110,16 +124,20 @@ def parse_input_range(
     else:
         upper = nominal * (1.0 + r_hi)
     if not lower < upper:
-        raise CradleInputError(where, f"lower bound {lower / factor:.6g} must be below upper bound {upper / factor:.6g}")
+        raise CradleInputError(
+            where, f"lower bound {lower / factor:.6g} must be below upper bound {upper / factor:.6g}"
+        )
     if not lower <= nominal <= upper:
         raise CradleInputError(
-            where, f"the range [{lower / factor:.6g}, {upper / factor:.6g}] must contain the case's "
-            f"nominal value {nominal / factor:.6g}"
+            where,
+            f"the range [{lower / factor:.6g}, {upper / factor:.6g}] must contain the case's "
+            f"nominal value {nominal / factor:.6g}",
         )
     if key in FILM_INPUTS and not lower > case.material.roughness:
         raise CradleInputError(
-            f"{where}.lower", f"{lower / factor:.6g} um must exceed the roughness x_b = "
-            f"{case.material.roughness * 1e6:.6g} um; write lower: roughness to approach it"
+            f"{where}.lower",
+            f"{lower / factor:.6g} um must exceed the roughness x_b = "
+            f"{case.material.roughness * 1e6:.6g} um; write lower: roughness to approach it",
         )
     samples = integer(f"{where}.samples", spec.get("samples", DEFAULT_SAMPLES.get(key, DEFAULT_SAMPLES_OTHER)), 2)
     spacing = spec.get("spacing", "linear")
@@ -132,8 +150,9 @@ def parse_input_range(
     return InputRange(key=key, lower=lower, upper=upper, nominal=nominal, samples=samples, spacing=spacing)
 
 
-def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
-                      max_lanes: int = DEFAULT_MAX_LANES) -> UncertaintyStudy:
+def study_from_config(
+    name: str, entry: Mapping[str, Any] | None, library, max_lanes: int = DEFAULT_MAX_LANES
+) -> UncertaintyStudy:
     """Build and validate an uncertainty study from its config mapping.
 
     Every case's box corners are built as cases, so an impossible box (e_d > 1,
@@ -165,7 +184,9 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
     for n in names:
         c = library.cases.get(n)
         if c is None:
-            raise CradleInputError(f"{p}.cases", f"unknown case {n!r}; available: {', '.join(library.three_body_cases)}")
+            raise CradleInputError(
+                f"{p}.cases", f"unknown case {n!r}; available: {', '.join(library.three_body_cases)}"
+            )
         if c.kind != "three_body":
             raise CradleInputError(f"{p}.cases", f"case {n!r} is a two-body case; the regime map is three-body")
         cases.append(c)
@@ -201,19 +222,28 @@ def study_from_config(name: str, entry: Mapping[str, Any] | None, library,
             raise CradleInputError(f"{p}.inputs", "give a range for x_excess_23_um or bridge_height_um, not both")
         rs = []
         for key, s in spec.items():
-            where = (f"{p}.case_inputs.{c.name}.{key}" if key in (case_inputs.get(c.name) or {})
-                     else f"{p}.inputs.{key}")
+            where = f"{p}.case_inputs.{c.name}.{key}" if key in (case_inputs.get(c.name) or {}) else f"{p}.inputs.{key}"
             if s is None:  # a case may switch an input's range off
                 continue
             rs.append(parse_input_range(c, key, s, p_gt, where))
         points += math.prod(r.samples for r in rs) * n_stokes
-        size_guard(f"{p}.inputs", points, max_lanes, "the product of every input's samples x n_stokes, summed "
-                   f"over the cases up to {c.name}")
+        size_guard(
+            f"{p}.inputs",
+            points,
+            max_lanes,
+            f"the product of every input's samples x n_stokes, summed over the cases up to {c.name}",
+        )
         _check_corners(c, rs, f"{p}.inputs")
         ranges[c.name] = tuple(rs)
     return UncertaintyStudy(
-        name=name, model=model, cases=tuple(cases), ranges=ranges, p_gt_nominal=p_gt, st_range=st_range,
-        n_stokes=n_stokes, rtol=rtol,
+        name=name,
+        model=model,
+        cases=tuple(cases),
+        ranges=ranges,
+        p_gt_nominal=p_gt,
+        st_range=st_range,
+        n_stokes=n_stokes,
+        rtol=rtol,
         k_section=integer(f"{p}.k_section", entry.get("k_section", 32), 1),
         refine_levels=integer(f"{p}.refine_levels", entry.get("refine_levels", 3), 0),
         n_check=integer(f"{p}.n_check", entry.get("n_check", 16), 0),
@@ -238,11 +268,14 @@ def _check_corners(case: ThreeBodyCase, ranges: Sequence[InputRange], where: str
             perturbed_case(case, values)
         except CradleInputError as exc:
             desc = ", ".join(f"{k}={v / INPUTS[k][1]:.6g}" for k, v in values.items())
-            raise CradleInputError(where, f"case {case.name}: the box corner ({desc}) is not a valid case: {exc}") from None
+            raise CradleInputError(
+                where, f"case {case.name}: the box corner ({desc}) is not a valid case: {exc}"
+            ) from None
 
 
-def studies_from_config(section: Mapping[str, Any] | None, library,
-                        max_lanes: int = DEFAULT_MAX_LANES) -> dict[str, UncertaintyStudy]:
+def studies_from_config(
+    section: Mapping[str, Any] | None, library, max_lanes: int = DEFAULT_MAX_LANES
+) -> dict[str, UncertaintyStudy]:
     """All studies of the config's top-level ``uncertainty:`` mapping, validated (parse time)."""
     if section is None:
         return {}

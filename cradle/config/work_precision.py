@@ -36,7 +36,7 @@ def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dic
         try:
             spec = WorkPrecisionSpec.from_config(entry)
         except CradleInputError as exc:
-            raise CradleInputError(f"{where}.{exc.key}", str(exc)[len(str(exc.key)) + 2:]) from None
+            raise CradleInputError(f"{where}.{exc.key}", str(exc)[len(str(exc.key)) + 2 :]) from None
         except (TypeError, ValueError) as exc:  # a value of the wrong type for its field
             raise CradleInputError(where, f"bad settings: {exc}") from None
         try:
@@ -45,16 +45,24 @@ def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dic
             raise CradleInputError(f"{where}.model", str(exc).split(": ", 1)[-1]) from None
         for c in spec.cases:
             if c not in library.cases or library.cases[c].kind != "three_body":
-                raise CradleInputError(f"{where}.cases", f"unknown three-body case {c!r}; available: "
-                                       f"{', '.join(n for n, k in library.cases.items() if k.kind == 'three_body')}")
+                raise CradleInputError(
+                    f"{where}.cases",
+                    f"unknown three-body case {c!r}; available: "
+                    f"{', '.join(n for n, k in library.cases.items() if k.kind == 'three_body')}",
+                )
         for c in spec.three_body_cases:
             if c not in library.cases or library.cases[c].kind != "three_body":
                 raise CradleInputError(f"{where}.three_body_cases", f"unknown three-body case {c!r}")
         problems = 2 * len(spec.cases) * len(spec.stokes_factors) + len(spec.three_body_cases) * len(
-            spec.three_body_stokes)
+            spec.three_body_stokes
+        )
         n_methods = len(spec.methods) + len(spec.optional_methods)  # the optional ones count where installed
-        size_guard(f"{where}.repeats", problems * n_methods * len(spec.rtols) * int(spec.repeats), max_lanes,
-                   f"{problems} problems x {n_methods} methods x {len(spec.rtols)} rtols x "
-                   f"{spec.repeats} repeats, each a timed collision")
+        size_guard(
+            f"{where}.repeats",
+            problems * n_methods * len(spec.rtols) * int(spec.repeats),
+            max_lanes,
+            f"{problems} problems x {n_methods} methods x {len(spec.rtols)} rtols x "
+            f"{spec.repeats} repeats, each a timed collision",
+        )
         out[name] = (spec, default)
     return out

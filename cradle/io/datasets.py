@@ -23,8 +23,9 @@ import json
 import math
 import os
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -75,15 +76,17 @@ def _case_coords(kind: str, cases: Sequence) -> dict:
         "dry_restitution": ("case", np.array([x.material.dry_restitution for x in cases])),
     }
     if kind == "three_body":
-        c.update({
-            "x0_12": ("case", np.array([x.x0_12 for x in cases])),
-            "x0_23": ("case", np.array([x.x0_23 for x in cases])),
-            "x_excess_23": ("case", np.array([x.x_excess_23 for x in cases])),
-            "experimental_v_min": ("case", np.array([x.velocity_range[0] for x in cases])),
-            "experimental_v_max": ("case", np.array([x.velocity_range[1] for x in cases])),
-            "experimental_outcomes": ("case", _str_array(",".join(x.experimental_outcomes) for x in cases)),
-            "paper_predicted_outcomes": ("case", _str_array(",".join(x.paper_predicted_outcomes) for x in cases)),
-        })
+        c.update(
+            {
+                "x0_12": ("case", np.array([x.x0_12 for x in cases])),
+                "x0_23": ("case", np.array([x.x0_23 for x in cases])),
+                "x_excess_23": ("case", np.array([x.x_excess_23 for x in cases])),
+                "experimental_v_min": ("case", np.array([x.velocity_range[0] for x in cases])),
+                "experimental_v_max": ("case", np.array([x.velocity_range[1] for x in cases])),
+                "experimental_outcomes": ("case", _str_array(",".join(x.experimental_outcomes) for x in cases)),
+                "paper_predicted_outcomes": ("case", _str_array(",".join(x.paper_predicted_outcomes) for x in cases)),
+            }
+        )
     else:
         c["x0"] = ("case", np.array([x.x0 for x in cases]))
     return c
@@ -117,12 +120,14 @@ def build_dataset(
         raise ValueError(f"fields missing: {', '.join(missing)}")
     dims = ("case", "model", "p_gt") + (("x_f23",) if x_f23 is not None else ()) + ("velocity",)
     data_vars: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, Any]]] = {
-        "stokes": (("case", "velocity"), np.asarray(stokes, dtype=np.float64),
-                   stokes_attrs(kind)),
+        "stokes": (("case", "velocity"), np.asarray(stokes, dtype=np.float64), stokes_attrs(kind)),
     }
     for name, (dtype, attrs) in table.items():
-        data_vars[name] = (dims, np.asarray(fields[name]).astype(dtype),
-                           dict(attrs, ancillary_variables=_ANCILLARY) if name in _QUALIFIED else dict(attrs))
+        data_vars[name] = (
+            dims,
+            np.asarray(fields[name]).astype(dtype),
+            dict(attrs, ancillary_variables=_ANCILLARY) if name in _QUALIFIED else dict(attrs),
+        )
     if kind == "three_body":
         bad = (
             (data_vars["capped"][1] != 0)
@@ -163,8 +168,11 @@ def build_dataset(
 
 def study_attrs(kind: str, study: str, description: str = "", study_spec=None, history: str = "") -> dict:
     attrs = {
-        **cf_attrs(f"cradle study {study}: {'three' if kind == 'three_body' else 'two'}-body wetted collisions",
-                   history or "built", study),
+        **cf_attrs(
+            f"cradle study {study}: {'three' if kind == 'three_body' else 'two'}-body wetted collisions",
+            history or "built",
+            study,
+        ),
         "references": REFERENCES,
         "study": study,
         "study_description": description,
@@ -209,11 +217,15 @@ def check_part(path: str | os.PathLike, digest: str) -> None:
     """Raise :class:`PartError` unless the part at ``path`` reads and records ``digest``."""
     found = part_digest(path)
     if found is None:
-        raise PartError(str(path), "cannot be read as a study part (truncated or corrupt NetCDF, or no "
-                        f"{DIGEST_ATTR} attribute)")
+        raise PartError(
+            str(path), f"cannot be read as a study part (truncated or corrupt NetCDF, or no {DIGEST_ATTR} attribute)"
+        )
     if found != digest:
-        raise PartError(str(path), f"was computed from another spec (digest {found[:12]}..., the study's job "
-                        f"now has {digest[:12]}...): stale physics or grid")
+        raise PartError(
+            str(path),
+            f"was computed from another spec (digest {found[:12]}..., the study's job "
+            f"now has {digest[:12]}...): stale physics or grid",
+        )
 
 
 def recorded_digest(path: str | os.PathLike, key: str = "spec_digest") -> str | None:
@@ -244,8 +256,11 @@ def check_result(path: str | os.PathLike, expected: str, key: str = "spec_digest
         raise PartError(str(path), f"cannot be read as a result (truncated or corrupt, or no {key} recorded)")
     if found != expected:
         what = "data" if key == "data_digest" else "spec"
-        raise PartError(str(path), f"was computed from another {what} ({key} {found[7:19]}..., the job now has "
-                        f"{expected[7:19]}...): stale physics, data or grid")
+        raise PartError(
+            str(path),
+            f"was computed from another {what} ({key} {found[7:19]}..., the job now has "
+            f"{expected[7:19]}...): stale physics, data or grid",
+        )
 
 
 def scratch_prefix(study: str) -> str:
@@ -266,8 +281,7 @@ def stale_scratch_folders(folder: str | os.PathLike, study: str) -> list[str]:
         names = sorted(os.listdir(folder))
     except FileNotFoundError:
         return []
-    return [os.path.join(folder, n) for n in names
-            if pattern.fullmatch(n) and os.path.isdir(os.path.join(folder, n))]
+    return [os.path.join(folder, n) for n in names if pattern.fullmatch(n) and os.path.isdir(os.path.join(folder, n))]
 
 
 def merge_parts(
@@ -285,16 +299,24 @@ def merge_parts(
     if digests is not None:
         for i, (part, expected) in enumerate(zip(parts, digests)):
             if part.attrs.get(DIGEST_ATTR) != expected:
-                raise PartError(f"part {i}", f"was computed from another spec (digest "
-                                f"{str(part.attrs.get(DIGEST_ATTR))[:12]}..., expected {expected[:12]}...)")
+                raise PartError(
+                    f"part {i}",
+                    f"was computed from another spec (digest "
+                    f"{str(part.attrs.get(DIGEST_ATTR))[:12]}..., expected {expected[:12]}...)",
+                )
     # Fixed-width strings (as NetCDF strings come back) would be cut to the first part's
     # width on concatenation ('FA,NC,RNC,FS' -> 'FA,NC,RNC'): merge them as Python objects.
     parts = [_object_strings(p) for p in parts]
     it = iter(parts)
     nested = [[[next(it) for _ in range(nvb)] for _ in range(npb)] for _ in cases]
     ds = xr.combine_nested(
-        nested, concat_dim=["case", "p_gt", "velocity"], data_vars="minimal", coords="minimal",
-        compat="equals", join="exact", combine_attrs="drop_conflicts",
+        nested,
+        concat_dim=["case", "p_gt", "velocity"],
+        data_vars="minimal",
+        coords="minimal",
+        compat="equals",
+        join="exact",
+        combine_attrs="drop_conflicts",
     )
     # Grids must be exactly the study's: a stale or foreign part would show here.
     if list(ds["case"].values) != list(cases):
@@ -303,7 +325,10 @@ def merge_parts(
         if not np.array_equal(ds[name].values, np.asarray(study_spec[name], dtype=float)):
             raise ValueError(f"parts' {name} grid differs from the study's")
     ds.attrs = study_attrs(
-        study_spec["kind"], study_spec["study"], study_spec.get("description", ""), study_spec,
+        study_spec["kind"],
+        study_spec["study"],
+        study_spec.get("description", ""),
+        study_spec,
         f"merged {len(parts)} parts of study {study_spec['study']}",
     )
     ds.attrs["spec_digest"] = digest(study_spec)
@@ -349,13 +374,18 @@ def flag_summary(ds: xr.Dataset) -> list[str]:
             nonfinite = int(np.sum(np.any([~np.isfinite(sub[v].values) for v in ew], axis=0)))
             if nonfinite:
                 parts.append(f"{nonfinite} non-finite e_w")
-            parts += _bit_counts(sub, "invariant", "breaking invariant") + _bit_counts(sub, "outside_validity",
-                                                                                       "outside validity")
+            parts += _bit_counts(sub, "invariant", "breaking invariant") + _bit_counts(
+                sub, "outside_validity", "outside validity"
+            )
             lines.append(f"FLAGGED case={case} model={model}: {k} of {sub['flagged'].size} lanes ({', '.join(parts)})")
     study = ds.attrs.get("study", "?")
     clipped = int(ds["roundoff_clipped"].sum()) if "roundoff_clipped" in ds else 0
-    lines.insert(0, f"study {study}: {total} flagged lanes of {n}" + ("" if total else " (none)")
-                 + (f"; {clipped} lanes with an e_w clipped onto its bound (roundoff <= {ROUNDOFF:g})" if clipped else ""))
+    lines.insert(
+        0,
+        f"study {study}: {total} flagged lanes of {n}"
+        + ("" if total else " (none)")
+        + (f"; {clipped} lanes with an e_w clipped onto its bound (roundoff <= {ROUNDOFF:g})" if clipped else ""),
+    )
     return lines
 
 
@@ -398,7 +428,8 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike, *, spec: Any = None, 
         except FileNotFoundError:
             pass
     return _write_atomically(
-        path, ".tmp.nc", lambda tmp: out.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding))
+        path, ".tmp.nc", lambda tmp: out.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    )
 
 
 def _write_atomically(path: Path, suffix: str, write) -> Path:
@@ -471,7 +502,9 @@ def add_grid_error(ds: xr.Dataset, estimates: Sequence[Mapping[str, Any]]) -> xr
         ds.attrs[GRID_ERROR_ATTR] = json.dumps(rows, sort_keys=True)
         ds.attrs["grid_error_method"] = (
             f"Richardson extrapolation from {g[0]}, {g[1]} (the grid of the results) and {g[2]} radial cells: "
-            + richardson_method() + ". St_c bisected on each grid (cradle.analysis.convergence.ehd_grid_error)")
+            + richardson_method()
+            + ". St_c bisected on each grid (cradle.analysis.convergence.ehd_grid_error)"
+        )
     return ds
 
 
@@ -510,10 +543,29 @@ def cases_of(ds: xr.Dataset) -> dict:
 
 
 __all__ = [
-    "PartError", "check_part", "check_result", "scratch_prefix", "stale_scratch_folders", "part_digest", "recorded_digest", "DIGEST_ATTR",
-    "build_dataset", "merge_parts", "write_dataset", "write_text", "open_dataset", "load_study", "flag_summary",
-    "study_spec_of", "cases_of", "THREE_BODY_FIELDS", "TWO_BODY_FIELDS", "add_grid_error", "add_grid_error_files",
-    "grid_error_of", "GRID_ERROR_ATTR",
+    "PartError",
+    "check_part",
+    "check_result",
+    "scratch_prefix",
+    "stale_scratch_folders",
+    "part_digest",
+    "recorded_digest",
+    "DIGEST_ATTR",
+    "build_dataset",
+    "merge_parts",
+    "write_dataset",
+    "write_text",
+    "open_dataset",
+    "load_study",
+    "flag_summary",
+    "study_spec_of",
+    "cases_of",
+    "THREE_BODY_FIELDS",
+    "TWO_BODY_FIELDS",
+    "add_grid_error",
+    "add_grid_error_files",
+    "grid_error_of",
+    "GRID_ERROR_ATTR",
 ]
 
 

@@ -7,10 +7,11 @@ files, override them, and inline mappings are merged over the file contents.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from cradle.errors import CradleInputError
 from cradle.io.yaml_strict import load_yaml_cached
@@ -49,9 +50,7 @@ class Library:
         return [n for n, c in self.cases.items() if c.kind == "chain"]
 
 
-def build_library(
-    materials: Mapping[str, Any], oils: Mapping[str, Any], cases: Mapping[str, Any]
-) -> Library:
+def build_library(materials: Mapping[str, Any], oils: Mapping[str, Any], cases: Mapping[str, Any]) -> Library:
     """Build and validate a library from plain mappings (as read from YAML)."""
     mats = {n: Material.from_config(n, d) for n, d in (materials or {}).items()}
     oil_objs = {n: Oil.from_config(n, d) for n, d in (oils or {}).items()}
@@ -98,15 +97,20 @@ def load_library(
     editing the shared data files.
     """
     if config_dir is not None and not Path(config_dir).is_dir():
-        raise CradleInputError("config_dir", f"{config_dir}: not a directory (it holds materials.yaml, oils.yaml, "
-                               "cases.yaml)")
+        raise CradleInputError(
+            "config_dir", f"{config_dir}: not a directory (it holds materials.yaml, oils.yaml, cases.yaml)"
+        )
     cdir = Path(config_dir) if config_dir is not None else DEFAULT_DATA_DIR
-    mats = load_yaml_cached(Path(materials_file) if materials_file else cdir / "materials.yaml",
-                            "materials_file" if materials_file else "config_dir")
-    oils = load_yaml_cached(Path(oils_file) if oils_file else cdir / "oils.yaml",
-                            "oils_file" if oils_file else "config_dir")
-    cases = load_yaml_cached(Path(cases_file) if cases_file else cdir / "cases.yaml",
-                             "cases_file" if cases_file else "config_dir")
+    mats = load_yaml_cached(
+        Path(materials_file) if materials_file else cdir / "materials.yaml",
+        "materials_file" if materials_file else "config_dir",
+    )
+    oils = load_yaml_cached(
+        Path(oils_file) if oils_file else cdir / "oils.yaml", "oils_file" if oils_file else "config_dir"
+    )
+    cases = load_yaml_cached(
+        Path(cases_file) if cases_file else cdir / "cases.yaml", "cases_file" if cases_file else "config_dir"
+    )
     return build_library(
         merge_entries(mats, extra_materials), merge_entries(oils, extra_oils), merge_entries(cases, extra_cases)
     )

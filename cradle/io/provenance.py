@@ -51,7 +51,13 @@ DEPENDENCIES = ("numpy", "scipy", "xarray", "netCDF4", "snakemake")
 
 #: The global attributes that say when, where and with what a file was made, not what it holds.
 PROVENANCE_ATTRS = (
-    "history", "date_created", "cradle_version", "git_commit", "git_dirty", "spec_digest", "data_digest",
+    "history",
+    "date_created",
+    "cradle_version",
+    "git_commit",
+    "git_dirty",
+    "spec_digest",
+    "data_digest",
     *(f"version_{n}" for n in ("python", *DEPENDENCIES, "netcdf_c", "hdf5")),
 )
 
@@ -111,15 +117,18 @@ def git_state(directory: str | None = None) -> tuple[str, str]:
     here = Path(__file__).resolve()
     where = directory or str(here.parents[2])
     try:
-        top = subprocess.run(["git", "-C", where, "rev-parse", "--show-toplevel"], capture_output=True, text=True,
-                             timeout=30, check=True).stdout.strip()
+        top = subprocess.run(
+            ["git", "-C", where, "rev-parse", "--show-toplevel"], capture_output=True, text=True, timeout=30, check=True
+        ).stdout.strip()
         # An installed package inside some other repository (a venv in a checkout) is not that repository's code.
         if directory is None and (Path(top) / "cradle" / "io" / here.name).resolve() != here:
             return "unknown", "unknown"
-        commit = subprocess.run(["git", "-C", where, "rev-parse", "HEAD"], capture_output=True, text=True,
-                                timeout=30, check=True).stdout.strip()
-        status = subprocess.run(["git", "-C", where, "status", "--porcelain"], capture_output=True, text=True,
-                                timeout=60, check=True).stdout
+        commit = subprocess.run(
+            ["git", "-C", where, "rev-parse", "HEAD"], capture_output=True, text=True, timeout=30, check=True
+        ).stdout.strip()
+        status = subprocess.run(
+            ["git", "-C", where, "status", "--porcelain"], capture_output=True, text=True, timeout=60, check=True
+        ).stdout
     except (OSError, subprocess.SubprocessError):
         return "unknown", "unknown"
     return commit, "true" if status.strip() else "false"
@@ -224,8 +233,13 @@ def provenance_attrs(ds: xr.Dataset, spec: Any = None, library: Any = None) -> d
     # then the study it stores.
     spec_digest = digest(spec) if spec is not None else _carried(ds, "spec_digest", stored)
     # a workflow job's library param is the library's digest already (job_library of workflow/scripts/_helpers.py)
-    data_digest = library if is_digest(library) else digest(library) if library is not None else _carried(
-        ds, "data_digest", stored.get("library") if isinstance(stored, Mapping) else None)
+    data_digest = (
+        library
+        if is_digest(library)
+        else digest(library)
+        if library is not None
+        else _carried(ds, "data_digest", stored.get("library") if isinstance(stored, Mapping) else None)
+    )
     commit, dirty = git_state()
     now = _now()
     return {
@@ -296,6 +310,15 @@ def prepare_for_netcdf(ds: xr.Dataset, spec: Any = None, library: Any = None) ->
 
 
 __all__ = [
-    "PROVENANCE_ATTRS", "coordinate_encoding", "dependency_versions", "digest", "git_state", "is_digest",
-    "job_provenance", "missing_cf_attributes", "params_provenance", "prepare_for_netcdf", "provenance_attrs",
+    "PROVENANCE_ATTRS",
+    "coordinate_encoding",
+    "dependency_versions",
+    "digest",
+    "git_state",
+    "is_digest",
+    "job_provenance",
+    "missing_cf_attributes",
+    "params_provenance",
+    "prepare_for_netcdf",
+    "provenance_attrs",
 ]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
-from typing import Iterable
+from collections.abc import Iterable
 
 
 def read_json_rows(paths: Iterable[str | os.PathLike]) -> list:

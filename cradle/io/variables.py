@@ -23,27 +23,65 @@ BOOL_FLAGS = flag_attrs(("false", "true"))
 
 def _mask_attrs(names) -> dict:
     """CF ``flag_masks`` (one bit per name) of a bit-field variable."""
-    return {"flag_masks": np.array([1 << i for i in range(len(names))], np.int8), "flag_meanings": " ".join(names),
-            "valid_range": np.array([0, (1 << len(names)) - 1], np.int8)}
+    return {
+        "flag_masks": np.array([1 << i for i in range(len(names))], np.int8),
+        "flag_meanings": " ".join(names),
+        "valid_range": np.array([0, (1 << len(names)) - 1], np.int8),
+    }
 
 
 #: name -> (dtype, attrs) of the per-lane checks every study dataset carries (cradle.solvers.invariants,
 #: cradle.physics.validity).
 CHECK_VARIABLES: dict[str, tuple[Any, dict]] = {
-    "invariant": (np.int8, {"units": "1", "long_name": "invariants the lane's result breaks (e_w outside "
-                            "[0, e_d] beyond roundoff, outcome inconsistent with e_w, non-finite values, kinetic "
-                            "energy rising); 0: none", **_mask_attrs(INVARIANT_FLAGS)}),
-    "roundoff_clipped": (np.int8, {"units": "1", "long_name": f"an e_w within {ROUNDOFF:g} (relative) outside "
-                                   "its bound was clipped onto it (roundoff, counted, not flagged)", **BOOL_FLAGS}),
-    "outside_validity": (np.int8, {"units": "1", "long_name": "checks of the models' assumptions the lane fails "
-                                   "(Re << 1, Ca >> 1, gap << radius: section 3.1; St resolved by the "
-                                   "arithmetic); 0: inside", **_mask_attrs(VALIDITY_FLAGS)}),
-    "reynolds": (np.float64, {"units": "1", "long_name": "largest Reynolds number rho |v| x0 / mu of the lane's "
-                              "pairs at their first approach speed (section 3.1, x = x0)"}),
-    "capillary": (np.float64, {"units": "1", "long_name": "smallest capillary number 3 mu a~ v / (sigma x0) of "
-                               "the lane's pairs at their first approach speed (section 3.1, x = x0)"}),
-    "gap_ratio": (np.float64, {"units": "1", "long_name": "largest initial gap over reduced radius x0 / a~ of "
-                               "the lane's pairs"}),
+    "invariant": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "invariants the lane's result breaks (e_w outside "
+            "[0, e_d] beyond roundoff, outcome inconsistent with e_w, non-finite values, kinetic "
+            "energy rising); 0: none",
+            **_mask_attrs(INVARIANT_FLAGS),
+        },
+    ),
+    "roundoff_clipped": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": f"an e_w within {ROUNDOFF:g} (relative) outside "
+            "its bound was clipped onto it (roundoff, counted, not flagged)",
+            **BOOL_FLAGS,
+        },
+    ),
+    "outside_validity": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "checks of the models' assumptions the lane fails "
+            "(Re << 1, Ca >> 1, gap << radius: section 3.1; St resolved by the "
+            "arithmetic); 0: inside",
+            **_mask_attrs(VALIDITY_FLAGS),
+        },
+    ),
+    "reynolds": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "largest Reynolds number rho |v| x0 / mu of the lane's "
+            "pairs at their first approach speed (section 3.1, x = x0)",
+        },
+    ),
+    "capillary": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "smallest capillary number 3 mu a~ v / (sigma x0) of "
+            "the lane's pairs at their first approach speed (section 3.1, x = x0)",
+        },
+    ),
+    "gap_ratio": (
+        np.float64,
+        {"units": "1", "long_name": "largest initial gap over reduced radius x0 / a~ of the lane's pairs"},
+    ),
 }
 
 

@@ -9,8 +9,9 @@ import copy
 import hashlib
 import io
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import yaml
 
@@ -39,7 +40,8 @@ class _StrictLoader(yaml.SafeLoader):
             if self._aliases > self.MAX_ALIASES:
                 event = self.peek_event()
                 raise yaml.composer.ComposerError(
-                    None, None, f"more than {self.MAX_ALIASES} aliases (an alias bomb?)", event.start_mark)
+                    None, None, f"more than {self.MAX_ALIASES} aliases (an alias bomb?)", event.start_mark
+                )
         return super().compose_node(parent, index)
 
 
@@ -51,7 +53,9 @@ _YAML11_ONLY_RE = re.compile(
     r"|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\.[0-9_]*)$"
 )
 #: YAML 1.2 floats (PyYAML's 1.1 pattern needs a dot and a signed exponent).
-_FLOAT_RE = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)(?:[eE][-+]?[0-9]+)?$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$")
+_FLOAT_RE = re.compile(
+    r"^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)(?:[eE][-+]?[0-9]+)?$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"
+)
 #: YAML 1.2 decimal integers (no leading zero), plus 0o / 0x forms.
 _INT_RE = re.compile(r"^(?:[-+]?(?:0|[1-9][0-9_]*)|0o[0-7]+|0x[0-9a-fA-F]+)$")
 
@@ -61,8 +65,7 @@ class _Yaml11Number(str):
 
 
 _StrictLoader.yaml_implicit_resolvers = {
-    first: [(tag, rx) for tag, rx in resolvers
-            if tag not in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")]
+    first: [(tag, rx) for tag, rx in resolvers if tag not in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
 _StrictLoader.add_implicit_resolver(_YAML11_ONLY_TAG, _YAML11_ONLY_RE, list("-+0123456789"))
@@ -79,8 +82,14 @@ def _construct_int(loader, node):
 
 def _construct_float(loader, node):
     text = loader.construct_scalar(node).replace("_", "")
-    return float(text.replace(".inf", "inf").replace(".Inf", "inf").replace(".INF", "inf")
-                 .replace(".nan", "nan").replace(".NaN", "nan").replace(".NAN", "nan"))
+    return float(
+        text.replace(".inf", "inf")
+        .replace(".Inf", "inf")
+        .replace(".INF", "inf")
+        .replace(".nan", "nan")
+        .replace(".NaN", "nan")
+        .replace(".NAN", "nan")
+    )
 
 
 _StrictLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
@@ -99,10 +108,12 @@ def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool
             hash(key)
         except TypeError:
             raise yaml.constructor.ConstructorError(
-                None, None, f"a mapping key must be text, got {type(key).__name__}", key_node.start_mark) from None
+                None, None, f"a mapping key must be text, got {type(key).__name__}", key_node.start_mark
+            ) from None
         if key in seen:
             raise yaml.constructor.ConstructorError(
-                None, None,
+                None,
+                None,
                 f"duplicate key {key!r} (first defined at line {seen[key] + 1})",
                 key_node.start_mark,
             )
@@ -189,8 +200,12 @@ def _read_text(path: Path, key: str | None) -> str:
     except PermissionError:
         raise _refusal(path, key, "cannot be read (permission denied)") from None
     except UnicodeDecodeError as exc:
-        raise _refusal(path, key, f"is not UTF-8 text (byte {exc.object[exc.start:exc.start + 1]!r} at offset "
-                       f"{exc.start}); save the file as UTF-8") from None
+        raise _refusal(
+            path,
+            key,
+            f"is not UTF-8 text (byte {exc.object[exc.start : exc.start + 1]!r} at offset "
+            f"{exc.start}); save the file as UTF-8",
+        ) from None
     except OSError as exc:
         raise _refusal(path, key, f"cannot be read: {exc.strerror or exc}") from None
 
@@ -207,15 +222,20 @@ def _parse(text: str, path: Path, key: str | None) -> dict:
     if not isinstance(data, dict):
         raise _refusal(path, key, "must hold a mapping at the top level")
     if expanded_size(data) > MAX_CONFIG_VALUES:
-        raise _refusal(path, key, f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases "
-                       "(an alias bomb?)")
+        raise _refusal(
+            path, key, f"expands to more than {MAX_CONFIG_VALUES:,} values through YAML aliases (an alias bomb?)"
+        )
     for where, number in _yaml11_numbers(data, "", set()):
         reading = _yaml11_reading(number)
-        what = (f"is {reading.replace(';', ' in YAML 1.1;', 1)} (ambiguous)" if reading.startswith("text")
-                else f"is a YAML 1.1 number ({reading}), not what it looks like")
+        what = (
+            f"is {reading.replace(';', ' in YAML 1.1;', 1)} (ambiguous)"
+            if reading.startswith("text")
+            else f"is a YAML 1.1 number ({reading}), not what it looks like"
+        )
         raise CradleInputError(
-            where, f"{number!r} {what}; write the number without a leading zero or ':' (or quote it if it is "
-            f"text) [{path}]")
+            where,
+            f"{number!r} {what}; write the number without a leading zero or ':' (or quote it if it is text) [{path}]",
+        )
     return data
 
 
@@ -252,6 +272,7 @@ def schema_error_message(exc: BaseException) -> str:
         err = err.__cause__ or err.__context__  # Snakemake raises from inside its except block
     if err is None:
         return str(exc)
+
     def leaves(e):
         if not e.context:
             yield e
@@ -266,5 +287,3 @@ def schema_error_message(exc: BaseException) -> str:
     if deepest.validator == "pattern" and deepest.validator_value == NUMERIC_STRING_RE.pattern:
         message = f"must be a number, got {deepest.instance!r}"
     return f"{path or '(top level)'}: {message} (config schema)"
-
-

@@ -63,7 +63,9 @@ def elastohydrodynamic_coefficient(
     return prefactor * math.pi * theta * viscosity * reduced_radius**1.5 / math.sqrt(2.0)
 
 
-def elastohydrodynamic_gap_of(coefficient: float, v: float | npt.NDArray[np.float64]) -> float | npt.NDArray[np.float64]:
+def elastohydrodynamic_gap_of(
+    coefficient: float, v: float | npt.NDArray[np.float64]
+) -> float | npt.NDArray[np.float64]:
     """Eq 12 with its coefficient ``c`` (:func:`elastohydrodynamic_coefficient`) known: x_r = (c v)^{2/5}, m.
 
     ``v`` >= 0 (m/s); plain floats stay plain floats, so the solvers can call it per step.

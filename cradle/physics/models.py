@@ -153,6 +153,7 @@ MODELS: dict[str, Model] = {
     ),
 }
 
+
 def get_model(name: str) -> Model:
     if not isinstance(name, str) or name not in MODELS:
         raise CradleInputError("model", f"unknown model {name!r}; available: {', '.join(MODELS)}")

@@ -8,8 +8,9 @@ and every object below holds SI values only (m, kg, s, Pa).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from cradle.errors import CradleInputError
 from cradle.physics.inputs import NUMERIC_TEXT, known_keys, number, p_gt_value, text
@@ -106,13 +107,9 @@ class Material:
     def __post_init__(self) -> None:
         p = f"materials.{self.name}"
         if not 0 < self.dry_restitution <= 1:
-            raise CradleInputError(
-                f"{p}.dry_restitution", f"must lie in (0, 1], got {self.dry_restitution!r}"
-            )
+            raise CradleInputError(f"{p}.dry_restitution", f"must lie in (0, 1], got {self.dry_restitution!r}")
         if not -1 < self.poisson_ratio < 0.5:
-            raise CradleInputError(
-                f"{p}.poisson_ratio", f"must lie in (-1, 0.5), got {self.poisson_ratio!r}"
-            )
+            raise CradleInputError(f"{p}.poisson_ratio", f"must lie in (-1, 0.5), got {self.poisson_ratio!r}")
         for attr, key in (
             ("youngs_modulus", "youngs_modulus_GPa"),
             ("density", "density_kg_m3"),
@@ -138,7 +135,7 @@ class Material:
     )
 
     @classmethod
-    def from_config(cls, name: str, d: Mapping[str, Any]) -> "Material":
+    def from_config(cls, name: str, d: Mapping[str, Any]) -> Material:
         p = f"materials.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -174,7 +171,6 @@ class Oil:
     #: the citation or note of the data file ("" if none)
     pressure_viscosity_source: str = ""
 
-
     def __post_init__(self) -> None:
         p = f"oils.{self.name}"
         for attr, key in (
@@ -185,13 +181,19 @@ class Oil:
             if not getattr(self, attr) > 0:
                 raise CradleInputError(f"{p}.{key}", f"must be positive, got {getattr(self, attr)!r} (SI)")
 
-    KEYS = ("label", "viscosity_cP", "density_kg_m3", "surface_tension_N_m",
-            "pressure_viscosity_coefficient_per_GPa", "pressure_viscosity_coefficient_range_per_GPa",
-            "pressure_viscosity_coefficient_source", "pressure_viscosity_coefficient_status")
-
+    KEYS = (
+        "label",
+        "viscosity_cP",
+        "density_kg_m3",
+        "surface_tension_N_m",
+        "pressure_viscosity_coefficient_per_GPa",
+        "pressure_viscosity_coefficient_range_per_GPa",
+        "pressure_viscosity_coefficient_source",
+        "pressure_viscosity_coefficient_status",
+    )
 
     @classmethod
-    def from_config(cls, name: str, d: Mapping[str, Any]) -> "Oil":
+    def from_config(cls, name: str, d: Mapping[str, Any]) -> Oil:
         p = f"oils.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -205,8 +207,9 @@ class Oil:
             pressure_viscosity=_pressure_viscosity(d, p),
             pressure_viscosity_range=_pressure_viscosity_range(d, p),
             pressure_viscosity_status=_pressure_viscosity_status(d, p),
-            pressure_viscosity_source=text_value(f"{p}.pressure_viscosity_coefficient_source",
-                                            d.get("pressure_viscosity_coefficient_source", "")),
+            pressure_viscosity_source=text_value(
+                f"{p}.pressure_viscosity_coefficient_source", d.get("pressure_viscosity_coefficient_source", "")
+            ),
         )
 
 
@@ -227,8 +230,9 @@ def _pressure_viscosity_status(d: Mapping[str, Any], p: str) -> str:
     if status not in PRESSURE_VISCOSITY_STATUSES:
         raise CradleInputError(f"{p}.{key}", f"must be one of {', '.join(PRESSURE_VISCOSITY_STATUSES)}, got {status!r}")
     if status != "unverified" and not str(d.get("pressure_viscosity_coefficient_source", "")).strip():
-        raise CradleInputError(f"{p}.pressure_viscosity_coefficient_source",
-                               f"status {status!r} needs the citation of the value (empty)")
+        raise CradleInputError(
+            f"{p}.pressure_viscosity_coefficient_source", f"status {status!r} needs the citation of the value (empty)"
+        )
     return status
 
 
@@ -244,10 +248,10 @@ def _pressure_viscosity_range(d: Mapping[str, Any], p: str) -> tuple[float, floa
         raise CradleInputError(f"{p}.{key}", f"low must not exceed high, got {r!r}")
     nominal = d.get("pressure_viscosity_coefficient_per_GPa")
     if nominal is not None and not lo <= nominal <= hi:
-        raise CradleInputError(f"{p}.pressure_viscosity_coefficient_per_GPa",
-                               f"{nominal!r} lies outside its range {r!r}")
+        raise CradleInputError(
+            f"{p}.pressure_viscosity_coefficient_per_GPa", f"{nominal!r} lies outside its range {r!r}"
+        )
     return (lo * 1e-9, hi * 1e-9)
-
 
 
 @dataclass(frozen=True)
@@ -266,13 +270,9 @@ class Film:
         if not (self.x0 > 0 and math.isfinite(self.x0)):
             raise CradleInputError(f"{self.where}.x0", f"must be positive and finite, got {self.x0!r} m")
         if not self.x_f >= self.x0 or not math.isfinite(self.x_f):
-            raise CradleInputError(
-                f"{self.where}.x_f", f"must be finite and >= x0 = {self.x0!r} m, got {self.x_f!r} m"
-            )
+            raise CradleInputError(f"{self.where}.x_f", f"must be finite and >= x0 = {self.x0!r} m, got {self.x_f!r} m")
         if not self.x_max >= self.x_f:
-            raise CradleInputError(
-                f"{self.where}.x_max", f"must be >= x_f = {self.x_f!r} m, got {self.x_max!r} m"
-            )
+            raise CradleInputError(f"{self.where}.x_max", f"must be >= x_f = {self.x_f!r} m, got {self.x_max!r} m")
 
 
 @dataclass(frozen=True)
@@ -322,8 +322,9 @@ def pair_of(material: Material, oil: Oil, film: Film) -> Pair:
         radius2=material.radius,
         viscosity=oil.viscosity,
         dry_restitution=material.dry_restitution,
-        theta=theta_pair(material.youngs_modulus, material.poisson_ratio,
-                         material.youngs_modulus, material.poisson_ratio),
+        theta=theta_pair(
+            material.youngs_modulus, material.poisson_ratio, material.youngs_modulus, material.poisson_ratio
+        ),
         roughness=material.roughness,
         film=film,
         pressure_viscosity=oil.pressure_viscosity,
@@ -393,7 +394,7 @@ class ThreeBodyCase:
     @classmethod
     def from_config(
         cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material], oils: Mapping[str, Oil]
-    ) -> "ThreeBodyCase":
+    ) -> ThreeBodyCase:
         p = f"cases.three_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -405,17 +406,14 @@ class ThreeBodyCase:
         has_x = "x_excess_23_um" in d
         has_h = "bridge_height_um" in d
         if has_x == has_h:
-            raise CradleInputError(
-                p, "give exactly one of x_excess_23_um (Table 2) or bridge_height_um (eq 8)"
-            )
+            raise CradleInputError(p, "give exactly one of x_excess_23_um (Table 2) or bridge_height_um (eq 8)")
         h = None
         if has_h:
             h = bounded_positive(f"{p}.bridge_height_um", d["bridge_height_um"]) * 1e-6
             if h > 2 * material.radius:
                 raise CradleInputError(
                     f"{p}.bridge_height_um",
-                    f"bridge height {h * 1e6:.6g} um exceeds the particle diameter "
-                    f"{2 * material.radius * 1e6:.6g} um",
+                    f"bridge height {h * 1e6:.6g} um exceeds the particle diameter {2 * material.radius * 1e6:.6g} um",
                 )
             x_excess = float(excess_thickness(h, material.radius, x0_23))
         else:
@@ -443,9 +441,7 @@ class ThreeBodyCase:
             bridge_height=h,
             velocity_range=vrange,
             experimental_outcomes=_outcomes(f"{p}.experimental_outcomes", d.get("experimental_outcomes")),
-            paper_predicted_outcomes=_outcomes(
-                f"{p}.paper_predicted_outcomes", d.get("paper_predicted_outcomes")
-            ),
+            paper_predicted_outcomes=_outcomes(f"{p}.paper_predicted_outcomes", d.get("paper_predicted_outcomes")),
         )
 
 
@@ -464,8 +460,7 @@ class TwoBodyCase:
         if not self.x0 > self.material.roughness:
             raise CradleInputError(
                 f"cases.two_body.{self.name}.x0_um",
-                f"must exceed the roughness x_b = {self.material.roughness * 1e6:.6g} um, "
-                f"got {self.x0 * 1e6:.6g} um",
+                f"must exceed the roughness x_b = {self.material.roughness * 1e6:.6g} um, got {self.x0 * 1e6:.6g} um",
             )
 
     @property
@@ -477,7 +472,7 @@ class TwoBodyCase:
     @classmethod
     def from_config(
         cls, name: str, d: Mapping[str, Any], materials: Mapping[str, Material], oils: Mapping[str, Oil]
-    ) -> "TwoBodyCase":
+    ) -> TwoBodyCase:
         p = f"cases.two_body.{name}"
         if not isinstance(d, Mapping):
             raise CradleInputError(p, f"must be a mapping, got {d!r}")
@@ -496,9 +491,7 @@ Case = ThreeBodyCase | TwoBodyCase
 
 def lookup_entry(table: Mapping[str, Any], name: Any, key: str, what: str) -> Any:
     if not isinstance(name, str) or name not in table:
-        raise CradleInputError(
-            key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}"
-        )
+        raise CradleInputError(key, f"unknown {what} {name!r}; available: {', '.join(sorted(table)) or '(none)'}")
     return table[name]
 
 

@@ -101,8 +101,9 @@ def reduced_pressure(law: ViscosityLaw, p_Pa: float, mu0_Pa_s: float) -> float:
         return float(-math.expm1(-a * p_Pa) / a)
     from scipy.integrate import quad  # here: importing cradle should not import scipy.integrate
 
-    val, _ = quad(lambda s: mu0_Pa_s / float(roelands_viscosity(s, mu0_Pa_s, a)), 0.0, p_Pa,
-                  limit=400, epsabs=0.0, epsrel=1e-12)
+    val, _ = quad(
+        lambda s: mu0_Pa_s / float(roelands_viscosity(s, mu0_Pa_s, a)), 0.0, p_Pa, limit=400, epsabs=0.0, epsrel=1e-12
+    )
     return float(val)
 
 

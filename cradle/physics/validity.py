@@ -82,7 +82,9 @@ def reynolds(liquid_density: float, speed: npt.ArrayLike, gap: float, viscosity:
     return liquid_density * np.abs(np.asarray(speed, dtype=float)) * gap / viscosity
 
 
-def capillary(viscosity: float, reduced_radius: float, speed: npt.ArrayLike, surface_tension: float, gap: float) -> np.ndarray:
+def capillary(
+    viscosity: float, reduced_radius: float, speed: npt.ArrayLike, surface_tension: float, gap: float
+) -> np.ndarray:
     """Ca = 3 mu a~ v / (sigma x) (section 3.1)."""
     return 3.0 * viscosity * reduced_radius * np.abs(np.asarray(speed, dtype=float)) / (surface_tension * gap)
 

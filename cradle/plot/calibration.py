@@ -40,8 +40,9 @@ def plot_calibration(ds: xr.Dataset, ncols: int = 4):
 
     cases = [str(c) for c in ds.case.values]
     nrows = math.ceil(len(cases) / ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.9 * nrows + 1.2), squeeze=False,
-                             sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(4.2 * ncols, 3.9 * nrows + 1.2), squeeze=False, sharex=True, sharey=True
+    )
     p = ds["p_gt"].values
     x_um = ds["x0_23"].values * 1e6
     pe, xe = _edges(p, log=True), _edges(x_um, log=False)
@@ -67,8 +68,10 @@ def plot_calibration(ds: xr.Dataset, ncols: int = 4):
         ax.set_ylim(xe[0], xe[-1])
         n_match, n_box = int(d.matched_points), int(d.box_points)
         iv = str(d.p_gt_match_intervals.values)
-        head = (f"{d.case_label.values}: {float(d.viscosity) * 1e3:.0f} cP, {str(d.material.values).split('_')[0]} "
-                f"steel; exp. St {float(d.stokes_min):.2g}-{float(d.stokes_max):.2g}")
+        head = (
+            f"{d.case_label.values}: {float(d.viscosity) * 1e3:.0f} cP, {str(d.material.values).split('_')[0]} "
+            f"steel; exp. St {float(d.stokes_min):.2g}-{float(d.stokes_max):.2g}"
+        )
         body = f"match at {n_match}/{n_box} points, p_gt {iv} Pa" if n_match else "no match on the plane"
         # the most frequent in-range sequences where the model does not match
         seq = d["sequence_in_range"].values
@@ -83,11 +86,19 @@ def plot_calibration(ds: xr.Dataset, ncols: int = 4):
     for k in range(len(cases), nrows * ncols):
         axes[k // ncols][k % ncols].set_visible(False)
     handles = [
-        Patch(facecolor=MATCH_COLOR, label="in-range sequence = observed (" + str(ds.experimental_sequence.values[0])
-              + ")" if len(set(map(str, ds.experimental_sequence.values))) == 1 else "in-range sequence = observed"),
+        Patch(
+            facecolor=MATCH_COLOR,
+            label="in-range sequence = observed (" + str(ds.experimental_sequence.values[0]) + ")"
+            if len(set(map(str, ds.experimental_sequence.values))) == 1
+            else "in-range sequence = observed",
+        ),
         Patch(facecolor=NO_MATCH_COLOR, label="other in-range sequence"),
-        Patch(facecolor="none", edgecolor=REPORTED_COLOR, hatch="///",
-              label=f"reported p$_{{gt}}$ {lo_rep:.0e}-{hi_rep:.0e} Pa".replace("e+0", "e")),
+        Patch(
+            facecolor="none",
+            edgecolor=REPORTED_COLOR,
+            hatch="///",
+            label=f"reported p$_{{gt}}$ {lo_rep:.0e}-{hi_rep:.0e} Pa".replace("e+0", "e"),
+        ),
         plt.Line2D([], [], color="black", lw=0.7, label="p$_{gt}$ = 5.5e8 Pa (paper)"),
         plt.Line2D([], [], color="black", lw=1.0, ls=":", label="measured x$_{0,2-3}$ (Table 2)"),
         plt.Line2D([], [], color="0.4", lw=0.6, ls="--", label="measured + 10 µm (top of the case's range)"),
@@ -97,10 +108,14 @@ def plot_calibration(ds: xr.Dataset, ncols: int = 4):
     fig.suptitle(
         f"Calibration ({ds.attrs['model']} model, closed-form series): where the outcome sequence over the "
         f"experimental speeds matches the observed one. One p_gt for all cases: {answer}"
-        + (f" ({ds.attrs['p_gt_for_all_cases']} Pa)" if answer == "yes" else
-           f"; common to the {len(ds.attrs['cases_with_a_match'].split())} matching cases: "
-           f"{ds.attrs['p_gt_common_to_matching_cases']} Pa"),
-        fontsize=10)
+        + (
+            f" ({ds.attrs['p_gt_for_all_cases']} Pa)"
+            if answer == "yes"
+            else f"; common to the {len(ds.attrs['cases_with_a_match'].split())} matching cases: "
+            f"{ds.attrs['p_gt_common_to_matching_cases']} Pa"
+        ),
+        fontsize=10,
+    )
     fig.tight_layout(rect=(0, 0.07, 1, 0.96))
     return fig
 

@@ -20,8 +20,8 @@ Conventions, the same in every figure:
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import matplotlib
 
@@ -30,8 +30,8 @@ from cradle.plot.style import (
     EW_LABEL,
     FLAGGED_LABEL,
     MODEL_STYLES,
-    OUTSIDE_VALIDITY_LABEL,
     OUTCOME_COLORS,
+    OUTSIDE_VALIDITY_LABEL,
     PAIR_LABELS,
     PAIR_STYLES,
     ST_LABEL,
@@ -137,20 +137,31 @@ def mark_flagged(ax, ds: xr.Dataset, case: str, model: str, variable: str, p_gt:
     if "outside_validity" in ds and "invariant" in ds:
         outside = ds["outside_validity"].sel(sel).values != 0
         # lanes flagged only for leaving the models' assumptions are shaded, not crossed
-        only = outside & (ds["invariant"].sel(sel).values == 0) & (ds["solver_status"].sel(sel).values == 0) \
-            & (ds["marginal"].sel(sel).values == 0) & np.isfinite(y)
+        only = (
+            outside
+            & (ds["invariant"].sel(sel).values == 0)
+            & (ds["solver_status"].sel(sel).values == 0)
+            & (ds["marginal"].sel(sel).values == 0)
+            & np.isfinite(y)
+        )
         if "capped" in ds:
             only &= ds["capped"].sel(sel).values == 0
         if outside.any():
             first = OUTSIDE_VALIDITY_LABEL not in ax.get_legend_handles_labels()[1]  # one legend entry per axes
-            shade = ax.axvspan(st[outside].min(), st[outside].max(), color="0.85", zorder=0,
-                               label=OUTSIDE_VALIDITY_LABEL if first else "_nolegend_")
+            shade = ax.axvspan(
+                st[outside].min(),
+                st[outside].max(),
+                color="0.85",
+                zorder=0,
+                label=OUTSIDE_VALIDITY_LABEL if first else "_nolegend_",
+            )
             shade = shade if first else None
         bad &= ~only
     if not bad.any():
         return shade
-    (h,) = ax.plot(st[bad], y[bad], linestyle="none", marker="x", color="red", markersize=6, zorder=6,
-                   label=FLAGGED_LABEL)
+    (h,) = ax.plot(
+        st[bad], y[bad], linestyle="none", marker="x", color="red", markersize=6, zorder=6, label=FLAGGED_LABEL
+    )
     return h
 
 
@@ -211,23 +222,46 @@ def figure_footer(fig, models: Sequence[str], solvers: Sequence[str], p_gt_text:
     fig.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=7.5, color="0.25")
 
 
-def experiment_band(ax, exp: Experiment | None, level: int = 0, color: str = "0.35", label_case: str = "") -> Patch | None:
+def experiment_band(
+    ax, exp: Experiment | None, level: int = 0, color: str = "0.35", label_case: str = ""
+) -> Patch | None:
     """Hatched strip at the bottom of ``ax`` over the experimental St range, with its outcomes."""
     if exp is None:
         return None
     y0, h = 0.01 + 0.065 * level, 0.055
-    ax.axvspan(exp.st_min, exp.st_max, ymin=y0, ymax=y0 + h, facecolor="none", edgecolor=color,
-               hatch="////", linewidth=0.8, zorder=1)
-    ax.text(math.sqrt(exp.st_min * exp.st_max) if ax.get_xscale() == "log" else 0.5 * (exp.st_min + exp.st_max),
-            y0 + h + 0.005, " \u2192 ".join(exp.outcomes), transform=ax.get_xaxis_transform(),
-            ha="center", va="bottom", fontsize=7, color=color)
+    ax.axvspan(
+        exp.st_min,
+        exp.st_max,
+        ymin=y0,
+        ymax=y0 + h,
+        facecolor="none",
+        edgecolor=color,
+        hatch="////",
+        linewidth=0.8,
+        zorder=1,
+    )
+    ax.text(
+        math.sqrt(exp.st_min * exp.st_max) if ax.get_xscale() == "log" else 0.5 * (exp.st_min + exp.st_max),
+        y0 + h + 0.005,
+        " \u2192 ".join(exp.outcomes),
+        transform=ax.get_xaxis_transform(),
+        ha="center",
+        va="bottom",
+        fontsize=7,
+        color=color,
+    )
     who = f" {table2_label(label_case)}" if label_case else ""
-    return Patch(facecolor="none", edgecolor=color, hatch="////",
-                 label=f"experimental St range{who}: " + " \u2192 ".join(exp.outcomes))
+    return Patch(
+        facecolor="none",
+        edgecolor=color,
+        hatch="////",
+        label=f"experimental St range{who}: " + " \u2192 ".join(exp.outcomes),
+    )
 
 
-def outcome_strip(ax, transitions: Sequence[tuple[float, int]], first: int, st_lo: float, st_hi: float,
-                   level: int, label: str) -> None:
+def outcome_strip(
+    ax, transitions: Sequence[tuple[float, int]], first: int, st_lo: float, st_hi: float, level: int, label: str
+) -> None:
     """Coloured strip at the top of ``ax``: the outcome along St (exact transitions)."""
     edges = [st_lo] + [s for s, _ in transitions if st_lo < s < st_hi] + [st_hi]
     codes = [first] + [c for s, c in transitions if st_lo < s < st_hi]
@@ -247,8 +281,17 @@ def _transitions_of(critical: xr.Dataset, case: str, model: str):
     return list(zip(st.tolist(), after.tolist())), int(row["outcome_first"])
 
 
-def _mark_critical(ax, critical: xr.Dataset, case: str, model: str, color: str, level: int = 0,
-                   xmax: float = math.inf, pairs=("12", "23"), linestyle=":"):
+def _mark_critical(
+    ax,
+    critical: xr.Dataset,
+    case: str,
+    model: str,
+    color: str,
+    level: int = 0,
+    xmax: float = math.inf,
+    pairs=("12", "23"),
+    linestyle=":",
+):
     """Dotted lines at St_c,1-2 and St_c,2-3 of one model (inside the plotted range), labelled."""
     for pair in pairs:
         st = float(critical[f"st_c{pair}"].sel(case=case, model=model))
@@ -256,9 +299,18 @@ def _mark_critical(ax, critical: xr.Dataset, case: str, model: str, color: str, 
             continue
         ax.axvline(st, color=color, linestyle=linestyle, linewidth=1.0, zorder=3)
         y = 0.87 - 0.14 * level - (0.065 if pair == "23" else 0.0)
-        ax.text(st, y, f" St_c,{pair[0]}-{pair[1]} = {st:.3g}", transform=ax.get_xaxis_transform(), fontsize=7,
-                color=color, ha="left", va="top", zorder=6,
-                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 0.5})
+        ax.text(
+            st,
+            y,
+            f" St_c,{pair[0]}-{pair[1]} = {st:.3g}",
+            transform=ax.get_xaxis_transform(),
+            fontsize=7,
+            color=color,
+            ha="left",
+            va="top",
+            zorder=6,
+            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 0.5},
+        )
 
 
 def _outcome_legend_handles(names=OUTCOME_NAMES):
@@ -285,8 +337,15 @@ def _ew_panel(ax, ds: xr.Dataset, critical: xr.Dataset, case: str, models, p_gt,
         for var in ("e_w12", "e_w23"):
             st, y = curve(ds, case, m, var, p_gt)
             xmax = max(xmax, float(st.max()))
-            ax.plot(st, y, color=style["color"], linewidth=style["linewidth"], linestyle=PAIR_STYLES[var],
-                    label=f"{PAIR_LABELS[var]}, {style['label']}", zorder=4)
+            ax.plot(
+                st,
+                y,
+                color=style["color"],
+                linewidth=style["linewidth"],
+                linestyle=PAIR_STYLES[var],
+                label=f"{PAIR_LABELS[var]}, {style['label']}",
+                zorder=4,
+            )
             mark_flagged(ax, ds, case, m, var, p_gt)
     xmax = min(xmax, st_max) if st_max else xmax
     _finish_ew_axes(ax, xmax)
@@ -297,9 +356,15 @@ def _ew_panel(ax, ds: xr.Dataset, critical: xr.Dataset, case: str, models, p_gt,
     return xmax
 
 
-def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = FIG05_CASE, p_gt: float | None = None,
-          experiments: Mapping[str, Experiment] | None = None, models=FIG05_MODELS,
-          st_max: float | None = None):
+def fig05(
+    ds: xr.Dataset,
+    critical: xr.Dataset,
+    case: str = FIG05_CASE,
+    p_gt: float | None = None,
+    experiments: Mapping[str, Experiment] | None = None,
+    models=FIG05_MODELS,
+    st_max: float | None = None,
+):
     """Figure 5: e_w of both pairs against St, with and without the bridge, outcome regions and St_c."""
     p_gt = pick_p_gt(ds, p_gt)
     fig, ax = plt.subplots(figsize=(8.5, 7.0))
@@ -309,15 +374,22 @@ def fig05(ds: xr.Dataset, critical: xr.Dataset, case: str = FIG05_CASE, p_gt: fl
     handles += ([band] if band else []) + _outcome_legend_handles()
     ax.legend(handles=handles, fontsize=7.5, loc="upper left", bbox_to_anchor=(0.0, -0.13), ncol=2, frameon=False)
     ax.set_title(f"Figure 5: e_w against St, case {table2_label(case)}, with and without the 2-3 bridge", fontsize=10)
-    figure_footer(fig, models, [solver_of(ds, m) for m in models], p_gt_text(p_gt),
-            "dotted lines: St_c of each model (traced)")
+    figure_footer(
+        fig, models, [solver_of(ds, m) for m in models], p_gt_text(p_gt), "dotted lines: St_c of each model (traced)"
+    )
     fig.tight_layout(rect=(0, 0.03, 0.9, 1))
     return fig
 
 
-def fig08(ds: xr.Dataset, critical: xr.Dataset, cases: Sequence[str] = ("hmu_cs_tk", "lmu_cs_tn"),
-          p_gt: float | None = None, experiments: Mapping[str, Experiment] | None = None,
-          models=("drg2002", "current"), st_max: float | None = None):
+def fig08(
+    ds: xr.Dataset,
+    critical: xr.Dataset,
+    cases: Sequence[str] = ("hmu_cs_tk", "lmu_cs_tn"),
+    p_gt: float | None = None,
+    experiments: Mapping[str, Experiment] | None = None,
+    models=("drg2002", "current"),
+    st_max: float | None = None,
+):
     """Figure 8: three-body e_w against St, modified DRG (thin) against the current model (thick)."""
     p_gt = pick_p_gt(ds, p_gt)
     fig, axes = plt.subplots(1, len(cases), figsize=(6.6 * len(cases), 7.0), squeeze=False)
@@ -331,15 +403,24 @@ def fig08(ds: xr.Dataset, critical: xr.Dataset, cases: Sequence[str] = ("hmu_cs_
         vtxt = f"{visc:g} cP, " if visc else ""
         ax.set_title(f"({chr(97 + k)}) {vtxt}case {table2_label(case)}", fontsize=10)
     fig.suptitle("Figure 8: three-body e_w against St, modified DRG (thin) and current model (thick)", fontsize=10)
-    figure_footer(fig, models, [solver_of(ds, m) for m in models], p_gt_text(p_gt),
-            "dotted lines: St_c of each model (traced)")
+    figure_footer(
+        fig, models, [solver_of(ds, m) for m in models], p_gt_text(p_gt), "dotted lines: St_c of each model (traced)"
+    )
     fig.tight_layout(rect=(0, 0.03, 0.94, 0.97))
     return fig
 
 
-def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str, str]], title: str,
-               panel_titles: Sequence[str] | None = None, model: str = "current", p_gt: float | None = None,
-               experiments: Mapping[str, Experiment] | None = None, st_max: float | None = None):
+def fig_effect(
+    ds: xr.Dataset,
+    critical: xr.Dataset,
+    panels: Sequence[tuple[str, str]],
+    title: str,
+    panel_titles: Sequence[str] | None = None,
+    model: str = "current",
+    p_gt: float | None = None,
+    experiments: Mapping[str, Experiment] | None = None,
+    st_max: float | None = None,
+):
     """Figures 10-12: e_w of two cases per panel, solid vertical lines at each case's St_c,1-2."""
     p_gt = pick_p_gt(ds, p_gt)
     fig, axes = plt.subplots(1, len(panels), figsize=(6.6 * len(panels), 7.0), squeeze=False)
@@ -351,8 +432,15 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
             for var in ("e_w12", "e_w23"):
                 st, y = curve(ds, case, model, var, p_gt)
                 xmax = max(xmax, float(st.max()))
-                (h,) = ax.plot(st, y, color=color, linewidth=1.8, linestyle=PAIR_STYLES[var],
-                               label=f"{PAIR_LABELS[var]}, {table2_label(case)}", zorder=4)
+                (h,) = ax.plot(
+                    st,
+                    y,
+                    color=color,
+                    linewidth=1.8,
+                    linestyle=PAIR_STYLES[var],
+                    label=f"{PAIR_LABELS[var]}, {table2_label(case)}",
+                    zorder=4,
+                )
                 handles.append(h)
                 hf = mark_flagged(ax, ds, case, model, var, p_gt)
                 if hf is not None and hf.get_label() not in [x.get_label() for x in handles]:
@@ -360,15 +448,17 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
             st_c = float(critical["st_c12"].sel(case=case, model=model))
             if math.isfinite(st_c):
                 ax.axvline(st_c, color=color, linestyle="-", linewidth=1.0, alpha=0.8, zorder=3)
-                handles.append(Line2D([], [], color=color, linewidth=1.0,
-                                      label=f"St_c,1-2 {table2_label(case)} = {st_c:.3g}"))
+                handles.append(
+                    Line2D([], [], color=color, linewidth=1.0, label=f"St_c,1-2 {table2_label(case)} = {st_c:.3g}")
+                )
         xmax = min(xmax, st_max) if st_max else xmax
         _finish_ew_axes(ax, xmax)
         for j, case in enumerate(pair_of_cases):
             tr, first = _transitions_of(critical, case, model)
             outcome_strip(ax, tr, first, 0.0, xmax, j, table2_label(case))
-            band = experiment_band(ax, (experiments or {}).get(case), level=j,
-                                    color=CASE_COLORS[j % len(CASE_COLORS)], label_case=case)
+            band = experiment_band(
+                ax, (experiments or {}).get(case), level=j, color=CASE_COLORS[j % len(CASE_COLORS)], label_case=case
+            )
             if band:
                 handles.append(band)
         handles += _outcome_legend_handles()
@@ -383,29 +473,49 @@ def fig_effect(ds: xr.Dataset, critical: xr.Dataset, panels: Sequence[tuple[str,
 
 def fig10(ds, critical, **kw):
     """Figure 10: effect of oil viscosity."""
-    return fig_effect(ds, critical, EFFECT_PAIRS["fig10"],
-                      "Figure 10: effect of oil viscosity (12000 cP against 5120 cP)",
-                      ["chrome steel, thicker layer", "stainless steel, thinner layer"], **kw)
+    return fig_effect(
+        ds,
+        critical,
+        EFFECT_PAIRS["fig10"],
+        "Figure 10: effect of oil viscosity (12000 cP against 5120 cP)",
+        ["chrome steel, thicker layer", "stainless steel, thinner layer"],
+        **kw,
+    )
 
 
 def fig11(ds, critical, **kw):
     """Figure 11: effect of particle material (dry restitution coefficient)."""
-    return fig_effect(ds, critical, EFFECT_PAIRS["fig11"],
-                      "Figure 11: effect of particle material (chrome steel e_d = 0.99, stainless steel e_d = 0.90)",
-                      ["12000 cP, thicker layer", "5120 cP, thinner layer"], **kw)
+    return fig_effect(
+        ds,
+        critical,
+        EFFECT_PAIRS["fig11"],
+        "Figure 11: effect of particle material (chrome steel e_d = 0.99, stainless steel e_d = 0.90)",
+        ["12000 cP, thicker layer", "5120 cP, thinner layer"],
+        **kw,
+    )
 
 
 def fig12(ds, critical, **kw):
     """Figure 12: effect of oil-layer thickness."""
-    return fig_effect(ds, critical, EFFECT_PAIRS["fig12"],
-                      "Figure 12: effect of oil-layer thickness (thick against thin)",
-                      ["12000 cP, chrome steel", "5120 cP, stainless steel"], **kw)
+    return fig_effect(
+        ds,
+        critical,
+        EFFECT_PAIRS["fig12"],
+        "Figure 12: effect of oil-layer thickness (thick against thin)",
+        ["12000 cP, chrome steel", "5120 cP, stainless steel"],
+        **kw,
+    )
 
 
-def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
-          cases: Sequence[str] = ("tb_hmu_ss", "tb_lmu_cs"), p_gt: float | None = None,
-          models: Sequence[str] = ("drg2002", "kd2006", "current"), labels: Mapping[str, str] | None = None,
-          st_max: float | None = None):
+def fig07(
+    datasets: Sequence[xr.Dataset] | xr.Dataset,
+    critical: xr.Dataset,
+    cases: Sequence[str] = ("tb_hmu_ss", "tb_lmu_cs"),
+    p_gt: float | None = None,
+    models: Sequence[str] = ("drg2002", "kd2006", "current"),
+    labels: Mapping[str, str] | None = None,
+    st_max: float | None = None,
+):
     """Figure 7: two-body e_w against St from one or more two-body datasets.
 
     Each (case, model) curve is taken from the first dataset holding both; a
@@ -429,8 +539,15 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
             style = _model_style(m)
             d = source(case, m)
             if d is None:
-                handles.append(Line2D([], [], color=style["color"], linestyle="none",
-                                      label=f"{style['label']}: not drawn (no results for model {m})"))
+                handles.append(
+                    Line2D(
+                        [],
+                        [],
+                        color=style["color"],
+                        linestyle="none",
+                        label=f"{style['label']}: not drawn (no results for model {m})",
+                    )
+                )
                 continue
             pg = pick_p_gt(d, p_gt)
             if m != "kd2006":
@@ -440,9 +557,17 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
             xmax = max(xmax, float(st.max()))
             ls = "--" if m == "kd2006" else ("-." if m == "drg2002" else "-")
             sparse = st.size < 50  # a few costly points (formal EHD): show them, do not interpolate
-            (h,) = ax.plot(st, y, color=style["color"], linewidth=style["linewidth"],
-                           linestyle="none" if sparse else ls, marker="o" if sparse else None, markersize=5,
-                           label=style["label"] + (" (computed points, not interpolated)" if sparse else ""), zorder=4)
+            (h,) = ax.plot(
+                st,
+                y,
+                color=style["color"],
+                linewidth=style["linewidth"],
+                linestyle="none" if sparse else ls,
+                marker="o" if sparse else None,
+                markersize=5,
+                label=style["label"] + (" (computed points, not interpolated)" if sparse else ""),
+                zorder=4,
+            )
             handles.append(h)
             hf = mark_flagged(ax, d, case, m, "e_w", pg)
             if hf is not None and FLAGGED_LABEL not in [x.get_label() for x in handles]:
@@ -451,8 +576,15 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
                 st_c = float(critical["st_c"].sel(case=case, model=m))
                 if math.isfinite(st_c):
                     ax.axvline(st_c, color=style["color"], linestyle=":", linewidth=1.0)
-                    ax.text(st_c, 0.97 - 0.06 * list(models).index(m), f" St_c = {st_c:.3g}",
-                            color=style["color"], transform=ax.get_xaxis_transform(), fontsize=7, va="top")
+                    ax.text(
+                        st_c,
+                        0.97 - 0.06 * list(models).index(m),
+                        f" St_c = {st_c:.3g}",
+                        color=style["color"],
+                        transform=ax.get_xaxis_transform(),
+                        fontsize=7,
+                        va="top",
+                    )
         xmax = min(xmax, st_max) if st_max else xmax
         ax.set_xlabel(ST_LABEL)
         ax.set_ylabel(EW_LABEL)
@@ -463,8 +595,13 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
         lab = (labels or {}).get(case, case)
         ax.set_title(f"({chr(97 + k)}) {lab}", fontsize=9.5)
     fig.suptitle("Figure 7: two-body wet restitution coefficient against St", fontsize=10)
-    figure_footer(fig, list(drawn), list(drawn.values()), " / ".join(sorted(p_texts)) + " (glass transition: current model)",
-            "dotted lines: St_c (traced, closed form)")
+    figure_footer(
+        fig,
+        list(drawn),
+        list(drawn.values()),
+        " / ".join(sorted(p_texts)) + " (glass transition: current model)",
+        "dotted lines: St_c (traced, closed form)",
+    )
     fig.tight_layout(rect=(0, 0.03, 1, 0.97))
     return fig
 
@@ -475,13 +612,21 @@ def fig07(datasets: Sequence[xr.Dataset] | xr.Dataset, critical: xr.Dataset,
 def _row_edges(values: np.ndarray, log: bool) -> np.ndarray:
     v = np.log(values) if log else values
     mid = 0.5 * (v[1:] + v[:-1])
-    edges = np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]]) if v.size > 1 else \
-        np.array([v[0] - 0.5, v[0] + 0.5])
+    edges = (
+        np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+        if v.size > 1
+        else np.array([v[0] - 0.5, v[0] + 0.5])
+    )
     return np.exp(edges) if log else edges
 
 
-def regime_map(bds: xr.Dataset, ax=None, log_y: bool = True, dashed: Sequence[tuple[float, str]] = (),
-               experiment: Experiment | None = None):
+def regime_map(
+    bds: xr.Dataset,
+    ax=None,
+    log_y: bool = True,
+    dashed: Sequence[tuple[float, str]] = (),
+    experiment: Experiment | None = None,
+):
     """Draw a traced regime map (``cradle.analysis.boundaries.regime_boundaries``) on ``ax``.
 
     Between two neighbouring rows with the same sequence of outcomes the
@@ -558,10 +703,23 @@ def regime_map(bds: xr.Dataset, ax=None, log_y: bool = True, dashed: Sequence[tu
     handles = _outcome_legend_handles([n for n in OUTCOME_NAMES if n in seen])
     handles.append(Line2D([], [], color="black", marker=".", label="traced boundary (bisection, points = rows)"))
     if experiment is not None:
-        ax.axvspan(experiment.st_min, experiment.st_max, facecolor="none", edgecolor="0.2", hatch="\\\\",
-                   linewidth=0.6, zorder=3)
-        handles.append(Patch(facecolor="none", edgecolor="0.2", hatch="\\\\",
-                             label="experimental St range: " + " \u2192 ".join(experiment.outcomes)))
+        ax.axvspan(
+            experiment.st_min,
+            experiment.st_max,
+            facecolor="none",
+            edgecolor="0.2",
+            hatch="\\\\",
+            linewidth=0.6,
+            zorder=3,
+        )
+        handles.append(
+            Patch(
+                facecolor="none",
+                edgecolor="0.2",
+                hatch="\\\\",
+                label="experimental St range: " + " \u2192 ".join(experiment.outcomes),
+            )
+        )
     ax.set_xlabel(ST_LABEL)
     return ax, handles
 
@@ -580,14 +738,21 @@ def fig06(bds: xr.Dataset):
     """Figure 6: regime map of x_f,2-3 (log) against St, dashed at x_0,2-3 and x_excess,2-3."""
     fig, ax = plt.subplots(figsize=(8.0, 5.4))
     a = bds.attrs
-    dashed = [(a["x0_23_m"], f"x_0,2-3 = {a['x0_23_m'] * 1e6:g} \u00b5m"),
-              (a["x_excess_23_m"], f"x_excess,2-3 = {a['x_excess_23_m'] * 1e6:g} \u00b5m")]
+    dashed = [
+        (a["x0_23_m"], f"x_0,2-3 = {a['x0_23_m'] * 1e6:g} \u00b5m"),
+        (a["x_excess_23_m"], f"x_excess,2-3 = {a['x_excess_23_m'] * 1e6:g} \u00b5m"),
+    ]
     ax, handles = regime_map(bds, ax, log_y=True, dashed=dashed, experiment=_experiment_from_attrs(bds))
     ax.set_ylabel("final 2-3 film thickness x_f,2-3 (m)")
     ax.legend(handles=handles, fontsize=7.5, loc="lower right", framealpha=0.9)
     ax.set_title(f"Figure 6: regime map, x_f,2-3 against St, case {table2_label(a['case'])}", fontsize=10)
-    figure_footer(fig, [a["model"]], [a["solver"]], p_gt_text(float(a["p_gt_Pa"])),
-            f"{bds.sizes['x_f23']} rows, boundaries to rtol {a['rtol']:g}")
+    figure_footer(
+        fig,
+        [a["model"]],
+        [a["solver"]],
+        p_gt_text(float(a["p_gt_Pa"])),
+        f"{bds.sizes['x_f23']} rows, boundaries to rtol {a['rtol']:g}",
+    )
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig
 
@@ -596,14 +761,21 @@ def fig09(bds: xr.Dataset, reported_range: tuple[float, float] = (4e8, 7e8)):
     """Figure 9: regime map of p_gt against St, dashed at the reported p_gt range."""
     fig, ax = plt.subplots(figsize=(8.0, 5.4))
     a = bds.attrs
-    dashed = [(reported_range[0], f"p_gt = {reported_range[0]:.1e} Pa (Bair 2008)"),
-              (reported_range[1], f"p_gt = {reported_range[1]:.1e} Pa (Angel et al. 2007)")]
+    dashed = [
+        (reported_range[0], f"p_gt = {reported_range[0]:.1e} Pa (Bair 2008)"),
+        (reported_range[1], f"p_gt = {reported_range[1]:.1e} Pa (Angel et al. 2007)"),
+    ]
     ax, handles = regime_map(bds, ax, log_y=True, dashed=dashed, experiment=_experiment_from_attrs(bds))
     ax.set_ylabel("glass-transition pressure p_gt (Pa)")
     ax.legend(handles=handles, fontsize=7.5, loc="lower right", framealpha=0.9)
     ax.set_title(f"Figure 9: regime map, p_gt against St, case {table2_label(a['case'])}", fontsize=10)
-    figure_footer(fig, [a["model"]], [a["solver"]], "p_gt swept (y axis)",
-            f"x_f,2-3 = {a['x_f23_m'] * 1e6:g} \u00b5m; {bds.sizes['p_gt']} rows, boundaries to rtol {a['rtol']:g}")
+    figure_footer(
+        fig,
+        [a["model"]],
+        [a["solver"]],
+        "p_gt swept (y axis)",
+        f"x_f,2-3 = {a['x_f23_m'] * 1e6:g} \u00b5m; {bds.sizes['p_gt']} rows, boundaries to rtol {a['rtol']:g}",
+    )
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return fig
 

@@ -40,14 +40,29 @@ def fig_two_body_ew(curves: Sequence[Mapping]):
         st = np.asarray(c["stokes"])
         for m in c["models"]:
             sty = MODEL_STYLE.get(m, {})
-            ax.plot(st, c["e_w"][m], color=sty.get("color"), ls=sty.get("ls", "-"), marker=sty.get("marker"),
-                    ms=3.5, label=f"{m} (St_c {c['st_c'][m]:.3g})" if _finite(c["st_c"][m]) else m)
+            ax.plot(
+                st,
+                c["e_w"][m],
+                color=sty.get("color"),
+                ls=sty.get("ls", "-"),
+                marker=sty.get("marker"),
+                ms=3.5,
+                label=f"{m} (St_c {c['st_c'][m]:.3g})" if _finite(c["st_c"][m]) else m,
+            )
         band = c.get("ehd_pv_st_c_band", {})
         if _finite(band.get("low")) and _finite(band.get("high")):
-            lo, hi = min(band["low"], band["high"], band.get("nominal", band["low"])), max(
-                band["low"], band["high"], band.get("nominal", band["high"]))
-            ax.axvspan(lo, hi, color=MODEL_STYLE["ehd-pv"]["color"], alpha=0.18, lw=0,
-                       label=f"ehd-pv St_c over the alpha range ({lo:.3g}-{hi:.3g})")
+            lo, hi = (
+                min(band["low"], band["high"], band.get("nominal", band["low"])),
+                max(band["low"], band["high"], band.get("nominal", band["high"])),
+            )
+            ax.axvspan(
+                lo,
+                hi,
+                color=MODEL_STYLE["ehd-pv"]["color"],
+                alpha=0.18,
+                lw=0,
+                label=f"ehd-pv St_c over the alpha range ({lo:.3g}-{hi:.3g})",
+            )
         ax.set_xlabel("St")
         ax.set_ylabel("e_w")
         ax.set_title(f"{c['label'] or c['case']} ({c['viscosity_cP']:g} cP)")
@@ -67,14 +82,37 @@ def fig_three_body_ew(curves: Sequence[Mapping], rows: Mapping[str, Mapping]):
         st = np.asarray(c["stokes"])
         for model, lw in (("ehd-pv", 1.6), ("current", 1.0)):
             sty = MODEL_STYLE[model]
-            ax.plot(st, c[model]["e_w12"], color=sty["color"], ls="-", lw=lw, marker=sty["marker"], ms=3,
-                    label=f"e_w,1-2 {model}")
-            ax.plot(st, c[model]["e_w23"], color=sty["color"], ls="--", lw=lw, marker=sty["marker"], ms=3,
-                    mfc="none", label=f"e_w,2-3 {model}")
+            ax.plot(
+                st,
+                c[model]["e_w12"],
+                color=sty["color"],
+                ls="-",
+                lw=lw,
+                marker=sty["marker"],
+                ms=3,
+                label=f"e_w,1-2 {model}",
+            )
+            ax.plot(
+                st,
+                c[model]["e_w23"],
+                color=sty["color"],
+                ls="--",
+                lw=lw,
+                marker=sty["marker"],
+                ms=3,
+                mfc="none",
+                label=f"e_w,2-3 {model}",
+            )
         r = rows.get(c["case"])
         if r is not None:
-            ax.axvspan(r["st_exp_min"], r["st_exp_max"], color="0.5", alpha=0.2, lw=0,
-                       label=f"experiment: {', '.join(r['experimental'])}")
+            ax.axvspan(
+                r["st_exp_min"],
+                r["st_exp_max"],
+                color="0.5",
+                alpha=0.2,
+                lw=0,
+                label=f"experiment: {', '.join(r['experimental'])}",
+            )
             seq = ", ".join(r["ehd_pv"]["nominal"]["in_range"])
             ax.text(0.02, 0.97, f"ehd-pv in range: {seq}", transform=ax.transAxes, va="top", fontsize=8)
         ax.set_xlabel("St (pair 1-2)")
@@ -89,12 +127,15 @@ def fig_three_body_ew(curves: Sequence[Mapping], rows: Mapping[str, Mapping]):
     return fig
 
 
-def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mapping] | None = None,
-                       two_body: Sequence[Mapping] = ()):
+def fig_st_c_viscosity(
+    rows: Sequence[Mapping], simultaneous: Mapping[str, Mapping] | None = None, two_body: Sequence[Mapping] = ()
+):
     """St_c against viscosity for every model (cases spread slightly around their viscosity),
     the experimental St range of each three-body case as a grey bar, ehd-pv's alpha band as an error bar."""
     simultaneous = simultaneous or {}
-    panels = [("12", "three-body St_c,1-2"), ("23", "three-body St_c,2-3")] + ([("tb", "two-body St_c")] if two_body else [])
+    panels = [("12", "three-body St_c,1-2"), ("23", "three-body St_c,2-3")] + (
+        [("tb", "two-body St_c")] if two_body else []
+    )
     fig, axes = plt.subplots(1, len(panels), figsize=(5.0 * len(panels), 4.4), squeeze=False)
     visc = sorted({r["viscosity_cP"] for r in rows})
     for ax, (pair, title) in zip(axes[0], panels):
@@ -109,8 +150,14 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
                         vals = (t["ehd_pv_st_c_band"]["low"], t["ehd_pv_st_c_band"]["high"], y)
                         lo, hi = min(vals), max(vals)
                         ax.errorbar([x], [y], yerr=[[y - lo], [hi - y]], color=sty["color"], capsize=3, lw=1)
-                    ax.plot([x], [y], marker=sty.get("marker"), color=sty.get("color"), ls="none",
-                            label=m if k == 0 else None)
+                    ax.plot(
+                        [x],
+                        [y],
+                        marker=sty.get("marker"),
+                        color=sty.get("color"),
+                        ls="none",
+                        label=m if k == 0 else None,
+                    )
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.set_xlabel("viscosity (cP)")
@@ -123,8 +170,15 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
         marked = False
         for i, r in enumerate(rows):
             x0 = r["viscosity_cP"] * (1 + 0.05 * (i % 4 - 1.5))
-            ax.plot([x0, x0], [r["st_exp_min"], r["st_exp_max"]], color="0.6", lw=5, alpha=0.6, solid_capstyle="butt",
-                    label="experimental St range" if i == 0 else None)
+            ax.plot(
+                [x0, x0],
+                [r["st_exp_min"], r["st_exp_max"]],
+                color="0.6",
+                lw=5,
+                alpha=0.6,
+                solid_capstyle="butt",
+                label="experimental St range" if i == 0 else None,
+            )
             models = [("current", r["series"][f"st_c{pair}"], None)]
             s = simultaneous.get(r["case"])
             if s is not None:
@@ -135,8 +189,14 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
             pv = r["ehd_pv"]
             band = None
             if "low" in pv and "high" in pv:
-                band = sorted(v for v in (pv["low"][f"st_c{pair}"], pv["high"][f"st_c{pair}"],
-                                          pv["nominal"][f"st_c{pair}"]) if _finite(v)) or None
+                band = (
+                    sorted(
+                        v
+                        for v in (pv["low"][f"st_c{pair}"], pv["high"][f"st_c{pair}"], pv["nominal"][f"st_c{pair}"])
+                        if _finite(v)
+                    )
+                    or None
+                )
             models.append(("ehd-pv", pv["nominal"][f"st_c{pair}"], band))
             for j, (m, y, b) in enumerate(models):
                 sty = MODEL_STYLE[m]
@@ -144,14 +204,30 @@ def fig_st_c_viscosity(rows: Sequence[Mapping], simultaneous: Mapping[str, Mappi
                 if not _finite(y):
                     continue
                 if b:
-                    ax.errorbar([x], [y], yerr=[[max(y - b[0], 0)], [max(b[-1] - y, 0)]], color=sty["color"],
-                                capsize=2, lw=0.8)
-                ax.plot([x], [y], marker=sty["marker"], color=sty["color"], ls="none", ms=5,
-                        label=m + (" (bar: alpha range)" if m == "ehd-pv" else "") if i == 0 else None)
+                    ax.errorbar(
+                        [x], [y], yerr=[[max(y - b[0], 0)], [max(b[-1] - y, 0)]], color=sty["color"], capsize=2, lw=0.8
+                    )
+                ax.plot(
+                    [x],
+                    [y],
+                    marker=sty["marker"],
+                    color=sty["color"],
+                    ls="none",
+                    ms=5,
+                    label=m + (" (bar: alpha range)" if m == "ehd-pv" else "") if i == 0 else None,
+                )
                 if m == "ehd-pv" and (r.get("grid_error") or {}).get("outcome_changes"):
                     # an in-range outcome of this case changes on grid refinement
-                    ax.plot([x], [y], marker="o", mfc="none", mec="red", ms=11, ls="none",
-                            label="ehd-pv: outcome changes on grid refinement" if not marked else None)
+                    ax.plot(
+                        [x],
+                        [y],
+                        marker="o",
+                        mfc="none",
+                        mec="red",
+                        ms=11,
+                        ls="none",
+                        label="ehd-pv: outcome changes on grid refinement" if not marked else None,
+                    )
                     marked = True
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -188,8 +264,9 @@ def fig_film_history(histories: Sequence[Mapping]):
             ax.set_xlabel("time (x0 / v0)")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
-        row[0].set_title(f"{h['case']}, St = {h['stokes']:.4g} ({h['law']}, alpha = {h['alpha_per_Pa'] * 1e9:g} /GPa)",
-                         fontsize=9)
+        row[0].set_title(
+            f"{h['case']}, St = {h['stokes']:.4g} ({h['law']}, alpha = {h['alpha_per_Pa'] * 1e9:g} /GPa)", fontsize=9
+        )
     fig.suptitle("Film history just above the ehd-pv St_c: the centre freezes into a dimple, then drains", fontsize=10)
     fig.tight_layout()
     return fig

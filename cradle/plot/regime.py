@@ -17,7 +17,6 @@ def plot_regime_map(rm: RegimeMap, trace: dict | None = None):
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
-
     fig, ax = plt.subplots(figsize=(7.5, 5.2), constrained_layout=True)
     palette = [OUTCOME_COLORS[n] for n in OUTCOME_NAMES]
     cmap = ListedColormap(palette)
@@ -35,8 +34,11 @@ def plot_regime_map(rm: RegimeMap, trace: dict | None = None):
     ax.set_xlabel("Stokes number St of pair 1-2 (eq 1) / 1")
     ax.set_ylabel("glass-transition pressure p_gt / Pa")
     n_st, n_p = rm.outcome.shape
-    ax.set_title(f"Regime map of {rm.case}: model {rm.model}, closed form, {n_st} x {n_p} points "
-                 f"({rm.elapsed_s:.1f} s, {rm.workers} thread(s))\nx_f,2-3 = {rm.x_f23 * 1e6:.4g} um; "
-                 f"dotted: reported p_gt range {P_GT_RANGE[0]:.0e}-{P_GT_RANGE[1]:.0e} Pa", fontsize=9)
+    ax.set_title(
+        f"Regime map of {rm.case}: model {rm.model}, closed form, {n_st} x {n_p} points "
+        f"({rm.elapsed_s:.1f} s, {rm.workers} thread(s))\nx_f,2-3 = {rm.x_f23 * 1e6:.4g} um; "
+        f"dotted: reported p_gt range {P_GT_RANGE[0]:.0e}-{P_GT_RANGE[1]:.0e} Pa",
+        fontsize=9,
+    )
     ax.legend(handles=handles, fontsize=8, loc="upper left", framealpha=0.85)
     return fig

@@ -13,7 +13,7 @@ paper's.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import matplotlib
 
@@ -31,14 +31,14 @@ from cradle.plot.figures import (  # noqa: E402
     PAIR_STYLES,
     ST_LABEL,
     Experiment,
+    curve,
     experiment_band,
     figure_footer,
-    table2_label,
     outcome_strip,
     p_gt_text,
     pick_p_gt,
     solver_of,
-    curve,
+    table2_label,
 )
 
 MODEL_LOOK = {
@@ -76,8 +76,15 @@ def fig_simultaneous_ew(
             for var in ("e_w12", "e_w23"):
                 st, y = curve(ds, case, m, var, p_gt)
                 keep = st <= st_max
-                ax.plot(st[keep], y[keep], color=look["color"], linewidth=look["linewidth"],
-                        linestyle=PAIR_STYLES[var], label=f"{PAIR_LABELS[var]}, {look['label']}", zorder=4)
+                ax.plot(
+                    st[keep],
+                    y[keep],
+                    color=look["color"],
+                    linewidth=look["linewidth"],
+                    linestyle=PAIR_STYLES[var],
+                    label=f"{PAIR_LABELS[var]}, {look['label']}",
+                    zorder=4,
+                )
         row = by_case.get(case)
         if row is not None:
             for level, (m, which) in enumerate((("current", "series"), ("simultaneous", "simultaneous"))):
@@ -86,8 +93,15 @@ def fig_simultaneous_ew(
                     st_c = row[f"{which}_st_c{pair}"]
                     if np.isfinite(st_c) and st_c <= st_max:
                         ax.axvline(st_c, color=color, linestyle=":", linewidth=1.0, zorder=3)
-                        ax.text(st_c, 0.84 - dy - 0.13 * level, f" St_c,{pair[0]}-{pair[1]} = {st_c:.3g}",
-                                transform=ax.get_xaxis_transform(), fontsize=7, color=color, va="top")
+                        ax.text(
+                            st_c,
+                            0.84 - dy - 0.13 * level,
+                            f" St_c,{pair[0]}-{pair[1]} = {st_c:.3g}",
+                            transform=ax.get_xaxis_transform(),
+                            fontsize=7,
+                            color=color,
+                            va="top",
+                        )
                 tr, first = _strip_data(row, which)
                 outcome_strip(ax, tr, first, 0.0, st_max, level, "series" if which == "series" else "simult.")
         ax.set_xlabel(ST_LABEL)
@@ -101,10 +115,16 @@ def fig_simultaneous_ew(
         ax.legend(handles=handles, fontsize=7, loc="center right", framealpha=0.9)
         visc = float(ds["viscosity"].sel(case=case)) * 1e3 if "viscosity" in ds.coords else None  # Pa s -> cP
         ax.set_title(f"({chr(97 + k)}) {f'{visc:g} cP, ' if visc else ''}case {table2_label(case)}", fontsize=10)
-    fig.suptitle("Series (thin black) against simultaneous (thick orange) three-body model: e_w against St",
-                 fontsize=10)
-    figure_footer(fig, list(models), [solver_of(ds, m) for m in models], p_gt_text(p_gt),
-            "dotted: traced St_c; strips: traced outcomes (top: series, below: simultaneous)")
+    fig.suptitle(
+        "Series (thin black) against simultaneous (thick orange) three-body model: e_w against St", fontsize=10
+    )
+    figure_footer(
+        fig,
+        list(models),
+        [solver_of(ds, m) for m in models],
+        p_gt_text(p_gt),
+        "dotted: traced St_c; strips: traced outcomes (top: series, below: simultaneous)",
+    )
     fig.tight_layout(rect=(0, 0.03, 0.93, 0.97))
     return fig
 
@@ -130,9 +150,19 @@ def fig_work_precision(rows: Sequence[Mapping], case: str = "", reference: str =
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8, title="integrator", title_fontsize=8)
     tols = sorted({r["rtol"] for r in rows})
-    fig.suptitle(f"Simultaneous model: work-precision, {table2_label(case) if case else ''} (rtol {tols[0]:g}-{tols[-1]:g};"
-                 " red x: outcome differs from the reference or lane flagged)", fontsize=10)
-    fig.text(0.5, 0.005, f"model: simultaneous  |  reference: {reference}", ha="center", va="bottom",
-             fontsize=7.5, color="0.25")
+    fig.suptitle(
+        f"Simultaneous model: work-precision, {table2_label(case) if case else ''} (rtol {tols[0]:g}-{tols[-1]:g};"
+        " red x: outcome differs from the reference or lane flagged)",
+        fontsize=10,
+    )
+    fig.text(
+        0.5,
+        0.005,
+        f"model: simultaneous  |  reference: {reference}",
+        ha="center",
+        va="bottom",
+        fontsize=7.5,
+        color="0.25",
+    )
     fig.tight_layout(rect=(0, 0.03, 1, 0.95))
     return fig

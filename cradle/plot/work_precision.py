@@ -26,8 +26,10 @@ def plot_work_precision(ds):
     colors = plt.get_cmap("tab10")
     fail_y = 3.0
     groups = [(("two_body_12", "two_body_23"), "-", "o", "two-body"), (("three_body",), "--", "s", "three-body")]
-    for ax, xkey, xlabel in ((axes[0], "time", "mean wall time per problem / s (two-body: one collision; three-body: one series)"),
-                             (axes[1], "nfev", "function evaluations per problem")):
+    for ax, xkey, xlabel in (
+        (axes[0], "time", "mean wall time per problem / s (two-body: one collision; three-body: one series)"),
+        (axes[1], "nfev", "function evaluations per problem"),
+    ):
         for kinds, ls, mk, glabel in groups:
             if not np.isin(ds["kind"].values, list(kinds)).any():
                 continue
@@ -38,23 +40,48 @@ def plot_work_precision(ds):
                 ax.plot(x, y, ls=ls, marker=mk, ms=5, color=colors(im), label=f"{meth} ({glabel})")
                 bad = s["n_failed"][im] > 0
                 if np.any(bad):
-                    yb = np.where(np.isfinite(s["error_including_failures"][im]),
-                                  np.clip(s["error_including_failures"][im], ERROR_FLOOR, None), fail_y)
-                    ax.scatter(x[bad], yb[bad], marker="X", s=90, facecolor=colors(im), edgecolor="red",
-                               linewidths=1.5, zorder=5)
+                    yb = np.where(
+                        np.isfinite(s["error_including_failures"][im]),
+                        np.clip(s["error_including_failures"][im], ERROR_FLOOR, None),
+                        fail_y,
+                    )
+                    ax.scatter(
+                        x[bad],
+                        yb[bad],
+                        marker="X",
+                        s=90,
+                        facecolor=colors(im),
+                        edgecolor="red",
+                        linewidths=1.5,
+                        zorder=5,
+                    )
                     for xi, yi, nf in zip(x[bad], yb[bad], s["n_failed"][im][bad]):
-                        ax.annotate(f"{nf}/{s['n_problems']}", (xi, yi), textcoords="offset points",
-                                    xytext=(4, 4), fontsize=7, color="red")
+                        ax.annotate(
+                            f"{nf}/{s['n_problems']}",
+                            (xi, yi),
+                            textcoords="offset points",
+                            xytext=(4, 4),
+                            fontsize=7,
+                            color="red",
+                        )
         if xkey == "time":
             two = np.isin(ds["kind"].values, ["two_body_12", "two_body_23"])
             t_lane = float(np.nanmean(ds["closed_form_time_per_lane"].values[two]))
             t_one = float(np.nanmean(ds["closed_form_time_single"].values[two]))
             ax.axvline(t_lane, color="k", lw=1.2, ls=":")
             ax.axvline(t_one, color="k", lw=1.2, ls="-.")
-            ax.text(t_lane, 3 * ERROR_FLOOR, " closed form\n (reference)\n vectorised,\n per lane", fontsize=7, va="bottom")
+            ax.text(
+                t_lane, 3 * ERROR_FLOOR, " closed form\n (reference)\n vectorised,\n per lane", fontsize=7, va="bottom"
+            )
             ax.text(t_one, 3 * ERROR_FLOOR, " closed form,\n one call\n per collision", fontsize=7, va="bottom")
         ax.axhline(fail_y, color="red", lw=0.8, alpha=0.5)
-        ax.text(ax.get_xlim()[0] if xkey == "nfev" else 1e-7, fail_y * 1.3, "failed (no error to show)", fontsize=7, color="red")
+        ax.text(
+            ax.get_xlim()[0] if xkey == "nfev" else 1e-7,
+            fail_y * 1.3,
+            "failed (no error to show)",
+            fontsize=7,
+            color="red",
+        )
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(ERROR_FLOOR / 2, 30)
@@ -71,7 +98,11 @@ def plot_work_precision(ds):
         f"model {ds.attrs['model']}, "
         f"p_gt = {ds.attrs['p_gt_Pa']:.3g} Pa\ncases {cases}; rtol {rt} (points left to right: looser to tighter); "
         f"v_threshold {ds.attrs['v_threshold']:g} v0, t_max {ds.attrs['t_max']:g} x0/v0; X = failed runs (count)"
-        + (f"; not installed here: {ds.attrs['methods_not_installed']}" if ds.attrs.get("methods_not_installed") else ""),
+        + (
+            f"; not installed here: {ds.attrs['methods_not_installed']}"
+            if ds.attrs.get("methods_not_installed")
+            else ""
+        ),
         fontsize=9,
     )
     from matplotlib.lines import Line2D

@@ -32,9 +32,11 @@ def _case_row(d: xr.Dataset) -> list[str]:
 
 
 def _no_match_text(d: xr.Dataset) -> str:
-    return (f"{d.case.values} (in-range sequences {d.sequences_seen.values}; at the lowest p_gt, "
-            f"St_c,1-2 = {_num(float(d.st_c12_at_p_gt_lower))} and St_c,2-3 = "
-            f"{_num(float(d.st_c23_at_p_gt_lower))} against experimental St up to {float(d.stokes_max):.3g})")
+    return (
+        f"{d.case.values} (in-range sequences {d.sequences_seen.values}; at the lowest p_gt, "
+        f"St_c,1-2 = {_num(float(d.st_c12_at_p_gt_lower))} and St_c,2-3 = "
+        f"{_num(float(d.st_c23_at_p_gt_lower))} against experimental St up to {float(d.stokes_max):.3g})"
+    )
 
 
 def calibration_markdown(ds: xr.Dataset) -> str:
@@ -56,14 +58,24 @@ def calibration_markdown(ds: xr.Dataset) -> str:
         f"{format_pressure(lo_rep)}-{format_pressure(hi_rep)} Pa (section 3.4)."
     )
     header = (
-        "case", "µ (cP)", "experimental (v m/s; St)", "observed", "matching points",
-        "p_gt interval, some x_0,2-3 (Pa)", "p_gt interval, measured x_0,2-3 (Pa)",
+        "case",
+        "µ (cP)",
+        "experimental (v m/s; St)",
+        "observed",
+        "matching points",
+        "p_gt interval, some x_0,2-3 (Pa)",
+        "p_gt interval, measured x_0,2-3 (Pa)",
         f"match in {format_pressure(lo_rep)}-{format_pressure(hi_rep)} Pa",
-        f"St_c,1-2 / St_c,2-3 at p_gt = {format_pressure(p[0])} Pa", "in-range sequences over the box (points)",
+        f"St_c,1-2 / St_c,2-3 at p_gt = {format_pressure(p[0])} Pa",
+        "in-range sequences over the box (points)",
     )
-    lines = ["# Calibration: where the model's sequence matches the experiments on the (p_gt, x_0,2-3) plane",
-             "", intro, "",
-             markdown_table([_case_row(ds.sel(case=c)) for c in ds.case.values], header)]
+    lines = [
+        "# Calibration: where the model's sequence matches the experiments on the (p_gt, x_0,2-3) plane",
+        "",
+        intro,
+        "",
+        markdown_table([_case_row(ds.sel(case=c)) for c in ds.case.values], header),
+    ]
     n = ds.case.size
     matching = ds.attrs["cases_with_a_match"].split()
     answer = (
@@ -72,17 +84,29 @@ def calibration_markdown(ds: xr.Dataset) -> str:
         f"x_0,2-3: {ds.attrs['p_gt_for_all_cases_nominal_x0_23']}."
     )
     which = f"Cases with a matching point anywhere on the plane: {len(matching)} of {n}"
-    which += (f" ({', '.join(matching)}); p_gt rows common to them: {ds.attrs['p_gt_common_to_matching_cases']}."
-              if matching else ".")
+    which += (
+        f" ({', '.join(matching)}); p_gt rows common to them: {ds.attrs['p_gt_common_to_matching_cases']}."
+        if matching
+        else "."
+    )
     lines += ["", "## One p_gt for all cases?", "", answer, "", which]
     none = [c for c in ds.case.values if int(ds.sel(case=c).matched_points) == 0]
     if none:
-        lines += ["", "Cases with no match anywhere on the plane: "
-                  + ", ".join(_no_match_text(ds.sel(case=c)) for c in none) + "."]
+        lines += [
+            "",
+            "Cases with no match anywhere on the plane: "
+            + ", ".join(_no_match_text(ds.sel(case=c)) for c in none)
+            + ".",
+        ]
     lines += ["", "## What the study shows, and what it does not", "", scope_text(ds)]
-    lines += ["", (f"Lanes at the collision cap: {int(ds.capped_lanes.sum())}. Largest St bracket left: "
-                   f"{float(ds.max_bracket_width.max()):.2g} (rtol {ds.attrs['rtol']:g}). Compute time "
-                   f"{ds.attrs['total_compute_time_s']:.1f} s.")]
+    lines += [
+        "",
+        (
+            f"Lanes at the collision cap: {int(ds.capped_lanes.sum())}. Largest St bracket left: "
+            f"{float(ds.max_bracket_width.max()):.2g} (rtol {ds.attrs['rtol']:g}). Compute time "
+            f"{ds.attrs['total_compute_time_s']:.1f} s."
+        ),
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -109,25 +133,34 @@ def scope_text(ds: xr.Dataset) -> str:
     matching = ds.attrs["cases_with_a_match"].split()
     rows, where = common_rows_at_edge(ds)
     p = ds["p_gt"].values
-    text = (f"It shows where on the plane the series model's in-range sequence equals the observed one: in "
-            f"{len(matching)} of {n} cases a match exists somewhere")
+    text = (
+        f"It shows where on the plane the series model's in-range sequence equals the observed one: in "
+        f"{len(matching)} of {n} cases a match exists somewhere"
+    )
     if not matching:
         return text + "; in none, so the experiments single out no p_gt for this model."
     text += f" ({', '.join(matching)})"
     if not rows:
         text += ", but no p_gt row is common to them."
     else:
-        text += (f"; the p_gt rows common to them ({ds.attrs['p_gt_common_to_matching_cases']} Pa) lie "
-                 + {"lower edge": f"at the plane's lower edge ({format_pressure(p[0])} Pa): the matching region may "
-                                  "continue below the smallest p_gt examined, so the data give no lower bound",
-                    "upper edge": f"at the plane's upper edge ({format_pressure(p[-1])} Pa): the matching region may "
-                                  "continue above the largest p_gt examined, so the data give no upper bound",
-                    "inside": "inside the plane"}[where] + ".")
-    text += (" It does not show which p_gt the experiments imply: a match is a sequence agreement over the "
-             "experimental St ranges, reached mainly by moving the model's St_c towards those ranges (the series "
-             "model over-predicts the observed St_c, as the paper states), so where the common rows sit at the "
-             "plane's edge the result restates that over-prediction rather than measuring p_gt; and cases "
-             "without a match are not reconciled by any p_gt on the plane.")
+        text += (
+            f"; the p_gt rows common to them ({ds.attrs['p_gt_common_to_matching_cases']} Pa) lie "
+            + {
+                "lower edge": f"at the plane's lower edge ({format_pressure(p[0])} Pa): the matching region may "
+                "continue below the smallest p_gt examined, so the data give no lower bound",
+                "upper edge": f"at the plane's upper edge ({format_pressure(p[-1])} Pa): the matching region may "
+                "continue above the largest p_gt examined, so the data give no upper bound",
+                "inside": "inside the plane",
+            }[where]
+            + "."
+        )
+    text += (
+        " It does not show which p_gt the experiments imply: a match is a sequence agreement over the "
+        "experimental St ranges, reached mainly by moving the model's St_c towards those ranges (the series "
+        "model over-predicts the observed St_c, as the paper states), so where the common rows sit at the "
+        "plane's edge the result restates that over-prediction rather than measuring p_gt; and cases "
+        "without a match are not reconciled by any p_gt on the plane."
+    )
     return text
 
 

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Mapping, Sequence
 
 import numpy as np
 import xarray as xr
@@ -77,51 +77,83 @@ def claim_1(rows: Sequence[Mapping[str, str]]) -> Claim:
     for r in rows:
         match = _seq(r["predicted_full"]) == _seq(r["paper_predicted"])
         ok += match
-        numbers.append(f"{r['case']}: model {_fmt(r['predicted_full'])} / paper {_fmt(r['paper_predicted'])}"
-                       f" / experiment {_fmt(r['experimental'])}; St_c,1-2 = {float(r['st_c12']):.4g},"
-                       f" St_c,2-3 = {float(r['st_c23']):.4g} ({'match' if match else 'differs'})")
+        numbers.append(
+            f"{r['case']}: model {_fmt(r['predicted_full'])} / paper {_fmt(r['paper_predicted'])}"
+            f" / experiment {_fmt(r['experimental'])}; St_c,1-2 = {float(r['st_c12']):.4g},"
+            f" St_c,2-3 = {float(r['st_c23']):.4g} ({'match' if match else 'differs'})"
+        )
     verdict = _count_verdict(ok, len(rows))
     expl = f"{ok} of {len(rows)} cases reproduce the paper's predicted sequence over the Table 2 study grid."
     wrong = [r for r in rows if _seq(r["predicted_full"]) != _seq(r["paper_predicted"])]
     if wrong:
-        nc_not_rnc = [r["case"] for r in wrong
-                      if "RNC" in _seq(r["paper_predicted"]) and "RNC" not in _seq(r["predicted_full"])]
+        nc_not_rnc = [
+            r["case"] for r in wrong if "RNC" in _seq(r["paper_predicted"]) and "RNC" not in _seq(r["predicted_full"])
+        ]
         if nc_not_rnc:
-            expl += (f" In {', '.join(nc_not_rnc)} the literal model has St_c,2-3 < St_c,1-2, so pair 2-3"
-                     " separates first and the window between them is NC instead of RNC: the paper's"
-                     " FA, NC, RNC, FS needs an RNC window above NC that the model does not produce.")
-    return Claim(1, "Table 2: predicted outcome sequences of all eight cases at p_gt = 5.5e8 Pa",
-                 verdict, numbers, "results/table2.md", expl)
+            expl += (
+                f" In {', '.join(nc_not_rnc)} the literal model has St_c,2-3 < St_c,1-2, so pair 2-3"
+                " separates first and the window between them is NC instead of RNC: the paper's"
+                " FA, NC, RNC, FS needs an RNC window above NC that the model does not produce."
+            )
+    return Claim(
+        1,
+        "Table 2: predicted outcome sequences of all eight cases at p_gt = 5.5e8 Pa",
+        verdict,
+        numbers,
+        "results/table2.md",
+        expl,
+    )
 
 
 def claim_2(no_bridge: Seq, bridge: Seq, map_rows: Mapping[str, Seq] | None = None, case: str = "hmu_cs_tk") -> Claim:
     """Figures 5-6: without the bridge FA then NC only; with it FA, RNC, FS."""
     a = _seq(no_bridge) == ("FA", "NC")
     b = _seq(bridge) == ("FA", "RNC", "FS")
-    numbers = [f"{case}, x_f,2-3 = x_0,2-3 (no bridge): {_fmt(no_bridge)} (paper: FA, NC)",
-               f"{case}, x_f,2-3 = x_excess,2-3 (current): {_fmt(bridge)} (paper: FA, RNC, FS)"]
+    numbers = [
+        f"{case}, x_f,2-3 = x_0,2-3 (no bridge): {_fmt(no_bridge)} (paper: FA, NC)",
+        f"{case}, x_f,2-3 = x_excess,2-3 (current): {_fmt(bridge)} (paper: FA, RNC, FS)",
+    ]
     for k, v in (map_rows or {}).items():
         numbers.append(f"Figure 6 row {k}: {_fmt(v)}")
-    return Claim(2, "Figures 5-6: without the bridge only FA then NC; with it FA, RNC, FS (hµ_cs_tk)",
-                 _count_verdict(a + b, 2), numbers, "fig05, fig06",
-                 "Both sequences are traced along St (bisection) over the plotted St range.")
+    return Claim(
+        2,
+        "Figures 5-6: without the bridge only FA then NC; with it FA, RNC, FS (hµ_cs_tk)",
+        _count_verdict(a + b, 2),
+        numbers,
+        "fig05, fig06",
+        "Both sequences are traced along St (bisection) over the plotted St range.",
+    )
 
 
-def claim_3(drg_12000: Seq, drg_5120: Seq, cases: tuple[str, str], alternatives: Mapping[str, Seq] | None = None) -> Claim:
+def claim_3(
+    drg_12000: Seq, drg_5120: Seq, cases: tuple[str, str], alternatives: Mapping[str, Seq] | None = None
+) -> Claim:
     """Figure 8: modified DRG gives FA, NC at 12000 cP and FA, RNC, NC at 5120 cP."""
     a = _seq(drg_12000) == ("FA", "NC")
     b = _seq(drg_5120) == ("FA", "RNC", "NC")
-    numbers = [f"(a) {cases[0]}, modified DRG: {_fmt(drg_12000)} (paper: FA, NC)",
-               f"(b) {cases[1]}, modified DRG: {_fmt(drg_5120)} (paper: FA, RNC, NC)"]
+    numbers = [
+        f"(a) {cases[0]}, modified DRG: {_fmt(drg_12000)} (paper: FA, NC)",
+        f"(b) {cases[1]}, modified DRG: {_fmt(drg_5120)} (paper: FA, RNC, NC)",
+    ]
     for k, v in (alternatives or {}).items():
         numbers.append(f"other reading of the caption, {k}, modified DRG: {_fmt(v)}")
-    return Claim(3, "Figure 8: modified DRG gives FA, NC at 12000 cP and FA, RNC, NC at 5120 cP",
-                 _count_verdict(a + b, 2), numbers, "fig08",
-                 "Sequences over the plotted St range of Figure 8, traced by bisection.")
+    return Claim(
+        3,
+        "Figure 8: modified DRG gives FA, NC at 12000 cP and FA, RNC, NC at 5120 cP",
+        _count_verdict(a + b, 2),
+        numbers,
+        "fig08",
+        "Sequences over the plotted St range of Figure 8, traced by bisection.",
+    )
 
 
-def claim_4(p_gt_values: Sequence[float], sequences: Sequence[Seq], reported=P_GT_RANGE, p_test: float = 3e8,
-            case: str = "lmu_cs_tn") -> Claim:
+def claim_4(
+    p_gt_values: Sequence[float],
+    sequences: Sequence[Seq],
+    reported=P_GT_RANGE,
+    p_test: float = 3e8,
+    case: str = "lmu_cs_tn",
+) -> Claim:
     """Figure 9: p_gt = 3e8 Pa gives FA, RNC, FS; the reported 4-7e8 Pa range lies near a transition."""
     p = np.asarray(p_gt_values, dtype=float)
     order = np.argsort(p)
@@ -137,21 +169,34 @@ def claim_4(p_gt_values: Sequence[float], sequences: Sequence[Seq], reported=P_G
     nearest = changes[int(np.argmin(dist))] if changes else math.nan
     b = bool(changes) and min(dist) <= width
     in_range = sorted({seqs[i] for i in range(len(p)) if lo <= p[i] <= hi})
-    numbers = [f"{case}, p_gt = {p[k]:.3g} Pa: {_fmt(at_test)} (paper: FA, RNC, FS)",
-               f"sequences for p_gt in [{lo:.1e}, {hi:.1e}] Pa: " + "; ".join(_fmt(s) for s in in_range),
-               "p_gt at which the sequence changes (row midpoints): "
-               + (", ".join(f"{c:.3g}" for c in changes) if changes else "none") + " Pa",
-               f"nearest change to the reported range: {nearest:.3g} Pa, "
-               f"{(min(dist) if dist else math.nan):.3g} Pa outside it (criterion: within one range width, {width:.1e} Pa)"]
+    numbers = [
+        f"{case}, p_gt = {p[k]:.3g} Pa: {_fmt(at_test)} (paper: FA, RNC, FS)",
+        f"sequences for p_gt in [{lo:.1e}, {hi:.1e}] Pa: " + "; ".join(_fmt(s) for s in in_range),
+        "p_gt at which the sequence changes (row midpoints): "
+        + (", ".join(f"{c:.3g}" for c in changes) if changes else "none")
+        + " Pa",
+        f"nearest change to the reported range: {nearest:.3g} Pa, "
+        f"{(min(dist) if dist else math.nan):.3g} Pa outside it (criterion: within one range width, {width:.1e} Pa)",
+    ]
     expl = ""
     if not a:
         fa_rnc_fs = [p[i] for i in range(len(p)) if seqs[i] == ("FA", "RNC", "FS")]
         if fa_rnc_fs:
-            expl = (f"The model gives FA, RNC, FS only for p_gt up to {max(x for x in fa_rnc_fs if x < lo):.3g} Pa"
-                    if any(x < lo for x in fa_rnc_fs) else "")
+            expl = (
+                f"The model gives FA, RNC, FS only for p_gt up to {max(x for x in fa_rnc_fs if x < lo):.3g} Pa"
+                if any(x < lo for x in fa_rnc_fs)
+                else ""
+            )
             expl = (expl + " (rows of the traced map); at 3e8 Pa it already gives " + _fmt(at_test) + ".").strip()
-    return Claim(4, "Figure 9: for lµ_cs_tn, p_gt = 3e8 Pa gives FA, RNC, FS, and the reported 4-7e8 Pa range "
-                 "lies near a transition", _count_verdict(a + b, 2), numbers, "fig09", expl)
+    return Claim(
+        4,
+        "Figure 9: for lµ_cs_tn, p_gt = 3e8 Pa gives FA, RNC, FS, and the reported 4-7e8 Pa range "
+        "lies near a transition",
+        _count_verdict(a + b, 2),
+        numbers,
+        "fig09",
+        expl,
+    )
 
 
 def claim_5(counts: Mapping[str, Mapping[str, Mapping[str, Mapping[str, int]]]]) -> Claim:
@@ -178,19 +223,28 @@ def claim_5(counts: Mapping[str, Mapping[str, Mapping[str, Mapping[str, int]]]])
             decided += 1
             ok += sep_other == 0
         head = "x_gt first in every lane" if first_other == 0 else f"x_r or x_b first in {first_other} lanes"
-        numbers.append(f"{case}: {head}; " + "; ".join(
-            f"pair {p[0]}-{p[1]}: first criterion " + (", ".join(f"{k} {v}" for k, v in per_pair[p]["first"].items() if v)
-                                                       or "none")
-            + "; deciding (pair separates) " + (", ".join(f"{k} {v}" for k, v in per_pair[p]["separated"].items() if v)
-                                                or "none")
-            for p in per_pair))
-    return Claim(5, "x_gt is reached before x_r and x_b throughout the experimental parameter space",
-                 _count_verdict(literal, len(counts)), numbers, "results/table2.nc (first_criterion_12/_23, outcome)",
-                 f"Read as the paper states it (the first criterion met in every lane inside the experimental "
-                 f"ranges): x_gt comes first in every lane in {literal} of {len(counts)} cases. Secondary, on the "
-                 f"narrower premise of the rebounds that decide an outcome (the pair then separates): x_gt decides "
-                 f"every such rebound in {ok} of the {decided} cases that have one; {len(counts) - decided} cases "
-                 "have none (every pair agglomerates in range).")
+        numbers.append(
+            f"{case}: {head}; "
+            + "; ".join(
+                f"pair {p[0]}-{p[1]}: first criterion "
+                + (", ".join(f"{k} {v}" for k, v in per_pair[p]["first"].items() if v) or "none")
+                + "; deciding (pair separates) "
+                + (", ".join(f"{k} {v}" for k, v in per_pair[p]["separated"].items() if v) or "none")
+                for p in per_pair
+            )
+        )
+    return Claim(
+        5,
+        "x_gt is reached before x_r and x_b throughout the experimental parameter space",
+        _count_verdict(literal, len(counts)),
+        numbers,
+        "results/table2.nc (first_criterion_12/_23, outcome)",
+        f"Read as the paper states it (the first criterion met in every lane inside the experimental "
+        f"ranges): x_gt comes first in every lane in {literal} of {len(counts)} cases. Secondary, on the "
+        f"narrower premise of the rebounds that decide an outcome (the pair then separates): x_gt decides "
+        f"every such rebound in {ok} of the {decided} cases that have one; {len(counts) - decided} cases "
+        "have none (every pair agglomerates in range).",
+    )
 
 
 def claim_6(comparisons: Sequence[tuple[str, str, str, float, float, float, float]]) -> Claim:
@@ -205,12 +259,21 @@ def claim_6(comparisons: Sequence[tuple[str, str, str, float, float, float, floa
             ok += good
             total += 1
             numbers.append(f"{effect}: St_c,{pair} {low} = {a:.4g} {'<' if good else '>='} {high} = {b:.4g}")
-    return Claim(6, "Figures 10-12: St_c,1-2 and St_c,2-3 fall with higher viscosity, higher e_d and thinner films",
-                 _count_verdict(ok, total), numbers, "fig10, fig11, fig12", f"{ok} of {total} comparisons as claimed.")
+    return Claim(
+        6,
+        "Figures 10-12: St_c,1-2 and St_c,2-3 fall with higher viscosity, higher e_d and thinner films",
+        _count_verdict(ok, total),
+        numbers,
+        "fig10, fig11, fig12",
+        f"{ok} of {total} comparisons as claimed.",
+    )
 
 
-def claim_7(st_c_current: Mapping[str, float], st_c_drg: Mapping[str, float],
-            ew_high: Mapping[str, tuple[float, float, float]] | None) -> Claim:
+def claim_7(
+    st_c_current: Mapping[str, float],
+    st_c_drg: Mapping[str, float],
+    ew_high: Mapping[str, tuple[float, float, float]] | None,
+) -> Claim:
     """Figure 7: current St_c < modified DRG St_c; current e_w > KD e_w at high St.
 
     ``ew_high[case] = (St, e_w current, e_w KD)`` at the highest St of the figure, or
@@ -220,18 +283,28 @@ def claim_7(st_c_current: Mapping[str, float], st_c_drg: Mapping[str, float],
     numbers = [f"{c}: St_c current = {st_c_current[c]:.4g}, modified DRG = {st_c_drg[c]:.4g}" for c in st_c_current]
     a = a_ok == len(st_c_current)
     if ew_high is None:
-        return Claim(7, "Figure 7: the current model has a lower St_c than modified DRG and a larger e_w than "
-                     "KD 2006 at high St", UNDECIDED, numbers, "fig07",
-                     f"Part 1 {'holds' if a else 'does not hold'} ({a_ok} of {len(st_c_current)} cases); part 2 "
-                     "needs the kd2006 (formal EHD) results, which do not exist yet.")
+        return Claim(
+            7,
+            "Figure 7: the current model has a lower St_c than modified DRG and a larger e_w than KD 2006 at high St",
+            UNDECIDED,
+            numbers,
+            "fig07",
+            f"Part 1 {'holds' if a else 'does not hold'} ({a_ok} of {len(st_c_current)} cases); part 2 "
+            "needs the kd2006 (formal EHD) results, which do not exist yet.",
+        )
     b_ok = 0
     for c, (st, e_cur, e_kd) in ew_high.items():
         b_ok += e_cur > e_kd
         numbers.append(f"{c} at St = {st:.3g}: e_w current = {e_cur:.4g}, KD 2006 = {e_kd:.4g}")
     b = b_ok == len(ew_high)
-    return Claim(7, "Figure 7: the current model has a lower St_c than modified DRG and a larger e_w than KD 2006 "
-                 "at high St", _count_verdict(a + b, 2), numbers, "fig07",
-                 f"St_c: {a_ok} of {len(st_c_current)} cases; e_w at high St: {b_ok} of {len(ew_high)} cases.")
+    return Claim(
+        7,
+        "Figure 7: the current model has a lower St_c than modified DRG and a larger e_w than KD 2006 at high St",
+        _count_verdict(a + b, 2),
+        numbers,
+        "fig07",
+        f"St_c: {a_ok} of {len(st_c_current)} cases; e_w at high St: {b_ok} of {len(ew_high)} cases.",
+    )
 
 
 def claim_8(ratios: Mapping[str, float]) -> Claim:
@@ -243,10 +316,15 @@ def claim_8(ratios: Mapping[str, float]) -> Claim:
     ok = sum(1 <= round(math.log10(r)) <= 2 for r in ratios.values())
     strict = sum(10 <= r <= 100 for r in ratios.values())
     numbers = [f"{c}: x_excess/x_0 = {r:.1f} (log10 = {math.log10(r):.2f})" for c, r in ratios.items()]
-    return Claim(8, "x_excess,2-3 is one to two orders of magnitude above x_0,2-3", _count_verdict(ok, len(ratios)),
-                 numbers, "Table 2 data (config/cases.yaml)",
-                 f"Order of magnitude (nearest power of ten) 1 or 2 in {ok} of {len(ratios)} cases; strictly "
-                 f"between 10 and 100 in {strict} of {len(ratios)} (the others lie just above 100).")
+    return Claim(
+        8,
+        "x_excess,2-3 is one to two orders of magnitude above x_0,2-3",
+        _count_verdict(ok, len(ratios)),
+        numbers,
+        "Table 2 data (config/cases.yaml)",
+        f"Order of magnitude (nearest power of ten) 1 or 2 in {ok} of {len(ratios)} cases; strictly "
+        f"between 10 and 100 in {strict} of {len(ratios)} (the others lie just above 100).",
+    )
 
 
 #: Reading of claim 9 with the paper's own definitions (section 3.1): x = x_0,1-2, the particle
@@ -263,8 +341,12 @@ def _quoted_interval(value: float) -> tuple[float, float]:
     return value - half, value + half
 
 
-def claim_9(groups: Mapping[str, Mapping[str, float]], re_limit: float = 0.06, ca_limit: float = 3400.0,
-            primary: str = PAPER_READING) -> Claim:
+def claim_9(
+    groups: Mapping[str, Mapping[str, float]],
+    re_limit: float = 0.06,
+    ca_limit: float = 3400.0,
+    primary: str = PAPER_READING,
+) -> Claim:
     """Re < 0.06 and Ca > 3400 over the experimental parameters (section 3.1).
 
     ``groups[reading] = {'re_max': .., 'ca_min': .., 're_case': .., 'ca_case': ..}``. The verdict
@@ -281,25 +363,39 @@ def claim_9(groups: Mapping[str, Mapping[str, float]], re_limit: float = 0.06, c
     b = g["ca_min"] >= ca_lo
     numbers = []
     for reading, v in groups.items():
-        tag = ("the paper's definitions (x = x_0,1-2, the particle radius, the initial speed)"
-               if reading == PAPER_READING else f"variant: x = {reading}, the reduced radius")
-        numbers.append(f"{tag}: max Re = {v['re_max']:.3g} ({v['re_case']}; paper {re_limit:g}), "
-                       f"min Ca = {v['ca_min']:.4g} ({v['ca_case']}; paper {ca_limit:g})")
-    return Claim(9, "Re < 0.06 and Ca > 3400 over the experimental parameters (section 3.1)",
-                 _count_verdict(a + b, 2), numbers, "computed from config data and the closed form",
-                 "Decided with the paper's own definitions (section 3.1): Re = rho v x / mu and Ca = 3 mu a v / "
-                 "(sigma x) with x = x_0,1-2, a the particle radius and v the striker's initial speed (the initial "
-                 "relative speed of pair 1-2, on which the paper bases Ca), over every case's experimental speed "
-                 "range; sigma = 0.0215 N/m from config/oils.yaml (the paper's '2.4 N/m^2' is erratum 3). The "
-                 "paper's 0.06 and 3400 are its extremes quoted to one and two digits, so the claim holds where "
-                 f"max Re < {re_hi:g} and min Ca >= {ca_lo:g}. Variants beside it: x = x_min (the gap at which "
-                 "the pair's first approach ended) and x = x_0 of each pair, both with the reduced radius and both "
-                 "pairs (the 2-3 pair at its speed after the 1-2 collision); with the reduced radius Ca is half "
-                 "the paper's, which is a change of convention, not a failure of the regime (Re << 1, Ca >> 1).")
+        tag = (
+            "the paper's definitions (x = x_0,1-2, the particle radius, the initial speed)"
+            if reading == PAPER_READING
+            else f"variant: x = {reading}, the reduced radius"
+        )
+        numbers.append(
+            f"{tag}: max Re = {v['re_max']:.3g} ({v['re_case']}; paper {re_limit:g}), "
+            f"min Ca = {v['ca_min']:.4g} ({v['ca_case']}; paper {ca_limit:g})"
+        )
+    return Claim(
+        9,
+        "Re < 0.06 and Ca > 3400 over the experimental parameters (section 3.1)",
+        _count_verdict(a + b, 2),
+        numbers,
+        "computed from config data and the closed form",
+        "Decided with the paper's own definitions (section 3.1): Re = rho v x / mu and Ca = 3 mu a v / "
+        "(sigma x) with x = x_0,1-2, a the particle radius and v the striker's initial speed (the initial "
+        "relative speed of pair 1-2, on which the paper bases Ca), over every case's experimental speed "
+        "range; sigma = 0.0215 N/m from config/oils.yaml (the paper's '2.4 N/m^2' is erratum 3). The "
+        "paper's 0.06 and 3400 are its extremes quoted to one and two digits, so the claim holds where "
+        f"max Re < {re_hi:g} and min Ca >= {ca_lo:g}. Variants beside it: x = x_min (the gap at which "
+        "the pair's first approach ended) and x = x_0 of each pair, both with the reduced radius and both "
+        "pairs (the 2-3 pair at its speed after the 1-2 collision); with the reduced radius Ca is half "
+        "the paper's, which is a change of convention, not a failure of the regime (Re << 1, Ca >> 1).",
+    )
 
 
-def claim_10(rnc_ew12: Mapping[str, Sequence[float]], threshold: float = 0.1,
-             reference: Mapping[str, Sequence[float]] | None = None, elsewhere: Sequence = ()) -> Claim:
+def claim_10(
+    rnc_ew12: Mapping[str, Sequence[float]],
+    threshold: float = 0.1,
+    reference: Mapping[str, Sequence[float]] | None = None,
+    elsewhere: Sequence = (),
+) -> Claim:
     """Within RNC at 5120 cP, e_w,1-2 is small (max e_w,1-2 in RNC lanes <= ``threshold``).
 
     ``rnc_ew12``: e_w,1-2 of the RNC lanes of each 5120 cP case at the study's inputs.
@@ -310,31 +406,50 @@ def claim_10(rnc_ew12: Mapping[str, Sequence[float]], threshold: float = 0.1,
     numbers = []
     present = {c: np.asarray(v, float) for c, v in rnc_ew12.items() if len(v)}
     for c, v in rnc_ew12.items():
-        numbers.append(f"{c}: {len(v)} RNC grid points" + (f", e_w,1-2 from {min(v):.3g} to {max(v):.3g}" if len(v) else ""))
+        numbers.append(
+            f"{c}: {len(v)} RNC grid points" + (f", e_w,1-2 from {min(v):.3g} to {max(v):.3g}" if len(v) else "")
+        )
     for c, v in (reference or {}).items():
         if len(v):
             numbers.append(f"12000 cP reference {c}: e_w,1-2 in RNC up to {max(v):.3g}")
     statement = "Within RNC at 5120 cP, e_w,1-2 is small"
     if present:
         ok = sum(float(v.max()) <= threshold for v in present.values())
-        return Claim(10, statement, _count_verdict(ok, len(present)), numbers, "fig08, results/table2.nc",
-                     f"'Small' read as max e_w,1-2 <= {threshold} within the RNC grid points; {ok} of {len(present)} "
-                     "5120 cP cases with an RNC window satisfy it.")
+        return Claim(
+            10,
+            statement,
+            _count_verdict(ok, len(present)),
+            numbers,
+            "fig08, results/table2.nc",
+            f"'Small' read as max e_w,1-2 <= {threshold} within the RNC grid points; {ok} of {len(present)} "
+            "5120 cP cases with an RNC window satisfy it.",
+        )
     windows = [w for w in elsewhere if w.n_points]
     numbers += ["elsewhere: " + w.text() for w in windows]
     if not windows:
-        return Claim(10, statement, PREMISE_ABSENT, numbers, "fig08, results/table2.nc",
-                     "The model predicts no RNC window at 5120 cP at the study's inputs (see claim 1), nor at any "
-                     "of the other inputs scanned, so there is no RNC region in which e_w,1-2 could be small.")
+        return Claim(
+            10,
+            statement,
+            PREMISE_ABSENT,
+            numbers,
+            "fig08, results/table2.nc",
+            "The model predicts no RNC window at 5120 cP at the study's inputs (see claim 1), nor at any "
+            "of the other inputs scanned, so there is no RNC region in which e_w,1-2 could be small.",
+        )
     small = [w for w in windows if w.e_w12_max <= threshold]
     cases = sorted({w.case for w in windows})
     verdict = HOLDS if len(small) == len(windows) else (PARTLY if small else NOT)
-    return Claim(10, statement, f"{PREMISE_ABSENT} at the study's inputs; tested elsewhere: {verdict}", numbers,
-                 "results/table2.nc; the RNC windows scanned over p_gt and x_0,2-3 (cradle.analysis.windows)",
-                 f"At the study's inputs the model gives no RNC window at 5120 cP, so the premise is absent there. "
-                 f"RNC windows exist elsewhere in the parameter space for {', '.join(cases)} ({len(windows)} windows "
-                 f"over the p_gt and x_0,2-3 values scanned); 'small' read as max e_w,1-2 <= {threshold}: "
-                 f"{len(small)} of {len(windows)} windows satisfy it.")
+    return Claim(
+        10,
+        statement,
+        f"{PREMISE_ABSENT} at the study's inputs; tested elsewhere: {verdict}",
+        numbers,
+        "results/table2.nc; the RNC windows scanned over p_gt and x_0,2-3 (cradle.analysis.windows)",
+        f"At the study's inputs the model gives no RNC window at 5120 cP, so the premise is absent there. "
+        f"RNC windows exist elsewhere in the parameter space for {', '.join(cases)} ({len(windows)} windows "
+        f"over the p_gt and x_0,2-3 values scanned); 'small' read as max e_w,1-2 <= {threshold}: "
+        f"{len(small)} of {len(windows)} windows satisfy it.",
+    )
 
 
 def claim_11(sequences: Mapping[str, Mapping[str, Seq]], notes: Sequence[str] = ()) -> Claim:
@@ -348,13 +463,20 @@ def claim_11(sequences: Mapping[str, Mapping[str, Seq]], notes: Sequence[str] = 
         ref = _seq(v["nominal"])
         same = all(_seq(s) == ref for s in v.values())
         ok += same
-        numbers.append(f"{case}: " + "; ".join(f"{k}: {_fmt(s)}" for k, s in v.items()) + ("" if same else "  <- changes"))
+        numbers.append(
+            f"{case}: " + "; ".join(f"{k}: {_fmt(s)}" for k, s in v.items()) + ("" if same else "  <- changes")
+        )
     numbers += list(notes)
-    return Claim(11, "Outcomes do not change qualitatively when x_0,2-3 is set to x_b or raised by 10 µm (section 2.2)",
-                 _count_verdict(ok, len(sequences)), numbers, "computed (series model with modified x_0,2-3)",
-                 f"{ok} of {len(sequences)} cases keep their outcome sequence at both bounds (x_excess,2-3 held at its "
-                 f"Table 2 value; lower bound x_0,2-3 = (1 + {ROUGHNESS_APPROACH:g}) x_b, since the film must exceed "
-                 "the roughness).")
+    return Claim(
+        11,
+        "Outcomes do not change qualitatively when x_0,2-3 is set to x_b or raised by 10 µm (section 2.2)",
+        _count_verdict(ok, len(sequences)),
+        numbers,
+        "computed (series model with modified x_0,2-3)",
+        f"{ok} of {len(sequences)} cases keep their outcome sequence at both bounds (x_excess,2-3 held at its "
+        f"Table 2 value; lower bound x_0,2-3 = (1 + {ROUGHNESS_APPROACH:g}) x_b, since the film must exceed "
+        "the roughness).",
+    )
 
 
 # --------------------------------------------------------------------------- inputs from results
@@ -424,11 +546,13 @@ def x0_23_bound_sequences(
         variants = {
             "nominal": case,
             "x_b": replace(case, x0_23=x_b * (1.0 + ROUGHNESS_APPROACH)),  # the film must exceed the roughness
-            f"+{error * 1e6:g}um": replace(case, x0_23=case.x0_23 + error,
-                                           x_excess_23=max(case.x_excess_23, case.x0_23 + error)),
+            f"+{error * 1e6:g}um": replace(
+                case, x0_23=case.x0_23 + error, x_excess_23=max(case.x_excess_23, case.x0_23 + error)
+            ),
         }
-        out[case.name] = {k: case_sequence(c, model, p_gt, st_range=st_ranges[case.name])[0]
-                          for k, c in variants.items()}
+        out[case.name] = {
+            k: case_sequence(c, model, p_gt, st_range=st_ranges[case.name])[0] for k, c in variants.items()
+        }
     return out
 
 
@@ -450,8 +574,12 @@ def dimensionless_groups(cases: Sequence[ThreeBodyCase], n_speeds: int = 40, p_g
         v0 = np.linspace(lo, hi, n_speeds)
         # the paper's definitions: x = x_0,1-2, the particle radius, the initial relative speed v0
         mu, sigma = case.oil.viscosity, case.oil.surface_tension
-        _extremes(best[PAPER_READING], case.name, case.oil.density * v0 * case.x0_12 / mu,
-                  3 * mu * case.material.radius * v0 / (sigma * case.x0_12))
+        _extremes(
+            best[PAPER_READING],
+            case.name,
+            case.oil.density * v0 * case.x0_12 / mu,
+            3 * mu * case.material.radius * v0 / (sigma * case.x0_12),
+        )
         p12, p23 = build_pairs(case, model)
         m1, m2, _ = case.particle_masses
         r12 = solve_pair(p12, criteria_for(p12, model, p_gt), v0, final_gap=True)
@@ -479,8 +607,13 @@ def render(claims: Sequence[Claim], header: str = "") -> str:
     lines = ["# Reproduction report: Donahue et al. (2010), the eleven checkable claims", ""]
     if header:
         lines += [header, ""]
-    lines += [markdown_table([[c.number, c.statement, f"**{c.verdict}**", c.figure] for c in claims],
-                             ("#", "claim", "verdict", "figure / source")), ""]
+    lines += [
+        markdown_table(
+            [[c.number, c.statement, f"**{c.verdict}**", c.figure] for c in claims],
+            ("#", "claim", "verdict", "figure / source"),
+        ),
+        "",
+    ]
     for c in claims:
         lines += [f"## Claim {c.number}: {c.statement}", "", f"**Verdict: {c.verdict}.** {c.explanation}".rstrip(), ""]
         lines += [f"- {n}" for n in c.numbers]
@@ -539,19 +672,32 @@ def all_claims(
     seqs6 = sequences_from_boundaries(fig06)
     for label, x in (("x_0,2-3", fig06.attrs["x0_23_m"]), ("x_excess,2-3", fig06.attrs["x_excess_23_m"])):
         k = int(np.argmin(np.abs(fig06["x_f23"].values - x)))
-        rows6[f"x_f,2-3 = {fig06['x_f23'].values[k] * 1e6:.4g} um ({label}), St {fig06.attrs['st_min']:g}-"
-              f"{fig06.attrs['st_max']:g}"] = seqs6[k]
-    claims.append(claim_2(critical_sequence(critical, case, "no-bridge", lo, hi),
-                          critical_sequence(critical, case, "current", lo, hi), rows6, case))
+        rows6[
+            f"x_f,2-3 = {fig06['x_f23'].values[k] * 1e6:.4g} um ({label}), St {fig06.attrs['st_min']:g}-"
+            f"{fig06.attrs['st_max']:g}"
+        ] = seqs6[k]
+    claims.append(
+        claim_2(
+            critical_sequence(critical, case, "no-bridge", lo, hi),
+            critical_sequence(critical, case, "current", lo, hi),
+            rows6,
+            case,
+        )
+    )
 
     a, b = fig08_cases
     alt = {}
     for c in ("hmu_ss_tk", "lmu_ss_tn", "lmu_cs_tn", "hmu_cs_tk"):
         if c not in fig08_cases and c in list(critical["case"].values) and "drg2002" in list(critical["model"].values):
             alt[c] = critical_sequence(critical, c, "drg2002", *_st_range(threebody, c, st_max))
-    claims.append(claim_3(critical_sequence(critical, a, "drg2002", *_st_range(threebody, a, st_max)),
-                          critical_sequence(critical, b, "drg2002", *_st_range(threebody, b, st_max)),
-                          (a, b), alt))
+    claims.append(
+        claim_3(
+            critical_sequence(critical, a, "drg2002", *_st_range(threebody, a, st_max)),
+            critical_sequence(critical, b, "drg2002", *_st_range(threebody, b, st_max)),
+            (a, b),
+            alt,
+        )
+    )
 
     claims.append(claim_4(fig09["p_gt"].values, sequences_from_boundaries(fig09), case=fig09.attrs["case"]))
 
@@ -596,7 +742,9 @@ def all_claims(
     if not any(len(v) for v in present.values()):  # premise absent here: look for RNC at other inputs
         for c in three:
             if c.name in low_visc:
-                elsewhere += outcome_windows(c, "RNC", P_GT_SCAN, (c.x0_23, c.material.roughness * (1 + ROUGHNESS_APPROACH)))
+                elsewhere += outcome_windows(
+                    c, "RNC", P_GT_SCAN, (c.x0_23, c.material.roughness * (1 + ROUGHNESS_APPROACH))
+                )
     claims.append(claim_10(present, reference=rnc_ew12(table2, high_visc), elsewhere=elsewhere))
 
     if claim_11_decided is not None:
@@ -609,16 +757,20 @@ def all_claims(
         p12, p23 = build_pairs(c, get_model("current"))
         v23 = 0.5 * st_c23 * p12.stokes_velocity  # 1-2 agglomerated: pair 2-3 approaches at v0/2
         x_gt = float(glass_transition_gap(v23, p23.viscosity, p23.reduced_radius, p23.film.x_max, P_GT_DEFAULT))
-        notes.append(f"{c.name}: x_gt of pair 2-3 at its approach speed at St_c,2-3 ({v23:.3g} m/s) = "
-                     f"{x_gt * 1e6:.3g} um against x_0,2-3 = {c.x0_23 * 1e6:g} um (nominal), "
-                     f"{(c.x0_23 + X0_23_MEASUREMENT_ERROR) * 1e6:g} um (raised)")
+        notes.append(
+            f"{c.name}: x_gt of pair 2-3 at its approach speed at St_c,2-3 ({v23:.3g} m/s) = "
+            f"{x_gt * 1e6:.3g} um against x_0,2-3 = {c.x0_23 * 1e6:g} um (nominal), "
+            f"{(c.x0_23 + X0_23_MEASUREMENT_ERROR) * 1e6:g} um (raised)"
+        )
     seqs = x0_23_bound_sequences(three, ranges)
     claim = claim_11(seqs, notes)
-    claim.explanation += (" Likely why: where x_gt of pair 2-3 (at its approach speed near St_c,2-3) exceeds x_0,2-3, "
-                          "pair 2-3 rebounds at once at x_0,2-3 with its full approach speed; moving x_0,2-3 across "
-                          "x_gt switches between that immediate rebound and a lubricated approach, moving St_c,2-3 "
-                          "relative to St_c,1-2 and swapping NC and RNC. The x_gt values below show which bounds cross "
-                          "x_gt; the raised 5120 cP variants change without crossing it; their cause was not "
-                          "isolated here.")
+    claim.explanation += (
+        " Likely why: where x_gt of pair 2-3 (at its approach speed near St_c,2-3) exceeds x_0,2-3, "
+        "pair 2-3 rebounds at once at x_0,2-3 with its full approach speed; moving x_0,2-3 across "
+        "x_gt switches between that immediate rebound and a lubricated approach, moving St_c,2-3 "
+        "relative to St_c,1-2 and swapping NC and RNC. The x_gt values below show which bounds cross "
+        "x_gt; the raised 5120 cP variants change without crossing it; their cause was not "
+        "isolated here."
+    )
     claims.append(claim)
     return claims

@@ -19,8 +19,10 @@ from cradle.report.piezoviscous_alpha import alpha_sweep_variables
 from cradle.report.table2 import EHD_PV_COLUMNS
 from cradle.report.tables import csv_text, markdown_table
 
-CLAIM13 = ("the coupled piezoviscous model predicts the experiments' sequence FA, RNC, FS inside the "
-           "experimental ranges, and St_c falls with viscosity through elastohydrodynamics")
+CLAIM13 = (
+    "the coupled piezoviscous model predicts the experiments' sequence FA, RNC, FS inside the "
+    "experimental ranges, and St_c falls with viscosity through elastohydrodynamics"
+)
 
 
 def _seq(s) -> str:
@@ -39,7 +41,7 @@ def _band(row: Mapping, pair: str) -> str:
 
 
 def _grid_error(row: Mapping, pair: str) -> str:
-    """"St_c +- its grid error estimate" of the default grid (with "not asymptotic" where the
+    """ "St_c +- its grid error estimate" of the default grid (with "not asymptotic" where the
     Richardson check failed), or "" where the case had no grid study."""
     ge = row.get("grid_error")
     if not ge:
@@ -64,9 +66,11 @@ def alpha_provenance(rows: Sequence[Mapping]) -> str:
     if status == ["measured"]:
         return "alpha measured on these oils (oils.yaml gives the citation)."
     if "unverified" in status:
-        return ("alpha is NOT a measured value: an assumed order of magnitude (oils.yaml status "
-                "'unverified'; no measured value for these or comparable PDMS oils was found), its band an "
-                "assumed range.")
+        return (
+            "alpha is NOT a measured value: an assumed order of magnitude (oils.yaml status "
+            "'unverified'; no measured value for these or comparable PDMS oils was found), its band an "
+            "assumed range."
+        )
     return "alpha from a range reported for the fluid class, not measured on these oils (oils.yaml)."
 
 
@@ -75,10 +79,18 @@ def table_rows(rows: Sequence[Mapping]) -> list[dict]:
     out = []
     for r in rows:
         nom = r["ehd_pv"]["nominal"]
-        out.append({"case": r["case"], "ehd_pv_in_range": _seq(nom["in_range"]), "ehd_pv_full": _seq(nom["full"]),
-                    "ehd_pv_st_c12": nom["st_c12"], "ehd_pv_st_c23": nom["st_c23"],
-                    "ehd_pv_st_c12_alpha_band": _band(r, "12"), "ehd_pv_st_c23_alpha_band": _band(r, "23"),
-                    "ehd_pv_flagged": int(r["flagged"])})
+        out.append(
+            {
+                "case": r["case"],
+                "ehd_pv_in_range": _seq(nom["in_range"]),
+                "ehd_pv_full": _seq(nom["full"]),
+                "ehd_pv_st_c12": nom["st_c12"],
+                "ehd_pv_st_c23": nom["st_c23"],
+                "ehd_pv_st_c12_alpha_band": _band(r, "12"),
+                "ehd_pv_st_c23_alpha_band": _band(r, "23"),
+                "ehd_pv_flagged": int(r["flagged"]),
+            }
+        )
     return out
 
 
@@ -100,48 +112,86 @@ def table_markdown(rows: Sequence[Mapping], simultaneous: Mapping[str, Mapping] 
     r0 = rows[0] if rows else {}
     lines = ["# Table 2 with model ehd-pv (piezoviscous elastohydrodynamics, both films resolved)", ""]
     if rows:
-        lines += [(
-            f"Viscosity law {r0['law']}; alpha per oil from oils.yaml (nominal; band: the ends of its range). "
-            f"Sequences traced along St over {r0['st_range'][0]:g}-{r0['st_range'][1]:g} ({r0['n_grid']}-point "
-            f"log grid at nominal alpha, {r0['alpha_band_n_grid']} at the band ends; bisection to rtol "
-            f"{r0['rtol']:g}); series (model current, closed form, p_gt 5.5e8 Pa) on a 400-point grid. "
-            "'in range': over the case's experimental St range. St_c: first St at which the pair is no longer "
-            "agglomerated ('–': not within the traced range). " + alpha_provenance(rows)), ""]
-    head = ("case", "viscosity cP", "exp. St range", "experiment", "series (in range)", "series St_c 1-2 / 2-3",
-            "simultaneous (in range)", "simult. St_c 1-2 / 2-3", "ehd-pv (in range)", "ehd-pv (full)",
-            "ehd-pv St_c 1-2 / 2-3", "alpha band St_c 1-2", "alpha band St_c 2-3", "flagged")
+        lines += [
+            (
+                f"Viscosity law {r0['law']}; alpha per oil from oils.yaml (nominal; band: the ends of its range). "
+                f"Sequences traced along St over {r0['st_range'][0]:g}-{r0['st_range'][1]:g} ({r0['n_grid']}-point "
+                f"log grid at nominal alpha, {r0['alpha_band_n_grid']} at the band ends; bisection to rtol "
+                f"{r0['rtol']:g}); series (model current, closed form, p_gt 5.5e8 Pa) on a 400-point grid. "
+                "'in range': over the case's experimental St range. St_c: first St at which the pair is no longer "
+                "agglomerated ('–': not within the traced range). " + alpha_provenance(rows)
+            ),
+            "",
+        ]
+    head = (
+        "case",
+        "viscosity cP",
+        "exp. St range",
+        "experiment",
+        "series (in range)",
+        "series St_c 1-2 / 2-3",
+        "simultaneous (in range)",
+        "simult. St_c 1-2 / 2-3",
+        "ehd-pv (in range)",
+        "ehd-pv (full)",
+        "ehd-pv St_c 1-2 / 2-3",
+        "alpha band St_c 1-2",
+        "alpha band St_c 2-3",
+        "flagged",
+    )
     cells = []
     for r in rows:
         s = simultaneous.get(r["case"], {})
         nom = r["ehd_pv"]["nominal"]
-        cells.append([
-            r["label"], f"{r['viscosity_cP']:g}", f"{r['st_exp_min']:.3g}-{r['st_exp_max']:.3g}",
-            _seq(r["experimental"]), _seq(r["series"]["in_range"]),
-            f"{_g(r['series']['st_c12'])} / {_g(r['series']['st_c23'])}",
-            str(s.get("simultaneous_in_range", "–")) or "–",
-            f"{_g(_float(s.get('simultaneous_st_c12')))} / {_g(_float(s.get('simultaneous_st_c23')))}",
-            _seq(nom["in_range"]) + (f" {GRID_MARK}" if outcome_changes(r) else ""), _seq(nom["full"]),
-            f"{_g(nom['st_c12'])} {_grid_error(r, '12')} / {_g(nom['st_c23'])} {_grid_error(r, '23')}".replace("  ", " "),
-            _band(r, "12") or "–", _band(r, "23") or "–", str(r["flagged"])])
+        cells.append(
+            [
+                r["label"],
+                f"{r['viscosity_cP']:g}",
+                f"{r['st_exp_min']:.3g}-{r['st_exp_max']:.3g}",
+                _seq(r["experimental"]),
+                _seq(r["series"]["in_range"]),
+                f"{_g(r['series']['st_c12'])} / {_g(r['series']['st_c23'])}",
+                str(s.get("simultaneous_in_range", "–")) or "–",
+                f"{_g(_float(s.get('simultaneous_st_c12')))} / {_g(_float(s.get('simultaneous_st_c23')))}",
+                _seq(nom["in_range"]) + (f" {GRID_MARK}" if outcome_changes(r) else ""),
+                _seq(nom["full"]),
+                f"{_g(nom['st_c12'])} {_grid_error(r, '12')} / {_g(nom['st_c23'])} {_grid_error(r, '23')}".replace(
+                    "  ", " "
+                ),
+                _band(r, "12") or "–",
+                _band(r, "23") or "–",
+                str(r["flagged"]),
+            ]
+        )
     lines.append(markdown_table(cells, head))
     studied = [r for r in rows if r.get("grid_error")]
     if studied:
         g = studied[0]["grid_error"]["grids"]
-        lines += ["", (f"Grid error (cases {', '.join(r['case'] for r in studied)}): St_c bisected to "
-                       f"{studied[0]['grid_error']['rtol']:g} on {g[0]} / {g[1]} / {g[2]} radial cells per film; "
-                       f"± the estimated error of the {g[1]}-cell value (Richardson where the sequence is "
-                       "asymptotic, else the largest difference between grids: an estimate, not a bound). "
-                       f"{GRID_MARK}: an outcome inside the experimental range changes on refinement.")]
+        lines += [
+            "",
+            (
+                f"Grid error (cases {', '.join(r['case'] for r in studied)}): St_c bisected to "
+                f"{studied[0]['grid_error']['rtol']:g} on {g[0]} / {g[1]} / {g[2]} radial cells per film; "
+                f"± the estimated error of the {g[1]}-cell value (Richardson where the sequence is "
+                "asymptotic, else the largest difference between grids: an estimate, not a bound). "
+                f"{GRID_MARK}: an outcome inside the experimental range changes on refinement."
+            ),
+        ]
         for r in studied:
             ge = r["grid_error"]
             lines.append("")
-            lines.append(f"- {r['case']}: St_c,1-2 per grid {', '.join(_g(x) for x in ge['st_c12'])}; St_c,2-3 "
-                         f"{', '.join(_g(x) for x in ge['st_c23'])}; observed order {_g(ge['st_c12_order'], '.3g')} / "
-                         f"{_g(ge['st_c23_order'], '.3g')}; outcomes at St "
-                         f"{', '.join(_g(x, '.3g') for x in ge['stokes'])}: "
-                         + "; ".join(f"{n} cells {' '.join(o)}" for n, o in zip(g, ge["outcomes"]))
-                         + (f" (changes at St {', '.join(_g(x, '.3g') for x in ge['outcome_changes'])})"
-                            if ge["outcome_changes"] else " (unchanged)"))
+            lines.append(
+                f"- {r['case']}: St_c,1-2 per grid {', '.join(_g(x) for x in ge['st_c12'])}; St_c,2-3 "
+                f"{', '.join(_g(x) for x in ge['st_c23'])}; observed order {_g(ge['st_c12_order'], '.3g')} / "
+                f"{_g(ge['st_c23_order'], '.3g')}; outcomes at St "
+                f"{', '.join(_g(x, '.3g') for x in ge['stokes'])}: "
+                + "; ".join(f"{n} cells {' '.join(o)}" for n, o in zip(g, ge["outcomes"]))
+                + (
+                    f" (changes at St {', '.join(_g(x, '.3g') for x in ge['outcome_changes'])})"
+                    if ge["outcome_changes"]
+                    else " (unchanged)"
+                )
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -169,10 +219,15 @@ def claim_13(rows: Sequence[Mapping]) -> Claim:
         got, exp = tuple(r["ehd_pv"]["nominal"]["in_range"]), tuple(r["experimental"])
         seq_ok += got == exp
         changes = outcome_changes(r)
-        numbers.append(f"{r['case']}: ehd-pv in range {_seq(got)}, experiment {_seq(exp)} "
-                       f"({'same' if got == exp else 'differs'})"
-                       + (f" {GRID_MARK} outcome changes on grid refinement at St "
-                          f"{', '.join(_g(x, '.3g') for x in changes)}" if changes else ""))
+        numbers.append(
+            f"{r['case']}: ehd-pv in range {_seq(got)}, experiment {_seq(exp)} "
+            f"({'same' if got == exp else 'differs'})"
+            + (
+                f" {GRID_MARK} outcome changes on grid refinement at St {', '.join(_g(x, '.3g') for x in changes)}"
+                if changes
+                else ""
+            )
+        )
     trend_ok = trend_n = 0
     for hi, lo in _viscosity_pairs(rows):
         for pair in ("12", "23"):
@@ -180,8 +235,10 @@ def claim_13(rows: Sequence[Mapping]) -> Claim:
             good = math.isfinite(a) and math.isfinite(b) and a < b
             trend_ok += good
             trend_n += 1
-            numbers.append(f"St_c,{pair[0]}-{pair[1]}: {hi['case']} ({hi['viscosity_cP']:g} cP) = {_g(a)} "
-                           f"{'<' if good else 'not <'} {lo['case']} ({lo['viscosity_cP']:g} cP) = {_g(b)}")
+            numbers.append(
+                f"St_c,{pair[0]}-{pair[1]}: {hi['case']} ({hi['viscosity_cP']:g} cP) = {_g(a)} "
+                f"{'<' if good else 'not <'} {lo['case']} ({lo['viscosity_cP']:g} cP) = {_g(b)}"
+            )
     if not rows:
         verdict = UNDECIDED
     elif seq_ok == len(rows) and trend_n and trend_ok == trend_n:
@@ -192,22 +249,40 @@ def claim_13(rows: Sequence[Mapping]) -> Claim:
         verdict = PARTLY
     unstable = [r["case"] for r in rows if outcome_changes(r)]
     studied = [r["case"] for r in rows if r.get("grid_error")]
-    grid = (f"Grid refinement of {len(studied)} cases ({', '.join(studied)}): "
-            + (f"outcomes in range change on refinement in {', '.join(unstable)} ({GRID_MARK}), so their "
-               "sequences are not grid-converged. " if unstable else "no in-range outcome changes. ")) if studied else ""
-    explanation = (f"In-range sequence equal to the experiment's in {seq_ok} of {len(rows)} cases; St_c lower at "
-                   f"the higher viscosity in {trend_ok} of {trend_n} comparisons (nominal alpha). " + grid
-                   + alpha_provenance(rows))
+    grid = (
+        (
+            f"Grid refinement of {len(studied)} cases ({', '.join(studied)}): "
+            + (
+                f"outcomes in range change on refinement in {', '.join(unstable)} ({GRID_MARK}), so their "
+                "sequences are not grid-converged. "
+                if unstable
+                else "no in-range outcome changes. "
+            )
+        )
+        if studied
+        else ""
+    )
+    explanation = (
+        f"In-range sequence equal to the experiment's in {seq_ok} of {len(rows)} cases; St_c lower at "
+        f"the higher viscosity in {trend_ok} of {trend_n} comparisons (nominal alpha). " + grid + alpha_provenance(rows)
+    )
     return Claim(13, CLAIM13, verdict, numbers, "results/piezoviscous.nc, results/piezoviscous/*.png", explanation)
 
 
 def claim_absent() -> Claim:
-    return Claim(13, CLAIM13, UNDECIDED, [], "results/piezoviscous.nc",
-                 "The piezoviscous results are absent: run `snakemake -c2 piezoviscous`.")
+    return Claim(
+        13,
+        CLAIM13,
+        UNDECIDED,
+        [],
+        "results/piezoviscous.nc",
+        "The piezoviscous results are absent: run `snakemake -c2 piezoviscous`.",
+    )
 
 
-def to_dataset(rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body: Sequence[Mapping],
-               settings: Mapping) -> xr.Dataset:
+def to_dataset(
+    rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body: Sequence[Mapping], settings: Mapping
+) -> xr.Dataset:
     """The piezoviscous study as one CF dataset: per case and alpha point the traced St_c and
     sequences; two-body e_w and St_c per model; three-body e_w curves."""
     cases = [r["case"] for r in rows]
@@ -222,80 +297,169 @@ def to_dataset(rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body:
     data = {
         "st_c12": (("case", "alpha_point"), per_alpha("st_c12"), {"units": "1", "long_name": "ehd-pv St_c,1-2"}),
         "st_c23": (("case", "alpha_point"), per_alpha("st_c23"), {"units": "1", "long_name": "ehd-pv St_c,2-3"}),
-        "sequence_full": (("case", "alpha_point"), seq_alpha("full"), {"long_name": "ehd-pv outcome sequence, traced St range"}),
-        "sequence_in_range": (("case", "alpha_point"), seq_alpha("in_range"),
-                              {"long_name": "ehd-pv outcome sequence, experimental St range"}),
-        "alpha": (("case", "alpha_point"), np.array([[r["alpha_per_Pa"][p] for p in pts] for r in rows]),
-                  {"units": "Pa-1", "long_name": "pressure-viscosity coefficient"}),
-        "series_st_c12": ("case", [r["series"]["st_c12"] for r in rows], {"units": "1", "long_name": "current model St_c,1-2"}),
-        "series_st_c23": ("case", [r["series"]["st_c23"] for r in rows], {"units": "1", "long_name": "current model St_c,2-3"}),
-        "series_sequence_in_range": ("case", np.array([_seq(r["series"]["in_range"]) for r in rows], object),
-                                     {"long_name": "current model sequence, experimental St range"}),
-        "experimental_sequence": ("case", np.array([_seq(r["experimental"]) for r in rows], object),
-                                  {"long_name": "observed outcome sequence (Table 2)"}),
+        "sequence_full": (
+            ("case", "alpha_point"),
+            seq_alpha("full"),
+            {"long_name": "ehd-pv outcome sequence, traced St range"},
+        ),
+        "sequence_in_range": (
+            ("case", "alpha_point"),
+            seq_alpha("in_range"),
+            {"long_name": "ehd-pv outcome sequence, experimental St range"},
+        ),
+        "alpha": (
+            ("case", "alpha_point"),
+            np.array([[r["alpha_per_Pa"][p] for p in pts] for r in rows]),
+            {"units": "Pa-1", "long_name": "pressure-viscosity coefficient"},
+        ),
+        "series_st_c12": (
+            "case",
+            [r["series"]["st_c12"] for r in rows],
+            {"units": "1", "long_name": "current model St_c,1-2"},
+        ),
+        "series_st_c23": (
+            "case",
+            [r["series"]["st_c23"] for r in rows],
+            {"units": "1", "long_name": "current model St_c,2-3"},
+        ),
+        "series_sequence_in_range": (
+            "case",
+            np.array([_seq(r["series"]["in_range"]) for r in rows], object),
+            {"long_name": "current model sequence, experimental St range"},
+        ),
+        "experimental_sequence": (
+            "case",
+            np.array([_seq(r["experimental"]) for r in rows], object),
+            {"long_name": "observed outcome sequence (Table 2)"},
+        ),
         "st_exp_min": ("case", [r["st_exp_min"] for r in rows], {"units": "1", "long_name": "experimental St, lowest"}),
-        "st_exp_max": ("case", [r["st_exp_max"] for r in rows], {"units": "1", "long_name": "experimental St, highest"}),
-        "n_collisions": ("case", [r["n_collisions"] for r in rows], {"units": "1", "long_name": "ehd-pv collisions run"}),
-        "cpu_per_collision": ("case", [r["cpu_per_collision_s"] for r in rows],
-                              {"units": "s", "long_name": "CPU time per ehd-pv three-body collision"}),
+        "st_exp_max": (
+            "case",
+            [r["st_exp_max"] for r in rows],
+            {"units": "1", "long_name": "experimental St, highest"},
+        ),
+        "n_collisions": (
+            "case",
+            [r["n_collisions"] for r in rows],
+            {"units": "1", "long_name": "ehd-pv collisions run"},
+        ),
+        "cpu_per_collision": (
+            "case",
+            [r["cpu_per_collision_s"] for r in rows],
+            {"units": "s", "long_name": "CPU time per ehd-pv three-body collision"},
+        ),
         "flagged": ("case", [r["flagged"] for r in rows], {"units": "1", "long_name": "flagged ehd-pv lanes"}),
-        "grid_outcome_changes": ("case", np.array([len(outcome_changes(r)) for r in rows], np.int32), {
-            "units": "1", "long_name": "in-range St points whose ehd-pv outcome changes on grid refinement (0 where "
-            "unchanged or not studied; see the grid_error_three_body attribute)"}),
-        "st_c12_grid_error": ("case", [float((r.get("grid_error") or {}).get("st_c12_error", math.nan)) for r in rows],
-                              {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,1-2 (NaN: not "
-                               "studied)"}),
-        "st_c23_grid_error": ("case", [float((r.get("grid_error") or {}).get("st_c23_error", math.nan)) for r in rows],
-                              {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,2-3 (NaN: not "
-                               "studied)"}),
-        "alpha_status": ("case", np.array([r.get("alpha_status", "unverified") for r in rows], object),
-                         {"long_name": "origin of alpha in oils.yaml (measured, literature_range, unverified)"}),
+        "grid_outcome_changes": (
+            "case",
+            np.array([len(outcome_changes(r)) for r in rows], np.int32),
+            {
+                "units": "1",
+                "long_name": "in-range St points whose ehd-pv outcome changes on grid refinement (0 where "
+                "unchanged or not studied; see the grid_error_three_body attribute)",
+            },
+        ),
+        "st_c12_grid_error": (
+            "case",
+            [float((r.get("grid_error") or {}).get("st_c12_error", math.nan)) for r in rows],
+            {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,1-2 (NaN: not studied)"},
+        ),
+        "st_c23_grid_error": (
+            "case",
+            [float((r.get("grid_error") or {}).get("st_c23_error", math.nan)) for r in rows],
+            {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,2-3 (NaN: not studied)"},
+        ),
+        "alpha_status": (
+            "case",
+            np.array([r.get("alpha_status", "unverified") for r in rows], object),
+            {"long_name": "origin of alpha in oils.yaml (measured, literature_range, unverified)"},
+        ),
     }
-    coords = {"case": ("case", cases, {"long_name": "Table 2 case"}),
-              "alpha_point": ("alpha_point", pts,
-                              {"long_name": "point of the oil's alpha range (low end, nominal, high end)"}),
-              "viscosity": ("case", [1e-3 * r["viscosity_cP"] for r in rows],
-                            {"units": "Pa s", "long_name": "oil viscosity at atmospheric pressure"})}
+    coords = {
+        "case": ("case", cases, {"long_name": "Table 2 case"}),
+        "alpha_point": (
+            "alpha_point",
+            pts,
+            {"long_name": "point of the oil's alpha range (low end, nominal, high end)"},
+        ),
+        "viscosity": (
+            "case",
+            [1e-3 * r["viscosity_cP"] for r in rows],
+            {"units": "Pa s", "long_name": "oil viscosity at atmospheric pressure"},
+        ),
+    }
     if two_body:
         models = list(two_body[0]["models"])
-        data["two_body_e_w"] = (("two_body_case", "two_body_model", "two_body_stokes"),
-                                np.array([[t["e_w"][m] for m in models] for t in two_body]),
-                                {"units": "1", "long_name": "two-body wet restitution coefficient"})
-        data["two_body_st_c"] = (("two_body_case", "two_body_model"),
-                                 np.array([[t["st_c"][m] for m in models] for t in two_body]),
-                                 {"units": "1", "long_name": "two-body critical Stokes number (first rebound)"})
-        data["two_body_st_c_failed"] = (("two_body_case", "two_body_model"),
-                                        np.array([[t.get("st_c_failed", {}).get(m, 0) for m in models]
-                                                  for t in two_body], np.int32),
-                                        {"units": "1", "long_name": "collisions of the two-body St_c search whose "
-                                         "solver failed (counted agglomerated): the St_c is flagged where > 0"})
-        data["two_body_ehd_pv_st_c"] = (("two_body_case", "alpha_point"),
-                                        np.array([[t["ehd_pv_st_c_band"].get(p, math.nan) for p in pts]
-                                                  for t in two_body]),
-                                        {"units": "1", "long_name": "ehd-pv two-body St_c at the alpha points"})
-        coords.update(two_body_case=("two_body_case", [t["case"] for t in two_body], {"long_name": "two-body case"}),
-                      two_body_model=("two_body_model", models, {"long_name": "two-body model"}),
-                      two_body_stokes=("two_body_stokes", two_body[0]["stokes"],
-                                       {"units": "1", "long_name": "Stokes number of the two-body e_w curves"}))
+        data["two_body_e_w"] = (
+            ("two_body_case", "two_body_model", "two_body_stokes"),
+            np.array([[t["e_w"][m] for m in models] for t in two_body]),
+            {"units": "1", "long_name": "two-body wet restitution coefficient"},
+        )
+        data["two_body_st_c"] = (
+            ("two_body_case", "two_body_model"),
+            np.array([[t["st_c"][m] for m in models] for t in two_body]),
+            {"units": "1", "long_name": "two-body critical Stokes number (first rebound)"},
+        )
+        data["two_body_st_c_failed"] = (
+            ("two_body_case", "two_body_model"),
+            np.array([[t.get("st_c_failed", {}).get(m, 0) for m in models] for t in two_body], np.int32),
+            {
+                "units": "1",
+                "long_name": "collisions of the two-body St_c search whose "
+                "solver failed (counted agglomerated): the St_c is flagged where > 0",
+            },
+        )
+        data["two_body_ehd_pv_st_c"] = (
+            ("two_body_case", "alpha_point"),
+            np.array([[t["ehd_pv_st_c_band"].get(p, math.nan) for p in pts] for t in two_body]),
+            {"units": "1", "long_name": "ehd-pv two-body St_c at the alpha points"},
+        )
+        coords.update(
+            two_body_case=("two_body_case", [t["case"] for t in two_body], {"long_name": "two-body case"}),
+            two_body_model=("two_body_model", models, {"long_name": "two-body model"}),
+            two_body_stokes=(
+                "two_body_stokes",
+                two_body[0]["stokes"],
+                {"units": "1", "long_name": "Stokes number of the two-body e_w curves"},
+            ),
+        )
     if three_body:
         for model in ("ehd-pv", "current"):
             tag = model.replace("-", "_")
             for k in ("e_w12", "e_w23"):
-                data[f"three_body_{k}_{tag}"] = (("three_body_case", "three_body_stokes"),
-                                                 np.array([t[model][k] for t in three_body]),
-                                                 {"units": "1", "long_name": f"three-body {k}, model {model}"})
-            data[f"three_body_outcome_{tag}"] = (("three_body_case", "three_body_stokes"),
-                                                 np.array([t[model]["outcome"] for t in three_body], object),
-                                                 {"long_name": f"three-body outcome, model {model}"})
-        coords.update(three_body_case=("three_body_case", [t["case"] for t in three_body],
-                                       {"long_name": "three-body case of the e_w curves"}),
-                      three_body_stokes=("three_body_stokes", three_body[0]["stokes"],
-                                         {"units": "1", "long_name": "Stokes number (1-2 pair) of the e_w curves"}))
-    attrs = {"Conventions": CF_CONVENTIONS, "title": "model ehd-pv on the Table 2 cases",
-             "source": f"cradle {__version__}", "history": "cradle.analysis.piezoviscous",
-             "law": settings["law"], "st_min": float(settings["st_range"][0]), "st_max": float(settings["st_range"][1]),
-             "n_grid": int(settings["n_grid"]), "alpha_band_n_grid": int(settings["alpha_band_n_grid"]),
-             "rtol": float(settings["rtol"])}
+                data[f"three_body_{k}_{tag}"] = (
+                    ("three_body_case", "three_body_stokes"),
+                    np.array([t[model][k] for t in three_body]),
+                    {"units": "1", "long_name": f"three-body {k}, model {model}"},
+                )
+            data[f"three_body_outcome_{tag}"] = (
+                ("three_body_case", "three_body_stokes"),
+                np.array([t[model]["outcome"] for t in three_body], object),
+                {"long_name": f"three-body outcome, model {model}"},
+            )
+        coords.update(
+            three_body_case=(
+                "three_body_case",
+                [t["case"] for t in three_body],
+                {"long_name": "three-body case of the e_w curves"},
+            ),
+            three_body_stokes=(
+                "three_body_stokes",
+                three_body[0]["stokes"],
+                {"units": "1", "long_name": "Stokes number (1-2 pair) of the e_w curves"},
+            ),
+        )
+    attrs = {
+        "Conventions": CF_CONVENTIONS,
+        "title": "model ehd-pv on the Table 2 cases",
+        "source": f"cradle {__version__}",
+        "history": "cradle.analysis.piezoviscous",
+        "law": settings["law"],
+        "st_min": float(settings["st_range"][0]),
+        "st_max": float(settings["st_range"][1]),
+        "n_grid": int(settings["n_grid"]),
+        "alpha_band_n_grid": int(settings["alpha_band_n_grid"]),
+        "rtol": float(settings["rtol"]),
+    }
     sweep_data, sweep_coords = alpha_sweep_variables(rows)
     data.update(sweep_data)
     coords.update(sweep_coords)

@@ -21,12 +21,29 @@ from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED, Claim
 from cradle.report.tables import csv_text, markdown_table
 
 TABLE_COLUMNS = (
-    "case", "viscosity_cP", "st_exp_min", "st_exp_max", "experimental", "paper_predicted",
-    "series_full", "series_in_range", "series_st_c12", "series_st_c23",
-    "simultaneous_full", "simultaneous_in_range", "simultaneous_st_c12", "simultaneous_st_c23",
-    "towards_experiment", "flagged",
-    "continuous_full", "continuous_st_c12", "continuous_st_c23",
-    "bookkeeping_shift_12", "simultaneity_shift_12", "bookkeeping_shift_23", "simultaneity_shift_23",
+    "case",
+    "viscosity_cP",
+    "st_exp_min",
+    "st_exp_max",
+    "experimental",
+    "paper_predicted",
+    "series_full",
+    "series_in_range",
+    "series_st_c12",
+    "series_st_c23",
+    "simultaneous_full",
+    "simultaneous_in_range",
+    "simultaneous_st_c12",
+    "simultaneous_st_c23",
+    "towards_experiment",
+    "flagged",
+    "continuous_full",
+    "continuous_st_c12",
+    "continuous_st_c23",
+    "bookkeeping_shift_12",
+    "simultaneity_shift_12",
+    "bookkeeping_shift_23",
+    "simultaneity_shift_23",
 )
 
 #: How each model of a row is named in the tables and the verdict.
@@ -74,8 +91,10 @@ def _fmt_seq(seq) -> str:
 
 def shifts(row: dict) -> dict:
     """:func:`cradle.analysis.simultaneous.attribute_shift` of both pairs of a row: {'12': ..., '23': ...}."""
-    return {pair: attribute_shift(row[f"series_st_c{pair}"], row[f"continuous_st_c{pair}"],
-                                  row[f"simultaneous_st_c{pair}"]) for pair in ("12", "23")}
+    return {
+        pair: attribute_shift(row[f"series_st_c{pair}"], row[f"continuous_st_c{pair}"], row[f"simultaneous_st_c{pair}"])
+        for pair in ("12", "23")
+    }
 
 
 def windows(row: dict, which: str) -> list[tuple[str, float, float]]:
@@ -100,24 +119,52 @@ def table_markdown(rows: list[dict], title: str = "") -> str:
     if rows:
         r0 = rows[0]
         lines += [
-            (f"p_gt = {r0['p_gt']:.3g} Pa. Sequences traced along St over {r0['st_range'][0]:g}-"
-             f"{r0['st_range'][1]:g} ({r0['n_grid']}-point log grid, bisection to rtol {r0['rtol']:g}); 'in range' "
-             "over the experimental St range of the case. Series: model `current`, closed form. Simultaneous: model "
-             f"`simultaneous` (cradle.solvers.simultaneous, {r0.get('integrator', 'integrator not recorded')}). "
-             "St_c: first St at which the pair is no longer agglomerated. The attribution of the St_c shifts to the "
-             "gap bookkeeping and to simultaneity is the table below."),
+            (
+                f"p_gt = {r0['p_gt']:.3g} Pa. Sequences traced along St over {r0['st_range'][0]:g}-"
+                f"{r0['st_range'][1]:g} ({r0['n_grid']}-point log grid, bisection to rtol {r0['rtol']:g}); 'in range' "
+                "over the experimental St range of the case. Series: model `current`, closed form. Simultaneous: model "
+                f"`simultaneous` (cradle.solvers.simultaneous, {r0.get('integrator', 'integrator not recorded')}). "
+                "St_c: first St at which the pair is no longer agglomerated. The attribution of the St_c shifts to the "
+                "gap bookkeeping and to simultaneity is the table below."
+            ),
             "",
         ]
-    head = ("case", "exp. St range", "experiment", "paper", "series (in range)", "series (full)",
-            "series St_c,1-2 / 2-3", "simultaneous (in range)", "simultaneous (full)",
-            "simult. St_c,1-2 / 2-3", "towards experiment?", "flagged lanes")
-    lines.append(markdown_table([[
-        r["label"], f"{r['st_exp_min']:.3g}-{r['st_exp_max']:.3g}", _fmt_seq(r["experimental"]),
-        _fmt_seq(r["paper_predicted"]), _fmt_seq(r["series_in_range"]), _fmt_seq(r["series_full"]),
-        f"{r['series_st_c12']:.4g} / {r['series_st_c23']:.4g}", _fmt_seq(r["simultaneous_in_range"]),
-        _fmt_seq(r["simultaneous_full"]), f"{r['simultaneous_st_c12']:.4g} / {r['simultaneous_st_c23']:.4g}",
-        towards_experiment(r), str(r["flagged"]),
-    ] for r in rows], head))
+    head = (
+        "case",
+        "exp. St range",
+        "experiment",
+        "paper",
+        "series (in range)",
+        "series (full)",
+        "series St_c,1-2 / 2-3",
+        "simultaneous (in range)",
+        "simultaneous (full)",
+        "simult. St_c,1-2 / 2-3",
+        "towards experiment?",
+        "flagged lanes",
+    )
+    lines.append(
+        markdown_table(
+            [
+                [
+                    r["label"],
+                    f"{r['st_exp_min']:.3g}-{r['st_exp_max']:.3g}",
+                    _fmt_seq(r["experimental"]),
+                    _fmt_seq(r["paper_predicted"]),
+                    _fmt_seq(r["series_in_range"]),
+                    _fmt_seq(r["series_full"]),
+                    f"{r['series_st_c12']:.4g} / {r['series_st_c23']:.4g}",
+                    _fmt_seq(r["simultaneous_in_range"]),
+                    _fmt_seq(r["simultaneous_full"]),
+                    f"{r['simultaneous_st_c12']:.4g} / {r['simultaneous_st_c23']:.4g}",
+                    towards_experiment(r),
+                    str(r["flagged"]),
+                ]
+                for r in rows
+            ],
+            head,
+        )
+    )
     if rows:
         lines += ["", attribution_markdown(rows)]
     return "\n".join(lines) + "\n"
@@ -130,36 +177,56 @@ def attribution_markdown(rows: list[dict], level: int = 2) -> str:
     lines = [
         f"{'#' * level} Attribution of the St_c shifts",
         "",
-        ("Series: model `current`, closed form, every repeat of a pair from its x0. Series, continuous gaps: the "
-         "same, with the simultaneous model's gap bookkeeping (each repeat of a pair starts where its last "
-         "collision left it: its rest gap, or x_f after separating, x_excess for the 2-3 pair). Bookkeeping shift "
-         "= St_c(continuous gaps) - St_c(series); simultaneity shift = St_c(simultaneous) - St_c(continuous gaps); "
-         "they add up to the total shift."),
+        (
+            "Series: model `current`, closed form, every repeat of a pair from its x0. Series, continuous gaps: the "
+            "same, with the simultaneous model's gap bookkeeping (each repeat of a pair starts where its last "
+            "collision left it: its rest gap, or x_f after separating, x_excess for the 2-3 pair). Bookkeeping shift "
+            "= St_c(continuous gaps) - St_c(series); simultaneity shift = St_c(simultaneous) - St_c(continuous gaps); "
+            "they add up to the total shift."
+        ),
         "",
     ]
-    head = ("case", "pair", "St_c series", "St_c continuous gaps", "St_c simultaneous", "bookkeeping shift",
-            "simultaneity shift", "total shift")
+    head = (
+        "case",
+        "pair",
+        "St_c series",
+        "St_c continuous gaps",
+        "St_c simultaneous",
+        "bookkeeping shift",
+        "simultaneity shift",
+        "total shift",
+    )
     cells = []
     for r in rows:
         sh = shifts(r)
         for pair in ("12", "23"):
             a = sh[pair]
-            cells.append([
-                r["label"], f"{pair[0]}-{pair[1]}", f"{r[f'series_st_c{pair}']:.4g}",
-                f"{r[f'continuous_st_c{pair}']:.4g}", f"{r[f'simultaneous_st_c{pair}']:.4g}",
-                _fmt_shift(a["bookkeeping"]), _fmt_shift(a["simultaneity"]), _fmt_shift(a["total"]),
-            ])
+            cells.append(
+                [
+                    r["label"],
+                    f"{pair[0]}-{pair[1]}",
+                    f"{r[f'series_st_c{pair}']:.4g}",
+                    f"{r[f'continuous_st_c{pair}']:.4g}",
+                    f"{r[f'simultaneous_st_c{pair}']:.4g}",
+                    _fmt_shift(a["bookkeeping"]),
+                    _fmt_shift(a["simultaneity"]),
+                    _fmt_shift(a["total"]),
+                ]
+            )
     lines.append(markdown_table(cells, head))
     lines += ["", f"{'#' * (level + 1)} Outcome windows along St", ""]
     head = ("case", *(MODEL_LABELS[w] for w in ("series", "continuous", "simultaneous")), "bookkeeping, lane by lane")
     cells = []
     for r in rows:
         e = r.get("continuous_effect") or {}
-        eff = (f"{e.get('outcome_changes', 0)} outcome changes, max abs. e_w change {e.get('max_ew_difference', 0.0):.2g}, "
-               f"{e.get('rebound_count_changes', 0)} rebound-count changes in {e.get('repeat_lanes', 0)} of "
-               f"{e.get('lanes', 0)} lanes with a repeated collision")
-        cells.append([r["label"], *(_fmt_windows(windows(r, w)) for w in ("series", "continuous", "simultaneous")),
-                      eff])
+        eff = (
+            f"{e.get('outcome_changes', 0)} outcome changes, max abs. e_w change {e.get('max_ew_difference', 0.0):.2g}, "
+            f"{e.get('rebound_count_changes', 0)} rebound-count changes in {e.get('repeat_lanes', 0)} of "
+            f"{e.get('lanes', 0)} lanes with a repeated collision"
+        )
+        cells.append(
+            [r["label"], *(_fmt_windows(windows(r, w)) for w in ("series", "continuous", "simultaneous")), eff]
+        )
     lines.append(markdown_table(cells, head))
     return "\n".join(lines) + "\n"
 
@@ -173,6 +240,7 @@ def _csv_cell(v) -> str:
 def table_csv(rows: list[dict]) -> str:
     """The comparison as CSV: sequences comma-joined, numbers to 10 significant digits; the
     bookkeeping and simultaneity parts of each St_c shift (:func:`shifts`)."""
+
     def cell(r, sh, col):
         if col == "towards_experiment":
             return towards_experiment(r)
@@ -242,8 +310,9 @@ def _windows_kept(row: dict, base: str, other: str) -> tuple[bool, float]:
     if tuple(row[f"{base}_full"]) != tuple(row[f"{other}_full"]):
         return False, math.inf
     kept, worst = True, 0.0
-    for (st_a, _), (st_b, _), allowance in zip(row[f"{base}_transitions"], row[f"{other}_transitions"],
-                                              _edge_allowances(row, base)):
+    for (st_a, _), (st_b, _), allowance in zip(
+        row[f"{base}_transitions"], row[f"{other}_transitions"], _edge_allowances(row, base)
+    ):
         kept &= abs(st_b - st_a) <= allowance
         worst = max(worst, abs(st_b - st_a))
     return kept, worst
@@ -267,8 +336,10 @@ def simultaneous_claim_verdict(rows: list[dict], ew_difference: float | None = N
     parts hold in every case, partly when some part holds somewhere, else does not hold.
     """
 
-    statement = ("Section 3: a three-body treatment leads to modest quantitative changes but does not "
-                 "appreciably change the predicted outcomes (regime map)")
+    statement = (
+        "Section 3: a three-body treatment leads to modest quantitative changes but does not "
+        "appreciably change the predicted outcomes (regime map)"
+    )
     source = "results/table2_simultaneous.md, results/simultaneous/simultaneous_ew.png"
     if not rows:
         return Claim(12, statement, UNDECIDED, [], source, "no simultaneous-model results yet")
@@ -276,8 +347,7 @@ def simultaneous_claim_verdict(rows: list[dict], ew_difference: float | None = N
     n_modest = n_windows = n_same_seq = n_book_modest = n_direct = 0
     sum_book = sum_sim = 0.0
     largest = {"bookkeeping": (0.0, ""), "simultaneity": (0.0, "")}
-    lanes = {"outcome_changes": 0, "max_ew_difference": 0.0, "repeat_lanes": 0, "lanes": 0,
-             "rebound_count_changes": 0}
+    lanes = {"outcome_changes": 0, "max_ew_difference": 0.0, "repeat_lanes": 0, "lanes": 0, "rebound_count_changes": 0}
     for r in rows:
         sh = shifts(r)
         parts = [_modest(r, pair, "continuous", "simultaneous") for pair in ("12", "23")]
@@ -289,8 +359,10 @@ def simultaneous_claim_verdict(rows: list[dict], ew_difference: float | None = N
         n_same_seq += tuple(r["continuous_full"]) == tuple(r["simultaneous_full"])
         n_book_modest += all(b[0] for b in book) and _windows_kept(r, "series", "continuous")[0]
         # the paper's comparison as it stands, bookkeeping and simultaneity together
-        n_direct += (all(_modest(r, pair, "series", "simultaneous")[0] for pair in ("12", "23"))
-                     and _windows_kept(r, "series", "simultaneous")[0])
+        n_direct += (
+            all(_modest(r, pair, "series", "simultaneous")[0] for pair in ("12", "23"))
+            and _windows_kept(r, "series", "simultaneous")[0]
+        )
         for pair in ("12", "23"):
             for part in ("bookkeeping", "simultaneity"):
                 x = sh[pair][part]
@@ -323,8 +395,12 @@ def simultaneous_claim_verdict(rows: list[dict], ew_difference: float | None = N
     n = len(rows)
     verdict = HOLDS if n_modest == n and n_windows == n else (PARTLY if (n_modest or n_windows) else NOT)
     total = sum_book + sum_sim
-    share = (f"{100.0 * sum_book / total:.3g} % to the gap bookkeeping and {100.0 * sum_sim / total:.3g} % to "
-             "simultaneity" if total > 0 else "nothing to either (no St_c moved)")
+    share = (
+        f"{100.0 * sum_book / total:.3g} % to the gap bookkeeping and {100.0 * sum_sim / total:.3g} % to simultaneity"
+        if total > 0
+        else "nothing to either (no St_c moved)"
+    )
+
     def _largest(part):
         x, where = largest[part]
         return f"{x:.3g} ({where})" if where else "0"
@@ -353,6 +429,7 @@ def simultaneous_claim_verdict(rows: list[dict], ew_difference: float | None = N
 
 def row_to_json(row: dict) -> dict:
     """A :func:`compare_with_series` row as plain JSON (NaN as null, tuples as lists)."""
+
     def plain(v):
         if isinstance(v, float):
             return None if not math.isfinite(v) else v
@@ -379,8 +456,12 @@ def row_from_json(d: dict) -> dict:
             k = f"{m}_st_c{pair}"
             row[k] = math.nan if row[k] is None else float(row[k])
         row[f"{m}_transitions"] = [(float(s), str(n)) for s, n in row[f"{m}_transitions"]]
-    for k in ("series_st_c12_p_gt_range", "series_st_c23_p_gt_range", "continuous_st_c12_p_gt_range",
-              "continuous_st_c23_p_gt_range"):
+    for k in (
+        "series_st_c12_p_gt_range",
+        "series_st_c23_p_gt_range",
+        "continuous_st_c12_p_gt_range",
+        "continuous_st_c23_p_gt_range",
+    ):
         row[k] = tuple(math.nan if v is None else float(v) for v in row[k])
     for k in ("series_transitions_p_gt_range", "continuous_transitions_p_gt_range"):
         if k in row:
@@ -392,7 +473,12 @@ def row_from_json(d: dict) -> dict:
 def claim_markdown(claim, details: str = "") -> str:
     """One reproduction-report entry (a :class:`cradle.report.claims.Claim`) as Markdown;
     ``details`` (Markdown, headings below level 2) follows the numbers."""
-    lines = [f"## Claim {claim.number}: {claim.statement}", "", f"**Verdict: {claim.verdict}.** {claim.explanation}", ""]
+    lines = [
+        f"## Claim {claim.number}: {claim.statement}",
+        "",
+        f"**Verdict: {claim.verdict}.** {claim.explanation}",
+        "",
+    ]
     lines += [f"- {x}" for x in claim.numbers]
     if details:
         lines += ["", details.rstrip()]

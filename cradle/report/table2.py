@@ -30,24 +30,63 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from cradle.analysis.transitions import ST_SEARCH_LIMITS, critical_stokes, grid_sequence, pair_agglomerated, searched_note
+from cradle.analysis.transitions import (
+    ST_SEARCH_LIMITS,
+    critical_stokes,
+    grid_sequence,
+    pair_agglomerated,
+    searched_note,
+)
 from cradle.io.datasets import cases_of, from_si, study_spec_of
 from cradle.report.tables import csv_text, markdown_table
 from cradle.solvers.series import velocity_for_stokes
 
 COLUMNS = (
-    "case", "viscosity_cP", "material", "x0_12_um", "x0_23_um", "x_excess_23_um", "v_min", "v_max",
-    "experimental", "paper_predicted", "predicted_in_range", "predicted_full", "st_c12", "st_c23",
-    "v_c12", "v_c23", "matches_paper", "matches_experiment_in_range", "matches_experiment_order", "model", "p_gt", "x_f23_um", "solver",
-    "flagged", "notes",
+    "case",
+    "viscosity_cP",
+    "material",
+    "x0_12_um",
+    "x0_23_um",
+    "x_excess_23_um",
+    "v_min",
+    "v_max",
+    "experimental",
+    "paper_predicted",
+    "predicted_in_range",
+    "predicted_full",
+    "st_c12",
+    "st_c23",
+    "v_c12",
+    "v_c23",
+    "matches_paper",
+    "matches_experiment_in_range",
+    "matches_experiment_order",
+    "model",
+    "p_gt",
+    "x_f23_um",
+    "solver",
+    "flagged",
+    "notes",
 )
 
 
 #: The Markdown Table 2: the paper's columns; everything else stays in the CSV and the dataset.
 MARKDOWN_COLUMNS = (
-    "case", "viscosity_cP", "material", "x0_12_um", "x0_23_um", "experimental", "paper_predicted",
-    "predicted_in_range", "predicted_full", "st_c12", "st_c23", "matches_paper", "matches_experiment_in_range",
-    "matches_experiment_order", "flags",
+    "case",
+    "viscosity_cP",
+    "material",
+    "x0_12_um",
+    "x0_23_um",
+    "experimental",
+    "paper_predicted",
+    "predicted_in_range",
+    "predicted_full",
+    "st_c12",
+    "st_c23",
+    "matches_paper",
+    "matches_experiment_in_range",
+    "matches_experiment_order",
+    "flags",
 )
 #: Row keys the Markdown table shows (after ``case``) only when they differ between its rows.
 VARYING_COLUMNS = ("model", "p_gt", "x_f23_um")
@@ -120,16 +159,22 @@ def table_rows(
         in_range = (velocity >= vlo) & (velocity <= vhi) if not math.isnan(vlo) else np.zeros_like(velocity, bool)
         for model in ds["model"].values:
             for p in ds["p_gt"].values:
-                for xf in (ds["x_f23"].values if has_x else [None]):
+                for xf in ds["x_f23"].values if has_x else [None]:
                     sel = dict(model=model, p_gt=p) | ({"x_f23": xf} if has_x else {})
                     lane = cds.sel(sel)
                     outcome = lane["outcome"].values
                     full = grid_sequence(names[int(c)] for c in outcome)
                     part = grid_sequence(names[int(c)] for c in outcome[in_range])
                     crit = critical_stokes(
-                        case, str(model), p_gt=float(p), x_f23=None if xf is None else float(xf),
-                        st_range=(float(st[0]), float(st[-1])), n_grid=n_grid, rtol=rtol,
-                        st_limits=st_limits, max_collisions=max_collisions,
+                        case,
+                        str(model),
+                        p_gt=float(p),
+                        x_f23=None if xf is None else float(xf),
+                        st_range=(float(st[0]), float(st[-1])),
+                        n_grid=n_grid,
+                        rtol=rtol,
+                        st_limits=st_limits,
+                        max_collisions=max_collisions,
                     )
                     notes = _critical_notes(crit, st, outcome)
                     n_capped = int(lane["capped"].sum())
@@ -138,47 +183,58 @@ def table_rows(
                     decided = n_capped == 0 and n_marginal == 0 and n_broken == 0
                     notes += check_notes(lane, velocity)
                     if not decided:
-                        notes.insert(0, "match columns undecided: the sequence holds "
-                                     + " and ".join(w for w in (f"{n_capped} capped" if n_capped else "",
-                                                                 f"{n_marginal} marginal" if n_marginal else "",
-                                                                 f"{n_broken} invariant-breaking" if n_broken else "")
-                                                    if w)
-                                     + " lanes")
+                        notes.insert(
+                            0,
+                            "match columns undecided: the sequence holds "
+                            + " and ".join(
+                                w
+                                for w in (
+                                    f"{n_capped} capped" if n_capped else "",
+                                    f"{n_marginal} marginal" if n_marginal else "",
+                                    f"{n_broken} invariant-breaking" if n_broken else "",
+                                )
+                                if w
+                            )
+                            + " lanes",
+                        )
                     n_flag = int(lane["flagged"].sum())
                     if n_flag:
                         notes.insert(0, f"{n_flag} flagged lanes")
                     v_c = velocity_for_stokes(case, [crit["st_c12"], crit["st_c23"]])
-                    rows.append({
-                        "case": str(case_name),
-                        "viscosity_cP": from_si(case.oil.viscosity, 1e-3),
-                        "material": case.material.name,
-                        "x0_12_um": from_si(case.x0_12, 1e-6),
-                        "x0_23_um": from_si(case.x0_23, 1e-6),
-                        "x_excess_23_um": from_si(case.x_excess_23, 1e-6),
-                        "v_min": vlo,
-                        "v_max": vhi,
-                        "experimental": ",".join(case.experimental_outcomes),
-                        "paper_predicted": ",".join(case.paper_predicted_outcomes),
-                        "predicted_in_range": ",".join(part),
-                        "predicted_full": ",".join(full),
-                        "st_c12": crit["st_c12"],
-                        "st_c23": crit["st_c23"],
-                        "v_c12": float(v_c[0]),
-                        "v_c23": float(v_c[1]),
-                        "matches_paper": _match(full, case.paper_predicted_outcomes, decided),
-                        # inside the experimental velocity range, against what was observed there
-                        # (undecided when no grid speed lies in the range)
-                        "matches_experiment_in_range": _match(part, case.experimental_outcomes, decided)
-                        if part else None,
-                        # the full-range order of outcomes, against the observed order
-                        "matches_experiment_order": _match(full, case.experimental_outcomes, decided),
-                        "model": str(model),
-                        "p_gt": float(p),
-                        "x_f23_um": math.nan if xf is None else from_si(float(xf), 1e-6),
-                        "solver": str(lane["solver"].values),
-                        "flagged": n_flag,
-                        "notes": "; ".join(notes),
-                    })
+                    rows.append(
+                        {
+                            "case": str(case_name),
+                            "viscosity_cP": from_si(case.oil.viscosity, 1e-3),
+                            "material": case.material.name,
+                            "x0_12_um": from_si(case.x0_12, 1e-6),
+                            "x0_23_um": from_si(case.x0_23, 1e-6),
+                            "x_excess_23_um": from_si(case.x_excess_23, 1e-6),
+                            "v_min": vlo,
+                            "v_max": vhi,
+                            "experimental": ",".join(case.experimental_outcomes),
+                            "paper_predicted": ",".join(case.paper_predicted_outcomes),
+                            "predicted_in_range": ",".join(part),
+                            "predicted_full": ",".join(full),
+                            "st_c12": crit["st_c12"],
+                            "st_c23": crit["st_c23"],
+                            "v_c12": float(v_c[0]),
+                            "v_c23": float(v_c[1]),
+                            "matches_paper": _match(full, case.paper_predicted_outcomes, decided),
+                            # inside the experimental velocity range, against what was observed there
+                            # (undecided when no grid speed lies in the range)
+                            "matches_experiment_in_range": _match(part, case.experimental_outcomes, decided)
+                            if part
+                            else None,
+                            # the full-range order of outcomes, against the observed order
+                            "matches_experiment_order": _match(full, case.experimental_outcomes, decided),
+                            "model": str(model),
+                            "p_gt": float(p),
+                            "x_f23_um": math.nan if xf is None else from_si(float(xf), 1e-6),
+                            "solver": str(lane["solver"].values),
+                            "flagged": n_flag,
+                            "notes": "; ".join(notes),
+                        }
+                    )
     return rows
 
 
@@ -187,8 +243,20 @@ def to_csv(rows: list[dict[str, Any]], columns: tuple[str, ...] = COLUMNS) -> st
     return csv_text([[_csv_cell(r[c]) for c in columns] for r in rows], columns)
 
 
-_FLOAT_COLUMNS = {"viscosity_cP", "x0_12_um", "x0_23_um", "x_excess_23_um", "v_min", "v_max", "st_c12", "st_c23",
-                  "v_c12", "v_c23", "p_gt", "x_f23_um"}
+_FLOAT_COLUMNS = {
+    "viscosity_cP",
+    "x0_12_um",
+    "x0_23_um",
+    "x_excess_23_um",
+    "v_min",
+    "v_max",
+    "st_c12",
+    "st_c23",
+    "v_c12",
+    "v_c23",
+    "p_gt",
+    "x_f23_um",
+}
 _BOOL_COLUMNS = {"matches_paper", "matches_experiment_in_range", "matches_experiment_order"}
 
 #: How an undecided match is written (CSV and Markdown alike).
@@ -216,14 +284,26 @@ def rows_from_csv(text: str) -> list[dict[str, Any]]:
 #: Columns the extended Table 2 adds: the uncertainty study's robustness cell, the simultaneous
 #: three-body model's sequence and critical Stokes numbers, and model ehd-pv's group (in-range and
 #: full sequences, St_c at nominal alpha, St_c over the oil's alpha range, flagged lanes).
-EHD_PV_COLUMNS = ("ehd_pv_in_range", "ehd_pv_full", "ehd_pv_st_c12", "ehd_pv_st_c23",
-                  "ehd_pv_st_c12_alpha_band", "ehd_pv_st_c23_alpha_band", "ehd_pv_flagged")
-EXTENDED_COLUMNS = (COLUMNS + ("robustness", "simultaneous_full", "simultaneous_st_c12", "simultaneous_st_c23")
-                    + EHD_PV_COLUMNS)
+EHD_PV_COLUMNS = (
+    "ehd_pv_in_range",
+    "ehd_pv_full",
+    "ehd_pv_st_c12",
+    "ehd_pv_st_c23",
+    "ehd_pv_st_c12_alpha_band",
+    "ehd_pv_st_c23_alpha_band",
+    "ehd_pv_flagged",
+)
+EXTENDED_COLUMNS = (
+    COLUMNS + ("robustness", "simultaneous_full", "simultaneous_st_c12", "simultaneous_st_c23") + EHD_PV_COLUMNS
+)
 
 
-def extend_rows(rows, robustness: dict[str, str] | None = None, simultaneous: list[dict] | None = None,
-                ehd_pv: list[dict] | None = None):
+def extend_rows(
+    rows,
+    robustness: dict[str, str] | None = None,
+    simultaneous: list[dict] | None = None,
+    ehd_pv: list[dict] | None = None,
+):
     """Table 2 rows with the robustness cell per case, the simultaneous model's and model ehd-pv's columns.
 
     ``robustness``: case -> cell (``cradle.report.uncertainty.table2_robustness``); ``simultaneous``: rows of
@@ -306,16 +386,26 @@ def to_markdown(rows: list[dict[str, Any]], title: str = "", columns: tuple[str,
     out = []
     if title:
         out += [title, ""]
-    out.append(markdown_table([[_flags_cell(r) if c == "flags" else _md_cell(c, r[c]) for c in cols]
-                               for r in rows], cols))
+    out.append(
+        markdown_table([[_flags_cell(r) if c == "flags" else _md_cell(c, r[c]) for c in cols] for r in rows], cols)
+    )
     flagged = sum(1 for r in rows if r["flagged"])
-    out += ["", f"Rows with flagged lanes: {flagged} of {len(rows)}."
-            + (f" See the {'flags' if 'flags' in cols else 'notes'} column and the dataset's `flagged` variable."
-               if flagged else "")]
+    out += [
+        "",
+        f"Rows with flagged lanes: {flagged} of {len(rows)}."
+        + (
+            f" See the {'flags' if 'flags' in cols else 'notes'} column and the dataset's `flagged` variable."
+            if flagged
+            else ""
+        ),
+    ]
     if tuple(columns) == MARKDOWN_COLUMNS:
-        out += ["", "Films x0_12_um and x0_23_um in um, viscosity in cP. The CSV beside this table holds every "
-                "column (the excess film, the velocity range, v_c, model, p_gt, solver, flagged lane counts, ...), "
-                "the dataset every lane."]
+        out += [
+            "",
+            "Films x0_12_um and x0_23_um in um, viscosity in cP. The CSV beside this table holds every "
+            "column (the excess film, the velocity range, v_c, model, p_gt, solver, flagged lane counts, ...), "
+            "the dataset every lane.",
+        ]
     return "\n".join(out) + "\n"
 
 
@@ -340,8 +430,13 @@ def check_notes(lane, velocity) -> list[str]:
         values = lane[name].values.astype(int)
         bad = values != 0
         if bad.any():
-            meanings = [m for mask, m in zip(lane[name].attrs["flag_masks"], lane[name].attrs["flag_meanings"].split())
-                        if np.any(values & int(mask))]
-            notes.append(f"{int(bad.sum())} lanes {what} ({', '.join(meanings)}; v0 {velocity[bad].min():.3g}-"
-                         f"{velocity[bad].max():.3g} m/s)")
+            meanings = [
+                m
+                for mask, m in zip(lane[name].attrs["flag_masks"], lane[name].attrs["flag_meanings"].split())
+                if np.any(values & int(mask))
+            ]
+            notes.append(
+                f"{int(bad.sum())} lanes {what} ({', '.join(meanings)}; v0 {velocity[bad].min():.3g}-"
+                f"{velocity[bad].max():.3g} m/s)"
+            )
     return notes

@@ -50,8 +50,10 @@ def robustness_summary(ds, case: str, digits: int = 3) -> str:
     d = ds.sel(case=case)
     seqs = box_sequences(ds, case)
     n_same = seqs.get(str(d.nominal_sequence.values), 0)
-    return (f"robust: {rob or 'none'}; ambiguous: {amb or 'none'}; nominal sequence at "
-            f"{n_same}/{sum(seqs.values())} box points")
+    return (
+        f"robust: {rob or 'none'}; ambiguous: {amb or 'none'}; nominal sequence at "
+        f"{n_same}/{sum(seqs.values())} box points"
+    )
 
 
 def table2_robustness(ds) -> dict[str, str]:
@@ -68,14 +70,27 @@ def table2_robustness_markdown(ds) -> str:
         "ambiguous = the outcomes in braces can all occur. Inputs: " + str(ds.attrs.get("sampling", "")) + ".",
         "",
     ]
-    head = ("case", "experimental", "paper predicted", "nominal (this model)", "robustness over the box",
-            "sequences in the box (points)")
+    head = (
+        "case",
+        "experimental",
+        "paper predicted",
+        "nominal (this model)",
+        "robustness over the box",
+        "sequences in the box (points)",
+    )
     cells = []
     for c in ds.case.values:
         d = ds.sel(case=c)
-        cells.append([d.case_label.values, d.experimental_sequence.values, d.paper_predicted_sequence.values,
-                      d.nominal_sequence.values, robustness_summary(ds, str(c)),
-                      "; ".join(f"{q} ({n})" for q, n in box_sequences(ds, str(c)).items())])
+        cells.append(
+            [
+                d.case_label.values,
+                d.experimental_sequence.values,
+                d.paper_predicted_sequence.values,
+                d.nominal_sequence.values,
+                robustness_summary(ds, str(c)),
+                "; ".join(f"{q} ({n})" for q, n in box_sequences(ds, str(c)).items()),
+            ]
+        )
     lines.append(markdown_table(cells, head))
     return "\n".join(lines) + "\n"
 
@@ -106,20 +121,32 @@ def claim_11_summary(ds) -> dict[str, Any]:
         }
     n_ok = sum(v["unchanged"] for v in cases.values())
     verdict = claim_11(_bound_sequences(cases)).verdict
-    changed = [f"{c} ({v['sequence']['lower']} | {v['sequence']['nominal']} | {v['sequence']['upper']})"
-               for c, v in cases.items() if not v["unchanged"]]
+    changed = [
+        f"{c} ({v['sequence']['lower']} | {v['sequence']['nominal']} | {v['sequence']['upper']})"
+        for c, v in cases.items()
+        if not v["unchanged"]
+    ]
     st = tuple(float(x) for x in np.atleast_1d(ds.attrs.get("st_range", [np.nan, np.nan])))
-    text = (f"Claim 11 {verdict}: the outcome sequence over St {st[0]:g}-{st[-1]:g} is unchanged at both "
-            f"x_0,2-3 bounds in {n_ok} of {len(cases)} cases (p_gt = "
-            f"{float(ds.attrs.get('p_gt_nominal_Pa', P_GT_DEFAULT)):.3g} Pa, model {ds.attrs.get('model')})"
-            + (f"; changed (lower | nominal | upper): {'; '.join(changed)}" if changed else "") + ".")
+    text = (
+        f"Claim 11 {verdict}: the outcome sequence over St {st[0]:g}-{st[-1]:g} is unchanged at both "
+        f"x_0,2-3 bounds in {n_ok} of {len(cases)} cases (p_gt = "
+        f"{float(ds.attrs.get('p_gt_nominal_Pa', P_GT_DEFAULT)):.3g} Pa, model {ds.attrs.get('model')})"
+        + (f"; changed (lower | nominal | upper): {'; '.join(changed)}" if changed else "")
+        + "."
+    )
     return {"verdict": verdict, "cases": cases, "numbers": {"unchanged": n_ok, "cases": len(cases)}, "text": text}
 
 
 def _bound_sequences(cases: dict) -> dict:
     """The per-case bound sequences of :func:`claim_11_summary` in the form :func:`claim_11` judges."""
-    return {c: {"nominal": tuple(v["sequence"]["nominal"].split()), "x_b": tuple(v["sequence"]["lower"].split()),
-                "+10um": tuple(v["sequence"]["upper"].split())} for c, v in cases.items()}
+    return {
+        c: {
+            "nominal": tuple(v["sequence"]["nominal"].split()),
+            "x_b": tuple(v["sequence"]["lower"].split()),
+            "+10um": tuple(v["sequence"]["upper"].split()),
+        }
+        for c, v in cases.items()
+    }
 
 
 def claim_11_from_uncertainty(ds) -> Claim:

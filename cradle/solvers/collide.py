@@ -122,8 +122,11 @@ def collide(
             if K < float("inf"):
                 representable_stokes("velocities", velocities, K, f"case {case.name!r}")
     else:
-        stokes_pair = build_pairs(case, get_model("current"))[0] if isinstance(case, ThreeBodyCase) else \
-            build_two_body_pair(case, model)
+        stokes_pair = (
+            build_pairs(case, get_model("current"))[0]
+            if isinstance(case, ThreeBodyCase)
+            else build_two_body_pair(case, model)
+        )
         representable_stokes("velocities", velocities, stokes_pair.stokes_velocity, f"case {case.name!r}")
     kwargs = _three_body_options(kwargs)
     if validity is None:
@@ -148,8 +151,13 @@ def collide(
     return res
 
 
-def case_validity(case: Case, model: Model, velocities, thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
-                  x_f23: float | None = None) -> dict:
+def case_validity(
+    case: Case,
+    model: Model,
+    velocities,
+    thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
+    x_f23: float | None = None,
+) -> dict:
     """The validity checks (:mod:`cradle.physics.validity`) of a case at striker speeds ``velocities``.
 
     Three bodies: the 1-2 pair at v0, the 2-3 pair at the bounds of its first approach speed,
@@ -168,9 +176,13 @@ def case_validity(case: Case, model: Model, velocities, thresholds: ValidityThre
     c23_low = check(p23, rho, sigma, low, thresholds)
     c23_high = check(p23, rho, sigma, high, thresholds)
     re_bit = VALIDITY_BIT["reynolds"]
-    c23 = dict(c23_low, reynolds=c23_high["reynolds"],
-               outside_validity=((c23_low["outside_validity"] & ~re_bit) | (c23_high["outside_validity"] & re_bit))
-               .astype(np.int8))
+    c23 = dict(
+        c23_low,
+        reynolds=c23_high["reynolds"],
+        outside_validity=((c23_low["outside_validity"] & ~re_bit) | (c23_high["outside_validity"] & re_bit)).astype(
+            np.int8
+        ),
+    )
     return combine(check(p12, rho, sigma, v, thresholds), c23)
 
 
@@ -180,5 +192,12 @@ def _log_validity(bits: np.ndarray, case: Case, velocities) -> None:
         v = np.atleast_1d(velocities)
         names = sorted({n for b in bits[bad] for n in describe_validity(b).split(", ")})
         # info, not a warning: the lanes are flagged where stored (dataset, tables, job log summary)
-        _log.info("case %s: %d of %d lanes outside the models' validity (%s), v0 %.4g..%.4g m/s",
-                     case.name, bad.size, bits.size, ", ".join(names), v[bad].min(), v[bad].max())
+        _log.info(
+            "case %s: %d of %d lanes outside the models' validity (%s), v0 %.4g..%.4g m/s",
+            case.name,
+            bad.size,
+            bits.size,
+            ", ".join(names),
+            v[bad].min(),
+            v[bad].max(),
+        )

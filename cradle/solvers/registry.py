@@ -42,15 +42,24 @@ if TYPE_CHECKING:
 class TwoBodySolver(Protocol):
     """One pair collision at relative approach speeds ``v0`` (m/s)."""
 
-    def __call__(self, pair: Pair, criteria: Criteria | None, v0: np.ndarray, options: Any, *,
-                 final_gap: bool = True) -> TwoBodyResult: ...
+    def __call__(
+        self, pair: Pair, criteria: Criteria | None, v0: np.ndarray, options: Any, *, final_gap: bool = True
+    ) -> TwoBodyResult: ...
 
 
 class ThreeBodySolver(Protocol):
     """A three-body case at striker speeds ``velocities`` (m/s)."""
 
-    def __call__(self, case: ThreeBodyCase, model: Model, velocities: np.ndarray, p_gt: float, solver: str,
-                 options: Any = None, **kwargs: Any) -> ThreeBodyResult: ...
+    def __call__(
+        self,
+        case: ThreeBodyCase,
+        model: Model,
+        velocities: np.ndarray,
+        p_gt: float,
+        solver: str,
+        options: Any = None,
+        **kwargs: Any,
+    ) -> ThreeBodyResult: ...
 
 
 class SeriesDriver(Protocol):
@@ -58,9 +67,19 @@ class SeriesDriver(Protocol):
     of a ``ThreeBodyResult`` by field name. Without one the series driver of
     :mod:`cradle.solvers.series` calls the two-body solver once per pair collision."""
 
-    def __call__(self, pair12: Pair, pair23: Pair, criteria12: Criteria, criteria23: Criteria, v0: np.ndarray,
-                 masses: np.ndarray, max_collisions: int, cascade_shortcut: bool, *,
-                 continuous_gaps: bool = False) -> dict[str, np.ndarray]: ...
+    def __call__(
+        self,
+        pair12: Pair,
+        pair23: Pair,
+        criteria12: Criteria,
+        criteria23: Criteria,
+        v0: np.ndarray,
+        masses: np.ndarray,
+        max_collisions: int,
+        cascade_shortcut: bool,
+        *,
+        continuous_gaps: bool = False,
+    ) -> dict[str, np.ndarray]: ...
 
 
 class ThreeBodyEvaluatorFactory(Protocol):
@@ -68,8 +87,9 @@ class ThreeBodyEvaluatorFactory(Protocol):
     :mod:`cradle.analysis.transitions`. A three-body solver without one is evaluated through
     the series model with its two-body solver."""
 
-    def __call__(self, case: ThreeBodyCase, model: Model, p_gt: float,
-                 x_f23: float | None) -> Callable[[np.ndarray], np.ndarray]: ...
+    def __call__(
+        self, case: ThreeBodyCase, model: Model, p_gt: float, x_f23: float | None
+    ) -> Callable[[np.ndarray], np.ndarray]: ...
 
 
 @dataclass(frozen=True)
@@ -139,14 +159,18 @@ class SolverEntry:
             if target is not None and (not isinstance(target, str) or target.count(":") != 1):
                 raise CradleInputError(f"solver.{what}", f"solver {self.name!r}: must be 'module:name', got {target!r}")
         if not (isinstance(self.lane_seconds, (int, float)) and self.lane_seconds > 0):
-            raise CradleInputError("solver.lane_seconds", f"solver {self.name!r}: must be > 0 s, got {self.lane_seconds!r}")
+            raise CradleInputError(
+                "solver.lane_seconds", f"solver {self.name!r}: must be > 0 s, got {self.lane_seconds!r}"
+            )
 
     def function(self, problem: str, model: Model | None = None) -> Callable:
         target = getattr(self, problem)
         if target is None:
             what = f"model {model.name!r} (solver {self.name!r})" if model is not None else f"solver {self.name!r}"
-            raise CradleInputError("model" if model is not None else "solver",
-                                   f"{what} does not solve {problem.replace('_', '-')} problems")
+            raise CradleInputError(
+                "model" if model is not None else "solver",
+                f"{what} does not solve {problem.replace('_', '-')} problems",
+            )
         return resolve(target)
 
     @property
@@ -193,7 +217,8 @@ def resolve(target: str) -> Any:
 
 SOLVERS: dict[str, SolverEntry] = {
     "closed_form": SolverEntry(
-        "closed_form", "exact in the gap: every event a root of a monotone function (series model for three bodies)",
+        "closed_form",
+        "exact in the gap: every event a root of a monotone function (series model for three bodies)",
         two_body="cradle.solvers.closed_form.solver:solve_closed_form",
         three_body="cradle.solvers.series:three_body",
         series="cradle.solvers.closed_form.series_kernel:series_arrays",
@@ -203,7 +228,8 @@ SOLVERS: dict[str, SolverEntry] = {
         chain="cradle.solvers.chain_series:chain_compiled",
     ),
     "ode": SolverEntry(
-        "ode", "time integration of eqs 2-3 with scipy.integrate.solve_ivp and terminal events (series model for "
+        "ode",
+        "time integration of eqs 2-3 with scipy.integrate.solve_ivp and terminal events (series model for "
         "three bodies)",
         two_body="cradle.solvers.ode.solver:solve_ode",
         three_body="cradle.solvers.series:three_body",
@@ -216,7 +242,8 @@ SOLVERS: dict[str, SolverEntry] = {
         chain="cradle.solvers.chain_series:chain_by_pairs",
     ),
     "ehd": SolverEntry(
-        "ehd", "formal elastohydrodynamics: Reynolds equation coupled to half-space deformation (two bodies)",
+        "ehd",
+        "formal elastohydrodynamics: Reynolds equation coupled to half-space deformation (two bodies)",
         two_body="cradle.solvers.ehd.adapter:solve_ehd_pair",
         options="cradle.solvers.ehd.collision:EHDSettings",
         kernel_groups=("ehd",),
@@ -226,7 +253,8 @@ SOLVERS: dict[str, SolverEntry] = {
         chain="cradle.solvers.chain_series:chain_single_contact",
     ),
     "simultaneous": SolverEntry(
-        "simultaneous", "both films of a three-body collision integrated at once, per-film events",
+        "simultaneous",
+        "both films of a three-body collision integrated at once, per-film events",
         two_body="cradle.solvers.simultaneous.model:simultaneous_pair",
         three_body="cradle.solvers.simultaneous.model:simultaneous_three_body",
         three_body_evaluator="cradle.solvers.simultaneous.model:simultaneous_evaluator",
@@ -237,7 +265,8 @@ SOLVERS: dict[str, SolverEntry] = {
         critical_search=(("n_grid", 120), ("rtol", 1e-6)),
     ),
     "ehd-pv": SolverEntry(
-        "ehd-pv", "formal elastohydrodynamics with a pressure-dependent viscosity, compiled BDF; three bodies "
+        "ehd-pv",
+        "formal elastohydrodynamics with a pressure-dependent viscosity, compiled BDF; three bodies "
         "simultaneous with both films resolved",
         two_body="cradle.solvers.ehd.piezoviscous:solve_ehd_pv_pair",
         three_body="cradle.solvers.ehd.piezoviscous:three_body",
@@ -340,5 +369,3 @@ def solve_pair(
     entry = get_solver(solver)
     res = entry.function("two_body")(pair, criteria, v0, entry.check_options(options), final_gap=final_gap)
     return check_two_body(res, pair.dry_restitution)
-
-

@@ -61,6 +61,7 @@ from cradle.physics.parameters import OUTCOME_NAMES, Pair, ThreeBodyCase
 from cradle.solvers.base import STATUS_CODE
 from cradle.solvers.registry import exact_solver_for, get_solver, solve_pair
 
+
 def outcome_code(agglomerated_12, agglomerated_23):
     """FA=0 (both), NC=1 (1-2 only), RNC=2 (2-3 only), FS=3 (neither)."""
     a12 = np.asarray(agglomerated_12, bool)
@@ -145,15 +146,26 @@ def series(
     crits = (criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt))
     entry = get_solver(solver)
     if continuous_gaps and entry.series is None:
-        raise CradleInputError("continuous_gaps", f"the series model with continuous gaps runs on the closed form "
-                               f"only (a collision starting at any gap inside the film), not on solver {solver!r}")
+        raise CradleInputError(
+            "continuous_gaps",
+            f"the series model with continuous gaps runs on the closed form "
+            f"only (a collision starting at any gap inside the film), not on solver {solver!r}",
+        )
     entry.check_options(options)
     if entry.series is not None:
         # the whole series of each lane in one call (closed form: cradle/solvers/closed_form/kernel.py)
-        out = entry.function("series")(pair12, pair23, crits[0], crits[1], v0, m, int(max_collisions),
-                                       cascade_shortcut, continuous_gaps=bool(continuous_gaps))
-        return ThreeBodyResult(velocity=v0, stokes=v0 / pair12.stokes_velocity, **out, solver=solver,
-                               model=model.name)
+        out = entry.function("series")(
+            pair12,
+            pair23,
+            crits[0],
+            crits[1],
+            v0,
+            m,
+            int(max_collisions),
+            cascade_shortcut,
+            continuous_gaps=bool(continuous_gaps),
+        )
+        return ThreeBodyResult(velocity=v0, stokes=v0 / pair12.stokes_velocity, **out, solver=solver, model=model.name)
     vel = np.zeros((n, 3))
     vel[:, 0] = v0
     agg = np.zeros((n, 2), bool)
@@ -181,9 +193,7 @@ def series(
             other = 1 - k
             frac = m[i] / (m[i] + m[j]) if k == 0 else m[j] / (m[i] + m[j])
             cut = (
-                agg[active, other]
-                & (rel <= last_agg_speed[active, k])
-                & (frac * rel <= last_agg_speed[active, other])
+                agg[active, other] & (rel <= last_agg_speed[active, k]) & (frac * rel <= last_agg_speed[active, other])
             )
             if np.any(cut):
                 lanes = active[cut]
@@ -234,15 +244,30 @@ def series(
     if reference is not None:
         # Pair errors within the integrator's tolerance can still flip a later collision of the
         # series: the whole lane is re-checked against the exact series of the same model.
-        exact = series(pair12, pair23, model, v0, p_gt=p_gt, solver=reference, masses=masses,
-                       max_collisions=max_collisions, cascade_shortcut=cascade_shortcut)
+        exact = series(
+            pair12,
+            pair23,
+            model,
+            v0,
+            p_gt=p_gt,
+            solver=reference,
+            masses=masses,
+            max_collisions=max_collisions,
+            cascade_shortcut=cascade_shortcut,
+        )
         band = 100.0 * max(getattr(options, "rtol", 0.0), getattr(options, "v_threshold", 0.0))
-        wrong = ~capped & ~exact.capped & (status == STATUS_CODE["ok"]) & (
-            (outcome != exact.outcome) | ~(np.abs(e12 - exact.e_w12) <= band) | ~(np.abs(e23 - exact.e_w23) <= band))
+        wrong = (
+            ~capped
+            & ~exact.capped
+            & (status == STATUS_CODE["ok"])
+            & ((outcome != exact.outcome) | ~(np.abs(e12 - exact.e_w12) <= band) | ~(np.abs(e23 - exact.e_w23) <= band))
+        )
         for lane in np.flatnonzero(wrong & ~marginal):
-            messages.append(f"v0={v0[lane]:.6g} m/s: {solver} gives {OUTCOME_NAMES[outcome[lane]]} (e_w12="
-                            f"{e12[lane]:.6g}, e_w23={e23[lane]:.6g}), the exact {reference} {OUTCOME_NAMES[exact.outcome[lane]]} "
-                            f"(e_w12={exact.e_w12[lane]:.6g}, e_w23={exact.e_w23[lane]:.6g}): flagged")
+            messages.append(
+                f"v0={v0[lane]:.6g} m/s: {solver} gives {OUTCOME_NAMES[outcome[lane]]} (e_w12="
+                f"{e12[lane]:.6g}, e_w23={e23[lane]:.6g}), the exact {reference} {OUTCOME_NAMES[exact.outcome[lane]]} "
+                f"(e_w12={exact.e_w12[lane]:.6g}, e_w23={exact.e_w23[lane]:.6g}): flagged"
+            )
         marginal |= wrong
     return ThreeBodyResult(
         velocity=v0,
@@ -282,11 +307,25 @@ def three_body(
 ) -> ThreeBodyResult:
     """The series model for a Table 2 case at striker speeds ``velocities`` (m/s)."""
     if unknown:
-        raise CradleInputError(sorted(unknown)[0], "not an option of the series model "
-                               "(it takes x_f23, options, max_collisions, cascade_shortcut and continuous_gaps)")
+        raise CradleInputError(
+            sorted(unknown)[0],
+            "not an option of the series model "
+            "(it takes x_f23, options, max_collisions, cascade_shortcut and continuous_gaps)",
+        )
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
-    return series(p12, p23, model, velocities, p_gt=p_gt, solver=solver, options=options, masses=case.particle_masses,
-                  max_collisions=max_collisions, cascade_shortcut=cascade_shortcut, continuous_gaps=continuous_gaps)
+    return series(
+        p12,
+        p23,
+        model,
+        velocities,
+        p_gt=p_gt,
+        solver=solver,
+        options=options,
+        masses=case.particle_masses,
+        max_collisions=max_collisions,
+        cascade_shortcut=cascade_shortcut,
+        continuous_gaps=continuous_gaps,
+    )
 
 
 def stokes_number(case: ThreeBodyCase, velocities) -> np.ndarray:

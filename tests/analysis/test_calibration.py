@@ -227,19 +227,22 @@ def test_p_gt_intervals_are_the_runs_of_true_rows():
     assert p_gt_intervals(p, [True] * 6) == [(1.0, 6.0)]
 
 
-@pytest.mark.parametrize("entry, key", [
-    ({"bogus": 1}, "calibration.bogus"),
-    ({"p_gt_Pa": {"lower": 5e8, "upper": 2e8}}, "calibration.p_gt_Pa"),
-    ({"p_gt_Pa": {"lower": 5e4}}, "calibration.p_gt_Pa.lower"),
-    ({"p_gt_Pa": {"count": 1}}, "calibration.p_gt_Pa.count"),
-    ({"x0_23_um": {"step": 0}}, "calibration.x0_23_um.step"),
-    ({"x0_23_um": {"minus": 3}}, "calibration.x0_23_um.minus"),
-    ({"cases": ["tb_hmu_ss"]}, "calibration.cases"),
-    ({"cases": ["no_such_case"]}, "case"),
-    ({"model": "kd2006"}, "calibration.model"),
-    ({"model": "simultaneous"}, "calibration.model"),
-    ({"rtol": 0.5}, "calibration.rtol"),
-])
+@pytest.mark.parametrize(
+    "entry, key",
+    [
+        ({"bogus": 1}, "calibration.bogus"),
+        ({"p_gt_Pa": {"lower": 5e8, "upper": 2e8}}, "calibration.p_gt_Pa"),
+        ({"p_gt_Pa": {"lower": 5e4}}, "calibration.p_gt_Pa.lower"),
+        ({"p_gt_Pa": {"count": 1}}, "calibration.p_gt_Pa.count"),
+        ({"x0_23_um": {"step": 0}}, "calibration.x0_23_um.step"),
+        ({"x0_23_um": {"minus": 3}}, "calibration.x0_23_um.minus"),
+        ({"cases": ["tb_hmu_ss"]}, "calibration.cases"),
+        ({"cases": ["no_such_case"]}, "case"),
+        ({"model": "kd2006"}, "calibration.model"),
+        ({"model": "simultaneous"}, "calibration.model"),
+        ({"rtol": 0.5}, "calibration.rtol"),
+    ],
+)
 def test_bad_settings_name_the_key(entry, key):
     with pytest.raises(cradle.CradleInputError) as err:
         settings_from_config(entry, LIB)

@@ -71,11 +71,26 @@ def test_an_order_far_from_the_formal_one_is_not_asymptotic():
 
 
 def test_estimates_travel_in_the_dataset_attributes():
-    est = {"case": "tb_x", "models": {"kd2006": {
-        "grids": [24, 48, 96], "stokes": [2.5, 30.0], "e_w": [[0.0104, 0.8320], [0.0100, 0.8314], [0.0099, 0.8314]],
-        "e_w_order": [2.0, math.nan], "e_w_error": [1.3e-4, 5.8e-4], "e_w_asymptotic": [True, False],
-        "st_c": [2.255, 2.261, 2.262], "st_c_order": 2.0, "st_c_error": 2e-3, "st_c_asymptotic": True,
-        "st_c_rtol": 1e-5, "failed": 0, "cpu_s": 1.0}}}
+    est = {
+        "case": "tb_x",
+        "models": {
+            "kd2006": {
+                "grids": [24, 48, 96],
+                "stokes": [2.5, 30.0],
+                "e_w": [[0.0104, 0.8320], [0.0100, 0.8314], [0.0099, 0.8314]],
+                "e_w_order": [2.0, math.nan],
+                "e_w_error": [1.3e-4, 5.8e-4],
+                "e_w_asymptotic": [True, False],
+                "st_c": [2.255, 2.261, 2.262],
+                "st_c_order": 2.0,
+                "st_c_error": 2e-3,
+                "st_c_asymptotic": True,
+                "st_c_rtol": 1e-5,
+                "failed": 0,
+                "cpu_s": 1.0,
+            }
+        },
+    }
     ds = add_grid_error(xr.Dataset(attrs={"title": "t"}), [est])
     assert ds.attrs["e_w_grid_error_tb_x_kd2006"] == 5.8e-4
     assert ds.attrs["st_c_tb_x_kd2006"] == 2.261 and ds.attrs["st_c_grid_error_tb_x_kd2006"] == 2e-3
@@ -86,16 +101,34 @@ def test_estimates_travel_in_the_dataset_attributes():
     assert grid_error_of(xr.Dataset()) == []
     assert ds.attrs["grid_error_failed_tb_x_kd2006"] == 0
     assert ds.attrs["st_c_grid_asymptotic_tb_x_kd2006"] == 1 and ds.attrs["e_w_grid_asymptotic_tb_x_kd2006"] == 0
-    assert "not a bound" in ds.attrs["grid_error_method"] and "within 1 of the scheme's formal order 2" in \
-        ds.attrs["grid_error_method"]
+    assert (
+        "not a bound" in ds.attrs["grid_error_method"]
+        and "within 1 of the scheme's formal order 2" in ds.attrs["grid_error_method"]
+    )
 
 
 def test_failed_collisions_are_counted_and_leave_the_error_undecided():
-    est = {"case": "tb_x", "models": {"kd2006": {
-        "grids": [24, 48, 96], "stokes": [2.5], "e_w": [[math.nan], [0.01], [0.0099]],
-        "e_w_order": [math.nan], "e_w_error": [math.nan], "e_w_asymptotic": [False],
-        "st_c": [2.255, 2.261, 2.262], "st_c_order": 2.0, "st_c_error": 2e-3, "st_c_asymptotic": True,
-        "st_c_rtol": 1e-5, "failed": 1, "st_c_failed": 2, "cpu_s": 1.0}}}
+    est = {
+        "case": "tb_x",
+        "models": {
+            "kd2006": {
+                "grids": [24, 48, 96],
+                "stokes": [2.5],
+                "e_w": [[math.nan], [0.01], [0.0099]],
+                "e_w_order": [math.nan],
+                "e_w_error": [math.nan],
+                "e_w_asymptotic": [False],
+                "st_c": [2.255, 2.261, 2.262],
+                "st_c_order": 2.0,
+                "st_c_error": 2e-3,
+                "st_c_asymptotic": True,
+                "st_c_rtol": 1e-5,
+                "failed": 1,
+                "st_c_failed": 2,
+                "cpu_s": 1.0,
+            }
+        },
+    }
     ds = add_grid_error(xr.Dataset(), [est])
     assert math.isnan(ds.attrs["e_w_grid_error_tb_x_kd2006"])  # undecided, not 0 and not a neighbour's value
     assert ds.attrs["grid_error_failed_tb_x_kd2006"] == 3
@@ -105,11 +138,18 @@ def test_which_studies_get_a_grid_error_job():
     from cradle.config.grid_error import grid_error_models, grid_error_paths, grid_error_spec
     from cradle.config.study import load_studies
 
-    studies = load_studies({"studies": {
-        "kd": {"cases": ["tb_hmu_ss", "tb_lmu_cs"], "models": ["kd2006", "current"],
-               "velocity": {"values": [0.662, 1.0, 2.9, 5.0, 7.94]}},
-        "cf": {"cases": ["tb_hmu_ss"], "models": ["current"], "velocity": {"values": [0.3, 3.0]}},
-    }})
+    studies = load_studies(
+        {
+            "studies": {
+                "kd": {
+                    "cases": ["tb_hmu_ss", "tb_lmu_cs"],
+                    "models": ["kd2006", "current"],
+                    "velocity": {"values": [0.662, 1.0, 2.9, 5.0, 7.94]},
+                },
+                "cf": {"cases": ["tb_hmu_ss"], "models": ["current"], "velocity": {"values": [0.3, 3.0]}},
+            }
+        }
+    )
     kd, cf = studies["kd"], studies["cf"]
     assert grid_error_models(kd) == ["kd2006"] and grid_error_models(cf) == []
     assert grid_error_paths(kd, "r") == ["r/kd/grid_error/tb_hmu_ss.json", "r/kd/grid_error/tb_lmu_cs.json"]

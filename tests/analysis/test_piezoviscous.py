@@ -70,19 +70,22 @@ def test_defaults_validate_against_the_library(lib):
     assert cfg["st_range"][0] < cfg["st_range"][1]
 
 
-@pytest.mark.parametrize("section, key", [
-    ({"n_grd": 4}, "piezoviscous.n_grd"),
-    ({"law": "linear"}, "piezoviscous.law"),
-    ({"cases": ["hmu_cs_tk", "nope"]}, "piezoviscous.cases[1]"),
-    ({"three_body_cases": ["lmu_ss_tn"], "cases": ["hmu_cs_tk"]}, "piezoviscous.three_body_cases[0]"),
-    ({"two_body_cases": ["hmu_cs_tk"]}, "piezoviscous.two_body_cases[0]"),
-    ({"two_body_models": ["kd2006"]}, "piezoviscous.two_body_models"),
-    ({"n_grid": 2}, "piezoviscous.n_grid"),
-    ({"rtol": 0.5}, "piezoviscous.rtol"),
-    ({"st_range": [10, 1]}, "piezoviscous.st_range"),
-    ({"alpha_band": "yes"}, "piezoviscous.alpha_band"),
-    ({"two_body_stokes": {"min": 1, "max": 2}}, "piezoviscous.two_body_stokes"),
-])
+@pytest.mark.parametrize(
+    "section, key",
+    [
+        ({"n_grd": 4}, "piezoviscous.n_grd"),
+        ({"law": "linear"}, "piezoviscous.law"),
+        ({"cases": ["hmu_cs_tk", "nope"]}, "piezoviscous.cases[1]"),
+        ({"three_body_cases": ["lmu_ss_tn"], "cases": ["hmu_cs_tk"]}, "piezoviscous.three_body_cases[0]"),
+        ({"two_body_cases": ["hmu_cs_tk"]}, "piezoviscous.two_body_cases[0]"),
+        ({"two_body_models": ["kd2006"]}, "piezoviscous.two_body_models"),
+        ({"n_grid": 2}, "piezoviscous.n_grid"),
+        ({"rtol": 0.5}, "piezoviscous.rtol"),
+        ({"st_range": [10, 1]}, "piezoviscous.st_range"),
+        ({"alpha_band": "yes"}, "piezoviscous.alpha_band"),
+        ({"two_body_stokes": {"min": 1, "max": 2}}, "piezoviscous.two_body_stokes"),
+    ],
+)
 def test_bad_section_names_the_key(lib, section, key):
     with pytest.raises(CradleInputError) as exc:
         check_config(section, lib)
@@ -90,8 +93,16 @@ def test_bad_section_names_the_key(lib, section, key):
 
 
 def test_section_is_part_of_the_one_config_validation():
-    base = {"studies": {"tiny": {"cases": ["hmu_cs_tk"], "models": ["current"], "p_gt": [5.5e8],
-                                 "velocity": {"min": 0.1, "max": 1.0, "count": 3}}}}
+    base = {
+        "studies": {
+            "tiny": {
+                "cases": ["hmu_cs_tk"],
+                "models": ["current"],
+                "p_gt": [5.5e8],
+                "velocity": {"min": 0.1, "max": 1.0, "count": 3},
+            }
+        }
+    }
     assert validate(base).piezoviscous is None
     assert validate({**base, "piezoviscous": {"n_grid": 5}}).piezoviscous["n_grid"] == 5
     with pytest.raises(CradleInputError, match="piezoviscous.rtol"):
@@ -111,12 +122,17 @@ def test_alpha_band_ends_are_the_oils_range(lib):
 def test_two_body_st_c_brackets_the_first_rebound(lib):
     case = lib.case("tb_lmu_cs")
     cfg = check_config({"rtol": 0.02}, lib)
-    st_c = two_body_st_c(case, "ehd-pv", cfg, alpha=alpha_values(case.oil)["nominal"], st_range=(0.5, 20.0),
-                         n_grid=6)
+    st_c = two_body_st_c(case, "ehd-pv", cfg, alpha=alpha_values(case.oil)["nominal"], st_range=(0.5, 20.0), n_grid=6)
     assert 0.5 < st_c < 20.0
     pair = build_two_body_pair(case, get_model("ehd-pv"))
-    r = solve_pair(pair, None, np.array([st_c * 0.97, st_c * 1.001]) * pair.stokes_velocity, solver="ehd-pv",
-                   options=PiezoviscousSettings(), final_gap=False)
+    r = solve_pair(
+        pair,
+        None,
+        np.array([st_c * 0.97, st_c * 1.001]) * pair.stokes_velocity,
+        solver="ehd-pv",
+        options=PiezoviscousSettings(),
+        final_gap=False,
+    )
     assert list(r.agglomerated) == [True, False]
 
 
@@ -137,12 +153,25 @@ def _row(case, visc, exp, in_range, c12, c23, band=True):
     if band:
         pv["low"] = {**seq, "st_c12": c12 * 0.9, "st_c23": c23 * 0.9}
         pv["high"] = {**seq, "st_c12": c12 * 1.1, "st_c23": c23 * 1.1}
-    return {"case": case, "label": case, "viscosity_cP": visc, "experimental": tuple(exp), "ehd_pv": pv,
-            "series": {"full": ("FA", "NC"), "in_range": ("FA", "NC"), "st_c12": 7.0, "st_c23": 5.0},
-            "st_exp_min": 1.0, "st_exp_max": 4.0, "flagged": 0, "law": "barus", "st_range": [0.1, 100.0],
-            "n_grid": 16, "rtol": 0.01, "alpha_band_n_grid": 8,
-            "alpha_per_Pa": {"low": 1e-8, "nominal": 1.5e-8, "high": 2e-8},
-            "n_collisions": 10, "cpu_per_collision_s": 0.2}
+    return {
+        "case": case,
+        "label": case,
+        "viscosity_cP": visc,
+        "experimental": tuple(exp),
+        "ehd_pv": pv,
+        "series": {"full": ("FA", "NC"), "in_range": ("FA", "NC"), "st_c12": 7.0, "st_c23": 5.0},
+        "st_exp_min": 1.0,
+        "st_exp_max": 4.0,
+        "flagged": 0,
+        "law": "barus",
+        "st_range": [0.1, 100.0],
+        "n_grid": 16,
+        "rtol": 0.01,
+        "alpha_band_n_grid": 8,
+        "alpha_per_Pa": {"low": 1e-8, "nominal": 1.5e-8, "high": 2e-8},
+        "n_collisions": 10,
+        "cpu_per_collision_s": 0.2,
+    }
 
 
 def test_outputs_say_whether_alpha_is_measured():
@@ -160,17 +189,25 @@ def test_outputs_say_whether_alpha_is_measured():
 
 
 def test_claim_13_holds_only_with_sequences_and_viscosity_trend():
-    good = [_row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
-            _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 3.0, 2.5)]
+    good = [
+        _row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
+        _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 3.0, 2.5),
+    ]
     assert claim_13(good).verdict == HOLDS
-    reversed_trend = [_row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 3.0, 2.5),
-                      _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5)]
+    reversed_trend = [
+        _row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 3.0, 2.5),
+        _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
+    ]
     assert claim_13(reversed_trend).verdict == PARTLY
-    wrong_seq = [_row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "NC", "FS"], 2.0, 1.5),
-                 _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC", "FS"], 3.0, 2.5)]
+    wrong_seq = [
+        _row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "NC", "FS"], 2.0, 1.5),
+        _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC", "FS"], 3.0, 2.5),
+    ]
     assert claim_13(wrong_seq).verdict == PARTLY
-    neither = [_row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "NC"], math.nan, 2.5),
-               _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC", "FS"], 2.0, 1.5)]
+    neither = [
+        _row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "NC"], math.nan, 2.5),
+        _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC", "FS"], 2.0, 1.5),
+    ]
     assert claim_13(neither).verdict == NOT
     assert claim_13([]).verdict == UNDECIDED
     assert claim_absent().verdict == UNDECIDED
@@ -194,8 +231,10 @@ def test_extended_table_group_filled_from_the_ehd_pv_table_and_undecided_without
 
 
 def test_dataset_holds_the_rows():
-    rows = [_row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
-            _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC"], math.nan, 2.5, band=False)]
+    rows = [
+        _row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
+        _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC"], math.nan, 2.5, band=False),
+    ]
     ds = to_dataset(rows, [], [], check_config({}))
     assert ds["st_c12"].sel(case="hmu_cs_tk", alpha_point="high").item() == pytest.approx(2.2)
     assert math.isnan(ds["st_c12"].sel(case="lmu_cs_tk", alpha_point="low").item())
@@ -206,10 +245,19 @@ def test_dataset_holds_the_rows():
 def _two_body_row(case):
     st = [0.5, 15.0, 30.0]
     models = ["ehd-pv", "kd2006", "current"]
-    return {"case": case, "label": case, "viscosity_cP": 12000.0, "stokes": st, "models": models,
-            "e_w": {m: [0.0, 0.5, 0.7] for m in models}, "status": {m: [0, 0, 0] for m in models},
-            "st_c": {m: 2.0 for m in models}, "alpha_per_Pa": {"low": 1e-8, "nominal": 1.5e-8, "high": 2e-8},
-            "ehd_pv_st_c_band": {"low": 1.9, "nominal": 2.0, "high": 2.1}, "cpu_s": 1.0}
+    return {
+        "case": case,
+        "label": case,
+        "viscosity_cP": 12000.0,
+        "stokes": st,
+        "models": models,
+        "e_w": {m: [0.0, 0.5, 0.7] for m in models},
+        "status": {m: [0, 0, 0] for m in models},
+        "st_c": {m: 2.0 for m in models},
+        "alpha_per_Pa": {"low": 1e-8, "nominal": 1.5e-8, "high": 2e-8},
+        "ehd_pv_st_c_band": {"low": 1.9, "nominal": 2.0, "high": 2.1},
+        "cpu_s": 1.0,
+    }
 
 
 def _three_body_row(case):
@@ -225,14 +273,19 @@ def test_dataset_is_written_cf_complete(tmp_path):
     from cradle.io.datasets import write_dataset
     from cradle.io.provenance import missing_cf_attributes
 
-    rows = [_row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
-            _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC"], math.nan, 2.5)]
+    rows = [
+        _row("hmu_cs_tk", 12000, ["FA", "RNC", "FS"], ["FA", "RNC", "FS"], 2.0, 1.5),
+        _row("lmu_cs_tk", 5120, ["FA", "RNC", "FS"], ["FA", "NC"], math.nan, 2.5),
+    ]
     ds = to_dataset(rows, [_two_body_row("tb_hmu_ss")], [_three_body_row("hmu_cs_tk")], check_config({}))
     assert missing_cf_attributes(ds) == []
     assert ds["viscosity"].attrs["units"] == "Pa s"
     assert ds["viscosity"].sel(case="lmu_cs_tk").item() == pytest.approx(5.12)
     path = write_dataset(ds, tmp_path / "piezoviscous.nc")
     with xr.open_dataset(path) as back:
-        assert back["two_body_e_w"].sel(two_body_case="tb_hmu_ss", two_body_model="kd2006").values.tolist() == \
-            [0.0, 0.5, 0.7]
+        assert back["two_body_e_w"].sel(two_body_case="tb_hmu_ss", two_body_model="kd2006").values.tolist() == [
+            0.0,
+            0.5,
+            0.7,
+        ]
         assert back["st_c23"].sel(case="lmu_cs_tk", alpha_point="nominal").item() == pytest.approx(2.5)

@@ -123,8 +123,15 @@ def test_regime_study_from_config_and_figure():
     from cradle.config.regime import regime_studies_from_config
     from cradle.plot.regime import plot_regime_map
 
-    cfg = {"m": {"case": "lmu_cs_tn", "model": "current", "stokes": {"min": 1, "max": 30, "count": 30},
-                 "p_gt_Pa": {"min": 1e8, "max": 1e9, "count": 20}, "trace_rows": 5}}
+    cfg = {
+        "m": {
+            "case": "lmu_cs_tn",
+            "model": "current",
+            "stokes": {"min": 1, "max": 30, "count": 30},
+            "p_gt_Pa": {"min": 1e8, "max": 1e9, "count": 20},
+            "trace_rows": 5,
+        }
+    }
     entry = regime_studies_from_config(cfg, LIB)["m"]
     rm, tr, ds = regime_study(entry, LIB, study="m")
     assert ds.outcome.shape == (30, 20) and ds.st_c12.shape == (5,)
@@ -136,8 +143,12 @@ def test_regime_study_from_config_and_figure():
         assert np.all(np.isin(rm.outcome[below, j], (0, 2)))
     fig = plot_regime_map(rm, tr)
     assert "p_gt" in fig.axes[0].get_ylabel() and "St" in fig.axes[0].get_xlabel()
-    for bad, key in (({"case": "nope"}, "case"), ({"trace_rows": 1}, "trace_rows"),
-                     ({"stokes": {"min": 5, "max": 1, "count": 3}}, "stokes"),
-                     ({"p_gt_Pa": {"min": 10, "max": 1e9, "count": 3}}, "p_gt"), ({"colour": 1}, "colour")):
+    for bad, key in (
+        ({"case": "nope"}, "case"),
+        ({"trace_rows": 1}, "trace_rows"),
+        ({"stokes": {"min": 5, "max": 1, "count": 3}}, "stokes"),
+        ({"p_gt_Pa": {"min": 10, "max": 1e9, "count": 3}}, "p_gt"),
+        ({"colour": 1}, "colour"),
+    ):
         with pytest.raises(cradle.CradleInputError, match=key):
             regime_studies_from_config({"m": {**cfg["m"], **bad}}, LIB)

@@ -11,8 +11,14 @@ LIB = cradle.load_library()
 
 
 def _row(case, full, paper):
-    return {"case": case, "predicted_full": full, "paper_predicted": paper, "experimental": "FA,RNC,FS",
-            "st_c12": "5.0", "st_c23": "5.2"}
+    return {
+        "case": case,
+        "predicted_full": full,
+        "paper_predicted": paper,
+        "experimental": "FA,RNC,FS",
+        "st_c12": "5.0",
+        "st_c23": "5.2",
+    }
 
 
 def test_claim1_verdict_follows_the_sequences():
@@ -55,7 +61,9 @@ def test_claim5_read_literally_with_the_deciding_rebounds_beside_it():
     quiet = {"a": {"12": _pair({"none": 3, "gt": 5, "r": 1}, {"gt": 2}), "23": _pair({"gt": 8}, {"gt": 8})}}
     assert R.claim_5(quiet).verdict == R.NOT
     text = R.claim_5(quiet).explanation
-    assert "x_gt comes first in every lane in 0 of 1" in text and "x_gt decides every such rebound in 1 of the 1" in text
+    assert (
+        "x_gt comes first in every lane in 0 of 1" in text and "x_gt decides every such rebound in 1 of the 1" in text
+    )
     assert R.claim_5({**ok, "b": quiet["a"]}).verdict == R.PARTLY
     # no pair separates: no deciding rebound, but the literal reading still decides
     none = {"a": {"12": _pair({"none": 3, "gt": 2}, {}), "23": _pair({"gt": 8}, {})}}
@@ -83,10 +91,16 @@ def test_claim5_verdict_pinned_to_independently_counted_first_criteria():
     first = {name: int(np.sum(codes == k)) for k, name in enumerate(CRITERION_NAMES)}
     assert first["r"] > 0 and first["gt"] == 0
     separated = {name: 0 for name in CRITERION_NAMES}
-    counts = {"lmu_ss_tk": {"12": {"first": first, "separated": separated},
-                            "23": {"first": {**separated, "gt": 12}, "separated": separated}},
-              "other": {"12": {"first": {**separated, "gt": 12}, "separated": {**separated, "gt": 3}},
-                        "23": {"first": {**separated, "gt": 12}, "separated": {**separated, "gt": 3}}}}
+    counts = {
+        "lmu_ss_tk": {
+            "12": {"first": first, "separated": separated},
+            "23": {"first": {**separated, "gt": 12}, "separated": separated},
+        },
+        "other": {
+            "12": {"first": {**separated, "gt": 12}, "separated": {**separated, "gt": 3}},
+            "23": {"first": {**separated, "gt": 12}, "separated": {**separated, "gt": 3}},
+        },
+    }
     c = R.claim_5(counts)
     assert c.verdict == R.PARTLY
     assert c.numbers[0].startswith(f"lmu_ss_tk: x_r or x_b first in {first['r'] + first['b']} lanes")
@@ -123,8 +137,10 @@ def test_claim7_undecidable_without_kd_and_flips_with_it():
 
 
 def test_claim9_10_11():
-    g = {"paper": {"re_max": 0.0605, "ca_min": 3383.0, "re_case": "a", "ca_case": "b"},
-         "x_0": {"re_max": 0.07, "ca_min": 100.0, "re_case": "a", "ca_case": "a"}}
+    g = {
+        "paper": {"re_max": 0.0605, "ca_min": 3383.0, "re_case": "a", "ca_case": "b"},
+        "x_0": {"re_max": 0.07, "ca_min": 100.0, "re_case": "a", "ca_case": "a"},
+    }
     # 0.06 and 3400 are quoted to their digits: 0.0605 and 3383 are those numbers
     assert R.claim_9(g).verdict == R.HOLDS
     assert R.claim_9(g, primary="x_0").verdict == R.NOT
@@ -171,8 +187,9 @@ def test_claim9_reproduces_the_papers_numbers_with_its_definitions():
     names = ("hmu_ss_tk", "hmu_cs_tk", "hmu_ss_tn", "hmu_cs_tn", "lmu_ss_tk", "lmu_cs_tk", "lmu_ss_tn", "lmu_cs_tn")
     cases = [LIB.case(n) for n in names]
     re_hand = max(c.oil.density * c.velocity_range[1] * c.x0_12 / c.oil.viscosity for c in cases)
-    ca_hand = min(3 * c.oil.viscosity * c.material.radius * c.velocity_range[0] / (c.oil.surface_tension * c.x0_12)
-                  for c in cases)
+    ca_hand = min(
+        3 * c.oil.viscosity * c.material.radius * c.velocity_range[0] / (c.oil.surface_tension * c.x0_12) for c in cases
+    )
     assert re_hand == pytest.approx(0.06, rel=0.01) and ca_hand == pytest.approx(3400.0, rel=0.01)
     g = R.dimensionless_groups(cases, n_speeds=3)
     assert g["paper"]["re_max"] == pytest.approx(re_hand, rel=1e-12)

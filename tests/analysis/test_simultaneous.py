@@ -72,7 +72,9 @@ def test_momentum_conserved_energy_never_increases(case_name):
     assert np.all(res.solver_status == 0) and not np.any(res.capped)
     # e_w follows from the final velocities (eqs 9-10) where the pair is not agglomerated
     sep12 = res.outcome >= 2
-    np.testing.assert_allclose(res.e_w12[sep12], ((res.final_velocities[:, 1] - res.final_velocities[:, 0]) / v0)[sep12])
+    np.testing.assert_allclose(
+        res.e_w12[sep12], ((res.final_velocities[:, 1] - res.final_velocities[:, 0]) / v0)[sep12]
+    )
 
 
 def test_result_is_a_three_body_result_with_all_fields():
@@ -126,16 +128,23 @@ def test_inelastic_collapse_detected_and_converges():
     q12, q23 = analysis_simultaneous.collapse_pairs(case, dry_restitution=0.05, viscosity_factor=0.01)
     st = np.array([10.0, 100.0])
     values = [1e-2, 1e-4, 1e-6, 1e-8]
-    scan = analysis_simultaneous.threshold_scan(q12, q23, SIM, st, case.particle_masses, "zeno_threshold", values,
-                            S.SimultaneousOptions(rtol=1e-9))
+    scan = analysis_simultaneous.threshold_scan(
+        q12, q23, SIM, st, case.particle_masses, "zeno_threshold", values, S.SimultaneousOptions(rtol=1e-9)
+    )
     assert not np.any(scan["capped"])
     assert np.all(scan["n_contacts"] >= 1)  # the collapse ends in sustained contact
     n = scan["n_rebounds"]
     assert np.all(np.diff(n, axis=0) > 0)  # resolving further in means more rebounds (Zeno)
     np.testing.assert_array_equal(scan["outcome"], np.zeros_like(scan["outcome"]))  # FA throughout
     # the final velocities are the common one, m1 v0 / M, to the agglomeration threshold
-    res = S.simultaneous(q12, q23, SIM, st * q12.stokes_velocity, masses=case.particle_masses,
-                         options=S.SimultaneousOptions(zeno_threshold=1e-8))
+    res = S.simultaneous(
+        q12,
+        q23,
+        SIM,
+        st * q12.stokes_velocity,
+        masses=case.particle_masses,
+        options=S.SimultaneousOptions(zeno_threshold=1e-8),
+    )
     v0 = st * q12.stokes_velocity
     np.testing.assert_allclose(res.final_velocities / v0[:, None], 1.0 / 3.0, atol=1e-5)
 
@@ -143,19 +152,22 @@ def test_inelastic_collapse_detected_and_converges():
 def test_event_cap_is_reported_never_silent():
     case = LIB.case("hmu_cs_tk")
     p12, p23 = build_pairs(case, SIM)
-    res = S.simultaneous(p12, p23, SIM, [1.5], masses=case.particle_masses,
-                         options=S.SimultaneousOptions(max_events=2))
+    res = S.simultaneous(p12, p23, SIM, [1.5], masses=case.particle_masses, options=S.SimultaneousOptions(max_events=2))
     assert res.capped[0] and res.solver_status[0] != 0
     assert any("event cap" in m for m in res.messages)
-    res = S.simultaneous(p12, p23, SIM, [1.5], masses=case.particle_masses,
-                         options=S.SimultaneousOptions(t_max=0.5))
+    res = S.simultaneous(p12, p23, SIM, [1.5], masses=case.particle_masses, options=S.SimultaneousOptions(t_max=0.5))
     assert res.solver_status[0] == 1 and any("time limit" in m for m in res.messages)
 
 
 def test_tighter_tolerance_converges_to_reference():
     case = LIB.case("hmu_cs_tk")
-    rows = analysis_simultaneous.work_precision(case, [3.0, 6.0], methods=("LSODA",), rtols=(1e-5, 1e-9),
-                            reference=S.SimultaneousOptions(method="Radau", rtol=1e-11, atol=1e-14))
+    rows = analysis_simultaneous.work_precision(
+        case,
+        [3.0, 6.0],
+        methods=("LSODA",),
+        rtols=(1e-5, 1e-9),
+        reference=S.SimultaneousOptions(method="Radau", rtol=1e-11, atol=1e-14),
+    )
     assert rows[1]["error"] < 1e-7 < rows[0]["error"] * 1e3
     assert rows[1]["error"] < rows[0]["error"]
     assert all(r["outcome_mismatches"] == 0 for r in rows)
@@ -180,9 +192,23 @@ def test_bad_options_and_config_name_the_key():
 
 def test_cli_collide_with_simultaneous_model():
     out = subprocess.run(
-        [sys.executable, "-m", "cradle", "collide", "--case", "hmu_cs_tk", "--velocity", "0.3", "1.5",
-         "--model", "simultaneous", "--json"],
-        capture_output=True, text=True, check=True,
+        [
+            sys.executable,
+            "-m",
+            "cradle",
+            "collide",
+            "--case",
+            "hmu_cs_tk",
+            "--velocity",
+            "0.3",
+            "1.5",
+            "--model",
+            "simultaneous",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
     )
     rows = json.loads(out.stdout)
     assert [r["outcome"] for r in rows] == ["FA", "FS"]
@@ -198,23 +224,46 @@ def _transitions(seq, st):
     return sorted(out)
 
 
-def _row(series_full, sim_full, st_s=(5.0, 5.2), st_m=(5.05, 5.25), spread=((4.8, 5.3), (5.0, 5.4)),
-         exp=("FA", "RNC", "FS"), rng=(1.0, 3.0), cont_full=None, st_c=None):
+def _row(
+    series_full,
+    sim_full,
+    st_s=(5.0, 5.2),
+    st_m=(5.05, 5.25),
+    spread=((4.8, 5.3), (5.0, 5.4)),
+    exp=("FA", "RNC", "FS"),
+    rng=(1.0, 3.0),
+    cont_full=None,
+    st_c=None,
+):
     """A compare_with_series row; the continuous-gap series equals the series unless given."""
     cont_full = series_full if cont_full is None else cont_full
     st_c = st_s if st_c is None else st_c
     return dict(
-        case="x", label="x", series_full=tuple(series_full), simultaneous_full=tuple(sim_full),
+        case="x",
+        label="x",
+        series_full=tuple(series_full),
+        simultaneous_full=tuple(sim_full),
         continuous_full=tuple(cont_full),
-        series_in_range=tuple(series_full[:1]), simultaneous_in_range=tuple(sim_full[:1]),
+        series_in_range=tuple(series_full[:1]),
+        simultaneous_in_range=tuple(sim_full[:1]),
         continuous_in_range=tuple(cont_full[:1]),
-        series_st_c12=st_s[0], series_st_c23=st_s[1], simultaneous_st_c12=st_m[0], simultaneous_st_c23=st_m[1],
-        continuous_st_c12=st_c[0], continuous_st_c23=st_c[1],
-        series_st_c12_p_gt_range=spread[0], series_st_c23_p_gt_range=spread[1],
-        continuous_st_c12_p_gt_range=spread[0], continuous_st_c23_p_gt_range=spread[1], experimental=exp,
-        series_transitions=_transitions(series_full, st_s), simultaneous_transitions=_transitions(sim_full, st_m),
+        series_st_c12=st_s[0],
+        series_st_c23=st_s[1],
+        simultaneous_st_c12=st_m[0],
+        simultaneous_st_c23=st_m[1],
+        continuous_st_c12=st_c[0],
+        continuous_st_c23=st_c[1],
+        series_st_c12_p_gt_range=spread[0],
+        series_st_c23_p_gt_range=spread[1],
+        continuous_st_c12_p_gt_range=spread[0],
+        continuous_st_c23_p_gt_range=spread[1],
+        experimental=exp,
+        series_transitions=_transitions(series_full, st_s),
+        simultaneous_transitions=_transitions(sim_full, st_m),
         continuous_transitions=_transitions(cont_full, st_c),
-        st_exp_min=rng[0], st_exp_max=rng[1], st_range=(0.1, 1000.0),
+        st_exp_min=rng[0],
+        st_exp_max=rng[1],
+        st_range=(0.1, 1000.0),
     )
 
 
@@ -282,8 +331,12 @@ def test_windows_from_a_trace():
 
 def test_towards_experiment():
     # St_c moving into the experimental St range [1, 3] is a move towards the experiment
-    assert report_simultaneous.towards_experiment(_row(("FA", "RNC", "FS"), ("FA", "RNC", "FS"), st_m=(2.0, 2.5))) == "yes"
-    assert report_simultaneous.towards_experiment(_row(("FA", "RNC", "FS"), ("FA", "RNC", "FS"), st_m=(9.0, 9.5))) == "no"
+    assert (
+        report_simultaneous.towards_experiment(_row(("FA", "RNC", "FS"), ("FA", "RNC", "FS"), st_m=(2.0, 2.5))) == "yes"
+    )
+    assert (
+        report_simultaneous.towards_experiment(_row(("FA", "RNC", "FS"), ("FA", "RNC", "FS"), st_m=(9.0, 9.5))) == "no"
+    )
     r = _row(("FA", "RNC", "FS"), ("FA", "RNC", "FS"), st_m=(5.0, 5.2))
     assert report_simultaneous.towards_experiment(r) == "same"
     # a sequence that matches the experiment in range wins outright

@@ -32,8 +32,10 @@ def library():
 
 def _unit_ranges(d, samples=9):
     """Synthetic inputs u_i in [0, 1] (nominal 0.5)."""
-    return [U.InputRange(key=k, lower=0.0, upper=1.0, nominal=0.5, samples=samples)
-            for k in ("dry_restitution", "viscosity_cP", "x0_12_um")[:d]]
+    return [
+        U.InputRange(key=k, lower=0.0, upper=1.0, nominal=0.5, samples=samples)
+        for k in ("dry_restitution", "viscosity_cP", "x0_12_um")[:d]
+    ]
 
 
 # --------------------------------------------------------------------------- synthetic evaluators
@@ -71,6 +73,7 @@ def test_interior_window_found_that_no_corner_shows():
 
 def test_edge_refinement_reaches_an_interior_extremum():
     """St_c(u) = 2 + 0.5 exp(-((u - 0.43)/0.1)^2): its maximum 2.5 lies between grid points."""
+
     def st_c(u):
         return 2.0 + 0.5 * np.exp(-(((u - 0.43) / 0.1) ** 2))
 
@@ -119,9 +122,15 @@ def test_halton_points_are_in_the_unit_box_and_distinct():
 @pytest.fixture(scope="module")
 def lmu_study(library):
     entry = {
-        "cases": ["lmu_cs_tn"], "n_stokes": 100, "refine_levels": 1, "n_check": 4, "st_range": [1, 50],
-        "inputs": {"x0_23_um": {"lower": "roughness", "plus": 10, "samples": 5},
-                   "p_gt_Pa": {"lower": 4e8, "upper": 7e8, "samples": 3}},
+        "cases": ["lmu_cs_tn"],
+        "n_stokes": 100,
+        "refine_levels": 1,
+        "n_check": 4,
+        "st_range": [1, 50],
+        "inputs": {
+            "x0_23_um": {"lower": "roughness", "plus": 10, "samples": 5},
+            "p_gt_Pa": {"lower": 4e8, "upper": 7e8, "samples": 3},
+        },
     }
     study = config_uncertainty.study_from_config("t", entry, library)
     return study, io_uncertainty.uncertainty_dataset(study)
@@ -133,8 +142,9 @@ def test_real_case_interior_point_differs_from_every_corner(library, lmu_study):
     case = library.case("lmu_cs_tn")
     r = study.ranges["lmu_cs_tn"]
     ev = U.ModelEvaluator(case, study.model, r, study.p_gt_nominal)
-    corners = np.array([[r[0].lower, r[1].lower], [r[0].lower, r[1].upper],
-                        [r[0].upper, r[1].lower], [r[0].upper, r[1].upper]])
+    corners = np.array(
+        [[r[0].lower, r[1].lower], [r[0].lower, r[1].upper], [r[0].upper, r[1].lower], [r[0].upper, r[1].upper]]
+    )
     st = np.full(4, 6.5)
     assert NC not in ev(st, corners)
     assert ev(np.array([6.5]), np.array([[r[0].nominal, r[1].nominal]]))[0] == NC
@@ -238,18 +248,21 @@ def test_relative_and_offset_ranges(library):
     assert (r.lower, r.upper) == pytest.approx((400e-6, 450e-6))
 
 
-@pytest.mark.parametrize("spec, key, fragment", [
-    ({"inputs": {"x0_23_um": {"lower": 1.0, "plus": 10}}}, "inputs.x0_23_um.lower", "roughness"),
-    ({"inputs": {"x0_23_um": {"lower": 5, "upper": 8}}}, "inputs.x0_23_um", "nominal"),
-    ({"inputs": {"dry_restitution": {"lower": 0.8, "upper": 1.2}}}, "inputs", "dry_restitution"),
-    ({"inputs": {"p_gt_Pa": {"lower": 4e8}}}, "inputs.p_gt_Pa", "upper bound"),
-    ({"inputs": {"p_gt_Pa": {"lower": 4e8, "upper": 7e8, "samples": 1}}}, "inputs.p_gt_Pa.samples", ">= 2"),
-    ({"inputs": {"viscosity_cP": {"lower": "roughness", "upper": 2}}}, "inputs.viscosity_cP.lower", "roughness"),
-    ({"inputs": {"zeta": {"relative": 0.1}}}, "inputs.zeta", "allowed"),
-    ({"cases": ["tb_hmu_ss"]}, "cases", "two-body"),
-    ({"typo": 1}, "typo", "unknown key"),
-    ({"st_range": [10, 1]}, "st_range", "min < max"),
-])
+@pytest.mark.parametrize(
+    "spec, key, fragment",
+    [
+        ({"inputs": {"x0_23_um": {"lower": 1.0, "plus": 10}}}, "inputs.x0_23_um.lower", "roughness"),
+        ({"inputs": {"x0_23_um": {"lower": 5, "upper": 8}}}, "inputs.x0_23_um", "nominal"),
+        ({"inputs": {"dry_restitution": {"lower": 0.8, "upper": 1.2}}}, "inputs", "dry_restitution"),
+        ({"inputs": {"p_gt_Pa": {"lower": 4e8}}}, "inputs.p_gt_Pa", "upper bound"),
+        ({"inputs": {"p_gt_Pa": {"lower": 4e8, "upper": 7e8, "samples": 1}}}, "inputs.p_gt_Pa.samples", ">= 2"),
+        ({"inputs": {"viscosity_cP": {"lower": "roughness", "upper": 2}}}, "inputs.viscosity_cP.lower", "roughness"),
+        ({"inputs": {"zeta": {"relative": 0.1}}}, "inputs.zeta", "allowed"),
+        ({"cases": ["tb_hmu_ss"]}, "cases", "two-body"),
+        ({"typo": 1}, "typo", "unknown key"),
+        ({"st_range": [10, 1]}, "st_range", "min < max"),
+    ],
+)
 def test_bad_config_names_the_key(library, spec, key, fragment):
     with pytest.raises(CradleInputError) as exc:
         config_uncertainty.study_from_config("s", spec, library)
@@ -261,8 +274,9 @@ def test_perturbed_case_keeps_table2_excess_and_recomputes_from_bridge_height(li
     case = library.case("hmu_cs_tk")
     p = U.perturbed_case(case, {"x0_23_um": 15e-6, "dry_restitution": 0.9, "viscosity_cP": 10.0})
     assert (p.x0_23, p.x_excess_23, p.material.dry_restitution, p.oil.viscosity) == (15e-6, case.x_excess_23, 0.9, 10.0)
-    hcase = dataclasses.replace(case, bridge_height=8e-3,
-                                x_excess_23=float(excess_thickness(8e-3, case.material.radius, case.x0_23)))
+    hcase = dataclasses.replace(
+        case, bridge_height=8e-3, x_excess_23=float(excess_thickness(8e-3, case.material.radius, case.x0_23))
+    )
     q = U.perturbed_case(hcase, {"x0_23_um": 15e-6, "bridge_height_um": 9e-3})
     assert q.x_excess_23 == pytest.approx(float(excess_thickness(9e-3, case.material.radius, 15e-6)))
     with pytest.raises(CradleInputError, match="dry_restitution"):

@@ -40,8 +40,9 @@ REQUIRED = (
 
 @pytest.mark.slow  # every benchmark, small: a minute or more, compiles included
 def test_cradle_bench_quick_prints_one_line_per_figure():
-    out = subprocess.run([sys.executable, "-m", "cradle", "bench", "--quick"], capture_output=True, text=True,
-                         timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-m", "cradle", "bench", "--quick"], capture_output=True, text=True, timeout=300
+    )
     assert out.returncode == 0, out.stderr
     lines = [ln for ln in out.stdout.splitlines() if ln and not ln.startswith("#")]
     names = []
@@ -57,8 +58,13 @@ def test_cradle_bench_quick_prints_one_line_per_figure():
 @pytest.fixture(scope="module")
 def small_study():
     spec = WorkPrecisionSpec(
-        cases=("lmu_cs_tn",), stokes_factors=(1.001, 3.0), three_body_cases=("lmu_cs_tn",),
-        three_body_stokes=("above",), methods=("DOP853", "BDF"), rtols=(1e-3, 1e-8), repeats=2,
+        cases=("lmu_cs_tn",),
+        stokes_factors=(1.001, 3.0),
+        three_body_cases=("lmu_cs_tn",),
+        three_body_stokes=("above",),
+        methods=("DOP853", "BDF"),
+        rtols=(1e-3, 1e-8),
+        repeats=2,
     )
     return run_work_precision(spec, library=LIB)
 

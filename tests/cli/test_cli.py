@@ -40,7 +40,9 @@ def test_collide_three_body_json(capsys):
 
 
 def test_collide_two_body_json(capsys):
-    rc, out, _ = run_cli(capsys, "collide", "--case", "tb_lmu_cs", "--velocity", "0.1", "3", "--json", "--model", "drg2002")
+    rc, out, _ = run_cli(
+        capsys, "collide", "--case", "tb_lmu_cs", "--velocity", "0.1", "3", "--json", "--model", "drg2002"
+    )
     rows = json.loads(out)
     assert rc == 0 and [r["outcome"] for r in rows] == ["agglomerate", "rebound"]
     assert "e_w" in rows[0] and rows[0]["e_w"] == 0.0 and rows[1]["e_w"] > 0
@@ -73,13 +75,22 @@ def test_bad_cli_input_exits_nonzero_with_one_line(capsys, args, needle):
 
 
 def test_python_dash_m_entry_point():
-    res = subprocess.run([sys.executable, "-m", "cradle", "collide", "--case", "nope", "--velocity", "1"],
-                         capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "cradle", "collide", "--case", "nope", "--velocity", "1"], capture_output=True, text=True
+    )
     assert res.returncode == 2 and "available" in res.stderr
 
 
 def _lib(**overrides):
-    mats = {"m": {"dry_restitution": 0.9, "youngs_modulus_GPa": 200, "poisson_ratio": 0.3, "density_kg_m3": 7800, "radius_mm": 12.7}}
+    mats = {
+        "m": {
+            "dry_restitution": 0.9,
+            "youngs_modulus_GPa": 200,
+            "poisson_ratio": 0.3,
+            "density_kg_m3": 7800,
+            "radius_mm": 12.7,
+        }
+    }
     oils = {"o": {"viscosity_cP": 1000, "density_kg_m3": 970}}
     case = {"material": "m", "oil": "o", "x0_12_um": 300, "x0_23_um": 10, "x_excess_23_um": 1000}
     for k, v in overrides.items():

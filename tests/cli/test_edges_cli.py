@@ -30,26 +30,32 @@ def test_critical_never_prints_nan_with_status_0(capsys, monkeypatch):
     assert "above the searched range" in out and rc == 1
 
 
-@pytest.mark.parametrize("argv, key", [
-    (["--rtol", "1e-3"], "--rtol"),
-    (["--method", "LSODA"], "--method"),
-    (["--solver", "ode", "--method", "nosuch"], "--method"),
-    (["--solver", "ode", "--rtol", "2"], "--rtol"),
-    (["--solver", "ode", "--rtol", "nan"], "--rtol"),
-])
+@pytest.mark.parametrize(
+    "argv, key",
+    [
+        (["--rtol", "1e-3"], "--rtol"),
+        (["--method", "LSODA"], "--method"),
+        (["--solver", "ode", "--method", "nosuch"], "--method"),
+        (["--solver", "ode", "--rtol", "2"], "--rtol"),
+        (["--solver", "ode", "--rtol", "nan"], "--rtol"),
+    ],
+)
 def test_collide_options_that_do_not_apply_are_refused(capsys, argv, key):
     assert main(["collide", "--case", "hmu_cs_tk", "--velocity", "1", *argv]) == 2
     assert capsys.readouterr().err.startswith(f"cradle: error: {key}:")
 
 
-@pytest.mark.parametrize("kwargs, key", [
-    (dict(model="current", velocities=np.ones((2, 2))), "velocities"),
-    (dict(model=42, velocities=[1.0]), "model"),
-    (dict(model=None, velocities=[1.0]), "model"),
-    (dict(model="current", velocities=["fast"]), "velocities"),
-    (dict(model="current", velocities=[]), "velocities"),
-    (dict(model="current", velocities=[np.inf]), "velocities"),
-])
+@pytest.mark.parametrize(
+    "kwargs, key",
+    [
+        (dict(model="current", velocities=np.ones((2, 2))), "velocities"),
+        (dict(model=42, velocities=[1.0]), "model"),
+        (dict(model=None, velocities=[1.0]), "model"),
+        (dict(model="current", velocities=["fast"]), "velocities"),
+        (dict(model="current", velocities=[]), "velocities"),
+        (dict(model="current", velocities=[np.inf]), "velocities"),
+    ],
+)
 def test_collide_bad_arguments_are_input_errors(kwargs, key):
     with pytest.raises(cradle.CradleInputError) as exc:
         cradle.collide(HK, **kwargs)

@@ -12,19 +12,18 @@ from __future__ import annotations
 import copy
 import logging
 import math
+import os
 import re
 
 import yaml
-import os
-
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from workflow_support import REPO
 
 from cradle.config import TOP_LEVEL_KEYS, validate
 from cradle.config.study import load_yaml_strict, spec_digest
-from cradle.runner.study import run_part
 from cradle.errors import CradleInputError
+from cradle.runner.study import run_part
 
 FUZZ_EXAMPLES = max(1000, settings().max_examples)
 DEFAULT = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
@@ -34,8 +33,31 @@ TWO = ["tb_hmu_ss", "tb_lmu_cs"]
 MODELS = ["current"] * 6 + ["drg2002"] * 4 + ["no-bridge"] * 3 + ["ennis1991"] * 3 + ["simultaneous", "kd2006"]
 NAMES = ["s", "t2", "fig", "a.b", "x-y", "table2_extended", "reproduction", "bad/name", "", "table2", "fig07"]
 
-JUNK = st.sampled_from([None, True, False, "low", "5.5e8", "-1", -1, 0, 0.0, 1e308, -1e308, math.nan, math.inf,
-                        -math.inf, [], {}, [1, 2], {"x": 1}, "", "x" * 5, 2**70])
+JUNK = st.sampled_from(
+    [
+        None,
+        True,
+        False,
+        "low",
+        "5.5e8",
+        "-1",
+        -1,
+        0,
+        0.0,
+        1e308,
+        -1e308,
+        math.nan,
+        math.inf,
+        -math.inf,
+        [],
+        {},
+        [1, 2],
+        {"x": 1},
+        "",
+        "x" * 5,
+        2**70,
+    ]
+)
 
 
 def maybe(valid, p_junk=True):
@@ -81,12 +103,17 @@ def studies(draw):
         "solver": maybe(st.sampled_from(["closed_form", "ode", "ehd", "simultaneous", "nosuch"])),
         "max_collisions": maybe(st.integers(0, 600)),
         "cascade_shortcut": maybe(st.booleans()),
-        "ode": maybe(st.fixed_dictionaries({}, optional={
-            "method": maybe(st.sampled_from(["LSODA", "Radau", "BDF", "RK45", "nosuch"])),
-            "rtol": maybe(st.sampled_from([1e-3, 1e-4, 1e-6])),
-            "v_threshold": maybe(st.sampled_from([1e-9, 1e-6])),
-            "jacobian": maybe(st.booleans()),
-        })),
+        "ode": maybe(
+            st.fixed_dictionaries(
+                {},
+                optional={
+                    "method": maybe(st.sampled_from(["LSODA", "Radau", "BDF", "RK45", "nosuch"])),
+                    "rtol": maybe(st.sampled_from([1e-3, 1e-4, 1e-6])),
+                    "v_threshold": maybe(st.sampled_from([1e-9, 1e-6])),
+                    "jacobian": maybe(st.booleans()),
+                },
+            )
+        ),
         "p_gt_blocks": maybe(st.integers(0, 3)),
         "velocity_blocks": maybe(st.integers(0, 3)),
         "default": maybe(st.booleans()),
@@ -105,15 +132,39 @@ def studies(draw):
 def library_edits(draw):
     out = {}
     if draw(st.booleans()):
-        key = draw(st.sampled_from(["radius_mm", "density_kg_m3", "youngs_modulus_GPa", "roughness_um",
-                                    "dry_restitution", "poisson_ratio", "label", "colour"]))
+        key = draw(
+            st.sampled_from(
+                [
+                    "radius_mm",
+                    "density_kg_m3",
+                    "youngs_modulus_GPa",
+                    "roughness_um",
+                    "dry_restitution",
+                    "poisson_ratio",
+                    "label",
+                    "colour",
+                ]
+            )
+        )
         out["materials"] = {draw(st.sampled_from(["chrome_steel_52100", "new_mat"])): {key: draw(maybe(pos))}}
     if draw(st.booleans()):
         key = draw(st.sampled_from(["viscosity_cP", "density_kg_m3", "surface_tension_N_m", "label"]))
         out["oils"] = {draw(st.sampled_from(["silicone_12000cP", "silicone_5120cP"])): {key: draw(maybe(pos))}}
     if draw(st.booleans()):
-        key = draw(st.sampled_from(["x0_12_um", "x0_23_um", "x_excess_23_um", "velocity_range_m_s",
-                                    "experimental_outcomes", "material", "oil", "label"]))
+        key = draw(
+            st.sampled_from(
+                [
+                    "x0_12_um",
+                    "x0_23_um",
+                    "x_excess_23_um",
+                    "velocity_range_m_s",
+                    "experimental_outcomes",
+                    "material",
+                    "oil",
+                    "label",
+                ]
+            )
+        )
         value = {
             "velocity_range_m_s": maybe(st.lists(pos, min_size=2, max_size=2).map(sorted)),
             "experimental_outcomes": maybe(st.lists(st.sampled_from(["FA", "NC", "RNC", "FS", "XX"]), max_size=3)),
@@ -167,20 +218,34 @@ def configs(draw):
                     cfg["studies"].setdefault(name, DEFAULT["studies"][name])
     if draw(st.integers(0, 9)) == 0:
         cfg[draw(st.sampled_from(["uncertainity", "studys", "limits"]))] = draw(
-            st.sampled_from([{}, {"max_lanes": 10}, {"max_cpu_hours": "x"}]))
+            st.sampled_from([{}, {"max_lanes": 10}, {"max_cpu_hours": "x"}])
+        )
     return cfg
 
 
 #: Odd YAML spellings of a number: what a person reads, and whether cradle refuses it.
-ODD = [("0412", None), ("010", None), ("1:30", None), ("5.5e8", 5.5e8), ("1e-3", 1e-3), ("0.5", 0.5),
-       ("'2.0'", "2.0"), ("2", 2), ("+1.5", 1.5)]
+ODD = [
+    ("0412", None),
+    ("010", None),
+    ("1:30", None),
+    ("5.5e8", 5.5e8),
+    ("1e-3", 1e-3),
+    ("0.5", 0.5),
+    ("'2.0'", "2.0"),
+    ("2", 2),
+    ("+1.5", 1.5),
+]
 
 
 def _check_key_path(exc: CradleInputError) -> None:
     key = str(exc.key)
     head = re.split(r"[.\[]", key, maxsplit=1)[0]
-    assert head in TOP_LEVEL_KEYS or head in ("config", "uncertainity", "studys") or "/" in key or \
-        head.strip("'\"").isdigit(), f"error does not name a key path: {exc}"
+    assert (
+        head in TOP_LEVEL_KEYS
+        or head in ("config", "uncertainity", "studys")
+        or "/" in key
+        or head.strip("'\"").isdigit()
+    ), f"error does not name a key path: {exc}"
 
 
 _DONE: set[str] = set()  # specs already computed (the shipped studies recur in many examples)
@@ -203,8 +268,12 @@ def _first_lanes(study) -> None:
 _PHASES = [p for p in Phase if not (os.environ.get("FUZZ_NO_SHRINK") and p == Phase.shrink)]
 
 
-@settings(max_examples=FUZZ_EXAMPLES, deadline=None, phases=_PHASES,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much])
+@settings(
+    max_examples=FUZZ_EXAMPLES,
+    deadline=None,
+    phases=_PHASES,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much],
+)
 @given(cfg=configs(), odd=st.one_of(st.none(), st.sampled_from(ODD)), data=st.data())
 def test_config_is_accepted_and_runs_or_refused_naming_a_key(tmp_path_factory, cfg, odd, data):
     if odd is not None:  # through YAML text with an odd number spelling in a study's velocity

@@ -8,11 +8,11 @@ import math
 
 import pytest
 import yaml
+from workflow_support import REPO
 
 from cradle.config import DERIVED_PRODUCTS, validate
 from cradle.config.study import load_yaml_strict
 from cradle.errors import CradleInputError
-from workflow_support import REPO
 
 DEFAULT = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
 GOOD = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"min": 0.1, "max": 2.0, "count": 5}}
@@ -39,32 +39,72 @@ def _refused(cfg, key, text=""):
 
 
 BAD = [
-    ("radius 1e308", dict(materials={"chrome_steel_52100": {"radius_mm": 1.0e308}}),
-     "materials.chrome_steel_52100.radius_mm", "must lie in"),
+    (
+        "radius 1e308",
+        dict(materials={"chrome_steel_52100": {"radius_mm": 1.0e308}}),
+        "materials.chrome_steel_52100.radius_mm",
+        "must lie in",
+    ),
     ("threebody_study is two-body", dict(figures__threebody_study="fig07"), "figures.threebody_study", "two-body"),
     ("fig06 unknown model", dict(figures__fig06__model="nosuchmodel"), "figures.fig06.model", "nosuchmodel"),
-    ("fig09 p_gt below atmospheric", dict(figures__fig09__p_gt={"min": 5.0e4, "max": 2e9, "count": 5}),
-     "figures.fig09.p_gt.min", "atmospheric"),
-    ("critical n_grid 0", dict(figures__critical={"st_min": 0.05, "st_max": 200, "n_grid": 0, "rtol": 1e-10}),
-     "figures.critical.n_grid", "[2,"),
-    ("reversed fig06 stokes", dict(figures__fig06__stokes={"min": 100, "max": 0.1, "n_grid": 120, "rtol": 1e-9}),
-     "figures.fig06.stokes.max", "reversed"),
-    ("critical st_min text", dict(figures__critical={"st_min": "low", "st_max": 200, "n_grid": 5, "rtol": 1e-10}),
-     "figures.critical.st_min", "'low'"),
+    (
+        "fig09 p_gt below atmospheric",
+        dict(figures__fig09__p_gt={"min": 5.0e4, "max": 2e9, "count": 5}),
+        "figures.fig09.p_gt.min",
+        "atmospheric",
+    ),
+    (
+        "critical n_grid 0",
+        dict(figures__critical={"st_min": 0.05, "st_max": 200, "n_grid": 0, "rtol": 1e-10}),
+        "figures.critical.n_grid",
+        "[2,",
+    ),
+    (
+        "reversed fig06 stokes",
+        dict(figures__fig06__stokes={"min": 100, "max": 0.1, "n_grid": 120, "rtol": 1e-9}),
+        "figures.fig06.stokes.max",
+        "reversed",
+    ),
+    (
+        "critical st_min text",
+        dict(figures__critical={"st_min": "low", "st_max": 200, "n_grid": 5, "rtol": 1e-10}),
+        "figures.critical.st_min",
+        "'low'",
+    ),
     ("figures unknown key", dict(figures__fig10={"x": 1}), "figures.fig10", "unknown key"),
     ("fig06 unknown key", dict(figures__fig06__colour="red"), "figures.fig06.colour", "unknown key"),
-    ("fig06 x_f23 below x0_23", dict(figures__fig06__x_f23_um={"min": 9.99999999999, "max": 100, "count": 5}),
-     "figures.fig06.x_f23_um.min", "below x_0,2-3"),
-    ("experimental_outcomes 5", dict(cases={"three_body": {"hmu_cs_tk": {"experimental_outcomes": 5}}}),
-     "cases.three_body.hmu_cs_tk.experimental_outcomes", "list of outcomes"),
+    (
+        "fig06 x_f23 below x0_23",
+        dict(figures__fig06__x_f23_um={"min": 9.99999999999, "max": 100, "count": 5}),
+        "figures.fig06.x_f23_um.min",
+        "below x_0,2-3",
+    ),
+    (
+        "experimental_outcomes 5",
+        dict(cases={"three_body": {"hmu_cs_tk": {"experimental_outcomes": 5}}}),
+        "cases.three_body.hmu_cs_tk.experimental_outcomes",
+        "list of outcomes",
+    ),
     ("misspelled section", dict(uncertainity={"table2": {}}), "uncertainity", "misspelled"),
     ("limits unknown key", dict(limits={"max_lane": 5}), "limits.max_lane", "unknown key"),
-    ("work-precision name is a study", dict(work_precision__table2={"cases": ["hmu_cs_tk"]}),
-     "work_precision.table2", "results/table2.nc"),
-    ("work-precision list is null", dict(work_precision__work_precision__three_body_cases=None),
-     "work_precision.work_precision.three_body_cases", "must be a list, got None"),
-    ("work-precision rtols a number", dict(work_precision__work_precision__rtols=1e-3),
-     "work_precision.work_precision.rtols", "must be a list"),
+    (
+        "work-precision name is a study",
+        dict(work_precision__table2={"cases": ["hmu_cs_tk"]}),
+        "work_precision.table2",
+        "results/table2.nc",
+    ),
+    (
+        "work-precision list is null",
+        dict(work_precision__work_precision__three_body_cases=None),
+        "work_precision.work_precision.three_body_cases",
+        "must be a list, got None",
+    ),
+    (
+        "work-precision rtols a number",
+        dict(work_precision__work_precision__rtols=1e-3),
+        "work_precision.work_precision.rtols",
+        "must be a list",
+    ),
     ("calibration model null", dict(calibration__model=None), "calibration.model", "must be a model name"),
     ("calibration model unknown", dict(calibration__model="nope"), "calibration.model", "unknown model 'nope'"),
     ("simultaneous rtol a bool", dict(simultaneous__rtol=True), "simultaneous.rtol", "must be a number"),
@@ -139,12 +179,15 @@ def _load(tmp_path, text):
     return load_yaml_strict(p)
 
 
-@pytest.mark.parametrize("text, key, reading", [
-    ("studies:\n  s:\n    x0_12_um: 0412\n", "studies.s.x0_12_um", "266"),
-    ("a: 010\n", "a", "8"),
-    ("s:\n  velocity: [1:30]\n", "s.velocity[0]", "90"),
-    ("a: 0b11\n", "a", "3"),
-])
+@pytest.mark.parametrize(
+    "text, key, reading",
+    [
+        ("studies:\n  s:\n    x0_12_um: 0412\n", "studies.s.x0_12_um", "266"),
+        ("a: 010\n", "a", "8"),
+        ("s:\n  velocity: [1:30]\n", "s.velocity[0]", "90"),
+        ("a: 0b11\n", "a", "3"),
+    ],
+)
 def test_yaml11_number_spellings_are_refused_with_the_key(tmp_path, text, key, reading):
     with pytest.raises(CradleInputError) as exc:
         _load(tmp_path, text)
@@ -158,8 +201,7 @@ def test_numbers_read_as_written(tmp_path):
 
 
 def test_merge_key_with_an_override_is_accepted(tmp_path):
-    d = _load(tmp_path, "base: &b {cases: [hmu_cs_tk], models: [current]}\n"
-                        "s:\n  <<: *b\n  models: [drg2002]\n")
+    d = _load(tmp_path, "base: &b {cases: [hmu_cs_tk], models: [current]}\ns:\n  <<: *b\n  models: [drg2002]\n")
     assert d["s"] == {"cases": ["hmu_cs_tk"], "models": ["drg2002"]}
     with pytest.raises(CradleInputError, match="duplicate key 'models'"):
         _load(tmp_path, "s:\n  models: [a]\n  models: [b]\n")
@@ -169,7 +211,8 @@ def test_alias_bomb_is_refused_quickly(tmp_path):
     import time
 
     text = "a: &a [x,x,x,x,x,x,x,x,x]\n" + "".join(
-        f"{c}: &{c} [{','.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
+        f"{c}: &{c} [{','.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi")
+    )
     t0 = time.perf_counter()
     with pytest.raises(CradleInputError, match="alias"):
         _load(tmp_path, text)

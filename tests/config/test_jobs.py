@@ -41,10 +41,16 @@ def test_a_study_estimated_above_the_single_job_limit_is_split():
     assert _studies(solver="ode", velocity={"min": 0.3, "max": 3.0, "count": 100}).single_job
 
 
-@pytest.mark.parametrize(("study", "message"), [
-    ({"jobs": "one"}, "studies.s.jobs: must be one of auto, single, split, got 'one'"),
-    ({"jobs": "single", "velocity_blocks": 2}, "studies.s.jobs: is 'single', but the study sets 1 p_gt block(s) and 2"),
-])
+@pytest.mark.parametrize(
+    ("study", "message"),
+    [
+        ({"jobs": "one"}, "studies.s.jobs: must be one of auto, single, split, got 'one'"),
+        (
+            {"jobs": "single", "velocity_blocks": 2},
+            "studies.s.jobs: is 'single', but the study sets 1 p_gt block(s) and 2",
+        ),
+    ],
+)
 def test_bad_jobs_values_name_the_key(study, message):
     with pytest.raises(CradleInputError) as exc:
         _studies(**study)

@@ -30,10 +30,10 @@ from cradle.config import uncertainty as config_uncertainty
 from cradle.config.calibration import settings_from_config
 from cradle.config.regime import regime_studies_from_config
 from cradle.config.study import load_studies
-from cradle.runner.study import run_part
 from cradle.io import uncertainty as io_uncertainty
 from cradle.io.datasets import merge_parts, open_dataset, write_dataset
 from cradle.io.provenance import PROVENANCE_ATTRS, job_provenance
+from cradle.runner.study import run_part
 
 pytest.importorskip("compliance_checker")
 cf_units = pytest.importorskip("cf_units")
@@ -44,8 +44,11 @@ from cf_check import check  # noqa: E402
 
 LIB = cradle.load_library()
 STUDY = {
-    "cases": ["hmu_ss_tk", "lmu_cs_tn"], "models": ["current"], "p_gt": [4.0e8, 5.5e8],
-    "velocity": {"min": 0.3, "max": 3.0, "count": 4, "spacing": "log"}, "x_f23": {"values": [10, 800]},
+    "cases": ["hmu_ss_tk", "lmu_cs_tn"],
+    "models": ["current"],
+    "p_gt": [4.0e8, 5.5e8],
+    "velocity": {"min": 0.3, "max": 3.0, "count": 4, "spacing": "log"},
+    "x_f23": {"values": [10, 800]},
     "p_gt_blocks": 2,
 }
 
@@ -63,32 +66,72 @@ def written(tmp_path_factory):
     parts = [run_part(three.job_spec(*job))[0] for job in three.jobs()]
     write("part", parts[0], spec=three.job_spec(*three.jobs()[0]))
     write("three_body", merge_parts(parts, three.spec()))
-    two = load_studies({"studies": {"t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"],
-                                          "velocity": {"values": [0.3, 3.0]}}}})["t"]
+    two = load_studies(
+        {
+            "studies": {
+                "t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"], "velocity": {"values": [0.3, 3.0]}}
+            }
+        }
+    )["t"]
     write("two_body", merge_parts([run_part(two.job_spec(*job))[0] for job in two.jobs()], two.spec()))
     case = LIB.case("lmu_cs_tn")
     kw = {"st_range": (0.5, 50.0), "n_grid": 40, "rtol": 1e-6}
     write("critical", critical_table([case], ["current", "drg2002"], **kw))
     write("critical_two_body", two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], **kw))
     write("boundaries", regime_boundaries(case, "current", "p_gt", [3e8, 5.5e8], **kw))
-    entry = regime_studies_from_config({"m": {"case": "lmu_cs_tn", "model": "current", "trace_rows": 2,
-                                              "stokes": {"min": 1, "max": 30, "count": 8},
-                                              "p_gt_Pa": {"min": 2e8, "max": 8e8, "count": 3}}}, LIB)["m"]
+    entry = regime_studies_from_config(
+        {
+            "m": {
+                "case": "lmu_cs_tn",
+                "model": "current",
+                "trace_rows": 2,
+                "stokes": {"min": 1, "max": 30, "count": 8},
+                "p_gt_Pa": {"min": 2e8, "max": 8e8, "count": 3},
+            }
+        },
+        LIB,
+    )["m"]
     write("regime_map", regime_study(entry, LIB, study="m")[2])
-    ustudy = config_uncertainty.study_from_config("u", {
-        "cases": ["lmu_cs_tn"], "n_stokes": 20, "refine_levels": 0, "n_check": 2, "st_range": [1, 50],
-        "inputs": {"x0_23_um": {"lower": "roughness", "plus": 10, "samples": 2}}}, LIB)
+    ustudy = config_uncertainty.study_from_config(
+        "u",
+        {
+            "cases": ["lmu_cs_tn"],
+            "n_stokes": 20,
+            "refine_levels": 0,
+            "n_check": 2,
+            "st_range": [1, 50],
+            "inputs": {"x0_23_um": {"lower": "roughness", "plus": 10, "samples": 2}},
+        },
+        LIB,
+    )
     write("uncertainty", io_uncertainty.uncertainty_dataset(ustudy))
-    wp = WorkPrecisionSpec(cases=("lmu_cs_tn",), stokes_factors=(3.0,), three_body_cases=(), three_body_stokes=(),
-                           methods=("BDF", "LSODA"), rtols=(1e-3,), repeats=1)
+    wp = WorkPrecisionSpec(
+        cases=("lmu_cs_tn",),
+        stokes_factors=(3.0,),
+        three_body_cases=(),
+        three_body_stokes=(),
+        methods=("BDF", "LSODA"),
+        rtols=(1e-3,),
+        repeats=1,
+    )
     write("work_precision", run_work_precision(wp, library=LIB))
     cal = settings_from_config({"cases": ["lmu_cs_tn"], "p_gt_Pa": {"count": 5}, "x0_23_um": {"step": 4.0}}, LIB)
     write("calibration", calibration_study(cal))
     return paths
 
 
-KINDS = ["part", "three_body", "two_body", "critical", "critical_two_body", "boundaries", "regime_map",
-         "uncertainty", "work_precision", "calibration"]
+KINDS = [
+    "part",
+    "three_body",
+    "two_body",
+    "critical",
+    "critical_two_body",
+    "boundaries",
+    "regime_map",
+    "uncertainty",
+    "work_precision",
+    "calibration",
+]
 
 
 @pytest.mark.parametrize("name", KINDS)
@@ -146,8 +189,9 @@ def test_label_selection_survives_plain_xarray(written):
     with xr.open_dataset(written["three_body"]) as ds:
         assert list(ds.indexes["case"]) == ["hmu_ss_tk", "lmu_cs_tn"]
         lane = ds["e_w12"].sel(case="lmu_cs_tn", model="current", p_gt=5.5e8)
-        direct = cradle.collide(LIB.case("lmu_cs_tn"), "current", ds["velocity"].values, p_gt=5.5e8,
-                                x_f23=float(ds["x_f23"][1]))
+        direct = cradle.collide(
+            LIB.case("lmu_cs_tn"), "current", ds["velocity"].values, p_gt=5.5e8, x_f23=float(ds["x_f23"][1])
+        )
         np.testing.assert_array_equal(lane.isel(x_f23=1).values, direct.e_w12)
     with xr.open_dataset(written["uncertainty"]) as ds:
         assert ds.sel(bound="upper").sizes.get("bound") is None
@@ -219,8 +263,12 @@ def test_workflow_scripts_write_the_digests_of_their_job(tmp_path):
 
     ds = two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
     library = {"cases": {"two_body": {}}}
-    job = SimpleNamespace(params={"cfg": '{"a": 1}', "library": json.dumps(library)}, log=[],
-                          output=[str(tmp_path / "c.nc")], rule="figure_critical")
+    job = SimpleNamespace(
+        params={"cfg": '{"a": 1}', "library": json.dumps(library)},
+        log=[],
+        output=[str(tmp_path / "c.nc")],
+        rule="figure_critical",
+    )
     run(lambda snakemake, log: write_dataset(ds, snakemake.output[0]), job)
     with netCDF4.Dataset(tmp_path / "c.nc") as nc:
         assert nc.spec_digest == _sha256({"a": 1}) and nc.data_digest == _sha256(library)

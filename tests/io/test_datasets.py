@@ -11,12 +11,12 @@ import pytest
 import xarray as xr
 
 import cradle
-from cradle.config.study import load_studies
-from cradle.runner.study import run_part
-from cradle.io.datasets import flag_summary, load_study, merge_parts, open_dataset, study_spec_of, write_dataset
 from cradle.analysis.transitions import grid_sequence
+from cradle.config.study import load_studies
+from cradle.io.datasets import flag_summary, load_study, merge_parts, open_dataset, study_spec_of, write_dataset
 from cradle.io.provenance import PROVENANCE_ATTRS
 from cradle.report.table2 import table_rows, to_markdown
+from cradle.runner.study import run_part
 
 LIB = cradle.load_library()
 
@@ -124,8 +124,10 @@ def test_capped_lanes_are_flagged_counted_and_kept():
     res = cradle.collide(LIB.case("hmu_ss_tk"), "current", np.asarray(st.velocity), p_gt=4e8, max_collisions=2)
     assert res.capped.sum() > 0  # the test is not vacuous
     np.testing.assert_array_equal(ds["capped"].sel(p_gt=4e8).squeeze(("case", "model")), res.capped.astype(np.int8))
-    np.testing.assert_array_equal(ds["flagged"].values, ds["capped"].values | (ds["solver_status"].values != 0)
-                                  | (ds["outside_validity"].values != 0))
+    np.testing.assert_array_equal(
+        ds["flagged"].values,
+        ds["capped"].values | (ds["solver_status"].values != 0) | (ds["outside_validity"].values != 0),
+    )
     n = int(ds["capped"].sum())
     assert any(f"{n} capped" in line for line in log)
     assert flag_summary(ds)[0].startswith(f"study s: {int(ds['flagged'].sum())} flagged lanes")
@@ -138,9 +140,16 @@ def test_capped_lanes_are_flagged_counted_and_kept():
 
 
 def test_solver_time_limit_is_flagged_not_hidden():
-    st = _study(cases=["hmu_ss_tk"], models=["current"], p_gt=[5.5e8], solver="ode",
-                ode={"method": "LSODA", "t_max": 1e-3}, velocity={"values": [0.5, 2.0]},
-                velocity_blocks=1, p_gt_blocks=1)
+    st = _study(
+        cases=["hmu_ss_tk"],
+        models=["current"],
+        p_gt=[5.5e8],
+        solver="ode",
+        ode={"method": "LSODA", "t_max": 1e-3},
+        velocity={"values": [0.5, 2.0]},
+        velocity_blocks=1,
+        p_gt_blocks=1,
+    )
     ds, log = run_part(st.job_spec("hmu_ss_tk", 0, 0))
     status = ds["solver_status"].values.ravel()
     assert np.all(status == 1)  # time_limit
@@ -151,8 +160,13 @@ def test_solver_time_limit_is_flagged_not_hidden():
 
 
 def test_two_body_part_has_its_own_variables():
-    st = load_studies({"studies": {"t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"],
-                                         "velocity": {"values": [0.3, 3.0]}}}})["t"]
+    st = load_studies(
+        {
+            "studies": {
+                "t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"], "velocity": {"values": [0.3, 3.0]}}
+            }
+        }
+    )["t"]
     ds, _ = run_part(st.job_spec("tb_lmu_cs", 0, 0))
     assert {"e_w", "outcome", "criterion", "solver_status", "flagged"} <= set(ds.data_vars)
     assert "e_w12" not in ds and ds.attrs["collision_kind"] == "two_body"

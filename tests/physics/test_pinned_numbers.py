@@ -118,105 +118,244 @@ class Pin:
 
 PINS = [
     # --- hµ_cs_tk (chrome steel, 12000 cP): computed by hand and numpy from the paper ---
-    Pin("hmu_cs_tk particle mass m [kg]", 0.0671833,
-        lambda: _ind_pair("hmu_cs_tk")[0].mass, lambda: LIB.case("hmu_cs_tk").material.mass),
-    Pin("hmu_cs_tk K = 6 pi mu a~^2/m~ [m/s]", 0.2715178,
-        lambda: _ind_pair("hmu_cs_tk")[0].K, lambda: _cr_pairs("hmu_cs_tk")[0].stokes_velocity),
-    Pin("hmu_cs_tk St(0.5 m/s)", 1.84150,
+    Pin(
+        "hmu_cs_tk particle mass m [kg]",
+        0.0671833,
+        lambda: _ind_pair("hmu_cs_tk")[0].mass,
+        lambda: LIB.case("hmu_cs_tk").material.mass,
+    ),
+    Pin(
+        "hmu_cs_tk K = 6 pi mu a~^2/m~ [m/s]",
+        0.2715178,
+        lambda: _ind_pair("hmu_cs_tk")[0].K,
+        lambda: _cr_pairs("hmu_cs_tk")[0].stokes_velocity,
+    ),
+    Pin(
+        "hmu_cs_tk St(0.5 m/s)",
+        1.84150,
         lambda: 0.5 / _ind_pair("hmu_cs_tk")[0].K,
-        lambda: float(cradle.collide(LIB.case("hmu_cs_tk"), "current", [0.5]).stokes[0])),
-    Pin("hmu_cs_tk theta [1/Pa]", 2.890191e-12,
-        lambda: _ind_pair("hmu_cs_tk")[0].theta, lambda: _cr_pairs("hmu_cs_tk")[0].theta),
-    Pin("hmu_cs_tk x_gt(0.5 m/s, x_max 412 um) [um]", 14.40841,
+        lambda: float(cradle.collide(LIB.case("hmu_cs_tk"), "current", [0.5]).stokes[0]),
+    ),
+    Pin(
+        "hmu_cs_tk theta [1/Pa]",
+        2.890191e-12,
+        lambda: _ind_pair("hmu_cs_tk")[0].theta,
+        lambda: _cr_pairs("hmu_cs_tk")[0].theta,
+    ),
+    Pin(
+        "hmu_cs_tk x_gt(0.5 m/s, x_max 412 um) [um]",
+        14.40841,
         lambda: 1e6 * im.x_gt(0.5, _ind_pair("hmu_cs_tk")[0], 412e-6, P_GT),
-        lambda: 1e6 * float(glass_transition_gap(0.5, _cr_pairs("hmu_cs_tk")[0].viscosity,
-                                                 _cr_pairs("hmu_cs_tk")[0].reduced_radius, 412e-6, P_GT))),
-    Pin("hmu_cs_tk x_r(0.5 m/s) [um]", 5.090938,
+        lambda: (
+            1e6
+            * float(
+                glass_transition_gap(
+                    0.5, _cr_pairs("hmu_cs_tk")[0].viscosity, _cr_pairs("hmu_cs_tk")[0].reduced_radius, 412e-6, P_GT
+                )
+            )
+        ),
+    ),
+    Pin(
+        "hmu_cs_tk x_r(0.5 m/s) [um]",
+        5.090938,
         lambda: 1e6 * im.x_r(0.5, _ind_pair("hmu_cs_tk")[0]),
-        lambda: 1e6 * float(elastohydrodynamic_gap(0.5, _cr_pairs("hmu_cs_tk")[0].theta,
-                                                   _cr_pairs("hmu_cs_tk")[0].viscosity,
-                                                   _cr_pairs("hmu_cs_tk")[0].reduced_radius))),
-    Pin("hmu_cs_tk pair 1-2 e_w(1.5 m/s)", 0.4232907127,
+        lambda: (
+            1e6
+            * float(
+                elastohydrodynamic_gap(
+                    0.5,
+                    _cr_pairs("hmu_cs_tk")[0].theta,
+                    _cr_pairs("hmu_cs_tk")[0].viscosity,
+                    _cr_pairs("hmu_cs_tk")[0].reduced_radius,
+                )
+            )
+        ),
+    ),
+    Pin(
+        "hmu_cs_tk pair 1-2 e_w(1.5 m/s)",
+        0.4232907127,
         lambda: _ind_pair_collision("hmu_cs_tk", "12", 1.5, "e_w"),
-        lambda: _cr_pair_collision("hmu_cs_tk", "12", 1.5, "e_w")),
-    Pin("hmu_cs_tk pair 1-2 rebound gap(1.5 m/s) [um]", 21.09079,
+        lambda: _cr_pair_collision("hmu_cs_tk", "12", 1.5, "e_w"),
+    ),
+    Pin(
+        "hmu_cs_tk pair 1-2 rebound gap(1.5 m/s) [um]",
+        21.09079,
         lambda: 1e6 * _ind_pair_collision("hmu_cs_tk", "12", 1.5, "gap"),
-        lambda: 1e6 * _cr_pair_collision("hmu_cs_tk", "12", 1.5, "gap")),
-    Pin("hmu_cs_tk pair 1-2 e_w(2.0 m/s)", 0.6145226347,
+        lambda: 1e6 * _cr_pair_collision("hmu_cs_tk", "12", 1.5, "gap"),
+    ),
+    Pin(
+        "hmu_cs_tk pair 1-2 e_w(2.0 m/s)",
+        0.6145226347,
         lambda: _ind_pair_collision("hmu_cs_tk", "12", 2.0, "e_w"),
-        lambda: _cr_pair_collision("hmu_cs_tk", "12", 2.0, "e_w")),
-    Pin("hmu_cs_tk pair 1-2 rebound gap(2.0 m/s) [um]", 25.92066,
+        lambda: _cr_pair_collision("hmu_cs_tk", "12", 2.0, "e_w"),
+    ),
+    Pin(
+        "hmu_cs_tk pair 1-2 rebound gap(2.0 m/s) [um]",
+        25.92066,
         lambda: 1e6 * _ind_pair_collision("hmu_cs_tk", "12", 2.0, "gap"),
-        lambda: 1e6 * _cr_pair_collision("hmu_cs_tk", "12", 2.0, "gap")),
+        lambda: 1e6 * _cr_pair_collision("hmu_cs_tk", "12", 2.0, "gap"),
+    ),
     # eq 8 at h = 12.59 mm, x_0,2-3 = 10 um: 1532.866 um. Table 2's 1534 um is h = 12.5948 mm;
     # 12.59 mm is that h to four digits (h in [12.585, 12.595] mm gives 1531.7-1534.04 um).
-    Pin("x_excess(h 12.59 mm, x0 10 um, a 12.7 mm) [um]", 1532.866036,
+    Pin(
+        "x_excess(h 12.59 mm, x0 10 um, a 12.7 mm) [um]",
+        1532.866036,
         lambda: 1e6 * im.x_excess(12.59e-3, 12.7e-3, 10e-6),
-        lambda: 1e6 * _cr_bridge_case(12590).x_excess_23),
-    Pin("x_excess(h 12.59 mm) as V_cyl,ind / A_cap (eqs 6-7) [um]", 1532.866036,
+        lambda: 1e6 * _cr_bridge_case(12590).x_excess_23,
+    ),
+    Pin(
+        "x_excess(h 12.59 mm) as V_cyl,ind / A_cap (eqs 6-7) [um]",
+        1532.866036,
         lambda: 1e6 * im.x_excess_from_volume(12.59e-3, 12.7e-3, 10e-6),
-        lambda: 1e6 * _cr_bridge_case(12590).x_excess_23),
+        lambda: 1e6 * _cr_bridge_case(12590).x_excess_23,
+    ),
     # --- lµ_cs_tn (chrome steel, 5120 cP), computed by independent_model.py ---
-    Pin("lmu_cs_tn K [m/s]", 0.115847588017,
-        lambda: _ind_pair("lmu_cs_tn")[0].K, lambda: _cr_pairs("lmu_cs_tn")[0].stokes_velocity),
-    Pin("lmu_cs_tn St(0.5 m/s)", 4.31601562500,
+    Pin(
+        "lmu_cs_tn K [m/s]",
+        0.115847588017,
+        lambda: _ind_pair("lmu_cs_tn")[0].K,
+        lambda: _cr_pairs("lmu_cs_tn")[0].stokes_velocity,
+    ),
+    Pin(
+        "lmu_cs_tn St(0.5 m/s)",
+        4.31601562500,
         lambda: 0.5 / _ind_pair("lmu_cs_tn")[0].K,
-        lambda: float(cradle.collide(LIB.case("lmu_cs_tn"), "current", [0.5]).stokes[0])),
-    Pin("lmu_cs_tn x_gt(0.5 m/s, x_max 202 um) [um]", 9.40707680006,
+        lambda: float(cradle.collide(LIB.case("lmu_cs_tn"), "current", [0.5]).stokes[0]),
+    ),
+    Pin(
+        "lmu_cs_tn x_gt(0.5 m/s, x_max 202 um) [um]",
+        9.40707680006,
         lambda: 1e6 * im.x_gt(0.5, _ind_pair("lmu_cs_tn")[0], 202e-6, P_GT),
-        lambda: 1e6 * float(glass_transition_gap(0.5, _cr_pairs("lmu_cs_tn")[0].viscosity,
-                                                 _cr_pairs("lmu_cs_tn")[0].reduced_radius, 202e-6, P_GT))),
-    Pin("lmu_cs_tn x_r(0.5 m/s) [um]", 3.62103976060,
+        lambda: (
+            1e6
+            * float(
+                glass_transition_gap(
+                    0.5, _cr_pairs("lmu_cs_tn")[0].viscosity, _cr_pairs("lmu_cs_tn")[0].reduced_radius, 202e-6, P_GT
+                )
+            )
+        ),
+    ),
+    Pin(
+        "lmu_cs_tn x_r(0.5 m/s) [um]",
+        3.62103976060,
         lambda: 1e6 * im.x_r(0.5, _ind_pair("lmu_cs_tn")[0]),
-        lambda: 1e6 * float(elastohydrodynamic_gap(0.5, _cr_pairs("lmu_cs_tn")[0].theta,
-                                                   _cr_pairs("lmu_cs_tn")[0].viscosity,
-                                                   _cr_pairs("lmu_cs_tn")[0].reduced_radius))),
-    Pin("lmu_cs_tn pair 1-2 e_w(1.0 m/s)", 0.660348312853,
+        lambda: (
+            1e6
+            * float(
+                elastohydrodynamic_gap(
+                    0.5,
+                    _cr_pairs("lmu_cs_tn")[0].theta,
+                    _cr_pairs("lmu_cs_tn")[0].viscosity,
+                    _cr_pairs("lmu_cs_tn")[0].reduced_radius,
+                )
+            )
+        ),
+    ),
+    Pin(
+        "lmu_cs_tn pair 1-2 e_w(1.0 m/s)",
+        0.660348312853,
         lambda: _ind_pair_collision("lmu_cs_tn", "12", 1.0, "e_w"),
-        lambda: _cr_pair_collision("lmu_cs_tn", "12", 1.0, "e_w")),
-    Pin("lmu_cs_tn pair 1-2 rebound gap(1.0 m/s) [um]", 12.1430580075,
+        lambda: _cr_pair_collision("lmu_cs_tn", "12", 1.0, "e_w"),
+    ),
+    Pin(
+        "lmu_cs_tn pair 1-2 rebound gap(1.0 m/s) [um]",
+        12.1430580075,
         lambda: 1e6 * _ind_pair_collision("lmu_cs_tn", "12", 1.0, "gap"),
-        lambda: 1e6 * _cr_pair_collision("lmu_cs_tn", "12", 1.0, "gap")),
-    Pin("lmu_cs_tn pair 1-2 e_w(2.0 m/s)", 0.864952907052,
+        lambda: 1e6 * _cr_pair_collision("lmu_cs_tn", "12", 1.0, "gap"),
+    ),
+    Pin(
+        "lmu_cs_tn pair 1-2 e_w(2.0 m/s)",
+        0.864952907052,
         lambda: _ind_pair_collision("lmu_cs_tn", "12", 2.0, "e_w"),
-        lambda: _cr_pair_collision("lmu_cs_tn", "12", 2.0, "e_w")),
+        lambda: _cr_pair_collision("lmu_cs_tn", "12", 2.0, "e_w"),
+    ),
     # the 2-3 film (x0 10 um, x_max = x_f = 892 um): agglomerates at 0.3 m/s after a gt rebound
     # at 6.72 um; at 0.6 m/s the axis pressure exceeds p_gt already at x0 (immediate rebound)
-    Pin("lmu_cs_tn pair 2-3 rebound gap(0.3 m/s) [um]", 6.72315710801,
+    Pin(
+        "lmu_cs_tn pair 2-3 rebound gap(0.3 m/s) [um]",
+        6.72315710801,
         lambda: 1e6 * _ind_pair_collision("lmu_cs_tn", "23", 0.3, "gap"),
-        lambda: 1e6 * _cr_pair_collision("lmu_cs_tn", "23", 0.3, "gap")),
-    Pin("lmu_cs_tn pair 2-3 e_w(0.3 m/s)", 0.0,
+        lambda: 1e6 * _cr_pair_collision("lmu_cs_tn", "23", 0.3, "gap"),
+    ),
+    Pin(
+        "lmu_cs_tn pair 2-3 e_w(0.3 m/s)",
+        0.0,
         lambda: _ind_pair_collision("lmu_cs_tn", "23", 0.3, "e_w"),
-        lambda: _cr_pair_collision("lmu_cs_tn", "23", 0.3, "e_w")),
-    Pin("lmu_cs_tn pair 2-3 e_w(0.6 m/s), immediate rebound", 0.408205743163,
+        lambda: _cr_pair_collision("lmu_cs_tn", "23", 0.3, "e_w"),
+    ),
+    Pin(
+        "lmu_cs_tn pair 2-3 e_w(0.6 m/s), immediate rebound",
+        0.408205743163,
         lambda: _ind_pair_collision("lmu_cs_tn", "23", 0.6, "e_w"),
-        lambda: _cr_pair_collision("lmu_cs_tn", "23", 0.6, "e_w")),
-    Pin("lmu_cs_tn pair 2-3 e_w(1.0 m/s), immediate rebound", 0.640923445898,
+        lambda: _cr_pair_collision("lmu_cs_tn", "23", 0.6, "e_w"),
+    ),
+    Pin(
+        "lmu_cs_tn pair 2-3 e_w(1.0 m/s), immediate rebound",
+        0.640923445898,
         lambda: _ind_pair_collision("lmu_cs_tn", "23", 1.0, "e_w"),
-        lambda: _cr_pair_collision("lmu_cs_tn", "23", 1.0, "e_w")),
+        lambda: _cr_pair_collision("lmu_cs_tn", "23", 1.0, "e_w"),
+    ),
     # --- two-body cases of Figure 7 (dry striker on a wetted target, x0 = x_f = x_max) ---
-    Pin("tb_hmu_ss K [m/s]", 0.264755199498,
-        lambda: _ind_two_body_props("tb_hmu_ss").K, lambda: _cr_two_body_stokes_velocity("tb_hmu_ss")),
-    Pin("tb_hmu_ss e_w(0.5 m/s) (agglomerates on approach)", 0.0,
-        lambda: _ind_two_body("tb_hmu_ss", 0.5, "e_w"), lambda: _cr_two_body("tb_hmu_ss", 0.5, "e_w")),
-    Pin("tb_hmu_ss e_w(1.0 m/s)", 0.127169798431,
-        lambda: _ind_two_body("tb_hmu_ss", 1.0, "e_w"), lambda: _cr_two_body("tb_hmu_ss", 1.0, "e_w")),
-    Pin("tb_hmu_ss rebound gap(1.0 m/s) [um]", 15.6818018527,
-        lambda: 1e6 * _ind_two_body("tb_hmu_ss", 1.0, "gap"), lambda: 1e6 * _cr_two_body("tb_hmu_ss", 1.0, "gap")),
-    Pin("tb_hmu_ss e_w(2.0 m/s)", 0.628357960511,
-        lambda: _ind_two_body("tb_hmu_ss", 2.0, "e_w"), lambda: _cr_two_body("tb_hmu_ss", 2.0, "e_w")),
-    Pin("tb_lmu_cs e_w(0.5 m/s)", 0.160031059843,
-        lambda: _ind_two_body("tb_lmu_cs", 0.5, "e_w"), lambda: _cr_two_body("tb_lmu_cs", 0.5, "e_w")),
-    Pin("tb_lmu_cs rebound gap(0.5 m/s) [um]", 7.18436192918,
-        lambda: 1e6 * _ind_two_body("tb_lmu_cs", 0.5, "gap"), lambda: 1e6 * _cr_two_body("tb_lmu_cs", 0.5, "gap")),
-    Pin("tb_lmu_cs e_w(2.0 m/s)", 0.876007331557,
-        lambda: _ind_two_body("tb_lmu_cs", 2.0, "e_w"), lambda: _cr_two_body("tb_lmu_cs", 2.0, "e_w")),
-    Pin("tb_hmu_ss critical St (current model)", 3.44445400245,
+    Pin(
+        "tb_hmu_ss K [m/s]",
+        0.264755199498,
+        lambda: _ind_two_body_props("tb_hmu_ss").K,
+        lambda: _cr_two_body_stokes_velocity("tb_hmu_ss"),
+    ),
+    Pin(
+        "tb_hmu_ss e_w(0.5 m/s) (agglomerates on approach)",
+        0.0,
+        lambda: _ind_two_body("tb_hmu_ss", 0.5, "e_w"),
+        lambda: _cr_two_body("tb_hmu_ss", 0.5, "e_w"),
+    ),
+    Pin(
+        "tb_hmu_ss e_w(1.0 m/s)",
+        0.127169798431,
+        lambda: _ind_two_body("tb_hmu_ss", 1.0, "e_w"),
+        lambda: _cr_two_body("tb_hmu_ss", 1.0, "e_w"),
+    ),
+    Pin(
+        "tb_hmu_ss rebound gap(1.0 m/s) [um]",
+        15.6818018527,
+        lambda: 1e6 * _ind_two_body("tb_hmu_ss", 1.0, "gap"),
+        lambda: 1e6 * _cr_two_body("tb_hmu_ss", 1.0, "gap"),
+    ),
+    Pin(
+        "tb_hmu_ss e_w(2.0 m/s)",
+        0.628357960511,
+        lambda: _ind_two_body("tb_hmu_ss", 2.0, "e_w"),
+        lambda: _cr_two_body("tb_hmu_ss", 2.0, "e_w"),
+    ),
+    Pin(
+        "tb_lmu_cs e_w(0.5 m/s)",
+        0.160031059843,
+        lambda: _ind_two_body("tb_lmu_cs", 0.5, "e_w"),
+        lambda: _cr_two_body("tb_lmu_cs", 0.5, "e_w"),
+    ),
+    Pin(
+        "tb_lmu_cs rebound gap(0.5 m/s) [um]",
+        7.18436192918,
+        lambda: 1e6 * _ind_two_body("tb_lmu_cs", 0.5, "gap"),
+        lambda: 1e6 * _cr_two_body("tb_lmu_cs", 0.5, "gap"),
+    ),
+    Pin(
+        "tb_lmu_cs e_w(2.0 m/s)",
+        0.876007331557,
+        lambda: _ind_two_body("tb_lmu_cs", 2.0, "e_w"),
+        lambda: _cr_two_body("tb_lmu_cs", 2.0, "e_w"),
+    ),
+    Pin(
+        "tb_hmu_ss critical St (current model)",
+        3.44445400245,
         lambda: im.two_body_critical_stokes(RAW, "tb_hmu_ss", 2.0, 6.0),
-        lambda: _cr_two_body_critical("tb_hmu_ss", 2.0, 6.0)),
-    Pin("tb_lmu_cs critical St (current model)", 3.86018107619,
+        lambda: _cr_two_body_critical("tb_hmu_ss", 2.0, 6.0),
+    ),
+    Pin(
+        "tb_lmu_cs critical St (current model)",
+        3.86018107619,
         lambda: im.two_body_critical_stokes(RAW, "tb_lmu_cs", 2.0, 6.0),
-        lambda: _cr_two_body_critical("tb_lmu_cs", 2.0, 6.0)),
+        lambda: _cr_two_body_critical("tb_lmu_cs", 2.0, 6.0),
+    ),
 ]
 
 

@@ -20,14 +20,22 @@ def logu(lo, hi):
 def physical_case(draw):
     roughness = draw(logu(1e-7, 5e-6))
     mat = Material(
-        name="random", dry_restitution=draw(st.floats(0.3, 1.0)), youngs_modulus=draw(logu(1e9, 5e11)),
-        poisson_ratio=draw(st.floats(0.0, 0.49)), density=draw(st.floats(1000, 12000)),
-        radius=draw(logu(1e-3, 2e-2)), roughness=roughness,
+        name="random",
+        dry_restitution=draw(st.floats(0.3, 1.0)),
+        youngs_modulus=draw(logu(1e9, 5e11)),
+        poisson_ratio=draw(st.floats(0.0, 0.49)),
+        density=draw(st.floats(1000, 12000)),
+        radius=draw(logu(1e-3, 2e-2)),
+        roughness=roughness,
     )
     oil = Oil(name="random", viscosity=draw(logu(0.05, 50)), density=970.0, surface_tension=0.02)
     x0_23 = roughness * draw(logu(1.2, 100))
     return ThreeBodyCase(
-        name="random", material=mat, oil=oil, x0_12=roughness * draw(logu(1.5, 1000)), x0_23=x0_23,
+        name="random",
+        material=mat,
+        oil=oil,
+        x0_12=roughness * draw(logu(1.5, 1000)),
+        x0_23=x0_23,
         x_excess_23=x0_23 * draw(logu(1.0, 300)),
     )
 
@@ -95,8 +103,15 @@ def test_three_body_properties(case, v, p_gt, model):
 def test_two_body_film_pair_physical(x0, v, model):
     from cradle.physics.parameters import Material, Oil
 
-    mat = Material(name="m", dry_restitution=0.9, youngs_modulus=2e11, poisson_ratio=0.3,
-                   density=7800, radius=0.0127, roughness=1e-6)
+    mat = Material(
+        name="m",
+        dry_restitution=0.9,
+        youngs_modulus=2e11,
+        poisson_ratio=0.3,
+        density=7800,
+        radius=0.0127,
+        roughness=1e-6,
+    )
     oil = Oil(name="o", viscosity=5.0, density=970, surface_tension=0.02)
     m = MODELS[model]
     pair = pair_of(mat, oil, Film(x0, x0, x0 if m.finite_layer else np.inf))

@@ -38,8 +38,11 @@ def _local_cradle_imports(path: Path) -> list[str]:
     for fn in ast.walk(tree):
         if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
             for node in ast.walk(fn):
-                if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("cradle") \
-                        and not (node.module or "").startswith("cradle.solvers.ehd"):
+                if (
+                    isinstance(node, ast.ImportFrom)
+                    and (node.module or "").startswith("cradle")
+                    and not (node.module or "").startswith("cradle.solvers.ehd")
+                ):
                     out.append(f"{fn.name}: from {node.module}")
                 if isinstance(node, ast.Import) and any(a.name.startswith("cradle") for a in node.names):
                     out.append(f"{fn.name}: import {node.names[0].name}")
@@ -53,8 +56,11 @@ def test_no_function_local_cradle_imports(path):
 
 def test_the_library_runs_without_the_workflow_engine():
     """Every module of cradle imports, and a collision runs, with Snakemake unimportable."""
-    modules = sorted(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
-                     for p in PACKAGE.rglob("*.py") if p.name != "__main__.py")
+    modules = sorted(
+        ".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
+        for p in PACKAGE.rglob("*.py")
+        if p.name != "__main__.py"
+    )
     code = (
         "import sys, importlib\n"
         "sys.modules['snakemake'] = None  # any import of it fails\n"
@@ -84,8 +90,11 @@ def _private_imports(path: Path) -> list[str]:
     out = []
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("cradle"):
-            out += [f"from {node.module} import {a.name}" for a in node.names
-                    if a.name.startswith("_") and not a.name.startswith("__")]
+            out += [
+                f"from {node.module} import {a.name}"
+                for a in node.names
+                if a.name.startswith("_") and not a.name.startswith("__")
+            ]
     return out
 
 

@@ -23,10 +23,15 @@ machine_reference_at_end_s 0.3 s
 
 def test_bench_lines_split_figures_from_notes():
     figures, notes = gen.bench_lines(BENCH)
-    assert figures == [("machine_reference_s", "0.3", "s"), ("machine_reference_cpu_s", "0.2", "s"),
-                       ("three_body_closed_form_per_point_us", "0.61", "us"), ("ehd_per_collision_s", "0.06", "s"),
-                       ("regime_map_1000x1000_s", "0.42", "s"), ("speedup_closed_form_vs_best_peer", "nan", "x"),
-                       ("machine_reference_at_end_s", "0.3", "s")]
+    assert figures == [
+        ("machine_reference_s", "0.3", "s"),
+        ("machine_reference_cpu_s", "0.2", "s"),
+        ("three_body_closed_form_per_point_us", "0.61", "us"),
+        ("ehd_per_collision_s", "0.06", "s"),
+        ("regime_map_1000x1000_s", "0.42", "s"),
+        ("speedup_closed_form_vs_best_peer", "nan", "x"),
+        ("machine_reference_at_end_s", "0.3", "s"),
+    ]
     assert notes == ["machine: 2 core(s) available", "not a figure line"]
 
 
@@ -46,8 +51,10 @@ def test_times_are_judged_on_the_reference_machine():
     # ratios are not scaled, and a time without the machine's figure cannot be judged
     assert gen._target_cell("speedup_closed_form_vs_best_peer", "31", "x", 0.3) == ">= 30: met"
     assert "undecided" in gen._target_cell("regime_map_1000x1000_s", "0.1", "s", float("nan"))
-    assert gen.machine_reference([("machine_reference_s", "0.2", "s"), ("machine_reference_at_end_s", "0.4", "s")]) \
+    assert (
+        gen.machine_reference([("machine_reference_s", "0.2", "s"), ("machine_reference_at_end_s", "0.4", "s")])
         == 0.30000000000000004
+    )
     assert gen._multiple("0.6", "us", 0.3) == "2e-06"
     assert gen._multiple("0.6", "s", 0.3) == "2"
     assert gen._multiple("31", "x", 0.3) == ""

@@ -18,15 +18,29 @@ def _gen_results():
 
 
 def test_ehd_page_reads_the_grid_error_attributes(tmp_path):
-    est = {"case": "tb_x", "model": "kd2006", "grids": [24, 48, 96], "stokes": [2.5, 30.0],
-           "e_w": [[0.0104, 0.8320], [0.0100, 0.8314], [0.0099, 0.8314]], "e_w_order": [2.02, float("nan")],
-           "e_w_error": [1.33e-4, 5.84e-4], "e_w_asymptotic": [True, False], "st_c": [2.25502, 2.26083, 2.26230],
-           "st_c_order": 1.98, "st_c_error": 1.98e-3, "st_c_asymptotic": True, "st_c_rtol": 1e-5, "failed": 0,
-           "cpu_s": 8.4}
+    est = {
+        "case": "tb_x",
+        "model": "kd2006",
+        "grids": [24, 48, 96],
+        "stokes": [2.5, 30.0],
+        "e_w": [[0.0104, 0.8320], [0.0100, 0.8314], [0.0099, 0.8314]],
+        "e_w_order": [2.02, float("nan")],
+        "e_w_error": [1.33e-4, 5.84e-4],
+        "e_w_asymptotic": [True, False],
+        "st_c": [2.25502, 2.26083, 2.26230],
+        "st_c_order": 1.98,
+        "st_c_error": 1.98e-3,
+        "st_c_asymptotic": True,
+        "st_c_rtol": 1e-5,
+        "failed": 0,
+        "cpu_s": 8.4,
+    }
     ds = xr.Dataset(
-        {"stokes": (("case", "velocity"), [[2.5, 30.0]]),
-         "e_w": (("case", "model", "p_gt", "velocity"), np.array([[[[0.0100, 0.8314]]]])),
-         "flagged": (("case", "model", "p_gt", "velocity"), np.zeros((1, 1, 1, 2), np.int8))},
+        {
+            "stokes": (("case", "velocity"), [[2.5, 30.0]]),
+            "e_w": (("case", "model", "p_gt", "velocity"), np.array([[[[0.0100, 0.8314]]]])),
+            "flagged": (("case", "model", "p_gt", "velocity"), np.zeros((1, 1, 1, 2), np.int8)),
+        },
         coords={"case": ["tb_x"], "model": ["kd2006"], "p_gt": [5.5e8], "velocity": [0.66, 7.94]},
         attrs={"grid_error": json.dumps([est]), "grid_error_method": "Richardson from three grids"},
     )

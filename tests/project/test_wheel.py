@@ -86,8 +86,11 @@ def test_installed_package_is_imported_from_the_venv(installed):
 
 def test_version_is_the_installed_distribution_version(installed):
     wheel, bindir, work = installed
-    meta = _run([str(bindir / "python"), "-c", "import importlib.metadata as m; print(m.version('cradle'))"],
-                cwd=work, env=_env(bindir)).strip()
+    meta = _run(
+        [str(bindir / "python"), "-c", "import importlib.metadata as m; print(m.version('cradle'))"],
+        cwd=work,
+        env=_env(bindir),
+    ).strip()
     assert meta == wheel.name.split("-")[1]
     assert not meta.startswith("0.0.0"), f"{meta}: the fallback version, not one from git"
     out = _run([str(bindir / "cradle"), "--version"], cwd=work, env=_env(bindir))
@@ -108,8 +111,11 @@ def test_cases_lists_every_case_of_the_data_files(installed):
 def test_collide_from_the_wheel_equals_the_package_under_test(installed):
     _, bindir, work = installed
     speeds = [0.3, 1.0, 1.5, 3.0]
-    out = _run([str(bindir / "cradle"), "collide", "--case", "hmu_cs_tk", "--velocity", *map(str, speeds), "--json"],
-               cwd=work, env=_env(bindir))
+    out = _run(
+        [str(bindir / "cradle"), "collide", "--case", "hmu_cs_tk", "--velocity", *map(str, speeds), "--json"],
+        cwd=work,
+        env=_env(bindir),
+    )
     rows = json.loads(out)
     assert len(rows) == len(speeds)
     ref = cradle.collide(cradle.load_library().case("hmu_cs_tk"), "current", np.array(speeds))

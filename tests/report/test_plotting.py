@@ -35,25 +35,37 @@ def _three_body_ds(cases=CASES3, models=("current", "no-bridge", "drg2002")):
     e23 = np.broadcast_to(0.5 * ramp[:, None, None, :], (nc, nm, 1, v.size))
     outcome = np.where(e12 > 0, 3, 0).astype(np.int8)
     return xr.Dataset(
-        {"stokes": (("case", "velocity"), st), "e_w12": (("case", "model", "p_gt", "velocity"), e12),
-         "e_w23": (("case", "model", "p_gt", "velocity"), e23),
-         "outcome": (("case", "model", "p_gt", "velocity"), outcome)},
-        coords={"case": list(cases), "model": list(models), "p_gt": [5.5e8], "velocity": v,
-                "solver": ("model", ["closed_form"] * nm),
-                "viscosity": ("case", [12.0 if c.startswith("h") else 5.12 for c in cases]),
-                "experimental_v_min": ("case", [0.2] * nc), "experimental_v_max": ("case", [0.6] * nc),
-                "experimental_outcomes": ("case", ["FA,RNC,FS"] * nc)},
+        {
+            "stokes": (("case", "velocity"), st),
+            "e_w12": (("case", "model", "p_gt", "velocity"), e12),
+            "e_w23": (("case", "model", "p_gt", "velocity"), e23),
+            "outcome": (("case", "model", "p_gt", "velocity"), outcome),
+        },
+        coords={
+            "case": list(cases),
+            "model": list(models),
+            "p_gt": [5.5e8],
+            "velocity": v,
+            "solver": ("model", ["closed_form"] * nm),
+            "viscosity": ("case", [12.0 if c.startswith("h") else 5.12 for c in cases]),
+            "experimental_v_min": ("case", [0.2] * nc),
+            "experimental_v_max": ("case", [0.6] * nc),
+            "experimental_outcomes": ("case", ["FA,RNC,FS"] * nc),
+        },
     )
 
 
 def _critical(cases=CASES3, models=("current", "no-bridge", "drg2002")):
     nc, nm = len(cases), len(models)
     return xr.Dataset(
-        {"st_c12": (("case", "model"), np.full((nc, nm), 5.0)), "st_c23": (("case", "model"), np.full((nc, nm), 6.0)),
-         "outcome_first": (("case", "model"), np.zeros((nc, nm), np.int8)),
-         "n_transitions": (("case", "model"), np.full((nc, nm), 2)),
-         "transition_stokes": (("case", "model", "transition"), np.tile([5.0, 6.0], (nc, nm, 1))),
-         "transition_after": (("case", "model", "transition"), np.tile(np.array([2, 3], np.int8), (nc, nm, 1)))},
+        {
+            "st_c12": (("case", "model"), np.full((nc, nm), 5.0)),
+            "st_c23": (("case", "model"), np.full((nc, nm), 6.0)),
+            "outcome_first": (("case", "model"), np.zeros((nc, nm), np.int8)),
+            "n_transitions": (("case", "model"), np.full((nc, nm), 2)),
+            "transition_stokes": (("case", "model", "transition"), np.tile([5.0, 6.0], (nc, nm, 1))),
+            "transition_after": (("case", "model", "transition"), np.tile(np.array([2, 3], np.int8), (nc, nm, 1))),
+        },
         coords={"case": list(cases), "model": list(models)},
     )
 
@@ -117,13 +129,22 @@ def test_fig08_two_panels_both_models():
 def test_fig07_names_missing_model():
     v = np.linspace(0.1, 3, 20)
     ds = xr.Dataset(
-        {"stokes": (("case", "velocity"), np.vstack([v / 0.26, v / 0.12])),
-         "e_w": (("case", "model", "p_gt", "velocity"), np.random.default_rng(0).uniform(0, 1, (2, 2, 1, 20)))},
-        coords={"case": ["tb_hmu_ss", "tb_lmu_cs"], "model": ["drg2002", "current"], "p_gt": [5.5e8], "velocity": v,
-                "solver": ("model", ["closed_form", "closed_form"])},
+        {
+            "stokes": (("case", "velocity"), np.vstack([v / 0.26, v / 0.12])),
+            "e_w": (("case", "model", "p_gt", "velocity"), np.random.default_rng(0).uniform(0, 1, (2, 2, 1, 20))),
+        },
+        coords={
+            "case": ["tb_hmu_ss", "tb_lmu_cs"],
+            "model": ["drg2002", "current"],
+            "p_gt": [5.5e8],
+            "velocity": v,
+            "solver": ("model", ["closed_form", "closed_form"]),
+        },
     )
-    crit = xr.Dataset({"st_c": (("case", "model"), [[4.0, 3.0], [4.5, 3.5]])},
-                      coords={"case": ["tb_hmu_ss", "tb_lmu_cs"], "model": ["drg2002", "current"]})
+    crit = xr.Dataset(
+        {"st_c": (("case", "model"), [[4.0, 3.0], [4.5, 3.5]])},
+        coords={"case": ["tb_hmu_ss", "tb_lmu_cs"], "model": ["drg2002", "current"]},
+    )
     fig = plotting.fig07([ds], crit)
     for ax in _check_axes(fig, 2):
         labels = _legend_labels(ax)
@@ -135,22 +156,37 @@ def test_fig07_names_missing_model():
 def _synthetic_boundaries(sweep, values, st_c):
     n = len(values)
     return xr.Dataset(
-        {"stokes_lower": ((sweep, "transition"), np.array(st_c)[:, None] * (1 - 1e-9)),
-         "stokes_upper": ((sweep, "transition"), np.array(st_c)[:, None]),
-         "outcome_before": ((sweep, "transition"), np.zeros((n, 1), np.int8)),
-         "outcome_after": ((sweep, "transition"), np.full((n, 1), 2, np.int8)),
-         "outcome_first": ((sweep,), np.zeros(n, np.int8)),
-         "n_transitions": ((sweep,), np.ones(n, np.int32))},
+        {
+            "stokes_lower": ((sweep, "transition"), np.array(st_c)[:, None] * (1 - 1e-9)),
+            "stokes_upper": ((sweep, "transition"), np.array(st_c)[:, None]),
+            "outcome_before": ((sweep, "transition"), np.zeros((n, 1), np.int8)),
+            "outcome_after": ((sweep, "transition"), np.full((n, 1), 2, np.int8)),
+            "outcome_first": ((sweep,), np.zeros(n, np.int8)),
+            "n_transitions": ((sweep,), np.ones(n, np.int32)),
+        },
         coords={sweep: values},
-        attrs={"sweep": sweep, "st_min": 0.1, "st_max": 100.0, "case": "hmu_cs_tk", "model": "current",
-               "solver": "closed_form", "p_gt_Pa": 5.5e8, "x_f23_m": 1e-3, "x0_23_m": 1e-5, "x_excess_23_m": 1.5e-3,
-               "rtol": 1e-9, "experimental_stokes_min": 0.8, "experimental_stokes_max": 2.4,
-               "experimental_outcomes": "FA,RNC,FS"},
+        attrs={
+            "sweep": sweep,
+            "st_min": 0.1,
+            "st_max": 100.0,
+            "case": "hmu_cs_tk",
+            "model": "current",
+            "solver": "closed_form",
+            "p_gt_Pa": 5.5e8,
+            "x_f23_m": 1e-3,
+            "x0_23_m": 1e-5,
+            "x_excess_23_m": 1.5e-3,
+            "rtol": 1e-9,
+            "experimental_stokes_min": 0.8,
+            "experimental_stokes_max": 2.4,
+            "experimental_outcomes": "FA,RNC,FS",
+        },
     )
 
 
-@pytest.mark.parametrize("name,sweep,values", [("fig06", "x_f23", [1e-5, 1e-4, 1e-3]),
-                                               ("fig09", "p_gt", [2e8, 5e8, 9e8])])
+@pytest.mark.parametrize(
+    "name,sweep,values", [("fig06", "x_f23", [1e-5, 1e-4, 1e-3]), ("fig09", "p_gt", [2e8, 5e8, 9e8])]
+)
 def test_regime_maps(name, sweep, values):
     fig = getattr(plotting, name)(_synthetic_boundaries(sweep, values, [3.0, 4.0, 5.0]))
     (ax,) = fig.axes

@@ -12,11 +12,11 @@ them the test is skipped, unless CRADLE_REQUIRE_BROWSER=1 (CI), where it fails.
 
 import csv
 import io
-from collections import Counter
 import os
 import shutil
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -28,8 +28,16 @@ REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 # As the workplace's probe starts it: no sandbox as root, and no background connections
 # (the machine has no network beyond the package registries).
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 #: Every figure a default run of the CI study draws (results/**.png), by path.
 FIGURES = {
@@ -58,8 +66,11 @@ def _browser_or_skip():
         from playwright.sync_api import sync_playwright
     except ImportError:
         sync_playwright = None
-    missing = [what for what, ok in (("playwright", sync_playwright is not None),
-                                     (CHROMIUM, Path(CHROMIUM).is_file())) if not ok]
+    missing = [
+        what
+        for what, ok in (("playwright", sync_playwright is not None), (CHROMIUM, Path(CHROMIUM).is_file()))
+        if not ok
+    ]
     if missing:
         if os.environ.get("CRADLE_REQUIRE_BROWSER") == "1":
             pytest.fail(f"browser test required but missing: {', '.join(missing)}")
@@ -68,8 +79,9 @@ def _browser_or_skip():
 
 
 def _snakemake(root: Path, *args: str, timeout: float = 1500) -> None:
-    proc = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=root, capture_output=True,
-                          text=True, timeout=timeout)
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", *args], cwd=root, capture_output=True, text=True, timeout=timeout
+    )
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
 
 
@@ -151,8 +163,16 @@ def test_every_figure_and_table_of_the_run_renders(report):
                     frame = next(f for f in page.frames if f.url.startswith("data:text/html"))
                     frame.wait_for_load_state()
                     assert frame.evaluate("document.body.innerText.trim().length") > 0, filename
-                    viewed.append(("html", filename, (frame.evaluate("document.querySelectorAll('table tr').length"),
-                                                      frame.evaluate("document.body.innerText"))))
+                    viewed.append(
+                        (
+                            "html",
+                            filename,
+                            (
+                                frame.evaluate("document.querySelectorAll('table tr').length"),
+                                frame.evaluate("document.body.innerText"),
+                            ),
+                        )
+                    )
             page.locator("nav").get_by_text("Results", exact=True).first.click()
         assert Counter(f for k, f, _ in viewed if k == "img") == Counter(Path(f).name for f in FIGURES)
         tables = {f: n for k, f, n in viewed if k == "html"}

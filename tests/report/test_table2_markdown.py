@@ -8,19 +8,53 @@ from markdown_support import markdown_tables
 from cradle.report.table2 import COLUMNS, MARKDOWN_COLUMNS, rows_from_csv, to_csv, to_markdown
 
 PAPER = [
-    "case", "viscosity_cP", "material", "x0_12_um", "x0_23_um", "experimental", "paper_predicted",
-    "predicted_in_range", "predicted_full", "st_c12", "st_c23", "matches_paper", "matches_experiment_in_range",
-    "matches_experiment_order", "flags",
+    "case",
+    "viscosity_cP",
+    "material",
+    "x0_12_um",
+    "x0_23_um",
+    "experimental",
+    "paper_predicted",
+    "predicted_in_range",
+    "predicted_full",
+    "st_c12",
+    "st_c23",
+    "matches_paper",
+    "matches_experiment_in_range",
+    "matches_experiment_order",
+    "flags",
 ]
 
 
 def _row(case, **kw):
     row = {c: "" for c in COLUMNS}
-    row.update(case=case, viscosity_cP=12000.0, material="chrome steel", x0_12_um=412.0, x0_23_um=10.0,
-               x_excess_23_um=600.0, v_min=0.2, v_max=1.0, experimental="FA,RNC", paper_predicted="FA,RNC",
-               predicted_in_range="FA,RNC", predicted_full="FA,RNC,FS", st_c12=3.25, st_c23=7.5, v_c12=0.3,
-               v_c23=0.7, matches_paper=False, matches_experiment_in_range=True, matches_experiment_order=None,
-               model="current", p_gt=5.5e8, x_f23_um=math.nan, solver="closed_form", flagged=0, notes="")
+    row.update(
+        case=case,
+        viscosity_cP=12000.0,
+        material="chrome steel",
+        x0_12_um=412.0,
+        x0_23_um=10.0,
+        x_excess_23_um=600.0,
+        v_min=0.2,
+        v_max=1.0,
+        experimental="FA,RNC",
+        paper_predicted="FA,RNC",
+        predicted_in_range="FA,RNC",
+        predicted_full="FA,RNC,FS",
+        st_c12=3.25,
+        st_c23=7.5,
+        v_c12=0.3,
+        v_c23=0.7,
+        matches_paper=False,
+        matches_experiment_in_range=True,
+        matches_experiment_order=None,
+        model="current",
+        p_gt=5.5e8,
+        x_f23_um=math.nan,
+        solver="closed_form",
+        flagged=0,
+        notes="",
+    )
     row.update(kw)
     return row
 

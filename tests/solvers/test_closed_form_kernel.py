@@ -9,8 +9,8 @@ import pytest
 import cradle
 from cradle.analysis.regime import regime_map
 from cradle.physics.models import MODELS, build_pairs, criteria_for
-from cradle.solvers.closed_form import kernel
 from cradle.solvers.base import CRITERION_CODE, PHASE_NAMES, STATUS_CODE
+from cradle.solvers.closed_form import kernel
 from cradle.solvers.compiled.threads import threads
 
 LIB = cradle.load_library()
@@ -25,8 +25,17 @@ SERIES = slice(None, None, 5)
 P_LANE = np.exp(np.random.default_rng(7).uniform(np.log(1.2e8), np.log(2e9), ST.size))
 
 PAIR_EXACT = ("agglomerated", "criterion", "immediate", "phase", "status")
-SERIES_EXACT = ("outcome", "n_collisions", "capped", "shortcut", "first_criterion_12", "first_criterion_23",
-                "solver_status", "n_rebounds_12", "n_rebounds_23")
+SERIES_EXACT = (
+    "outcome",
+    "n_collisions",
+    "capped",
+    "shortcut",
+    "first_criterion_12",
+    "first_criterion_23",
+    "solver_status",
+    "n_rebounds_12",
+    "n_rebounds_23",
+)
 
 
 def _close(a, b, rel):
@@ -57,7 +66,8 @@ def assert_series_agree(got, want):
 def test_codes_match_the_result_types():
     assert kernel._GT == CRITERION_CODE["gt"] and kernel._R == CRITERION_CODE["r"] and kernel._B == CRITERION_CODE["b"]
     assert (kernel._SEPARATED, kernel._APPROACH, kernel._REBOUND) == tuple(
-        PHASE_NAMES.index(n) for n in ("separated", "approach", "rebound"))
+        PHASE_NAMES.index(n) for n in ("separated", "approach", "rebound")
+    )
     assert kernel._NOT_CONVERGED == STATUS_CODE["not_converged"] and kernel._OK == STATUS_CODE["ok"]
 
 
@@ -135,8 +145,14 @@ def test_regime_map_equals_numpy_reference():
     p12, p23 = build_pairs(c, MODELS["current"])
     # the oracle runs one lane at a time: 1,500 of the 10,800 lanes, drawn over the plane
     pick = np.sort(np.random.default_rng(5).choice(st.size * pg.size, 1500, replace=False))
-    want = ref.series(p12, p23, MODELS["current"], np.repeat(st * p12.stokes_velocity, pg.size)[pick],
-                      p_gt=np.tile(pg, st.size)[pick], masses=c.particle_masses)
+    want = ref.series(
+        p12,
+        p23,
+        MODELS["current"],
+        np.repeat(st * p12.stokes_velocity, pg.size)[pick],
+        p_gt=np.tile(pg, st.size)[pick],
+        masses=c.particle_masses,
+    )
     np.testing.assert_array_equal(rm.outcome.ravel()[pick], want.outcome)
     np.testing.assert_array_equal(rm.n_collisions.ravel()[pick], want.n_collisions)
     assert np.max(np.abs(rm.e_w12.ravel()[pick] - want.e_w12)) <= E_W_TOL
@@ -163,6 +179,7 @@ def test_full_regime_map_equals_numpy_reference():
 
 
 # ---------------------------------------------------------------------------- Newton iterations
+
 
 @pytest.mark.parametrize("model", CLOSED_FORM_MODELS)
 def test_newton_iterations_per_root(model):

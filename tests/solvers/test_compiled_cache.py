@@ -16,8 +16,10 @@ import pytest
 from cradle.solvers.compiled import cache as cc
 
 BASE = "from numba import njit\n\n\n@njit(cache=True)\ndef base():\n    return {value}\n"
-TOP = ("from numba import njit\n\nfrom {pkg}.base import base\n\n\n"
-       "@njit(cache=True)\ndef top():\n    return base() + 1.0\n")
+TOP = (
+    "from numba import njit\n\nfrom {pkg}.base import base\n\n\n"
+    "@njit(cache=True)\ndef top():\n    return base() + 1.0\n"
+)
 
 
 def _make_package(root: Path, name: str, grouped: bool) -> None:
@@ -36,11 +38,15 @@ def _run_top(root: Path, name: str, cache_home: Path | None = None) -> float:
 def _run_top_stats(root: Path, name: str, cache_home: Path | None = None) -> tuple[float, int, int]:
     """top() in a fresh process, and its cache hits and misses; the user-wide cache directory
     is ``cache_home`` (default: a folder beside the package, so tests never share one)."""
-    code = (f"import sys; sys.path.insert(0, {str(root)!r}); from {name}.top import top; v = top(); "
-            "s = top.stats; print(v, sum(s.cache_hits.values()), sum(s.cache_misses.values()))")
+    code = (
+        f"import sys; sys.path.insert(0, {str(root)!r}); from {name}.top import top; v = top(); "
+        "s = top.stats; print(v, sum(s.cache_hits.values()), sum(s.cache_misses.values()))"
+    )
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
     env["XDG_CACHE_HOME"] = str(cache_home or root / "user-cache")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300, check=False)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300, check=False
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     value, hits, misses = out.stdout.split()[-3:]
     return float(value), int(hits), int(misses)
@@ -80,7 +86,8 @@ def _make_dependent_package(root: Path, name: str) -> None:
     (pkg / "base.py").write_text(BASE.format(value="1.0"))
     (pkg / "top.py").write_text(
         "from cradle.solvers.compiled.cache import cache_with_dependencies\n\nfrom " + name + " import base as _b\n\n"
-        "cache_with_dependencies(__file__, _b.__file__)\n\n" + TOP.format(pkg=name))
+        "cache_with_dependencies(__file__, _b.__file__)\n\n" + TOP.format(pkg=name)
+    )
 
 
 def test_a_module_keyed_on_its_dependencies_recompiles_when_one_changes(tmp_path):

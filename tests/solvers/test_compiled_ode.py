@@ -8,8 +8,8 @@ from scipy.integrate._ivp.rk import RK45
 import cradle
 from cradle.physics.lubrication import glass_transition_gap, layer_integral
 from cradle.physics.models import MODELS, build_pairs, criteria_for
-from cradle.solvers.ode import compiled as co
 from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.ode import compiled as co
 from cradle.solvers.ode.solver import ODEOptions
 from cradle.solvers.registry import solve_pair
 from cradle.solvers.series import series
@@ -22,8 +22,16 @@ def _dopri(rtol, **kw):
 
 
 def test_tableau_is_dormand_prince_as_in_scipy():
-    A = np.array([[0, 0, 0, 0, 0], [co.A21, 0, 0, 0, 0], [co.A31, co.A32, 0, 0, 0], [co.A41, co.A42, co.A43, 0, 0],
-                  [co.A51, co.A52, co.A53, co.A54, 0], [co.A61, co.A62, co.A63, co.A64, co.A65]])
+    A = np.array(
+        [
+            [0, 0, 0, 0, 0],
+            [co.A21, 0, 0, 0, 0],
+            [co.A31, co.A32, 0, 0, 0],
+            [co.A41, co.A42, co.A43, 0, 0],
+            [co.A51, co.A52, co.A53, co.A54, 0],
+            [co.A61, co.A62, co.A63, co.A64, co.A65],
+        ]
+    )
     np.testing.assert_array_equal(A, RK45.A)
     np.testing.assert_array_equal([0, co.C2, co.C3, co.C4, co.C5, 1.0], RK45.C)
     np.testing.assert_array_equal([co.B1, 0, co.B3, co.B4, co.B5, co.B6], RK45.B)

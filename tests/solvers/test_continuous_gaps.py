@@ -65,8 +65,16 @@ def test_cascade_end_is_exact():
     p12, p23 = build_pairs(case, CURRENT)
     v = velocity_for_stokes(case, ST)
     cut = series(p12, p23, CURRENT, v, masses=case.particle_masses, continuous_gaps=True)
-    full = series(p12, p23, CURRENT, v, masses=case.particle_masses, continuous_gaps=True, cascade_shortcut=False,
-                  max_collisions=5000)
+    full = series(
+        p12,
+        p23,
+        CURRENT,
+        v,
+        masses=case.particle_masses,
+        continuous_gaps=True,
+        cascade_shortcut=False,
+        max_collisions=5000,
+    )
     assert cut.shortcut.any() and not cut.capped.any() and not full.capped.any()
     # without the bound a cascade runs until round-off stops the relative speeds
     assert (full.n_collisions[cut.shortcut] > cut.n_collisions[cut.shortcut] + 20).all()
@@ -81,8 +89,11 @@ def test_effect_summary_counts_lanes():
     v = velocity_for_stokes(case, ST)
     a, b = three_body(case, CURRENT, v), three_body(case, CURRENT, v, continuous_gaps=True)
     assert e["lanes"] == 240 and e["repeat_lanes"] == int(np.sum((a.n_collisions > 2) | (b.n_collisions > 2)))
-    assert e["rebound_count_changes"] == int(np.sum((a.n_rebounds_12 != b.n_rebounds_12)
-                                                    | (a.n_rebounds_23 != b.n_rebounds_23))) > 0
+    assert (
+        e["rebound_count_changes"]
+        == int(np.sum((a.n_rebounds_12 != b.n_rebounds_12) | (a.n_rebounds_23 != b.n_rebounds_23)))
+        > 0
+    )
 
 
 def test_only_the_closed_form_runs_it():

@@ -149,7 +149,9 @@ def test_rebound_gap_is_first_crossing_of_pressure_criterion():
 def test_eq8_equals_direct_volume_over_cap_area(h_mm):
     a, x0, h = 12.7e-3, 10e-6, h_mm * 1e-3
     # liquid between the spheres within radius h/2: local gap x0 + 2 (a - sqrt(a^2 - r^2))
-    vol, _ = quad(lambda r: 2 * math.pi * r * (x0 + 2 * (a - math.sqrt(a * a - r * r))), 0, h / 2, epsabs=0, epsrel=1e-13)
+    vol, _ = quad(
+        lambda r: 2 * math.pi * r * (x0 + 2 * (a - math.sqrt(a * a - r * r))), 0, h / 2, epsabs=0, epsrel=1e-13
+    )
     area, _ = quad(lambda r: 2 * math.pi * r * a / math.sqrt(a * a - r * r), 0, h / 2, epsabs=0, epsrel=1e-13)
     assert indented_cylinder_volume(h, a, x0) == pytest.approx(vol, rel=1e-9)
     assert cap_area(h, a) == pytest.approx(area, rel=1e-9)
@@ -157,9 +159,17 @@ def test_eq8_equals_direct_volume_over_cap_area(h_mm):
 
 
 def test_bridge_height_case_uses_eq8():
-    extra = {"three_body": {"h_case": {
-        "material": "chrome_steel_52100", "oil": "silicone_12000cP", "x0_12_um": 400, "x0_23_um": 10,
-        "bridge_height_um": 8000}}}
+    extra = {
+        "three_body": {
+            "h_case": {
+                "material": "chrome_steel_52100",
+                "oil": "silicone_12000cP",
+                "x0_12_um": 400,
+                "x0_23_um": 10,
+                "bridge_height_um": 8000,
+            }
+        }
+    }
     lib = cradle.load_library(extra_cases=extra)
     c = lib.case("h_case")
     assert c.x_excess_23 == pytest.approx(float(excess_thickness(8e-3, 12.7e-3, 10e-6)))
@@ -170,8 +180,9 @@ def test_ode_reports_time_limit_not_a_quiet_number():
     case = LIB.case("hmu_cs_tk")
     model = MODELS["current"]
     p12, _ = build_pairs(case, model)
-    res = solve_pair(p12, criteria_for(p12, model), [0.1], solver="ode",
-                     options=ODEOptions(method="Radau", rtol=1e-8, t_max=1e-3))
+    res = solve_pair(
+        p12, criteria_for(p12, model), [0.1], solver="ode", options=ODEOptions(method="Radau", rtol=1e-8, t_max=1e-3)
+    )
     assert res.status[0] == STATUS_CODE["time_limit"]
 
 

@@ -23,8 +23,13 @@ from cradle.solvers.ehd.scales import ehd_epsilon, ehd_stokes, ehd_theta, rigid_
 E_SS, NU_SS, RHO_SS, A_SS = 1.93e11, 0.35, 8030.0, 12.7e-3
 MU_SS, X0_SS = 12.0, 294e-6
 M_SS = RHO_SS * 4.0 / 3.0 * math.pi * A_SS**3
-SS = dict(reduced_mass_kg=M_SS / 2, reduced_radius_m=A_SS / 2, viscosity_Pa_s=MU_SS,
-          theta_per_Pa=ehd_theta(E_SS, NU_SS), x0_m=X0_SS)
+SS = dict(
+    reduced_mass_kg=M_SS / 2,
+    reduced_radius_m=A_SS / 2,
+    viscosity_Pa_s=MU_SS,
+    theta_per_Pa=ehd_theta(E_SS, NU_SS),
+    x0_m=X0_SS,
+)
 K_SS = 6 * math.pi * MU_SS * (A_SS / 2) ** 2 / (M_SS / 2)  # v0 = St * K
 
 
@@ -61,8 +66,17 @@ def test_deformation_matrix_matches_adaptive_quadrature():
         m1 = ((r - s) / (r + s)) ** 2
         return s / (r + s) * float(ellipkm1(m1)) if m1 > 0 else 0.0
 
-    ref = np.array([sum(quad(lambda s: np.interp(s, xi, p) * kern(r, s), xi[c], xi[c + 1], limit=200,
-                             epsabs=1e-15, epsrel=1e-13)[0] for c in range(n)) for r in xi])
+    ref = np.array(
+        [
+            sum(
+                quad(
+                    lambda s: np.interp(s, xi, p) * kern(r, s), xi[c], xi[c + 1], limit=200, epsabs=1e-15, epsrel=1e-13
+                )[0]
+                for c in range(n)
+            )
+            for r in xi
+        ]
+    )
     assert np.max(np.abs(M @ p - ref)) < 1e-6 * np.max(np.abs(ref))
 
 
@@ -254,8 +268,17 @@ def test_failures_are_reported_not_hidden():
     assert r.status == "film_collapse" and r.e_w == 0.0
 
 
-@pytest.mark.parametrize("kw", [dict(n_radial=2), dict(rtol=0), dict(layer="dry"), dict(start_depth=0.7),
-                                dict(cavitation_gauge_pressure_Pa=1e5), dict(max_time=-1)])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(n_radial=2),
+        dict(rtol=0),
+        dict(layer="dry"),
+        dict(start_depth=0.7),
+        dict(cavitation_gauge_pressure_Pa=1e5),
+        dict(max_time=-1),
+    ],
+)
 def test_bad_settings_name_the_field(kw):
     name = next(iter(kw))
     with pytest.raises(ValueError, match=name):

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from cradle.solvers.ehd import films as kf
 from cradle.solvers.ehd.collision import EHDSettings, FilmSystem, ehd_collision
 from cradle.solvers.ehd.scales import ehd_theta
-from cradle.solvers.ehd import films as kf
 
 E_SS, NU_SS, RHO_SS, A_SS, MU_SS, X0_SS = 1.93e11, 0.35, 8030.0, 12.7e-3, 12.0, 294e-6
 E_CS, NU_CS, RHO_CS, MU_CS, X0_CS = 2.03e11, 0.28, 7830.0, 5.12, 180e-6
@@ -24,8 +24,9 @@ E_CS, NU_CS, RHO_CS, MU_CS, X0_CS = 2.03e11, 0.28, 7830.0, 5.12, 180e-6
 
 def _case(E, nu, rho, mu, x0):
     m = rho * 4.0 / 3.0 * math.pi * A_SS**3
-    return dict(reduced_mass_kg=m / 2, reduced_radius_m=A_SS / 2, viscosity_Pa_s=mu,
-                theta_per_Pa=ehd_theta(E, nu), x0_m=x0)
+    return dict(
+        reduced_mass_kg=m / 2, reduced_radius_m=A_SS / 2, viscosity_Pa_s=mu, theta_per_Pa=ehd_theta(E, nu), x0_m=x0
+    )
 
 
 SS = _case(E_SS, NU_SS, RHO_SS, MU_SS, X0_SS)
@@ -69,8 +70,7 @@ def _fd_jacobian(sysm, y, h=1e-7):
     return J
 
 
-@pytest.mark.parametrize("V,visc", [(0.8, (0, 0.0, 0.0, 0.0)), (-0.3, (0, 0.0, 0.0, 0.0)),
-                                    (0.8, (1, 0.05, 0.0, 0.0))])
+@pytest.mark.parametrize("V,visc", [(0.8, (0, 0.0, 0.0, 0.0)), (-0.3, (0, 0.0, 0.0, 0.0)), (0.8, (1, 0.05, 0.0, 0.0))])
 def test_analytic_jacobian_matches_finite_differences(V, visc):
     """A loaded film (V > 0) and a separating, partly cavitated one (V < 0, negative Z at the rim),
     isoviscous and Barus: the analytic Z and V columns agree with one-sided differences of the
@@ -84,7 +84,7 @@ def test_analytic_jacobian_matches_finite_differences(V, visc):
     P = 3.0 * abs(V) * (1.0 / H0[:n] ** 2 - 1.0)
     Z = Rw * (sysm.Mnn @ P)
     if V < 0:
-        Z[n // 2:] *= -0.5  # outer nodes cavitate
+        Z[n // 2 :] *= -0.5  # outer nodes cavitate
     y = np.concatenate((Z, [X, V]))
     sysm._parts(y)  # settle the cavitation set
     Ja = sysm.jac(0.0, y)
@@ -133,11 +133,11 @@ def test_bordered_factorisation_solves_block_bordered_systems(nblk, n, m):
     for trial in range(10):
         A = np.zeros((N, N))
         for b in range(nblk):
-            A[b * n:(b + 1) * n, b * n:(b + 1) * n] = rng.normal(size=(n, n))
+            A[b * n : (b + 1) * n, b * n : (b + 1) * n] = rng.normal(size=(n, n))
         if trial == 0:
             A[:n, :n] = np.eye(n)
-        A[nblk * n:, :] = 10.0 * rng.normal(size=(m, N))
-        A[:, nblk * n:] = rng.normal(size=(N, m))
+        A[nblk * n :, :] = 10.0 * rng.normal(size=(m, N))
+        A[:, nblk * n :] = rng.normal(size=(N, m))
         x = rng.normal(size=N)
         rhs = A @ x
         F = A.copy()

@@ -16,11 +16,11 @@ import pytest
 from scipy.integrate import quad
 
 import cradle
-from cradle.physics.models import build_two_body_pair
 from cradle.errors import CradleInputError
 from cradle.physics import piezoviscosity as pv
-from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
+from cradle.physics.models import build_two_body_pair
 from cradle.solvers.ehd import films as kf
+from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
 from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, ehd_pv_collision, log10_viscosity_rise
 from cradle.solvers.ehd.scales import rigid_lubrication_force
 from cradle.solvers.ehd.three_body import ThreeBodyEHDSettings, collide_case
@@ -72,9 +72,14 @@ def test_bad_inputs_name_the_key():
         PiezoviscousSettings(alpha_per_Pa=float("nan"))
     with pytest.raises(CradleInputError, match="law"):
         PiezoviscousSettings(law="vogel")
-    bad = {"silicone_12000cP": {"viscosity_cP": 12000.0, "density_kg_m3": 970.0,
-                                "pressure_viscosity_coefficient_per_GPa": 30.0,
-                                "pressure_viscosity_coefficient_range_per_GPa": [10.0, 20.0]}}
+    bad = {
+        "silicone_12000cP": {
+            "viscosity_cP": 12000.0,
+            "density_kg_m3": 970.0,
+            "pressure_viscosity_coefficient_per_GPa": 30.0,
+            "pressure_viscosity_coefficient_range_per_GPa": [10.0, 20.0],
+        }
+    }
     with pytest.raises(CradleInputError, match="pressure_viscosity_coefficient_per_GPa"):
         cradle.load_library(extra_oils=bad)
 
@@ -88,10 +93,20 @@ def test_alpha_status_is_validated_and_honest():
         cradle.load_library(extra_oils={"o": {**base, "pressure_viscosity_coefficient_status": "sourced"}})
     with pytest.raises(CradleInputError, match="pressure_viscosity_coefficient_source"):
         cradle.load_library(extra_oils={"o": {**base, "pressure_viscosity_coefficient_status": "measured"}})
-    lib = cradle.load_library(extra_oils={"o": base, "m": {**base, "pressure_viscosity_coefficient_status": "measured",
-                                                          "pressure_viscosity_coefficient_source": "a paper"}})
+    lib = cradle.load_library(
+        extra_oils={
+            "o": base,
+            "m": {
+                **base,
+                "pressure_viscosity_coefficient_status": "measured",
+                "pressure_viscosity_coefficient_source": "a paper",
+            },
+        }
+    )
     assert lib.oils["o"].pressure_viscosity_status == "unverified"
-    assert lib.oils["m"].pressure_viscosity_status == "measured" and lib.oils["m"].pressure_viscosity_source == "a paper"
+    assert (
+        lib.oils["m"].pressure_viscosity_status == "measured" and lib.oils["m"].pressure_viscosity_source == "a paper"
+    )
     for name in ("silicone_12000cP", "silicone_5120cP"):
         assert LIB.oils[name].pressure_viscosity_status == "unverified"
         assert LIB.oils[name].pressure_viscosity_source
@@ -240,11 +255,26 @@ def test_three_body_run_ends_soon_after_its_outcome_is_fixed():
 def test_collide_and_cli_entry_points():
     r = cradle.collide(TB, "ehd-pv", [3.0], options=PiezoviscousSettings(ehd=S24))
     assert r.solver == "ehd-pv" and r.e_w.shape == (1,) and "log10_viscosity_rise" in r.diagnostics
-    r3 = cradle.collide(LIB.case("hmu_cs_tk"), "ehd-pv", [0.5],
-                        options=PiezoviscousSettings(three_body=S3))
+    r3 = cradle.collide(LIB.case("hmu_cs_tk"), "ehd-pv", [0.5], options=PiezoviscousSettings(three_body=S3))
     assert r3.outcome_names[0] in ("FA", "NC", "RNC", "FS") and r3.solver_status[0] == 0
-    out = subprocess.run([sys.executable, "-m", "cradle", "collide", "--case", "tb_hmu_ss", "--model", "ehd-pv",
-                          "--velocity", "3", "--json"], capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cradle",
+            "collide",
+            "--case",
+            "tb_hmu_ss",
+            "--model",
+            "ehd-pv",
+            "--velocity",
+            "3",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert out.returncode == 0, out.stderr
     row = json.loads(out.stdout)[0]
     assert row["model"] == "ehd-pv" and row["status"] == "ok" and 0 < row["e_w"] < 1

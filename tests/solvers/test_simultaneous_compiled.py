@@ -15,10 +15,10 @@ from cradle.analysis.transitions import trace_outcomes
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT
 from cradle.physics.lubrication import elastohydrodynamic_gap, glass_transition_gap
 from cradle.physics.models import MODELS, build_pairs, criteria_for
-from cradle.solvers.simultaneous import equations as SQ
-from cradle.solvers.simultaneous import events as SE
 from cradle.solvers.base import CRITERION_CODE, STATUS_CODE
 from cradle.solvers.registry import solve_pair
+from cradle.solvers.simultaneous import equations as SQ
+from cradle.solvers.simultaneous import events as SE
 
 LIB = cradle.load_library()
 SIM = MODELS["simultaneous"]
@@ -28,7 +28,8 @@ CASES = ("hmu_cs_tk", "hmu_cs_tn", "hmu_ss_tk", "hmu_ss_tn", "lmu_cs_tk", "lmu_c
 def test_default_method_is_compiled_and_codes_agree():
     assert S.SimultaneousOptions().method == "compiled_radau"
     assert (SE.STATUS_OK, SE.STATUS_TIME_LIMIT, SE.STATUS_SOLVER_FAILED, SE.STATUS_NOT_CONVERGED) == tuple(
-        STATUS_CODE[k] for k in ("ok", "time_limit", "solver_failed", "not_converged"))
+        STATUS_CODE[k] for k in ("ok", "time_limit", "solver_failed", "not_converged")
+    )
     assert (SQ.CODE_GT, SQ.CODE_R, SQ.CODE_B) == tuple(CRITERION_CODE[k] for k in ("gt", "r", "b"))
 
 
@@ -44,8 +45,12 @@ def test_compiled_radau_is_scipy_radau_step_for_step(case_name, collapse):
         p12, p23 = build_pairs(case, SIM)
         st = np.array([0.3, 3.0, 4.1, 4.6, 4.8, 6.0, 30.0])
     v0 = st * p12.stokes_velocity
-    runs = [S.simultaneous(p12, p23, SIM, v0, masses=case.particle_masses,
-                           options=S.SimultaneousOptions(method=m, rtol=1e-6)) for m in ("compiled_radau", "Radau")]
+    runs = [
+        S.simultaneous(
+            p12, p23, SIM, v0, masses=case.particle_masses, options=S.SimultaneousOptions(method=m, rtol=1e-6)
+        )
+        for m in ("compiled_radau", "Radau")
+    ]
     a, b = runs
     np.testing.assert_array_equal(a.nfev, b.nfev)
     np.testing.assert_array_equal(a.n_events, b.n_events)
@@ -80,7 +85,9 @@ def test_compiled_matches_radau_reference(case_name, traced):
     st = [30.0] + [1.001 * tr[f"st_c{k}"] for k in pairs]
     v0 = np.array(st) * p12.stokes_velocity
     res = S.simultaneous(p12, p23, SIM, v0, masses=case.particle_masses)
-    ref = S.simultaneous(p12, p23, SIM, v0, masses=case.particle_masses, options=analysis_simultaneous.REFERENCE_OPTIONS)
+    ref = S.simultaneous(
+        p12, p23, SIM, v0, masses=case.particle_masses, options=analysis_simultaneous.REFERENCE_OPTIONS
+    )
     assert np.all(res.solver_status == 0) and np.all(ref.solver_status == 0)
     np.testing.assert_array_equal(res.outcome, ref.outcome)
     np.testing.assert_array_equal(res.first_criterion_12, ref.first_criterion_12)
@@ -125,15 +132,24 @@ def test_gt_window_at_onset_is_found(method, rtol):
     np.testing.assert_allclose(res.rebound_gap, cf.rebound_gap, rtol=1e-5)
     # just below the onset the criterion is x_r, in both
     below = solve_pair(p23, crit, [onset * (1 - 1e-6) * p23.stokes_velocity])
-    res_b = S.simultaneous_pair(p23, crit, [onset * (1 - 1e-6) * p23.stokes_velocity],
-                                S.SimultaneousOptions(method=method, rtol=rtol))
+    res_b = S.simultaneous_pair(
+        p23, crit, [onset * (1 - 1e-6) * p23.stokes_velocity], S.SimultaneousOptions(method=method, rtol=rtol)
+    )
     assert below.criterion[0] == res_b.criterion[0] == CRITERION_CODE["r"]
 
 
 def _table(pair, crit, v0, L):
     gt_a = 3.0 * pair.viscosity * pair.reduced_radius * v0 / ((crit.p_gt - P_ATM) * L * L)
-    return SQ.film_table([1.0], [pair.film.x_f / L], [pair.film.x_max / L], [True], [gt_a], [crit.xr_mode],
-                         [crit.xr_coefficient * v0 / L**2.5], [crit.x_b / L])
+    return SQ.film_table(
+        [1.0],
+        [pair.film.x_f / L],
+        [pair.film.x_max / L],
+        [True],
+        [gt_a],
+        [crit.xr_mode],
+        [crit.xr_coefficient * v0 / L**2.5],
+        [crit.x_b / L],
+    )
 
 
 def test_compiled_criteria_restate_eqs_11_and_12():

@@ -85,7 +85,9 @@ def test_agglomeration_gap_is_biased_by_the_velocity_threshold():
     predicted = lambda vt: vt * st / (1.0 - xs / P12.film.x_max) ** 2  # noqa: E731
     errs = []
     for vt in (1e-3, 1e-5, 1e-7):
-        res = solve_pair(P12, C12, _v(P12, st), solver="ode", options=ODEOptions(method="Radau", rtol=1e-11, v_threshold=vt))
+        res = solve_pair(
+            P12, C12, _v(P12, st), solver="ode", options=ODEOptions(method="Radau", rtol=1e-11, v_threshold=vt)
+        )
         assert res.status[0] == 0 and res.agglomerated[0]
         bias = math.log(res.final_gap[0] / xs)
         assert bias == pytest.approx(predicted(vt), rel=1e-3)

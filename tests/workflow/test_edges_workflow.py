@@ -20,10 +20,13 @@ studies:
     table: true
     jobs: split   # parts and an aggregate (a study this small would otherwise be one job)
 """
-EDITED = CONFIG + """
+EDITED = (
+    CONFIG
+    + """
 oils:
   silicone_12000cP: {viscosity_cP: 3000}
 """
+)
 TARGETS = ("results/t.nc", "results/t.csv")
 
 
@@ -81,11 +84,16 @@ def test_a_truncated_part_is_named_and_kept_until_removed_then_rebuilt(built):
     assert (root / "results" / "t.nc").exists()
 
 
-@pytest.mark.parametrize("config, key", [
-    ("studies:\n  table2_extended: {cases: [hmu_cs_tk], models: [current], velocity: [1.0]}\n",
-     "studies.table2_extended"),
-    ("studies:\n  s: {cases: [hmu_cs_tk], models: [current], velocity: [1:30]}\n", "studies.s.velocity[0]"),
-])
+@pytest.mark.parametrize(
+    "config, key",
+    [
+        (
+            "studies:\n  table2_extended: {cases: [hmu_cs_tk], models: [current], velocity: [1.0]}\n",
+            "studies.table2_extended",
+        ),
+        ("studies:\n  s: {cases: [hmu_cs_tk], models: [current], velocity: [1:30]}\n", "studies.s.velocity[0]"),
+    ],
+)
 def test_refused_at_parse_time_by_snakemake(tmp_path, config, key):
     root = make_workdir(tmp_path / "w", config)
     proc = run_snakemake(root, "-n")

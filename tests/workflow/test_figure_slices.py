@@ -34,8 +34,7 @@ def _placeholders(root: Path) -> None:
     cfg = validate(yaml.safe_load(CONFIG), base_dir=str(root))
     library = digest(cfg.raw_library)
     datasets = {s.dataset_path("results"): s for s in cfg.studies.studies.values()}
-    outputs = {p.strip() for line in re.findall(r"^\s*output: (.+)$", proc.stdout, flags=re.M)
-               for p in line.split(",")}
+    outputs = {p.strip() for line in re.findall(r"^\s*output: (.+)$", proc.stdout, flags=re.M) for p in line.split(",")}
     assert {t for t in TARGETS} <= outputs
     for path in sorted(outputs):
         f = root / path
@@ -79,11 +78,14 @@ def test_editing_figure_7s_setting_reruns_figure_7_only(recorded, tmp_path):
 
 
 def test_editing_figure_8s_cases_reruns_figure_8_only(recorded, tmp_path):
-    jobs, _ = _after_edit(recorded, tmp_path, "fig08_cases: [hmu_cs_tk, lmu_cs_tn]", "fig08_cases: [lmu_cs_tn, hmu_cs_tk]")
+    jobs, _ = _after_edit(
+        recorded, tmp_path, "fig08_cases: [hmu_cs_tk, lmu_cs_tn]", "fig08_cases: [lmu_cs_tn, hmu_cs_tk]"
+    )
     assert jobs == [("figure", "fig08")]
 
 
 def test_editing_the_critical_grid_reruns_its_job_and_the_figures_drawing_it(recorded, tmp_path):
     jobs, _ = _after_edit(recorded, tmp_path, "n_grid: 250, rtol: 1.0e-10}", "n_grid: 200, rtol: 1.0e-10}")
     assert jobs == [("figure", f) for f in ("fig05", "fig07", "fig08", "fig10", "fig11", "fig12")] + [
-        ("figure_critical", "")]
+        ("figure_critical", "")
+    ]

@@ -55,8 +55,9 @@ def _open(path):
 def test_killed_run_resumes_and_equals_an_uninterrupted_run(tmp_path):
     root = make_workdir(tmp_path / "interrupted", CONFIG)
     with open(tmp_path / "first.log", "w") as log:
-        proc = subprocess.Popen(snakemake_cmd("results/slow.nc"), cwd=root, stdout=log,
-                                stderr=subprocess.STDOUT, start_new_session=True)
+        proc = subprocess.Popen(
+            snakemake_cmd("results/slow.nc"), cwd=root, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+        )
         # kill once snakemake has recorded two finished sweep jobs, with others in flight
         deadline = time.monotonic() + 180
         while proc.poll() is None and time.monotonic() < deadline:
@@ -90,12 +91,18 @@ def test_killed_run_resumes_and_equals_an_uninterrupted_run(tmp_path):
     out = rerun.stdout + rerun.stderr
     assert rerun.returncode == 0, out
     jobs = planned_jobs(out)
-    rebuilt = {root / f"results/slow/parts/{w['case']}/p{w['pblock']}_v{w['vblock']}.nc": why
-               for r, w, why in jobs if r == "sweep"}
-    missing = {root / f"results/slow/parts/{c}/p0_v{v}.nc" for c in ("hmu_cs_tk", "lmu_ss_tn")
-               for v in range(4)} - set(survivors)
-    print(f"interrupt: {len(survivors)} of {N_PARTS} parts survived, {len(incomplete)} marked incomplete, "
-          f"{len(rebuilt)} rebuilt")
+    rebuilt = {
+        root / f"results/slow/parts/{w['case']}/p{w['pblock']}_v{w['vblock']}.nc": why
+        for r, w, why in jobs
+        if r == "sweep"
+    }
+    missing = {root / f"results/slow/parts/{c}/p0_v{v}.nc" for c in ("hmu_cs_tk", "lmu_ss_tn") for v in range(4)} - set(
+        survivors
+    )
+    print(
+        f"interrupt: {len(survivors)} of {N_PARTS} parts survived, {len(incomplete)} marked incomplete, "
+        f"{len(rebuilt)} rebuilt"
+    )
     assert len(rebuilt) < N_PARTS  # some finished work survived the kill and was kept
     assert set(rebuilt) == missing | incomplete, (missing, incomplete, rebuilt)
     for p, stamp in stamps.items():
@@ -108,8 +115,17 @@ def test_killed_run_resumes_and_equals_an_uninterrupted_run(tmp_path):
     # single-threaded BLAS that snakemake gives a `threads: 1` job (the thread count changes
     # the ode solver's linear algebra at the 1e-16 level).
     ref = tmp_path / "reference.nc"
-    env = os.environ | {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-                                          "GOTO_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")}
+    env = os.environ | {
+        k: "1"
+        for k in (
+            "OMP_NUM_THREADS",
+            "OPENBLAS_NUM_THREADS",
+            "MKL_NUM_THREADS",
+            "GOTO_NUM_THREADS",
+            "VECLIB_MAXIMUM_THREADS",
+            "NUMEXPR_NUM_THREADS",
+        )
+    }
     subprocess.run([sys.executable, "-c", REFERENCE, str(root), str(ref)], check=True, env=env)
     b = _open(ref)
     a = _open(root / "results/slow.nc")

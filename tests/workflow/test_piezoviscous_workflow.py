@@ -38,8 +38,13 @@ def test_named_target_builds_the_study_and_feeds_table2(tmp_path):
     assert proc.returncode == 0, proc.stderr
     jobs = _jobs(proc)
     assert jobs.count("piezoviscous_case") == 2
-    for rule in ("piezoviscous_two_body", "piezoviscous_three_body_ew", "piezoviscous_collect",
-                 "piezoviscous_figures", "table2_extended"):
+    for rule in (
+        "piezoviscous_two_body",
+        "piezoviscous_three_body_ew",
+        "piezoviscous_collect",
+        "piezoviscous_figures",
+        "table2_extended",
+    ):
         assert rule in jobs
     out = proc.stdout + proc.stderr
     for path in ("results/piezoviscous.nc", "results/piezoviscous/st_c_viscosity.png"):

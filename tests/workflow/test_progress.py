@@ -17,8 +17,8 @@ import pytest
 
 import cradle.progress
 from cradle.config.study import load_studies
-from cradle.runner.study import run_part
 from cradle.progress import Progress, chunks, counting, format_duration, track
+from cradle.runner.study import run_part
 
 
 class FakeClock:
@@ -163,8 +163,13 @@ def test_chunks_cover_the_range_and_grow_to_the_target(logger):
     assert [(s.start, s.stop) for s in chunks(10_000, fast, first=1)] == [(0, 1), (1, 10_000)]
 
 
-STUDY = {"cases": ["lmu_cs_tn"], "models": ["current"], "solver": "ode", "p_gt": [5.5e8],
-         "velocity": {"min": 0.05, "max": 2.0, "count": 7, "spacing": "log"}}
+STUDY = {
+    "cases": ["lmu_cs_tn"],
+    "models": ["current"],
+    "solver": "ode",
+    "p_gt": [5.5e8],
+    "velocity": {"min": 0.05, "max": 2.0, "count": 7, "spacing": "log"},
+}
 
 
 def _spec():
@@ -211,13 +216,16 @@ def test_a_sweep_job_logs_progress_to_its_rule_log_and_not_to_the_terminal(tmp_p
             return vars(self).items()
 
     log_path = tmp_path / "logs" / "part.log"
-    job = SimpleNamespace(params=Params(spec=json.dumps(_spec())), log=[str(log_path)],
-                          output=[str(tmp_path / "part.nc")], rule="sweep")
+    job = SimpleNamespace(
+        params=Params(spec=json.dumps(_spec())), log=[str(log_path)], output=[str(tmp_path / "part.nc")], rule="sweep"
+    )
     monkeypatch.setattr(cradle.progress, "DEFAULT_INTERVAL", 0.0)  # a line at every chunk: the middle lines show
     run(sweep.main, job)
     text = log_path.read_text()
     assert re.search(r"cradle\.progress: sweep s lmu_cs_tn p0_v0: 7 lanes to do", text)
-    assert re.search(r"sweep s lmu_cs_tn p0_v0: \d/7 lanes \(\d+%\), [\d.e+]+ (lanes/s|s per lane), [\d.]+ s left", text)
+    assert re.search(
+        r"sweep s lmu_cs_tn p0_v0: \d/7 lanes \(\d+%\), [\d.e+]+ (lanes/s|s per lane), [\d.]+ s left", text
+    )
     assert re.search(r"sweep s lmu_cs_tn p0_v0: 7 lanes in [\d.]+ s", text)
     out, err = capfd.readouterr()
     assert "lanes" not in out + err and "cradle.progress" not in out + err

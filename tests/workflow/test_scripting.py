@@ -11,14 +11,13 @@ from types import SimpleNamespace
 import netCDF4
 import pytest
 import xarray as xr
+from _helpers import job_library, mock_snakemake, run  # workflow/scripts/_helpers.py (conftest puts it on sys.path)
 
 from cradle.config.study import load_raw_library
 from cradle.errors import CradleInputError
 from cradle.io.datasets import write_dataset
 from cradle.io.library import DEFAULT_DATA_DIR
 from cradle.io.provenance import digest, is_digest
-
-from _helpers import job_library, mock_snakemake, run  # workflow/scripts/_helpers.py (conftest puts it on sys.path)
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -38,8 +37,13 @@ def data_dir(tmp_path):
 
 
 def _job(tmp_path, config, library, **params):
-    return SimpleNamespace(config=config, params=Params(library=library, **params), log=[str(tmp_path / "job.log")],
-                           output=[str(tmp_path / "out.nc")], rule="test_job")
+    return SimpleNamespace(
+        config=config,
+        params=Params(library=library, **params),
+        log=[str(tmp_path / "job.log")],
+        output=[str(tmp_path / "out.nc")],
+        rule="test_job",
+    )
 
 
 def test_job_library_reads_the_library_the_job_was_planned_with(tmp_path, data_dir):
@@ -63,8 +67,10 @@ def test_a_digest_param_records_the_same_data_digest_as_the_library_itself(tmp_p
     """Files written in a job record the library's digest whether the job carries it or its JSON."""
     config = {"data_dir": str(data_dir)}
     raw = load_raw_library(config)
-    ds = xr.Dataset({"e": ("x", [1.0], {"units": "1", "long_name": "e"})},
-                    coords={"x": ("x", [0.0], {"units": "m", "long_name": "x"})})
+    ds = xr.Dataset(
+        {"e": ("x", [1.0], {"units": "1", "long_name": "e"})},
+        coords={"x": ("x", [0.0], {"units": "m", "long_name": "x"})},
+    )
     digests = []
     for i, library in enumerate((digest(raw), json.dumps(raw))):
         job = _job(tmp_path, config, library, entry='{"a": 1}')

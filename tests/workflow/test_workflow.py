@@ -25,13 +25,23 @@ from cradle.report.table2 import COLUMNS
 from cradle.solvers.series import velocity_for_stokes
 
 NEW_MATERIAL = {
-    "label": "soda-lime glass (test)", "dry_restitution": 0.97, "youngs_modulus_GPa": 63.0,
-    "poisson_ratio": 0.22, "density_kg_m3": 2500.0, "radius_mm": 6.35, "roughness_um": 1.0,
+    "label": "soda-lime glass (test)",
+    "dry_restitution": 0.97,
+    "youngs_modulus_GPa": 63.0,
+    "poisson_ratio": 0.22,
+    "density_kg_m3": 2500.0,
+    "radius_mm": 6.35,
+    "roughness_um": 1.0,
 }
 NEW_OIL = {"label": "test oil 1000 cP", "viscosity_cP": 1000.0, "density_kg_m3": 970.0, "surface_tension_N_m": 0.02}
 NEW_CASE = {
-    "material": "test_glass", "oil": "test_oil", "x0_12_um": 150, "x0_23_um": 10, "x_excess_23_um": 600,
-    "velocity_range_m_s": [0.05, 0.3], "experimental_outcomes": ["FA", "FS"],
+    "material": "test_glass",
+    "oil": "test_oil",
+    "x0_12_um": 150,
+    "x0_23_um": 10,
+    "x_excess_23_um": 600,
+    "velocity_range_m_s": [0.05, 0.3],
+    "experimental_outcomes": ["FA", "FS"],
 }
 
 CONFIG = """
@@ -91,8 +101,7 @@ def test_three_body_dataset_equals_direct_cradle_calls(built):
     cases, models = ["hmu_cs_tk", "lmu_ss_tn"], ["current", "drg2002"]
     np.testing.assert_allclose(ds["velocity"].values, v, rtol=1e-15)
     np.testing.assert_array_equal(ds["p_gt"].values, p_gt)
-    names = ("e_w12", "e_w23", "outcome", "n_collisions", "first_criterion_12", "first_criterion_23",
-             "solver_status")
+    names = ("e_w12", "e_w23", "outcome", "n_collisions", "first_criterion_12", "first_criterion_23", "solver_status")
     expected = {n: np.zeros((2, 2, 3, 12)) for n in names + ("capped",)}
     for i, c in enumerate(cases):
         for j, m in enumerate(models):
@@ -147,7 +156,8 @@ def test_new_case_oil_and_material_from_config_alone(built):
     assert ds["oil"].item() == "test_oil"
     np.testing.assert_allclose(ds["x_f23"].values, [10e-6, 300e-6, 600e-6], rtol=1e-15)
     lib = cradle.load_library(
-        extra_materials={"test_glass": NEW_MATERIAL}, extra_oils={"test_oil": NEW_OIL},
+        extra_materials={"test_glass": NEW_MATERIAL},
+        extra_oils={"test_oil": NEW_OIL},
         extra_cases={"three_body": {"test_glass_case": NEW_CASE}},
     )
     case = lib.case("test_glass_case")
@@ -172,7 +182,8 @@ def test_datasets_are_cf_labelled(built):
         assert cradle.__version__ in ds.attrs["source"] and study in ds.attrs["source"]
         assert "merged" in ds.attrs["history"]
         flags = ("outcome", "solver_status", "flagged") + (
-            ("capped", "first_criterion_12", "first_criterion_23") if study != "tb" else ("criterion",))
+            ("capped", "first_criterion_12", "first_criterion_23") if study != "tb" else ("criterion",)
+        )
         for name in flags:
             assert ds[name].dtype == np.int8
             vals = ds[name].attrs["flag_values"]
@@ -193,8 +204,9 @@ def test_results_open_with_plain_xarray_without_cradle(built):
         "assert 'cradle' not in sys.modules\n"
         "print(ds['outcome'].dtype, ds['case'].values[0], float(ds['e_w12'].max()))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code, str(root / "results/tiny.nc")],
-                         capture_output=True, text=True, cwd=root.parent)
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(root / "results/tiny.nc")], capture_output=True, text=True, cwd=root.parent
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("int8 hmu_cs_tk")
 
@@ -204,9 +216,27 @@ def test_table2_columns_and_critical_stokes(built):
     root, _ = built
     with open(root / "results/tiny.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    required = ["case", "viscosity_cP", "material", "x0_12_um", "x0_23_um", "x_excess_23_um", "v_min",
-                "v_max", "experimental", "paper_predicted", "predicted_in_range", "predicted_full", "st_c12",
-                "st_c23", "v_c12", "v_c23", "matches_paper", "matches_experiment_in_range", "matches_experiment_order"]
+    required = [
+        "case",
+        "viscosity_cP",
+        "material",
+        "x0_12_um",
+        "x0_23_um",
+        "x_excess_23_um",
+        "v_min",
+        "v_max",
+        "experimental",
+        "paper_predicted",
+        "predicted_in_range",
+        "predicted_full",
+        "st_c12",
+        "st_c23",
+        "v_c12",
+        "v_c23",
+        "matches_paper",
+        "matches_experiment_in_range",
+        "matches_experiment_order",
+    ]
     assert list(rows[0].keys())[: len(required)] == required
     assert list(rows[0].keys()) == list(COLUMNS)
     assert len(rows) == 2 * 2 * 3  # case x model x p_gt
@@ -215,8 +245,9 @@ def test_table2_columns_and_critical_stokes(built):
         case = LIB.case(r["case"])
         lane = ds.sel(case=r["case"], model=r["model"], p_gt=float(r["p_gt"]))
         codes = lane["outcome"].values
-        seq = [n for i, n in enumerate(["FA", "NC", "RNC", "FS"][c] for c in codes)
-               if i == 0 or codes[i] != codes[i - 1]]
+        seq = [
+            n for i, n in enumerate(["FA", "NC", "RNC", "FS"][c] for c in codes) if i == 0 or codes[i] != codes[i - 1]
+        ]
         assert r["predicted_full"] == ",".join(seq)
         assert r["matches_paper"] == ("true" if r["predicted_full"] == r["paper_predicted"] else "false")
         for pair in ("12", "23"):
@@ -235,11 +266,13 @@ def test_table2_columns_and_critical_stokes(built):
             assert float(r[f"v_c{pair}"]) == pytest.approx(float(v.mean()), rel=1e-6)
     # the tiny grid starts at 0.5 m/s; the 12000 cP case at 0.5 m/s is FA, so St_c is not the
     # bottom of the grid
-    st_direct = critical_stokes(LIB.case("hmu_cs_tk"), "current", 5.5e8,
-                                st_range=(float(ds["stokes"].sel(case="hmu_cs_tk")[0]),
-                                          float(ds["stokes"].sel(case="hmu_cs_tk")[-1])))
-    row = next(r for r in rows if r["case"] == "hmu_cs_tk" and r["model"] == "current"
-               and float(r["p_gt"]) == 5.5e8)
+    st_direct = critical_stokes(
+        LIB.case("hmu_cs_tk"),
+        "current",
+        5.5e8,
+        st_range=(float(ds["stokes"].sel(case="hmu_cs_tk")[0]), float(ds["stokes"].sel(case="hmu_cs_tk")[-1])),
+    )
+    row = next(r for r in rows if r["case"] == "hmu_cs_tk" and r["model"] == "current" and float(r["p_gt"]) == 5.5e8)
     assert float(row["st_c12"]) == st_direct["st_c12"]
     md = (root / "results/tiny.md").read_text()
     assert md.count("\n| ") == 1 + len(rows)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import pytest
 from workflow_support import REPO, make_workdir, run_snakemake
 
 RULES = REPO / "workflow" / "rules"
@@ -26,7 +25,7 @@ def _rule_blocks(path: Path) -> list[tuple[str, str]]:
         if not m:
             continue
         indent, body = len(m.group(1)), []
-        for nxt in lines[i + 1:]:
+        for nxt in lines[i + 1 :]:
             if nxt.strip() and len(nxt) - len(nxt.lstrip()) <= indent:
                 break
             body.append(nxt)

@@ -85,8 +85,11 @@ def job_library(snakemake) -> dict:
     raw = load_raw_library(snakemake.config, base_dir=".")
     planned, found = str(snakemake.params.library), digest(raw)
     if found != planned:
-        raise CradleInputError("library", f"the data files now read {found}, but this job was planned with "
-                               f"{planned}: they changed while the workflow ran; run snakemake again")
+        raise CradleInputError(
+            "library",
+            f"the data files now read {found}, but this job was planned with "
+            f"{planned}: they changed while the workflow ran; run snakemake again",
+        )
     return raw
 
 
@@ -152,8 +155,16 @@ def mock_snakemake(rule: str, root: str | os.PathLike | None = None, configfiles
             job_rule = workflow.get_rule(rule)
             job = Job(job_rule, workflow.dag, wildcards_dict=dict(wildcards))
             out = Snakemake(
-                job.input, job.output, job.params, job.wildcards, job.threads, job.resources, job.log,
-                workflow.config, job.rule.name, None,
+                job.input,
+                job.output,
+                job.params,
+                job.wildcards,
+                job.threads,
+                job.resources,
+                job.log,
+                workflow.config,
+                job.rule.name,
+                None,
             )
             _ = out.output.__dict__  # resolved now, while the workflow is alive
             return out

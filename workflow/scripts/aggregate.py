@@ -11,6 +11,8 @@ DAG marks it stale and its sweep job rebuilds it).
 import json
 import sys
 
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import (
     PartError,
     add_grid_error_files,
@@ -21,7 +23,6 @@ from cradle.io.datasets import (
     remove_derived,
     write_dataset,
 )
-from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -2,9 +2,10 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 from cradle.analysis.boundaries import critical_table, two_body_critical_table
 from cradle.io.datasets import write_dataset
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

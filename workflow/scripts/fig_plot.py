@@ -2,9 +2,10 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 import cradle.plot.figures as plotting
 from cradle.io.datasets import open_dataset
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

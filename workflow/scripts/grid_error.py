@@ -2,10 +2,11 @@
 
 import json
 
-from cradle.runner.grid_error import run_grid_error
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import write_text
 from cradle.io.provenance import digest
-from _helpers import mock_snakemake, run
+from cradle.runner.grid_error import run_grid_error
 
 
 def main(snakemake, log):
@@ -14,9 +15,11 @@ def main(snakemake, log):
     est = {"spec_digest": digest(spec), **run_grid_error(spec)}
     write_text(json.dumps(est, indent=1) + "\n", snakemake.output[0])
     for model, r in est["models"].items():
-        log.info(f"{est['case']} {model}: grids {r['grids']}; e_w at St {r['stokes']}: Richardson error "
-                 f"{r['e_w_error']} (order {r['e_w_order']}); St_c {r['st_c']} -> error {r['st_c_error']:.3g} "
-                 f"(order {r['st_c_order']:.3g}); {r['failed']} failed collisions; {r['cpu_s']:.1f} s CPU")
+        log.info(
+            f"{est['case']} {model}: grids {r['grids']}; e_w at St {r['stokes']}: Richardson error "
+            f"{r['e_w_error']} (order {r['e_w_order']}); St_c {r['st_c']} -> error {r['st_c_error']:.3g} "
+            f"(order {r['st_c_order']:.3g}); {r['failed']} failed collisions; {r['cpu_s']:.1f} s CPU"
+        )
 
 
 if __name__ == "__main__":

@@ -2,9 +2,10 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 from cradle.analysis.piezoviscous import case_row
 from cradle.io.datasets import write_text
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):
@@ -13,9 +14,11 @@ def main(snakemake, log):
     row = case_row(lib.case(snakemake.wildcards.case), cfg)
     write_text(json.dumps(row, indent=1) + "\n", snakemake.output[0])
     nom = row["ehd_pv"]["nominal"]
-    log.info(f"{row['case']}: ehd-pv {nom['full']} (in range {nom['in_range']}), St_c {nom['st_c12']:.4g} / "
-             f"{nom['st_c23']:.4g}; {row['n_collisions']} collisions, {row['cpu_per_collision_s']:.3f} s CPU each; "
-             f"{row['flagged']} flagged")
+    log.info(
+        f"{row['case']}: ehd-pv {nom['full']} (in range {nom['in_range']}), St_c {nom['st_c12']:.4g} / "
+        f"{nom['st_c23']:.4g}; {row['n_collisions']} collisions, {row['cpu_per_collision_s']:.3f} s CPU each; "
+        f"{row['flagged']} flagged"
+    )
 
 
 if __name__ == "__main__":

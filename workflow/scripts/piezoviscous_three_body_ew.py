@@ -2,9 +2,10 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 from cradle.analysis.piezoviscous import three_body_curves
 from cradle.io.datasets import write_text
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -2,9 +2,10 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 from cradle.analysis.piezoviscous import two_body_curves
 from cradle.io.datasets import write_text
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):
@@ -12,7 +13,9 @@ def main(snakemake, log):
     lib = job_case_library(snakemake)
     out = two_body_curves(lib.case(snakemake.wildcards.case), cfg)
     write_text(json.dumps(out, indent=1) + "\n", snakemake.output[0])
-    log.info(f"{out['case']}: St_c {out['st_c']}, ehd-pv alpha band {out['ehd_pv_st_c_band']}; {out['cpu_s']:.1f} s CPU")
+    log.info(
+        f"{out['case']}: St_c {out['st_c']}, ehd-pv alpha band {out['ehd_pv_st_c_band']}; {out['cpu_s']:.1f} s CPU"
+    )
 
 
 if __name__ == "__main__":

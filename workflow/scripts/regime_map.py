@@ -3,12 +3,12 @@
 import json
 
 import numpy as np
+from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.regime import regime_study
 from cradle.config.regime import regime_studies_from_config
 from cradle.io.datasets import write_dataset
 from cradle.plot.regime import plot_regime_map
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):
@@ -22,9 +22,11 @@ def main(snakemake, log):
     fig = plot_regime_map(rm, tr)
     fig.savefig(snakemake.output.png, dpi=150)
     counts = np.bincount(rm.outcome.ravel(), minlength=4)
-    log.info(f"{rm.outcome.size} points in {rm.elapsed_s:.2f} s with {rm.workers} thread(s); "
-              f"FA/NC/RNC/FS counts {counts.tolist()}; trace of {len(tr['p_gt'])} rows in "
-              f"{ds.attrs['trace_elapsed_s']:.2f} s")
+    log.info(
+        f"{rm.outcome.size} points in {rm.elapsed_s:.2f} s with {rm.workers} thread(s); "
+        f"FA/NC/RNC/FS counts {counts.tolist()}; trace of {len(tr['p_gt'])} rows in "
+        f"{ds.attrs['trace_elapsed_s']:.2f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -11,10 +11,10 @@ import json
 from pathlib import Path
 
 import pandas as pd
+from _helpers import mock_snakemake, run
 
 from cradle.io.datasets import write_text
 from cradle.report.tables import html_table
-from _helpers import mock_snakemake, run
 
 STYLE = """
 body { font-family: sans-serif; font-size: 14px; margin: 1em; color: #222; }

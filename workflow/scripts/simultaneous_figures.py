@@ -2,11 +2,12 @@
 
 import json
 
+from _helpers import job_case_library, mock_snakemake, run
+
 from cradle.io.datasets import open_dataset
 from cradle.plot.figures import experiments_from_library, save
 from cradle.plot.simultaneous import fig_simultaneous_ew
 from cradle.report.simultaneous import row_from_json
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

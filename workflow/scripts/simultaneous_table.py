@@ -2,6 +2,8 @@
 
 import json
 
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import write_text
 from cradle.report.simultaneous import (
     attribution_markdown,
@@ -11,7 +13,6 @@ from cradle.report.simultaneous import (
     table_csv,
     table_markdown,
 )
-from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):
@@ -21,8 +22,10 @@ def main(snakemake, log):
     claim = simultaneous_claim_verdict(rows)
     write_text(claim_markdown(claim, attribution_markdown(rows, level=3)), snakemake.output.claim)
     cpu = sum(r["cpu_continuous_s"] for r in rows)
-    log.info(f"{len(rows)} rows; claim 12 verdict: {claim.verdict}; the continuous-gap variant took {cpu:.2f} s CPU "
-             "over all cases")
+    log.info(
+        f"{len(rows)} rows; claim 12 verdict: {claim.verdict}; the continuous-gap variant took {cpu:.2f} s CPU "
+        "over all cases"
+    )
 
 
 if __name__ == "__main__":

@@ -3,12 +3,12 @@
 import json
 
 import pandas as pd
+from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.simultaneous import REFERENCE_OPTIONS, work_precision
 from cradle.io.datasets import write_text
 from cradle.plot.figures import save
 from cradle.plot.simultaneous import fig_work_precision
-from _helpers import job_case_library, mock_snakemake, run
 
 
 def main(snakemake, log):

@@ -12,7 +12,8 @@ import shutil
 import sys
 import tempfile
 
-from cradle.runner.study import run_study
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import (
     add_grid_error_files,
     flag_summary,
@@ -21,7 +22,7 @@ from cradle.io.datasets import (
     stale_scratch_folders,
     write_dataset,
 )
-from _helpers import mock_snakemake, run
+from cradle.runner.study import run_study
 
 
 def main(snakemake, log):

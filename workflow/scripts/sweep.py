@@ -2,9 +2,10 @@
 
 import json
 
-from cradle.runner.study import run_part
-from cradle.io.datasets import write_dataset
 from _helpers import mock_snakemake, run
+
+from cradle.io.datasets import write_dataset
+from cradle.runner.study import run_part
 
 
 def main(snakemake, log):
@@ -15,4 +16,7 @@ def main(snakemake, log):
 
 
 if __name__ == "__main__":
-    run(main, globals().get("snakemake") or mock_snakemake("sweep", study="table2", case="hmu_cs_tk", pblock="0", vblock="0"))
+    run(
+        main,
+        globals().get("snakemake") or mock_snakemake("sweep", study="table2", case="hmu_cs_tk", pblock="0", vblock="0"),
+    )

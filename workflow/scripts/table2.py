@@ -1,9 +1,9 @@
 """Snakemake script (rule table2): Table 2 rows from a study dataset -> CSV and Markdown."""
 
+from _helpers import mock_snakemake, run
 
 from cradle.io.datasets import open_dataset, write_text
 from cradle.report.table2 import table_rows, title_for, to_csv, to_markdown
-from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):

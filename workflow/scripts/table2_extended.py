@@ -2,10 +2,11 @@
 
 import csv
 
+from _helpers import mock_snakemake, run
+
 from cradle.io.datasets import open_dataset, write_text
 from cradle.report.table2 import EXTENDED_COLUMNS, extend_rows, rows_from_csv, to_csv, to_markdown
 from cradle.report.uncertainty import table2_robustness
-from _helpers import mock_snakemake, run
 
 
 def main(snakemake, log):
@@ -23,12 +24,16 @@ def main(snakemake, log):
             ehd_pv = list(csv.DictReader(fh))
     ext = extend_rows(rows, robustness, simultaneous, ehd_pv)
     write_text(to_csv(ext, EXTENDED_COLUMNS), snakemake.output.csv)
-    title = ("Table 2 extended: the recomputed Table 2, the robustness of its outcomes over the uncertain "
-             "inputs (uncertainty study), the simultaneous three-body model's sequence and St_c, and model "
-             "ehd-pv's (piezoviscous EHD; empty when its results are absent).")
+    title = (
+        "Table 2 extended: the recomputed Table 2, the robustness of its outcomes over the uncertain "
+        "inputs (uncertainty study), the simultaneous three-body model's sequence and St_c, and model "
+        "ehd-pv's (piezoviscous EHD; empty when its results are absent)."
+    )
     write_text(to_markdown(ext, title, EXTENDED_COLUMNS), snakemake.output.md)
-    log.info(f"{len(ext)} rows; robustness {'yes' if robustness else 'no'}; "
-              f"simultaneous {'yes' if simultaneous else 'no'}; ehd-pv {'yes' if ehd_pv else 'no'}")
+    log.info(
+        f"{len(ext)} rows; robustness {'yes' if robustness else 'no'}; "
+        f"simultaneous {'yes' if simultaneous else 'no'}; ehd-pv {'yes' if ehd_pv else 'no'}"
+    )
 
 
 if __name__ == "__main__":

@@ -70,8 +70,30 @@ XR_NONE, XR_INITIAL, XR_INSTANTANEOUS = 0, 1, 2
 _XR_MODES = {"none": XR_NONE, "initial": XR_INITIAL, "instantaneous": XR_INSTANTANEOUS}
 
 # Layout of the parameter vector of one pair under one set of criteria.
-(P_X0, P_XF, P_XM, P_INV_XM, P_FINITE, P_U0, P_UF, P_EXP_U0, P_S0, P_EXP_UF, P_TWO_X0_XM, P_K, P_ED, P_GT_SCALE,
- P_HAS_GT, P_XR_MODE, P_XR_COEF, P_LOG_CK, P_HAS_XB, P_XB, P_LOG_XB, P_OUTBOUND) = range(22)
+(
+    P_X0,
+    P_XF,
+    P_XM,
+    P_INV_XM,
+    P_FINITE,
+    P_U0,
+    P_UF,
+    P_EXP_U0,
+    P_S0,
+    P_EXP_UF,
+    P_TWO_X0_XM,
+    P_K,
+    P_ED,
+    P_GT_SCALE,
+    P_HAS_GT,
+    P_XR_MODE,
+    P_XR_COEF,
+    P_LOG_CK,
+    P_HAS_XB,
+    P_XB,
+    P_LOG_XB,
+    P_OUTBOUND,
+) = range(22)
 N_PARAMS = 22
 
 # Functions whose roots the Newton iteration finds. Call sites pass them as elements of KIND:
@@ -85,8 +107,9 @@ JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
 def pair_parameters(pair, criteria) -> np.ndarray:
     """The parameter vector of ``pair`` under ``criteria`` (scalars only; p_gt is per lane)."""
     if criteria.xr_mode not in _XR_MODES:
-        raise CradleInputError("xr_mode",
-                               f"unknown x_r mode {criteria.xr_mode!r}; allowed: none, initial, instantaneous")
+        raise CradleInputError(
+            "xr_mode", f"unknown x_r mode {criteria.xr_mode!r}; allowed: none, initial, instantaneous"
+        )
     film = pair.film
     K = pair.stokes_velocity
     finite = not math.isinf(film.x_max)
@@ -294,7 +317,9 @@ def collide(P, v0, log_thr, final_gap):
     iters, worst, conv = 0, 0, True
     # where the approach stops if nothing rebounds it: I(x*, x0) = St
     if finite:
-        ustar, it, cv = newton_in_log_gap(KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, True, P, st, 0.0, 0.0)
+        ustar, it, cv = newton_in_log_gap(
+            KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, True, P, st, 0.0, 0.0
+        )
         iters += it
         worst = max(worst, it)
         conv = conv and cv
@@ -364,11 +389,30 @@ def collide(P, v0, log_thr, final_gap):
 
 
 @njit(**JIT_OPTIONS)
-def _pair_range(lo, hi, P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglomerated, rebound_gap, criterion,
-                immediate, fgap, phase, status, nfev, worst_root):
+def _pair_range(
+    lo,
+    hi,
+    P,
+    v0,
+    p_gt,
+    p_stride,
+    final_gap,
+    sep_speed,
+    e_w,
+    agglomerated,
+    rebound_gap,
+    criterion,
+    immediate,
+    fgap,
+    phase,
+    status,
+    nfev,
+    worst_root,
+):
     for i in range(lo, hi):
-        sh, agg, ureb, code, imm, fg, ph, cv, it, wt = collide(P, v0[i], log_threshold(P, p_gt[i * p_stride]),
-                                                               final_gap)
+        sh, agg, ureb, code, imm, fg, ph, cv, it, wt = collide(
+            P, v0[i], log_threshold(P, p_gt[i * p_stride]), final_gap
+        )
         st = v0[i] / P[P_K]
         sep_speed[i] = sh * P[P_K]
         e_w[i] = 0.0 if agg else sh / st
@@ -398,14 +442,48 @@ def block_grid(n):
 
 
 @njit(parallel=True, **JIT_OPTIONS)
-def _pair_parallel(P, v0, p_gt, p_stride, final_gap, sep_speed, e_w, agglomerated, rebound_gap, criterion,
-                   immediate, fgap, phase, status, nfev, worst_root):
+def _pair_parallel(
+    P,
+    v0,
+    p_gt,
+    p_stride,
+    final_gap,
+    sep_speed,
+    e_w,
+    agglomerated,
+    rebound_gap,
+    criterion,
+    immediate,
+    fgap,
+    phase,
+    status,
+    nfev,
+    worst_root,
+):
     n = v0.size
     rows, width = block_grid(n)
     for t in prange(rows * width):
         b = (t % rows) * width + t // rows
-        _pair_range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P, v0, p_gt, p_stride, final_gap, sep_speed, e_w,
-                    agglomerated, rebound_gap, criterion, immediate, fgap, phase, status, nfev, worst_root)
+        _pair_range(
+            min(b * BLOCK, n),
+            min((b + 1) * BLOCK, n),
+            P,
+            v0,
+            p_gt,
+            p_stride,
+            final_gap,
+            sep_speed,
+            e_w,
+            agglomerated,
+            rebound_gap,
+            criterion,
+            immediate,
+            fgap,
+            phase,
+            status,
+            nfev,
+            worst_root,
+        )
 
 
 def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -> dict[str, np.ndarray]:
@@ -418,9 +496,16 @@ def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -
     P = pair_parameters(pair, criteria)
     p_gt, stride = lane_p_gt(criteria.p_gt, n)
     out = dict(
-        separating_speed=np.empty(n), e_w=np.empty(n), agglomerated=np.empty(n, bool), rebound_gap=np.empty(n),
-        criterion=np.empty(n, np.int8), immediate=np.empty(n, bool), final_gap=np.empty(n),
-        phase=np.empty(n, np.int8), status=np.empty(n, np.int8), nfev=np.empty(n, np.int32),
+        separating_speed=np.empty(n),
+        e_w=np.empty(n),
+        agglomerated=np.empty(n, bool),
+        rebound_gap=np.empty(n),
+        criterion=np.empty(n, np.int8),
+        immediate=np.empty(n, bool),
+        final_gap=np.empty(n),
+        phase=np.empty(n, np.int8),
+        status=np.empty(n, np.int8),
+        nfev=np.empty(n, np.int32),
         newton_max_iterations=np.empty(n, np.int32),
     )
     if n >= PARALLEL_MIN_LANES:

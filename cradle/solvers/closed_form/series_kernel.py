@@ -22,7 +22,6 @@ from cradle.solvers.closed_form.kernel import (
     F_AGGLOMERATION,
     JIT_OPTIONS,
     KIND,
-    PARALLEL_MIN_LANES,
     P_EXP_U0,
     P_FINITE,
     P_HAS_GT,
@@ -38,6 +37,7 @@ from cradle.solvers.closed_form.kernel import (
     P_XF,
     P_XR_COEF,
     P_XR_MODE,
+    PARALLEL_MIN_LANES,
     XR_NONE,
     block_grid,
     collide,
@@ -78,8 +78,9 @@ def _cascade_cannot_rebound(P, speed, penetration, log_thr):
     u0 = P[P_U0]
     it, cv = 0, True
     if P[P_FINITE] != 0.0:
-        u, it, cv = newton_in_log_gap(KIND[F_AGGLOMERATION], u0 - penetration - P[P_TWO_X0_XM], u0 - penetration, True, P,
-                            penetration, 0.0, 0.0)
+        u, it, cv = newton_in_log_gap(
+            KIND[F_AGGLOMERATION], u0 - penetration - P[P_TWO_X0_XM], u0 - penetration, True, P, penetration, 0.0, 0.0
+        )
     else:
         u = u0 - penetration
     if not cv:
@@ -139,14 +140,18 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
                 if agg_other:
                     q = (m[0] / (m[0] + m[1])) * (m[2] / (m[1] + m[2]))
                     other = 1 - k
-                    ok_k, it_k, _cv = _cascade_cannot_rebound(Pw[k], rel, rel / P2[k, P_K] / (1.0 - q),
-                                                               log_thr0 if k == 0 else log_thr1)
+                    ok_k, it_k, _cv = _cascade_cannot_rebound(
+                        Pw[k], rel, rel / P2[k, P_K] / (1.0 - q), log_thr0 if k == 0 else log_thr1
+                    )
                     nfev += it_k
                     settles = ok_k
                     if ok_k:
                         ok_j, it_j, _cv = _cascade_cannot_rebound(
-                            Pw[other], frac * rel, frac * rel / P2[other, P_K] / (1.0 - q),
-                            log_thr1 if k == 0 else log_thr0)
+                            Pw[other],
+                            frac * rel,
+                            frac * rel / P2[other, P_K] / (1.0 - q),
+                            log_thr1 if k == 0 else log_thr0,
+                        )
                         nfev += it_j
                         settles = ok_j
             else:
@@ -163,11 +168,13 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
             capped = True
             break
         if continuous_gaps:
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(Pw[k], rel, log_thr0 if k == 0 else log_thr1,
-                                                                     True)
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(
+                Pw[k], rel, log_thr0 if k == 0 else log_thr1, True
+            )
         else:  # the series bookkeeping: every approach from x0, no final gap needed (a constant: compiled out)
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(P2[k], rel, log_thr0 if k == 0 else log_thr1,
-                                                                     False)
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(
+                P2[k], rel, log_thr0 if k == 0 else log_thr1, False
+            )
         if continuous_gaps:
             # the pair's next approach starts where this collision left it: the gap at which it
             # came to rest, or its film's edge x_f after separating (no force acts outside it)
@@ -201,12 +208,36 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
 
 
 @njit(**JIT_OPTIONS)
-def _series_range(lo, hi, P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12,
-                  e_w23, outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
+def _series_range(
+    lo,
+    hi,
+    P2,
+    v0,
+    p_gt,
+    p_stride,
+    m,
+    max_collisions,
+    cascade_shortcut,
+    continuous_gaps,
+    e_w12,
+    e_w23,
+    outcome,
+    n_coll,
+    capped,
+    shortcut,
+    first12,
+    first23,
+    vel,
+    status,
+    nfev,
+    reb12,
+    reb23,
+):
     Pw = np.empty_like(P2)
     for i in range(lo, hi):
         a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-            P2, v0[i], p_gt[i * p_stride], m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i])
+            P2, v0[i], p_gt[i * p_stride], m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
+        )
         # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
         e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
         e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v0[i]
@@ -223,19 +254,71 @@ def _series_range(lo, hi, P2, v0, p_gt, p_stride, m, max_collisions, cascade_sho
 
 
 @njit(parallel=True, **JIT_OPTIONS)
-def _series_parallel(P2, v0, p_gt, p_stride, m, max_collisions, cascade_shortcut, continuous_gaps, e_w12, e_w23,
-                     outcome, n_coll, capped, shortcut, first12, first23, vel, status, nfev, reb12, reb23):
+def _series_parallel(
+    P2,
+    v0,
+    p_gt,
+    p_stride,
+    m,
+    max_collisions,
+    cascade_shortcut,
+    continuous_gaps,
+    e_w12,
+    e_w23,
+    outcome,
+    n_coll,
+    capped,
+    shortcut,
+    first12,
+    first23,
+    vel,
+    status,
+    nfev,
+    reb12,
+    reb23,
+):
     n = v0.size
     rows, width = block_grid(n)
     for t in prange(rows * width):
         b = (t % rows) * width + t // rows
-        _series_range(min(b * BLOCK, n), min((b + 1) * BLOCK, n), P2, v0, p_gt, p_stride, m, max_collisions,
-                      cascade_shortcut, continuous_gaps, e_w12, e_w23, outcome, n_coll, capped, shortcut, first12,
-                      first23, vel, status, nfev, reb12, reb23)
+        _series_range(
+            min(b * BLOCK, n),
+            min((b + 1) * BLOCK, n),
+            P2,
+            v0,
+            p_gt,
+            p_stride,
+            m,
+            max_collisions,
+            cascade_shortcut,
+            continuous_gaps,
+            e_w12,
+            e_w23,
+            outcome,
+            n_coll,
+            capped,
+            shortcut,
+            first12,
+            first23,
+            vel,
+            status,
+            nfev,
+            reb12,
+            reb23,
+        )
 
 
-def series_arrays(pair12, pair23, criteria12, criteria23, v0: np.ndarray, masses, max_collisions: int,
-                  cascade_shortcut: bool = True, continuous_gaps: bool = False) -> dict[str, np.ndarray]:
+def series_arrays(
+    pair12,
+    pair23,
+    criteria12,
+    criteria23,
+    v0: np.ndarray,
+    masses,
+    max_collisions: int,
+    cascade_shortcut: bool = True,
+    continuous_gaps: bool = False,
+) -> dict[str, np.ndarray]:
     """The series model (closed form) at striker speeds ``v0`` (m/s, 1-D). Both pairs' criteria
     carry the same p_gt (a scalar or one per lane). ``continuous_gaps``: see
     :func:`cradle.solvers.series.series`. Returns the per-lane arrays of
@@ -245,14 +328,30 @@ def series_arrays(pair12, pair23, criteria12, criteria23, v0: np.ndarray, masses
     P2 = np.stack([pair_parameters(pair12, criteria12), pair_parameters(pair23, criteria23)])
     p, stride = lane_p_gt(criteria12.p_gt if criteria12.p_gt is not None else criteria23.p_gt, n)
     out = dict(
-        e_w12=np.empty(n), e_w23=np.empty(n), outcome=np.empty(n, np.int8), n_collisions=np.empty(n, np.int32),
-        capped=np.empty(n, bool), shortcut=np.empty(n, bool), first_criterion_12=np.empty(n, np.int8),
-        first_criterion_23=np.empty(n, np.int8), final_velocities=np.empty((n, 3)),
-        solver_status=np.empty(n, np.int8), nfev=np.empty(n, np.int64), n_rebounds_12=np.empty(n, np.int32),
+        e_w12=np.empty(n),
+        e_w23=np.empty(n),
+        outcome=np.empty(n, np.int8),
+        n_collisions=np.empty(n, np.int32),
+        capped=np.empty(n, bool),
+        shortcut=np.empty(n, bool),
+        first_criterion_12=np.empty(n, np.int8),
+        first_criterion_23=np.empty(n, np.int8),
+        final_velocities=np.empty((n, 3)),
+        solver_status=np.empty(n, np.int8),
+        nfev=np.empty(n, np.int64),
+        n_rebounds_12=np.empty(n, np.int32),
         n_rebounds_23=np.empty(n, np.int32),
     )
-    args = (P2, v0, p, stride, np.asarray(masses, dtype=float), int(max_collisions), bool(cascade_shortcut),
-            bool(continuous_gaps))
+    args = (
+        P2,
+        v0,
+        p,
+        stride,
+        np.asarray(masses, dtype=float),
+        int(max_collisions),
+        bool(cascade_shortcut),
+        bool(continuous_gaps),
+    )
     if n >= PARALLEL_MIN_LANES:
         _series_parallel(*args, *out.values())
     elif n:

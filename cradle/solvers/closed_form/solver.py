@@ -26,8 +26,13 @@ from cradle.solvers.closed_form.kernel import closed_form_arrays
 def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = True) -> TwoBodyResult:
     out = closed_form_arrays(pair, crit, v0, final_gap=final_gap)
     worst = out.pop("newton_max_iterations")
-    return TwoBodyResult(v0=v0, stokes=v0 / pair.stokes_velocity, **out, solver="closed_form",
-                         diagnostics={"newton_max_iterations": worst})
+    return TwoBodyResult(
+        v0=v0,
+        stokes=v0 / pair.stokes_velocity,
+        **out,
+        solver="closed_form",
+        diagnostics={"newton_max_iterations": worst},
+    )
 
 
 def solve_closed_form(pair: Pair, criteria: Criteria, v0, options=None, final_gap: bool = True) -> TwoBodyResult:

@@ -55,8 +55,7 @@ def group_stamp(files: Iterable[str | os.PathLike]) -> str:
     return h.hexdigest()
 
 
-def cache_as_group(files: Iterable[str | os.PathLike],
-                   depends_on: Iterable[str | os.PathLike] = ()) -> tuple[str, ...]:
+def cache_as_group(files: Iterable[str | os.PathLike], depends_on: Iterable[str | os.PathLike] = ()) -> tuple[str, ...]:
     """Make ``files`` one kernel group; returns the group's real paths (sorted).
 
     ``depends_on``: files outside the group whose compiled functions the group calls (shared
@@ -130,9 +129,14 @@ def _install() -> None:
     if any(getattr(c, "_cradle_group_locator", False) for c in _CacheImpl._locator_classes):
         return
     user_provided, in_tree, user_wide = _FILE_LOCATORS
-    twins = [type(f"Group{base.__name__.lstrip('_')}", (_GroupStampMixin, base),
-                  {"_cradle_group_locator": True, "_stamped_folder": base is not in_tree})
-             for base in (user_provided, user_wide, in_tree)]
+    twins = [
+        type(
+            f"Group{base.__name__.lstrip('_')}",
+            (_GroupStampMixin, base),
+            {"_cradle_group_locator": True, "_stamped_folder": base is not in_tree},
+        )
+        for base in (user_provided, user_wide, in_tree)
+    ]
     _CacheImpl._locator_classes[:0] = twins
 
 

@@ -19,16 +19,29 @@ _SHARED = (_SOLVERS / "compiled" / "linalg.py", _SOLVERS / "compiled" / "roots.p
 #: kernel group -> the source files its compiled code is built from (the module globals numba
 #: freezes into machine code included: result codes, atmospheric pressure)
 GROUP_FILES: dict[str, tuple[Path, ...]] = {
-    "closed_form": (_SOLVERS / "closed_form" / "kernel.py", _SOLVERS / "closed_form" / "series_kernel.py",
-                    _SOLVERS / "base.py", _PHYSICS / "constants.py"),
-    "simultaneous": (_SOLVERS / "simultaneous" / "equations.py", _SOLVERS / "simultaneous" / "integrator.py",
-                     _SOLVERS / "simultaneous" / "events.py") + _SHARED,
+    "closed_form": (
+        _SOLVERS / "closed_form" / "kernel.py",
+        _SOLVERS / "closed_form" / "series_kernel.py",
+        _SOLVERS / "base.py",
+        _PHYSICS / "constants.py",
+    ),
+    "simultaneous": (
+        _SOLVERS / "simultaneous" / "equations.py",
+        _SOLVERS / "simultaneous" / "integrator.py",
+        _SOLVERS / "simultaneous" / "events.py",
+    )
+    + _SHARED,
     "ehd": tuple(sorted((_SOLVERS / "ehd" / "films").glob("*.py"))) + _SHARED,
     "compiled_ode": (_SOLVERS / "ode" / "compiled.py", _SOLVERS / "base.py", _PHYSICS / "constants.py"),
     # the series model on chains: its driver and the closed-form pair collision it calls
-    "chains": (_SOLVERS / "closed_form" / "chain_kernel.py", _SOLVERS / "closed_form" / "kernel.py",
-               _SOLVERS / "base.py", _PHYSICS / "constants.py"),
+    "chains": (
+        _SOLVERS / "closed_form" / "chain_kernel.py",
+        _SOLVERS / "closed_form" / "kernel.py",
+        _SOLVERS / "base.py",
+        _PHYSICS / "constants.py",
+    ),
 }
+
 
 def group_sources_stamp(group: str) -> str:
     """SHA-256 over the sources of ``group``: what its compiled code is built from."""

@@ -28,11 +28,17 @@ from cradle.solvers.ode.solver import ODEOptions
 
 # A representative case (a steel sphere in a viscous oil, near the paper's hµ_cs_tk); only the
 # argument types matter for what is compiled.
-_STEEL = Material(name="warmup_steel", dry_restitution=0.97, youngs_modulus=200e9, poisson_ratio=0.3,
-                  density=7800.0, radius=12.7e-3, roughness=1e-6)
+_STEEL = Material(
+    name="warmup_steel",
+    dry_restitution=0.97,
+    youngs_modulus=200e9,
+    poisson_ratio=0.3,
+    density=7800.0,
+    radius=12.7e-3,
+    roughness=1e-6,
+)
 _OIL = Oil(name="warmup_oil", viscosity=12.0, density=970.0, surface_tension=0.0215)
-_THREE = ThreeBodyCase(name="warmup_three", material=_STEEL, oil=_OIL, x0_12=400e-6, x0_23=10e-6,
-                       x_excess_23=1500e-6)
+_THREE = ThreeBodyCase(name="warmup_three", material=_STEEL, oil=_OIL, x0_12=400e-6, x0_23=10e-6, x_excess_23=1500e-6)
 _TWO = TwoBodyCase(name="warmup_two", material=_STEEL, oil=_OIL, x0=400e-6)
 
 
@@ -79,4 +85,3 @@ def warm_up(group: str) -> float:
     t0 = time.process_time()
     GROUPS[group]()
     return time.process_time() - t0
-

@@ -19,18 +19,23 @@ from cradle.solvers.ehd.collision import EHDSettings, ehd_collision
 _STATUS = {"ok": STATUS_CODE["ok"], "time_limit": STATUS_CODE["time_limit"]}
 
 
-def solve_ehd_pair(pair: Pair, criteria, velocities, settings: EHDSettings | None = None, final_gap: bool = True,
-                   collision=None) -> TwoBodyResult:
+def solve_ehd_pair(
+    pair: Pair, criteria, velocities, settings: EHDSettings | None = None, final_gap: bool = True, collision=None
+) -> TwoBodyResult:
     """The formal EHD two-body solver (registry entry ``ehd``); it has no rebound criteria (``criteria`` unused).
     ``collision(v0, pair, settings) -> EHDResult`` replaces the kd2006 collision (model ehd-pv)."""
     v0 = np.atleast_1d(np.asarray(velocities, dtype=float))
     if v0.size and not np.all(np.isfinite(v0) & (v0 > 0)):
         raise CradleInputError("velocity", f"relative approach speeds must be positive and finite, got {v0}")
     if settings is not None and not isinstance(settings, EHDSettings):
-        raise CradleInputError("options", f"the ehd solver takes cradle.solvers.ehd.collision.EHDSettings, not {type(settings).__name__}")
+        raise CradleInputError(
+            "options", f"the ehd solver takes cradle.solvers.ehd.collision.EHDSettings, not {type(settings).__name__}"
+        )
     if collision is None:
+
         def collision(v, p, s):
             return ehd_collision(v, p.reduced_mass, p.reduced_radius, p.viscosity, p.theta, p.film.x0, s)
+
     rows = [collision(float(v), pair, settings) for v in v0]
     agg = np.array([r.agglomerated for r in rows], bool)
     e_w = np.array([r.e_w for r in rows])

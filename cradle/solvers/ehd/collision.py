@@ -149,8 +149,11 @@ class EHDSettings:
         if not self.min_gap_floor > 0:
             bad("min_gap_floor", "must be > 0")
         if self.method in RENAMED_METHODS:
-            bad("method", f"is now spelled {RENAMED_METHODS[self.method]!r} (scipy's names mean scipy's "
-                "integrators; the compiled BDF is 'compiled_bdf')")
+            bad(
+                "method",
+                f"is now spelled {RENAMED_METHODS[self.method]!r} (scipy's names mean scipy's "
+                "integrators; the compiled BDF is 'compiled_bdf')",
+            )
         if self.method not in EHD_METHODS:
             bad("method", f"must be one of {', '.join(EHD_METHODS)}")
 
@@ -283,14 +286,20 @@ class FilmSystem:
 
     def jac(self, t: float, y: np.ndarray) -> np.ndarray:
         J = np.empty((self.n + 2, self.n + 2))
-        if not self.kf.jac_into(self.sys, np.ascontiguousarray(y, float), J) and self.kf.counters(self.sys)[self.kf.C_LCP_FAIL]:
+        if (
+            not self.kf.jac_into(self.sys, np.ascontiguousarray(y, float), J)
+            and self.kf.counters(self.sys)[self.kf.C_LCP_FAIL]
+        ):
             raise _LCPFailure("cavitation complementarity solve did not converge")
         return J
 
     def energy_bound(self, y: np.ndarray) -> float:
         """V^2 + (eps/(3 St)) int P W R dR: (3 St/2) x this is the kinetic + elastic energy."""
-        return float(self.kf.event_value(self.sys, np.ascontiguousarray(y, float), self.kf.EV_SPENT2, 0, 0.0,
-                                         np.array([self.St])))
+        return float(
+            self.kf.event_value(
+                self.sys, np.ascontiguousarray(y, float), self.kf.EV_SPENT2, 0, 0.0, np.array([self.St])
+            )
+        )
 
     def events(self, X_exit: float, e_w_min: float, nocav_suction: bool):
         """(kind, film, level, direction) of the four terminal events: leaving the layer, film
@@ -298,8 +307,15 @@ class FilmSystem:
         without suction)."""
         kf = self.kf
         off = -1
-        kinds = np.array([kf.EV_GAP_UP, kf.EV_COLLAPSE, kf.EV_FREE if nocav_suction else off,
-                          kf.EV_SPENT2 if nocav_suction else off], np.int64)
+        kinds = np.array(
+            [
+                kf.EV_GAP_UP,
+                kf.EV_COLLAPSE,
+                kf.EV_FREE if nocav_suction else off,
+                kf.EV_SPENT2 if nocav_suction else off,
+            ],
+            np.int64,
+        )
         levels = np.array([X_exit, self.s.min_gap_floor, _P_FREE, (0.5 * e_w_min) ** 2])
         dirs = np.array([1.0, -1.0, -1.0, -1.0])
         return kinds, np.zeros(4, np.int64), levels, dirs, np.array([self.St])
@@ -311,16 +327,32 @@ class FilmSystem:
 
 
 def _nan_result(v0, St, eps, status, message, t0, settings, **kw) -> EHDResult:
-    return EHDResult(v0=v0, stokes=St, epsilon=eps, e_w=0.0, agglomerated=True, min_gap_m=float("nan"),
-                     peak_pressure_Pa=float("nan"), max_deformation_m=float("nan"), status=status,
-                     message=message, nfev=kw.get("nfev", 0), njev=kw.get("njev", 0), n_steps=0,
-                     wall_time_s=time.perf_counter() - t0, n_radial=settings.n_radial, method=settings.method)
+    return EHDResult(
+        v0=v0,
+        stokes=St,
+        epsilon=eps,
+        e_w=0.0,
+        agglomerated=True,
+        min_gap_m=float("nan"),
+        peak_pressure_Pa=float("nan"),
+        max_deformation_m=float("nan"),
+        status=status,
+        message=message,
+        nfev=kw.get("nfev", 0),
+        njev=kw.get("njev", 0),
+        n_steps=0,
+        wall_time_s=time.perf_counter() - t0,
+        n_radial=settings.n_radial,
+        method=settings.method,
+    )
 
 
-_BDF_STATUS = {-1: ("solver_failed", "step size fell below the floating-point resolution"),
-               -2: ("nfev_limit", "more than max_nfev right-hand-side evaluations"),
-               -3: ("lcp_failed", "cavitation complementarity solve did not converge"),
-               -4: ("solver_failed", "non-finite state")}
+_BDF_STATUS = {
+    -1: ("solver_failed", "step size fell below the floating-point resolution"),
+    -2: ("nfev_limit", "more than max_nfev right-hand-side evaluations"),
+    -3: ("lcp_failed", "cavitation complementarity solve did not converge"),
+    -4: ("solver_failed", "non-finite state"),
+}
 
 
 _NO_HISTORY = np.zeros((0, 3 + kf.N_FILM_MEASURES))
@@ -335,8 +367,18 @@ def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, e
     kinds, films, levels, dirs, aux = ev
     if s.method == COMPILED_METHOD:
         st, T, y, k, njev, _nlu, nsteps, hist, nh = kf.bdf_integrate(
-            sysm.sys, 0.0, np.ascontiguousarray(y0, float), float(T_end), float(s.rtol), float(s.atol),
-            kinds, films, levels, dirs, aux)
+            sysm.sys,
+            0.0,
+            np.ascontiguousarray(y0, float),
+            float(T_end),
+            float(s.rtol),
+            float(s.atol),
+            kinds,
+            films,
+            levels,
+            dirs,
+            aux,
+        )
         hist = hist[:nh]
         if st < 0:
             status, why = _BDF_STATUS[int(st)]
@@ -346,9 +388,12 @@ def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, e
     def make(k):
         def fn(t, y):
             try:
-                return float(kf.event_value(sysm.sys, np.ascontiguousarray(y, float), kinds[k], films[k], levels[k], aux))
+                return float(
+                    kf.event_value(sysm.sys, np.ascontiguousarray(y, float), kinds[k], films[k], levels[k], aux)
+                )
             except Exception:  # noqa: BLE001 (an event must never abort the run)
                 return 1.0
+
         fn.terminal, fn.direction = True, float(dirs[k])
         return fn
 
@@ -357,8 +402,16 @@ def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, e
     if method in ("Radau", "BDF", "LSODA") and s.analytic_jacobian:
         kw["jac"] = sysm.jac
     try:
-        sol = solve_ivp(sysm.rhs, (0.0, T_end), y0, method=method, rtol=s.rtol, atol=s.atol,
-                        events=[make(k) for k in range(len(kinds))], **kw)
+        sol = solve_ivp(
+            sysm.rhs,
+            (0.0, T_end),
+            y0,
+            method=method,
+            rtol=s.rtol,
+            atol=s.atol,
+            events=[make(k) for k in range(len(kinds))],
+            **kw,
+        )
     except _NfevLimit as exc:
         return "nfev_limit", f"{s.method}: {exc}", math.nan, y0, -1, _NO_HISTORY, 0, 0
     except _LCPFailure as exc:
@@ -373,7 +426,16 @@ def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, e
         rows.append((sol.t[k], sol.y[n, k], sol.y[n + 1, k], *m))
     hist = np.array(rows)
     if sol.status == -1:
-        return "solver_failed", f"{s.method}: {sol.message}", sol.t[-1], sol.y[:, -1], -1, hist, sol.njev, sol.t.size - 1
+        return (
+            "solver_failed",
+            f"{s.method}: {sol.message}",
+            sol.t[-1],
+            sol.y[:, -1],
+            -1,
+            hist,
+            sol.njev,
+            sol.t.size - 1,
+        )
     k_ev = -1
     for k in range(len(kinds)):
         if sol.t_events[k].size:
@@ -381,8 +443,15 @@ def _integrate(sysm: FilmSystem, y0: np.ndarray, T_end: float, s: EHDSettings, e
     return "ok", "", sol.t[-1], sol.y[:, -1], k_ev, hist, int(sol.njev), int(sol.t.size - 1)
 
 
-def ehd_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float, viscosity_Pa_s: float,
-                  theta_per_Pa: float, x0_m: float, settings: EHDSettings | None = None) -> EHDResult:
+def ehd_collision(
+    v0: float,
+    reduced_mass_kg: float,
+    reduced_radius_m: float,
+    viscosity_Pa_s: float,
+    theta_per_Pa: float,
+    x0_m: float,
+    settings: EHDSettings | None = None,
+) -> EHDResult:
     """Head-on collision of two elastic spheres through a viscous film (model kd2006).
 
     v0 initial approach speed [m/s]; reduced mass m1 m2/(m1+m2); reduced radius a1 a2/(a1+a2);
@@ -393,14 +462,21 @@ def ehd_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float, vi
     return collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings)
 
 
-def collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings,
-             viscosity_law=None) -> EHDResult:
+def collide_with_law(
+    v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings, viscosity_law=None
+) -> EHDResult:
     """ehd_collision with an optional pressure-viscosity law: a callable of the pressure scale
     [Pa] returning the dimensionless (code, a, b, c) of :func:`cradle.solvers.ehd.films.reduced_pressure`."""
     s = settings or EHDSettings()
     t0 = time.perf_counter()
-    for name, val in (("v0", v0), ("reduced_mass_kg", reduced_mass_kg), ("reduced_radius_m", reduced_radius_m),
-                      ("viscosity_Pa_s", viscosity_Pa_s), ("theta_per_Pa", theta_per_Pa), ("x0_m", x0_m)):
+    for name, val in (
+        ("v0", v0),
+        ("reduced_mass_kg", reduced_mass_kg),
+        ("reduced_radius_m", reduced_radius_m),
+        ("viscosity_Pa_s", viscosity_Pa_s),
+        ("theta_per_Pa", theta_per_Pa),
+        ("x0_m", x0_m),
+    ):
         if not (isinstance(val, (int, float, np.floating)) and math.isfinite(val) and val > 0):
             raise ValueError(f"ehd_collision: {name} = {val!r} must be a finite number > 0")
     St = ehd_stokes(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s)
@@ -443,10 +519,19 @@ def collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, thet
     conv = _converged_measures(hist, pscale, reduced_radius_m, x0_m)
     history = None
     if s.keep_history:
-        history = dict(T=Tk + T_s, X=Xk.copy(), V=Vk.copy(), force=hist[:, 3].copy(), p_max=hist[:, 4].copy(),
-                       h_min=hist[:, 5].copy(), w_max=hist[:, 6].copy(),
-                       energy_bound=Vk**2 + eps / (3.0 * St) * hist[:, 7], h_axis=hist[:, 8].copy(),
-                       frozen_radius=hist[:, 9].copy(), pressure_moment3=hist[:, 10].copy())
+        history = dict(
+            T=Tk + T_s,
+            X=Xk.copy(),
+            V=Vk.copy(),
+            force=hist[:, 3].copy(),
+            p_max=hist[:, 4].copy(),
+            h_min=hist[:, 5].copy(),
+            w_max=hist[:, 6].copy(),
+            energy_bound=Vk**2 + eps / (3.0 * St) * hist[:, 7],
+            h_axis=hist[:, 8].copy(),
+            frozen_radius=hist[:, 9].copy(),
+            pressure_moment3=hist[:, 10].copy(),
+        )
     turn = np.nonzero(Vk <= 0)[0]
     if turn.size:
         t_contact = float(T_s + Tk[turn[0]])
@@ -459,34 +544,56 @@ def collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, thet
         status, message = "solver_failed", f"{s.method}: non-finite state at T = {T_end + T_s:.4g}"
     elif k_ev == 1:
         status = "film_collapse"
-        message = (f"film thinner than min_gap_floor = {s.min_gap_floor:g} x0 at T = {T_end + T_s:.4g}"
-                   "; result not usable")
+        message = (
+            f"film thinner than min_gap_floor = {s.min_gap_floor:g} x0 at T = {T_end + T_s:.4g}; result not usable"
+        )
     elif k_ev == 3:
         e_raw = math.sqrt(max(sysm.energy_bound(y_end), 0.0))
         agg, status = True, "ok"
-        message = (f"approach stalled at X = {y_end[n]:.4g} (T = {T_end + T_s:.4g}) with "
-                   f"kinetic + elastic energy bounding the rebound speed by {e_raw:.3g} v0 "
-                   f"< e_w_min/2 = {0.5 * s.e_w_min:g}: agglomerated")
+        message = (
+            f"approach stalled at X = {y_end[n]:.4g} (T = {T_end + T_s:.4g}) with "
+            f"kinetic + elastic energy bounding the rebound speed by {e_raw:.3g} v0 "
+            f"< e_w_min/2 = {0.5 * s.e_w_min:g}: agglomerated"
+        )
     elif k_ev in (0, 2):
         e_raw = float(-y_end[n + 1])
         agg = not (e_raw > s.e_w_min)
         status = "ok"
         how = "left the layer" if k_ev == 0 else "film fully cavitated, separating freely"
-        message = (f"{how} at T = {T_end + T_s:.4g} with speed {e_raw:.6g} v0"
-                   + (f" (< e_w_min = {s.e_w_min:g}: agglomerated)" if agg else ""))
+        message = f"{how} at T = {T_end + T_s:.4g} with speed {e_raw:.6g} v0" + (
+            f" (< e_w_min = {s.e_w_min:g}: agglomerated)" if agg else ""
+        )
     else:
         status = "time_limit"
         e_raw = float(-y_end[n + 1])
-        message = (f"still in the layer at max_time = {s.max_time:g} x0/v0 (X = {y_end[n]:.4g}, "
-                   f"V = {y_end[n + 1]:.3g}); counted as agglomerated")
+        message = (
+            f"still in the layer at max_time = {s.max_time:g} x0/v0 (X = {y_end[n]:.4g}, "
+            f"V = {y_end[n + 1]:.3g}); counted as agglomerated"
+        )
     e_w = 0.0 if (agg or status != "ok") else e_raw
     return EHDResult(
-        v0=float(v0), stokes=St, epsilon=eps, e_w=e_w, agglomerated=bool(agg or status != "ok"),
-        min_gap_m=float(hmin * x0_m), peak_pressure_Pa=float(pmax * pscale),
-        max_deformation_m=float(wmax * x0_m), status=status, message=message,
-        nfev=int(sysm.nfev), njev=int(njev), n_steps=int(nsteps),
-        wall_time_s=time.perf_counter() - t0, e_w_raw=e_raw, t_contact=t_contact, x_turn_m=x_turn,
-        n_radial=n, method=s.method, history=history, **conv)
+        v0=float(v0),
+        stokes=St,
+        epsilon=eps,
+        e_w=e_w,
+        agglomerated=bool(agg or status != "ok"),
+        min_gap_m=float(hmin * x0_m),
+        peak_pressure_Pa=float(pmax * pscale),
+        max_deformation_m=float(wmax * x0_m),
+        status=status,
+        message=message,
+        nfev=int(sysm.nfev),
+        njev=int(njev),
+        n_steps=int(nsteps),
+        wall_time_s=time.perf_counter() - t0,
+        e_w_raw=e_raw,
+        t_contact=t_contact,
+        x_turn_m=x_turn,
+        n_radial=n,
+        method=s.method,
+        history=history,
+        **conv,
+    )
 
 
 def _converged_measures(hist: np.ndarray, pscale: float, reduced_radius_m: float, x0_m: float) -> dict:
@@ -506,10 +613,12 @@ def _converged_measures(hist: np.ndarray, pscale: float, reduced_radius_m: float
         # F / (pi a_c^2) = 2 pi p_scale rscale^2 F~ / (pi a2 rscale^2): 2 F~ / a2 in units of p_scale
         mean = np.where(a2 > 0, 2.0 * force / a2, np.nan)
     frozen, axis = hist[:, 9], hist[:, 8]
-    return dict(peak_force_N=fscale * float(np.nanmax(force)),
-                mean_contact_pressure_Pa=pscale * float(np.nanmax(mean)) if np.any(np.isfinite(mean)) else math.nan,
-                central_gap_m=float(np.nanmin(axis)) * x0_m if np.any(np.isfinite(axis)) else math.nan,
-                frozen_radius_m=float(np.nanmax(frozen)) * rscale if np.any(np.isfinite(frozen)) else math.nan)
+    return dict(
+        peak_force_N=fscale * float(np.nanmax(force)),
+        mean_contact_pressure_Pa=pscale * float(np.nanmax(mean)) if np.any(np.isfinite(mean)) else math.nan,
+        central_gap_m=float(np.nanmin(axis)) * x0_m if np.any(np.isfinite(axis)) else math.nan,
+        frozen_radius_m=float(np.nanmax(frozen)) * rscale if np.any(np.isfinite(frozen)) else math.nan,
+    )
 
 
 def contact_radius_squared(first_moment: float, third_moment: float) -> float:

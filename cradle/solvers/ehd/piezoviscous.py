@@ -58,12 +58,21 @@ class PiezoviscousSettings:
         if self.alpha_per_Pa is not None and not (math.isfinite(self.alpha_per_Pa) and self.alpha_per_Pa >= 0):
             raise CradleInputError("alpha_per_Pa", f"must be a finite number >= 0 (1/Pa), got {self.alpha_per_Pa!r}")
         if not isinstance(self.ehd, EHDSettings):
-            raise CradleInputError("ehd", f"must be cradle.solvers.ehd.collision.EHDSettings, got {type(self.ehd).__name__}")
+            raise CradleInputError(
+                "ehd", f"must be cradle.solvers.ehd.collision.EHDSettings, got {type(self.ehd).__name__}"
+            )
 
 
-def ehd_pv_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float, viscosity_Pa_s: float,
-                     theta_per_Pa: float, x0_m: float, law: ViscosityLaw,
-                     settings: EHDSettings | None = None) -> EHDResult:
+def ehd_pv_collision(
+    v0: float,
+    reduced_mass_kg: float,
+    reduced_radius_m: float,
+    viscosity_Pa_s: float,
+    theta_per_Pa: float,
+    x0_m: float,
+    law: ViscosityLaw,
+    settings: EHDSettings | None = None,
+) -> EHDResult:
     """Two-body piezoviscous EHD collision; ``viscosity_Pa_s`` is mu0 (atmospheric pressure).
 
     Returns the :class:`cradle.solvers.ehd.collision.EHDResult` of the collision; numerical trouble is
@@ -73,8 +82,16 @@ def ehd_pv_collision(v0: float, reduced_mass_kg: float, reduced_radius_m: float,
     """
     if not isinstance(law, ViscosityLaw):
         raise CradleInputError("law", f"must be a cradle.physics.piezoviscosity.ViscosityLaw, got {law!r}")
-    return collide_with_law(v0, reduced_mass_kg, reduced_radius_m, viscosity_Pa_s, theta_per_Pa, x0_m, settings,
-                    viscosity_law=lambda pscale: dimensionless_law(law, viscosity_Pa_s, pscale))
+    return collide_with_law(
+        v0,
+        reduced_mass_kg,
+        reduced_radius_m,
+        viscosity_Pa_s,
+        theta_per_Pa,
+        x0_m,
+        settings,
+        viscosity_law=lambda pscale: dimensionless_law(law, viscosity_Pa_s, pscale),
+    )
 
 
 def law_for(source, settings: PiezoviscousSettings) -> ViscosityLaw:
@@ -86,7 +103,8 @@ def law_for(source, settings: PiezoviscousSettings) -> ViscosityLaw:
         if alpha is None:
             raise CradleInputError(
                 "oils.<oil>.pressure_viscosity_coefficient_per_GPa",
-                "model ehd-pv needs the oil's pressure-viscosity coefficient (or alpha_per_Pa in the options)")
+                "model ehd-pv needs the oil's pressure-viscosity coefficient (or alpha_per_Pa in the options)",
+            )
     return ViscosityLaw(settings.law, float(alpha))
 
 
@@ -99,8 +117,7 @@ def log10_viscosity_rise(law: ViscosityLaw, mu0_Pa_s: float, p_Pa: float) -> flo
     return float(log_viscosity_ratio(law, p_Pa, mu0_Pa_s)) / math.log(10.0)
 
 
-def solve_ehd_pv_pair(pair, criteria, velocities, options: PiezoviscousSettings | None = None,
-                      final_gap: bool = True):
+def solve_ehd_pv_pair(pair, criteria, velocities, options: PiezoviscousSettings | None = None, final_gap: bool = True):
     """Registry entry ``ehd-pv`` (two bodies; no rebound criteria, ``criteria`` unused): model
     ehd-pv on one pair (alpha from the pair's oil unless the options give it) at each speed: the common two-body result
     (:class:`cradle.solvers.base.TwoBodyResult`), with ``log10_viscosity_rise`` (at the mean contact
@@ -117,16 +134,26 @@ def solve_ehd_pv_pair(pair, criteria, velocities, options: PiezoviscousSettings 
     res = solve_ehd_pair(pair, None, velocities, opts.ehd, collision=collision)
     # the rise at the mean contact pressure converges; at the axis cell's peak it is a grid diagnostic
     res.diagnostics["log10_viscosity_rise"] = np.array(
-        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["mean_contact_pressure_Pa"]])
+        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["mean_contact_pressure_Pa"]]
+    )
     res.diagnostics["grid_peak_log10_viscosity_rise"] = np.array(
-        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["grid_peak_pressure_Pa"]])
+        [log10_viscosity_rise(law, pair.viscosity, p) for p in res.diagnostics["grid_peak_pressure_Pa"]]
+    )
     res.diagnostics["alpha_per_Pa"] = np.full(res.v0.size, law.alpha_per_Pa)
     res.solver = "ehd-pv"
     return res
 
 
-def three_body(case, model, velocities, p_gt=None, solver=None, options: PiezoviscousSettings | None = None,
-               x_f23: float | None = None, **kwargs):
+def three_body(
+    case,
+    model,
+    velocities,
+    p_gt=None,
+    solver=None,
+    options: PiezoviscousSettings | None = None,
+    x_f23: float | None = None,
+    **kwargs,
+):
     """Registry entry ``ehd-pv`` (three bodies): the simultaneous collision with both films resolved,
     as a :class:`cradle.solvers.series.ThreeBodyResult` (``p_gt`` unused: no glass transition)."""
     opts = options or PiezoviscousSettings()
@@ -134,13 +161,25 @@ def three_body(case, model, velocities, p_gt=None, solver=None, options: Piezovi
         raise CradleInputError("options", f"model ehd-pv takes PiezoviscousSettings, not {type(opts).__name__}")
     if kwargs:
         raise CradleInputError(next(iter(kwargs)), "not an option of model ehd-pv (allowed: x_f23)")
-    return collide_three_body(case, velocities, law_for(case.oil, opts), opts.three_body, x_f23=x_f23,
-                              model_name=getattr(model, "name", "ehd-pv"))
+    return collide_three_body(
+        case,
+        velocities,
+        law_for(case.oil, opts),
+        opts.three_body,
+        x_f23=x_f23,
+        model_name=getattr(model, "name", "ehd-pv"),
+    )
 
 
-def three_body_evaluator(case, model=None, p_gt: float | None = None, x_f23: float | None = None,
-                         options: PiezoviscousSettings | None = None, flagged: list | None = None,
-                         timing: list | None = None):
+def three_body_evaluator(
+    case,
+    model=None,
+    p_gt: float | None = None,
+    x_f23: float | None = None,
+    options: PiezoviscousSettings | None = None,
+    flagged: list | None = None,
+    timing: list | None = None,
+):
     """St (of the 1-2 pair) -> outcome codes of model ehd-pv on a three-body case (one collision per
     value: about 0.2-0.5 s of CPU each, so keep the St grids of critical-St searches coarse).
     ``model`` defaults to ehd-pv; ``p_gt`` is unused (no glass transition in this model).

@@ -71,12 +71,15 @@ class ThreeBodyEHDSettings:
 
     def __post_init__(self) -> None:
         if not isinstance(self.ehd, EHDSettings):
-            raise CradleInputError("ehd", f"must be cradle.solvers.ehd.collision.EHDSettings, got {type(self.ehd).__name__}")
+            raise CradleInputError(
+                "ehd", f"must be cradle.solvers.ehd.collision.EHDSettings, got {type(self.ehd).__name__}"
+            )
         if self.ehd.layer != "finite":
             raise CradleInputError("ehd.layer", "the three-body model needs the finite wetted layer ('finite')")
         if self.ehd.cavitation_gauge_pressure_Pa != 0.0:
-            raise CradleInputError("ehd.cavitation_gauge_pressure_Pa",
-                                   "the three-body end-of-run test assumes no suction (0 gauge)")
+            raise CradleInputError(
+                "ehd.cavitation_gauge_pressure_Pa", "the three-body end-of-run test assumes no suction (0 gauge)"
+            )
         for name in ("max_time", "first_chunk"):
             if not getattr(self, name) > 0:
                 raise CradleInputError(name, f"must be > 0, got {getattr(self, name)!r}")
@@ -108,10 +111,18 @@ class ThreeBodyEHDResult:
 _BDF_STATUS = {-1: "solver_failed", -2: "nfev_limit", -3: "lcp_failed", -4: "solver_failed"}
 
 
-def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, theta_per_Pa: float,
-                             layers_m, gaps_m, law: ViscosityLaw | None = None,
-                             settings: ThreeBodyEHDSettings | None = None,
-                             keep_history: bool = False) -> ThreeBodyEHDResult:
+def three_body_ehd_collision(
+    v0: float,
+    masses,
+    radii,
+    viscosity_Pa_s: float,
+    theta_per_Pa: float,
+    layers_m,
+    gaps_m,
+    law: ViscosityLaw | None = None,
+    settings: ThreeBodyEHDSettings | None = None,
+    keep_history: bool = False,
+) -> ThreeBodyEHDResult:
     """Striker (ball 1) at v0 on balls 2 and 3 at rest.
 
     masses, radii: of balls 1, 2, 3; layers_m: (L_12, L_23) wetted-layer thicknesses; gaps_m: the
@@ -143,7 +154,7 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
     fpar = np.zeros((2, kf.N_FPAR))
     for f in range(2):
         fpar[f, kf.F_EPS], fpar[f, kf.F_LAM], fpar[f, kf.F_PC] = eps[f], L[0] / L[f], 0.0
-        fpar[f, kf.F_VISC:kf.F_VC + 1] = visc[f]
+        fpar[f, kf.F_VISC : kf.F_VC + 1] = visc[f]
         fpar[f, kf.F_FLOOR] = es.min_gap_floor
     A = np.array([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0]])
     # dV_b/dT = -sum_f C[b, f] int P R dR: film force 2 pi mu v0 a~^2/L_f int P R dR, T in L_12/v0
@@ -169,7 +180,7 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
         Rw = math.sqrt(2.0 * (1.0 - X))
         H0 = X + 0.5 * Rw**2 * xi**2
         Q0 = 3.0 * max(V, 0.0) * (1.0 / H0[:n] ** 2 - 1.0)
-        y[f * n:(f + 1) * n] = Rw * (Mnn @ pressure_of_reduced(Q0, visc[f]))
+        y[f * n : (f + 1) * n] = Rw * (Mnn @ pressure_of_reduced(Q0, visc[f]))
         kf.cavitation_sets(S)[f, :] = 0
 
     for f in range(2):
@@ -179,7 +190,7 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
     def elastic(y):
         """int P W R dR / eps of each resolved film."""
         out = np.zeros(2)
-        kin = float((mh * y[2 * n + 2:] ** 2).sum())
+        kin = float((mh * y[2 * n + 2 :] ** 2).sum())
         for f in range(2):
             if modes[f] == 1:
                 aux = np.zeros(2)
@@ -190,10 +201,14 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
     def pmax(f, y):
         if modes[f] == 0:
             return 0.0
-        return float(kf.event_value(S, y, kf.EV_FREE, f, 0.0, np.zeros(2))) if y[2 * n + 2 + f] - y[2 * n + 3 + f] < 0 else math.inf
+        return (
+            float(kf.event_value(S, y, kf.EV_FREE, f, 0.0, np.zeros(2)))
+            if y[2 * n + 2 + f] - y[2 * n + 3 + f] < 0
+            else math.inf
+        )
 
     def energy_cm(y, bodies, el):
-        V = y[2 * n + 2:]
+        V = y[2 * n + 2 :]
         mm = mh[list(bodies)]
         vv = V[list(bodies)]
         M = mm.sum()
@@ -226,8 +241,18 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
                 dirs.append(-1.0)
         T_end = min(T + chunk, s.max_time)
         st, T_new, y_new, k, _nj, _nlu, nst, hist, nh = kf.bdf_integrate(
-            S, T, y, T_end, float(es.rtol), float(es.atol), np.array(kinds, np.int64), np.array(films, np.int64),
-            np.array(levels), np.array(dirs), np.zeros(2))
+            S,
+            T,
+            y,
+            T_end,
+            float(es.rtol),
+            float(es.atol),
+            np.array(kinds, np.int64),
+            np.array(films, np.int64),
+            np.array(levels),
+            np.array(dirs),
+            np.zeros(2),
+        )
         n_steps += int(nst)
         hist_parts.append(hist[:nh].copy())
         if st < 0:
@@ -254,9 +279,9 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
         el = elastic(y)
         E_all, M_all, _ = energy_cm(y, (0, 1, 2), float((wel * el).sum()))
         if E0 is None:
-            E0 = energy_cm(np.concatenate((y[:2 * n + 2], [1.0, 0.0, 0.0])), (0, 1, 2), 0.0)[0]
+            E0 = energy_cm(np.concatenate((y[: 2 * n + 2], [1.0, 0.0, 0.0])), (0, 1, 2), 0.0)[0]
         energy.append((T, E_all / E0))
-        V = y[2 * n + 2:]
+        V = y[2 * n + 2 :]
         Vf = (V[0] - V[1], V[1] - V[2])
         free = [Vf[f] < 0 and (modes[f] == 0 or pmax(f, y) < 1e-8) for f in range(2)]
         if free[0] and not math.isfinite(first_e12):
@@ -296,32 +321,61 @@ def three_body_ehd_collision(v0: float, masses, radii, viscosity_Pa_s: float, th
             e23 = 0.0
         # FA: both agglomerated; NC: 1-2 agglomerated, 2-3 separated; RNC: the reverse; FS: both separated
         outcome = {(False, False): "FA", (False, True): "NC", (True, False): "RNC", (True, True): "FS"}[
-            (e12 > 0, e23 > 0)]
+            (e12 > 0, e23 > 0)
+        ]
         message = message or f"{outcome} at T = {T:.4g} L12/v0"
     else:
         outcome, e12, e23 = "FA", 0.0, 0.0
     H = np.concatenate(hist_parts) if hist_parts else np.zeros((0, 6 + 2 * kf.N_FILM_MEASURES))
     cols = 1 + 2 + 3
     with np.errstate(invalid="ignore"):
-        hmin = tuple(float(np.nanmin(H[:, cols + kf.N_FILM_MEASURES * f + 2]) * L[f]) if np.any(np.isfinite(H[:, cols + kf.N_FILM_MEASURES * f + 2]))
-                     else math.nan for f in range(2))
-        pk = tuple(float(np.nanmax(H[:, cols + kf.N_FILM_MEASURES * f + 1]) * pscale[f]) if np.any(np.isfinite(H[:, cols + kf.N_FILM_MEASURES * f + 1]))
-                   else math.nan for f in range(2))
+        hmin = tuple(
+            float(np.nanmin(H[:, cols + kf.N_FILM_MEASURES * f + 2]) * L[f])
+            if np.any(np.isfinite(H[:, cols + kf.N_FILM_MEASURES * f + 2]))
+            else math.nan
+            for f in range(2)
+        )
+        pk = tuple(
+            float(np.nanmax(H[:, cols + kf.N_FILM_MEASURES * f + 1]) * pscale[f])
+            if np.any(np.isfinite(H[:, cols + kf.N_FILM_MEASURES * f + 1]))
+            else math.nan
+            for f in range(2)
+        )
     history = None
     if keep_history:
-        history = dict(T=H[:, 0], X12=H[:, 1], X23=H[:, 2], V1=H[:, 3], V2=H[:, 4], V3=H[:, 5],
-                       force12=H[:, cols], force23=H[:, cols + kf.N_FILM_MEASURES])
+        history = dict(
+            T=H[:, 0],
+            X12=H[:, 1],
+            X23=H[:, 2],
+            V1=H[:, 3],
+            V2=H[:, 4],
+            V3=H[:, 5],
+            force12=H[:, cols],
+            force23=H[:, cols + kf.N_FILM_MEASURES],
+        )
     ok = status == "ok"
     return ThreeBodyEHDResult(
-        v0=float(v0), outcome=outcome if ok else "FA", e_w12=float(e12) if ok else 0.0,
-        e_w23=float(e23) if ok else 0.0, status=status, message=message,
-        final_speeds=tuple(float(v) for v in y[2 * n + 2:]), first_rebound_e12=float(first_e12),
-        min_gap_m=hmin, peak_pressure_Pa=pk, n_steps=n_steps, nfev=int(kf.counters(S)[kf.C_NFEV]),
-        wall_time_s=time.perf_counter() - t_wall, energy=np.array(energy), history=history)
+        v0=float(v0),
+        outcome=outcome if ok else "FA",
+        e_w12=float(e12) if ok else 0.0,
+        e_w23=float(e23) if ok else 0.0,
+        status=status,
+        message=message,
+        final_speeds=tuple(float(v) for v in y[2 * n + 2 :]),
+        first_rebound_e12=float(first_e12),
+        min_gap_m=hmin,
+        peak_pressure_Pa=pk,
+        n_steps=n_steps,
+        nfev=int(kf.counters(S)[kf.C_NFEV]),
+        wall_time_s=time.perf_counter() - t_wall,
+        energy=np.array(energy),
+        history=history,
+    )
 
 
-def collide_case(case, velocities, law: ViscosityLaw | None, settings: ThreeBodyEHDSettings | None = None,
-                 x_f23: float | None = None):
+def collide_case(
+    case, velocities, law: ViscosityLaw | None, settings: ThreeBodyEHDSettings | None = None, x_f23: float | None = None
+):
     """Model ehd-pv on a :class:`cradle.physics.parameters.ThreeBodyCase` at striker speeds ``velocities``:
     one :class:`ThreeBodyEHDResult` per speed. Films as the current model reads eqs 6-8."""
 
@@ -330,14 +384,30 @@ def collide_case(case, velocities, law: ViscosityLaw | None, settings: ThreeBody
     radii = (case.material.radius,) * 3
     out = []
     for v in np.atleast_1d(np.asarray(velocities, float)):
-        out.append(three_body_ehd_collision(float(v), masses, radii, p12.viscosity, p12.theta,
-                                            (p12.film.x_max, p23.film.x_max), (p12.film.x0, p23.film.x0),
-                                            law, settings))
+        out.append(
+            three_body_ehd_collision(
+                float(v),
+                masses,
+                radii,
+                p12.viscosity,
+                p12.theta,
+                (p12.film.x_max, p23.film.x_max),
+                (p12.film.x0, p23.film.x0),
+                law,
+                settings,
+            )
+        )
     return out
 
 
-def collide_three_body(case, velocities, law: ViscosityLaw | None, settings: ThreeBodyEHDSettings | None = None,
-                       x_f23: float | None = None, model_name: str = "ehd-pv"):
+def collide_three_body(
+    case,
+    velocities,
+    law: ViscosityLaw | None,
+    settings: ThreeBodyEHDSettings | None = None,
+    x_f23: float | None = None,
+    model_name: str = "ehd-pv",
+):
     """:func:`collide_case` as a :class:`cradle.solvers.series.ThreeBodyResult` (the keys of the other
     three-body models); per-collision minimum gaps, peak pressures and steps in ``messages``."""
 
@@ -365,7 +435,9 @@ def collide_three_body(case, velocities, law: ViscosityLaw | None, settings: Thr
         n_rebounds_23=np.zeros(v.size, np.int64),
         solver="ehd-pv",
         model=model_name,
-        messages=[f"{r.status}: {r.message}; min gaps {r.min_gap_m[0]:.3g}, {r.min_gap_m[1]:.3g} m; peak "
-                  f"pressures {r.peak_pressure_Pa[0]:.3g}, {r.peak_pressure_Pa[1]:.3g} Pa; {r.n_steps} steps"
-                  for r in rows],
+        messages=[
+            f"{r.status}: {r.message}; min gaps {r.min_gap_m[0]:.3g}, {r.min_gap_m[1]:.3g} m; peak "
+            f"pressures {r.peak_pressure_Pa[0]:.3g}, {r.peak_pressure_Pa[1]:.3g} Pa; {r.n_steps} steps"
+            for r in rows
+        ],
     )

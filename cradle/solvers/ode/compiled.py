@@ -54,22 +54,25 @@ A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
 A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
 B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
 E1, E3, E4, E5, E6, E7 = -71 / 57600, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40
-DENSE = np.array([
-    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-])
+DENSE = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 ERROR_EXPONENT = -1.0 / 5.0
 EPS = np.finfo(float).eps
 
 # Parameter vector of one pair under one set of criteria (p_gt is per lane).
-(Q_X0, Q_XF_X0, Q_A, Q_K, Q_ED, Q_MU_A3, Q_XM, Q_FINITE, Q_HAS_GT, Q_XR_MODE, Q_XR_COEF, Q_HAS_XB, Q_XB,
- Q_OUTBOUND) = range(14)
+(Q_X0, Q_XF_X0, Q_A, Q_K, Q_ED, Q_MU_A3, Q_XM, Q_FINITE, Q_HAS_GT, Q_XR_MODE, Q_XR_COEF, Q_HAS_XB, Q_XB, Q_OUTBOUND) = (
+    range(14)
+)
 N_PARAMS = 14
 _XR_MODES = {"none": 0, "initial": 1, "instantaneous": 2}
 
@@ -250,15 +253,25 @@ def integrate(phase, X, V, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold, t_m
             h = t_new - t
             kx[0], kv[0] = fx, fv
             kx[1], kv[1] = _rhs(X + h * A21 * kx[0], V + h * A21 * kv[0], inv_st, a)
-            kx[2], kv[2] = _rhs(X + h * (A31 * kx[0] + A32 * kx[1]), V + h * (A31 * kv[0] + A32 * kv[1]),
-                                inv_st, a)
-            kx[3], kv[3] = _rhs(X + h * (A41 * kx[0] + A42 * kx[1] + A43 * kx[2]),
-                                V + h * (A41 * kv[0] + A42 * kv[1] + A43 * kv[2]), inv_st, a)
-            kx[4], kv[4] = _rhs(X + h * (A51 * kx[0] + A52 * kx[1] + A53 * kx[2] + A54 * kx[3]),
-                                V + h * (A51 * kv[0] + A52 * kv[1] + A53 * kv[2] + A54 * kv[3]), inv_st, a)
-            kx[5], kv[5] = _rhs(X + h * (A61 * kx[0] + A62 * kx[1] + A63 * kx[2] + A64 * kx[3] + A65 * kx[4]),
-                                V + h * (A61 * kv[0] + A62 * kv[1] + A63 * kv[2] + A64 * kv[3] + A65 * kv[4]),
-                                inv_st, a)
+            kx[2], kv[2] = _rhs(X + h * (A31 * kx[0] + A32 * kx[1]), V + h * (A31 * kv[0] + A32 * kv[1]), inv_st, a)
+            kx[3], kv[3] = _rhs(
+                X + h * (A41 * kx[0] + A42 * kx[1] + A43 * kx[2]),
+                V + h * (A41 * kv[0] + A42 * kv[1] + A43 * kv[2]),
+                inv_st,
+                a,
+            )
+            kx[4], kv[4] = _rhs(
+                X + h * (A51 * kx[0] + A52 * kx[1] + A53 * kx[2] + A54 * kx[3]),
+                V + h * (A51 * kv[0] + A52 * kv[1] + A53 * kv[2] + A54 * kv[3]),
+                inv_st,
+                a,
+            )
+            kx[5], kv[5] = _rhs(
+                X + h * (A61 * kx[0] + A62 * kx[1] + A63 * kx[2] + A64 * kx[3] + A65 * kx[4]),
+                V + h * (A61 * kv[0] + A62 * kv[1] + A63 * kv[2] + A64 * kv[3] + A65 * kv[4]),
+                inv_st,
+                a,
+            )
             Xn = X + h * (B1 * kx[0] + B3 * kx[2] + B4 * kx[3] + B5 * kx[4] + B6 * kx[5])
             Vn = V + h * (B1 * kv[0] + B3 * kv[2] + B4 * kv[3] + B5 * kv[4] + B6 * kv[5])
             kx[6], kv[6] = _rhs(Xn, Vn, inv_st, a)
@@ -311,8 +324,9 @@ def collision(q, v0, p_gt, rtol, atol, v_threshold, t_max):
     if c0 != 0 and g0 >= 1.0:
         rebound, immediate, code = True, True, c0
     else:
-        stt, ev, Xe, Ve, nf = integrate(_CODE[_APPROACH], 1.0, 1.0, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold,
-                                        t_max)
+        stt, ev, Xe, Ve, nf = integrate(
+            _CODE[_APPROACH], 1.0, 1.0, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold, t_max
+        )
         nfev += nf
         if stt != _OK:
             status = stt
@@ -329,8 +343,9 @@ def collision(q, v0, p_gt, rtol, atol, v_threshold, t_max):
         if q[Q_OUTBOUND] == 0.0:
             sep, agg, phase, final_gap = U0 * v0, False, 0, q[Q_XF_X0] * x0
         else:
-            stt, ev, Xe, Ve, nf = integrate(_CODE[_REBOUND], Xr, -U0, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold,
-                                            t_max)
+            stt, ev, Xe, Ve, nf = integrate(
+                _CODE[_REBOUND], Xr, -U0, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold, t_max
+            )
             nfev += nf
             if stt != _OK:
                 status, phase, final_gap = stt, 2, Xe * x0
@@ -342,11 +357,29 @@ def collision(q, v0, p_gt, rtol, atol, v_threshold, t_max):
 
 
 @njit(**_JIT)
-def _lanes(q, v0, p_gt, p_stride, rtol, atol, v_threshold, t_max, sep, agg, reb_gap, code, immediate, final_gap,
-           phase, status, nfev):
+def _lanes(
+    q,
+    v0,
+    p_gt,
+    p_stride,
+    rtol,
+    atol,
+    v_threshold,
+    t_max,
+    sep,
+    agg,
+    reb_gap,
+    code,
+    immediate,
+    final_gap,
+    phase,
+    status,
+    nfev,
+):
     for i in range(v0.size):
-        (sep[i], agg[i], reb_gap[i], code[i], immediate[i], final_gap[i], phase[i], status[i],
-         nfev[i]) = collision(q, v0[i], p_gt[i * p_stride], rtol, atol, v_threshold, t_max)
+        (sep[i], agg[i], reb_gap[i], code[i], immediate[i], final_gap[i], phase[i], status[i], nfev[i]) = collision(
+            q, v0[i], p_gt[i * p_stride], rtol, atol, v_threshold, t_max
+        )
 
 
 def collisions(pair, criteria, v0, rtol: float, atol: float, v_threshold: float, t_max: float) -> dict:
@@ -355,12 +388,29 @@ def collisions(pair, criteria, v0, rtol: float, atol: float, v_threshold: float,
     v0 = np.ascontiguousarray(v0, dtype=float)
     n = v0.size
     p, stride = lane_p_gt(criteria.p_gt, n)
-    out = dict(separating_speed=np.empty(n), agglomerated=np.empty(n, bool), rebound_gap=np.empty(n),
-               criterion=np.empty(n, np.int8), immediate=np.empty(n, bool), final_gap=np.empty(n),
-               phase=np.empty(n, np.int8), status=np.empty(n, np.int8), nfev=np.empty(n, np.int64))
+    out = dict(
+        separating_speed=np.empty(n),
+        agglomerated=np.empty(n, bool),
+        rebound_gap=np.empty(n),
+        criterion=np.empty(n, np.int8),
+        immediate=np.empty(n, bool),
+        final_gap=np.empty(n),
+        phase=np.empty(n, np.int8),
+        status=np.empty(n, np.int8),
+        nfev=np.empty(n, np.int64),
+    )
     if n:
-        _lanes(pair_parameters(pair, criteria), v0, p, stride, float(rtol), float(atol), float(v_threshold),
-               float(t_max), *out.values())
+        _lanes(
+            pair_parameters(pair, criteria),
+            v0,
+            p,
+            stride,
+            float(rtol),
+            float(atol),
+            float(v_threshold),
+            float(t_max),
+            *out.values(),
+        )
     return out
 
 

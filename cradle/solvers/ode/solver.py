@@ -46,8 +46,11 @@ PEER_ODE_METHODS = {
     "numbalsoda_lsoda": "cradle.solvers.ode.peers:lsoda_compiled_collisions",
 }
 #: the import name and the distribution of each peer's package
-PEER_PACKAGES = {"cvode_bdf": ("sksundae", "scikit-sundae"), "cvode_adams": ("sksundae", "scikit-sundae"),
-                 "numbalsoda_lsoda": ("numbalsoda", "numbalsoda")}
+PEER_PACKAGES = {
+    "cvode_bdf": ("sksundae", "scikit-sundae"),
+    "cvode_adams": ("sksundae", "scikit-sundae"),
+    "numbalsoda_lsoda": ("numbalsoda", "numbalsoda"),
+}
 #: every method name an ODEOptions accepts
 ALL_ODE_METHODS = ODE_METHODS + tuple(PEER_ODE_METHODS)
 
@@ -71,8 +74,11 @@ def compiled_integrator(method: str):
     """The batch integrator ``method`` (a key of COMPILED_ODE_METHODS or PEER_ODE_METHODS)."""
     if method in PEER_ODE_METHODS:
         if not peer_installed(method):
-            raise CradleInputError("method", f"ODE method {method!r} needs the package {PEER_PACKAGES[method][1]!r}, "
-                                   "which is not installed (pip install 'cradle[peers]')")
+            raise CradleInputError(
+                "method",
+                f"ODE method {method!r} needs the package {PEER_PACKAGES[method][1]!r}, "
+                "which is not installed (pip install 'cradle[peers]')",
+            )
         return resolve(PEER_ODE_METHODS[method])
     return resolve(COMPILED_ODE_METHODS[method])
 
@@ -91,13 +97,21 @@ class ODEOptions:
 
     def __post_init__(self) -> None:
         if self.method in RENAMED_ODE_METHODS:
-            raise CradleInputError("method", f"{self.method!r} is now spelled {RENAMED_ODE_METHODS[self.method]!r} "
-                                   "(compiled methods are named compiled_*; scipy's names mean scipy's)")
+            raise CradleInputError(
+                "method",
+                f"{self.method!r} is now spelled {RENAMED_ODE_METHODS[self.method]!r} "
+                "(compiled methods are named compiled_*; scipy's names mean scipy's)",
+            )
         if self.method not in ALL_ODE_METHODS:
-            raise CradleInputError("method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}")
+            raise CradleInputError(
+                "method", f"unknown ODE method {self.method!r}; allowed: {', '.join(ALL_ODE_METHODS)}"
+            )
         if self.method in PEER_ODE_METHODS and not peer_installed(self.method):
-            raise CradleInputError("method", f"ODE method {self.method!r} needs the package "
-                                   f"{PEER_PACKAGES[self.method][1]!r}, which is not installed (pip install 'cradle[peers]')")
+            raise CradleInputError(
+                "method",
+                f"ODE method {self.method!r} needs the package "
+                f"{PEER_PACKAGES[self.method][1]!r}, which is not installed (pip install 'cradle[peers]')",
+            )
         for name in ("rtol", "v_threshold", "t_max") + (("atol",) if self.atol is not None else ()):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -105,12 +119,18 @@ class ODEOptions:
         if not isinstance(self.jacobian, bool):
             raise CradleInputError("jacobian", f"must be true or false, got {self.jacobian!r}")
         if not RTOL_FLOOR <= self.rtol <= RTOL_MAX:
-            raise CradleInputError("ode.rtol", f"must lie in [{RTOL_FLOOR:.3g}, {RTOL_MAX:g}] (100 eps, below which "
-                                   f"{self.method}'s error estimate is roundoff), got {self.rtol!r}")
+            raise CradleInputError(
+                "ode.rtol",
+                f"must lie in [{RTOL_FLOOR:.3g}, {RTOL_MAX:g}] (100 eps, below which "
+                f"{self.method}'s error estimate is roundoff), got {self.rtol!r}",
+            )
         if self.atol is not None and not ATOL_FLOOR <= self.atol <= self.rtol:
-            raise CradleInputError("ode.atol", f"must lie in [{ATOL_FLOOR:g}, rtol = {self.rtol:g}] (the state is "
-                                   f"dimensionless, gap in x0 and speed in v0, both at most 1: an atol above rtol "
-                                   f"overrides the relative tolerance everywhere), got {self.atol!r}")
+            raise CradleInputError(
+                "ode.atol",
+                f"must lie in [{ATOL_FLOOR:g}, rtol = {self.rtol:g}] (the state is "
+                f"dimensionless, gap in x0 and speed in v0, both at most 1: an atol above rtol "
+                f"overrides the relative tolerance everywhere), got {self.atol!r}",
+            )
 
     @property
     def atol_used(self) -> float:
@@ -190,8 +210,18 @@ def _ode_single(pair: Pair, crit: Criteria, v0: float, opt: ODEOptions):
     if opt.jacobian and opt.method in ("Radau", "BDF", "LSODA"):
         kw["jac"] = jac
     out = dict(
-        v0=v0, stokes=st, sep=0.0, agglomerated=True, reb_gap=math.nan, criterion=0,
-        immediate=False, final_gap=math.nan, phase=1, status=STATUS_CODE["ok"], nfev=0, message="",
+        v0=v0,
+        stokes=st,
+        sep=0.0,
+        agglomerated=True,
+        reb_gap=math.nan,
+        criterion=0,
+        immediate=False,
+        final_gap=math.nan,
+        phase=1,
+        status=STATUS_CODE["ok"],
+        nfev=0,
+        message="",
     )
     msgs = []
     X_reb = None
@@ -241,9 +271,14 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
     if opt.method in COMPILED_ODE_METHODS or opt.method in PEER_ODE_METHODS:
         atol = opt.atol_used
         out = compiled_integrator(opt.method)(pair, crit, v0, opt.rtol, atol, opt.v_threshold, opt.t_max)
-        res = TwoBodyResult(v0=v0, stokes=v0 / K, e_w=np.where(out["agglomerated"], 0.0, out["separating_speed"] / v0),
-                            **out, solver=f"ode:{opt.method}",
-                            messages=[f"{opt.method}: {STATUS_NAMES[s]}" if s else "" for s in out["status"]])
+        res = TwoBodyResult(
+            v0=v0,
+            stokes=v0 / K,
+            e_w=np.where(out["agglomerated"], 0.0, out["separating_speed"] / v0),
+            **out,
+            solver=f"ode:{opt.method}",
+            messages=[f"{opt.method}: {STATUS_NAMES[s]}" if s else "" for s in out["status"]],
+        )
     else:
         if crit.p_gt is not None and np.ndim(crit.p_gt):
             p_lane = np.broadcast_to(np.asarray(crit.p_gt, dtype=float), v0.shape)
@@ -279,16 +314,28 @@ def _ode(pair: Pair, crit: Criteria, v0: np.ndarray, options: ODEOptions | None)
     # (microseconds a lane): a lane is marginal where the decision or e_w disagrees with it beyond
     # the band. The margin test alone missed wrong decisions and flagged right ones.
     exact = _closed_form_reference(pair, crit, v0)
-    disagrees = (res.status == STATUS_CODE["ok"]) & (exact.status == STATUS_CODE["ok"]) & (
-        (res.agglomerated != exact.agglomerated) | ~(np.abs(res.e_w - exact.e_w) <= band))
+    disagrees = (
+        (res.status == STATUS_CODE["ok"])
+        & (exact.status == STATUS_CODE["ok"])
+        & ((res.agglomerated != exact.agglomerated) | ~(np.abs(res.e_w - exact.e_w) <= band))
+    )
     marginal = disagrees
-    res.diagnostics.update(decision_margin=margin, near_boundary=near, closed_form_e_w=exact.e_w,
-                           closed_form_disagrees=disagrees, marginal=marginal, rtol=opt.rtol, atol=opt.atol_used)
+    res.diagnostics.update(
+        decision_margin=margin,
+        near_boundary=near,
+        closed_form_e_w=exact.e_w,
+        closed_form_disagrees=disagrees,
+        marginal=marginal,
+        rtol=opt.rtol,
+        atol=opt.atol_used,
+    )
     for i in np.flatnonzero(marginal):
-        msg = (f"ode {opt.method} rtol={opt.rtol:g} atol={opt.atol_used:g}: St={res.stokes[i]:.8g} "
-               f"{'agglomerated' if res.agglomerated[i] else 'separated'} with e_w={res.e_w[i]:.6g}, the closed form "
-               f"{'agglomerated' if exact.agglomerated[i] else 'separated'} with e_w={exact.e_w[i]:.6g} (decision "
-               f"margin {margin[i]:.2e} v0, band {band:.1e}): misclassified or inaccurate, flagged")
+        msg = (
+            f"ode {opt.method} rtol={opt.rtol:g} atol={opt.atol_used:g}: St={res.stokes[i]:.8g} "
+            f"{'agglomerated' if res.agglomerated[i] else 'separated'} with e_w={res.e_w[i]:.6g}, the closed form "
+            f"{'agglomerated' if exact.agglomerated[i] else 'separated'} with e_w={exact.e_w[i]:.6g} (decision "
+            f"margin {margin[i]:.2e} v0, band {band:.1e}): misclassified or inaccurate, flagged"
+        )
         res.messages[i] += "; " + msg
         _log.warning(msg)
     return res
@@ -341,6 +388,8 @@ def decision_margin(pair: Pair, criteria, res: TwoBodyResult, options: ODEOption
     return out
 
 
-def solve_ode(pair: Pair, criteria: Criteria, v0, options: ODEOptions | None = None, final_gap: bool = True) -> TwoBodyResult:
+def solve_ode(
+    pair: Pair, criteria: Criteria, v0, options: ODEOptions | None = None, final_gap: bool = True
+) -> TwoBodyResult:
     """The ``solve_ivp`` two-body solver (registry entry ``ode``); the final gap comes for free."""
     return _ode(pair, criteria, np.atleast_1d(np.asarray(v0, dtype=float)), options)

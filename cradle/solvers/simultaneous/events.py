@@ -144,8 +144,7 @@ def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, fi
 @kernel
 def lane_begin(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
     """Resolve the initial state (the striker may start inside a criterion)."""
-    if not resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno,
-                   max_events):
+    if not resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
         ist[I_CAPPED] = 1
 
 
@@ -208,8 +207,31 @@ def segment_setup(film, M, contact, Wmax):
 
 
 @kernel
-def segment_end(seg_status, t_end, fired, seg_nfev, fail, y_end, y, film, M, Minv, mh, e_d, Wmax, contact, n_reb,
-                n_contact, first_crit, first_gap, ist, fst, stats, zeno, max_events):
+def segment_end(
+    seg_status,
+    t_end,
+    fired,
+    seg_nfev,
+    fail,
+    y_end,
+    y,
+    film,
+    M,
+    Minv,
+    mh,
+    e_d,
+    Wmax,
+    contact,
+    n_reb,
+    n_contact,
+    first_crit,
+    first_gap,
+    ist,
+    fst,
+    stats,
+    zeno,
+    max_events,
+):
     """Take the state at the end of a segment and act on the event that ended it."""
     n = film.shape[0]
     ist[I_NFEV] += seg_nfev
@@ -260,8 +282,30 @@ def lane_finish(ist):
 
 
 @kernel
-def run_lane(y, film, M, Minv, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, fst, stats,
-             rtol, atol, eps, zeno, max_events, t_max, max_steps):
+def run_lane(
+    y,
+    film,
+    M,
+    Minv,
+    mh,
+    e_d,
+    Wmax,
+    contact,
+    n_reb,
+    n_contact,
+    first_crit,
+    first_gap,
+    ist,
+    fst,
+    stats,
+    rtol,
+    atol,
+    eps,
+    zeno,
+    max_events,
+    t_max,
+    max_steps,
+):
     """A whole run of the simultaneous model on the compiled Radau engine (state arrays in/out)."""
     n = film.shape[0]
     end_offset = 1e-3 * eps
@@ -270,9 +314,51 @@ def run_lane(y, film, M, Minv, mh, e_d, Wmax, contact, n_reb, n_contact, first_c
     while segment_ready(y, film, contact, ist, fst, eps, max_events, t_max):
         E, free, G, F, contact_pos, active, wseg = segment_setup(film, M, contact, Wmax)
         seg_status, t_end, fired, seg_nfev, _, fail = radau_segment(
-            fst[F_TAU], y.copy(), t_max, rtol, atol, film, E, free, contact, wseg, G, F, contact_pos, active, eps,
-            end_offset, Minv, max_steps, y_out, stats)
-        if not segment_end(seg_status, t_end, fired, seg_nfev, fail, y_out, y, film, M, Minv, mh, e_d, Wmax, contact,
-                           n_reb, n_contact, first_crit, first_gap, ist, fst, stats, zeno, max_events):
+            fst[F_TAU],
+            y.copy(),
+            t_max,
+            rtol,
+            atol,
+            film,
+            E,
+            free,
+            contact,
+            wseg,
+            G,
+            F,
+            contact_pos,
+            active,
+            eps,
+            end_offset,
+            Minv,
+            max_steps,
+            y_out,
+            stats,
+        )
+        if not segment_end(
+            seg_status,
+            t_end,
+            fired,
+            seg_nfev,
+            fail,
+            y_out,
+            y,
+            film,
+            M,
+            Minv,
+            mh,
+            e_d,
+            Wmax,
+            contact,
+            n_reb,
+            n_contact,
+            first_crit,
+            first_gap,
+            ist,
+            fst,
+            stats,
+            zeno,
+            max_events,
+        ):
             break
     lane_finish(ist)

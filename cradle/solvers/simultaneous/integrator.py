@@ -75,18 +75,27 @@ _C = np.array([(4.0 - _S6) / 10.0, (4.0 + _S6) / 10.0, 1.0])
 _E = np.array([-13.0 - 7.0 * _S6, -13.0 + 7.0 * _S6, -1.0]) / 3.0
 _MU_REAL = 3.0 + 3.0 ** (2.0 / 3.0) - 3.0 ** (1.0 / 3.0)
 _MU_COMPLEX = (3.0 + 0.5 * (3.0 ** (1.0 / 3.0) - 3.0 ** (2.0 / 3.0))) - 0.5j * (3.0 ** (5.0 / 6.0) + 3.0 ** (7.0 / 6.0))
-_T = np.array([
-    [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
-    [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
-    [1.0, 1.0, 0.0]])
-_TI = np.array([
-    [4.17871859155190428, 0.32768282076106237, 0.52337644549944951],
-    [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
-    [0.50287263494578682, -2.57192694985560522, 0.59603920482822492]])
-_P = np.array([
-    [13.0 / 3.0 + 7.0 * _S6 / 3.0, -23.0 / 3.0 - 22.0 * _S6 / 3.0, 10.0 / 3.0 + 5.0 * _S6],
-    [13.0 / 3.0 - 7.0 * _S6 / 3.0, -23.0 / 3.0 + 22.0 * _S6 / 3.0, 10.0 / 3.0 - 5.0 * _S6],
-    [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0]])
+_T = np.array(
+    [
+        [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
+        [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
+        [1.0, 1.0, 0.0],
+    ]
+)
+_TI = np.array(
+    [
+        [4.17871859155190428, 0.32768282076106237, 0.52337644549944951],
+        [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
+        [0.50287263494578682, -2.57192694985560522, 0.59603920482822492],
+    ]
+)
+_P = np.array(
+    [
+        [13.0 / 3.0 + 7.0 * _S6 / 3.0, -23.0 / 3.0 - 22.0 * _S6 / 3.0, 10.0 / 3.0 + 5.0 * _S6],
+        [13.0 / 3.0 - 7.0 * _S6 / 3.0, -23.0 / 3.0 + 22.0 * _S6 / 3.0, 10.0 / 3.0 - 5.0 * _S6],
+        [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0],
+    ]
+)
 _NEWTON_MAXITER = 6
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
@@ -96,8 +105,10 @@ _EPS = float(np.finfo(float).eps)
 SEG_T_BOUND, SEG_EVENT, SEG_FAILED = 0, 1, -1
 #: Failure reasons of the compiled engine.
 FAIL_NONE, FAIL_STEP_TOO_SMALL, FAIL_MAX_STEPS = 0, 1, 2
-FAIL_MESSAGES = {FAIL_STEP_TOO_SMALL: "Required step size is less than spacing between numbers.",
-                 FAIL_MAX_STEPS: "step limit of one segment reached"}
+FAIL_MESSAGES = {
+    FAIL_STEP_TOO_SMALL: "Required step size is less than spacing between numbers.",
+    FAIL_MAX_STEPS: "step limit of one segment reached",
+}
 
 
 @kernel
@@ -120,28 +131,68 @@ def _dense(t, t_old, h, y_old, Q, out):
 
 
 @kernel
-def _event_dense(slot, t, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G, free_idx, contact_pos,
-                 eps, end_offset, work):
+def _event_dense(
+    slot, t, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G, free_idx, contact_pos, eps, end_offset, work
+):
     """Event ``slot`` on the dense output at t (``work``: scratch of size 3n)."""
     n = film.shape[0]
     _dense(t, t_old, h, y_old, Q, ybuf)
     j = slot % SLOTS_PER_FILM
     if slot < n * SLOTS_PER_FILM and (j == SLOT_SPEED_PEAK or j >= SLOT_PRESSURE_PEAK_GT):
-        rhs(ybuf, film, E, free, work, work[2 * n:])
+        rhs(ybuf, film, E, free, work, work[2 * n :])
     return event_value(slot, ybuf, work, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
 
 
 @kernel
-def _brent_dense(slot, xa, xb, fa, fb, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G, free_idx,
-                 contact_pos, eps, end_offset, work):
+def _brent_dense(
+    slot,
+    xa,
+    xb,
+    fa,
+    fb,
+    t_old,
+    h,
+    y_old,
+    Q,
+    ybuf,
+    film,
+    E,
+    free,
+    contact,
+    wmax,
+    G,
+    free_idx,
+    contact_pos,
+    eps,
+    end_offset,
+    work,
+):
     """Root of event ``slot`` on the dense output in [xa, xb] (fa, fb of opposite sign or zero):
     scipy's brentq as in solve_ivp (:mod:`cradle.solvers.compiled.roots`), at most 100 steps."""
     state = np.empty(BRENT_STATE_SIZE)
     done, x = brent_start(state, xa, xb, fa, fb)
     steps = 1
     while not done and steps < 100:
-        state[BRENT_F] = _event_dense(slot, x, t_old, h, y_old, Q, ybuf, film, E, free, contact, wmax, G,
-                                      free_idx, contact_pos, eps, end_offset, work)
+        state[BRENT_F] = _event_dense(
+            slot,
+            x,
+            t_old,
+            h,
+            y_old,
+            Q,
+            ybuf,
+            film,
+            E,
+            free,
+            contact,
+            wmax,
+            G,
+            free_idx,
+            contact_pos,
+            eps,
+            end_offset,
+            work,
+        )
         done, x = brent_step(state)
         steps += 1
     return x
@@ -202,8 +253,28 @@ def _track(yv, n, Minv, stats):
 
 
 @kernel
-def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, free_idx, contact_pos, active,
-                  eps, end_offset, Minv, max_steps, y_out, stats):
+def radau_segment(
+    t0,
+    y0,
+    t_bound,
+    rtol,
+    atol,
+    film,
+    E,
+    free,
+    contact,
+    wmax,
+    G,
+    free_idx,
+    contact_pos,
+    active,
+    eps,
+    end_offset,
+    Minv,
+    max_steps,
+    y_out,
+    stats,
+):
     """Integrate the chain from (t0, y0) with Radau IIA to the first terminal event or t_bound.
 
     ``active``: which event slots are armed (direction -1 each; pressure-peak slots are not
@@ -355,10 +426,12 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                     if not finite:
                         break
                     for q in range(n2):
-                        f_real[q] = (F[0, q] * _TI[0, 0] + F[1, q] * _TI[0, 1] + F[2, q] * _TI[0, 2]
-                                     - M_real * Wn[0, q])
-                        fc = (F[0, q] * (_TI[1, 0] + 1j * _TI[2, 0]) + F[1, q] * (_TI[1, 1] + 1j * _TI[2, 1])
-                              + F[2, q] * (_TI[1, 2] + 1j * _TI[2, 2]))
+                        f_real[q] = F[0, q] * _TI[0, 0] + F[1, q] * _TI[0, 1] + F[2, q] * _TI[0, 2] - M_real * Wn[0, q]
+                        fc = (
+                            F[0, q] * (_TI[1, 0] + 1j * _TI[2, 0])
+                            + F[1, q] * (_TI[1, 1] + 1j * _TI[2, 1])
+                            + F[2, q] * (_TI[1, 2] + 1j * _TI[2, 2])
+                        )
                         f_cplx[q] = fc - M_complex * (Wn[1, q] + 1j * Wn[2, q])
                     lu_solve_into(LU_real, piv_r, f_real)
                     lu_solve_into(LU_complex, piv_c, f_cplx)
@@ -373,8 +446,9 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                     dW_norm = math.sqrt(acc / (3 * n2))
                     if dW_norm_old >= 0.0:
                         rate = dW_norm / dW_norm_old
-                    if rate >= 0.0 and (rate >= 1.0 or
-                                        rate ** (_NEWTON_MAXITER - k_it) / (1.0 - rate) * dW_norm > newton_tol):
+                    if rate >= 0.0 and (
+                        rate >= 1.0 or rate ** (_NEWTON_MAXITER - k_it) / (1.0 - rate) * dW_norm > newton_tol
+                    ):
                         break
                     for i in range(3):
                         for q in range(n2):
@@ -470,8 +544,29 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
         for s in range(ns):
             if not active[s] or not (g[s] >= 0.0 and g_new[s] <= 0.0):
                 continue
-            root = _brent_dense(s, t_old, t, g[s], g_new[s], t_old, h_last, y_old, Q, ybuf, film, E, free,
-                                contact, wmax, G, free_idx, contact_pos, eps, end_offset, work_e)
+            root = _brent_dense(
+                s,
+                t_old,
+                t,
+                g[s],
+                g_new[s],
+                t_old,
+                h_last,
+                y_old,
+                Q,
+                ybuf,
+                film,
+                E,
+                free,
+                contact,
+                wmax,
+                G,
+                free_idx,
+                contact_pos,
+                eps,
+                end_offset,
+                work_e,
+            )
             slot = s
             if is_pressure_peak(s):
                 # a pressure maximum inside the step: if the film's criterion holds there but did
@@ -480,12 +575,51 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
                 sr = (s // SLOTS_PER_FILM) * SLOTS_PER_FILM + SLOT_REBOUND
                 if not active[sr] or g_new[sr] <= 0.0 or not g[sr] > 0.0:
                     continue
-                e_pk = _event_dense(sr, root, t_old, h_last, y_old, Q, ybuf, film, E, free, contact, wmax, G,
-                                    free_idx, contact_pos, eps, end_offset, work_e)
+                e_pk = _event_dense(
+                    sr,
+                    root,
+                    t_old,
+                    h_last,
+                    y_old,
+                    Q,
+                    ybuf,
+                    film,
+                    E,
+                    free,
+                    contact,
+                    wmax,
+                    G,
+                    free_idx,
+                    contact_pos,
+                    eps,
+                    end_offset,
+                    work_e,
+                )
                 if e_pk > 0.0:
                     continue
-                root = _brent_dense(sr, t_old, root, g[sr], e_pk, t_old, h_last, y_old, Q, ybuf, film, E,
-                                    free, contact, wmax, G, free_idx, contact_pos, eps, end_offset, work_e)
+                root = _brent_dense(
+                    sr,
+                    t_old,
+                    root,
+                    g[sr],
+                    e_pk,
+                    t_old,
+                    h_last,
+                    y_old,
+                    Q,
+                    ybuf,
+                    film,
+                    E,
+                    free,
+                    contact,
+                    wmax,
+                    G,
+                    free_idx,
+                    contact_pos,
+                    eps,
+                    end_offset,
+                    work_e,
+                )
                 slot = sr
             if root < t_first:
                 t_first = root
@@ -502,8 +636,28 @@ def radau_segment(t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, 
 # ------------------------------------------------------------------------------ scipy engine
 
 
-def scipy_segment(method, t0, y0, t_bound, rtol, atol, film, E, free, contact, wmax, G, free_idx, contact_pos,
-                  active, eps, end_offset, Minv, stats, use_jac=True):
+def scipy_segment(
+    method,
+    t0,
+    y0,
+    t_bound,
+    rtol,
+    atol,
+    film,
+    E,
+    free,
+    contact,
+    wmax,
+    G,
+    free_idx,
+    contact_pos,
+    active,
+    eps,
+    end_offset,
+    Minv,
+    stats,
+    use_jac=True,
+):
     """The segment contract of :func:`radau_segment` on ``scipy.integrate.solve_ivp``.
 
     Same compiled right-hand side, Jacobian and event functions. Pressure-peak slots are
@@ -536,6 +690,7 @@ def scipy_segment(method, t0, y0, t_bound, rtol, atol, film, E, free, contact, w
     slots = [int(s) for s in np.flatnonzero(active)]
     events = []
     for s in slots:
+
         def ev(t, y, s=s):
             return ev_at(s, y)
 

@@ -108,11 +108,11 @@ from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM, P_GT_DEFAULT
 from cradle.physics.models import Criteria, Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import Pair, ThreeBodyCase
+from cradle.solvers.base import TwoBodyResult
+from cradle.solvers.series import ThreeBodyResult, outcome_code
 from cradle.solvers.simultaneous import equations as SQ
 from cradle.solvers.simultaneous import events as SE
 from cradle.solvers.simultaneous import integrator as SI
-from cradle.solvers.base import TwoBodyResult
-from cradle.solvers.series import ThreeBodyResult, outcome_code
 
 SOLVER_NAME = "simultaneous"
 #: Integrators of the simultaneous model: the compiled Radau IIA of
@@ -227,8 +227,14 @@ def _film_table(chain: _Chain, v0: float, p_gt: float | None) -> np.ndarray:
             gt_a.append(3.0 * pr.viscosity * pr.reduced_radius * v0 / ((pg - P_ATM) * L * L))
         x_b.append(None if cr.x_b is None else cr.x_b / L)
     return SQ.film_table(
-        chain.c0 / v0, chain.Xf, chain.Xm, chain.outbound, gt_a, [c.xr_mode for c in chain.crits],
-        [c.xr_coefficient * v0 / L**2.5 for c in chain.crits], x_b,
+        chain.c0 / v0,
+        chain.Xf,
+        chain.Xm,
+        chain.outbound,
+        gt_a,
+        [c.xr_mode for c in chain.crits],
+        [c.xr_coefficient * v0 / L**2.5 for c in chain.crits],
+        x_b,
     )
 
 
@@ -258,12 +264,26 @@ def _lane(chain: _Chain, v0: float, p_gt: float | None, opt: SimultaneousOptions
     ke0 = float(SQ.relative_energy(y[n:], chain.Minv))  # units m_striker v0^2
     # trajectory diagnostics kept by the integrator: [largest energy rise, lowest energy, min gaps]
     stats = np.concatenate(([0.0, ke0], np.exp(y[:n])))
-    state = (y, film, chain.M, chain.Minv, chain.mh, chain.e_d, Wmax, contact, n_reb, n_contact, first_crit,
-             first_gap, ist, fst, stats)
+    state = (
+        y,
+        film,
+        chain.M,
+        chain.Minv,
+        chain.mh,
+        chain.e_d,
+        Wmax,
+        contact,
+        n_reb,
+        n_contact,
+        first_crit,
+        first_gap,
+        ist,
+        fst,
+        stats,
+    )
     msgs: list[str] = []
     if opt.method in COMPILED_METHODS:
-        SE.run_lane(*state, opt.rtol, atol, eps, opt.zeno_threshold, int(opt.max_events), opt.t_max,
-                    int(opt.max_steps))
+        SE.run_lane(*state, opt.rtol, atol, eps, opt.zeno_threshold, int(opt.max_events), opt.t_max, int(opt.max_steps))
     else:
         msgs += _scipy_lane(state, opt, atol)
     status, end = int(ist[SE.I_STATUS]), int(ist[SE.I_END])
@@ -278,10 +298,21 @@ def _lane(chain: _Chain, v0: float, p_gt: float | None, opt: SimultaneousOptions
     W = y[n:].copy()
     agglomerated = ~((X >= chain.Xf * (1.0 - SQ.SETTLE_TOL)) & (W <= 0.0))
     return _LaneOut(
-        W=W, X=X * L, agglomerated=agglomerated, n_reb=n_reb, n_contact=n_contact,
-        first_crit=first_crit.astype(np.int8), first_reb_gap=first_gap * L, status=status, capped=bool(ist[SE.I_CAPPED]),
-        nfev=int(ist[SE.I_NFEV]), n_events=int(ist[SE.I_EVENTS]), t_end=tau, energy_rise=float(stats[0]) / ke0,
-        min_gap=stats[2:] * L, message="; ".join(msgs),
+        W=W,
+        X=X * L,
+        agglomerated=agglomerated,
+        n_reb=n_reb,
+        n_contact=n_contact,
+        first_crit=first_crit.astype(np.int8),
+        first_reb_gap=first_gap * L,
+        status=status,
+        capped=bool(ist[SE.I_CAPPED]),
+        nfev=int(ist[SE.I_NFEV]),
+        n_events=int(ist[SE.I_EVENTS]),
+        t_end=tau,
+        energy_rise=float(stats[0]) / ke0,
+        min_gap=stats[2:] * L,
+        message="; ".join(msgs),
     )
 
 
@@ -298,9 +329,28 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
         rtol_try, atol_try = opt.rtol, atol
         for _ in range(3):
             try:
-                seg = SI.scipy_segment(opt.method, tau, y.copy(), opt.t_max, rtol_try, atol_try, film, E, free,
-                                       contact, wseg, G, F, contact_pos, active, eps, 1e-3 * eps, Minv, stats,
-                                       use_jac=opt.jacobian)
+                seg = SI.scipy_segment(
+                    opt.method,
+                    tau,
+                    y.copy(),
+                    opt.t_max,
+                    rtol_try,
+                    atol_try,
+                    film,
+                    E,
+                    free,
+                    contact,
+                    wseg,
+                    G,
+                    F,
+                    contact_pos,
+                    active,
+                    eps,
+                    1e-3 * eps,
+                    Minv,
+                    stats,
+                    use_jac=opt.jacobian,
+                )
                 break
             except ValueError as exc:
                 # solve_ivp's event root finder (brentq) can see an event sign from the step that the
@@ -314,9 +364,31 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
         seg_status, t_end, y_end, fired, seg_nfev, message = seg
         if seg_status == SI.SEG_FAILED:
             msgs.append(f"t={tau:.6g}: {message}")
-        if not SE.segment_end(seg_status, t_end, fired, seg_nfev, SI.FAIL_NONE, y_end, y, film, M, Minv, mh, e_d,
-                              Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, fst, stats, zeno,
-                              max_events):
+        if not SE.segment_end(
+            seg_status,
+            t_end,
+            fired,
+            seg_nfev,
+            SI.FAIL_NONE,
+            y_end,
+            y,
+            film,
+            M,
+            Minv,
+            mh,
+            e_d,
+            Wmax,
+            contact,
+            n_reb,
+            n_contact,
+            first_crit,
+            first_gap,
+            ist,
+            fst,
+            stats,
+            zeno,
+            max_events,
+        ):
             break
     SE.lane_finish(ist)
     return msgs
@@ -493,7 +565,9 @@ def simultaneous_three_body(
     simultaneous run is ``options.max_events``) and are ignored.
     """
     if unknown:
-        raise CradleInputError(sorted(unknown)[0], "not an option of the simultaneous model (it takes x_f23 and options)")
+        raise CradleInputError(
+            sorted(unknown)[0], "not an option of the simultaneous model (it takes x_f23 and options)"
+        )
     model = get_model(model) if isinstance(model, str) else model
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
     return simultaneous(p12, p23, model, velocities, p_gt=p_gt, options=options, masses=case.particle_masses)
@@ -527,7 +601,9 @@ def simultaneous_evaluator(
             timing.extend(res.cpu_time.tolist())
         if flagged is not None:
             bad = (res.solver_status != 0) | res.capped
-            flagged.extend((float(s), int(c), bool(k)) for s, c, k in zip(st[bad], res.solver_status[bad], res.capped[bad]))
+            flagged.extend(
+                (float(s), int(c), bool(k)) for s, c, k in zip(st[bad], res.solver_status[bad], res.capped[bad])
+            )
         return res.outcome
 
     return evaluate
@@ -537,5 +613,3 @@ def simultaneous_evaluator(
 
 
 # ------------------------------------------------------------------------------------ workflow glue
-
-

@@ -323,8 +323,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
                         lu_factor(LU, piv)
                     nlu += 1
                     have_LU = True
-                converged, n_iter, y_new, d, failed = _newton(S, t_new, y_predict, c, psi, LU, piv, scale,
-                                                              newton_tol, fbuf)
+                converged, n_iter, y_new, d, failed = _newton(
+                    S, t_new, y_predict, c, psi, LU, piv, scale, newton_tol, fbuf
+                )
                 if failed or cnt_[C_NFEV] > ipar_[4] or cnt_[C_LCP_FAIL] != 0:
                     return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh
                 if not converged:
@@ -400,8 +401,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
             up = g[k] <= 0.0 and g_new[k] >= 0.0
             down = g[k] >= 0.0 and g_new[k] <= 0.0
             if (up and ev_dir[k] > 0) or (down and ev_dir[k] < 0) or ((up or down) and ev_dir[k] == 0):
-                root = _brentq_event(S, t_old, t, t, h_step, order_step, Dd, ybuf, ev_kind[k], ev_film[k],
-                                     ev_level[k], aux)
+                root = _brentq_event(
+                    S, t_old, t, t, h_step, order_step, Dd, ybuf, ev_kind[k], ev_film[k], ev_level[k], aux
+                )
                 if first < 0 or root < t_first:
                     first = k
                     t_first = root

@@ -16,9 +16,6 @@ from cradle.solvers.ehd.films.film import (
     rigid_force,
 )
 from cradle.solvers.ehd.films.layout import (
-    sys_A,
-    sys_C,
-    sys_M,
     C_LCP_FAIL,
     C_NFEV,
     C_NONFINITE,
@@ -28,7 +25,9 @@ from cradle.solvers.ehd.films.layout import (
     F_VB,
     F_VC,
     F_VISC,
+    sys_A,
     sys_area,
+    sys_C,
     sys_cav,
     sys_cinv,
     sys_cnt,
@@ -36,6 +35,7 @@ from cradle.solvers.ehd.films.layout import (
     sys_dxi,
     sys_fpar,
     sys_ipar,
+    sys_M,
     sys_Minv,
     sys_mode,
     sys_qw,

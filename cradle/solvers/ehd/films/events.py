@@ -1,5 +1,4 @@
-"""Diagnostics of a film and the event functions of the integrator, compiled.
-"""
+"""Diagnostics of a film and the event functions of the integrator, compiled."""
 
 from __future__ import annotations
 

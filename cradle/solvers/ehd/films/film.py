@@ -10,12 +10,11 @@ import numpy as np
 from numba import njit
 
 from cradle.solvers.ehd.films.layout import (
-    sys_A,
-    sys_M,
     CACHE_SLOTS,
     F_EPS,
     F_PC,
     F_RDOM,
+    sys_A,
     sys_cav,
     sys_ccpl,
     sys_cinv,
@@ -24,6 +23,7 @@ from cradle.solvers.ehd.films.layout import (
     sys_cnw,
     sys_fpar,
     sys_ipar,
+    sys_M,
     sys_Minv,
     sys_Mnn,
     sys_xi,
@@ -118,7 +118,7 @@ def film_state(S, f, y, frozen, cav_use):
     xi_ = sys_xi(S)
     n = ipar_[0]
     nf = ipar_[1]
-    Z = y[f * n:(f + 1) * n]
+    Z = y[f * n : (f + 1) * n]
     X = y[nf * n + f]
     Rw = film_rw(S, f, X)
     P = np.empty(n)

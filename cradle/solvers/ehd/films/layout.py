@@ -39,8 +39,28 @@ CACHE_SLOTS = 16
 # (a tuple of a few flat arrays keeps numba's compile time low; a namedtuple of twenty arrays
 # made every call site carry ~150 scalars and the compile take minutes)
 I_N, I_NF, I_NB, I_FINITE, I_MAXNFEV = range(5)
-(O_XI, O_M, O_MNN, O_MINV, O_DXI, O_XIF, O_AREA, O_QW, O_FPAR, O_A, O_C, O_MASS, O_CINV, O_CCPL,
- O_MODE, O_CNW, O_CNEXT, O_CNT, O_CAV, O_CKEY) = range(5, 25)
+(
+    O_XI,
+    O_M,
+    O_MNN,
+    O_MINV,
+    O_DXI,
+    O_XIF,
+    O_AREA,
+    O_QW,
+    O_FPAR,
+    O_A,
+    O_C,
+    O_MASS,
+    O_CINV,
+    O_CCPL,
+    O_MODE,
+    O_CNW,
+    O_CNEXT,
+    O_CNT,
+    O_CAV,
+    O_CKEY,
+) = range(5, 25)
 N_HEAD = 25
 N_CNT = 4
 
@@ -80,18 +100,18 @@ def make_system(ops, fpar, A, C, mass, finite: bool, max_nfev: int):
 
 def counters(S):
     """(nfev, complementarity failure flag, non-finite flag, spare) of a system (numpy view)."""
-    return S[1][S[1][O_CNT]:S[1][O_CNT] + N_CNT]
+    return S[1][S[1][O_CNT] : S[1][O_CNT] + N_CNT]
 
 
 def modes(S):
     """Film modes (1 resolved, 0 rigid zone), writable numpy view."""
-    return S[1][S[1][O_MODE]:S[1][O_MODE] + S[1][I_NF]]
+    return S[1][S[1][O_MODE] : S[1][O_MODE] + S[1][I_NF]]
 
 
 def cavitation_sets(S):
     """Warm-start cavitation sets (nf, n), writable numpy view."""
     n, nf = S[1][I_N], S[1][I_NF]
-    return S[2][:nf * n].reshape(nf, n)
+    return S[2][: nf * n].reshape(nf, n)
 
 
 @njit(cache=True)
@@ -102,7 +122,7 @@ def sys_ipar(S):
 @njit(cache=True)
 def _fv(S, k, size):
     o = S[1][k]
-    return S[0][o:o + size]
+    return S[0][o : o + size]
 
 
 @njit(cache=True)
@@ -186,7 +206,7 @@ def sys_ccpl(S):
 @njit(cache=True)
 def _iv(S, k, size):
     o = S[1][k]
-    return S[1][o:o + size]
+    return S[1][o : o + size]
 
 
 @njit(cache=True)
@@ -214,11 +234,11 @@ def sys_cnt(S):
 def sys_cav(S):
     n, nf = S[1][I_N], S[1][I_NF]
     o = S[1][O_CAV]
-    return S[2][o:o + nf * n].reshape((nf, n))
+    return S[2][o : o + nf * n].reshape((nf, n))
 
 
 @njit(cache=True)
 def sys_ckey(S):
     n, nf = S[1][I_N], S[1][I_NF]
     o = S[1][O_CKEY]
-    return S[2][o:o + nf * CACHE_SLOTS * n].reshape((nf, CACHE_SLOTS, n))
+    return S[2][o : o + nf * CACHE_SLOTS * n].reshape((nf, CACHE_SLOTS, n))
