@@ -525,6 +525,10 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         if c not in library.cases:
             raise CradleInputError(f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}")
         check_name(f"{p}.cases[{i}]", c, "case name")
+        if library.cases[c].kind == "chain":
+            raise CradleInputError(
+                f"{p}.cases[{i}]", f"{c!r} is a chain case; chains are studied in the chains: section"
+            )
         kinds.add(library.cases[c].kind)
     if len(kinds) > 1:
         raise CradleInputError(

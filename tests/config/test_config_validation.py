@@ -234,3 +234,11 @@ def test_snakemake_refuses_bad_config_before_any_job(tmp_path, text, key):
     assert "invalid config: " in out and key in out, out
     assert "rule sweep" not in out
     assert not (root / "results").exists()
+
+
+def test_a_chain_case_in_a_study_is_refused_naming_the_chains_section():
+    import cradle
+
+    chain = next(n for n, c in cradle.load_library().cases.items() if c.kind == "chain")
+    with pytest.raises(CradleInputError, match=r"studies\.s\.cases\[0\].*chains: section"):
+        load_studies({"studies": {"s": {"cases": [chain], "models": ["current"], "velocity": [1.0]}}})

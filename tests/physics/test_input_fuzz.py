@@ -33,7 +33,8 @@ from cradle.physics.inputs import P_GT_MAX, VELOCITY_MAX
 from cradle.physics.parameters import PHYSICAL_BOUNDS
 
 LIB = cradle.load_library()
-CASES = sorted(LIB.cases)
+# two- and three-body cases: a chain case is studied in its own config section (chains:)
+CASES = sorted(n for n, c in LIB.cases.items() if c.kind != "chain")
 #: Every example count of this file, so that the total is reported (and kept at >= 1200 in CI).
 EXAMPLES = {"speeds_and_pressures": 450, "library_values": 200, "argument_types": 350, "velocity_grids": 200}
 

@@ -408,9 +408,11 @@ def test_random_chains_conserve_momentum_dissipate_energy_and_end_with_no_pair_a
     m = np.asarray(chain.masses)
     assert np.all(r.energy_ratio <= 1 + 1e-12)
     if r.capped.any():
-        # dry contacts can collide without end (inelastic collapse: they never agglomerate), and a
-        # light sphere pressed into a wall by heavy ones settles only slowly: flagged, never valid
-        assert (any(c.dry for c in chain.contacts) or chain.has_wall) and not r.valid[r.capped].any()
+        # dry contacts can collide without end (inelastic collapse: they never agglomerate), so can
+        # elastic ones (e_d = 1) whose thin films dissipate little per collision, and a light sphere
+        # pressed into a wall by heavy ones settles only slowly: flagged, never valid
+        nearly_elastic = any(c.dry or c.dry_restitution == 1.0 for c in chain.contacts)
+        assert (nearly_elastic or chain.has_wall) and not r.valid[r.capped].any()
         return
     assert r.valid.all()
     if not chain.has_wall:
