@@ -102,9 +102,12 @@ def test_version_is_the_installed_distribution_version(installed):
 def test_cases_lists_every_case_of_the_data_files(installed):
     _, bindir, work = installed
     out = _run([str(bindir / "cradle"), "cases"], cwd=work, env=_env(bindir))
-    listed = {line.split()[0] for line in out.splitlines()[1:] if line.strip()}
+    # two tables: the two- and three-body cases, then the chain cases (each under a header line)
+    listed = {
+        line.split()[0] for line in out.splitlines() if line.strip() and not line.startswith(("case ", "chain case "))
+    }
     cases = yaml.safe_load((REPO / "config" / "cases.yaml").read_text(encoding="utf-8"))
-    expected = set(cases.get("three_body", {})) | set(cases.get("two_body", {}))
+    expected = set(cases.get("three_body", {})) | set(cases.get("two_body", {})) | set(cases.get("chains", {}))
     assert expected and listed == expected
 
 

@@ -133,4 +133,7 @@ def test_killed_run_resumes_and_equals_an_uninterrupted_run(tmp_path):
     # the same attributes, digests of the study included; only the times differ
     when = ("history", "date_created")
     assert {k: v for k, v in a.attrs.items() if k not in when} == {k: v for k, v in b.attrs.items() if k not in when}
-    assert (a["solver"] == "ode").all() and int(a["flagged"].sum()) == 0
+    # the lanes flagged are the fast ones outside the models' validity (Re), no numerical failure
+    assert (a["solver"] == "ode").all()
+    assert ((a["flagged"] > 0) == (a["outside_validity"] > 0)).all()
+    assert int(a["marginal"].sum()) == 0 and int((a["solver_status"] != 0).sum()) == 0
