@@ -30,6 +30,7 @@ if PV_CFG is not None:
     rule piezoviscous_case:
         input:
             kernels=kernels("closed_form", "ehd"),
+            stale=library_stale_inputs(f"{PV_DIR}/cases/{{case}}.json"),
         output:
             f"{PV_DIR}/cases/{{case}}.json",
         log:
@@ -51,6 +52,7 @@ if PV_CFG is not None:
     rule piezoviscous_two_body:
         input:
             kernels=kernels("closed_form", "ehd"),
+            stale=library_stale_inputs(f"{PV_DIR}/two_body/{{case}}.json"),
         output:
             f"{PV_DIR}/two_body/{{case}}.json",
         log:
@@ -72,6 +74,7 @@ if PV_CFG is not None:
     rule piezoviscous_three_body_ew:
         input:
             kernels=kernels("closed_form", "ehd"),
+            stale=library_stale_inputs(f"{PV_DIR}/three_body/{{case}}.json"),
         output:
             f"{PV_DIR}/three_body/{{case}}.json",
         log:

@@ -16,6 +16,9 @@ if SIM_CFG is not None:
     rule simultaneous_compare:
         input:
             kernels=kernels("closed_form", "simultaneous"),
+            stale=library_stale_inputs(
+                *expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"])
+            ),
         output:
             expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"]),
         log:

@@ -12,6 +12,7 @@ def main(snakemake, log):
     cfg = json.loads(snakemake.params.settings)
     lib = job_case_library(snakemake)
     row = case_row(lib.case(snakemake.wildcards.case), cfg)
+    row["data_digest"] = snakemake.params.library  # what a data edit is detected by
     write_text(json.dumps(row, indent=1) + "\n", snakemake.output[0])
     nom = row["ehd_pv"]["nominal"]
     log.info(

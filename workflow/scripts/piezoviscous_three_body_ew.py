@@ -12,6 +12,7 @@ def main(snakemake, log):
     cfg = json.loads(snakemake.params.settings)
     lib = job_case_library(snakemake)
     out = three_body_curves(lib.case(snakemake.wildcards.case), cfg)
+    out["data_digest"] = snakemake.params.library  # what a data edit is detected by
     write_text(json.dumps(out, indent=1) + "\n", snakemake.output[0])
     log.info(f"{out['case']}: {len(out['stokes'])} St values, {out['cpu_s']:.1f} s CPU (ehd-pv)")
 

@@ -12,6 +12,7 @@ def main(snakemake, log):
     cfg = json.loads(snakemake.params.settings)
     lib = job_case_library(snakemake)
     out = two_body_curves(lib.case(snakemake.wildcards.case), cfg)
+    out["data_digest"] = snakemake.params.library  # what a data edit is detected by
     write_text(json.dumps(out, indent=1) + "\n", snakemake.output[0])
     log.info(
         f"{out['case']}: St_c {out['st_c']}, ehd-pv alpha band {out['ehd_pv_st_c_band']}; {out['cpu_s']:.1f} s CPU"

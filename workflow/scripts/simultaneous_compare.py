@@ -20,7 +20,9 @@ def main(snakemake, log):
             n_grid=int(cfg["n_grid"]),
             rtol=float(cfg["rtol"]),
         )
-        write_text(json.dumps(row_to_json(row), indent=1) + "\n", out)
+        doc = row_to_json(row)
+        doc["data_digest"] = snakemake.params.library  # what a data edit is detected by
+        write_text(json.dumps(doc, indent=1) + "\n", out)
         log.info(
             f"{row['case']}: series {row['series_full']}, simultaneous {row['simultaneous_full']}; "
             f"{row['n_collisions_traced']} simultaneous collisions, "
