@@ -44,7 +44,7 @@ def regime_studies_from_config(cfg, library) -> dict[str, dict]:
             if k not in allowed:
                 raise CradleInputError(f"{where}.{k}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
         case = e.get("case")
-        if case not in library.cases or library.cases[case].kind != "three_body":
+        if not isinstance(case, str) or case not in library.cases or library.cases[case].kind != "three_body":
             raise CradleInputError(f"{where}.case", f"unknown three-body case {case!r}")
         try:
             model = get_model(e.get("model", "current"))

@@ -44,14 +44,14 @@ def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dic
         except CradleInputError as exc:
             raise CradleInputError(f"{where}.model", str(exc).split(": ", 1)[-1]) from None
         for c in spec.cases:
-            if c not in library.cases or library.cases[c].kind != "three_body":
+            if not isinstance(c, str) or c not in library.cases or library.cases[c].kind != "three_body":
                 raise CradleInputError(
                     f"{where}.cases",
                     f"unknown three-body case {c!r}; available: "
                     f"{', '.join(n for n, k in library.cases.items() if k.kind == 'three_body')}",
                 )
         for c in spec.three_body_cases:
-            if c not in library.cases or library.cases[c].kind != "three_body":
+            if not isinstance(c, str) or c not in library.cases or library.cases[c].kind != "three_body":
                 raise CradleInputError(f"{where}.three_body_cases", f"unknown three-body case {c!r}")
         problems = 2 * len(spec.cases) * len(spec.stokes_factors) + len(spec.three_body_cases) * len(
             spec.three_body_stokes

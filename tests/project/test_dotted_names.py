@@ -6,6 +6,7 @@ the package's own (one copy)."""
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import re
 import subprocess
 from pathlib import Path
@@ -20,6 +21,8 @@ SUFFIXES = (".md", ".py", ".smk", ".yaml", ".rst")
 NAME = re.compile(r"(?<![\w./])cradle(?:\.[A-Za-z_]\w*)+(\*)?(?!\w)(?<!\.nc)")
 # the docs' worked example of adding a solver names the package it would add
 EXAMPLES = ("cradle.solvers.my_family",)
+# the packages of the optional extra `peers`: a module that imports one exists without it
+OPTIONAL_PACKAGES = ("sksundae", "numbalsoda")
 # logger names are a namespace of their own, not modules
 LOGGER = re.compile(r"getLogger\(\s*f?[\"']cradle[\w.{}()' ,-]*[\"']")
 
@@ -42,7 +45,9 @@ def resolves(name: str, prefix: bool = False) -> bool:
     for i in range(len(parts), 0, -1):
         try:
             obj = importlib.import_module(".".join(parts[:i]))
-        except ModuleNotFoundError:
+        except ModuleNotFoundError as exc:
+            if exc.name in OPTIONAL_PACKAGES and importlib.util.find_spec(".".join(parts[:i])) is not None:
+                return True  # a module of an optional extra whose package is not installed here
             continue
         rest = parts[i:]
         for j, part in enumerate(rest):

@@ -408,11 +408,10 @@ def test_random_chains_conserve_momentum_dissipate_energy_and_end_with_no_pair_a
     m = np.asarray(chain.masses)
     assert np.all(r.energy_ratio <= 1 + 1e-12)
     if r.capped.any():
-        # dry contacts can collide without end (inelastic collapse: they never agglomerate), so can
-        # elastic ones (e_d = 1) whose thin films dissipate little per collision, and a light sphere
-        # pressed into a wall by heavy ones settles only slowly: flagged, never valid
-        nearly_elastic = any(c.dry or c.dry_restitution == 1.0 for c in chain.contacts)
-        assert (nearly_elastic or chain.has_wall) and not r.valid[r.capped].any()
+        # a lane that reaches the collision cap is flagged, never valid (dry contacts collapse
+        # inelastically without end; a light sphere between heavy ones or pressed into a wall
+        # settles only slowly, wet or dry)
+        assert not r.valid[r.capped].any()
         return
     assert r.valid.all()
     if not chain.has_wall:

@@ -74,8 +74,8 @@ rule sweep:
     wildcard_constraints:
         study=SPLIT_STUDIES_RE,
         case=r"[A-Za-z0-9][A-Za-z0-9_.\-]*",
-        pblock=r"\d+",
-        vblock=r"\d+",
+        pblock=r"[0-9][0-9]*",
+        vblock=r"[0-9][0-9]*",
     threads: 1
     resources:
         mem_mb=lambda wildcards: STUDIES[wildcards.study].job_mem_mb(),  # follows the job's lane count
