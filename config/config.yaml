@@ -34,8 +34,8 @@ studies:
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current]
     solver: closed_form
-    p_gt: [5.5e+8]
-    velocity: {min: 0.02, max: 5.0, count: 1200, spacing: log}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.02, max: 5.0, count: 1200, spacing: log}
     velocity_blocks: 1
     table: true
 
@@ -48,8 +48,8 @@ studies:
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current, no-bridge, drg2002]
     solver: closed_form
-    p_gt: [5.5e+8]
-    velocity: {min: 0.01, max: 5.5, count: 400, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.01, max: 5.5, count: 400, spacing: linear}
     velocity_blocks: 1
   # Figure 7: the two wetted two-body cases, modified DRG and current (closed form).
   fig07:
@@ -57,8 +57,8 @@ studies:
     cases: [tb_hmu_ss, tb_lmu_cs]
     models: [drg2002, current]
     solver: closed_form
-    p_gt: [5.5e+8]
-    velocity: {min: 0.005, max: 8.0, count: 400, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.005, max: 8.0, count: 400, spacing: linear}
     velocity_blocks: 1
   # Figure 7, KD (2006) curves: the formal EHD solver costs seconds per speed, so six
   # speeds per case (St 2.5-30: K = 0.265 m/s for tb_hmu_ss, 0.116 m/s for tb_lmu_cs).
@@ -67,16 +67,16 @@ studies:
     cases: [tb_hmu_ss]
     models: [kd2006]
     solver: ehd
-    p_gt: [5.5e+8]
-    velocity: {min: 0.662, max: 7.94, count: 6, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.662, max: 7.94, count: 6, spacing: linear}
     velocity_blocks: 1
   fig07_kd_lmu:
     description: Figure 7, KD (2006) formal EHD model, tb_lmu_cs, St 2.5-30
     cases: [tb_lmu_cs]
     models: [kd2006]
     solver: ehd
-    p_gt: [5.5e+8]
-    velocity: {min: 0.290, max: 3.475, count: 6, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.290, max: 3.475, count: 6, spacing: linear}
     velocity_blocks: 1
   # ---- Simultaneous three-body model (workflow/rules/simultaneous.smk): the eight
   # Table 2 cases, series (current, closed form) and simultaneous, 200 speeds each, on the
@@ -85,8 +85,8 @@ studies:
     description: Table 2 cases, series (current) against simultaneous three-body model, p_gt = 5.5e8 Pa
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current, simultaneous]   # no `solver:`: each model runs its own (closed_form, simultaneous)
-    p_gt: [5.5e+8]
-    velocity: {min: 0.01, max: 5.5, count: 200, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.01, max: 5.5, count: 200, spacing: linear}
 
 # ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
 # "Figures and reproduction report"). Validated by cradle.config.figures.check_figure_config.
@@ -100,18 +100,18 @@ figures:
   st_max_threebody: 20     # upper St of the three-body e_w figures (dimensionless)
   st_max_twobody: 30       # upper St of Figure 7
   # St_c and traced outcome changes of every case and model (bracket on a log grid, bisect)
-  critical: {st_min: 0.05, st_max: 200, n_grid: 250, rtol: 1.0e-10}
+  critical: {st_range: [0.05, 200], n_grid: 250, rtol: 1.0e-10}
   fig06:
     case: hmu_cs_tk
     model: current
-    p_gt: 5.5e+8
+    p_gt_Pa: 5.5e+8
     x_f23_um: {min: 10, max: 10000, count: 40}   # log rows; x_0,2-3 and x_excess,2-3 rows added
-    stokes: {min: 0.1, max: 100, n_grid: 120, rtol: 1.0e-9}
+    stokes: {st_range: [0.1, 100], n_grid: 120, rtol: 1.0e-9}
   fig09:
     case: lmu_cs_tn
     model: current
-    p_gt: {min: 1.0e+8, max: 2.0e+9, count: 60}  # log rows, Pa; 3e8, 4e8, 5.5e8, 7e8 rows added
-    stokes: {min: 0.1, max: 100, n_grid: 150, rtol: 1.0e-9}
+    p_gt_Pa: {min: 1.0e+8, max: 2.0e+9, count: 60}  # log rows, Pa; 3e8, 4e8, 5.5e8, 7e8 rows added
+    stokes: {st_range: [0.1, 100], n_grid: 150, rtol: 1.0e-9}
 
 # ---- Uncertainty of the regime map (workflow/rules/uncertainty.smk; README "Uncertainty of
 # the regime map"). Each study: outcome sets over an input box, per case and St. Input keys
@@ -176,7 +176,7 @@ work_precision:
     default: true
     cases: [lmu_cs_tn, hmu_cs_tk]
     model: current
-    p_gt: 5.5e+8
+    p_gt_Pa: 5.5e+8
     stokes_factors: [0.3, 0.999, 1.001, 3.0]
     three_body_cases: [lmu_cs_tn]
     three_body_stokes: [below, between, above]
@@ -188,7 +188,7 @@ work_precision:
     default: false
     cases: [lmu_cs_tn, hmu_cs_tk]
     model: current
-    p_gt: 5.5e+8
+    p_gt_Pa: 5.5e+8
     stokes_factors: [0.1, 0.9, 0.999, 1.001, 1.1, 10.0]
     three_body_cases: [lmu_cs_tn, hmu_cs_tk]
     three_body_stokes: [below, near_low, between, near_high, above]
@@ -207,7 +207,7 @@ regime_maps:
     default: false
     case: lmu_cs_tn
     model: current
-    stokes: {min: 0.1, max: 100, count: 1000}
+    stokes: {st_range: [0.1, 100], count: 1000}
     p_gt_Pa: {min: 1.0e+8, max: 1.0e+9, count: 1000}
     trace_rows: 200
 
@@ -228,9 +228,9 @@ piezoviscous:
   alpha_band_n_grid: 8
   two_body_cases: [tb_hmu_ss, tb_lmu_cs]
   two_body_models: [ehd-pv, kd2006, current]
-  two_body_stokes: {min: 0.5, max: 30, count: 16}
+  two_body_stokes: {st_range: [0.5, 30], count: 16}
   three_body_cases: [hmu_cs_tk, lmu_cs_tn]
-  three_body_stokes: {min: 0.5, max: 20, count: 16}
+  three_body_stokes: {st_range: [0.5, 20], count: 16}
   # grid error: 24 / 48 / 96 radial cells; three-body St_c of these cases bisected to
   # grid_error_rtol and the outcome at grid_error_points St of the experimental range per grid;
   # two-body e_w at grid_error_two_body_stokes and St_c (cradle.analysis.piezoviscous_grid)

@@ -439,7 +439,7 @@ def uncertainty_inputs(config: str | None, study_name: str, config_dir: str | No
         entry = studies[study_name]
     else:
         entry = {}
-    study = study_from_config(study_name, entry, library, check_limits(cfg.get("limits"))["max_lanes"])
+    study = study_from_config(study_name, entry, library, check_limits(cfg.get("limits")).max_lanes)
     return study, entry, raw
 
 

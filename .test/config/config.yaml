@@ -18,8 +18,8 @@ studies:
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current]
     solver: closed_form
-    p_gt: [5.5e+8]
-    velocity: {min: 0.02, max: 5.0, count: 150, spacing: log}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.02, max: 5.0, count: 150, spacing: log}
     velocity_blocks: 2
     table: true
   fig_threebody:
@@ -27,21 +27,21 @@ studies:
     cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
     models: [current, no-bridge, drg2002]
     solver: closed_form
-    p_gt: [5.5e+8]
-    velocity: {min: 0.01, max: 5.5, count: 60, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.01, max: 5.5, count: 60, spacing: linear}
   fig07:
     description: two-body cases, modified DRG and current model (CI)
     cases: [tb_hmu_ss, tb_lmu_cs]
     models: [drg2002, current]
     solver: closed_form
-    p_gt: [5.5e+8]
-    velocity: {min: 0.005, max: 8.0, count: 60, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.005, max: 8.0, count: 60, spacing: linear}
   simultaneous:
     description: series against simultaneous three-body model, two cases (CI)
     cases: [hmu_cs_tk, lmu_cs_tn]
     models: [current, simultaneous]
-    p_gt: [5.5e+8]
-    velocity: {min: 0.1, max: 5.5, count: 12, spacing: linear}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.1, max: 5.5, count: 12, spacing: linear}
     velocity_blocks: 2
 
 figures:
@@ -51,18 +51,18 @@ figures:
   fig08_cases: [hmu_cs_tk, lmu_cs_tn]
   st_max_threebody: 20
   st_max_twobody: 30
-  critical: {st_min: 0.05, st_max: 200, n_grid: 60, rtol: 1.0e-8}
+  critical: {st_range: [0.05, 200], n_grid: 60, rtol: 1.0e-8}
   fig06:
     case: hmu_cs_tk
     model: current
-    p_gt: 5.5e+8
+    p_gt_Pa: 5.5e+8
     x_f23_um: {min: 10, max: 10000, count: 8}
-    stokes: {min: 0.1, max: 100, n_grid: 40, rtol: 1.0e-6}
+    stokes: {st_range: [0.1, 100], n_grid: 40, rtol: 1.0e-6}
   fig09:
     case: lmu_cs_tn
     model: current
-    p_gt: {min: 1.0e+8, max: 2.0e+9, count: 8}
-    stokes: {min: 0.1, max: 100, n_grid: 40, rtol: 1.0e-6}
+    p_gt_Pa: {min: 1.0e+8, max: 2.0e+9, count: 8}
+    stokes: {st_range: [0.1, 100], n_grid: 40, rtol: 1.0e-6}
 
 uncertainty:
   table2:
@@ -105,7 +105,7 @@ work_precision:
     default: true
     cases: [lmu_cs_tn]
     model: current
-    p_gt: 5.5e+8
+    p_gt_Pa: 5.5e+8
     stokes_factors: [0.3, 3.0]
     three_body_cases: [lmu_cs_tn]
     three_body_stokes: [below, above]

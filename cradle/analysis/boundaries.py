@@ -358,8 +358,8 @@ def fig06_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
         cfg["model"],
         "x_f23",
         rows,
-        p_gt=float(cfg["p_gt"]),
-        st_range=(float(s["min"]), float(s["max"])),
+        p_gt=float(cfg["p_gt_Pa"]),
+        st_range=(float(s["st_range"][0]), float(s["st_range"][1])),
         n_grid=int(s["n_grid"]),
         rtol=float(s["rtol"]),
         study=study,
@@ -370,14 +370,14 @@ def fig09_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
     """Figure 9 boundaries: p_gt rows (log) including 3e8 Pa, the reported range and the default."""
 
     case = library.case(cfg["case"])
-    rows = _grid_rows("figures.fig09.p_gt", cfg["p_gt"], [3e8, P_GT_RANGE[0], P_GT_DEFAULT, P_GT_RANGE[1]])
+    rows = _grid_rows("figures.fig09.p_gt_Pa", cfg["p_gt_Pa"], [3e8, P_GT_RANGE[0], P_GT_DEFAULT, P_GT_RANGE[1]])
     s = cfg["stokes"]
     return regime_boundaries(
         case,
         cfg["model"],
         "p_gt",
         rows,
-        st_range=(float(s["min"]), float(s["max"])),
+        st_range=(float(s["st_range"][0]), float(s["st_range"][1])),
         n_grid=int(s["n_grid"]),
         rtol=float(s["rtol"]),
         study=study,

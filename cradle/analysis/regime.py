@@ -237,15 +237,17 @@ def trace_critical_stokes(
 # ---------------------------------------------------------------------------- config and dataset
 
 
-def regime_study(entry: dict, library, study: str = ""):
+def regime_study(entry, library, study: str = ""):
     """Run one regime-map study: the map and the traced critical St over p_gt rows.
 
+    ``entry``: the validated settings of one map (attributes ``case``, ``model``, ``stokes``,
+    ``p_gt`` in Pa, ``trace_rows``; :class:`cradle.config.regime.RegimeMapSettings`).
     Returns (RegimeMap, trace dict, xarray Dataset with both)."""
-    case = library.case(entry["case"])
-    rm = regime_map(case, entry["model"], entry["stokes"], entry["p_gt"])
-    p_rows = np.geomspace(entry["p_gt"][0], entry["p_gt"][-1], entry["trace_rows"])
+    case = library.case(entry.case)
+    rm = regime_map(case, entry.model, entry.stokes, entry.p_gt)
+    p_rows = np.geomspace(entry.p_gt[0], entry.p_gt[-1], entry.trace_rows)
     t0 = time.perf_counter()
-    tr = trace_critical_stokes(case, entry["model"], p_rows, rtol=1e-8)
+    tr = trace_critical_stokes(case, entry.model, p_rows, rtol=1e-8)
     t_trace = time.perf_counter() - t0
     ds = rm.to_dataset(study=study)
     ds["st_c12"] = (

@@ -14,18 +14,25 @@ from pathlib import Path
 from typing import Any
 
 from cradle.analysis.calibration import CalibrationSettings
+from cradle.analysis.uncertainty import UncertaintyStudy
+from cradle.analysis.workprecision import WorkPrecisionSpec
 from cradle.config.calibration import settings_from_config as calibration_settings_from_config
+from cradle.config.chains import ChainSettings
 from cradle.config.chains import check_config as check_chains_config
-from cradle.config.figures import check_figure_config
+from cradle.config.figures import FigureSettings, check_figure_config
+from cradle.config.piezoviscous import PiezoviscousSettings
 from cradle.config.piezoviscous import check_config as check_piezoviscous_config
-from cradle.config.regime import regime_studies_from_config
+from cradle.config.regime import RegimeMapSettings, regime_studies_from_config
+from cradle.config.simultaneous import SimultaneousSettings
 from cradle.config.simultaneous import check_config as check_simultaneous_config
-from cradle.config.study import LIBRARY_KEYS, MAX_CONFIG_VALUES, Studies, check_limits, load_studies
+from cradle.config.study import LIBRARY_KEYS, MAX_CONFIG_VALUES, Limits, Studies, check_limits, load_studies
 from cradle.config.uncertainty import studies_from_config as uncertainty_studies_from_config
+from cradle.config.validity import thresholds_from_config
 from cradle.config.work_precision import studies_from_config as work_precision_studies_from_config
 from cradle.errors import CradleInputError
 from cradle.io.library import Library
 from cradle.physics.inputs import name as check_name
+from cradle.physics.validity import ValidityThresholds
 
 #: Every top-level key a workflow config may hold.
 SECTIONS = (
@@ -185,17 +192,21 @@ def _check_names(studies: Studies, config: Mapping[str, Any]) -> None:
 
 @dataclass(frozen=True)
 class Config:
-    """A validated workflow config: the library (raw and built) and every section, typed."""
+    """A validated workflow config: the library (raw and built) and every section, typed
+    (an optional section left out is ``None``, or empty for the named sections)."""
 
     studies: Studies
-    figures: dict | None = None
-    uncertainty: dict = field(default_factory=dict)
-    simultaneous: dict | None = None
-    work_precision: dict = field(default_factory=dict)
-    regime_maps: dict = field(default_factory=dict)
+    figures: FigureSettings | None = None
+    uncertainty: Mapping[str, UncertaintyStudy] = field(default_factory=dict)
+    simultaneous: SimultaneousSettings | None = None
+    #: name -> (spec, whether it is a default target)
+    work_precision: Mapping[str, tuple[WorkPrecisionSpec, bool]] = field(default_factory=dict)
+    regime_maps: Mapping[str, RegimeMapSettings] = field(default_factory=dict)
     calibration: CalibrationSettings | None = None
-    piezoviscous: dict | None = None
-    chains: dict | None = None
+    piezoviscous: PiezoviscousSettings | None = None
+    chains: ChainSettings | None = None
+    limits: Limits = field(default_factory=Limits)
+    validity: ValidityThresholds = field(default_factory=ValidityThresholds)
 
     @property
     def library(self) -> Library:
@@ -236,7 +247,8 @@ def validate(config: Mapping[str, Any], base_dir: str | Path = ".") -> Config:
     studies = load_studies(config, base_dir=base_dir)
     _check_names(studies, config)
     library = studies.library
-    max_lanes = check_limits(config.get("limits"))["max_lanes"]
+    limits = check_limits(config.get("limits"))
+    max_lanes = limits.max_lanes
     return Config(
         studies=studies,
         figures=check_figure_config(config["figures"], studies, library) if "figures" in config else None,
@@ -255,4 +267,6 @@ def validate(config: Mapping[str, Any], base_dir: str | Path = ".") -> Config:
         ),
         piezoviscous=(check_piezoviscous_config(config["piezoviscous"], library) if "piezoviscous" in config else None),
         chains=check_chains_config(config["chains"], library) if "chains" in config else None,
+        limits=limits,
+        validity=thresholds_from_config(config.get("validity")),
     )

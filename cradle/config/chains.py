@@ -12,14 +12,15 @@ Defaults filled in; every error names the key path, the value and what is allowe
 
 from __future__ import annotations
 
-import copy
+from dataclasses import dataclass
 from typing import Any
 
+from cradle.config.checks import float_tuple, integer, mapping, st_range, tolerance
 from cradle.errors import CradleInputError
 from cradle.physics.chain import MAX_SPHERES
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import get_model
-from cradle.physics.parameters import check_p_gt, positive_number
+from cradle.physics.parameters import check_p_gt
 from cradle.solvers.registry import get_solver
 
 CONFIG_DEFAULTS: dict[str, Any] = {
@@ -35,13 +36,46 @@ CONFIG_DEFAULTS: dict[str, Any] = {
 STUDIES = ("cradle", "wall", "striker")
 
 
-def _keys(d: Any, allowed, p: str) -> dict:
-    if not isinstance(d, dict):
-        raise CradleInputError(p, f"must be a mapping, got {d!r}")
-    for k in d:
-        if k not in allowed:
-            raise CradleInputError(f"{p}.{k}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
-    return d
+@dataclass(frozen=True)
+class CradleChainSettings:
+    """Chains of n like spheres with a three-body case's films, for each n of ``n_bodies``."""
+
+    case: str
+    n_bodies: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class WallChainSettings:
+    """A sphere-on-wall chain case, beside a two-body case."""
+
+    case: str
+    beside: str
+
+
+@dataclass(frozen=True)
+class StrikerChainSettings:
+    """A three-body case with the striker's radius scaled by each of ``radius_ratios``."""
+
+    case: str
+    radius_ratios: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class ChainSettings:
+    """The validated ``chains:`` section; a study set to null is ``None`` (not run)."""
+
+    model: str
+    p_gt_Pa: float
+    st_range: tuple[float, float]
+    n_grid: int
+    rtol: float
+    cradle: CradleChainSettings | None
+    wall: WallChainSettings | None
+    striker: StrikerChainSettings | None
+
+    def studies(self) -> tuple[str, ...]:
+        """The chain studies this section runs."""
+        return tuple(s for s in STUDIES if getattr(self, s) is not None)
 
 
 def _case(library, name: Any, kind: str, p: str) -> str:
@@ -54,19 +88,20 @@ def _case(library, name: Any, kind: str, p: str) -> str:
     return name
 
 
-def check_config(section: Any, library=None) -> dict:
+def _sub(section: Any, which: str, p: str) -> dict | None:
+    """A study's settings over its defaults; ``None`` where the section sets it to null."""
+    if which in section and section[which] is None:
+        return None
+    return {**CONFIG_DEFAULTS[which], **mapping(f"{p}.{which}", section.get(which, {}), CONFIG_DEFAULTS[which])}
+
+
+def check_config(section: Any, library=None) -> ChainSettings:
     """The ``chains:`` section with defaults filled in (``library``: to check case names)."""
     p = "chains"
-    _keys(section, CONFIG_DEFAULTS, p)
-    cfg = copy.deepcopy(CONFIG_DEFAULTS)
-    for k, v in section.items():
-        if k in STUDIES:
-            if v is None:
-                cfg[k] = None
-                continue
-            cfg[k] = {**cfg[k], **_keys(v, CONFIG_DEFAULTS[k], f"{p}.{k}")}
-        else:
-            cfg[k] = v
+    if not isinstance(section, dict):
+        raise CradleInputError(p, f"must be a mapping, got {section!r}")
+    mapping(p, section, CONFIG_DEFAULTS)
+    cfg = {**CONFIG_DEFAULTS, **{k: v for k, v in section.items() if k not in STUDIES}}
     model = get_model(cfg["model"]) if isinstance(cfg["model"], str) else None
     if model is None:
         raise CradleInputError(f"{p}.model", f"must be a model name, got {cfg['model']!r}")
@@ -74,48 +109,47 @@ def check_config(section: Any, library=None) -> dict:
         raise CradleInputError(
             f"{p}.model", f"model {model.name!r} has no series model on chains (solver {model.solver!r})"
         )
-    cfg["p_gt_Pa"] = check_p_gt(cfg["p_gt_Pa"], f"{p}.p_gt_Pa")
-    sr = cfg["st_range"]
-    if not (isinstance(sr, (list, tuple)) and len(sr) == 2):
-        raise CradleInputError(f"{p}.st_range", f"must be [st_min, st_max], got {sr!r}")
-    lo, hi = positive_number(f"{p}.st_range[0]", sr[0]), positive_number(f"{p}.st_range[1]", sr[1])
-    if not hi > lo:
-        raise CradleInputError(f"{p}.st_range", f"st_max must exceed st_min, got {sr!r}")
-    cfg["st_range"] = [lo, hi]
-    n = cfg["n_grid"]
-    if isinstance(n, bool) or not isinstance(n, int) or not 8 <= n <= 100_000:
-        raise CradleInputError(f"{p}.n_grid", f"must be an integer in [8, 100000], got {n!r}")
-    rtol = positive_number(f"{p}.rtol", cfg["rtol"])
-    if not rtol < 0.1:
-        raise CradleInputError(f"{p}.rtol", f"must lie in (0, 0.1), got {cfg['rtol']!r}")
-    cfg["rtol"] = rtol
-    if cfg["cradle"] is not None:
-        c = cfg["cradle"]
+    p_gt = check_p_gt(cfg["p_gt_Pa"], f"{p}.p_gt_Pa")
+    window = st_range(f"{p}.st_range", cfg["st_range"])
+    n_grid = integer(f"{p}.n_grid", cfg["n_grid"], 8, 100_000)
+    rtol = tolerance(f"{p}.rtol", cfg["rtol"])
+    cradle = wall = striker = None
+    c = _sub(section, "cradle", p)
+    if c is not None:
         _case(library, c["case"], "three_body", f"{p}.cradle.case")
         ns = c["n_bodies"]
         if not isinstance(ns, list) or not ns:
             raise CradleInputError(f"{p}.cradle.n_bodies", f"must be a non-empty list of integers, got {ns!r}")
-        for i, k in enumerate(ns):
-            if isinstance(k, bool) or not isinstance(k, int) or not 2 <= k <= MAX_SPHERES:
-                raise CradleInputError(
-                    f"{p}.cradle.n_bodies[{i}]", f"must be an integer in [2, {MAX_SPHERES}], got {k!r}"
-                )
+        ns = [integer(f"{p}.cradle.n_bodies[{i}]", k, 2, MAX_SPHERES) for i, k in enumerate(ns)]
         if len(set(ns)) != len(ns):
             raise CradleInputError(f"{p}.cradle.n_bodies", f"repeats a value: {ns!r}")
-        c["n_bodies"] = sorted(ns)
-    if cfg["wall"] is not None:
-        _case(library, cfg["wall"]["case"], "chain", f"{p}.wall.case")
-        _case(library, cfg["wall"]["beside"], "two_body", f"{p}.wall.beside")
-        if library is not None and len(library.cases[cfg["wall"]["case"]].contacts) != 1:
+        cradle = CradleChainSettings(case=c["case"], n_bodies=tuple(sorted(ns)))
+    w = _sub(section, "wall", p)
+    if w is not None:
+        _case(library, w["case"], "chain", f"{p}.wall.case")
+        _case(library, w["beside"], "two_body", f"{p}.wall.beside")
+        if library is not None and len(library.cases[w["case"]].contacts) != 1:
             raise CradleInputError(f"{p}.wall.case", "must be a chain of one sphere and a wall (one contact)")
-    if cfg["striker"] is not None:
-        s = cfg["striker"]
+        wall = WallChainSettings(case=w["case"], beside=w["beside"])
+    s = _sub(section, "striker", p)
+    if s is not None:
         _case(library, s["case"], "three_body", f"{p}.striker.case")
-        rr = s["radius_ratios"]
-        if not isinstance(rr, list) or not rr:
-            raise CradleInputError(f"{p}.striker.radius_ratios", f"must be a non-empty list, got {rr!r}")
-        s["radius_ratios"] = sorted(positive_number(f"{p}.striker.radius_ratios[{i}]", r) for i, r in enumerate(rr))
-    return cfg
+        if not isinstance(s["radius_ratios"], list):
+            raise CradleInputError(
+                f"{p}.striker.radius_ratios", f"must be a non-empty list, got {s['radius_ratios']!r}"
+            )
+        ratios = float_tuple(f"{p}.striker.radius_ratios", s["radius_ratios"])
+        striker = StrikerChainSettings(case=s["case"], radius_ratios=tuple(sorted(ratios)))
+    return ChainSettings(
+        model=cfg["model"],
+        p_gt_Pa=p_gt,
+        st_range=window,
+        n_grid=n_grid,
+        rtol=rtol,
+        cradle=cradle,
+        wall=wall,
+        striker=striker,
+    )
 
 
-__all__ = ["CONFIG_DEFAULTS", "STUDIES", "check_config"]
+__all__ = ["CONFIG_DEFAULTS", "STUDIES", "ChainSettings", "check_config"]

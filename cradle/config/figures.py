@@ -7,13 +7,12 @@ right kind, case names for a three-body case, numbers finite and in range, grids
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
+from cradle.config.checks import Axis, StWindow, axis, mapping, number, refuse_renamed, st_window
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_ATM
-from cradle.physics.inputs import integer, known_keys, number
 from cradle.physics.models import MODELS
 from cradle.solvers.registry import get_solver
 
@@ -28,13 +27,15 @@ FIGURE_KEYS = (
     "fig06",
     "fig09",
 )
-CRITICAL_KEYS = ("st_min", "st_max", "n_grid", "rtol")
-STOKES_KEYS = ("min", "max", "n_grid", "rtol")
-FIG06_KEYS = ("case", "model", "p_gt", "x_f23_um", "stokes")
-FIG09_KEYS = ("case", "model", "p_gt", "stokes")
+FIG06_KEYS = ("case", "model", "p_gt_Pa", "x_f23_um", "stokes")
+FIG09_KEYS = ("case", "model", "p_gt_Pa", "stokes")
+#: Former spellings (refused, naming the new one).
+RENAMED_FIGURE_KEYS = {"p_gt": "p_gt_Pa"}
 #: Models whose three-body St axis is traced with the closed form (the boundary figures): exact solvers.
 BOUNDARY_MODELS = tuple(n for n, m in MODELS.items() if get_solver(m.solver).exact)
 ST_LIMITS = (1e-8, 1e8)
+#: The most points of a Stokes grid the figures search.
+MAX_GRID = 100_000
 #: The case pairs Figures 10-12 compare (the paper's panels), drawn under model "current".
 EFFECT_PAIRS = {
     "fig10": (("hmu_cs_tk", "lmu_cs_tk"), ("hmu_ss_tn", "lmu_ss_tn")),
@@ -55,47 +56,41 @@ def figure_needs(fig08_cases) -> dict[str, tuple[tuple[str, ...], tuple[str, ...
     return needs
 
 
-MAX_GRID = 100_000
+@dataclass(frozen=True)
+class Fig06Settings:
+    """Figure 6: regime boundaries against x_f,2-3 (log rows in um) at one p_gt."""
+
+    case: str
+    model: str
+    p_gt_Pa: float
+    x_f23_um: Axis
+    stokes: StWindow
 
 
-def _num(key: str, v: Any, lo: float = 0.0, hi: float = math.inf, lo_text: str = "0") -> float:
-    return number(key, v, above=lo, at_most=hi, above_text=lo_text)
+@dataclass(frozen=True)
+class Fig09Settings:
+    """Figure 9: regime boundaries against p_gt (log rows in Pa)."""
+
+    case: str
+    model: str
+    p_gt_Pa: Axis
+    stokes: StWindow
 
 
-def _keys(key: str, d: Any, allowed, required=()) -> Mapping:
-    if not isinstance(d, Mapping):
-        raise CradleInputError(key, f"must be a mapping with keys {', '.join(allowed)}, got {d!r}")
-    known_keys(d, allowed, key, required)
-    return d
+@dataclass(frozen=True)
+class FigureSettings:
+    """The validated ``figures:`` section."""
 
-
-def _st_window(key: str, d: Any, keys=STOKES_KEYS, lo_name="min", hi_name="max") -> dict:
-    d = _keys(key, d, keys, keys)
-    lo = _num(f"{key}.{lo_name}", d[lo_name], ST_LIMITS[0] / 10, ST_LIMITS[1])
-    hi = _num(f"{key}.{hi_name}", d[hi_name], ST_LIMITS[0] / 10, ST_LIMITS[1])
-    if not hi > lo:
-        raise CradleInputError(
-            f"{key}.{hi_name}", f"must exceed {lo_name} = {lo:g} (empty or reversed range), got {hi:g}"
-        )
-    out = dict(d)
-    out.update(
-        {
-            lo_name: lo,
-            hi_name: hi,
-            "n_grid": integer(f"{key}.n_grid", d["n_grid"], 2, MAX_GRID),
-            "rtol": _num(f"{key}.rtol", d["rtol"], 0.0, 0.1),
-        }
-    )
-    return out
-
-
-def _rows(key: str, d: Any, lo_bound: float, lo_text: str, hi_bound: float) -> dict:
-    d = _keys(key, d, ("min", "max", "count"), ("min", "max", "count"))
-    lo = _num(f"{key}.min", d["min"], lo_bound, hi_bound, lo_text)
-    hi = _num(f"{key}.max", d["max"], lo_bound, hi_bound, lo_text)
-    if not hi > lo:
-        raise CradleInputError(f"{key}.max", f"must exceed min = {lo:g} (empty or reversed range), got {hi:g}")
-    return {"min": lo, "max": hi, "count": integer(f"{key}.count", d["count"], 2, 4000)}
+    threebody_study: str
+    twobody_studies: tuple[str, ...]
+    table_study: str
+    fig08_cases: tuple[str, ...]
+    #: upper bounds of the figures' St axes (single numbers: an axis limit, not a window)
+    st_max_threebody: float
+    st_max_twobody: float
+    critical: StWindow
+    fig06: Fig06Settings
+    fig09: Fig09Settings
 
 
 def _case(key: str, name: Any, library) -> str:
@@ -131,11 +126,14 @@ def _study(key: str, name: Any, studies, kind: str, table: bool = False):
     return st
 
 
-def check_figure_config(cfg, studies=None, library=None) -> dict:
+def _stokes(key: str, value: Any) -> StWindow:
+    return st_window(key, value, max_grid=MAX_GRID)
+
+
+def check_figure_config(cfg, studies=None, library=None) -> FigureSettings:
     """Validate the ``figures:`` section of config.yaml; errors name the key path."""
     p = "figures"
-    cfg = _keys(p, cfg, FIGURE_KEYS, FIGURE_KEYS)
-    out = dict(cfg)
+    cfg = mapping(p, cfg, FIGURE_KEYS, FIGURE_KEYS)
     three = _study(f"{p}.threebody_study", cfg["threebody_study"], studies, "three_body")
     _study(f"{p}.table_study", cfg["table_study"], studies, "three_body", table=True)
     tb = cfg["twobody_studies"]
@@ -163,30 +161,47 @@ def check_figure_config(cfg, studies=None, library=None) -> dict:
                     f"{', '.join(map(repr, lacking))}, which {fig} draws (it needs cases "
                     f"{', '.join(cases)} and models {', '.join(models)}); add them to the study",
                 )
-    for key in ("st_max_threebody", "st_max_twobody"):
-        out[key] = _num(f"{p}.{key}", cfg[key], 0.0, ST_LIMITS[1])
-    out["critical"] = _st_window(f"{p}.critical", cfg["critical"], CRITICAL_KEYS, "st_min", "st_max")
-    f6 = _keys(f"{p}.fig06", cfg["fig06"], FIG06_KEYS, FIG06_KEYS)
+    st_max = {
+        key: number(f"{p}.{key}", cfg[key], above=0.0, at_most=ST_LIMITS[1], above_text="0")
+        for key in ("st_max_threebody", "st_max_twobody")
+    }
+    critical = _stokes(f"{p}.critical", cfg["critical"])
+    atm = f"atmospheric pressure {P_ATM:g} Pa"
+    if isinstance(cfg["fig06"], dict):
+        refuse_renamed(cfg["fig06"], RENAMED_FIGURE_KEYS, f"{p}.fig06")
+    f6 = mapping(f"{p}.fig06", cfg["fig06"], FIG06_KEYS, FIG06_KEYS)
     case6 = _case(f"{p}.fig06.case", f6["case"], library)
-    rows6 = _rows(f"{p}.fig06.x_f23_um", f6["x_f23_um"], 0.0, "0 um", 1e5)
-    if library is not None and not rows6["min"] * 1e-6 >= library.case(case6).x0_23:  # in SI, as the job
+    rows6 = axis(f"{p}.fig06.x_f23_um", f6["x_f23_um"], 0.0, 1e5, "0 um")
+    if library is not None and not rows6.min * 1e-6 >= library.case(case6).x0_23:  # in SI, as the job
         raise CradleInputError(
             f"{p}.fig06.x_f23_um.min",
-            f"x_f,2-3 = {rows6['min']!r} um is below x_0,2-3 = "
+            f"x_f,2-3 = {rows6.min!r} um is below x_0,2-3 = "
             f"{library.case(case6).x0_23 * 1e6:.12g} um of case {case6!r}",
         )
-    out["fig06"] = {
-        "case": case6,
-        "model": _model(f"{p}.fig06.model", f6["model"]),
-        "p_gt": _num(f"{p}.fig06.p_gt", f6["p_gt"], P_ATM, 1e11, f"atmospheric pressure {P_ATM:g} Pa"),
-        "x_f23_um": rows6,
-        "stokes": _st_window(f"{p}.fig06.stokes", f6["stokes"]),
-    }
-    f9 = _keys(f"{p}.fig09", cfg["fig09"], FIG09_KEYS, FIG09_KEYS)
-    out["fig09"] = {
-        "case": _case(f"{p}.fig09.case", f9["case"], library),
-        "model": _model(f"{p}.fig09.model", f9["model"]),
-        "p_gt": _rows(f"{p}.fig09.p_gt", f9["p_gt"], P_ATM, f"atmospheric pressure {P_ATM:g} Pa", 1e11),
-        "stokes": _st_window(f"{p}.fig09.stokes", f9["stokes"]),
-    }
-    return out
+    fig06 = Fig06Settings(
+        case=case6,
+        model=_model(f"{p}.fig06.model", f6["model"]),
+        p_gt_Pa=number(f"{p}.fig06.p_gt_Pa", f6["p_gt_Pa"], above=P_ATM, at_most=1e11, above_text=atm),
+        x_f23_um=rows6,
+        stokes=_stokes(f"{p}.fig06.stokes", f6["stokes"]),
+    )
+    if isinstance(cfg["fig09"], dict):
+        refuse_renamed(cfg["fig09"], RENAMED_FIGURE_KEYS, f"{p}.fig09")
+    f9 = mapping(f"{p}.fig09", cfg["fig09"], FIG09_KEYS, FIG09_KEYS)
+    fig09 = Fig09Settings(
+        case=_case(f"{p}.fig09.case", f9["case"], library),
+        model=_model(f"{p}.fig09.model", f9["model"]),
+        p_gt_Pa=axis(f"{p}.fig09.p_gt_Pa", f9["p_gt_Pa"], P_ATM, 1e11, atm),
+        stokes=_stokes(f"{p}.fig09.stokes", f9["stokes"]),
+    )
+    return FigureSettings(
+        threebody_study=cfg["threebody_study"],
+        twobody_studies=tuple(tb),
+        table_study=cfg["table_study"],
+        fig08_cases=tuple(f8),
+        st_max_threebody=st_max["st_max_threebody"],
+        st_max_twobody=st_max["st_max_twobody"],
+        critical=critical,
+        fig06=fig06,
+        fig09=fig09,
+    )

@@ -27,6 +27,7 @@ from typing import Any, cast
 
 import numpy as np
 
+from cradle.config.checks import boolean, grid, grid_size, integer, known_keys, names, number, refuse_renamed
 from cradle.config.validity import thresholds_from_config, thresholds_spec
 from cradle.errors import CradleInputError
 from cradle.io.library import Library, build_library, merge_entries
@@ -37,19 +38,9 @@ from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and t
     expanded_size,
     load_yaml_cached,
     load_yaml_strict,
-    schema_error_message,
 )
 from cradle.physics.constants import P_ATM
-from cradle.physics.inputs import (
-    DEFAULT_MAX_LANES,
-    P_GT_MAX,
-    VELOCITY_MAX,
-    boolean,
-    integer,
-    known_keys,
-    number,
-    representable_stokes,
-)
+from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, representable_stokes
 from cradle.physics.inputs import name as check_name
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase
@@ -63,11 +54,11 @@ STUDY_KEYS = (
     "cases",
     "models",
     "solver",
-    "p_gt",
+    "p_gt_Pa",
     "p_gt_blocks",
-    "velocity",
+    "velocity_m_s",
     "velocity_blocks",
-    "x_f23",
+    "x_f23_um",
     "max_collisions",
     "cascade_shortcut",
     "ode",
@@ -83,121 +74,11 @@ SINGLE_JOB_MAX_CPU_S = 60.0
 #: Top-level config keys this module reads.
 LIBRARY_KEYS = ("data_dir", "materials_file", "oils_file", "cases_file", "materials", "oils", "cases")
 ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
-SPACINGS = ("log", "linear")
+#: Former spellings of study keys (refused, naming the new one).
+RENAMED_STUDY_KEYS = {"p_gt": "p_gt_Pa", "velocity": "velocity_m_s", "x_f23": "x_f23_um"}
 
 
 # --------------------------------------------------------------------------- value helpers
-
-
-def _names(key: str, value: Any) -> tuple[str, ...]:
-    if isinstance(value, str):
-        value = [value]
-    if not isinstance(value, (list, tuple)) or not value:
-        raise CradleInputError(key, f"must be a non-empty list of names, got {value!r}")
-    out = []
-    for i, v in enumerate(value):
-        if not isinstance(v, str):
-            raise CradleInputError(f"{key}[{i}]", f"must be a name, got {v!r}")
-        if v in out:
-            raise CradleInputError(f"{key}[{i}]", f"{v!r} is listed twice")
-        out.append(v)
-    return tuple(out)
-
-
-def _increasing(key: str, values: np.ndarray, unit: str) -> None:
-    if values.size > 1 and not np.all(np.diff(values) > 0):
-        i = int(np.flatnonzero(np.diff(values) <= 0)[0])
-        raise CradleInputError(
-            key,
-            f"values must be strictly increasing; item {i + 1} ({values[i + 1]:g} {unit}) "
-            f"does not exceed item {i} ({values[i]:g} {unit})",
-        )
-
-
-def grid_size(spec: Any) -> int:
-    """How many points a grid spec asks for, read before the grid is built (0 if malformed)."""
-    if isinstance(spec, (list, tuple)):
-        return len(spec)
-    if isinstance(spec, Mapping):
-        if isinstance(spec.get("values"), (list, tuple)):
-            return len(spec["values"])
-        n = spec.get("count")
-        return n if isinstance(n, int) and not isinstance(n, bool) and n > 0 else 0
-    return 1
-
-
-def grid(
-    key: str,
-    spec: Any,
-    unit: str,
-    lower: float,
-    lower_text: str,
-    allow_list: bool = True,
-    upper: float = math.inf,
-    max_points: int | None = None,
-) -> np.ndarray:
-    """A 1-D grid from ``{min, max, count, spacing}``, ``{values: [...]}`` or a plain list.
-
-    Every value must exceed ``lower`` (``lower_text`` says what that is) and not exceed
-    ``upper``; a grid of more than ``max_points`` points is refused before it is built.
-    """
-    if max_points is not None and grid_size(spec) > max_points:
-        raise CradleInputError(
-            key, f"asks for {grid_size(spec):,} points; at most {max_points:,} fit the lane budget (limits.max_lanes)"
-        )
-    vkey = f"{key}.values"
-    if isinstance(spec, (list, tuple)):
-        if not allow_list:
-            raise CradleInputError(key, "must be a mapping {min, max, count, spacing} or {values: [...]}")
-        spec, vkey = {"values": list(spec)}, key
-    elif isinstance(spec, (int, float, str)) and not isinstance(spec, bool):
-        spec, vkey = {"values": [spec]}, key
-    if not isinstance(spec, Mapping):
-        raise CradleInputError(key, f"must be a list or a mapping {{min, max, count, spacing}}, got {spec!r}")
-    if "values" in spec:
-        known_keys(spec, ("values",), key)
-        vals = spec["values"]
-        if not isinstance(vals, (list, tuple)) or len(vals) == 0:
-            raise CradleInputError(vkey, f"must be a non-empty list, got {vals!r}")
-        arr = np.array([number(f"{vkey}[{i}]", v) for i, v in enumerate(vals)])
-        for i, v in enumerate(arr):
-            if not v > lower:
-                raise CradleInputError(f"{vkey}[{i}]", f"must exceed {lower_text}, got {v:g} {unit}")
-            if not v <= upper:
-                raise CradleInputError(f"{vkey}[{i}]", f"must not exceed {upper:g} {unit}, got {v:g} {unit}")
-        _increasing(vkey, arr, unit)
-        return arr
-    known_keys(spec, ("min", "max", "count", "spacing"), key)
-    for k in ("min", "max", "count"):
-        if k not in spec:
-            raise CradleInputError(f"{key}.{k}", "is required (or give values: [...])")
-    lo = number(f"{key}.min", spec["min"])
-    hi = number(f"{key}.max", spec["max"])
-    n = integer(f"{key}.count", spec["count"], minimum=1)
-    spacing = spec.get("spacing", "log")
-    if spacing not in SPACINGS:
-        raise CradleInputError(f"{key}.spacing", f"must be one of {', '.join(SPACINGS)}, got {spacing!r}")
-    if not lo > lower:
-        raise CradleInputError(f"{key}.min", f"must exceed {lower_text}, got {lo:g} {unit}")
-    if not hi <= upper:
-        raise CradleInputError(f"{key}.max", f"must not exceed {upper:g} {unit}, got {hi:g} {unit}")
-    if n == 1 and hi != lo:
-        raise CradleInputError(f"{key}.count", f"is 1, so min and max must be equal; got [{lo:g}, {hi:g}] {unit}")
-    if n > 1 and not hi > lo:
-        raise CradleInputError(
-            f"{key}.max", f"must exceed min = {lo:g} {unit} (empty or reversed range), got {hi:g} {unit}"
-        )
-    if n == 1:
-        return np.array([lo])
-    arr = np.geomspace(lo, hi, n) if spacing == "log" else np.linspace(lo, hi, n)
-    arr[0], arr[-1] = lo, hi  # exact end points
-    if not np.all(np.diff(arr) > 0):  # the grid is a dataset coordinate: its values must be distinct
-        raise CradleInputError(
-            f"{key}.count",
-            f"{n} {spacing} points between {lo!r} and {hi!r} {unit} are not "
-            "distinct floating-point numbers; widen the range or lower the count",
-        )
-    return arr
 
 
 def _blocks(key: str, value: Any, n: int, what: str) -> int:
@@ -215,26 +96,32 @@ X_F23_MAX_UM = 1e5  # um (10 cm)
 #: Memory of a job: a base, plus per lane the dataset variables and the solver's work arrays.
 JOB_BASE_MB = 1000
 BYTES_PER_LANE = 2000
-#: The default budget (``limits:`` in the config overrides it).
+#: The keys of the budget (``limits:`` in the config overrides the defaults of :class:`Limits`).
 LIMIT_KEYS = ("max_lanes", "max_cpu_hours")
-DEFAULT_LIMITS = {"max_lanes": DEFAULT_MAX_LANES, "max_cpu_hours": 48.0}
 
 
-def check_limits(cfg: Any) -> dict:
+@dataclass(frozen=True)
+class Limits:
     """The ``limits:`` section: the budget every study is estimated against at parse time."""
+
+    max_lanes: int = DEFAULT_MAX_LANES
+    max_cpu_hours: float = 48.0
+
+
+def check_limits(cfg: Any) -> Limits:
+    """The ``limits:`` section (absent: the defaults)."""
     if cfg is None:
-        return dict(DEFAULT_LIMITS)
+        return Limits()
     if not isinstance(cfg, Mapping):
         raise CradleInputError("limits", f"must be a mapping {{{', '.join(LIMIT_KEYS)}}}, got {cfg!r}")
     known_keys(cfg, LIMIT_KEYS, "limits")
-    out = dict(DEFAULT_LIMITS)
+    out = Limits()
     if "max_lanes" in cfg:
-        out["max_lanes"] = integer("limits.max_lanes", cfg["max_lanes"], minimum=1)
+        out = replace(out, max_lanes=integer("limits.max_lanes", cfg["max_lanes"], minimum=1))
     if "max_cpu_hours" in cfg:
-        v = number("limits.max_cpu_hours", cfg["max_cpu_hours"])
-        if not v > 0:
-            raise CradleInputError("limits.max_cpu_hours", f"must be positive, got {v!r}")
-        out["max_cpu_hours"] = v
+        out = replace(
+            out, max_cpu_hours=number("limits.max_cpu_hours", cfg["max_cpu_hours"], above=0.0, above_text="0")
+        )
     return out
 
 
@@ -509,17 +396,18 @@ def load_studies(config: Mapping[str, Any], base_dir: str | Path = ".") -> Studi
     return Studies(library=library, raw_library=raw, studies=studies)
 
 
-def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: Mapping[str, float]) -> Study:
+def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: Limits) -> Study:
     p = f"studies.{name}"
     check_name(p, name, "study name")  # matched whole (a `$` would pass "nl\n")
     if not isinstance(d, Mapping):
         raise CradleInputError(p, f"must be a mapping, got {d!r}")
+    refuse_renamed(d, RENAMED_STUDY_KEYS, p)
     known_keys(d, STUDY_KEYS, p)
-    for req in ("cases", "models", "velocity"):
+    for req in ("cases", "models", "velocity_m_s"):
         if req not in d:
             raise CradleInputError(f"{p}.{req}", "is required but missing")
 
-    cases = _names(f"{p}.cases", d["cases"])
+    cases = names(f"{p}.cases", d["cases"])
     kinds = set()
     for i, c in enumerate(cases):
         if c not in library.cases:
@@ -539,7 +427,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         )
     kind = kinds.pop()
 
-    models = _names(f"{p}.models", d["models"])
+    models = names(f"{p}.models", d["models"])
     for i, m in enumerate(models):
         if m not in MODELS:
             raise CradleInputError(f"{p}.models[{i}]", f"unknown model {m!r}; available: {', '.join(MODELS)}")
@@ -562,12 +450,14 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
             )
         solvers.append(s)
 
-    max_points = int(limits["max_lanes"])
+    max_points = limits.max_lanes
     # speeds, then pressures: the order in which the API and the command line check them
-    velocity = grid(f"{p}.velocity", d["velocity"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points)
+    velocity = grid(
+        f"{p}.velocity_m_s", d["velocity_m_s"], "m/s", 0.0, "0 m/s", upper=VELOCITY_MAX, max_points=max_points
+    )
     p_gt = grid(
-        f"{p}.p_gt",
-        d.get("p_gt", [5.5e8]),
+        f"{p}.p_gt_Pa",
+        d.get("p_gt_Pa", [5.5e8]),
         "Pa",
         P_ATM,
         f"atmospheric pressure {P_ATM:g} Pa",
@@ -578,16 +468,16 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     v_blocks = _blocks(f"{p}.velocity_blocks", d.get("velocity_blocks", 1), velocity.size, "velocity")
 
     x_f23 = None
-    if d.get("x_f23") is not None:
+    if d.get("x_f23_um") is not None:
         if kind != "three_body":
-            raise CradleInputError(f"{p}.x_f23", "sweeps the 2-3 film of three-body cases; this study is two-body")
-        x_um = grid(f"{p}.x_f23", d["x_f23"], "um", 0.0, "0 um", upper=X_F23_MAX_UM, max_points=max_points)
+            raise CradleInputError(f"{p}.x_f23_um", "sweeps the 2-3 film of three-body cases; this study is two-body")
+        x_um = grid(f"{p}.x_f23_um", d["x_f23_um"], "um", 0.0, "0 um", upper=X_F23_MAX_UM, max_points=max_points)
         x_f23 = tuple(float(x) * 1e-6 for x in x_um)
         for c in cases:
             x0 = cast(ThreeBodyCase, library.cases[c]).x0_23  # a three-body study (checked above)
             if not x_f23[0] >= x0:  # in SI, exactly as the job compares
                 raise CradleInputError(
-                    f"{p}.x_f23", f"x_f,2-3 = {x_um[0]!r} um is below x_0,2-3 = {x0 * 1e6:.12g} um of case {c!r}"
+                    f"{p}.x_f23_um", f"x_f,2-3 = {x_um[0]!r} um is below x_0,2-3 = {x0 * 1e6:.12g} um of case {c!r}"
                 )
 
     max_coll = integer(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
@@ -619,13 +509,13 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         raise CradleInputError(f"{p}.ode", str(exc)) from None
 
     n_lanes = len(cases) * len(models) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23))
-    if n_lanes > limits["max_lanes"]:
+    if n_lanes > limits.max_lanes:
         raise CradleInputError(
             p,
             f"has {n_lanes:,} lanes ({len(cases)} cases x {len(models)} models x "
             f"{p_gt.size} p_gt x {velocity.size} velocities"
             + ("" if x_f23 is None else f" x {len(x_f23)} x_f23")
-            + f"), over the budget limits.max_lanes = {limits['max_lanes']:,}",
+            + f"), over the budget limits.max_lanes = {limits.max_lanes:,}",
         )
     cpu_h = (
         sum(
@@ -634,12 +524,12 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         )
         / 3600.0
     )
-    if cpu_h > limits["max_cpu_hours"]:
+    if cpu_h > limits.max_cpu_hours:
         raise CradleInputError(
             p,
             f"needs about {cpu_h:.3g} CPU hours ({n_lanes:,} lanes; solvers "
             f"{', '.join(sorted(set(solvers)))}), over the budget limits.max_cpu_hours = "
-            f"{limits['max_cpu_hours']:g}",
+            f"{limits.max_cpu_hours:g}",
         )
     _probe(p, [library.cases[c] for c in cases], models, p_gt, velocity, x_f23)
 

@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 from cradle.analysis.workprecision import WorkPrecisionSpec
+from cradle.config.checks import boolean, integer, known_keys, refuse_renamed
 from cradle.errors import CradleInputError
-from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, size_guard
+from cradle.physics.inputs import DEFAULT_MAX_LANES, size_guard
 from cradle.physics.models import get_model
+
+#: Config keys that differ from the :class:`WorkPrecisionSpec` field they set (units as suffix).
+CONFIG_NAMES = {"p_gt": "p_gt_Pa"}
+#: Every key an entry may hold.
+ENTRY_KEYS = ("default",) + tuple(CONFIG_NAMES.get(f.name, f.name) for f in fields(WorkPrecisionSpec))
 
 
 def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dict[str, tuple[WorkPrecisionSpec, bool]]:
@@ -23,20 +31,24 @@ def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dic
         where = f"work_precision.{name}"
         if not isinstance(entry, dict):
             raise CradleInputError(where, f"must be a mapping, got {entry!r}")
+        refuse_renamed(entry, {old: new for old, new in CONFIG_NAMES.items()}, where)
+        known_keys(entry, ENTRY_KEYS, where)
         entry = dict(entry)
-        default = entry.pop("default", False)
-        if not isinstance(default, bool):
-            raise CradleInputError(f"{where}.default", f"must be true or false, got {default!r}")
+        default = boolean(f"{where}.default", entry.pop("default", False))
+        for field_name, key in CONFIG_NAMES.items():
+            if key in entry:
+                entry[field_name] = entry.pop(key)
         for key, value in entry.items():
             field = WorkPrecisionSpec.__dataclass_fields__.get(key)
             if field is not None and isinstance(field.default, tuple) and not isinstance(value, list):
-                raise CradleInputError(f"{where}.{key}", f"must be a list, got {value!r}")
+                raise CradleInputError(f"{where}.{CONFIG_NAMES.get(key, key)}", f"must be a list, got {value!r}")
         if "repeats" in entry:
             integer(f"{where}.repeats", entry["repeats"], minimum=1)
         try:
             spec = WorkPrecisionSpec.from_config(entry)
         except CradleInputError as exc:
-            raise CradleInputError(f"{where}.{exc.key}", str(exc)[len(str(exc.key)) + 2 :]) from None
+            key = CONFIG_NAMES.get(str(exc.key), exc.key)
+            raise CradleInputError(f"{where}.{key}", str(exc)[len(str(exc.key)) + 2 :]) from None
         except (TypeError, ValueError) as exc:  # a value of the wrong type for its field
             raise CradleInputError(where, f"bad settings: {exc}") from None
         try:

@@ -261,29 +261,3 @@ def check_config_files(paths: Sequence[str | Path]) -> None:
     for p in paths:
         load_yaml_strict(p)
 
-
-def schema_error_message(exc: BaseException) -> str:
-    """One line from a JSON-schema failure (a jsonschema ValidationError, or an exception
-    raised while handling one, as Snakemake's validate does): key path, value, rule broken."""
-    import jsonschema
-
-    err: BaseException | None = exc
-    while err is not None and not isinstance(err, jsonschema.ValidationError):
-        err = err.__cause__ or err.__context__  # Snakemake raises from inside its except block
-    if err is None:
-        return str(exc)
-
-    def leaves(e):
-        if not e.context:
-            yield e
-        for sub in e.context:
-            yield from leaves(sub)
-
-    # anyOf/oneOf: report the alternative that got deepest into the value, preferring a
-    # broken rule (minItems, enum, ...) over a mere type mismatch of another alternative.
-    deepest: Any = max(leaves(err), key=lambda e: (len(e.absolute_path), e.validator != "type"))
-    path = ".".join(str(p) if not isinstance(p, int) else f"[{p}]" for p in deepest.absolute_path).replace(".[", "[")
-    message = deepest.message
-    if deepest.validator == "pattern" and deepest.validator_value == NUMERIC_STRING_RE.pattern:
-        message = f"must be a number, got {deepest.instance!r}"
-    return f"{path or '(top level)'}: {message} (config schema)"

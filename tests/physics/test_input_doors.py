@@ -389,21 +389,8 @@ def test_broken_pipe_ends_quietly():
     assert err == ""
 
 
-def test_config_schema_allows_exactly_the_top_level_keys_python_allows():
-    from cradle.config import TOP_LEVEL_KEYS
-
-    schema = load_yaml_strict(REPO / "workflow/schemas/config.schema.yaml")
-    assert schema["additionalProperties"] is False
-    assert set(schema["properties"]) == set(TOP_LEVEL_KEYS)
-
-
-def test_config_schema_and_python_refuse_a_misspelled_section():
-    import jsonschema
-
-    schema = load_yaml_strict(REPO / "workflow/schemas/config.schema.yaml")
+def test_a_misspelled_section_is_refused_by_the_one_validator():
     cfg = dict(load_yaml_strict(REPO / "config/config.yaml"))
-    jsonschema.validate(cfg, schema)  # the shipped config passes both
+    validate(cfg, base_dir=REPO)  # the shipped config passes
     cfg["figurs"] = cfg.pop("figures")
-    with pytest.raises(jsonschema.ValidationError):
-        jsonschema.validate(cfg, schema)
     assert refusal(validate, cfg, base_dir=REPO).key == "figurs"

@@ -18,7 +18,7 @@ CHAIN_FIGURES = {
 
 if CHAIN_CFG is not None:
     CHAIN_STUDIES = [
-        s for s in ("cradle", "wall", "striker") if CHAIN_CFG[s] is not None
+        s for s in ("cradle", "wall", "striker") if getattr(CHAIN_CFG, s) is not None
     ]
 
     rule chain_study:
@@ -41,7 +41,7 @@ if CHAIN_CFG is not None:
             settings=lambda w: canonical_json(
                 {
                     k: v
-                    for k, v in CHAIN_CFG.items()
+                    for k, v in plain(CHAIN_CFG).items()
                     if k not in ("cradle", "wall", "striker") or k == w.which
                 }
             ),

@@ -6,9 +6,9 @@
 # scheduled and nothing is written under results/:
 #   1. every config file is re-read with a YAML loader that rejects duplicate keys
 #      (Snakemake's loader silently keeps the last of two studies with one name);
-#   2. the JSON schema (structure and types);
-#   3. cradle.config.validate: materials, oils, cases and every section and study, with
-#      messages naming the key path, the value and what is allowed.
+#   2. cradle.config.validate: materials, oils, cases and every section and study (unknown
+#      keys refused at every level), with messages naming the key path, the value and what
+#      is allowed. It is the one description of the config: no JSON schema restates it.
 
 import hashlib
 import json
@@ -17,15 +17,13 @@ import re
 import sys
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from cradle.errors import CradleInputError
 from cradle.config import validate as validate_config
+from cradle.config.checks import plain
 from cradle.config.study import (
     canonical_json,
     check_config_files,
-    check_limits,
-    schema_error_message,
     spec_digest,
 )
 from cradle.config.grid_error import (
@@ -47,11 +45,6 @@ except CradleInputError as exc:
     raise WorkflowError(f"invalid config: {exc}") from None
 
 try:
-    validate(config, "../schemas/config.schema.yaml", set_default=False)
-except WorkflowError as exc:
-    raise WorkflowError(f"invalid config: {schema_error_message(exc)}") from None
-
-try:
     CFG = validate_config(
         config, base_dir="."
     )  # every section, once; the library is loaded here only
@@ -64,7 +57,7 @@ STUDIES = CFG.studies
 #: (job_library of workflow/scripts/_helpers.py).
 LIBRARY_DIGEST = digest(CFG.raw_library)
 #: The lane budget the config was checked against; jobs that re-read a section check it again.
-MAX_LANES = check_limits(config.get("limits"))["max_lanes"]
+MAX_LANES = CFG.limits.max_lanes
 
 RESULTS = "results"
 
@@ -331,7 +324,7 @@ REPRODUCTION_SETTINGS = ("fig08_cases", "st_max_threebody")
 
 def settings_slice(keys):
     """The `figures:` settings named by `keys`, as canonical JSON (a param)."""
-    return canonical_json({k: FIG_CFG[k] for k in keys})
+    return canonical_json({k: plain(getattr(FIG_CFG, k)) for k in keys})
 
 
 def figure_settings(wildcards):

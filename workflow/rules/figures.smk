@@ -16,15 +16,15 @@ if FIG_CFG is not None:
     _study_nc = lambda name: STUDIES[name].dataset_path(RESULTS)  # noqa: E731
 
     FIG_INPUTS = {
-        "fig05": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig05": [_study_nc(FIG_CFG.threebody_study), f"{FIG_DATA}/critical.nc"],
         "fig06": [f"{FIG_DATA}/fig06_boundaries.nc"],
-        "fig07": [_study_nc(s) for s in FIG_CFG["twobody_studies"]]
+        "fig07": [_study_nc(s) for s in FIG_CFG.twobody_studies]
         + [f"{FIG_DATA}/critical_two_body.nc"],
-        "fig08": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig08": [_study_nc(FIG_CFG.threebody_study), f"{FIG_DATA}/critical.nc"],
         "fig09": [f"{FIG_DATA}/fig09_boundaries.nc"],
-        "fig10": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
-        "fig11": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
-        "fig12": [_study_nc(FIG_CFG["threebody_study"]), f"{FIG_DATA}/critical.nc"],
+        "fig10": [_study_nc(FIG_CFG.threebody_study), f"{FIG_DATA}/critical.nc"],
+        "fig11": [_study_nc(FIG_CFG.threebody_study), f"{FIG_DATA}/critical.nc"],
+        "fig12": [_study_nc(FIG_CFG.threebody_study), f"{FIG_DATA}/critical.nc"],
     }
 
     rule figure_critical:
@@ -46,21 +46,21 @@ if FIG_CFG is not None:
             runtime=10,
         params:
             library=LIBRARY_DIGEST,
-            critical=canonical_json(FIG_CFG["critical"]),
+            critical=canonical_json(plain(FIG_CFG.critical)),
             three_body_cases=lambda w: canonical_json(
-                list(STUDIES[FIG_CFG["threebody_study"]].cases)
+                list(STUDIES[FIG_CFG.threebody_study].cases)
             ),
             three_body_models=lambda w: canonical_json(
-                list(STUDIES[FIG_CFG["threebody_study"]].models)
+                list(STUDIES[FIG_CFG.threebody_study].models)
             ),
             two_body_cases=lambda w: canonical_json(
                 sorted(
-                    {c for s in FIG_CFG["twobody_studies"] for c in STUDIES[s].cases}
+                    {c for s in FIG_CFG.twobody_studies for c in STUDIES[s].cases}
                 )
             ),
             two_body_models=lambda w: canonical_json(
                 sorted(
-                    {m for s in FIG_CFG["twobody_studies"] for m in STUDIES[s].models}
+                    {m for s in FIG_CFG.twobody_studies for m in STUDIES[s].models}
                 )
             ),
         script:
@@ -84,7 +84,7 @@ if FIG_CFG is not None:
             runtime=20,
         params:
             library=LIBRARY_DIGEST,
-            fig_cfg=lambda w: canonical_json(FIG_CFG[w.fig]),
+            fig_cfg=lambda w: canonical_json(plain(getattr(FIG_CFG, w.fig))),
         script:
             "../scripts/fig_boundaries.py"
 
@@ -118,10 +118,10 @@ if FIG_CFG is not None:
 
     rule reproduction_report:
         input:
-            table2_csv=f"{RESULTS}/{FIG_CFG['table_study']}.csv",
-            table2_nc=_study_nc(FIG_CFG["table_study"]),
-            threebody=_study_nc(FIG_CFG["threebody_study"]),
-            twobody=[_study_nc(s) for s in FIG_CFG["twobody_studies"]],
+            table2_csv=f"{RESULTS}/{FIG_CFG.table_study}.csv",
+            table2_nc=_study_nc(FIG_CFG.table_study),
+            threebody=_study_nc(FIG_CFG.threebody_study),
+            twobody=[_study_nc(s) for s in FIG_CFG.twobody_studies],
             critical=f"{FIG_DATA}/critical.nc",
             critical_two_body=f"{FIG_DATA}/critical_two_body.nc",
             fig06=f"{FIG_DATA}/fig06_boundaries.nc",

@@ -25,7 +25,7 @@ PV_FIGURES = [
 
 
 if PV_CFG is not None:
-    _pv_settings = canonical_json(dict(PV_CFG))
+    _pv_settings = canonical_json(plain(PV_CFG))
 
     rule piezoviscous_case:
         input:
@@ -38,7 +38,7 @@ if PV_CFG is not None:
         benchmark:
             f"{RESULTS}/benchmarks/piezoviscous/case_{{case}}.tsv"
         wildcard_constraints:
-            case=names_regex(PV_CFG["cases"]),
+            case=names_regex(PV_CFG.cases),
         threads: 1
         resources:
             mem_mb=1500,
@@ -60,7 +60,7 @@ if PV_CFG is not None:
         benchmark:
             f"{RESULTS}/benchmarks/piezoviscous/two_body_{{case}}.tsv"
         wildcard_constraints:
-            case=names_regex(PV_CFG["two_body_cases"]),
+            case=names_regex(PV_CFG.two_body_cases),
         threads: 1
         resources:
             mem_mb=1500,
@@ -82,7 +82,7 @@ if PV_CFG is not None:
         benchmark:
             f"{RESULTS}/benchmarks/piezoviscous/three_body_{{case}}.tsv"
         wildcard_constraints:
-            case=names_regex(PV_CFG["three_body_cases"]),
+            case=names_regex(PV_CFG.three_body_cases),
         threads: 1
         resources:
             mem_mb=1500,
@@ -95,12 +95,12 @@ if PV_CFG is not None:
 
     rule piezoviscous_collect:
         input:
-            cases=expand(f"{PV_DIR}/cases/{{case}}.json", case=PV_CFG["cases"]),
+            cases=expand(f"{PV_DIR}/cases/{{case}}.json", case=PV_CFG.cases),
             two_body=expand(
-                f"{PV_DIR}/two_body/{{case}}.json", case=PV_CFG["two_body_cases"]
+                f"{PV_DIR}/two_body/{{case}}.json", case=PV_CFG.two_body_cases
             ),
             three_body=expand(
-                f"{PV_DIR}/three_body/{{case}}.json", case=PV_CFG["three_body_cases"]
+                f"{PV_DIR}/three_body/{{case}}.json", case=PV_CFG.three_body_cases
             ),
             # the simultaneous columns whenever that study is configured (built in the same run)
             simultaneous=[SIM_TABLE] if SIM_CFG is not None else [],
@@ -125,12 +125,12 @@ if PV_CFG is not None:
 
     rule piezoviscous_figures:
         input:
-            cases=expand(f"{PV_DIR}/cases/{{case}}.json", case=PV_CFG["cases"]),
+            cases=expand(f"{PV_DIR}/cases/{{case}}.json", case=PV_CFG.cases),
             two_body=expand(
-                f"{PV_DIR}/two_body/{{case}}.json", case=PV_CFG["two_body_cases"]
+                f"{PV_DIR}/two_body/{{case}}.json", case=PV_CFG.two_body_cases
             ),
             three_body=expand(
-                f"{PV_DIR}/three_body/{{case}}.json", case=PV_CFG["three_body_cases"]
+                f"{PV_DIR}/three_body/{{case}}.json", case=PV_CFG.three_body_cases
             ),
             # the simultaneous columns whenever that study is configured (built in the same run)
             simultaneous=[SIM_TABLE] if SIM_CFG is not None else [],

@@ -35,7 +35,7 @@ if RM_STUDIES:
             "../scripts/regime_map.py"
 
     for _rm_name, _rm_entry in RM_STUDIES.items():
-        if _rm_entry["default"]:
+        if _rm_entry.default:
             DEFAULT_TARGETS += [
                 f"{RESULTS}/regime/{_rm_name}.nc",
                 f"{RESULTS}/figures/{_rm_name}.png",

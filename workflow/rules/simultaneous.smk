@@ -17,10 +17,10 @@ if SIM_CFG is not None:
         input:
             kernels=kernels("closed_form", "simultaneous"),
             stale=library_stale_inputs(
-                *expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"])
+                *expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG.cases)
             ),
         output:
-            expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"]),
+            expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG.cases),
         log:
             f"{RESULTS}/logs/simultaneous/compare.log",
         benchmark:
@@ -32,15 +32,15 @@ if SIM_CFG is not None:
         params:
             library=lambda w: LIBRARY_DIGEST,
             settings=lambda w: canonical_json(
-                {k: SIM_CFG[k] for k in ("p_gt", "st_range", "n_grid", "rtol")}
+                {k: plain(getattr(SIM_CFG, k)) for k in ("p_gt", "st_range", "n_grid", "rtol")}
             ),
-            cases=canonical_json(list(SIM_CFG["cases"])),
+            cases=canonical_json(list(SIM_CFG.cases)),
         script:
             "../scripts/simultaneous_compare.py"
 
     rule simultaneous_table:
         input:
-            rows=expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["cases"]),
+            rows=expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG.cases),
         output:
             md=f"{RESULTS}/table2_simultaneous.md",
             csv=f"{SIM_DIR}/table2_simultaneous.csv",
@@ -59,9 +59,9 @@ if SIM_CFG is not None:
 
     rule simultaneous_figure:
         input:
-            nc=STUDIES[SIM_CFG["study"]].dataset_path(RESULTS),
+            nc=STUDIES[SIM_CFG.study].dataset_path(RESULTS),
             rows=expand(
-                f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG["figure_cases"]
+                f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG.figure_cases
             ),
         output:
             report(
@@ -81,7 +81,7 @@ if SIM_CFG is not None:
         params:
             library=lambda w: LIBRARY_DIGEST,
             settings=lambda w: canonical_json(
-                {k: SIM_CFG[k] for k in ("figure_cases", "st_max_figure")}
+                {k: plain(getattr(SIM_CFG, k)) for k in ("figure_cases", "st_max_figure")}
             ),
         script:
             "../scripts/simultaneous_figures.py"
@@ -107,7 +107,7 @@ if SIM_CFG is not None:
             runtime=20,
         params:
             library=lambda w: LIBRARY_DIGEST,
-            settings=lambda w: canonical_json(SIM_CFG["work_precision"]),
+            settings=lambda w: canonical_json(plain(SIM_CFG.work_precision)),
         script:
             "../scripts/simultaneous_work_precision.py"
 
