@@ -37,11 +37,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import xarray as xr
 
 from cradle.analysis.transitions import critical_stokes, grid_sequence
 from cradle.analysis.uncertainty import InputRange, ModelEvaluator, outcome_partitions, perturbed_case
-from cradle.cf import cf_attrs, flag_attrs
+from cradle.cf import cf_attrs
 from cradle.physics.constants import P_GT_DEFAULT, P_GT_RANGE, X0_23_MEASUREMENT_ERROR
 from cradle.physics.models import Model
 from cradle.physics.parameters import ThreeBodyCase
@@ -226,8 +225,21 @@ def intervals_text(iv: Sequence[tuple[float, float]], axis: np.ndarray) -> str:
 # --------------------------------------------------------------------------- the study
 
 
-def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
-    """Every case's matching region on the (p_gt, x_0,2-3) plane as a CF-style Dataset."""
+@dataclass(frozen=True)
+class CalibrationResult:
+    """What :func:`calibration_study` found: each variable as (dims, values), the coordinates,
+    the sequence labels the ``sequence_in_range`` codes index and the dataset's attributes.
+    :func:`cradle.io.calibration.calibration_dataset` makes it a CF Dataset."""
+
+    variables: dict[str, tuple[tuple[str, ...], Any]]
+    coords: dict[str, tuple[str, Any]]
+    sequence_labels: tuple[str, ...]
+    attrs: dict[str, Any]
+
+
+def calibration_study(settings: CalibrationSettings) -> CalibrationResult:
+    """Every case's matching region on the (p_gt, x_0,2-3) plane
+    (:func:`cradle.io.calibration.calibration_dataset`: as a CF Dataset)."""
     t0 = time.perf_counter()
     ranges = settings.x0_23_ranges
     p_gt = p_gt_axis(settings)
@@ -306,223 +318,58 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
         if matching_cases
         else []
     )
-    flag01 = flag_attrs(("false", "true"))
     case_dim = ("case",)
-    data = {
-        "sequence_in_range": (
-            ("case", "x0_23", "p_gt"),
-            seq_code,
-            {
-                "long_name": "the model's outcome sequence inside the experimental velocity range (increasing speed)",
-                "units": "1",
-                "flag_values": np.array([OUTSIDE_BOX] + list(range(len(labels))), np.int16),
-                "flag_meanings": " ".join(["outside_box"] + labels),
-            },
-        ),
-        "matches": (
-            ("case", "x0_23", "p_gt"),
-            matches,
-            {
-                "long_name": "sequence inside the experimental velocity range equals the observed sequence "
-                "(0 outside the case's box)",
-                "units": "1",
-                **flag01,
-            },
-        ),
-        "n_transitions_in_range": (
-            ("case", "x0_23", "p_gt"),
-            ntr,
-            {"long_name": "outcome changes inside the experimental velocity range (-1: outside the box)", "units": "1"},
-        ),
-        "in_box": (
-            ("case", "x0_23"),
-            in_box,
-            {"long_name": "x_0,2-3 lies in the case's range [x_b (1 + 1e-6), nominal + plus]", "units": "1", **flag01},
-        ),
-        "case_label": (
-            case_dim,
-            np.array([r.case.label or r.case.name for r in regions], object),
-            {"long_name": "case label (Table 2)"},
-        ),
+    variables = {
+        "sequence_in_range": (("case", "x0_23", "p_gt"), seq_code),
+        "matches": (("case", "x0_23", "p_gt"), matches),
+        "n_transitions_in_range": (("case", "x0_23", "p_gt"), ntr),
+        "in_box": (("case", "x0_23"), in_box),
+        "case_label": (case_dim, np.array([r.case.label or r.case.name for r in regions], object)),
         "experimental_sequence": (
             case_dim,
             np.array([", ".join(r.case.experimental_outcomes) for r in regions], object),
-            {"long_name": "observed outcome sequence (Table 2)"},
         ),
-        "viscosity": (
-            case_dim,
-            np.array([r.case.oil.viscosity for r in regions]),
-            {"long_name": "oil viscosity mu", "units": "Pa s"},
-        ),
-        "material": (
-            case_dim,
-            np.array([r.case.material.name for r in regions], object),
-            {"long_name": "particle material"},
-        ),
-        "velocity_min": (
-            case_dim,
-            np.array([r.case.velocity_range[0] for r in regions]),
-            {"long_name": "lowest experimental striker speed (Table 2)", "units": "m s-1"},
-        ),
-        "velocity_max": (
-            case_dim,
-            np.array([r.case.velocity_range[1] for r in regions]),
-            {"long_name": "highest experimental striker speed (Table 2)", "units": "m s-1"},
-        ),
-        "stokes_min": (
-            case_dim,
-            np.array([r.st_range[0] for r in regions]),
-            {"long_name": "St of the 1-2 pair at the lowest experimental speed (eq 1)", "units": "1"},
-        ),
-        "stokes_max": (
-            case_dim,
-            np.array([r.st_range[1] for r in regions]),
-            {"long_name": "St of the 1-2 pair at the highest experimental speed (eq 1)", "units": "1"},
-        ),
-        "stokes_velocity": (
-            case_dim,
-            np.array([r.stokes_velocity for r in regions]),
-            {"long_name": "K = 6 pi mu a~^2 / m~ of the 1-2 pair (St = v0 / K)", "units": "m s-1"},
-        ),
-        "x0_23_nominal": (
-            case_dim,
-            np.array([r.case.x0_23 for r in regions]),
-            {"long_name": "measured initial 2-3 film thickness x_0,2-3 (Table 2)", "units": "m"},
-        ),
-        "x0_23_lower": (
-            case_dim,
-            np.array([ranges[r.case.name].lower for r in regions]),
-            {"long_name": "lower end of the case's x_0,2-3 range (roughness x_b approached)", "units": "m"},
-        ),
-        "x0_23_upper": (
-            case_dim,
-            np.array([ranges[r.case.name].upper for r in regions]),
-            {"long_name": "upper end of the case's x_0,2-3 range (nominal + plus)", "units": "m"},
-        ),
-        "x_excess_23": (
-            case_dim,
-            np.array([r.case.x_excess_23 for r in regions]),
-            {"long_name": "final 2-3 film thickness x_excess,2-3 (Table 2; fixed)", "units": "m"},
-        ),
-        "matched_points": (
-            case_dim,
-            np.array([int(matches[ci].sum()) for ci in range(n_c)], np.int64),
-            {"long_name": "plane points whose in-range sequence matches", "units": "1"},
-        ),
-        "box_points": (
-            case_dim,
-            np.array([int(in_box[ci].sum()) * n_p for ci in range(n_c)], np.int64),
-            {"long_name": "plane points inside the case's box", "units": "1"},
-        ),
-        "p_gt_match_lower": (
-            case_dim,
-            np.array(per_case["lower"]),
-            {"long_name": "lowest p_gt row at which some x_0,2-3 of the box matches (NaN: none)", "units": "Pa"},
-        ),
-        "p_gt_match_upper": (
-            case_dim,
-            np.array(per_case["upper"]),
-            {"long_name": "highest p_gt row at which some x_0,2-3 of the box matches (NaN: none)", "units": "Pa"},
-        ),
-        "p_gt_match_intervals": (
-            case_dim,
-            np.array(per_case["intervals"], object),
-            {"long_name": "p_gt rows (Pa) at which some x_0,2-3 of the box matches, as runs 'first-last'"},
-        ),
-        "p_gt_match_lower_nominal_x0_23": (
-            case_dim,
-            np.array(per_case["lower_nom"]),
-            {"long_name": "lowest matching p_gt row at the measured x_0,2-3 (NaN: none)", "units": "Pa"},
-        ),
-        "p_gt_match_upper_nominal_x0_23": (
-            case_dim,
-            np.array(per_case["upper_nom"]),
-            {"long_name": "highest matching p_gt row at the measured x_0,2-3 (NaN: none)", "units": "Pa"},
-        ),
-        "p_gt_match_intervals_nominal_x0_23": (
-            case_dim,
-            np.array(per_case["intervals_nom"], object),
-            {"long_name": "matching p_gt rows (Pa) at the measured x_0,2-3, as runs 'first-last'"},
-        ),
-        "matches_in_reported_range": (
-            case_dim,
-            np.array(per_case["reported"], np.int8),
-            {"long_name": "some point with p_gt in the reported range (section 3.4) matches", "units": "1", **flag01},
-        ),
-        "matches_at_nominal_inputs": (
-            case_dim,
-            np.array(per_case["nominal_inputs"], np.int8),
-            {"long_name": "the point p_gt = 5.5e8 Pa, measured x_0,2-3 matches", "units": "1", **flag01},
-        ),
-        "st_c12_at_p_gt_lower": (
-            case_dim,
-            np.array(per_case["st_c12"]),
-            {
-                "long_name": "St_c,1-2 at the lowest p_gt of the plane and the measured x_0,2-3 (NaN: none up to "
-                "St 200)",
-                "units": "1",
-            },
-        ),
-        "st_c23_at_p_gt_lower": (
-            case_dim,
-            np.array(per_case["st_c23"]),
-            {"long_name": "St_c,2-3 at the lowest p_gt of the plane and the measured x_0,2-3", "units": "1"},
-        ),
-        "sequences_seen": (
-            case_dim,
-            np.array(per_case["sequences_seen"], object),
-            {"long_name": "in-range sequences over the box with their numbers of points"},
-        ),
-        "model_lanes": (
-            case_dim,
-            np.array([r.lanes for r in regions], np.int64),
-            {"long_name": "series-model lanes evaluated", "units": "1"},
-        ),
-        "model_calls": (
-            case_dim,
-            np.array([r.calls for r in regions], np.int64),
-            {"long_name": "series-model calls", "units": "1"},
-        ),
-        "capped_lanes": (
-            case_dim,
-            np.array([r.capped for r in regions], np.int64),
-            {"long_name": "lanes that hit the collision cap (outcome = state at the cap)", "units": "1"},
-        ),
-        "max_bracket_width": (
-            case_dim,
-            np.array([r.max_bracket for r in regions]),
-            {
-                "long_name": "largest relative St bracket left by the k-section (> rtol only if its rounds ran out)",
-                "units": "1",
-            },
-        ),
-        "compute_time": (
-            case_dim,
-            np.array([r.seconds for r in regions]),
-            {"long_name": "wall time of the case", "units": "s"},
-        ),
-        "all_cases_match": (
-            ("p_gt",),
-            all_rows.astype(np.int8),
-            {"long_name": "at this p_gt every case has some matching x_0,2-3 in its box", "units": "1", **flag01},
-        ),
-        "all_cases_match_nominal_x0_23": (
-            ("p_gt",),
-            all_nom.astype(np.int8),
-            {"long_name": "at this p_gt every case matches at its measured x_0,2-3", "units": "1", **flag01},
-        ),
+        "viscosity": (case_dim, np.array([r.case.oil.viscosity for r in regions])),
+        "material": (case_dim, np.array([r.case.material.name for r in regions], object)),
+        "velocity_min": (case_dim, np.array([r.case.velocity_range[0] for r in regions])),
+        "velocity_max": (case_dim, np.array([r.case.velocity_range[1] for r in regions])),
+        "stokes_min": (case_dim, np.array([r.st_range[0] for r in regions])),
+        "stokes_max": (case_dim, np.array([r.st_range[1] for r in regions])),
+        "stokes_velocity": (case_dim, np.array([r.stokes_velocity for r in regions])),
+        "x0_23_nominal": (case_dim, np.array([r.case.x0_23 for r in regions])),
+        "x0_23_lower": (case_dim, np.array([ranges[r.case.name].lower for r in regions])),
+        "x0_23_upper": (case_dim, np.array([ranges[r.case.name].upper for r in regions])),
+        "x_excess_23": (case_dim, np.array([r.case.x_excess_23 for r in regions])),
+        "matched_points": (case_dim, np.array([int(matches[ci].sum()) for ci in range(n_c)], np.int64)),
+        "box_points": (case_dim, np.array([int(in_box[ci].sum()) * n_p for ci in range(n_c)], np.int64)),
+        "p_gt_match_lower": (case_dim, np.array(per_case["lower"])),
+        "p_gt_match_upper": (case_dim, np.array(per_case["upper"])),
+        "p_gt_match_intervals": (case_dim, np.array(per_case["intervals"], object)),
+        "p_gt_match_lower_nominal_x0_23": (case_dim, np.array(per_case["lower_nom"])),
+        "p_gt_match_upper_nominal_x0_23": (case_dim, np.array(per_case["upper_nom"])),
+        "p_gt_match_intervals_nominal_x0_23": (case_dim, np.array(per_case["intervals_nom"], object)),
+        "matches_in_reported_range": (case_dim, np.array(per_case["reported"], np.int8)),
+        "matches_at_nominal_inputs": (case_dim, np.array(per_case["nominal_inputs"], np.int8)),
+        "st_c12_at_p_gt_lower": (case_dim, np.array(per_case["st_c12"])),
+        "st_c23_at_p_gt_lower": (case_dim, np.array(per_case["st_c23"])),
+        "sequences_seen": (case_dim, np.array(per_case["sequences_seen"], object)),
+        "model_lanes": (case_dim, np.array([r.lanes for r in regions], np.int64)),
+        "model_calls": (case_dim, np.array([r.calls for r in regions], np.int64)),
+        "capped_lanes": (case_dim, np.array([r.capped for r in regions], np.int64)),
+        "max_bracket_width": (case_dim, np.array([r.max_bracket for r in regions])),
+        "compute_time": (case_dim, np.array([r.seconds for r in regions])),
+        "all_cases_match": (("p_gt",), all_rows.astype(np.int8)),
+        "all_cases_match_nominal_x0_23": (("p_gt",), all_nom.astype(np.int8)),
     }
     coords = {
         "case": ("case", np.array([r.case.name for r in regions], object)),
-        "p_gt": ("p_gt", p_gt, {"long_name": "glass-transition pressure p_gt (absolute)", "units": "Pa"}),
-        "x0_23": ("x0_23", x0, {"long_name": "initial 2-3 film thickness x_0,2-3", "units": "m"}),
+        "p_gt": ("p_gt", p_gt),
+        "x0_23": ("x0_23", x0),
     }
-    ds = xr.Dataset(data, coords=coords)
-    ds["case"].attrs.update({"long_name": "three-body case (Table 2)", "units": "1"})
     ratio = float(np.max(p_gt[1:] / p_gt[:-1])) if p_gt.size > 1 else math.nan
     st_ratio = max(float((r.st_range[1] / r.st_range[0]) ** (1.0 / (settings.n_stokes - 1))) for r in regions)
     answer = "yes" if iv_all else "no"
-    ds.attrs = {
+    attrs = {
         **cf_attrs(
             "cradle calibration: the (p_gt, x_0,2-3) region where the model's in-range outcome sequence "
             "matches the experiments",
@@ -551,7 +398,7 @@ def calibration_study(settings: CalibrationSettings) -> xr.Dataset:
         "p_gt_common_to_matching_cases": intervals_text(iv_matching, p_gt),
         "total_compute_time_s": time.perf_counter() - t0,
     }
-    return ds
+    return CalibrationResult(variables=variables, coords=coords, sequence_labels=tuple(labels), attrs=attrs)
 
 
 # --------------------------------------------------------------------------- direct evaluation

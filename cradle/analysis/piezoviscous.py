@@ -48,7 +48,7 @@ def _traced(evaluate, st_range, n_grid, rtol, st_lo, st_hi) -> dict:
     }
 
 
-def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
+def case_row(case: ThreeBodyCase, cfg) -> dict:
     """One Table 2 case under ehd-pv (nominal alpha, and the alpha band when configured) beside the
     series model (current, closed form, p_gt = 5.5e8 Pa) traced over the same St range."""
     st_lo, st_hi = (float(s) for s in stokes_number(case, np.asarray(case.velocity_range)))
@@ -60,32 +60,32 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
         "st_exp_min": st_lo,
         "st_exp_max": st_hi,
         "experimental": tuple(case.experimental_outcomes),
-        "law": cfg["law"],
+        "law": cfg.law,
         "alpha_per_Pa": alphas,
         "alpha_status": case.oil.pressure_viscosity_status,
         "alpha_source": case.oil.pressure_viscosity_source,
-        "st_range": list(cfg["st_range"]),
-        "n_grid": cfg["n_grid"],
-        "rtol": cfg["rtol"],
-        "alpha_band_n_grid": cfg["alpha_band_n_grid"],
+        "st_range": list(cfg.st_range),
+        "n_grid": cfg.n_grid,
+        "rtol": cfg.rtol,
+        "alpha_band_n_grid": cfg.alpha_band_n_grid,
     }
-    ser = _traced(series_evaluator(case, "current", P_GT_DEFAULT), cfg["st_range"], 400, 1e-6, st_lo, st_hi)
+    ser = _traced(series_evaluator(case, "current", P_GT_DEFAULT), cfg.st_range, 400, 1e-6, st_lo, st_hi)
     row["series"] = ser
     row["ehd_pv"] = {}
     n = cpu = 0
     flagged = []
     for point in ALPHA_POINTS:
-        if point != "nominal" and not cfg["alpha_band"]:
+        if point != "nominal" and not cfg.alpha_band:
             continue
         lanes: list = []
         timing: list = []
         ev = three_body_evaluator(
-            case, options=PiezoviscousSettings(law=cfg["law"], alpha_per_Pa=alphas[point]), flagged=lanes, timing=timing
+            case, options=PiezoviscousSettings(law=cfg.law, alpha_per_Pa=alphas[point]), flagged=lanes, timing=timing
         )
-        grid = cfg["n_grid"] if point == "nominal" else cfg["alpha_band_n_grid"]
+        grid = cfg.n_grid if point == "nominal" else cfg.alpha_band_n_grid
         # the bisection decides how many speeds it needs: the lines give the count and rate so far
         with Progress(f"ehd-pv {case.name}, {point} alpha: St trace", None, "speeds") as progress:
-            row["ehd_pv"][point] = _traced(counting(ev, progress), cfg["st_range"], grid, cfg["rtol"], st_lo, st_hi)
+            row["ehd_pv"][point] = _traced(counting(ev, progress), cfg.st_range, grid, cfg.rtol, st_lo, st_hi)
         row["ehd_pv"][point]["flagged"] = len(lanes)
         n, cpu = n + len(timing), cpu + sum(timing)
         flagged += [(point, s, why) for s, why, _ in lanes]
@@ -96,9 +96,9 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
         flagged=len(flagged),
         flagged_lanes=flagged,
     )
-    if cfg.get("alpha_sweep"):
+    if cfg.alpha_sweep:
         row["alpha_sweep"] = alpha_sweep(case, cfg, st_lo, st_hi)
-    if cfg.get("grid_error") and case.name in cfg.get("grid_error_cases", ()):
+    if cfg.grid_error and case.name in cfg.grid_error_cases:
         nom = row["ehd_pv"]["nominal"]
         row["grid_error"] = three_body_grid_error(case, cfg, nom["st_c12"], nom["st_c23"], st_lo, st_hi)
     return row
@@ -127,7 +127,7 @@ def _two_body_evaluator(case: TwoBodyCase, model: str, alpha: float | None, law:
 def two_body_st_c(
     case: TwoBodyCase,
     model: str,
-    cfg: dict,
+    cfg,
     alpha: float | None = None,
     st_range=(0.3, 100.0),
     n_grid: int = 16,
@@ -136,14 +136,14 @@ def two_body_st_c(
 ) -> float:
     """First St at which the pair rebounds (NaN: never in ``st_range``); closed-form models through
     :func:`cradle.analysis.boundaries.two_body_critical_stokes`, EHD models by bisection of the
-    rebound flag with :func:`cradle.analysis.transitions.transitions` to ``cfg['rtol']``.
+    rebound flag with :func:`cradle.analysis.transitions.transitions` to ``cfg.rtol``.
 
     A collision whose solver status is not ok counts as agglomerated in the search (its e_w is
     no value); ``failed``, if given, gets the St of every such collision, so that the caller
     flags the St_c it found."""
     if get_solver(get_model(model).solver).exact:
         return float(two_body_critical_stokes(case, model, P_GT_DEFAULT, st_range, 400, 1e-10))
-    evaluate = _two_body_evaluator(case, model, alpha, cfg["law"], progress)
+    evaluate = _two_body_evaluator(case, model, alpha, cfg.law, progress)
 
     def run(st):
         out = evaluate(st)
@@ -155,23 +155,23 @@ def two_body_st_c(
     first = int(run(st_range[0])[0][0])
     if first == 0:
         return float(st_range[0])
-    for t in transitions(lambda s: run(s)[0], *st_range, n_grid=n_grid, rtol=cfg["rtol"]):
+    for t in transitions(lambda s: run(s)[0], *st_range, n_grid=n_grid, rtol=cfg.rtol):
         if t.before == 1 and t.after == 0:
             return float(t.upper)
     return math.nan
 
 
-def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
+def two_body_curves(case: TwoBodyCase, cfg) -> dict:
     """Figure 7 analogue: e_w against St per model, St_c per model, and ehd-pv's St_c over the alpha band."""
-    g = cfg["two_body_stokes"]
-    st = np.linspace(g["min"], g["max"], g["count"])
+    g = cfg.two_body_stokes
+    st = np.linspace(g.min, g.max, g.count)
     alphas = alpha_values(case.oil)
     out = {
         "case": case.name,
         "label": case.label,
         "viscosity_cP": case.viscosity_cP,
         "stokes": st.tolist(),
-        "models": list(cfg["two_body_models"]),
+        "models": list(cfg.two_body_models),
         "e_w": {},
         "status": {},
         "st_c": {},
@@ -183,9 +183,9 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
     t0 = time.process_time()
     # curves and bisections of every model: how many speeds in all is known only at the end
     with Progress(f"two-body {case.name}: curves and St_c", None, "speeds") as progress:
-        for model in cfg["two_body_models"]:
+        for model in cfg.two_body_models:
             alpha = alphas["nominal"] if model == "ehd-pv" else None
-            _, e_w, status = _two_body_evaluator(case, model, alpha, cfg["law"], progress)(st)
+            _, e_w, status = _two_body_evaluator(case, model, alpha, cfg.law, progress)(st)
             out["e_w"][model] = [float(x) for x in e_w]
             out["status"][model] = [int(x) for x in status]
             failed: list = []
@@ -195,7 +195,7 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
             if point == "nominal":
                 out["ehd_pv_st_c_band"][point] = out["st_c"].get("ehd-pv", math.nan)
                 out["ehd_pv_st_c_band_failed"][point] = out["st_c_failed"].get("ehd-pv", 0)
-            elif cfg["alpha_band"]:
+            elif cfg.alpha_band:
                 failed = []
                 out["ehd_pv_st_c_band"][point] = two_body_st_c(
                     case, "ehd-pv", cfg, alphas[point], progress=progress, failed=failed
@@ -203,22 +203,22 @@ def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:
                 out["ehd_pv_st_c_band_failed"][point] = len(failed)
     st_c = out["st_c"].get("ehd-pv", math.nan)
     if math.isfinite(st_c):  # the film history just above St_c (the figure of the St_c shift)
-        out["film_history"] = film_history(case, cfg["law"], alphas["nominal"], 1.05 * st_c)
-    if cfg.get("grid_error"):
+        out["film_history"] = film_history(case, cfg.law, alphas["nominal"], 1.05 * st_c)
+    if cfg.grid_error:
         out["grid_error"] = two_body_grid_error(case, cfg)
     out["cpu_s"] = time.process_time() - t0
     return out
 
 
-def three_body_curves(case: ThreeBodyCase, cfg: dict) -> dict:
+def three_body_curves(case: ThreeBodyCase, cfg) -> dict:
     """Figure 8 analogue: e_w,12, e_w,23 and outcome against St, ehd-pv (nominal alpha) and the
     series model (current, closed form)."""
-    g = cfg["three_body_stokes"]
-    st = np.linspace(g["min"], g["max"], g["count"])
+    g = cfg.three_body_stokes
+    st = np.linspace(g.min, g.max, g.count)
     K = build_pairs(case, get_model("ehd-pv"))[0].stokes_velocity
     out = {"case": case.name, "label": case.label, "stokes": st.tolist()}
     t0 = time.process_time()
-    settings = PiezoviscousSettings(law=cfg["law"])
+    settings = PiezoviscousSettings(law=cfg.law)
     with Progress(f"three-body {case.name}: ehd-pv e_w curve", st.size, "speeds") as progress:
         # the speeds are independent: in chunks, each reported as it ends
         pv = [collide(case, "ehd-pv", st[sl] * K, options=settings) for sl in chunks(st.size, progress)]

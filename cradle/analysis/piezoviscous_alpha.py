@@ -26,13 +26,13 @@ from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, ehd_pv_collisi
 GPA = 1e9
 
 
-def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo: float, st_hi: float) -> dict:
+def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg, st_lo: float, st_hi: float) -> dict:
     flagged: list = []
     timing: list = []
     ev = three_body_evaluator(
         case, options=PiezoviscousSettings(law=law, alpha_per_Pa=alpha_per_Pa), flagged=flagged, timing=timing
     )
-    tr = trace_outcomes(ev, tuple(cfg["st_range"]), cfg["alpha_sweep_n_grid"], cfg["rtol"])
+    tr = trace_outcomes(ev, tuple(cfg.st_range), cfg.alpha_sweep_n_grid, cfg.rtol)
     return {
         "law": law,
         "alpha_per_GPa": float(f"{alpha_per_Pa * GPA:.12g}"),
@@ -48,16 +48,16 @@ def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo:
     }
 
 
-def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float) -> dict:
+def alpha_sweep(case: ThreeBodyCase, cfg, st_lo: float, st_hi: float) -> dict:
     """The alpha sweep of one case (plain data): ``barus`` (one point per swept alpha, ascending),
     ``roelands`` (at the oil's nominal alpha; None when not configured), ``experimental`` and
     ``matching_alpha_per_GPa`` (the Barus alphas whose in-range sequence equals the observed one;
     empty: no swept alpha does)."""
     t0 = time.process_time()
-    barus = [_point(case, "barus", a / GPA, cfg, st_lo, st_hi) for a in sorted(cfg["alpha_sweep_per_GPa"])]
+    barus = [_point(case, "barus", a / GPA, cfg, st_lo, st_hi) for a in sorted(cfg.alpha_sweep_per_GPa)]
     roelands = (
         _point(case, "roelands", float(case.oil.pressure_viscosity), cfg, st_lo, st_hi)
-        if cfg["alpha_sweep_roelands"]
+        if cfg.alpha_sweep_roelands
         else None
     )
     exp = list(case.experimental_outcomes)

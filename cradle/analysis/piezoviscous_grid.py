@@ -62,9 +62,7 @@ def _bracketed_st_c(evaluate, pair: str, guess: float, rtol: float, st_range) ->
     return math.sqrt(lo * hi)
 
 
-def three_body_grid_error(
-    case: ThreeBodyCase, cfg: dict, st_c12: float, st_c23: float, st_lo: float, st_hi: float
-) -> dict:
+def three_body_grid_error(case: ThreeBodyCase, cfg, st_c12: float, st_c23: float, st_lo: float, st_hi: float) -> dict:
     """Grid refinement of one three-body case under ehd-pv at the nominal alpha (plain data).
 
     ``st_c12``/``st_c23``: the nominal trace's values (the starting guesses); ``st_lo``/``st_hi``:
@@ -77,7 +75,7 @@ def three_body_grid_error(
     t0 = time.process_time()
     base = ThreeBodyEHDSettings()
     grids = _grids(base)
-    st_pts = np.geomspace(st_lo, st_hi, int(cfg["grid_error_points"]))
+    st_pts = np.geomspace(st_lo, st_hi, int(cfg.grid_error_points))
     out: dict = {
         "case": case.name,
         "grids": grids,
@@ -85,20 +83,20 @@ def three_body_grid_error(
         "outcomes": [],
         "st_c12": [],
         "st_c23": [],
-        "rtol": float(cfg["grid_error_rtol"]),
+        "rtol": float(cfg.grid_error_rtol),
     }
     flagged: list = []
     timing: list = []
     for g in grids:
         opts = PiezoviscousSettings(
-            law=cfg["law"],
+            law=cfg.law,
             three_body=ThreeBodyEHDSettings(ehd=EHDSettings(n_radial=g, grid_stretch=base.ehd.grid_stretch)),
         )
         ev = three_body_evaluator(case, options=opts, flagged=flagged, timing=timing)
         out["outcomes"].append([OUTCOME_NAMES[int(c)] for c in ev(st_pts)])
         for pair, guess in (("12", st_c12), ("23", st_c23)):
             st = (
-                _bracketed_st_c(ev, pair, guess, cfg["grid_error_rtol"], cfg["st_range"])
+                _bracketed_st_c(ev, pair, guess, cfg.grid_error_rtol, cfg.st_range)
                 if math.isfinite(guess)
                 else math.nan
             )
@@ -114,18 +112,18 @@ def three_body_grid_error(
     return out
 
 
-def two_body_grid_error(case: TwoBodyCase, cfg: dict) -> dict:
+def two_body_grid_error(case: TwoBodyCase, cfg) -> dict:
     """:func:`cradle.analysis.convergence.ehd_grid_error` of ehd-pv (nominal alpha, the config's
-    law) for a two-body case at ``cfg['grid_error_two_body_stokes']``, in the form
+    law) for a two-body case at ``cfg.grid_error_two_body_stokes``, in the form
     :func:`cradle.io.datasets.add_grid_error` records."""
     model = get_model("ehd-pv")
     pair = build_two_body_pair(case, model)
     est = ehd_grid_error(
         pair,
         model,
-        cfg["grid_error_two_body_stokes"],
-        settings=PiezoviscousSettings(law=cfg["law"]),
-        st_c_rtol=float(cfg["grid_error_rtol"]),
+        cfg.grid_error_two_body_stokes,
+        settings=PiezoviscousSettings(law=cfg.law),
+        st_c_rtol=float(cfg.grid_error_rtol),
     )
     return {"case": case.name, "models": {"ehd-pv": est}}
 

@@ -20,7 +20,7 @@ from cradle.config.calibration import settings_from_config as calibration_settin
 from cradle.config.chains import ChainSettings
 from cradle.config.chains import check_config as check_chains_config
 from cradle.config.figures import FigureSettings, check_figure_config
-from cradle.config.piezoviscous import PiezoviscousSettings
+from cradle.config.piezoviscous import PiezoviscousStudySettings
 from cradle.config.piezoviscous import check_config as check_piezoviscous_config
 from cradle.config.regime import RegimeMapSettings, regime_studies_from_config
 from cradle.config.simultaneous import SimultaneousSettings
@@ -203,7 +203,7 @@ class Config:
     work_precision: Mapping[str, tuple[WorkPrecisionSpec, bool]] = field(default_factory=dict)
     regime_maps: Mapping[str, RegimeMapSettings] = field(default_factory=dict)
     calibration: CalibrationSettings | None = None
-    piezoviscous: PiezoviscousSettings | None = None
+    piezoviscous: PiezoviscousStudySettings | None = None
     chains: ChainSettings | None = None
     limits: Limits = field(default_factory=Limits)
     validity: ValidityThresholds = field(default_factory=ValidityThresholds)

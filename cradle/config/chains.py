@@ -69,9 +69,9 @@ class ChainSettings:
     st_range: tuple[float, float]
     n_grid: int
     rtol: float
-    cradle: CradleChainSettings | None
-    wall: WallChainSettings | None
-    striker: StrikerChainSettings | None
+    cradle: CradleChainSettings | None = None
+    wall: WallChainSettings | None = None
+    striker: StrikerChainSettings | None = None
 
     def studies(self) -> tuple[str, ...]:
         """The chain studies this section runs."""

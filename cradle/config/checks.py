@@ -18,9 +18,11 @@ Conventions every section follows (docs/configuration.md):
 from __future__ import annotations
 
 import math
+import types
+import typing
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass, is_dataclass
-from typing import Any
+from dataclasses import asdict, dataclass, fields, is_dataclass
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -34,6 +36,7 @@ __all__ = [
     "axis",
     "boolean",
     "float_tuple",
+    "from_plain",
     "grid",
     "grid_size",
     "integer",
@@ -318,3 +321,28 @@ def float_tuple(key: str, value: Any, check=positive_number) -> tuple[float, ...
     if not (isinstance(value, (list, tuple)) and value):
         raise CradleInputError(key, f"must be a non-empty list of numbers, got {value!r}")
     return tuple(check(f"{key}[{i}]", v) for i, v in enumerate(value))
+
+
+T = TypeVar("T")
+
+
+def from_plain(cls: type[T], data: Mapping[str, Any]) -> T:
+    """A typed section again from its :func:`plain` form (what a job receives as its params)."""
+    hints = typing.get_type_hints(cls)
+    return cls(**{f.name: _revive(hints[f.name], data[f.name]) for f in fields(cls) if f.name in data})  # type: ignore[arg-type]
+
+
+def _revive(hint: Any, value: Any) -> Any:
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        if value is None:
+            return None
+        hint = next(a for a in args if a is not type(None))
+        args = typing.get_args(hint)
+    if isinstance(hint, type) and is_dataclass(hint):
+        return from_plain(hint, value)
+    if hint is np.ndarray:
+        return np.asarray(value, dtype=float)
+    if typing.get_origin(hint) is tuple:
+        return tuple(value)
+    return value

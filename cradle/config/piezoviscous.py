@@ -60,7 +60,7 @@ _TWO_BODY_MODELS = ("ehd-pv", "kd2006", "current", "drg2002")
 
 
 @dataclass(frozen=True)
-class PiezoviscousSettings:
+class PiezoviscousStudySettings:
     """The validated ``piezoviscous:`` section (the keys of :data:`CONFIG_DEFAULTS`; St grids
     as :class:`~cradle.config.checks.Axis`, linear between ``min`` and ``max``)."""
 
@@ -94,7 +94,7 @@ def _alpha(key: str, value) -> float:
     return v
 
 
-def check_config(section, library=None) -> PiezoviscousSettings:
+def check_config(section, library=None) -> PiezoviscousStudySettings:
     """Validate the ``piezoviscous:`` config section; return it with defaults filled in.
 
     Raises :class:`CradleInputError` naming the key path, the value and what is allowed. With
@@ -123,7 +123,7 @@ def check_config(section, library=None) -> PiezoviscousSettings:
     sweep = float_tuple(f"{p}.alpha_sweep_per_GPa", cfg["alpha_sweep_per_GPa"], _alpha)
     if len(set(sweep)) != len(sweep):
         raise CradleInputError(f"{p}.alpha_sweep_per_GPa", f"lists a value twice: {cfg['alpha_sweep_per_GPa']!r}")
-    out = PiezoviscousSettings(
+    out = PiezoviscousStudySettings(
         cases=cases,
         law=cfg["law"],
         st_range=st_range(f"{p}.st_range", cfg["st_range"]),
@@ -165,4 +165,4 @@ def check_config(section, library=None) -> PiezoviscousSettings:
     return out
 
 
-__all__ = ["CONFIG_DEFAULTS", "TABLE2_CASES", "PiezoviscousSettings", "check_config"]
+__all__ = ["CONFIG_DEFAULTS", "TABLE2_CASES", "PiezoviscousStudySettings", "check_config"]

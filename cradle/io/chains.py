@@ -372,22 +372,20 @@ def striker_dataset(
     )
 
 
-def chain_study_dataset(which: str, cfg: dict, library) -> xr.Dataset:
+def chain_study_dataset(which: str, cfg, library) -> xr.Dataset:
     """The dataset of chain study ``which`` ("cradle", "wall" or "striker") of a validated
-    ``chains:`` section (:func:`cradle.config.chains.check_config`)."""
-    common = dict(
-        model=cfg["model"], p_gt=cfg["p_gt_Pa"], st_range=cfg["st_range"], n_grid=cfg["n_grid"], rtol=cfg["rtol"]
-    )
+    ``chains:`` section (:class:`cradle.config.chains.ChainSettings`)."""
+    common = dict(model=cfg.model, p_gt=cfg.p_gt_Pa, st_range=list(cfg.st_range), n_grid=cfg.n_grid, rtol=cfg.rtol)
     if which == "cradle":
-        base = library.case(cfg["cradle"]["case"])
-        return cradle_dataset([cradle_chain(base, n) for n in cfg["cradle"]["n_bodies"]], **common)
+        base = library.case(cfg.cradle.case)
+        return cradle_dataset([cradle_chain(base, n) for n in cfg.cradle.n_bodies], **common)
     if which == "wall":
-        w = cfg["wall"]
-        return pairs_dataset([library.case(w["case"]), chain_of(library.case(w["beside"]))], **common)
+        w = cfg.wall
+        return pairs_dataset([library.case(w.case), chain_of(library.case(w.beside))], **common)
     if which == "striker":
-        s = cfg["striker"]
-        base = library.case(s["case"])
-        ratios = s["radius_ratios"]
+        s = cfg.striker
+        base = library.case(s.case)
+        ratios = list(s.radius_ratios)
         return striker_dataset([striker_chain(base, r) for r in ratios], ratios, **common)
     raise ValueError(f"unknown chain study {which!r}")
 

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from cradle.analysis.calibration import OUTSIDE_BOX
 from cradle.analysis.uncertainty import OUTCOME_FLAG_MASKS, POINT_KINDS
 from cradle.cf import flag_attrs
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
@@ -316,3 +317,115 @@ def input_attrs(kind: str, long: str, units: str) -> dict:
     """Attributes of an uncertain input's variable of ``kind`` (a key of :data:`INPUT_VARIABLES`)."""
     text, with_units = INPUT_VARIABLES[kind]
     return {"long_name": text.format(long=long), **({"units": units} if with_units else {})}
+
+
+#: name -> attributes of the calibration dataset's variables and coordinates
+#: (cradle.analysis.calibration; ``sequence_in_range`` gets its flags from :func:`calibration_attrs`).
+CALIBRATION_VARIABLES: dict[str, dict[str, Any]] = {
+    "sequence_in_range": {
+        "long_name": "the model's outcome sequence inside the experimental velocity range (increasing speed)",
+        "units": "1",
+    },
+    "matches": {
+        "long_name": "sequence inside the experimental velocity range equals the observed sequence "
+        "(0 outside the case's box)",
+        "units": "1",
+        **BOOL_FLAGS,
+    },
+    "n_transitions_in_range": {
+        "long_name": "outcome changes inside the experimental velocity range (-1: outside the box)",
+        "units": "1",
+    },
+    "in_box": {
+        "long_name": "x_0,2-3 lies in the case's range [x_b (1 + 1e-6), nominal + plus]",
+        "units": "1",
+        **BOOL_FLAGS,
+    },
+    "case_label": {"long_name": "case label (Table 2)"},
+    "experimental_sequence": {"long_name": "observed outcome sequence (Table 2)"},
+    "viscosity": {"long_name": "oil viscosity mu", "units": "Pa s"},
+    "material": {"long_name": "particle material"},
+    "velocity_min": {"long_name": "lowest experimental striker speed (Table 2)", "units": "m s-1"},
+    "velocity_max": {"long_name": "highest experimental striker speed (Table 2)", "units": "m s-1"},
+    "stokes_min": {"long_name": "St of the 1-2 pair at the lowest experimental speed (eq 1)", "units": "1"},
+    "stokes_max": {"long_name": "St of the 1-2 pair at the highest experimental speed (eq 1)", "units": "1"},
+    "stokes_velocity": {"long_name": "K = 6 pi mu a~^2 / m~ of the 1-2 pair (St = v0 / K)", "units": "m s-1"},
+    "x0_23_nominal": {"long_name": "measured initial 2-3 film thickness x_0,2-3 (Table 2)", "units": "m"},
+    "x0_23_lower": {"long_name": "lower end of the case's x_0,2-3 range (roughness x_b approached)", "units": "m"},
+    "x0_23_upper": {"long_name": "upper end of the case's x_0,2-3 range (nominal + plus)", "units": "m"},
+    "x_excess_23": {"long_name": "final 2-3 film thickness x_excess,2-3 (Table 2; fixed)", "units": "m"},
+    "matched_points": {"long_name": "plane points whose in-range sequence matches", "units": "1"},
+    "box_points": {"long_name": "plane points inside the case's box", "units": "1"},
+    "p_gt_match_lower": {
+        "long_name": "lowest p_gt row at which some x_0,2-3 of the box matches (NaN: none)",
+        "units": "Pa",
+    },
+    "p_gt_match_upper": {
+        "long_name": "highest p_gt row at which some x_0,2-3 of the box matches (NaN: none)",
+        "units": "Pa",
+    },
+    "p_gt_match_intervals": {
+        "long_name": "p_gt rows (Pa) at which some x_0,2-3 of the box matches, as runs 'first-last'"
+    },
+    "p_gt_match_lower_nominal_x0_23": {
+        "long_name": "lowest matching p_gt row at the measured x_0,2-3 (NaN: none)",
+        "units": "Pa",
+    },
+    "p_gt_match_upper_nominal_x0_23": {
+        "long_name": "highest matching p_gt row at the measured x_0,2-3 (NaN: none)",
+        "units": "Pa",
+    },
+    "p_gt_match_intervals_nominal_x0_23": {
+        "long_name": "matching p_gt rows (Pa) at the measured x_0,2-3, as runs 'first-last'"
+    },
+    "matches_in_reported_range": {
+        "long_name": "some point with p_gt in the reported range (section 3.4) matches",
+        "units": "1",
+        **BOOL_FLAGS,
+    },
+    "matches_at_nominal_inputs": {
+        "long_name": "the point p_gt = 5.5e8 Pa, measured x_0,2-3 matches",
+        "units": "1",
+        **BOOL_FLAGS,
+    },
+    "st_c12_at_p_gt_lower": {
+        "long_name": "St_c,1-2 at the lowest p_gt of the plane and the measured x_0,2-3 (NaN: none up to St 200)",
+        "units": "1",
+    },
+    "st_c23_at_p_gt_lower": {
+        "long_name": "St_c,2-3 at the lowest p_gt of the plane and the measured x_0,2-3",
+        "units": "1",
+    },
+    "sequences_seen": {"long_name": "in-range sequences over the box with their numbers of points"},
+    "model_lanes": {"long_name": "series-model lanes evaluated", "units": "1"},
+    "model_calls": {"long_name": "series-model calls", "units": "1"},
+    "capped_lanes": {"long_name": "lanes that hit the collision cap (outcome = state at the cap)", "units": "1"},
+    "max_bracket_width": {
+        "long_name": "largest relative St bracket left by the k-section (> rtol only if its rounds ran out)",
+        "units": "1",
+    },
+    "compute_time": {"long_name": "wall time of the case", "units": "s"},
+    "all_cases_match": {
+        "long_name": "at this p_gt every case has some matching x_0,2-3 in its box",
+        "units": "1",
+        **BOOL_FLAGS,
+    },
+    "all_cases_match_nominal_x0_23": {
+        "long_name": "at this p_gt every case matches at its measured x_0,2-3",
+        "units": "1",
+        **BOOL_FLAGS,
+    },
+    "case": {"long_name": "three-body case (Table 2)", "units": "1"},
+    "p_gt": {"long_name": "glass-transition pressure p_gt (absolute)", "units": "Pa"},
+    "x0_23": {"long_name": "initial 2-3 film thickness x_0,2-3", "units": "m"},
+}
+
+
+def calibration_attrs(name: str, sequence_labels: tuple[str, ...] = ()) -> dict[str, Any]:
+    """A fresh copy of the attributes of calibration variable ``name``; ``sequence_in_range``
+    is a flag whose meanings are the sequence labels the study saw."""
+    attrs = dict(CALIBRATION_VARIABLES[name])
+    if name == "sequence_in_range":
+        attrs["flag_values"] = np.array([OUTSIDE_BOX] + list(range(len(sequence_labels))), np.int16)
+        attrs["flag_meanings"] = " ".join(["outside_box", *sequence_labels])
+    return attrs

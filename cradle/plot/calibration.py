@@ -33,7 +33,7 @@ def _sequence_labels(ds: xr.Dataset) -> dict[int, str]:
 
 
 def plot_calibration(ds: xr.Dataset, ncols: int = 4):
-    """The calibration figure from :func:`cradle.analysis.calibration.calibration_study`'s Dataset."""
+    """The calibration figure from :func:`cradle.io.calibration.calibration_dataset`."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch

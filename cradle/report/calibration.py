@@ -40,7 +40,7 @@ def _no_match_text(d: xr.Dataset) -> str:
 
 
 def calibration_markdown(ds: xr.Dataset) -> str:
-    """A Markdown summary of :func:`cradle.analysis.calibration.calibration_study`'s Dataset."""
+    """A Markdown summary of :func:`cradle.io.calibration.calibration_dataset`."""
     lo_rep, hi_rep = ds.attrs["reported_p_gt_lower_Pa"], ds.attrs["reported_p_gt_upper_Pa"]
     plus_um = json.loads(ds.attrs["calibration_settings"])["x0_23_um"]["plus"]
     p = ds["p_gt"].values

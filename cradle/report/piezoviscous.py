@@ -12,6 +12,7 @@ import xarray as xr
 
 from cradle import __version__
 from cradle.analysis.piezoviscous import ALPHA_POINTS
+from cradle.config.piezoviscous import PiezoviscousStudySettings
 from cradle.io.datasets import add_grid_error
 from cradle.physics.constants import CF_CONVENTIONS
 from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED, Claim
@@ -281,7 +282,10 @@ def claim_absent() -> Claim:
 
 
 def to_dataset(
-    rows: Sequence[Mapping], two_body: Sequence[Mapping], three_body: Sequence[Mapping], settings: Mapping
+    rows: Sequence[Mapping],
+    two_body: Sequence[Mapping],
+    three_body: Sequence[Mapping],
+    settings: PiezoviscousStudySettings,
 ) -> xr.Dataset:
     """The piezoviscous study as one CF dataset: per case and alpha point the traced St_c and
     sequences; two-body e_w and St_c per model; three-body e_w curves."""
@@ -453,12 +457,12 @@ def to_dataset(
         "title": "model ehd-pv on the Table 2 cases",
         "source": f"cradle {__version__}",
         "history": "cradle.analysis.piezoviscous",
-        "law": settings["law"],
-        "st_min": float(settings["st_range"][0]),
-        "st_max": float(settings["st_range"][1]),
-        "n_grid": int(settings["n_grid"]),
-        "alpha_band_n_grid": int(settings["alpha_band_n_grid"]),
-        "rtol": float(settings["rtol"]),
+        "law": settings.law,
+        "st_min": float(settings.st_range[0]),
+        "st_max": float(settings.st_range[1]),
+        "n_grid": int(settings.n_grid),
+        "alpha_band_n_grid": int(settings.alpha_band_n_grid),
+        "rtol": float(settings.rtol),
     }
     sweep_data, sweep_coords = alpha_sweep_variables(rows)
     data.update(sweep_data)

@@ -14,6 +14,7 @@ import cradle
 from cradle.analysis.calibration import OUTSIDE_BOX, calibration_study, direct_sequence, p_gt_intervals
 from cradle.analysis.uncertainty import perturbed_case
 from cradle.config.calibration import settings_from_config
+from cradle.io.calibration import calibration_dataset
 from cradle.io.datasets import open_dataset, write_dataset
 from cradle.plot.calibration import plot_calibration
 from cradle.report.calibration import calibration_markdown
@@ -26,7 +27,7 @@ SMALL = {"p_gt_Pa": {"count": 21}, "x0_23_um": {"step": 2.0}}
 
 @pytest.fixture(scope="module")
 def ds():
-    return calibration_study(settings_from_config(SMALL, LIB))
+    return calibration_dataset(calibration_study(settings_from_config(SMALL, LIB)))
 
 
 def _labels(ds):

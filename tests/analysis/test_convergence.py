@@ -144,9 +144,9 @@ def test_which_studies_get_a_grid_error_job():
                 "kd": {
                     "cases": ["tb_hmu_ss", "tb_lmu_cs"],
                     "models": ["kd2006", "current"],
-                    "velocity": {"values": [0.662, 1.0, 2.9, 5.0, 7.94]},
+                    "velocity_m_s": {"values": [0.662, 1.0, 2.9, 5.0, 7.94]},
                 },
-                "cf": {"cases": ["tb_hmu_ss"], "models": ["current"], "velocity": {"values": [0.3, 3.0]}},
+                "cf": {"cases": ["tb_hmu_ss"], "models": ["current"], "velocity_m_s": {"values": [0.3, 3.0]}},
             }
         }
     )

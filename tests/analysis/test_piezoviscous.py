@@ -66,8 +66,8 @@ def test_three_changes_in_one_cell_and_one_change_per_cell_unchanged():
 
 def test_defaults_validate_against_the_library(lib):
     cfg = check_config({}, lib)
-    assert cfg["cases"] == CONFIG_DEFAULTS["cases"]
-    assert cfg["st_range"][0] < cfg["st_range"][1]
+    assert cfg.cases == CONFIG_DEFAULTS["cases"]
+    assert cfg.st_range[0] < cfg.st_range[1]
 
 
 @pytest.mark.parametrize(
@@ -83,7 +83,7 @@ def test_defaults_validate_against_the_library(lib):
         ({"rtol": 0.5}, "piezoviscous.rtol"),
         ({"st_range": [10, 1]}, "piezoviscous.st_range"),
         ({"alpha_band": "yes"}, "piezoviscous.alpha_band"),
-        ({"two_body_stokes": {"min": 1, "max": 2}}, "piezoviscous.two_body_stokes"),
+        ({"two_body_stokes": {"st_range": [1, 2]}}, "piezoviscous.two_body_stokes"),
     ],
 )
 def test_bad_section_names_the_key(lib, section, key):
@@ -98,8 +98,8 @@ def test_section_is_part_of_the_one_config_validation():
             "tiny": {
                 "cases": ["hmu_cs_tk"],
                 "models": ["current"],
-                "p_gt": [5.5e8],
-                "velocity": {"min": 0.1, "max": 1.0, "count": 3},
+                "p_gt_Pa": [5.5e8],
+                "velocity_m_s": {"min": 0.1, "max": 1.0, "count": 3},
             }
         }
     }

@@ -127,7 +127,7 @@ def test_regime_study_from_config_and_figure():
         "m": {
             "case": "lmu_cs_tn",
             "model": "current",
-            "stokes": {"min": 1, "max": 30, "count": 30},
+            "stokes": {"st_range": [1, 30], "count": 30},
             "p_gt_Pa": {"min": 1e8, "max": 1e9, "count": 20},
             "trace_rows": 5,
         }
@@ -146,7 +146,7 @@ def test_regime_study_from_config_and_figure():
     for bad, key in (
         ({"case": "nope"}, "case"),
         ({"trace_rows": 1}, "trace_rows"),
-        ({"stokes": {"min": 5, "max": 1, "count": 3}}, "stokes"),
+        ({"stokes": {"st_range": [5, 1], "count": 3}}, "stokes"),
         ({"p_gt_Pa": {"min": 10, "max": 1e9, "count": 3}}, "p_gt"),
         ({"colour": 1}, "colour"),
     ):

@@ -95,11 +95,11 @@ def studies(draw):
     d = {
         "cases": draw(maybe(st.lists(st.sampled_from(pool + ["nosuch"]), min_size=1, max_size=2, unique=True))),
         "models": draw(maybe(st.lists(st.sampled_from(MODELS), min_size=1, max_size=2, unique=True))),
-        "velocity": draw(grids(1e-3, 10.0)),
+        "velocity_m_s": draw(grids(1e-3, 10.0)),
     }
     optional = {
-        "p_gt": grids(5e4, 3e9),
-        "x_f23": grids(1.0, 2000.0),
+        "p_gt_Pa": grids(5e4, 3e9),
+        "x_f23_um": grids(1.0, 2000.0),
         "solver": maybe(st.sampled_from(["closed_form", "ode", "ehd", "simultaneous", "nosuch"])),
         "max_collisions": maybe(st.integers(0, 600)),
         "cascade_shortcut": maybe(st.booleans()),
@@ -278,7 +278,7 @@ _PHASES = [p for p in Phase if not (os.environ.get("FUZZ_NO_SHRINK") and p == Ph
 def test_config_is_accepted_and_runs_or_refused_naming_a_key(tmp_path_factory, cfg, odd, data):
     if odd is not None:  # through YAML text with an odd number spelling in a study's velocity
         text, reading = odd
-        cfg.setdefault("studies", {})["odd"] = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": "@@"}
+        cfg.setdefault("studies", {})["odd"] = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity_m_s": "@@"}
         path = tmp_path_factory.mktemp("yaml") / "config.yaml"
         path.write_text(yaml.safe_dump(cfg, allow_unicode=True).replace("'@@'", f"[{text}]"))
         try:
@@ -286,8 +286,8 @@ def test_config_is_accepted_and_runs_or_refused_naming_a_key(tmp_path_factory, c
         except CradleInputError as exc:
             assert reading is None or not all(isinstance(k, str) for k in cfg.get("studies", {})), str(exc)
             return
-        assert reading is not None, f"{text} was read as {cfg['studies']['odd']['velocity']}"
-        assert cfg["studies"]["odd"]["velocity"] == [reading]
+        assert reading is not None, f"{text} was read as {cfg['studies']['odd']['velocity_m_s']}"
+        assert cfg["studies"]["odd"]["velocity_m_s"] == [reading]
     try:
         valid = validate(cfg, base_dir=REPO)
     except CradleInputError as exc:

@@ -12,7 +12,7 @@ from workflow_support import REPO, make_workdir, run_snakemake
 from cradle.config.study import load_studies, load_yaml_strict
 from cradle.errors import CradleInputError
 
-GOOD = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"min": 0.1, "max": 2.0, "count": 5}}
+GOOD = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity_m_s": {"min": 0.1, "max": 2.0, "count": 5}}
 
 
 def _cfg(study=None, **top):
@@ -107,44 +107,54 @@ BAD = [
         "cases.three_body.hmu_cs_tk.x_excess_23_um",
         "5 um",
     ),
-    ("p_gt at p_atm", _cfg({"p_gt": [101325]}), "studies.s.p_gt[0]", "atmospheric"),
-    ("p_gt range below p_atm", _cfg({"p_gt": {"min": 5e4, "max": 7e8, "count": 3}}), "studies.s.p_gt.min", "50000 Pa"),
-    ("empty velocity list", _cfg({"velocity": []}), "studies.s.velocity", "non-empty"),
-    ("empty velocity values", _cfg({"velocity": {"values": []}}), "studies.s.velocity.values", "non-empty"),
+    ("p_gt at p_atm", _cfg({"p_gt_Pa": [101325]}), "studies.s.p_gt_Pa[0]", "atmospheric"),
+    (
+        "p_gt range below p_atm",
+        _cfg({"p_gt_Pa": {"min": 5e4, "max": 7e8, "count": 3}}),
+        "studies.s.p_gt_Pa.min",
+        "50000 Pa",
+    ),
+    ("empty velocity list", _cfg({"velocity_m_s": []}), "studies.s.velocity_m_s", "non-empty"),
+    ("empty velocity values", _cfg({"velocity_m_s": {"values": []}}), "studies.s.velocity_m_s.values", "non-empty"),
     (
         "empty velocity range",
-        _cfg({"velocity": {"min": 1.0, "max": 1.0, "count": 5}}),
-        "studies.s.velocity.max",
+        _cfg({"velocity_m_s": {"min": 1.0, "max": 1.0, "count": 5}}),
+        "studies.s.velocity_m_s.max",
         "empty or reversed",
     ),
     (
         "reversed velocity range",
-        _cfg({"velocity": {"min": 2.0, "max": 0.1, "count": 5}}),
-        "studies.s.velocity.max",
+        _cfg({"velocity_m_s": {"min": 2.0, "max": 0.1, "count": 5}}),
+        "studies.s.velocity_m_s.max",
         "0.1",
     ),
     (
         "zero velocity count",
-        _cfg({"velocity": {"min": 0.1, "max": 2.0, "count": 0}}),
-        "studies.s.velocity.count",
+        _cfg({"velocity_m_s": {"min": 0.1, "max": 2.0, "count": 0}}),
+        "studies.s.velocity_m_s.count",
         ">= 1",
     ),
     (
         "non-numeric velocity",
-        _cfg({"velocity": {"min": "fast", "max": 2.0, "count": 5}}),
-        "studies.s.velocity.min",
+        _cfg({"velocity_m_s": {"min": "fast", "max": 2.0, "count": 5}}),
+        "studies.s.velocity_m_s.min",
         "'fast'",
     ),
-    ("non-numeric velocity value", _cfg({"velocity": [0.1, "slow"]}), "studies.s.velocity[1]", "'slow'"),
-    ("negative velocity", _cfg({"velocity": {"min": -0.1, "max": 2.0, "count": 5}}), "studies.s.velocity.min", "-0.1"),
-    ("unsorted velocity values", _cfg({"velocity": [0.1, 0.3, 0.2]}), "studies.s.velocity", "increasing"),
+    ("non-numeric velocity value", _cfg({"velocity_m_s": [0.1, "slow"]}), "studies.s.velocity_m_s[1]", "'slow'"),
+    (
+        "negative velocity",
+        _cfg({"velocity_m_s": {"min": -0.1, "max": 2.0, "count": 5}}),
+        "studies.s.velocity_m_s.min",
+        "-0.1",
+    ),
+    ("unsorted velocity values", _cfg({"velocity_m_s": [0.1, 0.3, 0.2]}), "studies.s.velocity_m_s", "increasing"),
     ("too many velocity blocks", _cfg({"velocity_blocks": 6}), "studies.s.velocity_blocks", "6 blocks"),
     ("too many p_gt blocks", _cfg({"p_gt_blocks": 2}), "studies.s.p_gt_blocks", "2 blocks"),
     ("unknown study key", _cfg({"velocty": [1.0]}), "studies.s.velocty", "unknown key"),
     (
         "missing velocity",
         {"studies": {"s": {"cases": ["hmu_cs_tk"], "models": ["current"]}}},
-        "studies.s.velocity",
+        "studies.s.velocity_m_s",
         "required",
     ),
     ("mixed two- and three-body", _cfg({"cases": ["hmu_cs_tk", "tb_hmu_ss"]}), "studies.s.cases", "mixes"),
@@ -155,11 +165,11 @@ BAD = [
         "studies.s.solver",
         "'ode'",
     ),
-    ("x_f23 below x0_23", _cfg({"x_f23": [5, 100]}), "studies.s.x_f23", "below x_0,2-3"),
+    ("x_f23 below x0_23", _cfg({"x_f23_um": [5, 100]}), "studies.s.x_f23_um", "below x_0,2-3"),
     (
         "x_f23 on two-body",
-        {"studies": {"s": {**GOOD, "cases": ["tb_hmu_ss"], "x_f23": [100]}}},
-        "studies.s.x_f23",
+        {"studies": {"s": {**GOOD, "cases": ["tb_hmu_ss"], "x_f23_um": [100]}}},
+        "studies.s.x_f23_um",
         "two-body",
     ),
     ("unknown ode option", _cfg({"ode": {"metod": "Radau"}}), "studies.s.ode.metod", "unknown key"),
@@ -186,7 +196,9 @@ def test_bad_config_names_key_and_value(config, key, text):
 
 
 def test_good_config_and_numeric_strings():
-    st = load_studies(_cfg({"p_gt": ["5.5e8"], "velocity": {"min": "1e-1", "max": 2, "count": 3}}), base_dir=REPO)["s"]
+    st = load_studies(
+        _cfg({"p_gt_Pa": ["5.5e8"], "velocity_m_s": {"min": "1e-1", "max": 2, "count": 3}}), base_dir=REPO
+    )["s"]
     assert st.p_gt == (5.5e8,) and st.velocity[0] == 0.1 and st.velocity[-1] == 2.0
 
 
@@ -206,7 +218,7 @@ def test_duplicate_study_names_are_rejected(tmp_path):
 
 
 # Real snakemake runs: the message reaches the terminal, the exit is non-zero, and no job ran.
-GOOD_YAML = "cases: [hmu_cs_tk]\n    models: [current]\n    velocity: {min: 0.1, max: 2.0, count: 5}\n"
+GOOD_YAML = "cases: [hmu_cs_tk]\n    models: [current]\n    velocity_m_s: {min: 0.1, max: 2.0, count: 5}\n"
 SNAKEMAKE_BAD = [
     ("unknown case", "studies:\n  s:\n    " + GOOD_YAML.replace("hmu_cs_tk", "nope"), "studies.s.cases[0]"),
     (
@@ -217,7 +229,7 @@ SNAKEMAKE_BAD = [
     (
         "empty velocity range",
         "studies:\n  s:\n    " + GOOD_YAML.replace("min: 0.1, max: 2.0", "min: 2.0, max: 2.0"),
-        "studies.s.velocity.max",
+        "studies.s.velocity_m_s.max",
     ),
     ("unknown model", "studies:\n  s:\n    " + GOOD_YAML.replace("[current]", "[nomodel]"), "studies.s.models[0]"),
     ("unknown key (schema)", "studies:\n  s:\n    " + GOOD_YAML + "    velocty: 3\n", "studies.s"),
@@ -241,4 +253,4 @@ def test_a_chain_case_in_a_study_is_refused_naming_the_chains_section():
 
     chain = next(n for n, c in cradle.load_library().cases.items() if c.kind == "chain")
     with pytest.raises(CradleInputError, match=r"studies\.s\.cases\[0\].*chains: section"):
-        load_studies({"studies": {"s": {"cases": [chain], "models": ["current"], "velocity": [1.0]}}})
+        load_studies({"studies": {"s": {"cases": [chain], "models": ["current"], "velocity_m_s": [1.0]}}})

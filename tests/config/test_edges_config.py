@@ -15,7 +15,7 @@ from cradle.config.study import load_yaml_strict
 from cradle.errors import CradleInputError
 
 DEFAULT = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-GOOD = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"min": 0.1, "max": 2.0, "count": 5}}
+GOOD = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity_m_s": {"min": 0.1, "max": 2.0, "count": 5}}
 
 
 def _default(**edits):
@@ -49,26 +49,26 @@ BAD = [
     ("fig06 unknown model", dict(figures__fig06__model="nosuchmodel"), "figures.fig06.model", "nosuchmodel"),
     (
         "fig09 p_gt below atmospheric",
-        dict(figures__fig09__p_gt={"min": 5.0e4, "max": 2e9, "count": 5}),
-        "figures.fig09.p_gt.min",
+        dict(figures__fig09__p_gt_Pa={"min": 5.0e4, "max": 2e9, "count": 5}),
+        "figures.fig09.p_gt_Pa.min",
         "atmospheric",
     ),
     (
         "critical n_grid 0",
-        dict(figures__critical={"st_min": 0.05, "st_max": 200, "n_grid": 0, "rtol": 1e-10}),
+        dict(figures__critical={"st_range": [0.05, 200], "n_grid": 0, "rtol": 1e-10}),
         "figures.critical.n_grid",
         "[2,",
     ),
     (
         "reversed fig06 stokes",
-        dict(figures__fig06__stokes={"min": 100, "max": 0.1, "n_grid": 120, "rtol": 1e-9}),
-        "figures.fig06.stokes.max",
+        dict(figures__fig06__stokes={"st_range": [100, 0.1], "n_grid": 120, "rtol": 1e-9}),
+        "figures.fig06.stokes.st_range",
         "reversed",
     ),
     (
-        "critical st_min text",
-        dict(figures__critical={"st_min": "low", "st_max": 200, "n_grid": 5, "rtol": 1e-10}),
-        "figures.critical.st_min",
+        "critical st_range text",
+        dict(figures__critical={"st_range": ["low", 200], "n_grid": 5, "rtol": 1e-10}),
+        "figures.critical.st_range[0]",
         "'low'",
     ),
     ("figures unknown key", dict(figures__fig10={"x": 1}), "figures.fig10", "unknown key"),
@@ -128,9 +128,9 @@ def test_study_key_that_is_not_text():
 
 
 def test_x_f23_just_below_x0_23_is_refused_in_a_study():
-    study = {**GOOD, "x_f23": [9.99999999999, 100]}  # hmu_cs_tk has x_0,2-3 = 10 um
-    _refused({"studies": {"s": study}}, "studies.s.x_f23", "below x_0,2-3")
-    validate({"studies": {"s": {**GOOD, "x_f23": [10, 100]}}}, base_dir=REPO)  # exactly x_0,2-3 is fine
+    study = {**GOOD, "x_f23_um": [9.99999999999, 100]}  # hmu_cs_tk has x_0,2-3 = 10 um
+    _refused({"studies": {"s": study}}, "studies.s.x_f23_um", "below x_0,2-3")
+    validate({"studies": {"s": {**GOOD, "x_f23_um": [10, 100]}}}, base_dir=REPO)  # exactly x_0,2-3 is fine
 
 
 @pytest.mark.parametrize("name", sorted(DERIVED_PRODUCTS))
@@ -152,18 +152,18 @@ def test_every_derived_product_of_the_rules_files_is_reserved():
 
 
 def test_lane_budget_is_refused_with_the_figure_before_the_grid_is_built():
-    study = {**GOOD, "velocity": {"min": 0.1, "max": 2.0, "count": 100_000_000}}
-    err = _refused({"studies": {"s": study}}, "studies.s.velocity", "100,000,000 points")
+    study = {**GOOD, "velocity_m_s": {"min": 0.1, "max": 2.0, "count": 100_000_000}}
+    err = _refused({"studies": {"s": study}}, "studies.s.velocity_m_s", "100,000,000 points")
     assert "limits.max_lanes" in str(err)
-    many = {**GOOD, "models": ["current", "drg2002"], "velocity": {"min": 0.1, "max": 2.0, "count": 6000}}
+    many = {**GOOD, "models": ["current", "drg2002"], "velocity_m_s": {"min": 0.1, "max": 2.0, "count": 6000}}
     err = _refused({"studies": {"s": many}, "limits": {"max_lanes": 10000}}, "studies.s", "12,000 lanes")
-    slow = {**GOOD, "solver": "ode", "velocity": {"min": 0.1, "max": 2.0, "count": 1000}}
+    slow = {**GOOD, "solver": "ode", "velocity_m_s": {"min": 0.1, "max": 2.0, "count": 1000}}
     _refused({"studies": {"s": slow}, "limits": {"max_cpu_hours": 1e-4}}, "studies.s", "CPU hours")
 
 
 def test_job_memory_follows_the_lane_count():
     small = validate({"studies": {"s": GOOD}}, base_dir=REPO).studies["s"]
-    big = {**GOOD, "velocity": {"min": 0.1, "max": 2.0, "count": 2_000_000}}
+    big = {**GOOD, "velocity_m_s": {"min": 0.1, "max": 2.0, "count": 2_000_000}}
     large = validate({"studies": {"s": big}}, base_dir=REPO).studies["s"]
     assert large.job_mem_mb() - small.job_mem_mb() >= 2_000_000 * 1000 / 1e6  # >= 1 kB a lane
     blocked = validate({"studies": {"s": {**big, "velocity_blocks": 4}}}, base_dir=REPO).studies["s"]
@@ -184,7 +184,7 @@ def _load(tmp_path, text):
     [
         ("studies:\n  s:\n    x0_12_um: 0412\n", "studies.s.x0_12_um", "266"),
         ("a: 010\n", "a", "8"),
-        ("s:\n  velocity: [1:30]\n", "s.velocity[0]", "90"),
+        ("s:\n  velocity_m_s: [1:30]\n", "s.velocity_m_s[0]", "90"),
         ("a: 0b11\n", "a", "3"),
     ],
 )
@@ -231,7 +231,7 @@ def test_alias_bomb_in_a_label_is_refused_by_validate():
 
 
 def test_numeric_text_is_read_alike_in_studies_and_library():
-    cfg = {"studies": {"s": {**GOOD, "p_gt": ["5.5e8"]}}, "oils": {"silicone_12000cP": {"viscosity_cP": "1.2e4"}}}
+    cfg = {"studies": {"s": {**GOOD, "p_gt_Pa": ["5.5e8"]}}, "oils": {"silicone_12000cP": {"viscosity_cP": "1.2e4"}}}
     c = validate(cfg, base_dir=REPO)
     assert c.studies["s"].p_gt == (5.5e8,)
     assert math.isclose(c.library.case("hmu_cs_tk").oil.viscosity, 12.0)

@@ -22,7 +22,7 @@ from cradle.solvers.registry import kernel_groups_of
 
 
 def _studies(**study):
-    base = {"cases": ["hmu_cs_tk", "lmu_ss_tn"], "models": ["current"], "velocity": {"values": [0.3, 1.0, 3.0]}}
+    base = {"cases": ["hmu_cs_tk", "lmu_ss_tn"], "models": ["current"], "velocity_m_s": {"values": [0.3, 1.0, 3.0]}}
     return load_studies({"data_dir": "config", "studies": {"s": {**base, **study}}}, base_dir=".")["s"]
 
 
@@ -35,10 +35,10 @@ def test_a_small_study_is_one_job_and_blocks_or_split_make_parts():
 
 def test_a_study_estimated_above_the_single_job_limit_is_split():
     # the ODE solver at 1e-2 s per lane: 2 cases x 4000 speeds is 80 s, over the limit
-    s = _studies(solver="ode", velocity={"min": 0.3, "max": 3.0, "count": 4000})
+    s = _studies(solver="ode", velocity_m_s={"min": 0.3, "max": 3.0, "count": 4000})
     assert 2 * 4000 * 1e-2 > SINGLE_JOB_MAX_CPU_S
     assert not s.single_job
-    assert _studies(solver="ode", velocity={"min": 0.3, "max": 3.0, "count": 100}).single_job
+    assert _studies(solver="ode", velocity_m_s={"min": 0.3, "max": 3.0, "count": 100}).single_job
 
 
 @pytest.mark.parametrize(
@@ -61,7 +61,7 @@ def test_the_estimate_is_the_solvers_cost_per_lane():
     from cradle.solvers.registry import SOLVERS
 
     assert all(e.lane_seconds > 0 for e in SOLVERS.values())
-    s = _studies(solver="ode", velocity={"min": 0.3, "max": 3.0, "count": 100})
+    s = _studies(solver="ode", velocity_m_s={"min": 0.3, "max": 3.0, "count": 100})
     assert s.estimated_cpu_s == pytest.approx(2 * 100 * SOLVERS["ode"].lane_seconds)
 
 
@@ -129,6 +129,6 @@ def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
     n_serial, n_parallel = len(serial.signatures), len(parallel.signatures)
     assert n_serial >= 1 and n_parallel >= 1
     _studies()  # a study's jobs run the same specialisations: nothing new is compiled
-    run_part(job_specs_of(_studies(velocity={"min": 0.3, "max": 3.0, "count": 3 * k.PARALLEL_MIN_LANES}).spec())[0])
+    run_part(job_specs_of(_studies(velocity_m_s={"min": 0.3, "max": 3.0, "count": 3 * k.PARALLEL_MIN_LANES}).spec())[0])
     run_part(job_specs_of(_studies().spec())[0])
     assert (len(serial.signatures), len(parallel.signatures)) == (n_serial, n_parallel)

@@ -6,7 +6,7 @@ import pytest
 from cradle.config.study import load_studies
 from cradle.errors import CradleInputError
 
-STUDY = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": [1.0]}
+STUDY = {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity_m_s": [1.0]}
 
 
 @pytest.mark.parametrize("name", ["nl\n", "nl\r\n", "a\x00b", "tab\tname", "bell\x07", "\nlead", "x\x1b[0m"])

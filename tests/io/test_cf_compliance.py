@@ -31,6 +31,7 @@ from cradle.config.calibration import settings_from_config
 from cradle.config.regime import regime_studies_from_config
 from cradle.config.study import load_studies
 from cradle.io import uncertainty as io_uncertainty
+from cradle.io.calibration import calibration_dataset
 from cradle.io.datasets import merge_parts, open_dataset, write_dataset
 from cradle.io.provenance import PROVENANCE_ATTRS, job_provenance
 from cradle.runner.study import run_part
@@ -46,9 +47,9 @@ LIB = cradle.load_library()
 STUDY = {
     "cases": ["hmu_ss_tk", "lmu_cs_tn"],
     "models": ["current"],
-    "p_gt": [4.0e8, 5.5e8],
-    "velocity": {"min": 0.3, "max": 3.0, "count": 4, "spacing": "log"},
-    "x_f23": {"values": [10, 800]},
+    "p_gt_Pa": [4.0e8, 5.5e8],
+    "velocity_m_s": {"min": 0.3, "max": 3.0, "count": 4, "spacing": "log"},
+    "x_f23_um": {"values": [10, 800]},
     "p_gt_blocks": 2,
 }
 
@@ -69,7 +70,7 @@ def written(tmp_path_factory):
     two = load_studies(
         {
             "studies": {
-                "t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"], "velocity": {"values": [0.3, 3.0]}}
+                "t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"], "velocity_m_s": {"values": [0.3, 3.0]}}
             }
         }
     )["t"]
@@ -85,7 +86,7 @@ def written(tmp_path_factory):
                 "case": "lmu_cs_tn",
                 "model": "current",
                 "trace_rows": 2,
-                "stokes": {"min": 1, "max": 30, "count": 8},
+                "stokes": {"st_range": [1, 30], "count": 8},
                 "p_gt_Pa": {"min": 2e8, "max": 8e8, "count": 3},
             }
         },
@@ -116,7 +117,7 @@ def written(tmp_path_factory):
     )
     write("work_precision", run_work_precision(wp, library=LIB))
     cal = settings_from_config({"cases": ["lmu_cs_tn"], "p_gt_Pa": {"count": 5}, "x0_23_um": {"step": 4.0}}, LIB)
-    write("calibration", calibration_study(cal))
+    write("calibration", calibration_dataset(calibration_study(cal)))
     return paths
 
 

@@ -29,8 +29,8 @@ def _study(**overrides):
     d = {
         "cases": ["hmu_ss_tk", "lmu_cs_tn"],
         "models": ["current"],
-        "p_gt": [4.0e8, 5.5e8],
-        "velocity": {"min": 0.3, "max": 3.0, "count": 9, "spacing": "log"},
+        "p_gt_Pa": [4.0e8, 5.5e8],
+        "velocity_m_s": {"min": 0.3, "max": 3.0, "count": 9, "spacing": "log"},
         "velocity_blocks": 3,
         "p_gt_blocks": 2,
     }
@@ -54,7 +54,7 @@ def test_merged_parts_equal_one_unsplit_computation():
 
 
 def test_write_then_open_round_trip_and_plain_netcdf4_types(tmp_path):
-    ds = _merged(_study(x_f23={"values": [10, 800]}))
+    ds = _merged(_study(x_f23_um={"values": [10, 800]}))
     path = write_dataset(ds, tmp_path / "s.nc")
     back = open_dataset(path)
     assert set(back.attrs) - set(ds.attrs) <= set(PROVENANCE_ATTRS)  # written at write time
@@ -143,10 +143,10 @@ def test_solver_time_limit_is_flagged_not_hidden():
     st = _study(
         cases=["hmu_ss_tk"],
         models=["current"],
-        p_gt=[5.5e8],
+        p_gt_Pa=[5.5e8],
         solver="ode",
         ode={"method": "LSODA", "t_max": 1e-3},
-        velocity={"values": [0.5, 2.0]},
+        velocity_m_s={"values": [0.5, 2.0]},
         velocity_blocks=1,
         p_gt_blocks=1,
     )
@@ -163,7 +163,7 @@ def test_two_body_part_has_its_own_variables():
     st = load_studies(
         {
             "studies": {
-                "t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"], "velocity": {"values": [0.3, 3.0]}}
+                "t": {"cases": ["tb_lmu_cs"], "models": ["current", "drg2002"], "velocity_m_s": {"values": [0.3, 3.0]}}
             }
         }
     )["t"]

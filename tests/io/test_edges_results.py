@@ -63,7 +63,7 @@ def test_table2_below_the_study_grid_gives_the_true_critical_stokes():
         {
             "cases": ["hmu_cs_tk", "lmu_cs_tn"],
             "models": ["current"],
-            "velocity": {"min": 2.0, "max": 5.0, "count": 12},
+            "velocity_m_s": {"min": 2.0, "max": 5.0, "count": 12},
             "table": True,
         }
     )
@@ -81,7 +81,12 @@ def test_table2_below_the_study_grid_gives_the_true_critical_stokes():
 
 def test_table2_outside_the_limits_is_undecided():
     ds = _study_dataset(
-        {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"min": 2.0, "max": 5.0, "count": 6}, "table": True}
+        {
+            "cases": ["hmu_cs_tk"],
+            "models": ["current"],
+            "velocity_m_s": {"min": 2.0, "max": 5.0, "count": 6},
+            "table": True,
+        }
     )
     (row,) = table_rows(ds, st_limits=(5.5, 6.0))  # St_c,1-2 = 4.99 lies below 5.5
     assert math.isnan(row["st_c12"]) and math.isnan(row["v_c12"])
@@ -99,7 +104,7 @@ def ode_dataset():
             "models": ["current"],
             "solver": "ode",
             "ode": {"method": "LSODA", "rtol": 1.0e-3},
-            "velocity": {"min": 0.2, "max": 3.0, "count": 150, "spacing": "linear"},
+            "velocity_m_s": {"min": 0.2, "max": 3.0, "count": 150, "spacing": "linear"},
             "table": True,
         }
     )
@@ -124,7 +129,7 @@ def test_ode_marginal_decisions_reach_the_dataset(ode_dataset):
         {
             "cases": ["hmu_cs_tk"],
             "models": ["current"],
-            "velocity": {"min": 0.2, "max": 3.0, "count": 150, "spacing": "linear"},
+            "velocity_m_s": {"min": 0.2, "max": 3.0, "count": 150, "spacing": "linear"},
         }
     )
     assert int(ref["marginal"].sum()) == 0  # the closed form has no marginal decisions
@@ -142,7 +147,7 @@ def test_marginal_lanes_reach_the_job_log_and_the_table(ode_dataset):
                     "models": ["current"],
                     "solver": "ode",
                     "ode": {"method": "LSODA", "rtol": 1.0e-3},
-                    "velocity": {"min": 0.2, "max": 3.0, "count": 150, "spacing": "linear"},
+                    "velocity_m_s": {"min": 0.2, "max": 3.0, "count": 150, "spacing": "linear"},
                 }
             }
         }
@@ -164,7 +169,7 @@ def test_capped_lanes_make_the_match_columns_undecided():
     cfg = {
         "cases": ["lmu_cs_tn"],
         "models": ["current"],
-        "velocity": {"min": 0.3, "max": 3.0, "count": 40},
+        "velocity_m_s": {"min": 0.3, "max": 3.0, "count": 40},
         "table": True,
     }
     capped = _study_dataset({**cfg, "max_collisions": 2})

@@ -149,7 +149,7 @@ def test_subnormal_stokes_speeds_refused_by_api_cli_and_workflow(capsys, v):
     assert refusal(cradle.collide, TWO, "current", [v], solver="ode").key == "velocities"
     assert main(["collide", "--case", "lmu_cs_tn", "--velocity", repr(v)]) == 2
     assert capsys.readouterr().err.startswith("cradle: error: --velocity:")
-    cfg = workflow_config(studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity": [v]}})
+    cfg = workflow_config(studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity_m_s": [v]}})
     assert refusal(validate, cfg).key.startswith("studies.s")
 
 
@@ -159,8 +159,8 @@ def test_speed_upper_bound_same_everywhere(capsys, v):
     assert main(["collide", "--case", "lmu_cs_tn", "--velocity", repr(v), "--json"]) == 2
     out = capsys.readouterr()
     assert out.out == "" and out.err.startswith("cradle: error: --velocity:")
-    cfg = workflow_config(studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity": [v]}})
-    assert refusal(validate, cfg).key == "studies.s.velocity[0]"
+    cfg = workflow_config(studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity_m_s": [v]}})
+    assert refusal(validate, cfg).key == "studies.s.velocity_m_s[0]"
     # the bound itself is accepted at every door
     assert cradle.collide(LMU, "current", [VELOCITY_MAX]).velocity[0] == VELOCITY_MAX
 
@@ -171,9 +171,9 @@ def test_p_gt_bound_same_everywhere(capsys):
     assert main(["critical", "--case", "lmu_cs_tn", "--p-gt", "1e300"]) == 2
     assert refusal(cradle.collide, LMU, "current", [0.5], p_gt=1e300).key == "p_gt"
     cfg = workflow_config(
-        studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity": [0.5], "p_gt": [1e300]}}
+        studies={"s": {"cases": ["lmu_cs_tn"], "models": ["current"], "velocity_m_s": [0.5], "p_gt_Pa": [1e300]}}
     )
-    assert refusal(validate, cfg).key == "studies.s.p_gt[0]"
+    assert refusal(validate, cfg).key == "studies.s.p_gt_Pa[0]"
     assert cradle.collide(LMU, "current", [0.5], p_gt=P_GT_MAX).outcome.size == 1
 
 
@@ -245,12 +245,12 @@ def test_velocity_grid_of_non_distinct_points_refused():
             "s": {
                 "cases": ["lmu_cs_tn"],
                 "models": ["current"],
-                "velocity": {"min": 1.0, "max": 1.0000000000000002, "count": 5, "spacing": "linear"},
+                "velocity_m_s": {"min": 1.0, "max": 1.0000000000000002, "count": 5, "spacing": "linear"},
             }
         }
     )
     exc = refusal(validate, cfg)
-    assert exc.key == "studies.s.velocity.count" and "not distinct" in str(exc)
+    assert exc.key == "studies.s.velocity_m_s.count" and "not distinct" in str(exc)
 
 
 def test_nul_in_a_label_refused_in_data_files_and_inline(tmp_path):

@@ -114,7 +114,7 @@ def _cli(case, v, p):
 def _workflow(case, v, p):
     cfg = {
         "data_dir": str(DEFAULT_DATA_DIR),
-        "studies": {"s": {"cases": [case], "models": ["current"], "velocity": [v], "p_gt": [p]}},
+        "studies": {"s": {"cases": [case], "models": ["current"], "velocity_m_s": [v], "p_gt_Pa": [p]}},
     }
     try:
         study = load_studies(cfg)["s"]
@@ -336,14 +336,14 @@ def test_velocity_grid_coordinates_are_distinct_and_accepted_by_the_api(lo, span
             "s": {
                 "cases": ["lmu_cs_tn"],
                 "models": ["current"],
-                "velocity": {"min": lo, "max": hi, "count": count, "spacing": spacing},
+                "velocity_m_s": {"min": lo, "max": hi, "count": count, "spacing": spacing},
             }
         },
     }
     try:
         study = load_studies(cfg)["s"]
     except CradleInputError as exc:
-        assert exc.key.startswith("studies.s.velocity"), exc
+        assert exc.key.startswith("studies.s.velocity_m_s"), exc
         return
     v = np.array(study.velocity)
     assert v.size == count and np.all(np.diff(v) > 0)  # a unique, increasing coordinate

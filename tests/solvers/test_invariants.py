@@ -111,7 +111,11 @@ def test_outside_validity_lanes_are_flagged_in_the_dataset():
         {
             **lib,
             "studies": {
-                "s": {"cases": ["feather"], "models": ["drg2002"], "velocity": {"min": 1e-4, "max": 1.2e-4, "count": 5}}
+                "s": {
+                    "cases": ["feather"],
+                    "models": ["drg2002"],
+                    "velocity_m_s": {"min": 1e-4, "max": 1.2e-4, "count": 5},
+                }
             },
         }
     )
@@ -197,7 +201,7 @@ def test_tolerances_a_method_cannot_honour_are_refused(method, rtol):
                         "models": ["current"],
                         "solver": "ode",
                         "ode": {"method": method, "rtol": rtol},
-                        "velocity": {"values": [0.5]},
+                        "velocity_m_s": {"values": [0.5]},
                     }
                 }
             }
@@ -394,7 +398,7 @@ def test_simultaneous_three_body_obeys_the_invariants(speeds, case):
 
 
 def test_validity_section_reaches_the_jobs_and_is_checked():
-    cfg = {"studies": {"s": {"cases": ["tb_lmu_cs"], "models": ["current"], "velocity": {"values": [1.0, 4.0]}}}}
+    cfg = {"studies": {"s": {"cases": ["tb_lmu_cs"], "models": ["current"], "velocity_m_s": {"values": [1.0, 4.0]}}}}
     ds, _ = run_part(load_studies(cfg)["s"].job_spec("tb_lmu_cs", 0, 0))
     assert ds["outside_validity"].values[0, 0, 0].tolist() == [0, VALIDITY_BIT["reynolds"]]  # Re 0.034, 0.136
     loose = load_studies({**cfg, "validity": {"re_max": 1.0}})["s"]
@@ -416,7 +420,7 @@ def test_outside_validity_is_shaded_in_figures_and_noted_in_table2():
     from cradle.report.table2 import table_rows
 
     two = load_studies(
-        {"studies": {"s": {"cases": ["tb_lmu_cs"], "models": ["current"], "velocity": {"values": [1.0, 4.0]}}}}
+        {"studies": {"s": {"cases": ["tb_lmu_cs"], "models": ["current"], "velocity_m_s": {"values": [1.0, 4.0]}}}}
     )["s"]
     ds, _ = run_part(two.job_spec("tb_lmu_cs", 0, 0))
     fig, ax = plt.subplots()
@@ -431,7 +435,7 @@ def test_outside_validity_is_shaded_in_figures_and_noted_in_table2():
                     "cases": ["hmu_ss_tk"],
                     "models": ["current"],
                     "table": True,
-                    "velocity": {"min": 0.1, "max": 3.5, "count": 30},
+                    "velocity_m_s": {"min": 0.1, "max": 3.5, "count": 30},
                 }
             }
         }

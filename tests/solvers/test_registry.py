@@ -162,8 +162,8 @@ def test_a_registered_solver_plugs_into_a_study(exact_copy):
         {
             "data_dir": "config",
             "studies": {
-                "copy": {"cases": ["hmu_cs_tk"], "models": ["current_copy"], "velocity": {"values": [0.5, 2.0]}},
-                "ref": {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity": {"values": [0.5, 2.0]}},
+                "copy": {"cases": ["hmu_cs_tk"], "models": ["current_copy"], "velocity_m_s": {"values": [0.5, 2.0]}},
+                "ref": {"cases": ["hmu_cs_tk"], "models": ["current"], "velocity_m_s": {"values": [0.5, 2.0]}},
             },
         },
         base_dir=str(ROOT),
@@ -204,7 +204,7 @@ def test_a_former_method_spelling_names_the_new_one():
                         "models": ["current"],
                         "solver": "ode",
                         "ode": {"method": "DOPRI5"},
-                        "velocity": {"values": [1.0]},
+                        "velocity_m_s": {"values": [1.0]},
                     }
                 },
             },

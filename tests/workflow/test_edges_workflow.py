@@ -16,7 +16,7 @@ studies:
   t:
     cases: [hmu_cs_tk]
     models: [current]
-    velocity: {min: 0.5, max: 3.0, count: 8}
+    velocity_m_s: {min: 0.5, max: 3.0, count: 8}
     table: true
     jobs: split   # parts and an aggregate (a study this small would otherwise be one job)
 """
@@ -88,10 +88,10 @@ def test_a_truncated_part_is_named_and_kept_until_removed_then_rebuilt(built):
     "config, key",
     [
         (
-            "studies:\n  table2_extended: {cases: [hmu_cs_tk], models: [current], velocity: [1.0]}\n",
+            "studies:\n  table2_extended: {cases: [hmu_cs_tk], models: [current], velocity_m_s: [1.0]}\n",
             "studies.table2_extended",
         ),
-        ("studies:\n  s: {cases: [hmu_cs_tk], models: [current], velocity: [1:30]}\n", "studies.s.velocity[0]"),
+        ("studies:\n  s: {cases: [hmu_cs_tk], models: [current], velocity_m_s: [1:30]}\n", "studies.s.velocity_m_s[0]"),
     ],
 )
 def test_refused_at_parse_time_by_snakemake(tmp_path, config, key):

@@ -31,7 +31,7 @@ studies:
     models: [current]
     solver: ode
     ode: {method: Radau, rtol: 1.0e-7}
-    velocity: {min: 0.4, max: 3.0, count: 16}
+    velocity_m_s: {min: 0.4, max: 3.0, count: 16}
     velocity_blocks: 4
 """
 N_PARTS = 8

@@ -8,8 +8,8 @@ studies:
   table2:
     cases: [hmu_cs_tk]
     models: [current]
-    p_gt: [5.5e+8]
-    velocity: {min: 0.1, max: 2.0, count: 5}
+    p_gt_Pa: [5.5e+8]
+    velocity_m_s: {min: 0.1, max: 2.0, count: 5}
     table: true
 piezoviscous:
   cases: [hmu_cs_tk, lmu_cs_tn]

@@ -167,8 +167,8 @@ STUDY = {
     "cases": ["lmu_cs_tn"],
     "models": ["current"],
     "solver": "ode",
-    "p_gt": [5.5e8],
-    "velocity": {"min": 0.05, "max": 2.0, "count": 7, "spacing": "log"},
+    "p_gt_Pa": [5.5e8],
+    "velocity_m_s": {"min": 0.05, "max": 2.0, "count": 7, "spacing": "log"},
 }
 
 

@@ -59,21 +59,21 @@ studies:
   tiny:
     cases: [hmu_cs_tk, lmu_ss_tn]
     models: [current, drg2002]
-    p_gt: {min: 4.0e+8, max: 7.0e+8, count: 3, spacing: linear}
+    p_gt_Pa: {min: 4.0e+8, max: 7.0e+8, count: 3, spacing: linear}
     p_gt_blocks: 2
-    velocity: {min: 0.5, max: 3.0, count: 12, spacing: log}
+    velocity_m_s: {min: 0.5, max: 3.0, count: 12, spacing: log}
     table: true
   tb:
     cases: [tb_hmu_ss, tb_lmu_cs]
     models: [current, drg2002]
-    velocity: {values: [0.2, 0.6, 1.0, 2.0, 4.0]}
+    velocity_m_s: {values: [0.2, 0.6, 1.0, 2.0, 4.0]}
   newcase:
     description: a case, oil and material that exist only in this config
     cases: [test_glass_case]
     models: [current]
-    velocity: {min: 0.02, max: 2.0, count: 40}
+    velocity_m_s: {min: 0.02, max: 2.0, count: 40}
     velocity_blocks: 2
-    x_f23: [10, 300, 600]
+    x_f23_um: [10, 300, 600]
     default: false
 """
 TARGETS = ("results/tiny.nc", "results/tiny.csv", "results/tiny.md", "results/tb.nc", "results/newcase.nc")

@@ -95,7 +95,7 @@ studies:
   t:
     cases: [hmu_cs_tk]
     models: [current]
-    velocity: {min: 0.5, max: 3.0, count: 8}
+    velocity_m_s: {min: 0.5, max: 3.0, count: 8}
     jobs: split
 """
 

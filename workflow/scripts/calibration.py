@@ -6,6 +6,7 @@ from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.calibration import calibration_study
 from cradle.config.calibration import settings_from_config
+from cradle.io.calibration import calibration_dataset
 from cradle.io.datasets import write_dataset, write_text
 from cradle.plot.calibration import plot_calibration
 from cradle.report.calibration import calibration_markdown
@@ -15,7 +16,7 @@ def main(snakemake, log):
     settings = settings_from_config(
         json.loads(snakemake.params.entry), job_case_library(snakemake), max_lanes=int(snakemake.params.max_lanes)
     )
-    ds = calibration_study(settings)
+    ds = calibration_dataset(calibration_study(settings))
     out = snakemake.output
     write_dataset(ds, out.nc)
     write_text(calibration_markdown(ds), out.md)

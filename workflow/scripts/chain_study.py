@@ -4,15 +4,17 @@ import json
 
 from _helpers import job_case_library, mock_snakemake, run
 
+from cradle.config.chains import ChainSettings
+from cradle.config.checks import from_plain, plain
 from cradle.io.chains import chain_study_dataset
 from cradle.io.datasets import write_dataset
 
 
 def main(snakemake, log):
-    cfg = json.loads(snakemake.params.settings)
+    cfg = from_plain(ChainSettings, json.loads(snakemake.params.settings))
     which = snakemake.wildcards.which
     ds = chain_study_dataset(which, cfg, job_case_library(snakemake))
-    write_dataset(ds, snakemake.output[0], spec={"chains": {which: cfg[which]}})
+    write_dataset(ds, snakemake.output[0], spec={"chains": {which: plain(getattr(cfg, which))}})
     log.info(f"chain study {which}: {dict(ds.sizes)}")
 
 

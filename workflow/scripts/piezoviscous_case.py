@@ -5,11 +5,13 @@ import json
 from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.piezoviscous import case_row
+from cradle.config.checks import from_plain
+from cradle.config.piezoviscous import PiezoviscousStudySettings
 from cradle.io.datasets import write_text
 
 
 def main(snakemake, log):
-    cfg = json.loads(snakemake.params.settings)
+    cfg = from_plain(PiezoviscousStudySettings, json.loads(snakemake.params.settings))
     lib = job_case_library(snakemake)
     row = case_row(lib.case(snakemake.wildcards.case), cfg)
     row["data_digest"] = snakemake.params.library  # what a data edit is detected by

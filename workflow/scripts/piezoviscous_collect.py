@@ -4,6 +4,8 @@ import json
 
 from _helpers import mock_snakemake, run
 
+from cradle.config.checks import from_plain
+from cradle.config.piezoviscous import PiezoviscousStudySettings
 from cradle.io.datasets import write_dataset, write_text
 from cradle.io.rows import read_json_rows, read_rows_by_case
 from cradle.report.piezoviscous import claim_13, table_csv, table_markdown, to_dataset
@@ -15,7 +17,12 @@ def main(snakemake, log):
     inp = snakemake.input
     rows, two_body, three_body = (read_json_rows(p) for p in (inp.cases, inp.two_body, inp.three_body))
     simultaneous = read_rows_by_case(inp.simultaneous)
-    write_dataset(to_dataset(rows, two_body, three_body, json.loads(snakemake.params.settings)), snakemake.output.nc)
+    write_dataset(
+        to_dataset(
+            rows, two_body, three_body, from_plain(PiezoviscousStudySettings, json.loads(snakemake.params.settings))
+        ),
+        snakemake.output.nc,
+    )
     write_text(table_csv(rows), snakemake.output.csv)
     write_text(table_markdown(rows, simultaneous), snakemake.output.md)
     write_text(alpha_table_markdown(rows), snakemake.output.alpha)
