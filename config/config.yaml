@@ -1,9 +1,9 @@
 # cradle workflow configuration: studies, and optional inline additions to the data files.
 #
-# Units: p_gt in Pa (absolute), velocity in m/s (striker impact speed v0), x_f23 in um.
-# Validated before any job runs: workflow/schemas/config.schema.yaml (structure), then
-# cradle.config.study.load_studies (physics, names, ranges). The README's "Workflow" section
-# documents every key.
+# Units are in the keys: p_gt_Pa (absolute), velocity_m_s (striker impact speed v0), x_f23_um;
+# a Stokes window is st_range: [lower, upper]. Validated before any job runs, every section
+# and key, by cradle.config.validate (physics, names, ranges); docs/configuration.md documents
+# every key and the conventions.
 #
 # YAML note: PyYAML reads 5.5e8 (no sign in the exponent) as text; cradle accepts such
 # numeric strings, but 5.5e+8 is the portable spelling.

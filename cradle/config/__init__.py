@@ -19,6 +19,7 @@ from cradle.analysis.workprecision import WorkPrecisionSpec
 from cradle.config.calibration import settings_from_config as calibration_settings_from_config
 from cradle.config.chains import ChainSettings
 from cradle.config.chains import check_config as check_chains_config
+from cradle.config.checks import name as check_name
 from cradle.config.figures import FigureSettings, check_figure_config
 from cradle.config.piezoviscous import PiezoviscousStudySettings
 from cradle.config.piezoviscous import check_config as check_piezoviscous_config
@@ -31,7 +32,6 @@ from cradle.config.validity import thresholds_from_config
 from cradle.config.work_precision import studies_from_config as work_precision_studies_from_config
 from cradle.errors import CradleInputError
 from cradle.io.library import Library
-from cradle.physics.inputs import name as check_name
 from cradle.physics.validity import ValidityThresholds
 
 #: Every top-level key a workflow config may hold.

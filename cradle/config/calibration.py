@@ -7,11 +7,12 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from cradle.analysis.calibration import CalibrationSettings
+from cradle.config.checks import integer, known_keys, number, size_guard, sub_mapping
 from cradle.config.uncertainty import parse_input_range
 from cradle.errors import CradleInputError
 from cradle.io.library import Library
 from cradle.physics.constants import P_GT_DEFAULT, X0_23_MEASUREMENT_ERROR
-from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, known_keys, number, size_guard
+from cradle.physics.inputs import DEFAULT_MAX_LANES
 from cradle.physics.models import get_model
 from cradle.physics.parameters import ThreeBodyCase, check_p_gt
 from cradle.solvers.registry import get_solver
@@ -20,14 +21,6 @@ from cradle.solvers.registry import get_solver
 CONFIG_KEYS = ("description", "model", "cases", "p_gt_Pa", "x0_23_um", "n_stokes", "rtol", "k_section")
 P_GT_KEYS = ("lower", "upper", "count")
 X0_23_KEYS = ("plus", "step")
-
-
-def _sub(entry: Mapping[str, Any], key: str, allowed: Sequence[str], where: str) -> dict:
-    sub = entry.get(key, {}) or {}
-    if not isinstance(sub, Mapping):
-        raise CradleInputError(f"{where}.{key}", f"must be a mapping with keys {', '.join(allowed)}, got {sub!r}")
-    known_keys(sub, allowed, f"{where}.{key}")
-    return dict(sub)
 
 
 def settings_from_config(
@@ -75,7 +68,7 @@ def settings_from_config(
                 "outcomes (velocity_range_m_s, experimental_outcomes) to calibrate against",
             )
         cases.append(case)
-    p = _sub(entry, "p_gt_Pa", P_GT_KEYS, where)
+    p = sub_mapping(entry, "p_gt_Pa", P_GT_KEYS, where)
     p_lo = check_p_gt(number(f"{where}.p_gt_Pa.lower", p.get("lower", 1e8)), f"{where}.p_gt_Pa.lower")
     p_hi = check_p_gt(number(f"{where}.p_gt_Pa.upper", p.get("upper", 1e9)), f"{where}.p_gt_Pa.upper")
     if not p_lo < p_hi:
@@ -88,7 +81,7 @@ def settings_from_config(
         math.sqrt(p_lo * p_hi),
         f"{where}.p_gt_Pa",
     )
-    x = _sub(entry, "x0_23_um", X0_23_KEYS, where)
+    x = sub_mapping(entry, "x0_23_um", X0_23_KEYS, where)
     plus = number(f"{where}.x0_23_um.plus", x.get("plus", X0_23_MEASUREMENT_ERROR * 1e6))
     step = number(f"{where}.x0_23_um.step", x.get("step", 1.0))
     if not plus > 0:

@@ -88,7 +88,7 @@ def _case(library, name: Any, kind: str, p: str) -> str:
     return name
 
 
-def _sub(section: Any, which: str, p: str) -> dict | None:
+def _study_settings(section: Any, which: str, p: str) -> dict | None:
     """A study's settings over its defaults; ``None`` where the section sets it to null."""
     if which in section and section[which] is None:
         return None
@@ -114,7 +114,7 @@ def check_config(section: Any, library=None) -> ChainSettings:
     n_grid = integer(f"{p}.n_grid", cfg["n_grid"], 8, 100_000)
     rtol = tolerance(f"{p}.rtol", cfg["rtol"])
     cradle = wall = striker = None
-    c = _sub(section, "cradle", p)
+    c = _study_settings(section, "cradle", p)
     if c is not None:
         _case(library, c["case"], "three_body", f"{p}.cradle.case")
         ns = c["n_bodies"]
@@ -124,14 +124,14 @@ def check_config(section: Any, library=None) -> ChainSettings:
         if len(set(ns)) != len(ns):
             raise CradleInputError(f"{p}.cradle.n_bodies", f"repeats a value: {ns!r}")
         cradle = CradleChainSettings(case=c["case"], n_bodies=tuple(sorted(ns)))
-    w = _sub(section, "wall", p)
+    w = _study_settings(section, "wall", p)
     if w is not None:
         _case(library, w["case"], "chain", f"{p}.wall.case")
         _case(library, w["beside"], "two_body", f"{p}.wall.beside")
         if library is not None and len(library.cases[w["case"]].contacts) != 1:
             raise CradleInputError(f"{p}.wall.case", "must be a chain of one sphere and a wall (one contact)")
         wall = WallChainSettings(case=w["case"], beside=w["beside"])
-    s = _sub(section, "striker", p)
+    s = _study_settings(section, "striker", p)
     if s is not None:
         _case(library, s["case"], "three_body", f"{p}.striker.case")
         if not isinstance(s["radius_ratios"], list):

@@ -27,14 +27,15 @@ from typing import Any, TypeVar
 import numpy as np
 
 from cradle.errors import CradleInputError
-from cradle.physics.inputs import boolean, integer, known_keys, name, number, text
-from cradle.physics.parameters import positive_number
+from cradle.physics.inputs import boolean, integer, known_keys, name, number, size_guard, text
+from cradle.physics.parameters import finite_number, positive_number
 
 __all__ = [
     "Axis",
     "StWindow",
     "axis",
     "boolean",
+    "finite_number",
     "float_tuple",
     "from_plain",
     "grid",
@@ -48,6 +49,8 @@ __all__ = [
     "plain",
     "positive_number",
     "refuse_renamed",
+    "size_guard",
+    "sub_mapping",
     "st_axis",
     "st_range",
     "st_window",
@@ -69,6 +72,11 @@ def mapping(key: str, value: Any, allowed: Iterable[str], required: Iterable[str
         raise CradleInputError(key, f"must be a mapping with keys {', '.join(allowed)}, got {value!r}")
     known_keys(value, allowed, key, required)
     return value
+
+
+def sub_mapping(d: Mapping[str, Any], key: str, allowed: Iterable[str], path: str) -> dict[str, Any]:
+    """``d[key]`` as a mapping of ``allowed`` keys (absent or null: empty)."""
+    return dict(mapping(f"{path}.{key}", d.get(key) or {}, allowed))
 
 
 def refuse_renamed(d: Mapping[str, Any], renamed: Mapping[str, str], path: str) -> None:

@@ -27,7 +27,17 @@ from typing import Any, cast
 
 import numpy as np
 
-from cradle.config.checks import boolean, grid, grid_size, integer, known_keys, names, number, refuse_renamed
+from cradle.config.checks import (
+    boolean,
+    grid,
+    integer,
+    known_keys,
+    names,
+    number,
+    plain,
+    refuse_renamed,
+)
+from cradle.config.checks import name as check_name
 from cradle.config.validity import thresholds_from_config, thresholds_spec
 from cradle.errors import CradleInputError
 from cradle.io.library import Library, build_library, merge_entries
@@ -41,7 +51,6 @@ from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and t
 )
 from cradle.physics.constants import P_ATM
 from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, representable_stokes
-from cradle.physics.inputs import name as check_name
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase
 from cradle.physics.validity import ValidityThresholds
@@ -297,7 +306,7 @@ def job_specs_of(study_spec: Mapping[str, Any]) -> list[dict]:
 
 def spec_digest(spec: Mapping[str, Any]) -> str:
     """SHA-256 of a spec's canonical JSON: what a part records of the job it was computed from."""
-    return hashlib.sha256(canonical_json(_plain(spec)).encode("utf-8")).hexdigest()
+    return hashlib.sha256(canonical_json(plain(spec)).encode("utf-8")).hexdigest()
 
 
 def canonical_json(obj: Any) -> str:
@@ -337,15 +346,6 @@ class Studies:
         return iter(self.studies)
 
 
-def _plain(obj: Any) -> Any:
-    """Plain dict/list/scalars (Snakemake may hand OrderedDicts; JSON needs plain types)."""
-    if isinstance(obj, Mapping):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    return obj
-
-
 def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> dict:
     """Materials, oils and cases from the data files, with the config's inline entries merged over them.
 
@@ -370,7 +370,7 @@ def load_raw_library(config: Mapping[str, Any], base_dir: str | Path = ".") -> d
         extra = config.get(what)
         if extra is not None and not isinstance(extra, Mapping):
             raise CradleInputError(what, f"must be a mapping of inline {what}, got {extra!r}")
-        raw[what] = _plain(merge_entries(data, extra))
+        raw[what] = plain(merge_entries(data, extra))
     return raw
 
 

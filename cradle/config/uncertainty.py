@@ -16,11 +16,13 @@ from cradle.analysis.uncertainty import (
     UncertaintyStudy,
     perturbed_case,
 )
+from cradle.config.checks import finite_number, integer, size_guard
+from cradle.config.checks import st_range as check_st_range
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, ROUGHNESS_APPROACH
-from cradle.physics.inputs import DEFAULT_MAX_LANES, integer, size_guard
+from cradle.physics.inputs import DEFAULT_MAX_LANES
 from cradle.physics.models import get_model
-from cradle.physics.parameters import ThreeBodyCase, check_p_gt, finite_number
+from cradle.physics.parameters import ThreeBodyCase, check_p_gt
 from cradle.solvers.registry import get_solver
 
 #: Default sampling density per input (p_gt is vectorised, so it is cheap).
@@ -191,12 +193,7 @@ def study_from_config(
             raise CradleInputError(f"{p}.cases", f"case {n!r} is a two-body case; the regime map is three-body")
         cases.append(c)
     p_gt = check_p_gt(entry.get("p_gt_Pa", P_GT_DEFAULT), f"{p}.p_gt_Pa")
-    sr = entry.get("st_range", [0.2, 100.0])
-    if not (isinstance(sr, (list, tuple)) and len(sr) == 2):
-        raise CradleInputError(f"{p}.st_range", f"must be [min, max], got {sr!r}")
-    st_range = (finite_number(f"{p}.st_range[0]", sr[0]), finite_number(f"{p}.st_range[1]", sr[1]))
-    if not 0 < st_range[0] < st_range[1]:
-        raise CradleInputError(f"{p}.st_range", f"must satisfy 0 < min < max, got {list(st_range)}")
+    st_range = check_st_range(f"{p}.st_range", entry.get("st_range", [0.2, 100.0]))
     rtol = finite_number(f"{p}.rtol", entry.get("rtol", 1e-6))
     if not 1e-12 <= rtol <= 1e-2:
         raise CradleInputError(f"{p}.rtol", f"must lie in [1e-12, 1e-2], got {rtol!r}")

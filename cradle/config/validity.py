@@ -15,8 +15,7 @@ from __future__ import annotations
 from dataclasses import asdict, fields
 from typing import Any
 
-from cradle.errors import CradleInputError
-from cradle.physics.parameters import positive_number
+from cradle.config.checks import mapping, positive_number
 from cradle.physics.validity import ValidityThresholds
 
 #: The keys a ``validity:`` section may hold.
@@ -27,11 +26,7 @@ def thresholds_from_config(section: Any) -> ValidityThresholds:
     """The thresholds of a ``validity:`` mapping (``None`` or absent: the defaults)."""
     if section is None:
         return ValidityThresholds()
-    if not isinstance(section, dict):
-        raise CradleInputError("validity", f"must be a mapping of thresholds, got {section!r}")
-    unknown = sorted(set(section) - set(VALIDITY_KEYS))
-    if unknown:
-        raise CradleInputError(f"validity.{unknown[0]}", f"unknown key; allowed keys are {', '.join(VALIDITY_KEYS)}")
+    mapping("validity", section, VALIDITY_KEYS)
     return ValidityThresholds(**{k: positive_number(f"validity.{k}", v) for k, v in section.items()})
 
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import fields
 
 from cradle.analysis.workprecision import WorkPrecisionSpec
-from cradle.config.checks import boolean, integer, known_keys, refuse_renamed
+from cradle.config.checks import boolean, integer, known_keys, refuse_renamed, size_guard
 from cradle.errors import CradleInputError
-from cradle.physics.inputs import DEFAULT_MAX_LANES, size_guard
+from cradle.physics.inputs import DEFAULT_MAX_LANES
 from cradle.physics.models import get_model
 
 #: Config keys that differ from the :class:`WorkPrecisionSpec` field they set (units as suffix).

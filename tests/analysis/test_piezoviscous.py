@@ -104,7 +104,7 @@ def test_section_is_part_of_the_one_config_validation():
         }
     }
     assert validate(base).piezoviscous is None
-    assert validate({**base, "piezoviscous": {"n_grid": 5}}).piezoviscous["n_grid"] == 5
+    assert validate({**base, "piezoviscous": {"n_grid": 5}}).piezoviscous.n_grid == 5
     with pytest.raises(CradleInputError, match="piezoviscous.rtol"):
         validate({**base, "piezoviscous": {"rtol": -1}})
 

@@ -64,7 +64,7 @@ def test_sweep_keys_are_validated():
         with pytest.raises(CradleInputError) as exc:
             check_config(section)
         assert str(exc.value).startswith(f"piezoviscous.{key}:")
-    assert len(check_config({})["alpha_sweep_per_GPa"]) >= 6 and check_config({})["alpha_sweep_per_GPa"][-1] >= 40
+    assert len(check_config({}).alpha_sweep_per_GPa) >= 6 and check_config({}).alpha_sweep_per_GPa[-1] >= 40
 
 
 def _sweep_row(case, st_c12_by_alpha, exp=("FA", "RNC", "FS")):

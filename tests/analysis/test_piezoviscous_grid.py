@@ -41,7 +41,7 @@ def test_bracketed_search_finds_the_change_near_the_guess():
 
 def test_grid_error_keys_are_validated():
     cfg = check_config({})
-    assert cfg["grid_error"] is True and cfg["grid_error_cases"] == ["hmu_cs_tk", "lmu_cs_tn"]
+    assert cfg.grid_error is True and cfg.grid_error_cases == ("hmu_cs_tk", "lmu_cs_tn")
     for section, key in (
         ({"grid_error": "yes"}, "grid_error"),
         ({"grid_error_rtol": 0.5}, "grid_error_rtol"),

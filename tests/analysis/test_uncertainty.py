@@ -260,7 +260,7 @@ def test_relative_and_offset_ranges(library):
         ({"inputs": {"zeta": {"relative": 0.1}}}, "inputs.zeta", "allowed"),
         ({"cases": ["tb_hmu_ss"]}, "cases", "two-body"),
         ({"typo": 1}, "typo", "unknown key"),
-        ({"st_range": [10, 1]}, "st_range", "min < max"),
+        ({"st_range": [10, 1]}, "st_range", "upper must exceed lower"),
     ],
 )
 def test_bad_config_names_the_key(library, spec, key, fragment):

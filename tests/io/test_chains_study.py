@@ -37,14 +37,14 @@ def datasets(tmp_path_factory):
 
 def test_config_defaults_and_errors():
     cfg = check_config({}, LIB)
-    assert cfg["cradle"]["n_bodies"] == [2, 3, 4, 5, 6, 7, 8] and cfg["wall"]["case"] == "wall_tb_hmu_ss"
+    assert cfg.cradle.n_bodies == (2, 3, 4, 5, 6, 7, 8) and cfg.wall.case == "wall_tb_hmu_ss"
     for section, match in [
         ({"model": "simultaneous"}, "no series model on chains"),
         ({"cradle": {"n_bodies": [1, 3]}}, r"n_bodies\[0\]"),
         ({"cradle": {"case": "tb_hmu_ss"}}, "three_body case is needed"),
         ({"wall": {"case": "hmu_cs_tk"}}, "chain case is needed"),
         ({"striker": {"radius_ratios": [0.5, -1]}}, "must be positive"),
-        ({"st_range": [10, 1]}, "st_max must exceed"),
+        ({"st_range": [10, 1]}, "upper must exceed lower"),
         ({"cradle": {"n_body": [3]}}, "unknown key"),
         ({"colour": 1}, "unknown key"),
     ]:
@@ -57,7 +57,7 @@ def test_workflow_config_validates_with_the_chains_section():
     import yaml
 
     cfg = validate(yaml.safe_load((ROOT / "config/config.yaml").read_text()), base_dir=ROOT)
-    assert cfg.chains is not None and cfg.chains["cradle"]["case"] == "hmu_cs_tk"
+    assert cfg.chains is not None and cfg.chains.cradle.case == "hmu_cs_tk"
 
 
 def test_datasets_pass_the_cf_checker(datasets):

@@ -27,7 +27,7 @@ def test_a_comparison_row_from_other_data_is_rebuilt_under_mtime_triggers(tmp_pa
     text = (REPO / "config" / "config.yaml").read_text(encoding="utf-8")
     root = make_workdir(tmp_path / "w", text)
     cfg = validate(load_yaml_strict(root / "config" / "config.yaml"), base_dir=root)
-    cases = cfg.simultaneous["cases"]
+    cases = cfg.simultaneous.cases
     current = digest(cfg.raw_library)
 
     _write_rows(root, cases, "sha256:" + "0" * 64)
