@@ -260,4 +260,3 @@ def check_config_files(paths: Sequence[str | Path]) -> None:
     """Re-read config files strictly: Snakemake's own loader silently merges duplicate keys."""
     for p in paths:
         load_yaml_strict(p)
-

@@ -54,14 +54,10 @@ if FIG_CFG is not None:
                 list(STUDIES[FIG_CFG.threebody_study].models)
             ),
             two_body_cases=lambda w: canonical_json(
-                sorted(
-                    {c for s in FIG_CFG.twobody_studies for c in STUDIES[s].cases}
-                )
+                sorted({c for s in FIG_CFG.twobody_studies for c in STUDIES[s].cases})
             ),
             two_body_models=lambda w: canonical_json(
-                sorted(
-                    {m for s in FIG_CFG.twobody_studies for m in STUDIES[s].models}
-                )
+                sorted({m for s in FIG_CFG.twobody_studies for m in STUDIES[s].models})
             ),
         script:
             "../scripts/fig_critical.py"

@@ -32,7 +32,10 @@ if SIM_CFG is not None:
         params:
             library=lambda w: LIBRARY_DIGEST,
             settings=lambda w: canonical_json(
-                {k: plain(getattr(SIM_CFG, k)) for k in ("p_gt", "st_range", "n_grid", "rtol")}
+                {
+                    k: plain(getattr(SIM_CFG, k))
+                    for k in ("p_gt", "st_range", "n_grid", "rtol")
+                }
             ),
             cases=canonical_json(list(SIM_CFG.cases)),
         script:
@@ -60,9 +63,7 @@ if SIM_CFG is not None:
     rule simultaneous_figure:
         input:
             nc=STUDIES[SIM_CFG.study].dataset_path(RESULTS),
-            rows=expand(
-                f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG.figure_cases
-            ),
+            rows=expand(f"{SIM_DIR}/compare/{{case}}.json", case=SIM_CFG.figure_cases),
         output:
             report(
                 f"{SIM_DIR}/simultaneous_ew.png",
@@ -81,7 +82,10 @@ if SIM_CFG is not None:
         params:
             library=lambda w: LIBRARY_DIGEST,
             settings=lambda w: canonical_json(
-                {k: plain(getattr(SIM_CFG, k)) for k in ("figure_cases", "st_max_figure")}
+                {
+                    k: plain(getattr(SIM_CFG, k))
+                    for k in ("figure_cases", "st_max_figure")
+                }
             ),
         script:
             "../scripts/simultaneous_figures.py"
