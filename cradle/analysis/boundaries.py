@@ -12,7 +12,7 @@ jagged edge of a coarse grid (the paper's Figure 6 remarks on its jagged lines).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import xarray as xr
@@ -26,7 +26,6 @@ from cradle.analysis.transitions import (
     traced_sequence,
 )
 from cradle.cf import cf_attrs, flag_attrs
-from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, P_GT_RANGE
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
@@ -335,50 +334,47 @@ def two_body_critical_table(
 # --------------------------------------------------------------------------- figure data from config
 
 
-def _grid_rows(key: str, spec: Mapping, extra: Sequence[float], scale: float = 1.0) -> np.ndarray:
-    """Log-spaced rows (min, max, count) with the ``extra`` values added exactly (SI after ``scale``)."""
-
-    try:
-        lo, hi, n = float(spec["min"]) * scale, float(spec["max"]) * scale, int(spec["count"])
-    except (KeyError, TypeError, ValueError):
-        raise CradleInputError(key, f"must be {{min, max, count}}, got {spec!r}") from None
-    if not (0 < lo < hi and n >= 2):
-        raise CradleInputError(key, f"needs 0 < min < max and count >= 2, got {spec!r}")
-    rows = np.concatenate([np.geomspace(lo, hi, n), [x for x in extra if lo <= x <= hi]])
+def _grid_rows(axis, extra: Sequence[float], scale: float = 1.0) -> np.ndarray:
+    """Log-spaced rows of ``axis`` (``min``, ``max``, ``count``: a validated
+    :class:`cradle.config.checks.Axis`) with the ``extra`` values added exactly (SI after ``scale``)."""
+    lo, hi = float(axis.min) * scale, float(axis.max) * scale
+    rows = np.concatenate([np.geomspace(lo, hi, int(axis.count)), [x for x in extra if lo <= x <= hi]])
     return np.unique(rows)
 
 
-def fig06_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
-    """Figure 6 boundaries: x_f,2-3 rows (log) including x_0,2-3 and x_excess,2-3 exactly."""
-    case = library.case(cfg["case"])
-    rows = _grid_rows("figures.fig06.x_f23_um", cfg["x_f23_um"], [case.x0_23, case.x_excess_23], 1e-6)
-    s = cfg["stokes"]
+def fig06_data(library, cfg, study: str = "figures") -> xr.Dataset:
+    """Figure 6 boundaries: x_f,2-3 rows (log) including x_0,2-3 and x_excess,2-3 exactly
+    (``cfg``: :class:`cradle.config.figures.Fig06Settings`)."""
+    case = library.case(cfg.case)
+    rows = _grid_rows(cfg.x_f23_um, [case.x0_23, case.x_excess_23], 1e-6)
+    s = cfg.stokes
     return regime_boundaries(
         case,
-        cfg["model"],
+        cfg.model,
         "x_f23",
         rows,
-        p_gt=float(cfg["p_gt_Pa"]),
-        st_range=(float(s["st_range"][0]), float(s["st_range"][1])),
-        n_grid=int(s["n_grid"]),
-        rtol=float(s["rtol"]),
+        p_gt=float(cfg.p_gt_Pa),
+        st_range=(float(s.st_range[0]), float(s.st_range[1])),
+        n_grid=int(s.n_grid),
+        rtol=float(s.rtol),
         study=study,
     )
 
 
-def fig09_data(library, cfg: Mapping, study: str = "figures") -> xr.Dataset:
-    """Figure 9 boundaries: p_gt rows (log) including 3e8 Pa, the reported range and the default."""
+def fig09_data(library, cfg, study: str = "figures") -> xr.Dataset:
+    """Figure 9 boundaries: p_gt rows (log) including 3e8 Pa, the reported range and the default
+    (``cfg``: :class:`cradle.config.figures.Fig09Settings`)."""
 
-    case = library.case(cfg["case"])
-    rows = _grid_rows("figures.fig09.p_gt_Pa", cfg["p_gt_Pa"], [3e8, P_GT_RANGE[0], P_GT_DEFAULT, P_GT_RANGE[1]])
-    s = cfg["stokes"]
+    case = library.case(cfg.case)
+    rows = _grid_rows(cfg.p_gt_Pa, [3e8, P_GT_RANGE[0], P_GT_DEFAULT, P_GT_RANGE[1]])
+    s = cfg.stokes
     return regime_boundaries(
         case,
-        cfg["model"],
+        cfg.model,
         "p_gt",
         rows,
-        st_range=(float(s["st_range"][0]), float(s["st_range"][1])),
-        n_grid=int(s["n_grid"]),
-        rtol=float(s["rtol"]),
+        st_range=(float(s.st_range[0]), float(s.st_range[1])),
+        n_grid=int(s.n_grid),
+        rtol=float(s.rtol),
         study=study,
     )

@@ -5,15 +5,14 @@ import json
 from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.boundaries import critical_table, two_body_critical_table
+from cradle.config.checks import StWindow, from_plain
 from cradle.io.datasets import write_dataset
 
 
 def main(snakemake, log):
     lib = job_case_library(snakemake)
-    c = json.loads(snakemake.params.critical)
-    kw = dict(
-        st_range=(float(c["st_range"][0]), float(c["st_range"][1])), n_grid=int(c["n_grid"]), rtol=float(c["rtol"])
-    )
+    c = from_plain(StWindow, json.loads(snakemake.params.critical))
+    kw = dict(st_range=c.st_range, n_grid=c.n_grid, rtol=c.rtol)
     three = [lib.case(n) for n in json.loads(snakemake.params.three_body_cases)]
     ds = critical_table(three, json.loads(snakemake.params.three_body_models), study="figures", **kw)
     write_dataset(ds, snakemake.output.three_body)
