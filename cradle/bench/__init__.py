@@ -107,7 +107,7 @@ from cradle.analysis.workprecision import (
     time_call,
 )
 from cradle.bench import peers
-from cradle.bench.chains import chain_figures
+from cradle.bench.chains import chain_figures, simultaneous_chain_figures
 from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
@@ -244,6 +244,7 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
     _simultaneous_figures(lib, quick, emit, out)
     _compiled_figures(lib, quick, emit, out)
     chain_figures(quick, emit, out)  # the series model on chains (cradle.bench.chains)
+    simultaneous_chain_figures(quick, emit, out)  # the simultaneous model on chains
     ref_wall, ref_cpu = machine_reference.measure_wall_and_cpu()
     emit("machine_reference_at_end_s", ref_wall, "s")
     emit("machine_reference_cpu_at_end_s", ref_cpu, "s")

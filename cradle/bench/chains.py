@@ -1,4 +1,5 @@
-"""Benchmark of the chain series closed form: lanes per second for N = 5 (and N = 3, 8).
+"""Benchmarks of chains: lanes per second of the series closed form for N = 5 (and N = 3, 8), and
+milliseconds per collision of the simultaneous model at N = 3, 5, 8.
 
 ``python -m cradle.bench.chains [--quick]`` prints one line per figure; ``cradle bench`` prints
 them too. The speed target is stated per two cores of the reference machine: the lines give the
@@ -50,10 +51,36 @@ def chain_figures(quick: bool = False, emit=None, out=print) -> dict[str, float]
     return figures
 
 
+def simultaneous_chain_figures(quick: bool = False, emit=None, out=print) -> dict[str, float]:
+    """Milliseconds of CPU per collision (one lane: one striker speed, the whole run) of the
+    simultaneous model on chains of N = 3, 5, 8 (St of the striker contact log-spaced over
+    0.1 ... 1000, one thread: lanes run one after another)."""
+    figures: dict[str, float] = {}
+    emit = emit or (lambda name, value, unit: out(f"{name} {value:.6g} {unit}"))
+    three = chain_of(load_library().case(BASE_CASE))
+    n_lanes = 24 if quick else 120
+    for n in (3, 5, 8):
+        chain = uniform_chain(f"bench{n}", n, three.bodies[0], three.contacts[0], three.contacts[1])
+        v = np.geomspace(0.1, 1000.0, n_lanes) * chain.stokes_velocity(0)
+        chain_series(chain, "simultaneous", v[:2])  # compile or load
+        c0 = time.process_time()
+        res = chain_series(chain, "simultaneous", v)
+        ms = 1e3 * (time.process_time() - c0) / n_lanes
+        figures[f"simultaneous_chain_n{n}_ms_per_collision"] = ms
+        emit(f"simultaneous_chain_n{n}_ms_per_collision", ms, "ms")
+        out(
+            f"# simultaneous chain N={n}: {n_lanes} lanes, mean {res.n_collisions.mean():.3g} rebounds and "
+            f"contacts per lane, {int((~res.valid).sum())} not valid"
+        )
+    return figures
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cradle.bench.chains", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    chain_figures(ap.parse_args(argv).quick)
+    quick = ap.parse_args(argv).quick
+    chain_figures(quick)
+    simultaneous_chain_figures(quick)
     return 0
 
 

@@ -70,7 +70,8 @@ def check_config(section: Any, library=None) -> dict:
     model = get_model(cfg["model"]) if isinstance(cfg["model"], str) else None
     if model is None:
         raise CradleInputError(f"{p}.model", f"must be a model name, got {cfg['model']!r}")
-    if get_solver(model.solver).chain is None:
+    entry = get_solver(model.solver)
+    if entry.chain is None:
         raise CradleInputError(
             f"{p}.model", f"model {model.name!r} has no series model on chains (solver {model.solver!r})"
         )
@@ -115,6 +116,19 @@ def check_config(section: Any, library=None) -> dict:
         if not isinstance(rr, list) or not rr:
             raise CradleInputError(f"{p}.striker.radius_ratios", f"must be a non-empty list, got {rr!r}")
         s["radius_ratios"] = sorted(positive_number(f"{p}.striker.radius_ratios[{i}]", r) for i, r in enumerate(rr))
+    if entry.chain_max_contacts is not None:
+        needed = {
+            "cradle": None if cfg["cradle"] is None else max(cfg["cradle"]["n_bodies"]) - 1,
+            "striker": None if cfg["striker"] is None else 2,
+        }
+        for study, contacts in needed.items():
+            if contacts is not None and contacts > entry.chain_max_contacts:
+                raise CradleInputError(
+                    f"{p}.model",
+                    f"model {model.name!r} (solver {model.solver!r}) runs on chains of at most "
+                    f"{entry.chain_max_contacts} contact(s); the {study} study needs {contacts} "
+                    f"(set chains.{study}: null to skip it)",
+                )
     return cfg
 
 

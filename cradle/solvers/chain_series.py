@@ -267,7 +267,12 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
     energy0 = 0.5 * m[0] * v0**2
     energy = 0.5 * (vel[:, moving] ** 2 * m[moving]).sum(axis=1)
     ratio = energy / energy0
-    valid = np.all(np.isfinite(vel), axis=1) & (ratio <= 1.0 + BALANCE_RTOL) & ~out["capped"]
+    valid = (
+        np.all(np.isfinite(vel), axis=1)
+        & (ratio <= 1.0 + BALANCE_RTOL)
+        & ~out["capped"]
+        & (out["solver_status"] == STATUS_CODE["ok"])
+    )
     if not case.has_wall:
         p = (vel * m).sum(axis=1)
         valid &= np.abs(p - m[0] * v0) <= BALANCE_RTOL * m[0] * v0

@@ -11,7 +11,8 @@ protocols below (:class:`TwoBodySolver`, :class:`ThreeBodySolver`, :class:`Serie
 :class:`ThreeBodyEvaluatorFactory`).
 
 ``chain(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options) -> dict``
-    optional: the series model on a chain of N bodies (:mod:`cradle.solvers.chain_series`).
+    optional: the model on a chain of N bodies (:mod:`cradle.solvers.chain_series`; the simultaneous
+    model: :mod:`cradle.solvers.simultaneous.chain`).
 
 Add a solver by writing its module (a folder under ``cradle/solvers/`` for a family) and
 registering one entry: :data:`SOLVERS` here for a built-in one, :func:`register_solver` for a
@@ -125,6 +126,9 @@ class SolverEntry:
     critical_search
         (keyword, value) pairs of the critical-St search that suit its cost (an integration per
         point gets a coarser grid than a closed form).
+    chain, chain_max_contacts
+        ``"module:function"`` of its model on chains of N bodies, and the most contacts that
+        takes (None: any).
     cli_defaults
         (``"method"``, name) and (``"rtol"``, value) of a ``cradle collide`` run whose options
         ``--method`` and ``--rtol`` build (empty: the command line takes no integrator options).
@@ -135,8 +139,10 @@ class SolverEntry:
     two_body: str | None = None
     three_body: str | None = None
     series: str | None = None
-    #: the series model on a chain of N bodies (cradle.solvers.chain_series), per-lane arrays by name
+    #: the model on a chain of N bodies (cradle.solvers.chain_series), per-lane arrays by name
     chain: str | None = None
+    #: the most contacts its ``chain`` function takes (None: any number)
+    chain_max_contacts: int | None = None
     three_body_evaluator: str | None = None
     options: str | None = None
     options_key: str | None = None
@@ -251,6 +257,7 @@ SOLVERS: dict[str, SolverEntry] = {
         methods="cradle.solvers.ehd.collision:EHD_METHODS",
         grid_discretised=True,
         chain="cradle.solvers.chain_series:chain_single_contact",
+        chain_max_contacts=1,
     ),
     "simultaneous": SolverEntry(
         "simultaneous",
@@ -263,6 +270,7 @@ SOLVERS: dict[str, SolverEntry] = {
         lane_seconds=5e-3,
         methods="cradle.solvers.simultaneous.model:SIM_METHODS",
         critical_search=(("n_grid", 120), ("rtol", 1e-6)),
+        chain="cradle.solvers.simultaneous.chain:chain_simultaneous",
     ),
     "ehd-pv": SolverEntry(
         "ehd-pv",
@@ -277,6 +285,7 @@ SOLVERS: dict[str, SolverEntry] = {
         methods="cradle.solvers.ehd.collision:EHD_METHODS",
         grid_discretised=True,
         chain="cradle.solvers.chain_series:chain_single_contact",
+        chain_max_contacts=1,
     ),
 }
 

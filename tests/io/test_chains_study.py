@@ -39,7 +39,7 @@ def test_config_defaults_and_errors():
     cfg = check_config({}, LIB)
     assert cfg["cradle"]["n_bodies"] == [2, 3, 4, 5, 6, 7, 8] and cfg["wall"]["case"] == "wall_tb_hmu_ss"
     for section, match in [
-        ({"model": "simultaneous"}, "no series model on chains"),
+        ({"model": "kd2006"}, "at most 1 contact"),
         ({"cradle": {"n_bodies": [1, 3]}}, r"n_bodies\[0\]"),
         ({"cradle": {"case": "tb_hmu_ss"}}, "three_body case is needed"),
         ({"wall": {"case": "hmu_cs_tk"}}, "chain case is needed"),

@@ -326,9 +326,7 @@ def test_unequal_materials_with_e_d_given_and_a_wall_are_accepted():
     assert c.body_labels == ("1", "W")
 
 
-def test_models_without_a_chain_solver_are_refused():
-    with pytest.raises(CradleInputError, match="no series model on chains"):
-        cradle.collide(LIB.case("cradle5_hmu_cs_tk"), "simultaneous", [1.0])
+def test_two_body_only_solvers_are_refused_on_longer_chains():
     with pytest.raises(CradleInputError, match="chains of one contact only"):
         cradle.collide(LIB.case("chain_hmu_cs_tk"), "kd2006", [1.0])
 

@@ -573,6 +573,19 @@ def simultaneous_three_body(
     return simultaneous(p12, p23, model, velocities, p_gt=p_gt, options=options, masses=case.particle_masses)
 
 
+def chain_runs(
+    pairs: list[Pair], criteria: list[Criteria], masses, velocities, p_gt, options: SimultaneousOptions | None
+):
+    """Runs of the simultaneous model on a chain of ``len(pairs)`` films and ``masses`` (kg, finite),
+    one per striker speed: (per-lane outcomes with the fields of one run -- scaled ``W``,
+    ``agglomerated``, ``n_reb``, ``n_contact``, ``first_crit``, ``status``, ``capped``, ``nfev``,
+    ``n_events``, ``energy_rise``, ``message`` --, CPU seconds per lane). ``p_gt``: None, a scalar
+    or one per lane, as for :func:`simultaneous`."""
+    opt = simultaneous_options(options)
+    v0 = _check_velocities(velocities)
+    return _lanes(_Chain(list(pairs), list(criteria), masses), v0, p_gt, opt)
+
+
 # ------------------------------------------------------------------------------------ regime tracing
 
 
