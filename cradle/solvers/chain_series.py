@@ -29,6 +29,7 @@ from cradle.physics.models import Model, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES
 from cradle.solvers.base import STATUS_CODE
 from cradle.solvers.closed_form.chain_kernel import (
+    CAP_AGGLOMERATIONS,
     I_CAPPED,
     I_NCOLL,
     I_SHORTCUT,
@@ -113,6 +114,7 @@ def chain_by_pairs(
         n_rebounds=np.zeros((n, nc), np.int32),
         n_collisions=np.empty(n, np.int64),
         capped=np.empty(n, np.bool_),
+        cap_reason=np.zeros(n, np.int8),
         shortcut=np.empty(n, np.bool_),
         solver_status=np.zeros(n, np.int8),
         nfev=np.zeros(n, np.int64),
@@ -157,6 +159,7 @@ def chain_by_pairs(
         out["first_criterion"][i] = np.maximum(first, 0)
         out["n_collisions"][i] = ist[I_NCOLL]
         out["capped"][i] = ist[I_CAPPED] != 0
+        out["cap_reason"][i] = ist[I_CAPPED]
         out["shortcut"][i] = ist[I_SHORTCUT] != 0
     out["messages"] = messages
     return out
@@ -191,8 +194,9 @@ def chain_compiled(
     return chain_lanes(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut)
 
 
-#: Collisions per contact before a lane is capped. A light sphere between heavy ones and a wall
-#: settles only after thousands of (mostly cheap, decided-by-monotonicity) collisions.
+#: Solved collisions per contact before a lane is capped (agglomerations decided without a solve
+#: have a cap ``DECIDED_CAP_FACTOR`` times larger: a cluster with a light sphere between heavy ones
+#: or against a wall equalises its velocities only geometrically, docs/chains.md).
 MAX_COLLISIONS_PER_CONTACT = 2500
 
 
@@ -248,7 +252,27 @@ def chain_series(
         pairs, criteria, v0, case.masses, case.has_wall, gt, max_collisions, bool(cascade_shortcut), solver, options
     )
     messages = out.pop("messages", [])
+    reasons = out.pop("cap_reason", out["capped"].astype(np.int8))
+    messages += [
+        _cap_message(case, float(v), int(why), int(nc)) for v, why, nc in zip(v0, reasons, out["n_collisions"]) if why
+    ]
     return _result(case, model, solver, v0, out, messages)
+
+
+def _cap_message(case: ChainCase, v0: float, reason: int, n_collisions: int) -> str:
+    """Why a lane stopped at the collision cap (docs/chains.md, the collision cap)."""
+    head = f"v0={v0:.6g} m/s: stopped at the collision cap after {n_collisions} collisions, flagged, not valid: "
+    if reason == CAP_AGGLOMERATIONS:
+        return head + (
+            "an agglomerated cluster whose velocities equalise only geometrically (pairwise "
+            "agglomerations through a light sphere between heavy ones or against a wall)"
+        )
+    if any(con.dry for con in case.contacts):
+        return head + (
+            "an inelastic collapse: a dry contact rebounds without end at geometrically falling "
+            "speeds (infinitely many collisions in a finite time), which the series model cannot end"
+        )
+    return head + "rebounds without end (films that dissipate little per collision)"
 
 
 def _chain_solvers():

@@ -427,7 +427,8 @@ def test_random_chains_conserve_momentum_dissipate_energy_and_end_with_no_pair_a
 @given(random_chains(), hs.floats(0.05, 20.0))
 def test_random_chains_shortcut_and_skip_are_exact(chain, v0):
     a = chain_series(chain, "current", [v0])
-    b = chain_series(chain, "current", [v0], cascade_shortcut=False, max_collisions=100_000)
+    # 5000 solved collisions, and 20 times as many agglomerations decided without a solve
+    b = chain_series(chain, "current", [v0], cascade_shortcut=False, max_collisions=5000)
     if b.capped[0]:  # an inelastic collapse of dry contacts: the cap, flagged, not compared
         return
     assert a.partitions == b.partitions

@@ -26,6 +26,15 @@ cluster holding the wall at rest). For three bodies this is the condition of
 The same monotonicity decides, without solving it, a collision of a contact at a speed at or
 below one at which it agglomerated before: an agglomeration (``n_rebounds`` counts the rebounds
 of the collisions solved).
+
+Quiet speeds. Every rebound criterion gap grows with the impact speed (x_gt, x_r) or is fixed
+(x_b) while the gap at which the approach stops falls, so whether a collision rebounds at all is
+monotone too: below a contact's *quiet speed* a collision ends on its approach, agglomerated,
+without a rebound -- exactly what the closed form returns there, criterion code and rebound count
+included. :func:`quiet_speed` brackets it by bisection on the closed form (to 1e-10, less a
+margin of ``QUIET_MARGIN``) once per call and contact (with one p_gt for every lane); a lane starts
+with ``known`` at the quiet speeds, so such collisions are decided without a solve and the
+cascade shortcut applies from the first collision on.
 """
 
 from __future__ import annotations
@@ -55,9 +64,15 @@ _OK = STATUS_CODE["ok"]
 _NOT_CONVERGED = STATUS_CODE["not_converged"]
 _JIT = dict(cache=True, error_model="numpy", nogil=True)
 
-# Integer state of a lane: next contact of the sweep, whether the sweep collided, collisions, capped, shortcut.
-I_POS, I_SWEPT, I_NCOLL, I_CAPPED, I_SHORTCUT = range(5)
-N_ISTATE = 5
+# Integer state of a lane: next contact of the sweep, whether the sweep collided, collisions, capped
+# (a CAP_* code), shortcut, collisions decided as agglomerations without a solve.
+I_POS, I_SWEPT, I_NCOLL, I_CAPPED, I_SHORTCUT, I_DECIDED = range(6)
+N_ISTATE = 6
+#: Why a lane stopped at a cap: its solved collisions (rebounds without end: an inelastic collapse)
+#: or its decided agglomerations (a cluster whose velocities equalise only geometrically).
+CAP_NONE, CAP_COLLISIONS, CAP_AGGLOMERATIONS = 0, 1, 2
+#: Decided agglomerations cost no solve: a lane may make this many times ``max_collisions`` of them.
+DECIDED_CAP_FACTOR = 20
 
 
 @njit(**_JIT)
@@ -125,8 +140,9 @@ def _settles(vel, m, wall_last, agg, known, k, work, suffix):
 @njit(**_JIT)
 def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known, ist, work):
     """The contact to collide next (its relative speed is vel[k] - vel[k+1] > 0), or -1 when the
-    series has ended (no pair approaches, the cascade shortcut settled it, or the cap was hit).
-    ``work``: scratch of shape (2, N)."""
+    series has ended (no pair approaches, the cascade shortcut settled it, or a cap was hit:
+    ``max_collisions`` solved collisions, or ``DECIDED_CAP_FACTOR`` times as many agglomerations
+    decided without a solve). ``work``: scratch of shape (2, N)."""
     nc = agg.size
     while True:
         k = ist[I_POS]
@@ -144,8 +160,13 @@ def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known
             if _settles(vel, m, wall_last, agg, known, k, work[0], work[1]):
                 ist[I_SHORTCUT] = 1
                 return -1
-        if ist[I_NCOLL] >= max_collisions:
-            ist[I_CAPPED] = 1
+        if rel <= known[k]:  # decided: an agglomeration (a mass average), no solve
+            if ist[I_DECIDED] >= DECIDED_CAP_FACTOR * max_collisions:
+                ist[I_CAPPED] = CAP_AGGLOMERATIONS
+                return -1
+            ist[I_DECIDED] += 1
+        elif ist[I_NCOLL] - ist[I_DECIDED] >= max_collisions:
+            ist[I_CAPPED] = CAP_COLLISIONS
             return -1
         ist[I_SWEPT] = 1
         return k
@@ -167,6 +188,61 @@ def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, is
     ist[I_NCOLL] += 1
 
 
+#: A collision is decided as quiet (module docstring) this far below the bracketed quiet speed.
+QUIET_MARGIN = 1e-9
+#: Relative width of the bracket of a quiet speed, and the St range searched for it.
+QUIET_RTOL = 1e-10
+QUIET_ST_MIN, QUIET_ST_MAX = 1e-6, 1e9
+
+
+@njit(**_JIT)
+def _rebounds(P, v, log_thr):
+    """Whether a collision at speed v rebounds (or does not converge: then it is never decided)."""
+    _sh, a, ureb, _code, _imm, _fg, _ph, cv, _it, _wt = collide(P, v, log_thr, False)
+    return ureb > -math.inf or not a or not cv
+
+
+@njit(**_JIT)
+def quiet_speed(P, log_thr):
+    """A speed (m/s) at and below which a collision of the pair ends agglomerated on its approach,
+    with no rebound (module docstring); -inf if it rebounds even at St = QUIET_ST_MIN."""
+    lo = P[P_K] * QUIET_ST_MIN
+    if _rebounds(P, lo, log_thr):
+        return -math.inf
+    hi = lo
+    while True:
+        hi = lo * 10.0
+        if hi > P[P_K] * QUIET_ST_MAX:
+            return lo * (1.0 - QUIET_MARGIN)
+        if _rebounds(P, hi, log_thr):
+            break
+        lo = hi
+    while hi > lo * (1.0 + QUIET_RTOL):
+        mid = math.sqrt(lo * hi)
+        if _rebounds(P, mid, log_thr):
+            hi = mid
+        else:
+            lo = mid
+    return lo * (1.0 - QUIET_MARGIN)
+
+
+@njit(**_JIT)
+def quiet_speeds(P, dry, p_gt):
+    """:func:`quiet_speed` of every wetted contact at one p_gt (-inf for a dry one); contacts with
+    the parameters of an earlier one (a chain of like spheres and films) share its bisection."""
+    out = np.full(dry.size, -math.inf)
+    for c in range(dry.size):
+        if dry[c]:
+            continue
+        same = -1
+        for b in range(c):
+            if not dry[b] and np.all(P[b] == P[c]):
+                same = b
+                break
+        out[c] = out[same] if same >= 0 else quiet_speed(P[c], log_threshold(P[c], p_gt))
+    return out
+
+
 @njit(**_JIT)
 def _lane(
     P,
@@ -176,6 +252,7 @@ def _lane(
     wall_last,
     v0,
     p_gt,
+    quiet,
     max_collisions,
     cascade_shortcut,
     vel,
@@ -188,13 +265,16 @@ def _lane(
     log_thr,
 ):
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
-    capped, shortcut). ``work`` (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
+    capped, shortcut). ``quiet`` (C,): the contacts' quiet speeds (-inf: none known). ``work``
+    (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
     nc = agg.size
     for c in range(nc):
         log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
         first[c] = -1
         reb[c] = 0
     start_lane(v0, vel, agg, known, ist)
+    for c in range(nc):
+        known[c] = quiet[c]
     status = _OK
     nfev = 0
     while True:
@@ -205,7 +285,8 @@ def _lane(
         if dry[k]:
             sep, a, code, rebounded = e_d[k] * rel, False, 0, 1
         elif rel <= known[k]:
-            # it agglomerated at a speed >= rel before: it agglomerates now (monotone separation speed)
+            # below the quiet speed, or it agglomerated at a speed >= rel before: it agglomerates
+            # now (monotone separation speed)
             sep, a, code, rebounded = 0.0, True, 0, 0
         else:
             sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], False)
@@ -220,7 +301,7 @@ def _lane(
         apply_collision(k, rel, sep, a, m, wall_last, vel, agg, known, ist)
     for c in range(nc):
         first[c] = max(first[c], 0)
-    return status, nfev, ist[I_NCOLL], ist[I_CAPPED] != 0, ist[I_SHORTCUT] != 0
+    return status, nfev, ist[I_NCOLL], ist[I_CAPPED], ist[I_SHORTCUT] != 0
 
 
 @njit(**_JIT)
@@ -235,6 +316,7 @@ def _range(
     v0,
     p_gt,
     p_stride,
+    quiet,
     max_collisions,
     cascade_shortcut,
     vel,
@@ -260,6 +342,7 @@ def _range(
             wall_last,
             v0[i],
             p_gt[i * p_stride],
+            quiet,
             max_collisions,
             cascade_shortcut,
             vel[i],
@@ -288,6 +371,7 @@ def _parallel(
     v0,
     p_gt,
     p_stride,
+    quiet,
     max_collisions,
     cascade_shortcut,
     vel,
@@ -315,6 +399,7 @@ def _parallel(
             v0,
             p_gt,
             p_stride,
+            quiet,
             max_collisions,
             cascade_shortcut,
             vel,
@@ -364,17 +449,33 @@ def chain_lanes(
         first_criterion=np.empty((n, nc), np.int8),
         n_rebounds=np.empty((n, nc), np.int32),
         n_collisions=np.empty(n, np.int64),
-        capped=np.empty(n, np.bool_),
+        capped=np.empty(n, np.int8),  # a CAP_* code until the end
         shortcut=np.empty(n, np.bool_),
         solver_status=np.empty(n, np.int8),
         nfev=np.empty(n, np.int64),
     )
-    args = (P, dry, e_d, m, bool(wall_last), v0, p, stride, int(max_collisions), bool(cascade_shortcut))
+    # quiet speeds need one p_gt for every lane (none needed without a glass transition)
+    quiet = quiet_speeds(P, dry, float(p[0])) if stride == 0 and n else np.full(nc, -math.inf)
+    args = (P, dry, e_d, m, bool(wall_last), v0, p, stride, quiet, int(max_collisions), bool(cascade_shortcut))
     if n >= PARALLEL_MIN_LANES:
         _parallel(*args, *out.values())
     elif n:
         _range(0, n, *args, *out.values())
+    out["cap_reason"] = out["capped"]
+    out["capped"] = out["cap_reason"] != CAP_NONE
     return out
 
 
-__all__ = ["N_ISTATE", "apply_collision", "chain_lanes", "contact_parameters", "next_contact", "start_lane"]
+__all__ = [
+    "CAP_AGGLOMERATIONS",
+    "CAP_COLLISIONS",
+    "CAP_NONE",
+    "N_ISTATE",
+    "apply_collision",
+    "chain_lanes",
+    "contact_parameters",
+    "next_contact",
+    "quiet_speed",
+    "quiet_speeds",
+    "start_lane",
+]
