@@ -5,7 +5,10 @@ Three studies, each optional:
 * ``cradle``: chains of n like spheres with a three-body case's films
   (:func:`cradle.physics.chain.cradle_chain`) for each n of ``n_bodies``;
 * ``wall``: a sphere-on-wall chain case beside a two-body case (the same sphere on a like sphere);
-* ``striker``: a three-body case with the striker's radius scaled by each of ``radius_ratios``.
+* ``striker``: a three-body case with the striker's radius scaled by each of ``radius_ratios``;
+* ``simultaneous``: the ``cradle`` chains under a second model (default the simultaneous one, all
+  N - 1 films at once), on the St grid and search tolerance of its solver's registry entry
+  (``critical_search``), beside the series model.
 
 Defaults filled in; every error names the key path, the value and what is allowed.
 """
@@ -20,7 +23,7 @@ from cradle.physics.chain import MAX_SPHERES
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import get_model
 from cradle.physics.parameters import check_p_gt, positive_number
-from cradle.solvers.registry import get_solver
+from cradle.solvers.registry import get_solver, kernel_groups_of
 
 CONFIG_DEFAULTS: dict[str, Any] = {
     "model": "current",
@@ -31,8 +34,9 @@ CONFIG_DEFAULTS: dict[str, Any] = {
     "cradle": {"case": "hmu_cs_tk", "n_bodies": [2, 3, 4, 5, 6, 7, 8]},
     "wall": {"case": "wall_tb_hmu_ss", "beside": "tb_hmu_ss"},
     "striker": {"case": "hmu_cs_tk", "radius_ratios": [0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5, 1.75, 2.0]},
+    "simultaneous": {"case": "hmu_cs_tk", "n_bodies": [2, 3, 4, 5, 6, 7, 8], "model": "simultaneous"},
 }
-STUDIES = ("cradle", "wall", "striker")
+STUDIES = ("cradle", "wall", "striker", "simultaneous")
 
 
 def _keys(d: Any, allowed, p: str) -> dict:
@@ -52,6 +56,19 @@ def _case(library, name: Any, kind: str, p: str) -> str:
     if library.cases[name].kind != kind:
         raise CradleInputError(p, f"case {name!r} is a {library.cases[name].kind} case; a {kind} case is needed")
     return name
+
+
+def _chain_model(name: Any, key: str, n_bodies: int):
+    """The model ``name`` if its solver runs on chains of ``n_bodies`` bodies."""
+    if not isinstance(name, str):
+        raise CradleInputError(key, f"must be a model name, got {name!r}")
+    model = get_model(name)
+    entry = get_solver(model.solver)
+    if entry.chain is None or (entry.chain_max_contacts is not None and n_bodies - 1 > entry.chain_max_contacts):
+        raise CradleInputError(
+            key, f"model {model.name!r} (solver {model.solver!r}) does not run on chains of {n_bodies} bodies"
+        )
+    return model
 
 
 def check_config(section: Any, library=None) -> dict:
@@ -90,20 +107,24 @@ def check_config(section: Any, library=None) -> dict:
     if not rtol < 0.1:
         raise CradleInputError(f"{p}.rtol", f"must lie in (0, 0.1), got {cfg['rtol']!r}")
     cfg["rtol"] = rtol
-    if cfg["cradle"] is not None:
-        c = cfg["cradle"]
-        _case(library, c["case"], "three_body", f"{p}.cradle.case")
+    for study in ("cradle", "simultaneous"):
+        if cfg[study] is None:
+            continue
+        c = cfg[study]
+        _case(library, c["case"], "three_body", f"{p}.{study}.case")
         ns = c["n_bodies"]
         if not isinstance(ns, list) or not ns:
-            raise CradleInputError(f"{p}.cradle.n_bodies", f"must be a non-empty list of integers, got {ns!r}")
+            raise CradleInputError(f"{p}.{study}.n_bodies", f"must be a non-empty list of integers, got {ns!r}")
         for i, k in enumerate(ns):
             if isinstance(k, bool) or not isinstance(k, int) or not 2 <= k <= MAX_SPHERES:
                 raise CradleInputError(
-                    f"{p}.cradle.n_bodies[{i}]", f"must be an integer in [2, {MAX_SPHERES}], got {k!r}"
+                    f"{p}.{study}.n_bodies[{i}]", f"must be an integer in [2, {MAX_SPHERES}], got {k!r}"
                 )
         if len(set(ns)) != len(ns):
-            raise CradleInputError(f"{p}.cradle.n_bodies", f"repeats a value: {ns!r}")
+            raise CradleInputError(f"{p}.{study}.n_bodies", f"repeats a value: {ns!r}")
         c["n_bodies"] = sorted(ns)
+    if cfg["simultaneous"] is not None:
+        _chain_model(cfg["simultaneous"]["model"], f"{p}.simultaneous.model", max(cfg["simultaneous"]["n_bodies"]))
     if cfg["wall"] is not None:
         _case(library, cfg["wall"]["case"], "chain", f"{p}.wall.case")
         _case(library, cfg["wall"]["beside"], "two_body", f"{p}.wall.beside")
@@ -132,4 +153,13 @@ def check_config(section: Any, library=None) -> dict:
     return cfg
 
 
-__all__ = ["CONFIG_DEFAULTS", "STUDIES", "check_config"]
+def study_kernel_groups(cfg: dict, which: str) -> list[str]:
+    """The compiled kernel groups chain study ``which`` of a checked section runs: the chain
+    series', and for the ``simultaneous`` study those of its model's solver."""
+    groups = {"chains"}
+    if which == "simultaneous":
+        groups.update(kernel_groups_of([get_model(cfg["simultaneous"]["model"]).solver]))
+    return sorted(groups)
+
+
+__all__ = ["CONFIG_DEFAULTS", "STUDIES", "check_config", "study_kernel_groups"]

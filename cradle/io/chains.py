@@ -20,7 +20,9 @@ import xarray as xr
 from cradle.analysis.chains import chain_critical_stokes, chain_sequence
 from cradle.cf import cf_attrs, flag_attrs
 from cradle.physics.chain import ChainCase, chain_of, cradle_chain, striker_chain
+from cradle.physics.models import get_model
 from cradle.solvers.chain_series import chain_series
+from cradle.solvers.registry import get_solver
 
 SEARCHED = ("bracketed", "below", "above", "absent")
 _ST = {
@@ -221,7 +223,7 @@ def cradle_dataset(
             ),
             "model": model,
             "p_gt_Pa": float(p_gt),
-            "solver": "closed_form",
+            "solver": get_model(model).solver,
         },
     )
     ds["agglomerated"] = ds["agglomerated"].where(~np.isnan(ds["e_w"]), -1).astype(np.int8)
@@ -304,7 +306,7 @@ def pairs_dataset(
             ),
             "model": model,
             "p_gt_Pa": float(p_gt),
-            "solver": "closed_form",
+            "solver": get_model(model).solver,
         },
     )
 
@@ -367,13 +369,13 @@ def striker_dataset(
             ),
             "model": model,
             "p_gt_Pa": float(p_gt),
-            "solver": "closed_form",
+            "solver": get_model(model).solver,
         },
     )
 
 
 def chain_study_dataset(which: str, cfg: dict, library) -> xr.Dataset:
-    """The dataset of chain study ``which`` ("cradle", "wall" or "striker") of a validated
+    """The dataset of chain study ``which`` ("cradle", "wall", "striker" or "simultaneous") of a validated
     ``chains:`` section (:func:`cradle.config.chains.check_config`)."""
     common = dict(
         model=cfg["model"], p_gt=cfg["p_gt_Pa"], st_range=cfg["st_range"], n_grid=cfg["n_grid"], rtol=cfg["rtol"]
@@ -384,6 +386,19 @@ def chain_study_dataset(which: str, cfg: dict, library) -> xr.Dataset:
     if which == "wall":
         w = cfg["wall"]
         return pairs_dataset([library.case(w["case"]), chain_of(library.case(w["beside"]))], **common)
+    if which == "simultaneous":
+        s = cfg["simultaneous"]
+        base = library.case(s["case"])
+        search = dict(get_solver(get_model(s["model"]).solver).critical_search)
+        return cradle_dataset(
+            [cradle_chain(base, n) for n in s["n_bodies"]],
+            model=s["model"],
+            p_gt=cfg["p_gt_Pa"],
+            st_range=cfg["st_range"],
+            n_grid=int(search.get("n_grid", cfg["n_grid"])),
+            rtol=float(search.get("rtol", cfg["rtol"])),
+            study="chains_simultaneous",
+        )
     if which == "striker":
         s = cfg["striker"]
         base = library.case(s["case"])

@@ -16,7 +16,7 @@ def _footer(fig, ds: xr.Dataset) -> None:
     fig.text(
         0.01,
         0.005,
-        f"series model on chains, model {ds.attrs.get('model')}, solver {ds.attrs.get('solver')}, "
+        f"chains, model {ds.attrs.get('model')}, solver {ds.attrs.get('solver')}, "
         f"p_gt = {ds.attrs.get('p_gt_Pa', float('nan')):.3g} Pa",
         fontsize=7,
         color="0.35",

@@ -159,8 +159,50 @@ def striker_table_markdown(ds: xr.Dataset) -> str:
     )
 
 
-def beyond_the_paper(chain_ds: xr.Dataset | None, wall: xr.Dataset | None, striker: xr.Dataset | None) -> str:
-    """The "beyond the paper" paragraph on chains, decided from the datasets (each may be absent)."""
+def _second_model_text(sim: xr.Dataset) -> str:
+    """The chains of like spheres under a second model (the simultaneous one), decided from its dataset."""
+    ns = [int(n) for n in sim["n_bodies"].values]
+    verdicts = [last_ball_verdict(sim, i)[0] for i in range(len(ns))]
+    st_last = [float(sim["st_c"].values[i, n - 2]) for i, n in enumerate(ns)]
+    st_first = [float(sim["st_c"].values[i, 0]) for i in range(len(ns))]
+    if all(v is True for v in verdicts):
+        leaves = "the last ball leaves on every chain above its St_c"
+    elif any(v is False for v in verdicts):
+        leaves = f"the last ball does not always leave above its St_c (N = {', '.join(str(n) for n, v in zip(ns, verdicts) if v is False)})"
+    else:
+        leaves = "whether the last ball always leaves is undecided on some chains"
+    # compared at the striker speed (the chain's St axis), not each in its own St
+    v_last = [float(sim["st_c_chain"].values[i, n - 2]) for i, n in enumerate(ns)]
+    v_first = [float(sim["st_c_chain"].values[i, 0]) for i in range(len(ns))]
+    first_later = [
+        n for n, a, b in zip(ns, v_first, v_last) if n > 2 and math.isfinite(a) and math.isfinite(b) and b < a
+    ]
+    order = (
+        f"; the last ball leaves at a lower striker speed than the striker for N = {', '.join(map(str, first_later))}"
+        if first_later
+        else ""
+    )
+    rejoin = [n for n, q in zip(ns, sim["sequence"].values) if len(set(str(q).split(", "))) < len(str(q).split(", "))]
+    back = (
+        f"; for N = {', '.join(map(str, rejoin))} a partition returns at higher St (the sequence is not monotone)"
+        if rejoin
+        else ""
+    )
+    return (
+        f"**The same chains under the {sim.attrs.get('model')} model** (every film at once): {leaves}, its St_c "
+        f"from {_st(st_last[0])} (N = {ns[0]}) to {_st(st_last[-1])} (N = {ns[-1]}); the striker's St_c from "
+        f"{_st(st_first[0])} to {_st(st_first[-1])}{order}{back}."
+    )
+
+
+def beyond_the_paper(
+    chain_ds: xr.Dataset | None,
+    wall: xr.Dataset | None,
+    striker: xr.Dataset | None,
+    simultaneous: xr.Dataset | None = None,
+) -> str:
+    """The "beyond the paper" paragraph on chains, decided from the datasets (each may be absent;
+    ``simultaneous``: the chains of like spheres under a second model)."""
     out = []
     if chain_ds is not None:
         ns = [int(n) for n in chain_ds["n_bodies"].values]
@@ -228,6 +270,8 @@ def beyond_the_paper(chain_ds: xr.Dataset | None, wall: xr.Dataset | None, strik
                 else "no radius ratio has an NC window (12|3)."
             )
         )
+    if simultaneous is not None:
+        out.append(_second_model_text(simultaneous))
     return "\n\n".join(out) + "\n" if out else "Not decided: this configuration has no `chains:` section.\n"
 
 

@@ -46,6 +46,8 @@ def test_config_defaults_and_errors():
         ({"striker": {"radius_ratios": [0.5, -1]}}, "must be positive"),
         ({"st_range": [10, 1]}, "st_max must exceed"),
         ({"cradle": {"n_body": [3]}}, "unknown key"),
+        ({"simultaneous": {"model": "kd2006"}}, "does not run on chains of 8 bodies"),
+        ({"simultaneous": {"n_bodies": [2, 10]}}, r"simultaneous.n_bodies\[1\]"),
         ({"colour": 1}, "unknown key"),
     ]:
         with pytest.raises(CradleInputError, match=match) as info:
@@ -111,3 +113,33 @@ def test_wall_and_striker_verdicts(datasets):
     np.testing.assert_allclose(striker["st_c"].sel(radius_ratio=1.0).values, three, rtol=1e-12)
     assert "0.5" in striker_table_markdown(striker)
     assert beyond_the_paper(None, None, None).startswith("Not decided")
+
+
+def test_simultaneous_study_beside_the_series_one(datasets):
+    """The cradle chains under the simultaneous model: one contact is the two-body problem of
+    both models (the same St_c to the search tolerance); N = 3 is the three-body simultaneous model."""
+    cfg = check_config({**SMALL, "simultaneous": {"n_bodies": [2, 3]}}, LIB)
+    ds = chain_study_dataset("simultaneous", cfg, LIB)
+    series = open_dataset(datasets["cradle"])
+    assert ds.attrs["solver"] == "simultaneous" and ds.sizes["contact"] == 2
+    np.testing.assert_allclose(
+        ds["st_c"].sel(n_bodies=2).values[0], series["st_c"].sel(n_bodies=2).values[0], rtol=1e-4
+    )
+    r3 = cradle.collide(
+        LIB.case("hmu_cs_tk"),
+        "simultaneous",
+        ds["stokes"].values * cradle_chain(LIB.case("hmu_cs_tk"), 3).stokes_velocity(0),
+    )
+    bits = (r3.outcome == 0) * 3 + (r3.outcome == 1) * 1 + (r3.outcome == 2) * 2  # FA, NC (1-2), RNC (2-3)
+    np.testing.assert_array_equal(ds["partition"].sel(n_bodies=3).values, bits)
+    assert ds["valid"].values.all()
+
+
+def test_second_model_paragraph_follows_its_data(datasets):
+    ds = open_dataset(datasets["cradle"]).copy(deep=True)
+    ds.attrs["model"] = "simultaneous"
+    text = beyond_the_paper(None, None, None, ds)
+    assert text.startswith("**The same chains under the simultaneous model**")
+    assert "lower striker speed than the striker" not in text  # the series striker leaves first
+    ds["st_c_chain"].values[2, 2] = 0.5 * ds["st_c_chain"].values[2, 0]  # N = 4: last before striker
+    assert "for N = 4" in beyond_the_paper(None, None, None, ds)

@@ -4,26 +4,35 @@
 #
 #   snakemake -c1 chains
 #
-# builds results/chains/{cradle,wall,striker}.nc (one job each), then the figures, the tables
+# builds results/chains/{cradle,wall,striker,simultaneous}.nc (one job each), then the figures, the tables
 # (results/chains/tables.md) and the "beyond the paper" paragraph, and results/reproduction.md
 # with it (a default run takes the paragraph in whenever it exists; without it the report says
 # the chains are not decided).
+
+from cradle.config.chains import study_kernel_groups
 
 CHAIN_FIGURES = {
     "cradle": ["cradle_st_c", "cradle_outcomes"],
     "wall": ["wall_e_w"],
     "striker": ["striker_st_c"],
+    "simultaneous": ["simultaneous_st_c", "simultaneous_outcomes"],
 }
 
 
 if CHAIN_CFG is not None:
     CHAIN_STUDIES = [
-        s for s in ("cradle", "wall", "striker") if CHAIN_CFG[s] is not None
+        s
+        for s in ("cradle", "wall", "striker", "simultaneous")
+        if CHAIN_CFG[s] is not None
     ]
+
+    def chain_study_kernels(wildcards):
+        """The kernel groups chain study `which` runs (cradle.config.chains)."""
+        return kernels(*study_kernel_groups(CHAIN_CFG, wildcards.which))
 
     rule chain_study:
         input:
-            kernels("chains"),
+            chain_study_kernels,
         output:
             f"{CHAIN_DIR}/{{which}}.nc",
         log:
@@ -42,7 +51,8 @@ if CHAIN_CFG is not None:
                 {
                     k: v
                     for k, v in CHAIN_CFG.items()
-                    if k not in ("cradle", "wall", "striker") or k == w.which
+                    if k not in ("cradle", "wall", "striker", "simultaneous")
+                    or k == w.which
                 }
             ),
         script:
@@ -53,6 +63,11 @@ if CHAIN_CFG is not None:
             cradle=[f"{CHAIN_DIR}/cradle.nc"] if "cradle" in CHAIN_STUDIES else [],
             wall=[f"{CHAIN_DIR}/wall.nc"] if "wall" in CHAIN_STUDIES else [],
             striker=[f"{CHAIN_DIR}/striker.nc"] if "striker" in CHAIN_STUDIES else [],
+            simultaneous=(
+                [f"{CHAIN_DIR}/simultaneous.nc"]
+                if "simultaneous" in CHAIN_STUDIES
+                else []
+            ),
         output:
             tables=f"{CHAIN_DIR}/tables.md",
             paragraph=CHAIN_PARAGRAPH,
