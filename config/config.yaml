@@ -268,3 +268,7 @@ chains:
   striker:
     case: hmu_cs_tk
     radius_ratios: [0.5, 0.625, 0.75, 0.875, 1.0, 1.05, 1.1, 1.25, 1.5, 1.75, 2.0]
+  simultaneous:  # the chains of `cradle` under a second model, all films at once
+    case: hmu_cs_tk
+    n_bodies: [2, 3, 4, 5, 6, 7, 8]
+    model: simultaneous

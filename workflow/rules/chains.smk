@@ -9,8 +9,6 @@
 # with it (a default run takes the paragraph in whenever it exists; without it the report says
 # the chains are not decided).
 
-from cradle.config.chains import study_kernel_groups
-
 CHAIN_FIGURES = {
     "cradle": ["cradle_st_c", "cradle_outcomes"],
     "wall": ["wall_e_w"],
@@ -25,10 +23,6 @@ if CHAIN_CFG is not None:
         for s in ("cradle", "wall", "striker", "simultaneous")
         if CHAIN_CFG[s] is not None
     ]
-
-    def chain_study_kernels(wildcards):
-        """The kernel groups chain study `which` runs (cradle.config.chains)."""
-        return kernels(*study_kernel_groups(CHAIN_CFG, wildcards.which))
 
     rule chain_study:
         input:

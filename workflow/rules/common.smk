@@ -39,6 +39,7 @@ from cradle.solvers.compiled.groups import (
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
 )
+from cradle.config.chains import study_kernel_groups
 from cradle.solvers.registry import kernel_groups_of
 
 try:
@@ -134,6 +135,11 @@ def kernels(*groups):
     that starts at the same time. `ancient`: a marker's time is never a reason to re-run.
     """
     return [ancient(f"{RESULTS}/compiled/{g}-{KERNEL_STAMPS[g]}.txt") for g in groups]
+
+
+def chain_study_kernels(wildcards):
+    """The kernel groups chain study `which` runs (cradle.config.chains)."""
+    return kernels(*study_kernel_groups(CHAIN_CFG, wildcards.which))
 
 
 def study_kernels(wildcards):
