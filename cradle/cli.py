@@ -366,7 +366,7 @@ def _critical(lib, args) -> int:
 
 
 def _critical_chain(case, model, p_gt) -> int:
-    res = chain_critical_stokes(case, model, p_gt)
+    res = chain_critical_stokes(case, model, p_gt, **dict(get_solver(model.solver).critical_search))
     undecided = False
     for c, st, st_ref, v, where in zip(
         res["contact"], res["st_c"], res["st_c_reference"], res["velocity_c"], res["searched"]

@@ -140,3 +140,18 @@ def test_dry_contacts_are_refused_by_the_simultaneous_model():
     s = chain_of(LIB.case("hmu_cs_tk")).bodies[0]
     with pytest.raises(CradleInputError, match="contact 0 is dry"):
         cradle.collide(uniform_chain("dry3", 3, s, Contact(("1", "2"), 1.0)), "simultaneous", [1.0])
+
+
+def test_cli_collide_and_critical_on_a_chain_with_the_simultaneous_model(capsys):
+    import json
+
+    from cradle.cli import main
+
+    assert main(["collide", "--case", "cradle5_hmu_cs_tk", "--model", "simultaneous", "--velocity", "1", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    api = cradle.collide(LIB.case("cradle5_hmu_cs_tk"), "simultaneous", [1.0])
+    assert rows[0]["solver"] == "simultaneous" and rows[0]["partition"] == api.partitions[0]
+    np.testing.assert_allclose(rows[0]["e_w"], api.e_w[0], rtol=0, atol=1e-15)
+    assert main(["critical", "--case", "chain_hmu_cs_tk", "--model", "simultaneous"]) == 0
+    out = capsys.readouterr().out
+    assert "St_c,1-2 = " in out and "St_c,2-3 = " in out
