@@ -1,6 +1,6 @@
 """The chains and speeds of the stored chain-series reference (tests/solvers/data/chain_series_reference.npz).
 
-``python tests/solvers/chain_reference_cases.py`` rewrites the file from the code as it stands: run it
+``python tests/chain_reference_cases.py`` rewrites the file from the code as it stands: run it
 only to record a reference, never to make a changed kernel pass.
 """
 
@@ -16,7 +16,7 @@ from cradle.physics.chain import Body, ChainCase, Contact, chain_of, striker_cha
 from cradle.solvers.chain_series import chain_series
 
 LIB = cradle.load_library()
-PATH = Path(__file__).with_name("data") / "chain_series_reference.npz"
+PATH = Path(__file__).parent / "solvers" / "data" / "chain_series_reference.npz"
 FIELDS = ("final_velocities", "agglomerated", "n_collisions", "first_criterion", "n_rebounds", "capped", "shortcut")
 
 
