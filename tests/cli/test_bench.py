@@ -35,6 +35,8 @@ REQUIRED = (
     *(f"closed_form_per_lane_us_at_{n}" for n in (1_000, 10_000, 100_000, 1_000_000, 4_000_000)),
     "closed_form_first_call_s",
     "closed_form_compile_s",
+    "chain_n5_lanes_per_s",
+    "simultaneous_chain_n5_ms_per_collision",
 )
 
 
