@@ -146,4 +146,37 @@ def fig_striker_st_c(ds: xr.Dataset):
     return fig
 
 
-__all__ = ["fig_chain_outcomes", "fig_chain_st_c", "fig_striker_st_c", "fig_wall_vs_sphere"]
+def fig_models_st_c(series: xr.Dataset, other: xr.Dataset):
+    """St_c of the striker's and of the last contact against N under two models (the series model
+    and, beside it, one that acts on every film at once), at the striker speed (the chain's St)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for ds, ls, mark in ((series, "-", "o"), (other, "--", "s")):
+        ns = ds["n_bodies"].values
+        st = ds["st_c_chain"].values
+        name = f"{ds.attrs.get('model')} ({ds.attrs.get('solver')})"
+        ax.plot(ns, st[:, 0], ls, marker=mark, color=_CONTACT_COLORS[0], label=f"contact 1-2, {name}")
+        last = np.array([st[i, n - 2] for i, n in enumerate(ns)])
+        ax.plot(ns, last, ls, marker=mark, color=_CONTACT_COLORS[1], label=f"last contact, {name}")
+    ax.set_yscale("log")
+    ax.set_xlabel("number of spheres N")
+    ax.set_ylabel("St of contact 1-2 at the contact's St_c (dimensionless)")
+    ax.set_xticks(series["n_bodies"].values)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(
+        f"When the striker and the last ball leave: {series.attrs.get('model')} beside {other.attrs.get('model')}",
+        fontsize=10,
+    )
+    fig.text(
+        0.01,
+        0.005,
+        f"chains, p_gt = {series.attrs.get('p_gt_Pa', float('nan')):.3g} Pa; interior contacts: see the "
+        "per-model figures",
+        fontsize=7,
+        color="0.35",
+    )
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    return fig
+
+
+__all__ = ["fig_chain_outcomes", "fig_chain_st_c", "fig_models_st_c", "fig_striker_st_c", "fig_wall_vs_sphere"]

@@ -143,3 +143,15 @@ def test_second_model_paragraph_follows_its_data(datasets):
     assert "lower striker speed than the striker" not in text  # the series striker leaves first
     ds["st_c_chain"].values[2, 2] = 0.5 * ds["st_c_chain"].values[2, 0]  # N = 4: last before striker
     assert "for N = 4" in beyond_the_paper(None, None, None, ds)
+
+
+def test_models_figure_draws_both_models(datasets):
+    from cradle.plot.chains import fig_models_st_c
+
+    series = open_dataset(datasets["cradle"])
+    other = series.copy(deep=True)
+    other.attrs["model"] = "simultaneous"
+    ax = fig_models_st_c(series, other).axes[0]
+    lines = [ln for ln in ax.get_lines() if ln.get_label().startswith(("contact", "last"))]
+    assert len(lines) == 4 and "simultaneous" in ax.get_title()
+    np.testing.assert_allclose(lines[0].get_ydata(), series["st_c_chain"].values[:, 0])

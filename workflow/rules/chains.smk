@@ -67,7 +67,12 @@ if CHAIN_CFG is not None:
             paragraph=CHAIN_PARAGRAPH,
             figures=[
                 f"{CHAIN_DIR}/{f}.png" for s in CHAIN_STUDIES for f in CHAIN_FIGURES[s]
-            ],
+            ]
+            + (
+                [f"{CHAIN_DIR}/models_st_c.png"]
+                if {"cradle", "simultaneous"} <= set(CHAIN_STUDIES)
+                else []
+            ),
         log:
             f"{RESULTS}/logs/chains/report.log",
         benchmark:

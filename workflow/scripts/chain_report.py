@@ -5,7 +5,13 @@ import os
 from _helpers import mock_snakemake, run
 
 from cradle.io.datasets import open_dataset, write_text
-from cradle.plot.chains import fig_chain_outcomes, fig_chain_st_c, fig_striker_st_c, fig_wall_vs_sphere
+from cradle.plot.chains import (
+    fig_chain_outcomes,
+    fig_chain_st_c,
+    fig_models_st_c,
+    fig_striker_st_c,
+    fig_wall_vs_sphere,
+)
 from cradle.plot.figures import save
 from cradle.report.chains import beyond_the_paper, cradle_table_markdown, striker_table_markdown, wall_table_markdown
 
@@ -35,6 +41,8 @@ def main(snakemake, log):
         sim = ds["simultaneous"]
         save(fig_chain_st_c(sim), f"{folder}/simultaneous_st_c.png")
         save(fig_chain_outcomes(sim), f"{folder}/simultaneous_outcomes.png")
+        if ds["cradle"] is not None:
+            save(fig_models_st_c(ds["cradle"], sim), f"{folder}/models_st_c.png")
         tables += [
             f"## Chains of like spheres, model {sim.attrs['model']} (solver {sim.attrs['solver']})\n",
             cradle_table_markdown(sim) + "\n",
