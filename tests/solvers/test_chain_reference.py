@@ -36,3 +36,27 @@ def test_reference_covers_long_cascades_and_capped_lanes():
     assert REFERENCE["light_middle5.capped"].any()
     assert REFERENCE["hmu8.n_collisions"].max() > 100
     assert cradle.collide(CHAINS["light_middle5"][0], "current", CHAINS["light_middle5"][1]).valid.all()
+
+
+@pytest.mark.parametrize("name", ["hmu_cs_tk", "lmu_ss_tn"])
+def test_quiet_speed_brackets_the_first_rebound(name):
+    """Below the quiet speed the closed form agglomerates on the approach (no rebound); just above
+    the bracket it rebounds -- the speed the kernel decides collisions by is the true edge."""
+    from cradle.physics.chain import chain_of
+    from cradle.physics.models import criteria_for, get_model
+    from cradle.solvers.closed_form.chain_kernel import QUIET_MARGIN, QUIET_RTOL, contact_parameters, quiet_speeds
+    from cradle.solvers.closed_form.kernel import collide, log_threshold
+
+    model = get_model("current")
+    chain = chain_of(cradle.load_library().case(name))
+    pairs = chain.pairs(model)
+    P, dry, _ = contact_parameters(pairs, [criteria_for(p, model) for p in pairs])
+    quiet = quiet_speeds(P, dry, 5.5e8)
+    for c in range(len(pairs)):
+        lt = log_threshold(P[c], 5.5e8)
+        for v in np.geomspace(1e-3 * quiet[c], quiet[c], 9):
+            _sep, agg, ureb, *_ = collide(P[c], v, lt, False)
+            assert agg and ureb == -np.inf
+        above = quiet[c] * (1 + QUIET_MARGIN) * (1 + 2 * QUIET_RTOL)
+        _sep, agg, ureb, *_ = collide(P[c], above, lt, False)
+        assert ureb > -np.inf
