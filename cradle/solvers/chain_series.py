@@ -61,7 +61,7 @@ class ChainResult:
     agglomerated: np.ndarray  # (n, C) bool
     final_velocities: np.ndarray  # (n, N), m/s
     n_collisions: np.ndarray
-    capped: np.ndarray  # bool: the lane hit max_collisions
+    capped: np.ndarray  # bool: the lane hit a collision cap (messages say which and why)
     shortcut: np.ndarray  # bool: ended through the exact cascade shortcut
     first_criterion: np.ndarray  # (n, C) int8 code into cradle.solvers.base.CRITERION_NAMES
     n_rebounds: np.ndarray  # (n, C)

@@ -155,3 +155,9 @@ def test_cli_collide_and_critical_on_a_chain_with_the_simultaneous_model(capsys)
     assert main(["critical", "--case", "chain_hmu_cs_tk", "--model", "simultaneous"]) == 0
     out = capsys.readouterr().out
     assert "St_c,1-2 = " in out and "St_c,2-3 = " in out
+
+
+def test_a_run_stopped_at_the_event_cap_is_flagged_and_not_valid():
+    r = cradle.collide(LIB.case("cradle5_hmu_cs_tk"), "simultaneous", [3.0], options=SimultaneousOptions(max_events=2))
+    assert r.capped[0] and not r.valid[0] and r.solver_status[0] != 0
+    assert len(r.messages) == 1 and "event cap max_events=2" in r.messages[0]

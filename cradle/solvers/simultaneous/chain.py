@@ -73,6 +73,7 @@ def chain_simultaneous(
         n_rebounds=n_reb.astype(np.int32),
         n_collisions=(n_reb.sum(axis=1) + n_con.sum(axis=1)).astype(np.int64),
         capped=np.array([r.capped for r in rows], np.bool_),
+        cap_reason=np.zeros(n, np.int8),  # a capped run's own message names the event cap
         shortcut=np.zeros(n, np.bool_),
         solver_status=np.array([r.status for r in rows], np.int8),
         nfev=np.array([r.nfev for r in rows], np.int64),
