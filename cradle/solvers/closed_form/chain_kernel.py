@@ -432,6 +432,23 @@ def contact_parameters(pairs, criteria) -> tuple[np.ndarray, np.ndarray, np.ndar
     return P, dry, e_d
 
 
+#: Quiet speeds already bracketed, by contact parameters and p_gt (a search calls the kernel with
+#: a few lanes at a time, always on the same chain): oldest dropped beyond ``_QUIET_CACHE_SIZE``.
+_QUIET_CACHE: dict[bytes, np.ndarray] = {}
+_QUIET_CACHE_SIZE = 256
+
+
+def _cached_quiet_speeds(P: np.ndarray, dry: np.ndarray, p_gt: float) -> np.ndarray:
+    key = P.tobytes() + dry.tobytes() + np.float64(p_gt).tobytes()
+    quiet = _QUIET_CACHE.get(key)
+    if quiet is None:
+        quiet = quiet_speeds(P, dry, p_gt)
+        if len(_QUIET_CACHE) >= _QUIET_CACHE_SIZE:
+            _QUIET_CACHE.pop(next(iter(_QUIET_CACHE)))
+        _QUIET_CACHE[key] = quiet
+    return quiet
+
+
 def chain_lanes(
     pairs, criteria, v0: np.ndarray, masses, wall_last: bool, p_gt, max_collisions: int, cascade_shortcut: bool = True
 ) -> dict[str, np.ndarray]:
@@ -455,7 +472,7 @@ def chain_lanes(
         nfev=np.empty(n, np.int64),
     )
     # quiet speeds need one p_gt for every lane (none needed without a glass transition)
-    quiet = quiet_speeds(P, dry, float(p[0])) if stride == 0 and n else np.full(nc, -math.inf)
+    quiet = _cached_quiet_speeds(P, dry, float(p[0])) if stride == 0 and n else np.full(nc, -math.inf)
     args = (P, dry, e_d, m, bool(wall_last), v0, p, stride, quiet, int(max_collisions), bool(cascade_shortcut))
     if n >= PARALLEL_MIN_LANES:
         _parallel(*args, *out.values())
