@@ -32,7 +32,8 @@ Quiet speeds. Every rebound criterion gap grows with the impact speed (x_gt, x_r
 monotone too: below a contact's *quiet speed* a collision ends on its approach, agglomerated,
 without a rebound -- exactly what the closed form returns there, criterion code and rebound count
 included. :func:`quiet_speed` brackets it by bisection on the closed form (to 1e-10, less a
-margin of ``QUIET_MARGIN``) once per call and contact (with one p_gt for every lane); a lane starts
+margin of ``QUIET_MARGIN``) once per contact and p_gt, kept between calls (with one p_gt for every
+lane); a lane starts
 with ``known`` at the quiet speeds, so such collisions are decided without a solve and the
 cascade shortcut applies from the first collision on.
 """
