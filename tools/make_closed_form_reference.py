@@ -16,6 +16,7 @@ slipped root or a reordered sum would move.
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -65,6 +66,15 @@ def lanes(code_of):
     return np.sort(np.concatenate([ST_GRID, st_t * (1 - NEAR), st_t * (1 + NEAR)]))
 
 
+def _pair_phase(pair, criteria, st):
+    return cradle.solve_pair(pair, criteria, st * pair.stokes_velocity, final_gap=False).phase
+
+
+def _series_outcome(p12, p23, model, p_gt, masses, continuous_gaps, st):
+    v = st * p12.stokes_velocity
+    return cradle.series(p12, p23, model, v, p_gt=p_gt, masses=masses, continuous_gaps=continuous_gaps).outcome
+
+
 def p_gt_lanes(n, seed):
     return np.exp(np.random.default_rng(seed).uniform(np.log(1.2e8), np.log(2e9), n))
 
@@ -85,7 +95,7 @@ def main() -> int:
                 for k, pair in enumerate((p12, p23)):
                     K = pair.stokes_velocity
                     crit0 = criteria_for(pair, model, P_GT_FIXED[1] if p_gt is None else p_gt)
-                    st = lanes(lambda s: cradle.solve_pair(pair, crit0, s * K, final_gap=False).phase)
+                    st = lanes(partial(_pair_phase, pair, crit0))
                     pg = p_gt_lanes(st.size, 100 * ci + 10 * mi + k) if p_gt is None else p_gt
                     res = cradle.solve_pair(pair, criteria_for(pair, model, pg), st * K)
                     store[f"pair/{tag}/{k}/st"] = st
@@ -96,12 +106,7 @@ def main() -> int:
                     K = p12.stokes_velocity
                     pg0 = P_GT_FIXED[1] if p_gt is None else p_gt
 
-                    def code_of(s, cg=cg, pg0=pg0):
-                        return cradle.series(
-                            p12, p23, model, s * K, p_gt=pg0, masses=case.particle_masses, continuous_gaps=cg
-                        ).outcome
-
-                    st = lanes(code_of)
+                    st = lanes(partial(_series_outcome, p12, p23, model, pg0, case.particle_masses, cg))
                     pg = p_gt_lanes(st.size, 1000 + 100 * ci + 10 * mi + cg) if p_gt is None else p_gt
                     res = cradle.series(
                         p12, p23, model, st * K, p_gt=pg, masses=case.particle_masses, continuous_gaps=cg
