@@ -2,7 +2,8 @@
 (tests/solvers/data/closed_form_reference.npz, written by tools/make_closed_form_reference.py):
 every three-body case of the library under every closed-form model, two-body and three-body,
 St over 1e-2..1e4 with lanes a relative 1e-6 either side of each transition. Outcomes, criteria
-and counts identical; e_w and the gaps within 1e-12 relative."""
+and counts identical; a pair's e_w within 1e-12 relative, the gaps within 1e-11, a three-body e_w
+within 1e-12 of the striker speed."""
 
 from pathlib import Path
 
@@ -15,8 +16,11 @@ from cradle.physics.models import MODELS, build_pairs, criteria_for
 DATA = np.load(Path(__file__).with_name("data") / "closed_form_reference.npz")
 LIB = cradle.load_library()
 REL = 1e-12
+#: the gaps as the comparison with the numpy oracle has them (test_closed_form_kernel.py): a final gap
+#: near x_max is ill-conditioned (dI/dx -> 0 there), so a last-digit change of the rebound speed moves it more
+GAP_REL = 1e-11
 PAIR_EXACT = ("agglomerated", "criterion", "immediate", "phase", "status")
-PAIR_CLOSE = ("e_w", "rebound_gap", "final_gap")
+PAIR_CLOSE = {"e_w": REL, "rebound_gap": GAP_REL, "final_gap": GAP_REL}
 SERIES_EXACT = (
     "outcome",
     "n_collisions",
@@ -29,6 +33,8 @@ SERIES_EXACT = (
     "n_rebounds_23",
 )
 SERIES_CLOSE = ("e_w12", "e_w23")
+#: a three-body e_w is a difference of two final velocities over the striker speed: within 1e-12 of
+#: that speed (its relative error is unbounded where the two velocities nearly agree)
 
 
 def _sets(kind):
@@ -41,11 +47,11 @@ def _p_gt(kind, lanes, per_lane):
     return p if per_lane else float(p[0])
 
 
-def _assert_close(name, got, want):
+def _assert_close(name, got, want, rel=REL):
     got, want = np.asarray(got, float), np.asarray(want, float)
     np.testing.assert_array_equal(np.isnan(got), np.isnan(want), err_msg=name)
     ok = ~np.isnan(want)
-    np.testing.assert_allclose(got[ok], want[ok], rtol=REL, atol=0, err_msg=name)
+    np.testing.assert_allclose(got[ok], want[ok], rtol=rel, atol=0, err_msg=name)
 
 
 def _by_case(kind):
@@ -82,8 +88,8 @@ def test_two_body_closed_form_equals_stored_results(case):
         )
         for f in PAIR_EXACT:
             np.testing.assert_array_equal(getattr(got, f), DATA[f"pair_{f}"][lanes], err_msg=f"{tag} {f}")
-        for f in PAIR_CLOSE:
-            _assert_close(f"{tag} {f}", getattr(got, f), DATA[f"pair_{f}"][lanes])
+        for f, rel in PAIR_CLOSE.items():
+            _assert_close(f"{tag} {f}", getattr(got, f), DATA[f"pair_{f}"][lanes], rel)
 
 
 @pytest.mark.parametrize("case", sorted(_by_case("series")))
@@ -106,4 +112,6 @@ def test_three_body_closed_form_equals_stored_results(case):
         for f in SERIES_EXACT:
             np.testing.assert_array_equal(getattr(got, f), DATA[f"series_{f}"][lanes], err_msg=f"{tag} {f}")
         for f in SERIES_CLOSE:
-            _assert_close(f"{tag} {f}", getattr(got, f), DATA[f"series_{f}"][lanes])
+            np.testing.assert_allclose(
+                getattr(got, f), DATA[f"series_{f}"][lanes], rtol=0, atol=REL, err_msg=f"{tag} {f}"
+            )

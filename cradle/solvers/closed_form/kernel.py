@@ -101,7 +101,11 @@ N_PARAMS = 22
 F_AGGLOMERATION, _F_PEAK_GT, _F_GT, _F_PEAK_R, _F_R, _F_FINAL_GAP = range(6)
 KIND = np.arange(6)
 
-JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
+#: fastmath flags that only reorder or contract arithmetic (FMA, reciprocals, reassociation,
+#: approximate library calls); not 'nnan'/'ninf': NaN and -inf are markers here (no rebound,
+#: no criterion, an empty bracket)
+FASTMATH = {"contract", "arcp", "reassoc", "nsz", "afn"}
+JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True, fastmath=FASTMATH)
 
 
 def pair_parameters(pair, criteria) -> np.ndarray:
@@ -337,7 +341,7 @@ def collide(P, v0, log_thr, final_gap):
             ureb, code, immediate = uc, _GT, imm
     mode = int(P[P_XR_MODE])
     if mode == XR_INITIAL:
-        lx = math.log((P[P_XR_COEF] * v0) ** 0.4)
+        lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
         if lx >= u0:
             if u0 > ureb:
                 ureb, code, immediate = u0, _R, True
