@@ -101,11 +101,7 @@ N_PARAMS = 22
 F_AGGLOMERATION, _F_PEAK_GT, _F_GT, _F_PEAK_R, _F_R, _F_FINAL_GAP = range(6)
 KIND = np.arange(6)
 
-#: fastmath flags that only reorder or contract arithmetic (FMA, reciprocals, reassociation,
-#: approximate library calls); not 'nnan'/'ninf': NaN and -inf are markers here (no rebound,
-#: no criterion, an empty bracket)
-FASTMATH = {"contract", "arcp", "reassoc", "nsz", "afn"}
-JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True, fastmath=FASTMATH)
+JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
 
 
 def pair_parameters(pair, criteria) -> np.ndarray:
