@@ -9,9 +9,10 @@ arithmetic in the same order as :func:`~cradle.solvers.closed_form.kernel.collid
 ``newton_step``, ``merge_criterion``, ``fixed_gap_criterion``, ``rebound``): the results are
 bit for bit those of the one-lane code, iteration counts included.
 
-The lanes of a block share one pair's parameter vector ``P``; a block has a float work array
-``W`` (N_W, LANES) and an integer one ``IW`` (N_I, LANES), whose rows are named below; inputs
-and results are left in their rows.
+A block is described by ``PB`` (LANES, N_PARAMS), lane j's parameter vector in row j (all
+rows alike for one pair; the series model mixes its two pairs), a float work array ``W``
+(N_W, LANES) and an integer one ``IW`` (N_I, LANES), whose rows are named below; results are
+left in their rows.
 """
 
 from __future__ import annotations
@@ -98,7 +99,7 @@ def _want(j, lo, hi, W, IW):
 
 
 @njit(**JIT_OPTIONS)
-def newton_block(kind, n, decreasing, P, W, IW):
+def newton_block(kind, n, decreasing, PB, W, IW):
     """``newton_in_log_gap`` for the lanes j < n with IW[TODO, j] set, bracket W[LO..HI, j],
     arguments st = W[ST], c = W[C], ua = W[UA]: the root into W[ROOT, j], its iterations added to
     IW[ITERS, j] and maxed into IW[WORST, j], a failure cleared from IW[CONV, j]; TODO cleared."""
@@ -124,7 +125,7 @@ def newton_block(kind, n, decreasing, P, W, IW):
             if IW[I_TODO, j] == 0:
                 continue
             u, lo, hi, done = newton_step(
-                kind, W[W_U, j], W[W_LO, j], W[W_HI, j], decreasing, P, W[W_ST, j], W[W_C, j], W[W_UA, j]
+                kind, W[W_U, j], W[W_LO, j], W[W_HI, j], decreasing, PB[j], W[W_ST, j], W[W_C, j], W[W_UA, j]
             )
             W[W_U, j], W[W_LO, j], W[W_HI, j] = u, lo, hi
             if done:
@@ -154,23 +155,25 @@ def _merge(j, uc, imm, cd, W, IW):
 
 
 @njit(**JIT_OPTIONS)
-def _first_crossing_block(peak_kind, phi_kind, cd, n, P, W, IW):
+def _first_crossing_block(peak_kind, phi_kind, cd, n, PB, W, IW):
     """``_first_crossing`` with threshold W[C] for the lanes j < n with IW[USE, j] set, its gap
     merged into W[UREB], IW[CODE], IW[IMM] by ``merge_criterion`` with criterion code ``cd``."""
     for j in range(n):
         IW[I_WANT, j] = 0
         if IW[I_USE, j] == 0:
             continue
+        P = PB[j]
         u0 = P[P_U0]
         W[W_UA, j] = 0.0
         W[W_PEAK, j] = u0
         d0, _ = _eval(peak_kind, u0, _x0(P), P, W[W_ST, j], W[W_C, j], 0.0)
         if d0 < 0.0:
             _want(j, W[W_USTAR, j], u0, W, IW)
-    newton_block(peak_kind, n, True, P, W, IW)
+    newton_block(peak_kind, n, True, PB, W, IW)
     for j in range(n):
         if IW[I_USE, j] == 0:
             continue
+        P = PB[j]
         u0 = P[P_U0]
         if IW[I_WANT, j] != 0:
             W[W_PEAK, j] = W[W_ROOT, j]
@@ -186,7 +189,7 @@ def _first_crossing_block(peak_kind, phi_kind, cd, n, P, W, IW):
             _want(j, upeak, u0, W, IW)
         else:
             _merge(j, math.nan, False, cd, W, IW)
-    newton_block(phi_kind, n, True, P, W, IW)
+    newton_block(phi_kind, n, True, PB, W, IW)
     for j in range(n):
         if IW[I_WANT, j] != 0:
             _merge(j, W[W_ROOT, j], False, cd, W, IW)
@@ -199,11 +202,12 @@ def _exp_gap(u, P):
 
 
 @njit(**JIT_OPTIONS)
-def collide_block(n, P, final_gap, W, IW):
+def collide_block(n, PB, final_gap, W, IW):
     """``collide`` for the lanes j < n of speed W[V0, j] and log threshold W[LOG_THR, j]: sep_hat
     into W[SEP], u_reb W[UREB], final gap W[FGAP], and agglomerated, criterion code, immediate,
     phase, converged, iterations and max iterations of one root into their rows of IW."""
     for j in range(n):
+        P = PB[j]
         st = W[W_V0, j] / P[P_K]
         u0 = P[P_U0]
         W[W_ST, j] = st
@@ -222,20 +226,21 @@ def collide_block(n, P, final_gap, W, IW):
             _want(j, u0 - st - P[P_TWO_X0_XM], u0 - st, W, IW)
         else:
             W[W_USTAR, j] = u0 - st
-    newton_block(KIND[F_AGGLOMERATION], n, True, P, W, IW)
+    newton_block(KIND[F_AGGLOMERATION], n, True, PB, W, IW)
     gt, xr_instantaneous = False, False
     for j in range(n):
         if IW[I_WANT, j] != 0:
             W[W_USTAR, j] = W[W_ROOT, j]
             IW[I_WANT, j] = 0
-        gt = gt or P[P_HAS_GT] != 0.0
-        xr_instantaneous = xr_instantaneous or int(P[P_XR_MODE]) == XR_INSTANTANEOUS
+        gt = gt or PB[j, P_HAS_GT] != 0.0
+        xr_instantaneous = xr_instantaneous or int(PB[j, P_XR_MODE]) == XR_INSTANTANEOUS
     if gt:
         for j in range(n):
             W[W_C, j] = W[W_LOG_THR, j]
-            IW[I_USE, j] = 1 if P[P_HAS_GT] != 0.0 else 0
-        _first_crossing_block(KIND[_F_PEAK_GT], KIND[_F_GT], _GT, n, P, W, IW)
+            IW[I_USE, j] = 1 if PB[j, P_HAS_GT] != 0.0 else 0
+        _first_crossing_block(KIND[_F_PEAK_GT], KIND[_F_GT], _GT, n, PB, W, IW)
     for j in range(n):
+        P = PB[j]
         if int(P[P_XR_MODE]) == XR_INITIAL:
             # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
             lx = 0.4 * math.log(P[P_XR_COEF] * W[W_V0, j])
@@ -245,10 +250,11 @@ def collide_block(n, P, final_gap, W, IW):
             W[W_UREB, j], IW[I_CODE, j], IW[I_IMM, j] = ureb, code, 1 if imm else 0
     if xr_instantaneous:
         for j in range(n):
-            W[W_C, j] = P[P_LOG_CK]
-            IW[I_USE, j] = 1 if int(P[P_XR_MODE]) == XR_INSTANTANEOUS else 0
-        _first_crossing_block(KIND[_F_PEAK_R], KIND[_F_R], _R, n, P, W, IW)
+            W[W_C, j] = PB[j, P_LOG_CK]
+            IW[I_USE, j] = 1 if int(PB[j, P_XR_MODE]) == XR_INSTANTANEOUS else 0
+        _first_crossing_block(KIND[_F_PEAK_R], KIND[_F_R], _R, n, PB, W, IW)
     for j in range(n):
+        P = PB[j]
         if P[P_HAS_XB] != 0.0:
             ureb, code, imm = fixed_gap_criterion(
                 P[P_LOG_XB], P[P_U0], W[W_USTAR, j], _B, W[W_UREB, j], IW[I_CODE, j], IW[I_IMM, j] != 0
@@ -262,7 +268,7 @@ def collide_block(n, P, final_gap, W, IW):
         if pending:
             W[W_C, j], W[W_UA, j] = u0hat, W[W_UREB, j]
             _want(j, W[W_UREB, j], P[P_UF], W, IW)
-    newton_block(KIND[_F_FINAL_GAP], n, False, P, W, IW)
+    newton_block(KIND[_F_FINAL_GAP], n, False, PB, W, IW)
     for j in range(n):
         if IW[I_WANT, j] != 0:
             W[W_FGAP, j] = math.exp(W[W_ROOT, j])
@@ -293,6 +299,9 @@ def _pair_range(
     nfev,
     worst_root,
 ):
+    PB = np.empty((LANES, P.size))
+    for j in range(LANES):
+        PB[j, :] = P
     W = np.empty((N_W, LANES))
     IW = np.zeros((N_I, LANES), np.int64)
     for b0 in range(lo, hi, LANES):
@@ -301,7 +310,7 @@ def _pair_range(
             i = b0 + j
             W[W_V0, j] = v0[i]
             W[W_LOG_THR, j] = log_threshold(P, p_gt[i * p_stride])
-        collide_block(n, P, final_gap, W, IW)
+        collide_block(n, PB, final_gap, W, IW)
         for j in range(n):
             i = b0 + j
             sh, agg, ureb, imm = W[W_SEP, j], IW[I_AGG, j] != 0, W[W_UREB, j], IW[I_IMM, j] != 0
