@@ -18,13 +18,11 @@ gt, r, b); the pair separates if the speed after the dry restitution, less the
 outbound resistance I(x_reb, x_f), is positive.
 
 Numerics. One lane (one impact speed) is computed start to finish by scalar
-code: no temporaries, so memory is linear in the output only. Batches of
-collisions run a few lanes at a time in lockstep
-(:mod:`cradle.solvers.closed_form.lockstep`: the same arithmetic, bit for bit).
-Lanes run in parallel (``numba.prange``) in blocks of ``BLOCK`` lanes; blocks
-are dealt to the threads interleaved over the whole batch, so lanes of very
-different cost (a long series of collisions next to an immediate agglomeration
-cascade) are shared evenly.
+code: no temporaries, so memory is linear in the output only. Lanes run in
+parallel (``numba.prange``) in blocks of ``BLOCK`` lanes; blocks are dealt to
+the threads interleaved over the whole batch, so lanes of very different cost
+(a long series of collisions next to an immediate agglomeration cascade) are
+shared evenly.
 
 Compilation is cached on disk (``cache=True``): the first process compiles
 (seconds), every later process loads the machine code.
@@ -35,7 +33,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from cradle.errors import CradleInputError
 from cradle.physics import constants as _constants
@@ -236,25 +234,6 @@ def exp_gap(u, P):
 
 
 @njit(**JIT_OPTIONS)
-def newton_step(kind, u, lo, hi, decreasing, P, st, c, ua):
-    """One step of :func:`newton_in_log_gap` from u in [lo, hi]: (u next or the root, lo, hi, done)."""
-    f, df = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
-    pos = f > 0.0
-    if pos == decreasing:  # the root lies above u
-        lo = u
-    else:
-        hi = u
-    if f == 0.0:
-        return u, lo, hi, True
-    step = f / df
-    un = u - step
-    small = abs(step) <= NEWTON_TOL * (1.0 + abs(u))
-    if not small and not (un > lo and un < hi):
-        un = 0.5 * (lo + hi)
-    return un, lo, hi, small or hi - lo <= NEWTON_TOL * (1.0 + abs(lo))
-
-
-@njit(**JIT_OPTIONS)
 def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
     """Safeguarded Newton on a monotone function with a root in [lo, hi].
 
@@ -269,9 +248,22 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
         return math.nan, 0, False  # NaN bracket
     u = 0.5 * (lo + hi)
     for it in range(1, NEWTON_MAXITER + 1):
-        u, lo, hi, done = newton_step(kind, u, lo, hi, decreasing, P, st, c, ua)
-        if done:
+        f, df = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
+        pos = f > 0.0
+        if pos == decreasing:  # the root lies above u
+            lo = u
+        else:
+            hi = u
+        if f == 0.0:
             return u, it, True
+        step = f / df
+        un = u - step
+        small = abs(step) <= NEWTON_TOL * (1.0 + abs(u))
+        if not small and not (un > lo and un < hi):
+            un = 0.5 * (lo + hi)
+        if small or hi - lo <= NEWTON_TOL * (1.0 + abs(lo)):
+            return un, it, True
+        u = un
     return u, NEWTON_MAXITER, False
 
 
@@ -309,49 +301,6 @@ def log_threshold(P, p_gt):
 
 
 @njit(**JIT_OPTIONS)
-def merge_criterion(uc, imm, cd, ureb, code, immediate):
-    """The rebound gap so far (ureb, code, immediate) and a criterion met at uc: the larger gap
-    wins, an earlier criterion a tie (the order of the calls: gt, r, b)."""
-    if uc > ureb:
-        return uc, cd, imm
-    return ureb, code, immediate
-
-
-@njit(**JIT_OPTIONS)
-def fixed_gap_criterion(lx, u0, ustar, cd, ureb, code, immediate):
-    """``merge_criterion`` for a criterion met at the fixed log gap lx (x_r of the initial speed,
-    x_b): immediate at x0 if lx is above it, never if the approach stops before lx."""
-    if lx >= u0:
-        if u0 > ureb:
-            return u0, cd, True
-    elif lx > ustar and lx > ureb:
-        return lx, cd, False
-    return ureb, code, immediate
-
-
-@njit(**JIT_OPTIONS)
-def rebound(P, st, ustar, ureb, immediate, final_gap):
-    """What follows the approach: (sep_hat, agglomerated, phase, final gap (m; NaN if not
-    computed, or still to be found), u0hat (rebound speed / K), whether the final gap of a
-    rebound that does not separate is still to be found (a root from u_reb))."""
-    finite = P[P_FINITE] != 0.0
-    xm = P[P_XM]
-    fgap = math.exp(ustar) if final_gap else math.nan
-    if not ureb > -math.inf:
-        return 0.0, True, _APPROACH, fgap, 0.0, False
-    xreb = math.exp(ureb) if finite else 0.0
-    vreb = st if immediate else st - _layer_integral_exp(ureb, xreb, P[P_U0], P[P_EXP_U0], xm, finite)
-    u0hat = P[P_ED] * vreb
-    if P[P_OUTBOUND] != 0.0:
-        uf_hat = u0hat - _layer_integral_exp(ureb, xreb, P[P_UF], P[P_EXP_UF], xm, finite)
-    else:
-        uf_hat = u0hat
-    if uf_hat > 0.0:
-        return uf_hat, False, _SEPARATED, P[P_XF], u0hat, False
-    return 0.0, True, _REBOUND, fgap, u0hat, final_gap
-
-
-@njit(**JIT_OPTIONS)
 def collide(P, v0, log_thr, final_gap):
     """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
     glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
@@ -363,9 +312,11 @@ def collide(P, v0, log_thr, final_gap):
     K = P[P_K]
     st = v0 / K
     u0 = P[P_U0]
+    finite = P[P_FINITE] != 0.0
+    xm = P[P_XM]
     iters, worst, conv = 0, 0, True
     # where the approach stops if nothing rebounds it: I(x*, x0) = St
-    if P[P_FINITE] != 0.0:
+    if finite:
         ustar, it, cv = newton_in_log_gap(
             KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, True, P, st, 0.0, 0.0
         )
@@ -382,32 +333,101 @@ def collide(P, v0, log_thr, final_gap):
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
-        ureb, code, immediate = merge_criterion(uc, imm, _GT, ureb, code, immediate)
+        if uc > ureb:
+            ureb, code, immediate = uc, _GT, imm
     mode = int(P[P_XR_MODE])
     if mode == XR_INITIAL:
-        # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
-        ureb, code, immediate = fixed_gap_criterion(
-            0.4 * math.log(P[P_XR_COEF] * v0), u0, ustar, _R, ureb, code, immediate
-        )
+        lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
+        if lx >= u0:
+            if u0 > ureb:
+                ureb, code, immediate = u0, _R, True
+        elif lx > ustar and lx > ureb:
+            ureb, code, immediate = lx, _R, False
     elif mode == XR_INSTANTANEOUS:
         uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK])
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
-        ureb, code, immediate = merge_criterion(uc, imm, _R, ureb, code, immediate)
+        if uc > ureb:
+            ureb, code, immediate = uc, _R, imm
     if P[P_HAS_XB] != 0.0:
-        ureb, code, immediate = fixed_gap_criterion(P[P_LOG_XB], u0, ustar, _B, ureb, code, immediate)
-    sep_hat, agglomerated, phase, fgap, u0hat, pending = rebound(P, st, ustar, ureb, immediate, final_gap)
-    if pending:
-        ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], False, P, st, u0hat, ureb)
-        fgap = math.exp(ug)
-        iters += it
-        worst = max(worst, it)
-        conv = conv and cv
+        lx = P[P_LOG_XB]
+        if lx >= u0:
+            if u0 > ureb:
+                ureb, code, immediate = u0, _B, True
+        elif lx > ustar and lx > ureb:
+            ureb, code, immediate = lx, _B, False
+    sep_hat = 0.0
+    agglomerated = True
+    phase = _APPROACH
+    fgap = math.exp(ustar) if final_gap else math.nan
+    if ureb > -math.inf:
+        xreb = math.exp(ureb) if finite else 0.0
+        vreb = st if immediate else st - _layer_integral_exp(ureb, xreb, u0, P[P_EXP_U0], xm, finite)
+        u0hat = P[P_ED] * vreb
+        if P[P_OUTBOUND] != 0.0:
+            uf_hat = u0hat - _layer_integral_exp(ureb, xreb, P[P_UF], P[P_EXP_UF], xm, finite)
+        else:
+            uf_hat = u0hat
+        if uf_hat > 0.0:
+            sep_hat = uf_hat
+            agglomerated = False
+            phase = _SEPARATED
+            fgap = P[P_XF]
+        else:
+            phase = _REBOUND
+            if final_gap:
+                ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], False, P, st, u0hat, ureb)
+                fgap = math.exp(ug)
+                iters += it
+                worst = max(worst, it)
+                conv = conv and cv
     return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst
 
 
 # ---------------------------------------------------------------------------- batches
+
+
+@njit(**JIT_OPTIONS)
+def _pair_range(
+    lo,
+    hi,
+    P,
+    v0,
+    p_gt,
+    p_stride,
+    final_gap,
+    sep_speed,
+    e_w,
+    agglomerated,
+    rebound_gap,
+    criterion,
+    immediate,
+    fgap,
+    phase,
+    status,
+    nfev,
+    worst_root,
+):
+    for i in range(lo, hi):
+        sh, agg, ureb, code, imm, fg, ph, cv, it, wt = collide(
+            P, v0[i], log_threshold(P, p_gt[i * p_stride]), final_gap
+        )
+        st = v0[i] / P[P_K]
+        sep_speed[i] = sh * P[P_K]
+        e_w[i] = 0.0 if agg else sh / st
+        agglomerated[i] = agg
+        if ureb > -math.inf:
+            rebound_gap[i] = P[P_X0] if imm else math.exp(ureb)
+        else:
+            rebound_gap[i] = math.nan
+        criterion[i] = code
+        immediate[i] = imm and ureb > -math.inf
+        fgap[i] = fg
+        phase[i] = ph
+        status[i] = _OK if cv else _NOT_CONVERGED
+        nfev[i] = it
+        worst_root[i] = wt
 
 
 @njit(**JIT_OPTIONS)
@@ -421,11 +441,86 @@ def block_grid(n):
     return rows, width
 
 
+@njit(parallel=True, **JIT_OPTIONS)
+def _pair_parallel(
+    P,
+    v0,
+    p_gt,
+    p_stride,
+    final_gap,
+    sep_speed,
+    e_w,
+    agglomerated,
+    rebound_gap,
+    criterion,
+    immediate,
+    fgap,
+    phase,
+    status,
+    nfev,
+    worst_root,
+):
+    n = v0.size
+    rows, width = block_grid(n)
+    for t in prange(rows * width):
+        b = (t % rows) * width + t // rows
+        _pair_range(
+            min(b * BLOCK, n),
+            min((b + 1) * BLOCK, n),
+            P,
+            v0,
+            p_gt,
+            p_stride,
+            final_gap,
+            sep_speed,
+            e_w,
+            agglomerated,
+            rebound_gap,
+            criterion,
+            immediate,
+            fgap,
+            phase,
+            status,
+            nfev,
+            worst_root,
+        )
+
+
+def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -> dict[str, np.ndarray]:
+    """Closed-form collisions of ``pair`` at relative approach speeds ``v0`` (m/s, 1-D).
+
+    Returns the per-lane arrays of :class:`cradle.solvers.base.TwoBodyResult` (by field name) and
+    ``newton_max_iterations`` (the most iterations any single root of the lane took)."""
+    v0 = np.ascontiguousarray(v0, dtype=float)
+    n = v0.size
+    P = pair_parameters(pair, criteria)
+    p_gt, stride = lane_p_gt(criteria.p_gt, n)
+    out = dict(
+        separating_speed=np.empty(n),
+        e_w=np.empty(n),
+        agglomerated=np.empty(n, bool),
+        rebound_gap=np.empty(n),
+        criterion=np.empty(n, np.int8),
+        immediate=np.empty(n, bool),
+        final_gap=np.empty(n),
+        phase=np.empty(n, np.int8),
+        status=np.empty(n, np.int8),
+        nfev=np.empty(n, np.int32),
+        newton_max_iterations=np.empty(n, np.int32),
+    )
+    if n >= PARALLEL_MIN_LANES:
+        _pair_parallel(P, v0, p_gt, stride, bool(final_gap), *out.values())
+    elif n:
+        _pair_range(0, n, P, v0, p_gt, stride, bool(final_gap), *out.values())
+    return out
+
+
 __all__ = [
     "BLOCK",
     "NEWTON_MAXITER",
     "NEWTON_TOL",
     "PARALLEL_MIN_LANES",
+    "closed_form_arrays",
     "collide",
     "pair_parameters",
 ]

@@ -20,7 +20,7 @@ from cradle.errors import CradleInputError
 from cradle.physics.models import Criteria
 from cradle.physics.parameters import Pair
 from cradle.solvers.base import TwoBodyResult
-from cradle.solvers.closed_form.lockstep import closed_form_arrays
+from cradle.solvers.closed_form.kernel import closed_form_arrays
 
 
 def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = True) -> TwoBodyResult:
