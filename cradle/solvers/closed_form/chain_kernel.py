@@ -208,7 +208,7 @@ def _lane(
             # it agglomerated at a speed >= rel before: it agglomerates now (monotone separation speed)
             sep, a, code, rebounded = 0.0, True, 0, 0
         else:
-            sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], False)
+            sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], np.bool_(False))
             sep = sh * P[k, P_K]
             rebounded = 1 if ureb > -math.inf else 0
             nfev += it

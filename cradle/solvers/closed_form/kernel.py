@@ -98,6 +98,8 @@ N_PARAMS = 22
 
 # Functions whose roots the Newton iteration finds. Call sites pass them as elements of KIND:
 # a literal int argument would make numba compile one root finder per function (compile time).
+# For the same reason compiled call sites pass flags as np.bool_(True) / np.bool_(False), never
+# as literals (one specialisation per flag value, each with its callees inlined).
 F_AGGLOMERATION, _F_PEAK_GT, _F_GT, _F_PEAK_R, _F_R, _F_FINAL_GAP = range(6)
 KIND = np.arange(6)
 
@@ -278,7 +280,7 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
     d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
     upeak = u0
     if d0 < 0.0:
-        upeak, it, cv = newton_in_log_gap(peak_kind, ustar, u0, True, P, st, c, 0.0)
+        upeak, it, cv = newton_in_log_gap(peak_kind, ustar, u0, np.bool_(True), P, st, c, 0.0)
         iters += it
         worst = max(worst, it)
         conv = conv and cv
@@ -287,7 +289,7 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
         return u0, True, iters, worst, conv
     fp, _ = _eval(phi_kind, upeak, x0 if upeak == u0 else exp_gap(upeak, P), P, st, c, 0.0)
     if fp >= 0.0:
-        uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, True, P, st, c, 0.0)
+        uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
         return uc, False, iters + it, max(worst, it), conv and cv
     return math.nan, False, iters, worst, conv
 
@@ -318,7 +320,7 @@ def collide(P, v0, log_thr, final_gap):
     # where the approach stops if nothing rebounds it: I(x*, x0) = St
     if finite:
         ustar, it, cv = newton_in_log_gap(
-            KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, True, P, st, 0.0, 0.0
+            KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, np.bool_(True), P, st, 0.0, 0.0
         )
         iters += it
         worst = max(worst, it)
@@ -377,7 +379,7 @@ def collide(P, v0, log_thr, final_gap):
         else:
             phase = _REBOUND
             if final_gap:
-                ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], False, P, st, u0hat, ureb)
+                ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], np.bool_(False), P, st, u0hat, ureb)
                 fgap = math.exp(ug)
                 iters += it
                 worst = max(worst, it)

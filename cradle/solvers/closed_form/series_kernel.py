@@ -79,7 +79,14 @@ def _cascade_cannot_rebound(P, speed, penetration, log_thr):
     it, cv = 0, True
     if P[P_FINITE] != 0.0:
         u, it, cv = newton_in_log_gap(
-            KIND[F_AGGLOMERATION], u0 - penetration - P[P_TWO_X0_XM], u0 - penetration, True, P, penetration, 0.0, 0.0
+            KIND[F_AGGLOMERATION],
+            u0 - penetration - P[P_TWO_X0_XM],
+            u0 - penetration,
+            np.bool_(True),
+            P,
+            penetration,
+            0.0,
+            0.0,
         )
     else:
         u = u0 - penetration
@@ -169,11 +176,11 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
             break
         if continuous_gaps:
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(
-                Pw[k], rel, log_thr0 if k == 0 else log_thr1, True
+                Pw[k], rel, log_thr0 if k == 0 else log_thr1, np.bool_(True)
             )
-        else:  # the series bookkeeping: every approach from x0, no final gap needed (a constant: compiled out)
+        else:  # the series bookkeeping: every approach from x0, no final gap needed
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(
-                P2[k], rel, log_thr0 if k == 0 else log_thr1, False
+                P2[k], rel, log_thr0 if k == 0 else log_thr1, np.bool_(False)
             )
         if continuous_gaps:
             # the pair's next approach starts where this collision left it: the gap at which it
