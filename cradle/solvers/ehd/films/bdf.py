@@ -185,7 +185,7 @@ def _newton(S, t_new, y_predict, c, psi, LU, piv, scale, tol, fbuf):
     k = 0
     failed = False
     for k in range(NEWTON_MAXITER):
-        ok = rhs_into(S, y, fbuf, False, cav_)
+        ok = rhs_into(S, y, fbuf, np.bool_(False), cav_)
         if not ok:
             if cnt_[C_NFEV] > ipar_[4]:
                 failed = True
@@ -233,10 +233,10 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     nlu = 0
     n_steps = 0
     hist = np.empty((256, 1 + ipar_[1] + ipar_[2] + N_FILM_MEASURES * ipar_[1]))
-    hist, nh = _record(S, hist, 0, t, y)
+    hist, nh = _record(S, hist, np.int64(0), t, y)
     f0 = np.empty(N)
     fbuf = np.empty(N)
-    if not rhs_into(S, y, f0, False, cav_):
+    if not rhs_into(S, y, f0, np.bool_(False), cav_):
         return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh
     # select_initial_step (order 1)
     interval = abs(t_end - t0)
@@ -249,7 +249,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         h0 = 0.01 * d0 / d1
     h0 = min(h0, interval)
     y1 = y + h0 * f0
-    if not rhs_into(S, y1, fbuf, False, cav_):
+    if not rhs_into(S, y1, fbuf, np.bool_(False), cav_):
         return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh
     d2 = _rms_scaled(fbuf - f0, scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
@@ -265,7 +265,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     D = np.zeros((MAX_ORDER + 3, N))
     D[0] = y
     D[1] = f0 * h_abs
-    order = 1
+    order = np.int64(1)
     n_equal_steps = 0
     LU = np.empty((N, N))
     piv = np.empty(N, np.int64)

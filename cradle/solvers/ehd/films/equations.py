@@ -167,7 +167,7 @@ def jac_into(S, y, J):
                     for b2 in range(nb):
                         J[nf * n + nf + b, nf * n + nf + b2] -= C_[b, f] * dFdV * A_[f, b2]
             continue
-        ok, X, Rw, P, Wd, H = film_state(S, f, y, False, cav_[f])
+        ok, X, Rw, P, Wd, H = film_state(S, f, y, np.bool_(False), cav_[f])
         if not ok:
             ok_all = False
             continue
@@ -283,9 +283,9 @@ def jac_into(S, y, J):
         dX = 1e-7 * max(abs(X), 1e-2)
         if finite and X + dX >= 1.0:
             dX = -dX
-        ok1 = rhs_into(S, y, f1, True, cavs)
+        ok1 = rhs_into(S, y, f1, np.bool_(True), cavs)
         y2[ix] = X + dX
-        ok2 = rhs_into(S, y2, f2, True, cavs)
+        ok2 = rhs_into(S, y2, f2, np.bool_(True), cavs)
         y2[ix] = X
         if not (ok1 and ok2):
             ok_all = False

@@ -52,7 +52,7 @@ def film_measures(S, f, y, out):
     qw_ = sys_qw(S)
     xi_ = sys_xi(S)
     n = ipar_[0]
-    ok, X, Rw, P, Wd, H = film_state(S, f, y, False, cav_[f])
+    ok, X, Rw, P, Wd, H = film_state(S, f, y, np.bool_(False), cav_[f])
     if not ok:
         for q in range(N_FILM_MEASURES):
             out[q] = np.nan

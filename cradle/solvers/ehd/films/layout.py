@@ -119,6 +119,11 @@ def sys_ipar(S):
     return S[1]
 
 
+# The accessors pass their slot as np.int64(O_...), bools and counts elsewhere are passed as
+# np.bool_(...) / np.int64(...): numba types a literal argument (a module constant, True, 0) by
+# its value and compiles one specialisation of the callee per value, which costs compile time only.
+
+
 @njit(cache=True)
 def _fv(S, k, size):
     o = S[1][k]
@@ -127,80 +132,80 @@ def _fv(S, k, size):
 
 @njit(cache=True)
 def sys_xi(S):
-    return _fv(S, O_XI, S[1][I_N] + 1)
+    return _fv(S, np.int64(O_XI), S[1][I_N] + 1)
 
 
 @njit(cache=True)
 def sys_M(S):
     n = S[1][I_N]
-    return _fv(S, O_M, (n + 1) * n).reshape((n + 1, n))
+    return _fv(S, np.int64(O_M), (n + 1) * n).reshape((n + 1, n))
 
 
 @njit(cache=True)
 def sys_Mnn(S):
     n = S[1][I_N]
-    return _fv(S, O_MNN, n * n).reshape((n, n))
+    return _fv(S, np.int64(O_MNN), n * n).reshape((n, n))
 
 
 @njit(cache=True)
 def sys_Minv(S):
     n = S[1][I_N]
-    return _fv(S, O_MINV, n * n).reshape((n, n))
+    return _fv(S, np.int64(O_MINV), n * n).reshape((n, n))
 
 
 @njit(cache=True)
 def sys_dxi(S):
-    return _fv(S, O_DXI, S[1][I_N])
+    return _fv(S, np.int64(O_DXI), S[1][I_N])
 
 
 @njit(cache=True)
 def sys_xif(S):
-    return _fv(S, O_XIF, S[1][I_N])
+    return _fv(S, np.int64(O_XIF), S[1][I_N])
 
 
 @njit(cache=True)
 def sys_area(S):
-    return _fv(S, O_AREA, S[1][I_N])
+    return _fv(S, np.int64(O_AREA), S[1][I_N])
 
 
 @njit(cache=True)
 def sys_qw(S):
-    return _fv(S, O_QW, S[1][I_N])
+    return _fv(S, np.int64(O_QW), S[1][I_N])
 
 
 @njit(cache=True)
 def sys_fpar(S):
     nf = S[1][I_NF]
-    return _fv(S, O_FPAR, nf * N_FPAR).reshape((nf, N_FPAR))
+    return _fv(S, np.int64(O_FPAR), nf * N_FPAR).reshape((nf, N_FPAR))
 
 
 @njit(cache=True)
 def sys_A(S):
     nf, nb = S[1][I_NF], S[1][I_NB]
-    return _fv(S, O_A, nf * nb).reshape((nf, nb))
+    return _fv(S, np.int64(O_A), nf * nb).reshape((nf, nb))
 
 
 @njit(cache=True)
 def sys_C(S):
     nf, nb = S[1][I_NF], S[1][I_NB]
-    return _fv(S, O_C, nf * nb).reshape((nb, nf))
+    return _fv(S, np.int64(O_C), nf * nb).reshape((nb, nf))
 
 
 @njit(cache=True)
 def sys_mass(S):
-    return _fv(S, O_MASS, S[1][I_NB])
+    return _fv(S, np.int64(O_MASS), S[1][I_NB])
 
 
 @njit(cache=True)
 def sys_cinv(S):
     n, nf = S[1][I_N], S[1][I_NF]
-    return _fv(S, O_CINV, nf * CACHE_SLOTS * n * n).reshape((nf, CACHE_SLOTS, n, n))
+    return _fv(S, np.int64(O_CINV), nf * CACHE_SLOTS * n * n).reshape((nf, CACHE_SLOTS, n, n))
 
 
 @njit(cache=True)
 def sys_ccpl(S):
     n, nf = S[1][I_N], S[1][I_NF]
-    return _fv(S, O_CCPL, nf * CACHE_SLOTS * n).reshape((nf, CACHE_SLOTS, n))
+    return _fv(S, np.int64(O_CCPL), nf * CACHE_SLOTS * n).reshape((nf, CACHE_SLOTS, n))
 
 
 @njit(cache=True)
@@ -211,23 +216,23 @@ def _iv(S, k, size):
 
 @njit(cache=True)
 def sys_mode(S):
-    return _iv(S, O_MODE, S[1][I_NF])
+    return _iv(S, np.int64(O_MODE), S[1][I_NF])
 
 
 @njit(cache=True)
 def sys_cnw(S):
     nf = S[1][I_NF]
-    return _iv(S, O_CNW, nf * CACHE_SLOTS).reshape((nf, CACHE_SLOTS))
+    return _iv(S, np.int64(O_CNW), nf * CACHE_SLOTS).reshape((nf, CACHE_SLOTS))
 
 
 @njit(cache=True)
 def sys_cnext(S):
-    return _iv(S, O_CNEXT, S[1][I_NF])
+    return _iv(S, np.int64(O_CNEXT), S[1][I_NF])
 
 
 @njit(cache=True)
 def sys_cnt(S):
-    return _iv(S, O_CNT, N_CNT)
+    return _iv(S, np.int64(O_CNT), N_CNT)
 
 
 @njit(cache=True)
