@@ -374,35 +374,33 @@ def striker_dataset(
     )
 
 
-def chain_study_dataset(which: str, cfg: dict, library) -> xr.Dataset:
-    """The dataset of chain study ``which`` ("cradle", "wall", "striker" or "simultaneous") of a validated
-    ``chains:`` section (:func:`cradle.config.chains.check_config`)."""
-    common = dict(
-        model=cfg["model"], p_gt=cfg["p_gt_Pa"], st_range=cfg["st_range"], n_grid=cfg["n_grid"], rtol=cfg["rtol"]
-    )
+def chain_study_dataset(which: str, cfg, library) -> xr.Dataset:
+    """The dataset of chain study ``which`` ("cradle", "wall", "striker" or "simultaneous") of a
+    validated ``chains:`` section (:class:`cradle.config.chains.ChainSettings`)."""
+    common = dict(model=cfg.model, p_gt=cfg.p_gt_Pa, st_range=list(cfg.st_range), n_grid=cfg.n_grid, rtol=cfg.rtol)
     if which == "cradle":
-        base = library.case(cfg["cradle"]["case"])
-        return cradle_dataset([cradle_chain(base, n) for n in cfg["cradle"]["n_bodies"]], **common)
+        base = library.case(cfg.cradle.case)
+        return cradle_dataset([cradle_chain(base, n) for n in cfg.cradle.n_bodies], **common)
     if which == "wall":
-        w = cfg["wall"]
-        return pairs_dataset([library.case(w["case"]), chain_of(library.case(w["beside"]))], **common)
+        w = cfg.wall
+        return pairs_dataset([library.case(w.case), chain_of(library.case(w.beside))], **common)
     if which == "simultaneous":
-        s = cfg["simultaneous"]
-        base = library.case(s["case"])
-        search = dict(get_solver(get_model(s["model"]).solver).critical_search)
+        s = cfg.simultaneous
+        base = library.case(s.case)
+        search = dict(get_solver(get_model(s.model).solver).critical_search)
         return cradle_dataset(
-            [cradle_chain(base, n) for n in s["n_bodies"]],
-            model=s["model"],
-            p_gt=cfg["p_gt_Pa"],
-            st_range=cfg["st_range"],
-            n_grid=int(search.get("n_grid", cfg["n_grid"])),
-            rtol=float(search.get("rtol", cfg["rtol"])),
+            [cradle_chain(base, n) for n in s.n_bodies],
+            model=s.model,
+            p_gt=cfg.p_gt_Pa,
+            st_range=list(cfg.st_range),
+            n_grid=int(search.get("n_grid", cfg.n_grid)),
+            rtol=float(search.get("rtol", cfg.rtol)),
             study="chains_simultaneous",
         )
     if which == "striker":
-        s = cfg["striker"]
-        base = library.case(s["case"])
-        ratios = s["radius_ratios"]
+        s = cfg.striker
+        base = library.case(s.case)
+        ratios = list(s.radius_ratios)
         return striker_dataset([striker_chain(base, r) for r in ratios], ratios, **common)
     raise ValueError(f"unknown chain study {which!r}")
 
