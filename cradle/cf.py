@@ -4,13 +4,18 @@ Every dataset cradle writes (study datasets, regime maps, boundaries, critical-S
 tables, work-precision, uncertainty) takes its ``Conventions``, ``title``,
 ``source`` and ``history`` from :func:`cf_attrs`, and the attributes of its flag
 variables from :func:`flag_attrs`. The module sits outside the layers, like
-``cradle.errors``, so that any layer that builds a dataset can use it.
+``cradle.errors``, so that any layer that builds a dataset can use it. A layer below
+:mod:`cradle.io` hands its arrays over as :class:`DatasetParts`; the io layer makes them a
+Dataset with each variable's ``units`` and ``long_name`` from its one table
+(:mod:`cradle.io.variables`).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -37,3 +42,16 @@ def cf_attrs(title: str, history: str, study: str = "") -> dict:
 def flag_attrs(names: Sequence[str], first: int = 0) -> dict:
     """CF ``flag_values`` (int8, ``first``, ``first`` + 1, ...) and ``flag_meanings`` of ``names``."""
     return {"flag_values": np.arange(first, first + len(names), dtype=np.int8), "flag_meanings": " ".join(names)}
+
+
+@dataclass(frozen=True)
+class DatasetParts:
+    """A dataset before its variables' attributes: ``kind`` names its table in
+    :data:`cradle.io.variables.DATASET_VARIABLES`; ``data_vars`` and ``coords`` map a name to
+    (dims, values); ``attrs`` are the global attributes.
+    :func:`cradle.io.analysis_datasets.dataset_from_parts` makes it a CF Dataset."""
+
+    kind: str
+    data_vars: dict[str, tuple[Any, Any]]
+    coords: dict[str, tuple[Any, Any]]
+    attrs: dict[str, Any]

@@ -7,6 +7,10 @@ and refinement to ``rtol`` relative (:func:`cradle.analysis.transitions.trace_ro
 vectorised over rows: one model call per step evaluates every open bracket of
 every row), so the boundary curves are exact to that tolerance instead of the
 jagged edge of a coarse grid (the paper's Figure 6 remarks on its jagged lines).
+
+The maps and tables come back as :class:`cradle.cf.DatasetParts` (arrays and global attributes);
+:func:`cradle.io.analysis_datasets.dataset_from_parts` makes them CF Datasets, each variable's
+attributes from :mod:`cradle.io.variables`.
 """
 
 from __future__ import annotations
@@ -25,14 +29,12 @@ from cradle.analysis.transitions import (
     trace_rows,
     traced_sequence,
 )
-from cradle.cf import cf_attrs, flag_attrs
+from cradle.cf import DatasetParts, cf_attrs
 from cradle.physics.constants import P_GT_DEFAULT, P_GT_RANGE
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase, TwoBodyCase
 from cradle.progress import Progress
 from cradle.solvers.registry import get_solver
-
-OUTCOME_FLAG_ATTRS = flag_attrs(OUTCOME_NAMES)
 
 
 def _case_attrs(case: ThreeBodyCase) -> dict:
@@ -68,7 +70,7 @@ def regime_boundaries(
     n_grid: int = 200,
     rtol: float = 1e-10,
     study: str = "",
-) -> xr.Dataset:
+) -> DatasetParts:
     """Traced outcome boundaries of ``case`` along St, one row per value of ``sweep``.
 
     ``sweep`` is ``'x_f23'`` (m, the 2-3 final gap, Figure 6) or ``'p_gt'``
@@ -93,37 +95,30 @@ def regime_boundaries(
     for r, tr in enumerate(found):
         for k, (a, b, c0, c1) in enumerate(tr):
             st_lo[r, k], st_hi[r, k], before[r, k], after[r, k] = a, b, c0, c1
-    if sweep == "x_f23":
-        row_attrs = {"units": "m", "long_name": "final 2-3 film thickness x_f,2-3 (= x_max,2-3)"}
-    else:
-        row_attrs = {"units": "Pa", "long_name": "glass-transition pressure p_gt (absolute)"}
-    flag = dict(OUTCOME_FLAG_ATTRS, _FillValue=np.int8(-1))
-    ds = xr.Dataset(
+    return DatasetParts(
+        "boundaries",
         {
             "stokes_lower": (
                 (sweep, "transition"),
                 st_lo,
-                {"units": "1", "long_name": "Stokes number just below the outcome change (eq 1, 1-2 pair)"},
             ),
             "stokes_upper": (
                 (sweep, "transition"),
                 st_hi,
-                {"units": "1", "long_name": "Stokes number just above the outcome change (eq 1, 1-2 pair)"},
             ),
-            "outcome_before": ((sweep, "transition"), before, dict(flag, long_name="outcome below the change")),
-            "outcome_after": ((sweep, "transition"), after, dict(flag, long_name="outcome above the change")),
-            "outcome_first": ((sweep,), first.astype(np.int8), dict(OUTCOME_FLAG_ATTRS, long_name="outcome at st_min")),
+            "outcome_before": ((sweep, "transition"), before),
+            "outcome_after": ((sweep, "transition"), after),
+            "outcome_first": ((sweep,), first.astype(np.int8)),
             "n_transitions": (
                 (sweep,),
                 np.array([len(t) for t in found], np.int32),
-                {"units": "1", "long_name": "number of outcome changes along the row"},
             ),
         },
-        coords={
-            sweep: (sweep, values, row_attrs),
-            "transition": ("transition", np.arange(n_tr), {"units": "1", "long_name": "index of the change along St"}),
+        {
+            sweep: (sweep, values),
+            "transition": ("transition", np.arange(n_tr)),
         },
-        attrs={
+        {
             **cf_attrs(
                 f"traced regime boundaries of {case.name} along St, swept over {sweep}",
                 "cradle.analysis.boundaries.regime_boundaries",
@@ -143,7 +138,6 @@ def regime_boundaries(
             **_case_attrs(case),
         },
     )
-    return ds
 
 
 def sequences_from_boundaries(ds: xr.Dataset) -> list[tuple[str, ...]]:
@@ -197,7 +191,7 @@ def critical_table(
     n_grid: int = 400,
     rtol: float = 1e-10,
     study: str = "",
-) -> xr.Dataset:
+) -> DatasetParts:
     """St_c,1-2 and St_c,2-3 (first departure from agglomeration of each pair) per case and model,
     with the traced outcome changes along St (for the outcome strips of the figures)."""
     names = [c.name for c in cases]
@@ -224,61 +218,54 @@ def critical_table(
             t_st[i, j, k], t_after[i, j, k] = math.sqrt(a * b), c1
     attrs = [_case_attrs(c) for c in cases]
     coords = {
-        "case": ("case", names, {"long_name": "case name (Table 2)"}),
-        "model": ("model", list(models), {"long_name": "collision model"}),
-        "viscosity": ("case", [a["viscosity_Pa_s"] for a in attrs], {"units": "Pa s", "long_name": "oil viscosity"}),
-        "material": ("case", [a["material"] for a in attrs], {"long_name": "particle material"}),
+        "case": ("case", names),
+        "model": ("model", list(models)),
+        "viscosity": ("case", [a["viscosity_Pa_s"] for a in attrs]),
+        "material": ("case", [a["material"] for a in attrs]),
         "dry_restitution": (
             "case",
             [c.material.dry_restitution for c in cases],
-            {"units": "1", "long_name": "dry restitution coefficient e_d"},
         ),
-        "x0_12": ("case", [c.x0_12 for c in cases], {"units": "m", "long_name": "initial 1-2 film thickness"}),
-        "x0_23": ("case", [c.x0_23 for c in cases], {"units": "m", "long_name": "initial 2-3 film thickness"}),
+        "x0_12": ("case", [c.x0_12 for c in cases]),
+        "x0_23": ("case", [c.x0_23 for c in cases]),
         "x_excess_23": (
             "case",
             [c.x_excess_23 for c in cases],
-            {"units": "m", "long_name": "excess-liquid 2-3 film thickness"},
         ),
-        "transition": ("transition", np.arange(n_tr), {"units": "1", "long_name": "index of the change along St"}),
+        "transition": ("transition", np.arange(n_tr)),
     }
-    ds = xr.Dataset(
+    return DatasetParts(
+        "critical",
         {
             "st_c12": (
                 ("case", "model"),
                 st[..., 0],
-                {"units": "1", "long_name": "critical Stokes number of pair 1-2"},
             ),
             "st_c23": (
                 ("case", "model"),
                 st[..., 1],
-                {"units": "1", "long_name": "critical Stokes number of pair 2-3"},
             ),
             "v_c12": (
                 ("case", "model"),
                 st[..., 0] * K[:, None],
-                {"units": "m s-1", "long_name": "striker speed at St_c,1-2"},
             ),
             "v_c23": (
                 ("case", "model"),
                 st[..., 1] * K[:, None],
-                {"units": "m s-1", "long_name": "striker speed at St_c,2-3"},
             ),
-            "outcome_first": (("case", "model"), first, dict(OUTCOME_FLAG_ATTRS, long_name="outcome at st_min")),
-            "n_transitions": (("case", "model"), n_t, {"units": "1", "long_name": "number of outcome changes"}),
+            "outcome_first": (("case", "model"), first),
+            "n_transitions": (("case", "model"), n_t),
             "transition_stokes": (
                 ("case", "model", "transition"),
                 t_st,
-                {"units": "1", "long_name": "Stokes number of each outcome change (traced)"},
             ),
             "transition_after": (
                 ("case", "model", "transition"),
                 t_after,
-                dict(OUTCOME_FLAG_ATTRS, _FillValue=np.int8(-1), long_name="outcome above the change"),
             ),
         },
-        coords=coords,
-        attrs={
+        coords,
+        {
             **cf_attrs(
                 "critical Stokes numbers per case and model", "cradle.analysis.boundaries.critical_table", study
             ),
@@ -290,7 +277,6 @@ def critical_table(
             "rtol": float(rtol),
         },
     )
-    return ds
 
 
 def two_body_critical_table(
@@ -301,7 +287,7 @@ def two_body_critical_table(
     n_grid: int = 400,
     rtol: float = 1e-10,
     study: str = "",
-) -> xr.Dataset:
+) -> DatasetParts:
     """St_c of two-body cases per model (closed-form models only; others NaN and named in attrs)."""
     st = np.full((len(cases), len(models)), np.nan)
     skipped = []
@@ -311,13 +297,14 @@ def two_body_critical_table(
             continue
         for i, case in enumerate(cases):
             st[i, j] = two_body_critical_stokes(case, m, p_gt, st_range, n_grid, rtol)
-    return xr.Dataset(
-        {"st_c": (("case", "model"), st, {"units": "1", "long_name": "critical Stokes number (first rebound)"})},
-        coords={
-            "case": ("case", [c.name for c in cases], {"long_name": "two-body case name"}),
-            "model": ("model", list(models), {"long_name": "collision model"}),
+    return DatasetParts(
+        "two_body_critical",
+        {"st_c": (("case", "model"), st)},
+        {
+            "case": ("case", [c.name for c in cases]),
+            "model": ("model", list(models)),
         },
-        attrs={
+        {
             **cf_attrs(
                 "two-body critical Stokes numbers per case and model",
                 "cradle.analysis.boundaries.two_body_critical_table",
@@ -342,7 +329,7 @@ def _grid_rows(axis, extra: Sequence[float], scale: float = 1.0) -> np.ndarray:
     return np.unique(rows)
 
 
-def fig06_data(library, cfg, study: str = "figures") -> xr.Dataset:
+def fig06_data(library, cfg, study: str = "figures") -> DatasetParts:
     """Figure 6 boundaries: x_f,2-3 rows (log) including x_0,2-3 and x_excess,2-3 exactly
     (``cfg``: :class:`cradle.config.figures.Fig06Settings`)."""
     case = library.case(cfg.case)
@@ -361,7 +348,7 @@ def fig06_data(library, cfg, study: str = "figures") -> xr.Dataset:
     )
 
 
-def fig09_data(library, cfg, study: str = "figures") -> xr.Dataset:
+def fig09_data(library, cfg, study: str = "figures") -> DatasetParts:
     """Figure 9 boundaries: p_gt rows (log) including 3e8 Pa, the reported range and the default
     (``cfg``: :class:`cradle.config.figures.Fig09Settings`)."""
 

@@ -32,13 +32,12 @@ from cradle.analysis.transitions import (
     pair_separated,
     series_row_evaluator,
 )
-from cradle.cf import cf_attrs, flag_attrs
+from cradle.cf import DatasetParts, cf_attrs
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import Model, build_pairs, criteria_for, get_model
-from cradle.physics.parameters import OUTCOME_NAMES, ThreeBodyCase
+from cradle.physics.parameters import ThreeBodyCase
 from cradle.progress import Progress
-from cradle.solvers.base import STATUS_NAMES
 from cradle.solvers.compiled.threads import threads
 from cradle.solvers.registry import get_solver
 from cradle.solvers.series import series
@@ -74,31 +73,28 @@ class RegimeMap:
     workers: int = 1  # threads of the compiled kernel
     messages: list[str] = field(default_factory=list)
 
-    def to_dataset(self, study: str = ""):
-        """The map as a CF-style xarray Dataset (outcome as CF flags)."""
-        import xarray as xr
-
+    def parts(self, study: str = "") -> DatasetParts:
+        """The map's arrays and global attributes (:func:`cradle.io.analysis_datasets.regime_map_dataset`
+        makes them a CF Dataset)."""
         dims = ("stokes", "p_gt")
-        flag = flag_attrs(OUTCOME_NAMES)
-        status = flag_attrs(STATUS_NAMES)
-        return xr.Dataset(
+        return DatasetParts(
+            "regime_map",
             {
-                "outcome": (dims, self.outcome, dict(flag, long_name="three-body outcome")),
-                "e_w12": (dims, self.e_w12, {"units": "1", "long_name": "wet restitution of pair 1-2 (eq 9)"}),
-                "e_w23": (dims, self.e_w23, {"units": "1", "long_name": "wet restitution of pair 2-3 (eq 10)"}),
-                "n_collisions": (dims, self.n_collisions, {"units": "1", "long_name": "pair collisions in the series"}),
+                "outcome": (dims, self.outcome),
+                "e_w12": (dims, self.e_w12),
+                "e_w23": (dims, self.e_w23),
+                "n_collisions": (dims, self.n_collisions),
                 "capped": (
                     dims,
                     self.capped.astype(np.int8),
-                    {**flag_attrs(("ended", "capped")), "long_name": "lane reached max_collisions"},
                 ),
-                "solver_status": (dims, self.solver_status, dict(status, long_name="worst solver status")),
+                "solver_status": (dims, self.solver_status),
             },
-            coords={
-                "stokes": ("stokes", self.stokes, {"units": "1", "long_name": "Stokes number of pair 1-2 (eq 1)"}),
-                "p_gt": ("p_gt", self.p_gt, {"units": "Pa", "long_name": "glass-transition pressure (absolute)"}),
+            {
+                "stokes": ("stokes", self.stokes),
+                "p_gt": ("p_gt", self.p_gt),
             },
-            attrs={
+            {
                 **cf_attrs(f"regime map of {self.case} over St and p_gt", "cradle.analysis.regime.regime_map", study),
                 "case": self.case,
                 "model": self.model,
@@ -242,28 +238,21 @@ def regime_study(entry, library, study: str = ""):
 
     ``entry``: the validated settings of one map (attributes ``case``, ``model``, ``stokes``,
     ``p_gt`` in Pa, ``trace_rows``; :class:`cradle.config.regime.RegimeMapSettings`).
-    Returns (RegimeMap, trace dict, xarray Dataset with both)."""
+    Returns (RegimeMap, trace dict, :class:`cradle.cf.DatasetParts` of both:
+    :func:`cradle.io.analysis_datasets.dataset_from_parts` makes them a CF Dataset)."""
     case = library.case(entry.case)
     rm = regime_map(case, entry.model, entry.stokes, entry.p_gt)
     p_rows = np.geomspace(entry.p_gt[0], entry.p_gt[-1], entry.trace_rows)
     t0 = time.perf_counter()
     tr = trace_critical_stokes(case, entry.model, p_rows, rtol=1e-8)
     t_trace = time.perf_counter() - t0
-    ds = rm.to_dataset(study=study)
-    ds["st_c12"] = (
-        ("p_gt_trace",),
-        tr["st_c12"],
-        {"units": "1", "long_name": "critical St of pair 1-2 (traced, rtol 1e-8)"},
-    )
-    ds["st_c23"] = (
-        ("p_gt_trace",),
-        tr["st_c23"],
-        {"units": "1", "long_name": "critical St of pair 2-3 (traced, rtol 1e-8)"},
-    )
-    ds = ds.assign_coords(p_gt_trace=("p_gt_trace", p_rows, {"units": "Pa", "long_name": "p_gt of the traced rows"}))
-    ds.attrs["trace_elapsed_s"] = float(t_trace)
-    ds.attrs["messages"] = "\n".join(rm.messages)
-    return rm, tr, ds
+    parts = rm.parts(study)
+    parts.data_vars["st_c12"] = (("p_gt_trace",), tr["st_c12"])
+    parts.data_vars["st_c23"] = (("p_gt_trace",), tr["st_c23"])
+    parts.coords["p_gt_trace"] = ("p_gt_trace", p_rows)
+    parts.attrs["trace_elapsed_s"] = float(t_trace)
+    parts.attrs["messages"] = "\n".join(rm.messages)
+    return rm, tr, parts
 
 
 # ---------------------------------------------------------------------------- figure

@@ -30,6 +30,10 @@ number; :func:`diagnose_ode` turns each into a status (and a logged warning):
     is below ``MARGIN_FACTOR * max(rtol, v_threshold)``. Inside this band of St
     around each critical value the outcome of a time integrator at that
     tolerance cannot be trusted.
+
+:func:`run_work_precision` returns :class:`cradle.cf.DatasetParts`;
+:func:`cradle.io.analysis_datasets.dataset_from_parts` makes them a CF Dataset (attributes of
+each variable from :mod:`cradle.io.variables`).
 """
 
 from __future__ import annotations
@@ -42,7 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cradle.analysis.transitions import critical_stokes, pair_critical_stokes
-from cradle.cf import cf_attrs, flag_attrs
+from cradle.cf import DatasetParts, cf_attrs
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, criteria_for, get_model
@@ -296,9 +300,8 @@ def _three_body_stokes(case, model, p_gt, names):
 
 
 def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
-    """Run the study; returns an xarray Dataset with dims (problem, method, rtol)."""
-    import xarray as xr
-
+    """Run the study; returns the :class:`cradle.cf.DatasetParts` of a dataset with dims
+    (problem, method, rtol) (:func:`cradle.io.analysis_datasets.dataset_from_parts`)."""
     lib = library
     model = get_model(spec.model)
     methods = spec.methods + tuple(m for m in spec.optional_methods if peer_installed(m))
@@ -437,107 +440,80 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         if progress:
             progress(ip + 1, n_p)
     kinds = [pb["kind"] for pb in problems]
-    run_flags = flag_attrs(RUN_STATUS_NAMES)
     dims = ("problem", "method", "rtol")
-    ds = xr.Dataset(
+    return DatasetParts(
+        "work_precision",
         {
             "error_e_w": (
                 dims,
                 err_ew,
-                {"units": "1", "long_name": "|e_w(ode) - e_w(closed form)| (three-body: max over both pairs)"},
             ),
             "error_rebound_gap": (
                 dims,
                 err_gap,
-                {"units": "1", "long_name": "relative error of the gap at which rebound began"},
             ),
-            "wall_time": (dims, wall, {"units": "s", "long_name": "minimum wall time of the timed warm runs"}),
-            "nfev": (dims, nfev, {"units": "1", "long_name": "right-hand-side evaluations"}),
-            "status": (dims, status, dict(run_flags, long_name="run status (failures are not ok)")),
+            "wall_time": (dims, wall),
+            "nfev": (dims, nfev),
+            "status": (dims, status),
             "marginal": (
                 dims,
                 marginal,
-                {
-                    **flag_attrs(("resolved", "marginal")),
-                    "long_name": "agglomerate/separate decision within the integrator's error of the boundary",
-                },
             ),
             "n_timed_runs": (
                 dims,
                 n_timed,
-                {
-                    "units": "1",
-                    "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)",
-                },
             ),
             "reference_e_w": (
                 ("problem",),
                 ref_ew,
-                {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"},
             ),
             "reference_e_w23": (
                 ("problem",),
                 ref_ew23,
-                {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"},
             ),
             "reference_code": (
                 ("problem",),
                 ref_code,
-                {
-                    "units": "1",
-                    "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)",
-                },
             ),
             "closed_form_time_single": (
                 ("problem",),
                 cf_single,
-                {"units": "s", "long_name": "closed form, one collision per call (min of warm runs)"},
             ),
             "closed_form_time_per_lane": (
                 ("problem",),
                 cf_lane,
-                {"units": "s", "long_name": "closed form, vectorised over 10000 lanes, per lane"},
             ),
             "closed_form_iterations": (
                 ("problem",),
                 cf_iters,
-                {"units": "1", "long_name": "Newton iterations of the closed form (slowest root)"},
             ),
         },
-        coords={
-            "problem": ("problem", np.arange(n_p), {"units": "1", "long_name": "problem index"}),
+        {
+            "problem": ("problem", np.arange(n_p)),
             "method": (
                 "method",
                 list(methods),
-                {
-                    "long_name": "time integrator (scipy.integrate.solve_ivp method; compiled_dopri5: compiled; cvode_bdf, "
-                    "cvode_adams: SUNDIALS CVODE by scikit-sundae; numbalsoda_lsoda: numbalsoda)"
-                },
             ),
             "rtol": (
                 "rtol",
                 np.asarray(spec.rtols, float),
-                {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"},
             ),
-            "kind": ("problem", kinds, {"long_name": "two_body_12, two_body_23 or three_body"}),
-            "case": ("problem", [pb["case"] for pb in problems], {"long_name": "Table 2 case"}),
+            "kind": ("problem", kinds),
+            "case": ("problem", [pb["case"] for pb in problems]),
             "stokes": (
                 "problem",
                 np.array([pb["stokes"] for pb in problems]),
-                {"units": "1", "long_name": "Stokes number of the colliding pair (three-body: of pair 1-2, eq 1)"},
             ),
             "stokes_critical": (
                 "problem",
                 np.array([pb["st_c"] for pb in problems]),
-                {"units": "1", "long_name": "two-body critical St of the pair (closed form)"},
             ),
             "stokes_factor": (
                 "problem",
                 np.array([pb["factor"] for pb in problems]),
-                {"units": "1", "long_name": "St / St_c of the pair"},
             ),
         },
-        attrs={
+        {
             **cf_attrs(
                 "work-precision study: closed form against time integrators",
                 "cradle.analysis.workprecision.run_work_precision",
@@ -556,7 +532,6 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "messages": "\n".join(messages[:200]),
         },
     )
-    return ds
 
 
 # ---------------------------------------------------------------------------- summary and figure

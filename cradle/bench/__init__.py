@@ -108,6 +108,7 @@ from cradle.analysis.workprecision import (
 )
 from cradle.bench import peers
 from cradle.bench.chains import chain_figures, simultaneous_chain_figures
+from cradle.io.analysis_datasets import dataset_from_parts
 from cradle.io.library import load_library
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
@@ -198,7 +199,7 @@ def measure(quick: bool = False, out=print) -> dict[str, float]:
         rtols=(1e-7, 1e-8) if quick else (1e-6, 1e-7, 1e-8),
         repeats=2 if quick else 3,
     )
-    ds = run_work_precision(spec, library=lib)
+    ds = dataset_from_parts(run_work_precision(spec, library=lib))
     best = best_ode(ds, ODE_TARGET_ERROR, kinds=("three_body",))
     if best is None:
         out(f"# no solve_ivp method reached e_w error <= {ODE_TARGET_ERROR:g} without a failed run")

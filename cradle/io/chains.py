@@ -18,17 +18,13 @@ import numpy as np
 import xarray as xr
 
 from cradle.analysis.chains import chain_critical_stokes, chain_sequence
-from cradle.cf import cf_attrs, flag_attrs
+from cradle.cf import cf_attrs
+from cradle.io.analysis_datasets import annotate
+from cradle.io.variables import SEARCHED, partition_attrs
 from cradle.physics.chain import ChainCase, chain_of, cradle_chain, striker_chain
 from cradle.physics.models import get_model
 from cradle.solvers.chain_series import chain_series
 from cradle.solvers.registry import get_solver
-
-SEARCHED = ("bracketed", "below", "above", "absent")
-_ST = {
-    "units": "1",
-    "long_name": "Stokes number of the chain's first contact at the striker speed, m~ v0 / (6 pi mu a~^2)",
-}
 
 
 def _st_c_vars(crits: Sequence[dict], n_contacts: int, dim: str) -> dict:
@@ -47,23 +43,12 @@ def _st_c_vars(crits: Sequence[dict], n_contacts: int, dim: str) -> dict:
         "st_c": (
             dims,
             st,
-            {
-                "units": "1",
-                "long_name": "critical Stokes number of the contact (its own St at the "
-                "first striker speed at which it is no longer agglomerated); NaN: undecided or absent",
-            },
         ),
-        "st_c_chain": (dims, st_ref, {"units": "1", "long_name": "the same speed as the chain's St (first contact)"}),
-        "velocity_c": (dims, v, {"units": "m s-1", "long_name": "striker speed at the contact's critical St"}),
+        "st_c_chain": (dims, st_ref),
+        "velocity_c": (dims, v),
         "st_c_searched": (
             dims,
             flag,
-            {
-                "units": "1",
-                "long_name": "whether St_c was bracketed, lies below or "
-                "above the searched St range, or the chain has no such contact",
-                **flag_attrs(SEARCHED),
-            },
         ),
     }
 
@@ -81,34 +66,20 @@ def _contact_coords(case: ChainCase, n_contacts: int) -> dict:
         "contact_label": (
             "contact",
             np.array([f"{i + 1}-{i + 2}" for i in range(n_contacts)], dtype=object),
-            {"long_name": "contact between bodies i and i+1 (the striker is body 1)"},
         ),
-        "x0": ("contact", pad([c.x0 for c in cons]), {"units": "m", "long_name": "initial film thickness x0"}),
+        "x0": ("contact", pad([c.x0 for c in cons])),
         "x_excess": (
             "contact",
             pad([c.x_excess if c.bridge else np.nan for c in cons]),
-            {"units": "m", "long_name": "final film thickness with the bridge (eq 8); NaN: no bridge"},
         ),
         "contact_dry_restitution": (
             "contact",
             pad([c.dry_restitution for c in cons]),
-            {"units": "1", "long_name": "dry restitution coefficient e_d of the contact"},
         ),
         "viscosity": (
             "contact",
             pad([np.nan if c.oil is None else c.oil.viscosity for c in cons]),
-            {"units": "Pa s", "long_name": "oil viscosity"},
         ),
-    }
-
-
-def _partition_attrs(labels: Sequence[str], n_contacts: int) -> dict:
-    return {
-        "units": "1",
-        "long_name": "partition of the chain into clusters: bit c (value 2^c) set where contact "
-        "c+1-(c+2) is agglomerated",
-        "flag_masks": (1 << np.arange(n_contacts)).astype(np.int16),
-        "flag_meanings": " ".join(f"contact_{labels[c]}_agglomerated".replace("-", "_") for c in range(n_contacts)),
     }
 
 
@@ -157,63 +128,40 @@ def cradle_dataset(
             "agglomerated": (
                 dims3,
                 agg,
-                {
-                    "units": "1",
-                    "long_name": "contact agglomerated at the end of the series (-1: the chain has no such contact)",
-                    **flag_attrs(("separated", "agglomerated")),
-                },
             ),
             "e_w": (
                 dims3,
                 e_w,
-                {
-                    "units": "1",
-                    "long_name": "wet restitution of the contact, (v_{i+1} - v_i) / v0; "
-                    "0 when agglomerated, NaN beyond the chain",
-                },
             ),
-            "partition": (("n_bodies", "stokes"), code, _partition_attrs(labels, nc)),
+            "partition": (("n_bodies", "stokes"), code),
             "last_ball_leaves": (
                 ("n_bodies", "stokes"),
                 last,
-                {
-                    "units": "1",
-                    "long_name": "the last contact is separated (the last ball leaves)",
-                    **flag_attrs(("no", "yes")),
-                },
             ),
             "valid": (
                 ("n_bodies", "stokes"),
                 valid,
-                {
-                    "units": "1",
-                    "long_name": "finite, energy not risen, momentum conserved, not capped",
-                    **flag_attrs(("invalid", "valid")),
-                },
             ),
             "sequence": (
                 "n_bodies",
                 np.array(seqs, dtype=object),
-                {"long_name": "partitions along St in order of increasing St (traced)"},
             ),
             "sequence_changes": (
                 "n_bodies",
                 np.array(changes, dtype=object),
-                {"long_name": "St of the chain's first contact at each change of the partition"},
             ),
         },
         coords={
-            "n_bodies": ("n_bodies", np.array(ns, np.int32), {"units": "1", "long_name": "number of spheres"}),
-            "stokes": ("stokes", st, _ST),
+            "n_bodies": ("n_bodies", np.array(ns, np.int32)),
+            "stokes": ("stokes", st),
             "contact": (
                 "contact",
                 np.arange(1, nc + 1, dtype=np.int32),
-                {"units": "1", "long_name": "contact index i (between bodies i and i+1)"},
             ),
             **_contact_coords(chains[-1], nc),
-            "radius": ((), body.radius, {"units": "m", "long_name": "sphere radius"}),
-            "density": ((), body.material.density, {"units": "kg m-3", "long_name": "sphere density"}),
-            "material": ((), body.material.name, {"long_name": "sphere material"}),
+            "radius": ((), body.radius),
+            "density": ((), body.material.density),
+            "material": ((), body.material.name),
         },
         attrs={
             **cf_attrs(
@@ -227,7 +175,7 @@ def cradle_dataset(
         },
     )
     ds["agglomerated"] = ds["agglomerated"].where(~np.isnan(ds["e_w"]), -1).astype(np.int8)
-    return ds
+    return annotate(ds, "chain_cradle", partition=partition_attrs(labels, nc))
 
 
 def pairs_dataset(
@@ -244,58 +192,49 @@ def pairs_dataset(
         e_w.append(r.e_w[:, 0])
         agg.append(r.agglomerated[:, 0])
     st_c = _st_c_vars(crits, 1, "case")
-    return xr.Dataset(
+    ds = xr.Dataset(
         {
-            **{k: (("case",), v[1][:, 0], v[2]) for k, v in st_c.items()},
-            "e_w": (("case", "stokes"), np.array(e_w), {"units": "1", "long_name": "wet restitution coefficient"}),
+            **{k: (("case",), v[1][:, 0]) for k, v in st_c.items()},
+            "e_w": (("case", "stokes"), np.array(e_w)),
             "agglomerated": (
                 ("case", "stokes"),
                 np.array(agg, np.int8),
-                {"units": "1", "long_name": "agglomerated", **flag_attrs(("separated", "agglomerated"))},
             ),
         },
         coords={
-            "case": ("case", np.array([c.name for c in cases], dtype=object), {"long_name": "case"}),
-            "case_label": ("case", np.array([c.label for c in cases], dtype=object), {"long_name": "case label"}),
+            "case": ("case", np.array([c.name for c in cases], dtype=object)),
+            "case_label": ("case", np.array([c.label for c in cases], dtype=object)),
             "stokes": (
                 "stokes",
                 st,
-                {"units": "1", "long_name": "Stokes number of the contact, m~ v0 / (6 pi mu a~^2)"},
             ),
             "wall": (
                 "case",
                 np.array([int(c.has_wall) for c in cases], np.int8),
-                {"units": "1", "long_name": "the second body is a wall", **flag_attrs(("sphere", "wall"))},
             ),
             "radius": (
                 "case",
                 np.array([c.bodies[0].radius for c in cases]),
-                {"units": "m", "long_name": "striker radius"},
             ),
             "reduced_radius": (
                 "case",
                 np.array([c.reduced_radius(0) for c in cases]),
-                {"units": "m", "long_name": "reduced radius a~"},
             ),
             "reduced_mass": (
                 "case",
                 np.array([c.reduced_mass(0) for c in cases]),
-                {"units": "kg", "long_name": "reduced mass m~"},
             ),
             "x0": (
                 "case",
                 np.array([c.contacts[0].x0 for c in cases]),
-                {"units": "m", "long_name": "film thickness x0"},
             ),
             "viscosity": (
                 "case",
                 np.array([_viscosity(c.contacts[0]) for c in cases]),
-                {"units": "Pa s", "long_name": "oil viscosity"},
             ),
             "contact_dry_restitution": (
                 "case",
                 np.array([c.contacts[0].dry_restitution for c in cases]),
-                {"units": "1", "long_name": "dry restitution coefficient e_d"},
             ),
         },
         attrs={
@@ -309,6 +248,7 @@ def pairs_dataset(
             "solver": get_model(model).solver,
         },
     )
+    return annotate(ds, "chain_pairs")
 
 
 def striker_dataset(
@@ -327,39 +267,34 @@ def striker_dataset(
         ", ".join(chain_sequence(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol)["sequence"])
         for c in chains
     ]
-    return xr.Dataset(
+    ds = xr.Dataset(
         {
             **_st_c_vars(crits, 2, "radius_ratio"),
             "sequence": (
                 "radius_ratio",
                 np.array(seqs, dtype=object),
-                {"long_name": "partitions along St in order of increasing St (traced)"},
             ),
         },
         coords={
             "radius_ratio": (
                 "radius_ratio",
                 np.asarray(ratios, float),
-                {"units": "1", "long_name": "striker radius / target radius"},
             ),
-            "contact": ("contact", np.array([1, 2], np.int32), {"units": "1", "long_name": "contact index"}),
-            "contact_label": ("contact", np.array(["1-2", "2-3"], dtype=object), {"long_name": "contact"}),
+            "contact": ("contact", np.array([1, 2], np.int32)),
+            "contact_label": ("contact", np.array(["1-2", "2-3"], dtype=object)),
             "striker_mass": (
                 "radius_ratio",
                 np.array([c.bodies[0].mass for c in chains]),
-                {"units": "kg", "long_name": "striker mass"},
             ),
             "reduced_mass_12": (
                 "radius_ratio",
                 np.array([c.reduced_mass(0) for c in chains]),
-                {"units": "kg", "long_name": "reduced mass of contact 1-2"},
             ),
             "reduced_radius_12": (
                 "radius_ratio",
                 np.array([c.reduced_radius(0) for c in chains]),
-                {"units": "m", "long_name": "reduced radius of contact 1-2"},
             ),
-            "target_radius": ((), chains[0].bodies[1].radius, {"units": "m", "long_name": "target radius"}),
+            "target_radius": ((), chains[0].bodies[1].radius),
         },
         attrs={
             **cf_attrs(
@@ -372,6 +307,7 @@ def striker_dataset(
             "solver": get_model(model).solver,
         },
     )
+    return annotate(ds, "chain_striker")
 
 
 def chain_study_dataset(which: str, cfg, library) -> xr.Dataset:

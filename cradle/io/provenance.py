@@ -44,6 +44,7 @@ import numpy as np
 import xarray as xr
 
 from cradle._version import __version__
+from cradle.io.variables import FLAG_UNITS
 from cradle.physics.constants import CF_CONVENTIONS
 
 #: Packages whose versions every file records (``version_<name>``).
@@ -301,7 +302,7 @@ def prepare_for_netcdf(ds: xr.Dataset, spec: Any = None, library: Any = None) ->
         var.encoding = {k: v for k, v in var.encoding.items() if k != "coordinates"}
         # a flag is a dimensionless code: CF units "1" unless the builder said otherwise
         if ("flag_values" in var.attrs or "flag_masks" in var.attrs) and "units" not in var.attrs:
-            out[name].attrs["units"] = "1"
+            out[name].attrs.update(FLAG_UNITS)
     missing = missing_cf_attributes(out)
     if missing:
         raise ValueError(f"CF attributes missing: {', '.join(missing)}")

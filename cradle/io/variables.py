@@ -13,6 +13,7 @@ import numpy as np
 
 from cradle.analysis.calibration import OUTSIDE_BOX
 from cradle.analysis.uncertainty import OUTCOME_FLAG_MASKS, POINT_KINDS
+from cradle.analysis.workprecision import RUN_STATUS_NAMES
 from cradle.cf import flag_attrs
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
 from cradle.physics.validity import VALIDITY_FLAGS
@@ -20,6 +21,8 @@ from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.invariants import INVARIANT_FLAGS, ROUNDOFF
 
 BOOL_FLAGS = flag_attrs(("false", "true"))
+#: a flag is a dimensionless code: what a flag variable written without units gets (cradle.io.provenance)
+FLAG_UNITS = {"units": "1"}
 
 
 def _mask_attrs(names) -> dict:
@@ -429,3 +432,225 @@ def calibration_attrs(name: str, sequence_labels: tuple[str, ...] = ()) -> dict[
         attrs["flag_values"] = np.array([OUTSIDE_BOX] + list(range(len(sequence_labels))), np.int16)
         attrs["flag_meanings"] = " ".join(["outside_box", *sequence_labels])
     return attrs
+
+
+# ------------------------------------------------------------------ regime maps and boundaries
+OUTCOME_FLAGS = flag_attrs(OUTCOME_NAMES)
+_OUTCOME_OR_NONE = dict(OUTCOME_FLAGS, _FillValue=np.int8(-1))
+_TRANSITION = {"units": "1", "long_name": "index of the change along St"}
+
+#: name -> attributes of a regime map's variables (cradle.analysis.regime: the map and the traced rows)
+REGIME_MAP_VARIABLES: dict[str, dict[str, Any]] = {
+    "outcome": dict(OUTCOME_FLAGS, long_name="three-body outcome"),
+    "e_w12": {"units": "1", "long_name": "wet restitution of pair 1-2 (eq 9)"},
+    "e_w23": {"units": "1", "long_name": "wet restitution of pair 2-3 (eq 10)"},
+    "n_collisions": {"units": "1", "long_name": "pair collisions in the series"},
+    "capped": {**flag_attrs(("ended", "capped")), "long_name": "lane reached max_collisions"},
+    "solver_status": dict(flag_attrs(STATUS_NAMES), long_name="worst solver status"),
+    "stokes": {"units": "1", "long_name": "Stokes number of pair 1-2 (eq 1)"},
+    "p_gt": {"units": "Pa", "long_name": "glass-transition pressure (absolute)"},
+    "st_c12": {"units": "1", "long_name": "critical St of pair 1-2 (traced, rtol 1e-8)"},
+    "st_c23": {"units": "1", "long_name": "critical St of pair 2-3 (traced, rtol 1e-8)"},
+    "p_gt_trace": {"units": "Pa", "long_name": "p_gt of the traced rows"},
+}
+
+#: name -> attributes of a traced regime-boundaries dataset (one row per swept x_f23 or p_gt)
+BOUNDARY_VARIABLES: dict[str, dict[str, Any]] = {
+    "stokes_lower": {"units": "1", "long_name": "Stokes number just below the outcome change (eq 1, 1-2 pair)"},
+    "stokes_upper": {"units": "1", "long_name": "Stokes number just above the outcome change (eq 1, 1-2 pair)"},
+    "outcome_before": dict(_OUTCOME_OR_NONE, long_name="outcome below the change"),
+    "outcome_after": dict(_OUTCOME_OR_NONE, long_name="outcome above the change"),
+    "outcome_first": dict(OUTCOME_FLAGS, long_name="outcome at st_min"),
+    "n_transitions": {"units": "1", "long_name": "number of outcome changes along the row"},
+    "x_f23": {"units": "m", "long_name": "final 2-3 film thickness x_f,2-3 (= x_max,2-3)"},
+    "p_gt": {"units": "Pa", "long_name": "glass-transition pressure p_gt (absolute)"},
+    "transition": _TRANSITION,
+}
+
+#: name -> attributes of the critical-St table of three-body cases
+CRITICAL_VARIABLES: dict[str, dict[str, Any]] = {
+    "st_c12": {"units": "1", "long_name": "critical Stokes number of pair 1-2"},
+    "st_c23": {"units": "1", "long_name": "critical Stokes number of pair 2-3"},
+    "v_c12": {"units": "m s-1", "long_name": "striker speed at St_c,1-2"},
+    "v_c23": {"units": "m s-1", "long_name": "striker speed at St_c,2-3"},
+    "outcome_first": dict(OUTCOME_FLAGS, long_name="outcome at st_min"),
+    "n_transitions": {"units": "1", "long_name": "number of outcome changes"},
+    "transition_stokes": {"units": "1", "long_name": "Stokes number of each outcome change (traced)"},
+    "transition_after": dict(_OUTCOME_OR_NONE, long_name="outcome above the change"),
+    "case": {"long_name": "case name (Table 2)"},
+    "model": {"long_name": "collision model"},
+    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
+    "material": {"long_name": "particle material"},
+    "dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d"},
+    "x0_12": {"units": "m", "long_name": "initial 1-2 film thickness"},
+    "x0_23": {"units": "m", "long_name": "initial 2-3 film thickness"},
+    "x_excess_23": {"units": "m", "long_name": "excess-liquid 2-3 film thickness"},
+    "transition": _TRANSITION,
+}
+
+#: name -> attributes of the critical-St table of two-body cases
+TWO_BODY_CRITICAL_VARIABLES: dict[str, dict[str, Any]] = {
+    "st_c": {"units": "1", "long_name": "critical Stokes number (first rebound)"},
+    "case": {"long_name": "two-body case name"},
+    "model": {"long_name": "collision model"},
+}
+
+# ------------------------------------------------------------------ work-precision datasets
+#: name -> attributes of a work-precision study's variables (cradle.analysis.workprecision)
+WORK_PRECISION_VARIABLES: dict[str, dict[str, Any]] = {
+    "error_e_w": {"units": "1", "long_name": "|e_w(ode) - e_w(closed form)| (three-body: max over both pairs)"},
+    "error_rebound_gap": {"units": "1", "long_name": "relative error of the gap at which rebound began"},
+    "wall_time": {"units": "s", "long_name": "minimum wall time of the timed warm runs"},
+    "nfev": {"units": "1", "long_name": "right-hand-side evaluations"},
+    "status": dict(flag_attrs(RUN_STATUS_NAMES), long_name="run status (failures are not ok)"),
+    "marginal": {
+        **flag_attrs(("resolved", "marginal")),
+        "long_name": "agglomerate/separate decision within the integrator's error of the boundary",
+    },
+    "n_timed_runs": {
+        "units": "1",
+        "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)",
+    },
+    "reference_e_w": {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"},
+    "reference_e_w23": {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"},
+    "reference_code": {
+        "units": "1",
+        "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)",
+    },
+    "closed_form_time_single": {"units": "s", "long_name": "closed form, one collision per call (min of warm runs)"},
+    "closed_form_time_per_lane": {"units": "s", "long_name": "closed form, vectorised over 10000 lanes, per lane"},
+    "closed_form_iterations": {"units": "1", "long_name": "Newton iterations of the closed form (slowest root)"},
+    "problem": {"units": "1", "long_name": "problem index"},
+    "method": {
+        "long_name": "time integrator (scipy.integrate.solve_ivp method; compiled_dopri5: compiled; cvode_bdf, "
+        "cvode_adams: SUNDIALS CVODE by scikit-sundae; numbalsoda_lsoda: numbalsoda)"
+    },
+    "rtol": {"units": "1", "long_name": "relative tolerance (atol = 1e-6 rtol)"},
+    "kind": {"long_name": "two_body_12, two_body_23 or three_body"},
+    "case": {"long_name": "Table 2 case"},
+    "stokes": {"units": "1", "long_name": "Stokes number of the colliding pair (three-body: of pair 1-2, eq 1)"},
+    "stokes_critical": {"units": "1", "long_name": "two-body critical St of the pair (closed form)"},
+    "stokes_factor": {"units": "1", "long_name": "St / St_c of the pair"},
+}
+
+# ------------------------------------------------------------------ chain datasets
+#: how a contact's St_c search ended (``st_c_searched`` of the chain datasets)
+SEARCHED = ("bracketed", "below", "above", "absent")
+_CHAIN_STOKES = {
+    "units": "1",
+    "long_name": "Stokes number of the chain's first contact at the striker speed, m~ v0 / (6 pi mu a~^2)",
+}
+_CHAIN_SEQUENCE = {"long_name": "partitions along St in order of increasing St (traced)"}
+#: the critical St of each contact, in every chain dataset
+_CHAIN_CRITICAL: dict[str, dict[str, Any]] = {
+    "st_c": {
+        "units": "1",
+        "long_name": "critical Stokes number of the contact (its own St at the "
+        "first striker speed at which it is no longer agglomerated); NaN: undecided or absent",
+    },
+    "st_c_chain": {"units": "1", "long_name": "the same speed as the chain's St (first contact)"},
+    "velocity_c": {"units": "m s-1", "long_name": "striker speed at the contact's critical St"},
+    "st_c_searched": {
+        "units": "1",
+        "long_name": "whether St_c was bracketed, lies below or "
+        "above the searched St range, or the chain has no such contact",
+        **flag_attrs(SEARCHED),
+    },
+}
+
+#: name -> attributes of a cradle-chain study (chains of n spheres; ``partition``: :func:`partition_attrs`)
+CHAIN_CRADLE_VARIABLES: dict[str, dict[str, Any]] = {
+    **_CHAIN_CRITICAL,
+    "agglomerated": {
+        "units": "1",
+        "long_name": "contact agglomerated at the end of the series (-1: the chain has no such contact)",
+        **flag_attrs(("separated", "agglomerated")),
+    },
+    "e_w": {
+        "units": "1",
+        "long_name": "wet restitution of the contact, (v_{i+1} - v_i) / v0; 0 when agglomerated, NaN beyond the chain",
+    },
+    "last_ball_leaves": {
+        "units": "1",
+        "long_name": "the last contact is separated (the last ball leaves)",
+        **flag_attrs(("no", "yes")),
+    },
+    "valid": {
+        "units": "1",
+        "long_name": "finite, energy not risen, momentum conserved, not capped",
+        **flag_attrs(("invalid", "valid")),
+    },
+    "sequence": _CHAIN_SEQUENCE,
+    "sequence_changes": {"long_name": "St of the chain's first contact at each change of the partition"},
+    "stokes": _CHAIN_STOKES,
+    "n_bodies": {"units": "1", "long_name": "number of spheres"},
+    "contact": {"units": "1", "long_name": "contact index i (between bodies i and i+1)"},
+    "radius": {"units": "m", "long_name": "sphere radius"},
+    "density": {"units": "kg m-3", "long_name": "sphere density"},
+    "material": {"long_name": "sphere material"},
+    "contact_label": {"long_name": "contact between bodies i and i+1 (the striker is body 1)"},
+    "x0": {"units": "m", "long_name": "initial film thickness x0"},
+    "x_excess": {"units": "m", "long_name": "final film thickness with the bridge (eq 8); NaN: no bridge"},
+    "contact_dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d of the contact"},
+    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
+}
+
+#: name -> attributes of a study of single contacts (sphere-sphere and sphere-wall pairs)
+CHAIN_PAIR_VARIABLES: dict[str, dict[str, Any]] = {
+    **_CHAIN_CRITICAL,
+    "e_w": {"units": "1", "long_name": "wet restitution coefficient"},
+    "agglomerated": {"units": "1", "long_name": "agglomerated", **flag_attrs(("separated", "agglomerated"))},
+    "case": {"long_name": "case"},
+    "case_label": {"long_name": "case label"},
+    "stokes": {"units": "1", "long_name": "Stokes number of the contact, m~ v0 / (6 pi mu a~^2)"},
+    "wall": {"units": "1", "long_name": "the second body is a wall", **flag_attrs(("sphere", "wall"))},
+    "radius": {"units": "m", "long_name": "striker radius"},
+    "reduced_radius": {"units": "m", "long_name": "reduced radius a~"},
+    "reduced_mass": {"units": "kg", "long_name": "reduced mass m~"},
+    "x0": {"units": "m", "long_name": "film thickness x0"},
+    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
+    "contact_dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d"},
+}
+
+#: name -> attributes of a striker-size study (three spheres, the striker's radius swept)
+CHAIN_STRIKER_VARIABLES: dict[str, dict[str, Any]] = {
+    **_CHAIN_CRITICAL,
+    "sequence": _CHAIN_SEQUENCE,
+    "stokes": _CHAIN_STOKES,
+    "radius_ratio": {"units": "1", "long_name": "striker radius / target radius"},
+    "contact": {"units": "1", "long_name": "contact index"},
+    "contact_label": {"long_name": "contact"},
+    "striker_mass": {"units": "kg", "long_name": "striker mass"},
+    "reduced_mass_12": {"units": "kg", "long_name": "reduced mass of contact 1-2"},
+    "reduced_radius_12": {"units": "m", "long_name": "reduced radius of contact 1-2"},
+    "target_radius": {"units": "m", "long_name": "target radius"},
+}
+
+
+def partition_attrs(labels, n_contacts: int) -> dict[str, Any]:
+    """The ``partition`` variable of a cradle-chain study: one flag bit per contact (labels ``"1-2"``, ...)."""
+    return {
+        "units": "1",
+        "long_name": "partition of the chain into clusters: bit c (value 2^c) set where contact "
+        "c+1-(c+2) is agglomerated",
+        "flag_masks": (1 << np.arange(n_contacts)).astype(np.int16),
+        "flag_meanings": " ".join(f"contact_{labels[c]}_agglomerated".replace("-", "_") for c in range(n_contacts)),
+    }
+
+
+#: kind of dataset -> its table (the ``kind`` of a :class:`cradle.cf.DatasetParts`)
+DATASET_VARIABLES: dict[str, dict[str, dict[str, Any]]] = {
+    "regime_map": REGIME_MAP_VARIABLES,
+    "boundaries": BOUNDARY_VARIABLES,
+    "critical": CRITICAL_VARIABLES,
+    "two_body_critical": TWO_BODY_CRITICAL_VARIABLES,
+    "work_precision": WORK_PRECISION_VARIABLES,
+    "chain_cradle": CHAIN_CRADLE_VARIABLES,
+    "chain_pairs": CHAIN_PAIR_VARIABLES,
+    "chain_striker": CHAIN_STRIKER_VARIABLES,
+}
+
+
+def variable_attrs(kind: str, name: str) -> dict[str, Any]:
+    """A fresh copy of the attributes of variable or coordinate ``name`` of a dataset of ``kind``."""
+    return dict(DATASET_VARIABLES[kind][name])

@@ -8,6 +8,7 @@ import pytest
 import cradle
 from cradle.analysis.regime import regime_map, trace_critical_stokes
 from cradle.analysis.transitions import critical_stokes
+from cradle.io.analysis_datasets import dataset_from_parts, regime_map_dataset
 from cradle.physics.constants import P_ATM
 from cradle.solvers.series import velocity_for_stokes
 
@@ -94,7 +95,7 @@ def test_map_dataset_round_trip(tmp_path):
     import xarray as xr
 
     rm = regime_map(CASE, "current", np.geomspace(1, 20, 5), np.geomspace(2e8, 8e8, 4), workers=1)
-    ds = rm.to_dataset(study="test")
+    ds = regime_map_dataset(rm, study="test")
     assert ds.outcome.dtype == np.int8
     assert ds.outcome.attrs["flag_meanings"] == "FA NC RNC FS"
     assert ds.p_gt.attrs["units"] == "Pa" and ds.stokes.attrs["units"] == "1"
@@ -133,7 +134,8 @@ def test_regime_study_from_config_and_figure():
         }
     }
     entry = regime_studies_from_config(cfg, LIB)["m"]
-    rm, tr, ds = regime_study(entry, LIB, study="m")
+    rm, tr, parts = regime_study(entry, LIB, study="m")
+    ds = dataset_from_parts(parts)
     assert ds.outcome.shape == (30, 20) and ds.st_c12.shape == (5,)
     # the traced boundary separates the map's own outcomes: below St_c,2-3 pair 2-3 is agglomerated
     for p in tr["p_gt"]:

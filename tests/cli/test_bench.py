@@ -10,6 +10,7 @@ import pytest
 import cradle
 from cradle.analysis.workprecision import RUN_STATUS_CODE, WorkPrecisionSpec, best_ode, run_work_precision, summarise
 from cradle.config.work_precision import studies_from_config
+from cradle.io.analysis_datasets import dataset_from_parts
 from cradle.plot.work_precision import plot_work_precision
 
 LIB = cradle.load_library()
@@ -68,7 +69,7 @@ def small_study():
         rtols=(1e-3, 1e-8),
         repeats=2,
     )
-    return run_work_precision(spec, library=LIB)
+    return dataset_from_parts(run_work_precision(spec, library=LIB))
 
 
 def test_study_dataset_shapes_and_failures(small_study):

@@ -31,6 +31,7 @@ from cradle.config.calibration import settings_from_config
 from cradle.config.regime import regime_studies_from_config
 from cradle.config.study import load_studies
 from cradle.io import uncertainty as io_uncertainty
+from cradle.io.analysis_datasets import dataset_from_parts
 from cradle.io.calibration import calibration_dataset
 from cradle.io.datasets import merge_parts, open_dataset, write_dataset
 from cradle.io.provenance import PROVENANCE_ATTRS, job_provenance
@@ -77,9 +78,9 @@ def written(tmp_path_factory):
     write("two_body", merge_parts([run_part(two.job_spec(*job))[0] for job in two.jobs()], two.spec()))
     case = LIB.case("lmu_cs_tn")
     kw = {"st_range": (0.5, 50.0), "n_grid": 40, "rtol": 1e-6}
-    write("critical", critical_table([case], ["current", "drg2002"], **kw))
-    write("critical_two_body", two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], **kw))
-    write("boundaries", regime_boundaries(case, "current", "p_gt", [3e8, 5.5e8], **kw))
+    write("critical", dataset_from_parts(critical_table([case], ["current", "drg2002"], **kw)))
+    write("critical_two_body", dataset_from_parts(two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], **kw)))
+    write("boundaries", dataset_from_parts(regime_boundaries(case, "current", "p_gt", [3e8, 5.5e8], **kw)))
     entry = regime_studies_from_config(
         {
             "m": {
@@ -92,7 +93,7 @@ def written(tmp_path_factory):
         },
         LIB,
     )["m"]
-    write("regime_map", regime_study(entry, LIB, study="m")[2])
+    write("regime_map", dataset_from_parts(regime_study(entry, LIB, study="m")[2]))
     ustudy = config_uncertainty.study_from_config(
         "u",
         {
@@ -115,7 +116,7 @@ def written(tmp_path_factory):
         rtols=(1e-3,),
         repeats=1,
     )
-    write("work_precision", run_work_precision(wp, library=LIB))
+    write("work_precision", dataset_from_parts(run_work_precision(wp, library=LIB)))
     cal = settings_from_config({"cases": ["lmu_cs_tn"], "p_gt_Pa": {"count": 5}, "x0_23_um": {"step": 4.0}}, LIB)
     write("calibration", calibration_dataset(calibration_study(cal)))
     return paths
@@ -241,7 +242,9 @@ def test_digests_are_of_the_spec_and_library_used(written):
 
 def test_job_context_gives_the_digests_and_an_edit_changes_them(tmp_path):
     """Inside a workflow job (run of workflow/scripts/_helpers.py) every file gets the digests of the job's params."""
-    ds = critical_table([LIB.case("lmu_cs_tn")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
+    ds = dataset_from_parts(
+        critical_table([LIB.case("lmu_cs_tn")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
+    )
     spec = {"cfg": json.dumps({"critical": {"n_grid": 20}}), "models": '["current"]'}
     library = {"oils": {"o": {"viscosity_cP": 5120.0}}}
     with job_provenance(spec=spec, library=library):
@@ -262,7 +265,9 @@ def test_workflow_scripts_write_the_digests_of_their_job(tmp_path):
 
     from _helpers import run
 
-    ds = two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
+    ds = dataset_from_parts(
+        two_body_critical_table([LIB.case("tb_lmu_cs")], ["current"], st_range=(0.5, 50.0), n_grid=20, rtol=1e-4)
+    )
     library = {"cases": {"two_body": {}}}
     job = SimpleNamespace(
         params={"cfg": '{"a": 1}', "library": json.dumps(library)},

@@ -18,6 +18,7 @@ from cradle.analysis.boundaries import (  # noqa: E402
     two_body_critical_stokes,
 )
 from cradle.analysis.transitions import critical_stokes, first_separation, trace_rows  # noqa: E402
+from cradle.io.analysis_datasets import dataset_from_parts  # noqa: E402
 from cradle.physics.models import build_two_body_pair, get_model  # noqa: E402
 from cradle.physics.parameters import OUTCOME_NAMES, TwoBodyCase  # noqa: E402
 
@@ -259,7 +260,7 @@ def test_tracer_finds_every_change_of_a_step_function():
 
 def test_critical_table_agrees_with_cradle_critical():
     case = LIB.case("hmu_cs_tk")
-    ds = critical_table([case], ["current", "no-bridge"], st_range=(0.05, 200), n_grid=200)
+    ds = dataset_from_parts(critical_table([case], ["current", "no-bridge"], st_range=(0.05, 200), n_grid=200))
     for m in ("current", "no-bridge"):
         ref = critical_stokes(case, m, st_range=(0.05, 200), n_grid=200, st_limits=(0.05, 200))
         for pair in ("12", "23"):
@@ -272,7 +273,9 @@ def test_critical_table_agrees_with_cradle_critical():
 
 def test_regime_rows_agree_with_single_case_trace():
     case = LIB.case("hmu_cs_tk")
-    ds = regime_boundaries(case, "current", "x_f23", [case.x0_23, case.x_excess_23], st_range=(0.1, 100), n_grid=80)
+    ds = dataset_from_parts(
+        regime_boundaries(case, "current", "x_f23", [case.x0_23, case.x_excess_23], st_range=(0.1, 100), n_grid=80)
+    )
     nb, _ = case_sequence(case, "no-bridge", st_range=(0.1, 100), n_grid=80)
     cur, tr = case_sequence(case, "current", st_range=(0.1, 100), n_grid=80)
     from cradle.analysis.boundaries import sequences_from_boundaries

@@ -8,6 +8,7 @@ import pytest
 import cradle
 from cradle.analysis.workprecision import WorkPrecisionSpec, pair_critical_stokes, run_work_precision
 from cradle.errors import CradleInputError
+from cradle.io.analysis_datasets import dataset_from_parts
 from cradle.physics.models import build_pairs, criteria_for, get_model
 from cradle.solvers.base import STATUS_CODE
 from cradle.solvers.ode import solver as ode_module
@@ -92,7 +93,7 @@ def test_absent_peer_is_a_clear_error_and_an_optional_method_is_left_out(monkeyp
         rtols=(1e-6,),
         repeats=1,
     )
-    ds = run_work_precision(spec, library=LIB)
+    ds = dataset_from_parts(run_work_precision(spec, library=LIB))
     assert list(ds.method.values) == ["compiled_dopri5"] and ds.attrs["methods_not_installed"] == "numbalsoda_lsoda"
     with pytest.raises(CradleInputError, match="optional_methods"):
         WorkPrecisionSpec(methods=("compiled_dopri5",), optional_methods=("RK45",))

@@ -7,6 +7,7 @@ from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.regime import regime_study
 from cradle.config.regime import regime_studies_from_config
+from cradle.io.analysis_datasets import dataset_from_parts
 from cradle.io.datasets import write_dataset
 from cradle.plot.regime import plot_regime_map
 
@@ -15,7 +16,8 @@ def main(snakemake, log):
     lib = job_case_library(snakemake)
     name = snakemake.wildcards.rmap
     entry = regime_studies_from_config({name: json.loads(snakemake.params.entry)}, lib)[name]
-    rm, tr, ds = regime_study(entry, lib, study=name)
+    rm, tr, parts = regime_study(entry, lib, study=name)
+    ds = dataset_from_parts(parts)
     for m in rm.messages:
         log.info(f"WARNING: {m}")
     write_dataset(ds, snakemake.output.nc)

@@ -6,6 +6,7 @@ from _helpers import job_case_library, mock_snakemake, run
 
 from cradle.analysis.workprecision import run_work_precision, summarise
 from cradle.config.work_precision import studies_from_config
+from cradle.io.analysis_datasets import dataset_from_parts
 from cradle.io.datasets import write_dataset
 from cradle.plot.work_precision import plot_work_precision
 
@@ -16,7 +17,7 @@ def main(snakemake, log):
     spec, _ = studies_from_config({name: json.loads(snakemake.params.entry)}, lib, int(snakemake.params.max_lanes))[
         name
     ]
-    ds = run_work_precision(spec, library=lib)
+    ds = dataset_from_parts(run_work_precision(spec, library=lib))
     ds.attrs["source"] = ds.attrs["source"].replace("study work_precision", f"study {name}")
     write_dataset(ds, snakemake.output.nc)
     fig = plot_work_precision(ds)
