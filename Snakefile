@@ -48,6 +48,7 @@ include: "workflow/rules/calibration.smk"
 include: "workflow/rules/piezoviscous.smk"
 include: "workflow/rules/chains.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/job_worker.smk"
 
 
 # ---- end of includes ----

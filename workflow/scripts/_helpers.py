@@ -21,7 +21,13 @@ A job that needs the data library gets its digest as the ``library`` param (shor
 report's job-parameters panel) and reads the library itself with :func:`job_library`.
 """
 
+# ruff: noqa: E402 (the job worker hand-off comes before the imports)
 from __future__ import annotations
+
+# first, before the imports below: a job the workflow's job worker serves runs there and exits here
+from _job_worker import delegate_job
+
+delegate_job()
 
 import logging
 import os
