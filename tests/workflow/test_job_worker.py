@@ -2,7 +2,8 @@
 fork of the worker with the job's own working directory, environment, stdout/stderr and exit
 status, and its CPU seconds are appended to the job's log; a job runs by itself where no worker
 answers, where it asks for more than one thread, and inside the worker (no second hand-off);
-stopping the worker removes its socket."""
+stopping the worker removes its socket; a kernel group is loaded into the worker once its warm-up
+marker exists."""
 
 from __future__ import annotations
 
@@ -87,3 +88,37 @@ def test_a_job_runs_by_itself_without_a_worker_or_with_several_threads(tmp_path,
 def test_the_worker_is_not_started_when_switched_off(monkeypatch):
     monkeypatch.setenv(_job_worker.SOCKET_ENV, "off")
     assert _job_worker.start() is None
+
+
+def test_the_worker_loads_a_kernel_group_once_its_warm_up_marker_exists(tmp_path):
+    marker = tmp_path / "compiled_ode.txt"
+    started = _job_worker.start(markers={"compiled_ode": str(marker)})
+    assert started is not None
+    proc, path = started
+    try:
+        probe = tmp_path / "probe.py"
+        probe.write_text(
+            textwrap.dedent(
+                f"""
+                import sys, types
+                sys.path.insert(0, {str(SCRIPTS)!r})
+                snakemake = types.SimpleNamespace(threads=1, log=[])
+                __real_file__ = __file__
+                from _job_worker import delegate_job
+                delegate_job()
+                mod = sys.modules.get("cradle.solvers.ode.compiled")
+                sys.exit(10 + len(mod._lanes.signatures) if mod is not None else 9)
+                """
+            )
+        )
+        env = {k: v for k, v in os.environ.items() if k != _job_worker.IN_WORKER_ENV}
+        env[_job_worker.SOCKET_ENV] = path
+
+        def probe_code() -> int:
+            return subprocess.run([sys.executable, str(probe)], cwd=tmp_path, env=env).returncode
+
+        assert probe_code() in (9, 10)  # no marker: the group is not loaded in the worker
+        marker.write_text("warm\n")
+        assert probe_code() > 10  # the worker loaded it before forking this job
+    finally:
+        _job_worker.stop(proc, path)

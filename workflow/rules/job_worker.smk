@@ -2,7 +2,8 @@
 # libraries of the script jobs once and runs each one-thread job in a fork of itself, instead of
 # every job importing them again (about 2 s of CPU each). Started here for a local run from the
 # main Snakemake process (not for a dry run, nor with --no-hooks; CRADLE_JOB_WORKER=off switches
-# it off); a job that finds no worker runs by itself, as before.
+# it off); a job that finds no worker runs by itself, as before. Once a kernel group's warm-up
+# marker exists the worker loads that group's compiled kernels too, so its forks start with them.
 
 sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))
 import _job_worker  # noqa: E402
@@ -12,7 +13,12 @@ JOB_WORKER = {}
 
 onstart:
     if workflow.local_exec and workflow.is_main_process:
-        started = _job_worker.start()
+        started = _job_worker.start(
+            markers={
+                g: f"{RESULTS}/compiled/{g}-{KERNEL_STAMPS[g]}.txt"
+                for g in KERNEL_GROUPS
+            }
+        )
         if started is not None:
             JOB_WORKER["proc"], JOB_WORKER["path"] = started
             os.environ[_job_worker.SOCKET_ENV] = JOB_WORKER["path"]

@@ -18,7 +18,9 @@ with its exit status. The fork runs the script exactly as Python would (``runpy`
 runs by itself, as before, wherever the worker is absent or unreachable (a cluster node, a
 script run by hand, a worker that was stopped), when it asks for more than one thread (the
 worker's libraries were loaded for one), or when a source file the worker imported has
-changed since it started.
+changed since it started. Once a kernel group's warm-up marker (``results/compiled/``, written
+when the group is in numba's disk cache) exists, the worker loads that group's compiled kernels
+too, before its next fork, so the jobs after it start with them loaded.
 
 What differs: Snakemake's benchmark file of a job run by the worker measures the waiting
 client, so its ``cpu_time`` is not the job's; the job's CPU seconds are appended to its log
@@ -214,9 +216,27 @@ def _run_job(conn: socket.socket, job: dict, fds: list[int]) -> None:
         os._exit(code)
 
 
-def serve(path: str, parent: int) -> None:
+def _warm_ready_groups(pending: dict[str, str], stamps: dict[str, tuple[int, int]]) -> None:
+    """Load into this process the compiled kernels of every group in ``pending`` (group -> its
+    warm-up marker) whose marker exists, i.e. whose ``compile_kernels`` job has put it in numba's
+    disk cache: its forks then start with the kernels loaded instead of loading them each."""
+    from cradle.solvers.compiled.warmup import warm_up
+
+    for group, marker in list(pending.items()):
+        if os.path.exists(marker):
+            del pending[group]
+            try:
+                warm_up(group)
+            except Exception:  # noqa: BLE001 - a fork then loads the group itself, as a job by itself does
+                pass
+    for f, stamp in _source_stamps().items():
+        stamps.setdefault(f, stamp)  # modules the warm-up imported
+
+
+def serve(path: str, parent: int, markers: dict[str, str] | None = None) -> None:
     """Import :data:`PRELOAD`, then fork one process per job sent to the socket ``path`` until
-    SIGTERM or the end of process ``parent``; wait for every fork before exiting."""
+    SIGTERM or the end of process ``parent``; wait for every fork before exiting. ``markers``
+    (kernel group -> warm-up marker): groups whose kernels are loaded here once their marker exists."""
     import importlib
     import signal
 
@@ -235,6 +255,7 @@ def serve(path: str, parent: int) -> None:
     listener.listen(16)
     listener.settimeout(0.5)
     children: set[int] = set()
+    pending = dict(markers or {})
     try:
         while not stop and os.getppid() == parent:
             try:
@@ -243,6 +264,8 @@ def serve(path: str, parent: int) -> None:
                 conn = None
             except InterruptedError:
                 continue
+            if pending:  # before the job: its fork then inherits the group, loaded once here
+                _warm_ready_groups(pending, stamps)
             if conn is not None:
                 conn.settimeout(None)
                 try:
@@ -283,9 +306,10 @@ def serve(path: str, parent: int) -> None:
             os.waitpid(pid, 0)
 
 
-def start(workdir: str = ".") -> tuple[object, str] | None:
+def start(workdir: str = ".", markers: dict[str, str] | None = None) -> tuple[object, str] | None:
     """Start a worker as a child of this process (the Snakemake process); returns (process,
-    socket path), or None where it is switched off. Waits until it listens (at most 60 s)."""
+    socket path), or None where it is switched off. Waits until it listens (at most 60 s).
+    ``markers``: as :func:`serve`."""
     import subprocess
     import tempfile
 
@@ -294,7 +318,7 @@ def start(workdir: str = ".") -> tuple[object, str] | None:
     folder = tempfile.mkdtemp(prefix="cradle-worker-")
     path = os.path.join(folder, "socket")
     proc = subprocess.Popen(
-        [sys.executable, os.path.abspath(__file__), "serve", path, str(os.getpid())],
+        [sys.executable, os.path.abspath(__file__), "serve", path, str(os.getpid()), json.dumps(markers or {})],
         cwd=workdir,
         stdin=subprocess.DEVNULL,
     )
@@ -318,7 +342,7 @@ def stop(proc, path: str) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "serve":
-        serve(sys.argv[2], int(sys.argv[3]))
+    if len(sys.argv) in (4, 5) and sys.argv[1] == "serve":
+        serve(sys.argv[2], int(sys.argv[3]), json.loads(sys.argv[4]) if len(sys.argv) == 5 else None)
     else:
-        sys.exit("usage: _job_worker.py serve SOCKET_PATH PARENT_PID")
+        sys.exit("usage: _job_worker.py serve SOCKET_PATH PARENT_PID [MARKERS_JSON]")
