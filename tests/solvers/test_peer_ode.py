@@ -98,3 +98,24 @@ def test_absent_peer_is_a_clear_error_and_an_optional_method_is_left_out(monkeyp
         WorkPrecisionSpec(methods=("compiled_dopri5",), optional_methods=("RK45",))
     with pytest.raises(CradleInputError, match="optional_methods"):
         WorkPrecisionSpec(methods=("compiled_dopri5",), optional_methods=("Euler",))
+
+
+def test_the_lsoda_peer_uses_numbalsodas_own_driver_without_its_eagerly_compiled_ones():
+    """numbalsoda's package __init__ also imports its solve_ivp driver, compiled eagerly at
+    import (seconds of CPU): the peer loads the LSODA driver module alone, the package's own file."""
+    pytest.importorskip("numbalsoda")
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    driver = Path(importlib.util.find_spec("numbalsoda").submodule_search_locations[0]) / "driver.py"
+    code = (
+        "import sys\n"
+        "from cradle.solvers.ode import peer_lsoda\n"
+        "assert 'numbalsoda.driver_solve_ivp' not in sys.modules and 'numbalsoda.driver_dop853' not in sys.modules\n"
+        "print(peer_lsoda.lsoda.py_func.__code__.co_filename)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert Path(out.stdout.strip()).resolve() == driver.resolve()

@@ -3,20 +3,61 @@
 
 numbalsoda calls a C right-hand side (a numba ``cfunc``) from a numba-compiled wrapper of its
 LSODA library; the wrapper holds the library's address, so the phase below cannot be cached on
-disk (numba compiles it once per process, about a second).
+disk (numba compiles it once per process). What it calls (event location, interpolation) is
+cached, keyed on the sources whose compiled functions it calls, so that compile stays small.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import os
+import sys
 
 import numpy as np
 from numba import carray, cfunc, njit
-from numbalsoda import lsoda, lsoda_sig
 
+from cradle.physics import constants as _constants
+from cradle.solvers import base as _base
 from cradle.solvers.base import STATUS_CODE
+from cradle.solvers.closed_form import kernel as _closed_form_kernel
+from cradle.solvers.compiled.cache import cache_with_dependencies
+from cradle.solvers.ode import compiled as _compiled
+from cradle.solvers.ode import peers as _peers
 from cradle.solvers.ode.compiled import Q_A
 from cradle.solvers.ode.peers import event_values
+
+
+def _lsoda_driver():
+    """numbalsoda's LSODA driver module by itself. Importing the package runs its ``__init__``,
+    which also imports its DOP853 and solve_ivp drivers; the latter compiles a numba function
+    eagerly at import, about 10 s of CPU in every process, for a driver not used here."""
+    if "numbalsoda.driver" in sys.modules:
+        return sys.modules["numbalsoda.driver"]
+    spec = importlib.util.find_spec("numbalsoda")
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError("No module named 'numbalsoda'", name="numbalsoda")
+    path = os.path.join(list(spec.submodule_search_locations)[0], "driver.py")
+    driver_spec = importlib.util.spec_from_file_location("numbalsoda.driver", path)
+    module = importlib.util.module_from_spec(driver_spec)
+    sys.modules["numbalsoda.driver"] = module  # what `import numbalsoda` would reuse
+    try:
+        driver_spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules["numbalsoda.driver"]
+        raise
+    return module
+
+
+_driver = _lsoda_driver()
+lsoda, lsoda_sig = _driver.lsoda, _driver.lsoda_sig
+
+
+# cached keyed also on the files whose compiled functions these call; before the decorators run
+cache_with_dependencies(
+    __file__, _peers.__file__, _compiled.__file__, _closed_form_kernel.__file__, _base.__file__, _constants.__file__
+)
+_CACHED = dict(cache=True)
 
 _OK, _TIME_LIMIT, _FAILED = STATUS_CODE["ok"], STATUS_CODE["time_limit"], STATUS_CODE["solver_failed"]
 
@@ -43,14 +84,14 @@ def _rhs(t, u, du, p):
 RHS_ADDRESS = _rhs.address
 
 
-@njit
+@njit(**_CACHED)
 def _crossed(g_old, g_new, direction):
     if direction > 0:
         return g_old <= 0.0 and g_new >= 0.0
     return g_old >= 0.0 and g_new <= 0.0
 
 
-@njit
+@njit(**_CACHED)
 def _hermite(s, h, xa, va, xb, vb, inv_st, a):
     """Cubic Hermite state at ta + s h between (xa, va) and (xb, vb), slopes from the right-hand side."""
     wa, wb = 1.0 - a * xa, 1.0 - a * xb
@@ -61,7 +102,7 @@ def _hermite(s, h, xa, va, xb, vb, inv_st, a):
     return (h00 * xa + h10 * h * fxa + h01 * xb + h11 * h * fxb, h00 * va + h10 * h * fva + h01 * vb + h11 * h * fvb)
 
 
-@njit
+@njit(**_CACHED)
 def _locate(which, phase, h, xa, va, xb, vb, inv_st, a, q, v0, p_gt, xr, v_threshold, direction):
     """Bisection to rounding for the crossing of event ``which`` on the Hermite interpolant."""
     lo, hi = 0.0, 1.0
@@ -76,7 +117,7 @@ def _locate(which, phase, h, xa, va, xb, vb, inv_st, a, q, v0, p_gt, xr, v_thres
     return hi
 
 
-@njit
+@njit(**_CACHED)
 def _first_crossing(phase, sol, times, g_old0, g_old1, q, v0, p_gt, xr, v_threshold, d0, d1):
     """Index k of the first output whose event values crossed from those at k - 1 (0: none),
     and the event values at the last output scanned."""
