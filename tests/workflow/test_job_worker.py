@@ -42,7 +42,7 @@ JOB = textwrap.dedent(
 
 @pytest.fixture(scope="module")
 def worker():
-    started = _job_worker.start()
+    started = _job_worker.start(wait_s=120.0)
     assert started is not None
     proc, path = started
     yield path
@@ -92,7 +92,7 @@ def test_the_worker_is_not_started_when_switched_off(monkeypatch):
 
 def test_the_worker_loads_a_kernel_group_once_its_warm_up_marker_exists(tmp_path):
     marker = tmp_path / "compiled_ode.txt"
-    started = _job_worker.start(markers={"compiled_ode": str(marker)})
+    started = _job_worker.start(markers={"compiled_ode": str(marker)}, wait_s=120.0)
     assert started is not None
     proc, path = started
     try:

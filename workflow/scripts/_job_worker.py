@@ -16,7 +16,7 @@ environment, and its stdin/stdout/stderr) to the worker, waits for the fork to f
 with its exit status. The fork runs the script exactly as Python would (``runpy``, as
 ``__main__``), so the job's log, outputs and errors are those of a job run by itself. A job
 runs by itself, as before, wherever the worker is absent or unreachable (a cluster node, a
-script run by hand, a worker that was stopped), when it asks for more than one thread (the
+script run by hand, a worker that was stopped or is still importing), when it asks for more than one thread (the
 worker's libraries were loaded for one), or when a source file the worker imported has
 changed since it started. Once a kernel group's warm-up marker (``results/compiled/``, written
 when the group is in numba's disk cache) exists, the worker loads that group's compiled kernels
@@ -306,10 +306,11 @@ def serve(path: str, parent: int, markers: dict[str, str] | None = None) -> None
             os.waitpid(pid, 0)
 
 
-def start(workdir: str = ".", markers: dict[str, str] | None = None) -> tuple[object, str] | None:
+def start(workdir: str = ".", markers: dict[str, str] | None = None, wait_s: float = 0.0) -> tuple[object, str] | None:
     """Start a worker as a child of this process (the Snakemake process); returns (process,
-    socket path), or None where it is switched off. Waits until it listens (at most 60 s).
-    ``markers``: as :func:`serve`."""
+    socket path), or None where it is switched off or did not listen within ``wait_s`` (> 0).
+    With ``wait_s`` 0 it returns at once: jobs that start while the worker still imports its
+    libraries find no socket yet and run by themselves. ``markers``: as :func:`serve`."""
     import subprocess
     import tempfile
 
@@ -322,12 +323,13 @@ def start(workdir: str = ".", markers: dict[str, str] | None = None) -> tuple[ob
         cwd=workdir,
         stdin=subprocess.DEVNULL,
     )
-    t_end = time.monotonic() + 60.0
-    while not os.path.exists(path) and proc.poll() is None and time.monotonic() < t_end:
-        time.sleep(0.02)
-    if not os.path.exists(path):
-        stop(proc, path)
-        return None
+    if wait_s > 0:
+        t_end = time.monotonic() + wait_s
+        while not os.path.exists(path) and proc.poll() is None and time.monotonic() < t_end:
+            time.sleep(0.02)
+        if not os.path.exists(path):
+            stop(proc, path)
+            return None
     return proc, path
 
 
