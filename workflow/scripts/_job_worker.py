@@ -16,9 +16,9 @@ environment, and its stdin/stdout/stderr) to the worker, waits for the fork to f
 with its exit status. The fork runs the script exactly as Python would (``runpy``, as
 ``__main__``), so the job's log, outputs and errors are those of a job run by itself. A job
 runs by itself, as before, wherever the worker is absent or unreachable (a cluster node, a
-script run by hand, a worker that was stopped or is still importing), when it asks for more than one thread (the
-worker's libraries were loaded for one), or when a source file the worker imported has
-changed since it started. Once a kernel group's warm-up marker (``results/compiled/``, written
+script run by hand, a worker that was stopped or is still importing), when it asks for more
+than one thread (the worker's libraries were loaded for one), or when a source file the worker
+imported has changed since it started. Once a kernel group's warm-up marker (``results/compiled/``, written
 when the group is in numba's disk cache) exists, the worker loads that group's compiled kernels
 too, before its next fork, so the jobs after it start with them loaded.
 
