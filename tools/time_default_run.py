@@ -78,7 +78,15 @@ def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, fl
     for marker in (clone / "results" / "compiled").glob("*.txt"):
         m = re.search(r"cpu_seconds: ([\d.]+)", marker.read_text())
         compile_cpu += float(m.group(1)) if m else 0.0
+    # CPU of each job the workflow's job worker ran (the last line of its log; Snakemake's
+    # benchmark file of such a job measures the waiting job, not the work)
+    jobs_cpu = []
+    for job_log in sorted((clone / "results" / "logs").rglob("*.log")):
+        m = re.search(r"job worker: .*?([\d.]+) s CPU", job_log.read_text())
+        if m:
+            jobs_cpu.append((float(m.group(1)), str(job_log.relative_to(clone / "results" / "logs"))))
     return {
+        "jobs_cpu": sorted(jobs_cpu, reverse=True),
         "wall": wall,
         "cpu": usage.ru_utime + usage.ru_stime,
         "user": usage.ru_utime,
@@ -131,6 +139,12 @@ def main(argv: list[str] | None = None) -> int:
         f"machine_reference_at_end_s {ref_end[0]:.4f} s",
         f"machine_reference_cpu_at_end_s {ref_end[1]:.4f} s",
     ]
+    if r["jobs_cpu"]:
+        top = ", ".join(f"{name.removesuffix('.log')} {cpu:.1f}" for cpu, name in r["jobs_cpu"][:8])
+        lines.append(
+            f"# {len(r['jobs_cpu'])} jobs run by the job worker, {sum(c for c, _ in r['jobs_cpu']):.1f} s CPU "
+            f"in all; the largest (s CPU): {top}"
+        )
     print("\n".join(lines))
     if args.output:
         out = Path(args.output)
