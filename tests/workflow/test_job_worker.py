@@ -1,7 +1,8 @@
 """The workflow's job worker (workflow/scripts/_job_worker.py): a script job handed to it runs in a
 fork of the worker with the job's own working directory, environment, stdout/stderr and exit
-status, and its CPU seconds are appended to the job's log; a job runs by itself where no worker
-answers, where it asks for more than one thread, and inside the worker (no second hand-off);
+status, and its CPU seconds are appended to the job's log (a fork that dies fails the job, which is
+not run again); a job runs by itself where no worker answers, where it asks for more than one
+thread, and inside the worker (no second hand-off);
 stopping the worker removes its socket; a kernel group is loaded into the worker once its warm-up
 marker exists."""
 
@@ -33,6 +34,10 @@ JOB = textwrap.dedent(
     with open("where.txt", "w") as fh:
         fh.write(f"{{os.getpid()}} {{os.environ.get('CRADLE_IN_JOB_WORKER', '')}} {{os.environ.get('JOB_MARK', '')}}")
     print("to stdout")
+    if os.environ.get("JOB_KILL") and os.environ.get("CRADLE_IN_JOB_WORKER"):
+        with open("runs.txt", "a") as fh:
+            fh.write("ran\\n")
+        os.kill(os.getpid(), 9)
     if os.environ.get("JOB_FAIL"):
         raise RuntimeError("the job failed")
     sys.exit(3)
@@ -74,6 +79,12 @@ def test_a_failing_job_reports_its_traceback_on_the_jobs_stderr_and_fails(tmp_pa
     proc, (_, in_worker, _), _ = _job(tmp_path, worker, JOB_FAIL="1")
     assert in_worker == "1"
     assert proc.returncode == 1 and "RuntimeError: the job failed" in proc.stderr
+
+
+def test_a_job_whose_fork_dies_fails_and_is_not_run_again(tmp_path, worker):
+    proc, _, _ = _job(tmp_path, worker, JOB_KILL="1")
+    assert proc.returncode == 1 and "ended without an exit status" in proc.stderr
+    assert (tmp_path / "runs.txt").read_text() == "ran\n"
 
 
 def test_a_job_runs_by_itself_without_a_worker_or_with_several_threads(tmp_path, worker):

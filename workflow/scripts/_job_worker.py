@@ -126,8 +126,15 @@ def delegate_job() -> None:
         reply, _ = _recv_msg(sock)
     except (OSError, ConnectionError, ValueError):
         return  # no worker here: run the job in this process
-    if reply.get("status") != "ran":
+    if reply.get("status") != "started":
         return  # the worker declined (stale sources): run the job in this process
+    try:
+        reply, _ = _recv_msg(sock)
+    except (OSError, ConnectionError, ValueError):
+        # the job started in the worker: never run it a second time here
+        print("job worker: the job's process ended without an exit status", file=sys.stderr)
+        sys.stderr.flush()
+        os._exit(1)
     log = getattr(smk, "log", None)
     if log:
         try:
@@ -187,6 +194,10 @@ def _run_job(conn: socket.socket, job: dict, fds: list[int]) -> None:
     os.environ.update(job["env"])
     os.environ[IN_WORKER_ENV] = "1"
     sys.argv = list(job["argv"])
+    try:
+        _send_msg(conn, {"status": "started"})
+    except OSError:
+        os._exit(1)  # the job is gone already
 
     def _watch() -> None:  # the client gone (job cancelled): end the job too
         try:
