@@ -199,7 +199,7 @@ QUIET_ST_MIN, QUIET_ST_MAX = 1e-6, 1e9
 @njit(**_JIT)
 def _rebounds(P, v, log_thr):
     """Whether a collision at speed v rebounds (or does not converge: then it is never decided)."""
-    _sh, a, ureb, _code, _imm, _fg, _ph, cv, _it, _wt = collide(P, v, log_thr, False)
+    _sh, a, ureb, _code, _imm, _fg, _ph, cv, _it, _wt = collide(P, v, log_thr, np.bool_(False))
     return ureb > -math.inf or not a or not cv
 
 
@@ -290,7 +290,7 @@ def _lane(
             # now (monotone separation speed)
             sep, a, code, rebounded = 0.0, True, 0, 0
         else:
-            sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], False)
+            sh, a, ureb, code, _imm, _fg, _ph, cv, it, _wt = collide(P[k], rel, log_thr[k], np.bool_(False))
             sep = sh * P[k, P_K]
             rebounded = 1 if ureb > -math.inf else 0
             nfev += it
