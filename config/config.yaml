@@ -231,11 +231,11 @@ piezoviscous:
   two_body_stokes: {min: 0.5, max: 30, count: 16}
   three_body_cases: [hmu_cs_tk, lmu_cs_tn]
   three_body_stokes: {min: 0.5, max: 20, count: 16}
-  # grid error: 24 / 48 / 96 radial cells; three-body St_c of these cases bisected to
+  # grid error: 24 / 48 / 96 radial cells; three-body St_c of these cases (every Table 2 case) bisected to
   # grid_error_rtol and the outcome at grid_error_points St of the experimental range per grid;
   # two-body e_w at grid_error_two_body_stokes and St_c (cradle.analysis.piezoviscous_grid)
   grid_error: true
-  grid_error_cases: [hmu_cs_tk, lmu_cs_tn]
+  grid_error_cases: [hmu_cs_tk, hmu_cs_tn, hmu_ss_tk, hmu_ss_tn, lmu_cs_tk, lmu_cs_tn, lmu_ss_tk, lmu_ss_tn]
   grid_error_points: 5
   grid_error_rtol: 5.0e-4
   grid_error_two_body_stokes: [3.0, 10.0]

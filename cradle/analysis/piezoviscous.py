@@ -15,8 +15,9 @@ import time
 import numpy as np
 
 from cradle.analysis.boundaries import two_body_critical_stokes
-from cradle.analysis.piezoviscous_alpha import alpha_sweep, film_history
+from cradle.analysis.piezoviscous_alpha import GPA, alpha_sweep, film_history
 from cradle.analysis.piezoviscous_grid import three_body_grid_error, two_body_grid_error
+from cradle.analysis.piezoviscous_order import order_study
 from cradle.analysis.transitions import sequence_over, series_evaluator, trace_outcomes, transitions
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import build_pairs, build_two_body_pair, criteria_for, get_model
@@ -26,6 +27,9 @@ from cradle.solvers.collide import collide
 from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, three_body_evaluator
 from cradle.solvers.registry import get_solver, solve_pair
 from cradle.solvers.series import stokes_number
+
+#: lower end of the St range searched for the St_c of each film alone
+ISOLATED_ST_MIN = 1e-3
 
 #: the alpha values of a band: the ends of the oil's reported range and its nominal value
 ALPHA_POINTS = ("low", "nominal", "high")
@@ -40,6 +44,7 @@ def alpha_values(oil) -> dict[str, float]:
 def _traced(evaluate, st_range, n_grid, rtol, st_lo, st_hi) -> dict:
     tr = trace_outcomes(evaluate, tuple(st_range), n_grid, rtol)
     return {
+        "first": OUTCOME_NAMES[int(tr["first"])],
         "full": tr["sequence"],
         "in_range": sequence_over(tr["first"], [(t.stokes, t.after) for t in tr["transitions"]], st_lo, st_hi),
         "st_c12": float(tr["st_c12"]),
@@ -86,7 +91,14 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
         # the bisection decides how many speeds it needs: the lines give the count and rate so far
         with Progress(f"ehd-pv {case.name}, {point} alpha: St trace", None, "speeds") as progress:
             row["ehd_pv"][point] = _traced(counting(ev, progress), cfg["st_range"], grid, cfg["rtol"], st_lo, st_hi)
-        row["ehd_pv"][point]["flagged"] = len(lanes)
+        row["ehd_pv"][point].update(
+            flagged=len(lanes),
+            law=cfg["law"],
+            alpha_per_GPa=float(f"{alphas[point] * GPA:.12g}"),
+            n_grid=int(grid),
+            n_collisions=len(timing),
+            cpu_s=float(sum(timing)),
+        )
         n, cpu = n + len(timing), cpu + sum(timing)
         flagged += [(point, s, why) for s, why, _ in lanes]
     row.update(
@@ -97,7 +109,10 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
         flagged_lanes=flagged,
     )
     if cfg.get("alpha_sweep"):
-        row["alpha_sweep"] = alpha_sweep(case, cfg, st_lo, st_hi)
+        # the band's traces are swept points too (same law and alpha): not run twice
+        row["alpha_sweep"] = alpha_sweep(case, cfg, st_lo, st_hi, traced=row["ehd_pv"])
+        row["order_study"] = order_study(case, cfg, st_lo, st_hi)
+        row["order_study"]["isolated_films"] = isolated_films(case, cfg)
     if cfg.get("grid_error") and case.name in cfg.get("grid_error_cases", ()):
         nom = row["ehd_pv"]["nominal"]
         row["grid_error"] = three_body_grid_error(case, cfg, nom["st_c12"], nom["st_c23"], st_lo, st_hi)
@@ -106,8 +121,12 @@ def case_row(case: ThreeBodyCase, cfg: dict) -> dict:
 
 def _two_body_evaluator(case: TwoBodyCase, model: str, alpha: float | None, law: str, progress: Progress | None = None):
     """St -> (agglomerated flag, e_w, status) of a two-body case under ``model`` (speeds counted in ``progress``)."""
+    return _pair_evaluator(build_two_body_pair(case, get_model(model)), model, alpha, law, progress)
+
+
+def _pair_evaluator(pair, model: str, alpha: float | None, law: str, progress: Progress | None = None):
+    """St -> (agglomerated flag, e_w, status) of one pair under ``model``."""
     m = get_model(model)
-    pair = build_two_body_pair(case, m)
     K = pair.stokes_velocity
     if model == "ehd-pv":
         crit, opts = None, PiezoviscousSettings(law=law, alpha_per_Pa=alpha)
@@ -143,7 +162,23 @@ def two_body_st_c(
     flags the St_c it found."""
     if get_solver(get_model(model).solver).exact:
         return float(two_body_critical_stokes(case, model, P_GT_DEFAULT, st_range, 400, 1e-10))
-    evaluate = _two_body_evaluator(case, model, alpha, cfg["law"], progress)
+    pair = build_two_body_pair(case, get_model(model))
+    return pair_st_c(pair, model, cfg, alpha, st_range, n_grid, progress, failed)
+
+
+def pair_st_c(
+    pair,
+    model: str,
+    cfg: dict,
+    alpha: float | None = None,
+    st_range=(0.3, 100.0),
+    n_grid: int = 16,
+    progress: Progress | None = None,
+    failed: list | None = None,
+) -> float:
+    """:func:`two_body_st_c` of one pair under an EHD model (its own St): the first St of rebound
+    by bisection of the rebound flag; failed collisions counted as agglomerated and listed in ``failed``."""
+    evaluate = _pair_evaluator(pair, model, alpha, cfg["law"], progress)
 
     def run(st):
         out = evaluate(st)
@@ -159,6 +194,27 @@ def two_body_st_c(
         if t.before == 1 and t.after == 0:
             return float(t.upper)
     return math.nan
+
+
+def isolated_films(case: ThreeBodyCase, cfg: dict) -> dict:
+    """Each film of a three-body case alone: the two-body St_c (its own pair St, first collision)
+    of the 1-2 film and of the 2-3 film (without the bridge liquid: the two-body film starts at
+    its layer edge), isoviscous (model kd2006) and under ehd-pv at the oil's nominal alpha; with
+    the failed collisions of each search (counted as agglomerated, flagged)."""
+    p12, p23 = build_pairs(case, get_model("ehd-pv"), x_f23=case.x0_23)
+    # the thin 2-3 film rebounds at far lower St than the traced range starts: searched from 1e-3
+    st_range = (ISOLATED_ST_MIN, float(cfg["st_range"][1]))
+    out: dict = {"st_c": {}, "failed": {}, "st_range": list(st_range)}
+    t0 = time.process_time()
+    for model, alpha in (("kd2006", None), ("ehd-pv", float(case.oil.pressure_viscosity))):
+        for name, pair in (("12", p12), ("23", p23)):
+            failed: list = []
+            st = pair_st_c(pair, model, cfg, alpha, st_range, failed=failed)
+            # rebounding at the range's lower end: St_c lies below it, not a value
+            out["st_c"][f"{model}_{name}"] = st if st > st_range[0] else math.nan
+            out["failed"][f"{model}_{name}"] = len(failed)
+    out["cpu_s"] = time.process_time() - t0
+    return out
 
 
 def two_body_curves(case: TwoBodyCase, cfg: dict) -> dict:

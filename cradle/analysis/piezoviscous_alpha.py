@@ -45,21 +45,60 @@ def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo:
         "flagged": len(flagged),
         "n_collisions": len(timing),
         "cpu_s": float(sum(timing)),
+        "n_grid": int(cfg["alpha_sweep_n_grid"]),
+        "reused_from": None,
     }
 
 
-def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float) -> dict:
+def _reusable(traced: dict | None, law: str, alpha_per_GPa: float, n_grid: int) -> dict | None:
+    """A trace already run at ``law`` and ``alpha_per_GPa`` on a grid at least as fine (None: none)."""
+    for p in (traced or {}).values():
+        if p["law"] == law and math.isclose(p["alpha_per_GPa"], alpha_per_GPa, rel_tol=1e-12) and p["n_grid"] >= n_grid:
+            return p
+    return None
+
+
+def _reused(done: dict, name: str) -> dict:
+    keys = ("law", "alpha_per_GPa", "first", "st_c12", "st_c23", "flagged", "n_grid")
+    return {
+        **{k: done[k] for k in keys},
+        "full": list(done["full"]),
+        "in_range": list(done["in_range"]),
+        "transitions": [list(t) for t in done["transitions"]],
+        "n_collisions": 0,
+        "cpu_s": 0.0,
+        "reused_from": name,
+    }
+
+
+def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float, traced: dict | None = None) -> dict:
     """The alpha sweep of one case (plain data): ``barus`` (one point per swept alpha, ascending),
     ``roelands`` (at the oil's nominal alpha; None when not configured), ``experimental`` and
     ``matching_alpha_per_GPa`` (the Barus alphas whose in-range sequence equals the observed one;
-    empty: no swept alpha does)."""
+    empty: no swept alpha does).
+
+    ``traced``: traces the caller already ran (name -> a point as this module returns it, with
+    ``n_grid``), e.g. the alpha band's; a swept point at the same law and alpha whose trace ran on
+    a grid at least as fine is taken from it (``reused_from`` names it, its cost is not counted
+    again) instead of being run twice."""
     t0 = time.process_time()
-    barus = [_point(case, "barus", a / GPA, cfg, st_lo, st_hi) for a in sorted(cfg["alpha_sweep_per_GPa"])]
-    roelands = (
-        _point(case, "roelands", float(case.oil.pressure_viscosity), cfg, st_lo, st_hi)
-        if cfg["alpha_sweep_roelands"]
-        else None
-    )
+    barus = []
+    for a in sorted(cfg["alpha_sweep_per_GPa"]):
+        done = _reusable(traced, "barus", float(f"{a:.12g}"), int(cfg["alpha_sweep_n_grid"]))
+        if done is None:
+            barus.append(_point(case, "barus", a / GPA, cfg, st_lo, st_hi))
+        else:
+            name = next(k for k, v in traced.items() if v is done)
+            barus.append(_reused(done, name))
+    roelands = None
+    if cfg["alpha_sweep_roelands"]:
+        nominal = float(case.oil.pressure_viscosity)
+        done = _reusable(traced, "roelands", float(f"{nominal * GPA:.12g}"), int(cfg["alpha_sweep_n_grid"]))
+        roelands = (
+            _point(case, "roelands", nominal, cfg, st_lo, st_hi)
+            if done is None
+            else _reused(done, next(k for k, v in traced.items() if v is done))
+        )
     exp = list(case.experimental_outcomes)
     return {
         "case": case.name,

@@ -173,7 +173,7 @@ class EHDResult:
     #: grid); use mean_contact_pressure_Pa
     peak_pressure_Pa: float
     max_deformation_m: float  #: largest sum of the two surface deflections
-    status: str  #: ok | time_limit | nfev_limit | solver_failed | film_collapse | lcp_failed
+    status: str  #: ok | time_limit | nfev_limit | solver_failed | film_collapse | lcp_failed | film_solidified
     message: str
     nfev: int  #: right-hand-side evaluations (incl. those inside the Jacobian)
     njev: int
@@ -503,7 +503,12 @@ def collide_with_law(
         H0 = sysm.H0(X_s, Rw)
         Q0 = 3.0 * V_s * (1.0 / H0[:n] ** 2 - 1.0 / H0[n] ** 2)
     # the rigid quasi-steady solution fixes the reduced pressure Q; P = Q^-1 (isoviscous: P = Q)
-    P0 = pressure_of_reduced(Q0, visc)
+    try:
+        P0 = pressure_of_reduced(Q0, visc)
+    except ValueError as exc:
+        # the rigid entry pressure needs a reduced pressure no finite pressure gives (Barus: Q < 1/alpha):
+        # the film would be solid before the resolved phase starts, outside the model
+        return _nan_result(v0, St, eps, "film_solidified", f"rigid entry phase: {exc}", t0, s)
     Z0 = Rw * (sysm.Mnn @ P0)
     y0 = np.concatenate((Z0, [X_s, V_s]))
     nocav_suction = s.cavitation_gauge_pressure_Pa == 0.0
