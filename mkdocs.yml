@@ -10,9 +10,11 @@ theme:
     - navigation.sections
     - content.code.copy
 
-# docs/gen_results.py is the generator of the Results pages, not a page.
+# docs/gen_results.py is the generator of the Results pages, not a page; docs/generated/ holds
+# files the pages embed (pymdownx.snippets), not pages.
 exclude_docs: |
   gen_results.py
+  generated/
 
 nav:
   - Home: index.md
@@ -46,6 +48,11 @@ markdown_extensions:
       permalink: true
   - admonition
   - pymdownx.superfences
+  # embeds committed generated files (docs/generated/, regenerated and compared by a test);
+  # a missing file fails the build
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
 
 plugins:
   - search

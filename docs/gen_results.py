@@ -88,6 +88,11 @@ EHD_PV_TABLES = [
         "piezoviscous/alpha_sweep.md",
         "in-range sequence and St_c of every case at each swept pressure-viscosity coefficient",
     ),
+    (
+        "What sets St_c,2-3 < St_c,1-2",
+        "piezoviscous/order.md",
+        "the three-body EHD model with both films at once, without the bridge liquid, and the films one at a time",
+    ),
 ]
 
 #: Performance targets of this project on the reference machine (2 cores, on which the

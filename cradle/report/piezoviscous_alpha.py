@@ -10,6 +10,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from cradle.analysis.piezoviscous_alpha import is_monotone, sweep_answer
+from cradle.report.piezoviscous_order import order_finding
 from cradle.report.tables import markdown_table
 
 
@@ -135,6 +136,9 @@ def claim13_details(rows: Sequence[Mapping], two_body: Sequence[Mapping]) -> str
             "`results/piezoviscous/alpha_sweep.md`; figure: `results/piezoviscous/alpha_sweep.png`. "
             "alpha's status stays 'unverified'."
         )
+    order = order_finding(rows)
+    if order:
+        text.append(order)
     return "\n\n".join(text)
 
 

@@ -109,6 +109,9 @@ if PV_CFG is not None:
             csv=PV_TABLE,
             md=f"{PV_DIR}/table2_ehd_pv.md",
             alpha=f"{PV_DIR}/alpha_sweep.md",
+            order=f"{PV_DIR}/order.md",
+            summary=f"{PV_DIR}/summary.json",
+            page=f"{PV_DIR}/results.md",
             claim=PV_CLAIM,
         log:
             f"{RESULTS}/logs/piezoviscous/collect.log",
