@@ -206,7 +206,8 @@ def summary_markdown(s: Mapping) -> str:
             "St_c bisected again on half and twice the default radial cells, the default grid's value ± its "
             "estimated error (Richardson where the check finds the sequence asymptotic, else the largest "
             "difference between grids: an estimate, not a bound). alpha = 0: the isoviscous three-body EHD "
-            "model. " + s["alpha_provenance"]
+            "model, traced as the alpha sweep traces; the shift compares the nominal trace with it (both to "
+            "the trace's tolerance). " + s["alpha_provenance"]
         ),
         "",
     ]

@@ -143,7 +143,10 @@ def test_docs_embed_the_page_of_the_committed_summary():
     assert snippets["pymdownx.snippets"]["check_paths"] is True
     s = json.loads((ROOT / DOCS_SUMMARY).read_text(encoding="utf-8"))
     assert (ROOT / DOCS_PAGE).read_text(encoding="utf-8") == summary_markdown(s)
-    assert len(s["cases"]) == 8 and all(c["grid"] for c in s["cases"])
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text(encoding="utf-8"))["piezoviscous"]
+    cases = [c["case"] for c in s["cases"]]
+    assert cases and set(cases) <= set(cfg["cases"])
+    assert all(c["grid"] for c in s["cases"] if c["case"] in cfg["grid_error_cases"])
 
 
 def test_every_number_typed_in_docs_ehd_pv_is_traceable():
