@@ -26,13 +26,13 @@ from cradle.solvers.ehd.piezoviscous import PiezoviscousSettings, ehd_pv_collisi
 GPA = 1e9
 
 
-def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo: float, st_hi: float) -> dict:
+def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg, st_lo: float, st_hi: float) -> dict:
     flagged: list = []
     timing: list = []
     ev = three_body_evaluator(
         case, options=PiezoviscousSettings(law=law, alpha_per_Pa=alpha_per_Pa), flagged=flagged, timing=timing
     )
-    tr = trace_outcomes(ev, tuple(cfg["st_range"]), cfg["alpha_sweep_n_grid"], cfg["rtol"])
+    tr = trace_outcomes(ev, tuple(cfg.st_range), cfg.alpha_sweep_n_grid, cfg.rtol)
     return {
         "law": law,
         "alpha_per_GPa": float(f"{alpha_per_Pa * GPA:.12g}"),
@@ -45,7 +45,7 @@ def _point(case: ThreeBodyCase, law: str, alpha_per_Pa: float, cfg: dict, st_lo:
         "flagged": len(flagged),
         "n_collisions": len(timing),
         "cpu_s": float(sum(timing)),
-        "n_grid": int(cfg["alpha_sweep_n_grid"]),
+        "n_grid": int(cfg.alpha_sweep_n_grid),
         "reused_from": None,
     }
 
@@ -71,7 +71,7 @@ def _reused(done: dict, name: str) -> dict:
     }
 
 
-def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float, traced: dict | None = None) -> dict:
+def alpha_sweep(case: ThreeBodyCase, cfg, st_lo: float, st_hi: float, traced: dict | None = None) -> dict:
     """The alpha sweep of one case (plain data): ``barus`` (one point per swept alpha, ascending),
     ``roelands`` (at the oil's nominal alpha; None when not configured), ``experimental`` and
     ``matching_alpha_per_GPa`` (the Barus alphas whose in-range sequence equals the observed one;
@@ -83,17 +83,17 @@ def alpha_sweep(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float, trac
     again) instead of being run twice."""
     t0 = time.process_time()
     barus = []
-    for a in sorted(cfg["alpha_sweep_per_GPa"]):
-        done = _reusable(traced, "barus", float(f"{a:.12g}"), int(cfg["alpha_sweep_n_grid"]))
+    for a in sorted(cfg.alpha_sweep_per_GPa):
+        done = _reusable(traced, "barus", float(f"{a:.12g}"), int(cfg.alpha_sweep_n_grid))
         if done is None:
             barus.append(_point(case, "barus", a / GPA, cfg, st_lo, st_hi))
         else:
             name = next(k for k, v in traced.items() if v is done)
             barus.append(_reused(done, name))
     roelands = None
-    if cfg["alpha_sweep_roelands"]:
+    if cfg.alpha_sweep_roelands:
         nominal = float(case.oil.pressure_viscosity)
-        done = _reusable(traced, "roelands", float(f"{nominal * GPA:.12g}"), int(cfg["alpha_sweep_n_grid"]))
+        done = _reusable(traced, "roelands", float(f"{nominal * GPA:.12g}"), int(cfg.alpha_sweep_n_grid))
         roelands = (
             _point(case, "roelands", nominal, cfg, st_lo, st_hi)
             if done is None

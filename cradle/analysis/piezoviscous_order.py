@@ -60,8 +60,8 @@ def sequential_evaluator(case: ThreeBodyCase, options: PiezoviscousSettings, fla
     return evaluate
 
 
-def _trace(evaluate, cfg: dict, st_lo: float, st_hi: float) -> dict:
-    tr = trace_outcomes(evaluate, tuple(cfg["st_range"]), cfg["alpha_sweep_n_grid"], cfg["rtol"])
+def _trace(evaluate, cfg, st_lo: float, st_hi: float) -> dict:
+    tr = trace_outcomes(evaluate, tuple(cfg.st_range), cfg.alpha_sweep_n_grid, cfg.rtol)
     return {
         "full": list(tr["sequence"]),
         "in_range": list(sequence_over(tr["first"], [(t.stokes, t.after) for t in tr["transitions"]], st_lo, st_hi)),
@@ -71,17 +71,17 @@ def _trace(evaluate, cfg: dict, st_lo: float, st_hi: float) -> dict:
     }
 
 
-def order_study(case: ThreeBodyCase, cfg: dict, st_lo: float, st_hi: float) -> dict:
+def order_study(case: ThreeBodyCase, cfg, st_lo: float, st_hi: float) -> dict:
     """The ``simultaneous`` and ``sequential`` readings of one case at alpha = 0 and at the oil's
     nominal alpha (plain data): per alpha (key: alpha in 1/GPa as text) and reading, the full and
     in-range sequence, St_c,1-2, St_c,2-3, the flagged lanes and the cost."""
     t0 = time.process_time()
     alphas = [0.0, float(case.oil.pressure_viscosity)]
-    out: dict = {"case": case.name, "law": cfg["law"], "alpha_per_GPa": [float(f"{a * GPA:.12g}") for a in alphas]}
+    out: dict = {"case": case.name, "law": cfg.law, "alpha_per_GPa": [float(f"{a * GPA:.12g}") for a in alphas]}
     points = []
     n = 0
     for alpha in alphas:
-        opts = PiezoviscousSettings(law=cfg["law"], alpha_per_Pa=alpha)
+        opts = PiezoviscousSettings(law=cfg.law, alpha_per_Pa=alpha)
         for reading in READINGS:
             flagged: list = []
             timing: list = []

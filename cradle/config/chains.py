@@ -1,6 +1,6 @@
 """Validation of the ``chains:`` section (the chain studies; workflow/rules/chains.smk).
 
-Three studies, each optional:
+Four studies, each optional:
 
 * ``cradle``: chains of n like spheres with a three-body case's films
   (:func:`cradle.physics.chain.cradle_chain`) for each n of ``n_bodies``;
@@ -15,14 +15,15 @@ Defaults filled in; every error names the key path, the value and what is allowe
 
 from __future__ import annotations
 
-import copy
+from dataclasses import dataclass
 from typing import Any
 
+from cradle.config.checks import float_tuple, integer, mapping, st_range, tolerance
 from cradle.errors import CradleInputError
 from cradle.physics.chain import MAX_SPHERES
 from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.models import get_model
-from cradle.physics.parameters import check_p_gt, positive_number
+from cradle.physics.parameters import check_p_gt
 from cradle.solvers.registry import get_solver, kernel_groups_of
 
 CONFIG_DEFAULTS: dict[str, Any] = {
@@ -39,13 +40,56 @@ CONFIG_DEFAULTS: dict[str, Any] = {
 STUDIES = ("cradle", "wall", "striker", "simultaneous")
 
 
-def _keys(d: Any, allowed, p: str) -> dict:
-    if not isinstance(d, dict):
-        raise CradleInputError(p, f"must be a mapping, got {d!r}")
-    for k in d:
-        if k not in allowed:
-            raise CradleInputError(f"{p}.{k}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
-    return d
+@dataclass(frozen=True)
+class CradleChainSettings:
+    """Chains of n like spheres with a three-body case's films, for each n of ``n_bodies``."""
+
+    case: str
+    n_bodies: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class WallChainSettings:
+    """A sphere-on-wall chain case, beside a two-body case."""
+
+    case: str
+    beside: str
+
+
+@dataclass(frozen=True)
+class StrikerChainSettings:
+    """A three-body case with the striker's radius scaled by each of ``radius_ratios``."""
+
+    case: str
+    radius_ratios: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class SimultaneousChainSettings:
+    """The ``cradle`` chains of ``case`` under a second ``model``."""
+
+    case: str
+    n_bodies: tuple[int, ...]
+    model: str
+
+
+@dataclass(frozen=True)
+class ChainSettings:
+    """The validated ``chains:`` section; a study set to null is ``None`` (not run)."""
+
+    model: str
+    p_gt_Pa: float
+    st_range: tuple[float, float]
+    n_grid: int
+    rtol: float
+    cradle: CradleChainSettings | None = None
+    wall: WallChainSettings | None = None
+    striker: StrikerChainSettings | None = None
+    simultaneous: SimultaneousChainSettings | None = None
+
+    def studies(self) -> tuple[str, ...]:
+        """The chain studies this section runs."""
+        return tuple(s for s in STUDIES if getattr(self, s) is not None)
 
 
 def _case(library, name: Any, kind: str, p: str) -> str:
@@ -56,6 +100,22 @@ def _case(library, name: Any, kind: str, p: str) -> str:
     if library.cases[name].kind != kind:
         raise CradleInputError(p, f"case {name!r} is a {library.cases[name].kind} case; a {kind} case is needed")
     return name
+
+
+def _study_settings(section: Any, which: str, p: str) -> dict | None:
+    """A study's settings over its defaults; ``None`` where the section sets it to null."""
+    if which in section and section[which] is None:
+        return None
+    return {**CONFIG_DEFAULTS[which], **mapping(f"{p}.{which}", section.get(which, {}), CONFIG_DEFAULTS[which])}
+
+
+def _n_bodies(value: Any, key: str) -> tuple[int, ...]:
+    if not isinstance(value, list) or not value:
+        raise CradleInputError(key, f"must be a non-empty list of integers, got {value!r}")
+    ns = [integer(f"{key}[{i}]", k, 2, MAX_SPHERES) for i, k in enumerate(value)]
+    if len(set(ns)) != len(ns):
+        raise CradleInputError(key, f"repeats a value: {ns!r}")
+    return tuple(sorted(ns))
 
 
 def _chain_model(name: Any, key: str, n_bodies: int):
@@ -71,19 +131,13 @@ def _chain_model(name: Any, key: str, n_bodies: int):
     return model
 
 
-def check_config(section: Any, library=None) -> dict:
+def check_config(section: Any, library=None) -> ChainSettings:
     """The ``chains:`` section with defaults filled in (``library``: to check case names)."""
     p = "chains"
-    _keys(section, CONFIG_DEFAULTS, p)
-    cfg = copy.deepcopy(CONFIG_DEFAULTS)
-    for k, v in section.items():
-        if k in STUDIES:
-            if v is None:
-                cfg[k] = None
-                continue
-            cfg[k] = {**cfg[k], **_keys(v, CONFIG_DEFAULTS[k], f"{p}.{k}")}
-        else:
-            cfg[k] = v
+    if not isinstance(section, dict):
+        raise CradleInputError(p, f"must be a mapping, got {section!r}")
+    mapping(p, section, CONFIG_DEFAULTS)
+    cfg = {**CONFIG_DEFAULTS, **{k: v for k, v in section.items() if k not in STUDIES}}
     model = get_model(cfg["model"]) if isinstance(cfg["model"], str) else None
     if model is None:
         raise CradleInputError(f"{p}.model", f"must be a model name, got {cfg['model']!r}")
@@ -92,55 +146,41 @@ def check_config(section: Any, library=None) -> dict:
         raise CradleInputError(
             f"{p}.model", f"model {model.name!r} has no series model on chains (solver {model.solver!r})"
         )
-    cfg["p_gt_Pa"] = check_p_gt(cfg["p_gt_Pa"], f"{p}.p_gt_Pa")
-    sr = cfg["st_range"]
-    if not (isinstance(sr, (list, tuple)) and len(sr) == 2):
-        raise CradleInputError(f"{p}.st_range", f"must be [st_min, st_max], got {sr!r}")
-    lo, hi = positive_number(f"{p}.st_range[0]", sr[0]), positive_number(f"{p}.st_range[1]", sr[1])
-    if not hi > lo:
-        raise CradleInputError(f"{p}.st_range", f"st_max must exceed st_min, got {sr!r}")
-    cfg["st_range"] = [lo, hi]
-    n = cfg["n_grid"]
-    if isinstance(n, bool) or not isinstance(n, int) or not 8 <= n <= 100_000:
-        raise CradleInputError(f"{p}.n_grid", f"must be an integer in [8, 100000], got {n!r}")
-    rtol = positive_number(f"{p}.rtol", cfg["rtol"])
-    if not rtol < 0.1:
-        raise CradleInputError(f"{p}.rtol", f"must lie in (0, 0.1), got {cfg['rtol']!r}")
-    cfg["rtol"] = rtol
-    for study in ("cradle", "simultaneous"):
-        if cfg[study] is None:
-            continue
-        c = cfg[study]
-        _case(library, c["case"], "three_body", f"{p}.{study}.case")
-        ns = c["n_bodies"]
-        if not isinstance(ns, list) or not ns:
-            raise CradleInputError(f"{p}.{study}.n_bodies", f"must be a non-empty list of integers, got {ns!r}")
-        for i, k in enumerate(ns):
-            if isinstance(k, bool) or not isinstance(k, int) or not 2 <= k <= MAX_SPHERES:
-                raise CradleInputError(
-                    f"{p}.{study}.n_bodies[{i}]", f"must be an integer in [2, {MAX_SPHERES}], got {k!r}"
-                )
-        if len(set(ns)) != len(ns):
-            raise CradleInputError(f"{p}.{study}.n_bodies", f"repeats a value: {ns!r}")
-        c["n_bodies"] = sorted(ns)
-    if cfg["simultaneous"] is not None:
-        _chain_model(cfg["simultaneous"]["model"], f"{p}.simultaneous.model", max(cfg["simultaneous"]["n_bodies"]))
-    if cfg["wall"] is not None:
-        _case(library, cfg["wall"]["case"], "chain", f"{p}.wall.case")
-        _case(library, cfg["wall"]["beside"], "two_body", f"{p}.wall.beside")
-        if library is not None and len(library.cases[cfg["wall"]["case"]].contacts) != 1:
+    p_gt = check_p_gt(cfg["p_gt_Pa"], f"{p}.p_gt_Pa")
+    window = st_range(f"{p}.st_range", cfg["st_range"])
+    n_grid = integer(f"{p}.n_grid", cfg["n_grid"], 8, 100_000)
+    rtol = tolerance(f"{p}.rtol", cfg["rtol"])
+    cradle = wall = striker = simultaneous = None
+    c = _study_settings(section, "cradle", p)
+    if c is not None:
+        _case(library, c["case"], "three_body", f"{p}.cradle.case")
+        cradle = CradleChainSettings(case=c["case"], n_bodies=_n_bodies(c["n_bodies"], f"{p}.cradle.n_bodies"))
+    sim = _study_settings(section, "simultaneous", p)
+    if sim is not None:
+        _case(library, sim["case"], "three_body", f"{p}.simultaneous.case")
+        ns = _n_bodies(sim["n_bodies"], f"{p}.simultaneous.n_bodies")
+        _chain_model(sim["model"], f"{p}.simultaneous.model", max(ns))
+        simultaneous = SimultaneousChainSettings(case=sim["case"], n_bodies=ns, model=sim["model"])
+    w = _study_settings(section, "wall", p)
+    if w is not None:
+        _case(library, w["case"], "chain", f"{p}.wall.case")
+        _case(library, w["beside"], "two_body", f"{p}.wall.beside")
+        if library is not None and len(library.cases[w["case"]].contacts) != 1:
             raise CradleInputError(f"{p}.wall.case", "must be a chain of one sphere and a wall (one contact)")
-    if cfg["striker"] is not None:
-        s = cfg["striker"]
+        wall = WallChainSettings(case=w["case"], beside=w["beside"])
+    s = _study_settings(section, "striker", p)
+    if s is not None:
         _case(library, s["case"], "three_body", f"{p}.striker.case")
-        rr = s["radius_ratios"]
-        if not isinstance(rr, list) or not rr:
-            raise CradleInputError(f"{p}.striker.radius_ratios", f"must be a non-empty list, got {rr!r}")
-        s["radius_ratios"] = sorted(positive_number(f"{p}.striker.radius_ratios[{i}]", r) for i, r in enumerate(rr))
+        if not isinstance(s["radius_ratios"], list):
+            raise CradleInputError(
+                f"{p}.striker.radius_ratios", f"must be a non-empty list, got {s['radius_ratios']!r}"
+            )
+        ratios = float_tuple(f"{p}.striker.radius_ratios", s["radius_ratios"])
+        striker = StrikerChainSettings(case=s["case"], radius_ratios=tuple(sorted(ratios)))
     if entry.chain_max_contacts is not None:
         needed = {
-            "cradle": None if cfg["cradle"] is None else max(cfg["cradle"]["n_bodies"]) - 1,
-            "striker": None if cfg["striker"] is None else 2,
+            "cradle": None if cradle is None else max(cradle.n_bodies) - 1,
+            "striker": None if striker is None else 2,
         }
         for study, contacts in needed.items():
             if contacts is not None and contacts > entry.chain_max_contacts:
@@ -150,16 +190,26 @@ def check_config(section: Any, library=None) -> dict:
                     f"{entry.chain_max_contacts} contact(s); the {study} study needs {contacts} "
                     f"(set chains.{study}: null to skip it)",
                 )
-    return cfg
+    return ChainSettings(
+        model=cfg["model"],
+        p_gt_Pa=p_gt,
+        st_range=window,
+        n_grid=n_grid,
+        rtol=rtol,
+        cradle=cradle,
+        wall=wall,
+        striker=striker,
+        simultaneous=simultaneous,
+    )
 
 
-def study_kernel_groups(cfg: dict, which: str) -> list[str]:
+def study_kernel_groups(cfg: ChainSettings, which: str) -> list[str]:
     """The compiled kernel groups chain study ``which`` of a checked section runs: the chain
     series', and for the ``simultaneous`` study those of its model's solver."""
     groups = {"chains"}
-    if which == "simultaneous":
-        groups.update(kernel_groups_of([get_model(cfg["simultaneous"]["model"]).solver]))
+    if which == "simultaneous" and cfg.simultaneous is not None:
+        groups.update(kernel_groups_of([get_model(cfg.simultaneous.model).solver]))
     return sorted(groups)
 
 
-__all__ = ["CONFIG_DEFAULTS", "STUDIES", "check_config", "study_kernel_groups"]
+__all__ = ["CONFIG_DEFAULTS", "STUDIES", "ChainSettings", "check_config", "study_kernel_groups"]
