@@ -98,21 +98,12 @@ def regime_boundaries(
     return DatasetParts(
         "boundaries",
         {
-            "stokes_lower": (
-                (sweep, "transition"),
-                st_lo,
-            ),
-            "stokes_upper": (
-                (sweep, "transition"),
-                st_hi,
-            ),
+            "stokes_lower": ((sweep, "transition"), st_lo),
+            "stokes_upper": ((sweep, "transition"), st_hi),
             "outcome_before": ((sweep, "transition"), before),
             "outcome_after": ((sweep, "transition"), after),
             "outcome_first": ((sweep,), first.astype(np.int8)),
-            "n_transitions": (
-                (sweep,),
-                np.array([len(t) for t in found], np.int32),
-            ),
+            "n_transitions": ((sweep,), np.array([len(t) for t in found], np.int32)),
         },
         {
             sweep: (sweep, values),
@@ -222,47 +213,23 @@ def critical_table(
         "model": ("model", list(models)),
         "viscosity": ("case", [a["viscosity_Pa_s"] for a in attrs]),
         "material": ("case", [a["material"] for a in attrs]),
-        "dry_restitution": (
-            "case",
-            [c.material.dry_restitution for c in cases],
-        ),
+        "dry_restitution": ("case", [c.material.dry_restitution for c in cases]),
         "x0_12": ("case", [c.x0_12 for c in cases]),
         "x0_23": ("case", [c.x0_23 for c in cases]),
-        "x_excess_23": (
-            "case",
-            [c.x_excess_23 for c in cases],
-        ),
+        "x_excess_23": ("case", [c.x_excess_23 for c in cases]),
         "transition": ("transition", np.arange(n_tr)),
     }
     return DatasetParts(
         "critical",
         {
-            "st_c12": (
-                ("case", "model"),
-                st[..., 0],
-            ),
-            "st_c23": (
-                ("case", "model"),
-                st[..., 1],
-            ),
-            "v_c12": (
-                ("case", "model"),
-                st[..., 0] * K[:, None],
-            ),
-            "v_c23": (
-                ("case", "model"),
-                st[..., 1] * K[:, None],
-            ),
+            "st_c12": (("case", "model"), st[..., 0]),
+            "st_c23": (("case", "model"), st[..., 1]),
+            "v_c12": (("case", "model"), st[..., 0] * K[:, None]),
+            "v_c23": (("case", "model"), st[..., 1] * K[:, None]),
             "outcome_first": (("case", "model"), first),
             "n_transitions": (("case", "model"), n_t),
-            "transition_stokes": (
-                ("case", "model", "transition"),
-                t_st,
-            ),
-            "transition_after": (
-                ("case", "model", "transition"),
-                t_after,
-            ),
+            "transition_stokes": (("case", "model", "transition"), t_st),
+            "transition_after": (("case", "model", "transition"), t_after),
         },
         coords,
         {

@@ -84,10 +84,7 @@ class RegimeMap:
                 "e_w12": (dims, self.e_w12),
                 "e_w23": (dims, self.e_w23),
                 "n_collisions": (dims, self.n_collisions),
-                "capped": (
-                    dims,
-                    self.capped.astype(np.int8),
-                ),
+                "capped": (dims, self.capped.astype(np.int8)),
                 "solver_status": (dims, self.solver_status),
             },
             {

@@ -444,74 +444,29 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
     return DatasetParts(
         "work_precision",
         {
-            "error_e_w": (
-                dims,
-                err_ew,
-            ),
-            "error_rebound_gap": (
-                dims,
-                err_gap,
-            ),
+            "error_e_w": (dims, err_ew),
+            "error_rebound_gap": (dims, err_gap),
             "wall_time": (dims, wall),
             "nfev": (dims, nfev),
             "status": (dims, status),
-            "marginal": (
-                dims,
-                marginal,
-            ),
-            "n_timed_runs": (
-                dims,
-                n_timed,
-            ),
-            "reference_e_w": (
-                ("problem",),
-                ref_ew,
-            ),
-            "reference_e_w23": (
-                ("problem",),
-                ref_ew23,
-            ),
-            "reference_code": (
-                ("problem",),
-                ref_code,
-            ),
-            "closed_form_time_single": (
-                ("problem",),
-                cf_single,
-            ),
-            "closed_form_time_per_lane": (
-                ("problem",),
-                cf_lane,
-            ),
-            "closed_form_iterations": (
-                ("problem",),
-                cf_iters,
-            ),
+            "marginal": (dims, marginal),
+            "n_timed_runs": (dims, n_timed),
+            "reference_e_w": (("problem",), ref_ew),
+            "reference_e_w23": (("problem",), ref_ew23),
+            "reference_code": (("problem",), ref_code),
+            "closed_form_time_single": (("problem",), cf_single),
+            "closed_form_time_per_lane": (("problem",), cf_lane),
+            "closed_form_iterations": (("problem",), cf_iters),
         },
         {
             "problem": ("problem", np.arange(n_p)),
-            "method": (
-                "method",
-                list(methods),
-            ),
-            "rtol": (
-                "rtol",
-                np.asarray(spec.rtols, float),
-            ),
+            "method": ("method", list(methods)),
+            "rtol": ("rtol", np.asarray(spec.rtols, float)),
             "kind": ("problem", kinds),
             "case": ("problem", [pb["case"] for pb in problems]),
-            "stokes": (
-                "problem",
-                np.array([pb["stokes"] for pb in problems]),
-            ),
-            "stokes_critical": (
-                "problem",
-                np.array([pb["st_c"] for pb in problems]),
-            ),
-            "stokes_factor": (
-                "problem",
-                np.array([pb["factor"] for pb in problems]),
-            ),
+            "stokes": ("problem", np.array([pb["stokes"] for pb in problems])),
+            "stokes_critical": ("problem", np.array([pb["st_c"] for pb in problems])),
+            "stokes_factor": ("problem", np.array([pb["factor"] for pb in problems])),
         },
         {
             **cf_attrs(

@@ -40,16 +40,10 @@ def _st_c_vars(crits: Sequence[dict], n_contacts: int, dim: str) -> dict:
         flag[i, :k] = [SEARCHED.index(w) for w in c["searched"]]
     dims = (dim, "contact")
     return {
-        "st_c": (
-            dims,
-            st,
-        ),
+        "st_c": (dims, st),
         "st_c_chain": (dims, st_ref),
         "velocity_c": (dims, v),
-        "st_c_searched": (
-            dims,
-            flag,
-        ),
+        "st_c_searched": (dims, flag),
     }
 
 
@@ -63,23 +57,11 @@ def _contact_coords(case: ChainCase, n_contacts: int) -> dict:
 
     cons = case.contacts
     return {
-        "contact_label": (
-            "contact",
-            np.array([f"{i + 1}-{i + 2}" for i in range(n_contacts)], dtype=object),
-        ),
+        "contact_label": ("contact", np.array([f"{i + 1}-{i + 2}" for i in range(n_contacts)], dtype=object)),
         "x0": ("contact", pad([c.x0 for c in cons])),
-        "x_excess": (
-            "contact",
-            pad([c.x_excess if c.bridge else np.nan for c in cons]),
-        ),
-        "contact_dry_restitution": (
-            "contact",
-            pad([c.dry_restitution for c in cons]),
-        ),
-        "viscosity": (
-            "contact",
-            pad([np.nan if c.oil is None else c.oil.viscosity for c in cons]),
-        ),
+        "x_excess": ("contact", pad([c.x_excess if c.bridge else np.nan for c in cons])),
+        "contact_dry_restitution": ("contact", pad([c.dry_restitution for c in cons])),
+        "viscosity": ("contact", pad([np.nan if c.oil is None else c.oil.viscosity for c in cons])),
     }
 
 
@@ -125,39 +107,18 @@ def cradle_dataset(
     ds = xr.Dataset(
         {
             **_st_c_vars(crits, nc, "n_bodies"),
-            "agglomerated": (
-                dims3,
-                agg,
-            ),
-            "e_w": (
-                dims3,
-                e_w,
-            ),
+            "agglomerated": (dims3, agg),
+            "e_w": (dims3, e_w),
             "partition": (("n_bodies", "stokes"), code),
-            "last_ball_leaves": (
-                ("n_bodies", "stokes"),
-                last,
-            ),
-            "valid": (
-                ("n_bodies", "stokes"),
-                valid,
-            ),
-            "sequence": (
-                "n_bodies",
-                np.array(seqs, dtype=object),
-            ),
-            "sequence_changes": (
-                "n_bodies",
-                np.array(changes, dtype=object),
-            ),
+            "last_ball_leaves": (("n_bodies", "stokes"), last),
+            "valid": (("n_bodies", "stokes"), valid),
+            "sequence": ("n_bodies", np.array(seqs, dtype=object)),
+            "sequence_changes": ("n_bodies", np.array(changes, dtype=object)),
         },
         coords={
             "n_bodies": ("n_bodies", np.array(ns, np.int32)),
             "stokes": ("stokes", st),
-            "contact": (
-                "contact",
-                np.arange(1, nc + 1, dtype=np.int32),
-            ),
+            "contact": ("contact", np.arange(1, nc + 1, dtype=np.int32)),
             **_contact_coords(chains[-1], nc),
             "radius": ((), body.radius),
             "density": ((), body.material.density),
@@ -196,46 +157,19 @@ def pairs_dataset(
         {
             **{k: (("case",), v[1][:, 0]) for k, v in st_c.items()},
             "e_w": (("case", "stokes"), np.array(e_w)),
-            "agglomerated": (
-                ("case", "stokes"),
-                np.array(agg, np.int8),
-            ),
+            "agglomerated": (("case", "stokes"), np.array(agg, np.int8)),
         },
         coords={
             "case": ("case", np.array([c.name for c in cases], dtype=object)),
             "case_label": ("case", np.array([c.label for c in cases], dtype=object)),
-            "stokes": (
-                "stokes",
-                st,
-            ),
-            "wall": (
-                "case",
-                np.array([int(c.has_wall) for c in cases], np.int8),
-            ),
-            "radius": (
-                "case",
-                np.array([c.bodies[0].radius for c in cases]),
-            ),
-            "reduced_radius": (
-                "case",
-                np.array([c.reduced_radius(0) for c in cases]),
-            ),
-            "reduced_mass": (
-                "case",
-                np.array([c.reduced_mass(0) for c in cases]),
-            ),
-            "x0": (
-                "case",
-                np.array([c.contacts[0].x0 for c in cases]),
-            ),
-            "viscosity": (
-                "case",
-                np.array([_viscosity(c.contacts[0]) for c in cases]),
-            ),
-            "contact_dry_restitution": (
-                "case",
-                np.array([c.contacts[0].dry_restitution for c in cases]),
-            ),
+            "stokes": ("stokes", st),
+            "wall": ("case", np.array([int(c.has_wall) for c in cases], np.int8)),
+            "radius": ("case", np.array([c.bodies[0].radius for c in cases])),
+            "reduced_radius": ("case", np.array([c.reduced_radius(0) for c in cases])),
+            "reduced_mass": ("case", np.array([c.reduced_mass(0) for c in cases])),
+            "x0": ("case", np.array([c.contacts[0].x0 for c in cases])),
+            "viscosity": ("case", np.array([_viscosity(c.contacts[0]) for c in cases])),
+            "contact_dry_restitution": ("case", np.array([c.contacts[0].dry_restitution for c in cases])),
         },
         attrs={
             **cf_attrs(
@@ -270,30 +204,15 @@ def striker_dataset(
     ds = xr.Dataset(
         {
             **_st_c_vars(crits, 2, "radius_ratio"),
-            "sequence": (
-                "radius_ratio",
-                np.array(seqs, dtype=object),
-            ),
+            "sequence": ("radius_ratio", np.array(seqs, dtype=object)),
         },
         coords={
-            "radius_ratio": (
-                "radius_ratio",
-                np.asarray(ratios, float),
-            ),
+            "radius_ratio": ("radius_ratio", np.asarray(ratios, float)),
             "contact": ("contact", np.array([1, 2], np.int32)),
             "contact_label": ("contact", np.array(["1-2", "2-3"], dtype=object)),
-            "striker_mass": (
-                "radius_ratio",
-                np.array([c.bodies[0].mass for c in chains]),
-            ),
-            "reduced_mass_12": (
-                "radius_ratio",
-                np.array([c.reduced_mass(0) for c in chains]),
-            ),
-            "reduced_radius_12": (
-                "radius_ratio",
-                np.array([c.reduced_radius(0) for c in chains]),
-            ),
+            "striker_mass": ("radius_ratio", np.array([c.bodies[0].mass for c in chains])),
+            "reduced_mass_12": ("radius_ratio", np.array([c.reduced_mass(0) for c in chains])),
+            "reduced_radius_12": ("radius_ratio", np.array([c.reduced_radius(0) for c in chains])),
             "target_radius": ((), chains[0].bodies[1].radius),
         },
         attrs={
