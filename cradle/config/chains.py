@@ -150,11 +150,11 @@ def check_config(section: Any, library=None) -> ChainSettings:
     window = st_range(f"{p}.st_range", cfg["st_range"])
     n_grid = integer(f"{p}.n_grid", cfg["n_grid"], 8, 100_000)
     rtol = tolerance(f"{p}.rtol", cfg["rtol"])
-    cradle = wall = striker = simultaneous = None
+    cradle_chains = wall = striker = simultaneous = None
     c = _study_settings(section, "cradle", p)
     if c is not None:
         _case(library, c["case"], "three_body", f"{p}.cradle.case")
-        cradle = CradleChainSettings(case=c["case"], n_bodies=_n_bodies(c["n_bodies"], f"{p}.cradle.n_bodies"))
+        cradle_chains = CradleChainSettings(case=c["case"], n_bodies=_n_bodies(c["n_bodies"], f"{p}.cradle.n_bodies"))
     sim = _study_settings(section, "simultaneous", p)
     if sim is not None:
         _case(library, sim["case"], "three_body", f"{p}.simultaneous.case")
@@ -179,7 +179,7 @@ def check_config(section: Any, library=None) -> ChainSettings:
         striker = StrikerChainSettings(case=s["case"], radius_ratios=tuple(sorted(ratios)))
     if entry.chain_max_contacts is not None:
         needed = {
-            "cradle": None if cradle is None else max(cradle.n_bodies) - 1,
+            "cradle": None if cradle_chains is None else max(cradle_chains.n_bodies) - 1,
             "striker": None if striker is None else 2,
         }
         for study, contacts in needed.items():
@@ -196,7 +196,7 @@ def check_config(section: Any, library=None) -> ChainSettings:
         st_range=window,
         n_grid=n_grid,
         rtol=rtol,
-        cradle=cradle,
+        cradle=cradle_chains,
         wall=wall,
         striker=striker,
         simultaneous=simultaneous,
