@@ -638,6 +638,69 @@ def partition_attrs(labels, n_contacts: int) -> dict[str, Any]:
     }
 
 
+# ------------------------------------------------------------------ piezoviscous study datasets
+#: name -> attributes of the piezoviscous study's dataset (cradle.report.piezoviscous; the three-body
+#: e_w curves and outcomes per model: :func:`three_body_curve_attrs`, :func:`three_body_outcome_attrs`)
+PIEZOVISCOUS_VARIABLES: dict[str, dict[str, Any]] = {
+    "st_c12": {"units": "1", "long_name": "ehd-pv St_c,1-2"},
+    "st_c23": {"units": "1", "long_name": "ehd-pv St_c,2-3"},
+    "sequence_full": {"long_name": "ehd-pv outcome sequence, traced St range"},
+    "sequence_in_range": {"long_name": "ehd-pv outcome sequence, experimental St range"},
+    "alpha": {"units": "Pa-1", "long_name": "pressure-viscosity coefficient"},
+    "series_st_c12": {"units": "1", "long_name": "current model St_c,1-2"},
+    "series_st_c23": {"units": "1", "long_name": "current model St_c,2-3"},
+    "series_sequence_in_range": {"long_name": "current model sequence, experimental St range"},
+    "experimental_sequence": {"long_name": "observed outcome sequence (Table 2)"},
+    "st_exp_min": {"units": "1", "long_name": "experimental St, lowest"},
+    "st_exp_max": {"units": "1", "long_name": "experimental St, highest"},
+    "n_collisions": {"units": "1", "long_name": "ehd-pv collisions run"},
+    "cpu_per_collision": {"units": "s", "long_name": "CPU time per ehd-pv three-body collision"},
+    "flagged": {"units": "1", "long_name": "flagged ehd-pv lanes"},
+    "grid_outcome_changes": {
+        "units": "1",
+        "long_name": "in-range St points whose ehd-pv outcome changes on grid refinement (0 where "
+        "unchanged or not studied; see the grid_error_three_body attribute)",
+    },
+    "st_c12_grid_error": {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,1-2 (NaN: not studied)"},
+    "st_c23_grid_error": {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,2-3 (NaN: not studied)"},
+    "alpha_status": {"long_name": "origin of alpha in oils.yaml (measured, literature_range, unverified)"},
+    "case": {"long_name": "Table 2 case"},
+    "alpha_point": {"long_name": "point of the oil's alpha range (low end, nominal, high end)"},
+    "viscosity": {"units": "Pa s", "long_name": "oil viscosity at atmospheric pressure"},
+    "two_body_e_w": {"units": "1", "long_name": "two-body wet restitution coefficient"},
+    "two_body_st_c": {"units": "1", "long_name": "two-body critical Stokes number (first rebound)"},
+    "two_body_st_c_failed": {
+        "units": "1",
+        "long_name": "collisions of the two-body St_c search whose "
+        "solver failed (counted agglomerated): the St_c is flagged where > 0",
+    },
+    "two_body_ehd_pv_st_c": {"units": "1", "long_name": "ehd-pv two-body St_c at the alpha points"},
+    "two_body_case": {"long_name": "two-body case"},
+    "two_body_model": {"long_name": "two-body model"},
+    "two_body_stokes": {"units": "1", "long_name": "Stokes number of the two-body e_w curves"},
+    "three_body_case": {"long_name": "three-body case of the e_w curves"},
+    "three_body_stokes": {"units": "1", "long_name": "Stokes number (1-2 pair) of the e_w curves"},
+    # the alpha sweep (cradle.report.piezoviscous_alpha.alpha_sweep_variables)
+    "sweep_st_c12": {"units": "1", "long_name": "ehd-pv St_c,1-2, Barus, swept alpha"},
+    "sweep_st_c23": {"units": "1", "long_name": "ehd-pv St_c,2-3, Barus, swept alpha"},
+    "sweep_sequence_in_range": {"long_name": "ehd-pv sequence in the experimental St range, swept alpha"},
+    "sweep_flagged": {"units": "1", "long_name": "flagged lanes of the sweep point"},
+    "roelands_st_c12": {"units": "1", "long_name": "ehd-pv St_c,1-2, Roelands, nominal alpha"},
+    "roelands_st_c23": {"units": "1", "long_name": "ehd-pv St_c,2-3, Roelands, nominal alpha"},
+    "alpha_sweep": {"units": "Pa-1", "long_name": "swept pressure-viscosity coefficient (unverified)"},
+}
+
+
+def three_body_curve_attrs(quantity: str, model: str) -> dict[str, Any]:
+    """The three-body e_w curve ``quantity`` (``e_w12``, ``e_w23``) of ``model`` in the piezoviscous dataset."""
+    return {"units": "1", "long_name": f"three-body {quantity}, model {model}"}
+
+
+def three_body_outcome_attrs(model: str) -> dict[str, Any]:
+    """The three-body outcome along the e_w curves of ``model`` in the piezoviscous dataset."""
+    return {"long_name": f"three-body outcome, model {model}"}
+
+
 #: kind of dataset -> its table (the ``kind`` of a :class:`cradle.cf.DatasetParts`)
 DATASET_VARIABLES: dict[str, dict[str, dict[str, Any]]] = {
     "regime_map": REGIME_MAP_VARIABLES,
@@ -648,6 +711,7 @@ DATASET_VARIABLES: dict[str, dict[str, dict[str, Any]]] = {
     "chain_cradle": CHAIN_CRADLE_VARIABLES,
     "chain_pairs": CHAIN_PAIR_VARIABLES,
     "chain_striker": CHAIN_STRIKER_VARIABLES,
+    "piezoviscous": PIEZOVISCOUS_VARIABLES,
 }
 
 

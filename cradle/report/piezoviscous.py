@@ -13,7 +13,9 @@ import xarray as xr
 from cradle import __version__
 from cradle.analysis.piezoviscous import ALPHA_POINTS
 from cradle.config.piezoviscous import PiezoviscousStudySettings
+from cradle.io.analysis_datasets import annotate
 from cradle.io.datasets import add_grid_error
+from cradle.io.variables import three_body_curve_attrs, three_body_outcome_attrs
 from cradle.physics.constants import CF_CONVENTIONS
 from cradle.report.claims import HOLDS, NOT, PARTLY, UNDECIDED, Claim
 from cradle.report.piezoviscous_alpha import alpha_sweep_variables
@@ -288,7 +290,8 @@ def to_dataset(
     settings: PiezoviscousStudySettings,
 ) -> xr.Dataset:
     """The piezoviscous study as one CF dataset: per case and alpha point the traced St_c and
-    sequences; two-body e_w and St_c per model; three-body e_w curves."""
+    sequences; two-body e_w and St_c per model; three-body e_w curves. Every variable's
+    attributes come from the ``piezoviscous`` table of :mod:`cradle.io.variables`."""
     cases = [r["case"] for r in rows]
     pts = list(ALPHA_POINTS)
 
@@ -299,158 +302,77 @@ def to_dataset(
         return np.array([[_seq(r["ehd_pv"][p][key]) if p in r["ehd_pv"] else "" for p in pts] for r in rows], object)
 
     data = {
-        "st_c12": (("case", "alpha_point"), per_alpha("st_c12"), {"units": "1", "long_name": "ehd-pv St_c,1-2"}),
-        "st_c23": (("case", "alpha_point"), per_alpha("st_c23"), {"units": "1", "long_name": "ehd-pv St_c,2-3"}),
-        "sequence_full": (
-            ("case", "alpha_point"),
-            seq_alpha("full"),
-            {"long_name": "ehd-pv outcome sequence, traced St range"},
-        ),
-        "sequence_in_range": (
-            ("case", "alpha_point"),
-            seq_alpha("in_range"),
-            {"long_name": "ehd-pv outcome sequence, experimental St range"},
-        ),
-        "alpha": (
-            ("case", "alpha_point"),
-            np.array([[r["alpha_per_Pa"][p] for p in pts] for r in rows]),
-            {"units": "Pa-1", "long_name": "pressure-viscosity coefficient"},
-        ),
-        "series_st_c12": (
-            "case",
-            [r["series"]["st_c12"] for r in rows],
-            {"units": "1", "long_name": "current model St_c,1-2"},
-        ),
-        "series_st_c23": (
-            "case",
-            [r["series"]["st_c23"] for r in rows],
-            {"units": "1", "long_name": "current model St_c,2-3"},
-        ),
-        "series_sequence_in_range": (
-            "case",
-            np.array([_seq(r["series"]["in_range"]) for r in rows], object),
-            {"long_name": "current model sequence, experimental St range"},
-        ),
-        "experimental_sequence": (
-            "case",
-            np.array([_seq(r["experimental"]) for r in rows], object),
-            {"long_name": "observed outcome sequence (Table 2)"},
-        ),
-        "st_exp_min": ("case", [r["st_exp_min"] for r in rows], {"units": "1", "long_name": "experimental St, lowest"}),
-        "st_exp_max": (
-            "case",
-            [r["st_exp_max"] for r in rows],
-            {"units": "1", "long_name": "experimental St, highest"},
-        ),
-        "n_collisions": (
-            "case",
-            [r["n_collisions"] for r in rows],
-            {"units": "1", "long_name": "ehd-pv collisions run"},
-        ),
-        "cpu_per_collision": (
-            "case",
-            [r["cpu_per_collision_s"] for r in rows],
-            {"units": "s", "long_name": "CPU time per ehd-pv three-body collision"},
-        ),
-        "flagged": ("case", [r["flagged"] for r in rows], {"units": "1", "long_name": "flagged ehd-pv lanes"}),
-        "grid_outcome_changes": (
-            "case",
-            np.array([len(outcome_changes(r)) for r in rows], np.int32),
-            {
-                "units": "1",
-                "long_name": "in-range St points whose ehd-pv outcome changes on grid refinement (0 where "
-                "unchanged or not studied; see the grid_error_three_body attribute)",
-            },
-        ),
+        "st_c12": (("case", "alpha_point"), per_alpha("st_c12")),
+        "st_c23": (("case", "alpha_point"), per_alpha("st_c23")),
+        "sequence_full": (("case", "alpha_point"), seq_alpha("full")),
+        "sequence_in_range": (("case", "alpha_point"), seq_alpha("in_range")),
+        "alpha": (("case", "alpha_point"), np.array([[r["alpha_per_Pa"][p] for p in pts] for r in rows])),
+        "series_st_c12": ("case", [r["series"]["st_c12"] for r in rows]),
+        "series_st_c23": ("case", [r["series"]["st_c23"] for r in rows]),
+        "series_sequence_in_range": ("case", np.array([_seq(r["series"]["in_range"]) for r in rows], object)),
+        "experimental_sequence": ("case", np.array([_seq(r["experimental"]) for r in rows], object)),
+        "st_exp_min": ("case", [r["st_exp_min"] for r in rows]),
+        "st_exp_max": ("case", [r["st_exp_max"] for r in rows]),
+        "n_collisions": ("case", [r["n_collisions"] for r in rows]),
+        "cpu_per_collision": ("case", [r["cpu_per_collision_s"] for r in rows]),
+        "flagged": ("case", [r["flagged"] for r in rows]),
+        "grid_outcome_changes": ("case", np.array([len(outcome_changes(r)) for r in rows], np.int32)),
         "st_c12_grid_error": (
             "case",
             [float((r.get("grid_error") or {}).get("st_c12_error", math.nan)) for r in rows],
-            {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,1-2 (NaN: not studied)"},
         ),
         "st_c23_grid_error": (
             "case",
             [float((r.get("grid_error") or {}).get("st_c23_error", math.nan)) for r in rows],
-            {"units": "1", "long_name": "grid error estimate of the ehd-pv St_c,2-3 (NaN: not studied)"},
         ),
-        "alpha_status": (
-            "case",
-            np.array([r.get("alpha_status", "unverified") for r in rows], object),
-            {"long_name": "origin of alpha in oils.yaml (measured, literature_range, unverified)"},
-        ),
+        "alpha_status": ("case", np.array([r.get("alpha_status", "unverified") for r in rows], object)),
     }
     coords = {
-        "case": ("case", cases, {"long_name": "Table 2 case"}),
-        "alpha_point": (
-            "alpha_point",
-            pts,
-            {"long_name": "point of the oil's alpha range (low end, nominal, high end)"},
-        ),
-        "viscosity": (
-            "case",
-            [1e-3 * r["viscosity_cP"] for r in rows],
-            {"units": "Pa s", "long_name": "oil viscosity at atmospheric pressure"},
-        ),
+        "case": ("case", cases),
+        "alpha_point": ("alpha_point", pts),
+        "viscosity": ("case", [1e-3 * r["viscosity_cP"] for r in rows]),
     }
+    # attributes built per model: the three-body curves and outcomes
+    per_model: dict[str, dict] = {}
     if two_body:
         models = list(two_body[0]["models"])
         data["two_body_e_w"] = (
             ("two_body_case", "two_body_model", "two_body_stokes"),
             np.array([[t["e_w"][m] for m in models] for t in two_body]),
-            {"units": "1", "long_name": "two-body wet restitution coefficient"},
         )
         data["two_body_st_c"] = (
             ("two_body_case", "two_body_model"),
             np.array([[t["st_c"][m] for m in models] for t in two_body]),
-            {"units": "1", "long_name": "two-body critical Stokes number (first rebound)"},
         )
         data["two_body_st_c_failed"] = (
             ("two_body_case", "two_body_model"),
             np.array([[t.get("st_c_failed", {}).get(m, 0) for m in models] for t in two_body], np.int32),
-            {
-                "units": "1",
-                "long_name": "collisions of the two-body St_c search whose "
-                "solver failed (counted agglomerated): the St_c is flagged where > 0",
-            },
         )
         data["two_body_ehd_pv_st_c"] = (
             ("two_body_case", "alpha_point"),
             np.array([[t["ehd_pv_st_c_band"].get(p, math.nan) for p in pts] for t in two_body]),
-            {"units": "1", "long_name": "ehd-pv two-body St_c at the alpha points"},
         )
         coords.update(
-            two_body_case=("two_body_case", [t["case"] for t in two_body], {"long_name": "two-body case"}),
-            two_body_model=("two_body_model", models, {"long_name": "two-body model"}),
-            two_body_stokes=(
-                "two_body_stokes",
-                two_body[0]["stokes"],
-                {"units": "1", "long_name": "Stokes number of the two-body e_w curves"},
-            ),
+            two_body_case=("two_body_case", [t["case"] for t in two_body]),
+            two_body_model=("two_body_model", models),
+            two_body_stokes=("two_body_stokes", two_body[0]["stokes"]),
         )
     if three_body:
         for model in ("ehd-pv", "current"):
             tag = model.replace("-", "_")
             for k in ("e_w12", "e_w23"):
-                data[f"three_body_{k}_{tag}"] = (
-                    ("three_body_case", "three_body_stokes"),
-                    np.array([t[model][k] for t in three_body]),
-                    {"units": "1", "long_name": f"three-body {k}, model {model}"},
-                )
-            data[f"three_body_outcome_{tag}"] = (
+                name = f"three_body_{k}_{tag}"
+                data[name] = (("three_body_case", "three_body_stokes"), np.array([t[model][k] for t in three_body]))
+                per_model[name] = three_body_curve_attrs(k, model)
+            name = f"three_body_outcome_{tag}"
+            data[name] = (
                 ("three_body_case", "three_body_stokes"),
                 np.array([t[model]["outcome"] for t in three_body], object),
-                {"long_name": f"three-body outcome, model {model}"},
             )
+            per_model[name] = three_body_outcome_attrs(model)
         coords.update(
-            three_body_case=(
-                "three_body_case",
-                [t["case"] for t in three_body],
-                {"long_name": "three-body case of the e_w curves"},
-            ),
-            three_body_stokes=(
-                "three_body_stokes",
-                three_body[0]["stokes"],
-                {"units": "1", "long_name": "Stokes number (1-2 pair) of the e_w curves"},
-            ),
+            three_body_case=("three_body_case", [t["case"] for t in three_body]),
+            three_body_stokes=("three_body_stokes", three_body[0]["stokes"]),
         )
     attrs = {
         "Conventions": CF_CONVENTIONS,
@@ -470,6 +392,6 @@ def to_dataset(
     studied = [r["grid_error"] for r in rows if r.get("grid_error")]
     if studied:
         attrs["grid_error_three_body"] = json.dumps(studied, sort_keys=True)
-    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    ds = annotate(xr.Dataset(data, coords=coords, attrs=attrs), "piezoviscous", **per_model)
     two = [t["grid_error"] for t in two_body if t.get("grid_error")]
     return add_grid_error(ds, two) if two else ds

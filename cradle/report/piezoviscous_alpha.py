@@ -143,9 +143,10 @@ def claim13_details(rows: Sequence[Mapping], two_body: Sequence[Mapping]) -> str
 
 
 def alpha_sweep_variables(rows: Sequence[Mapping]) -> tuple[dict, dict]:
-    """(data variables, coordinates) of the alpha sweep for the study's dataset (empty without
-    one): per case and swept alpha (Barus) St_c,1-2, St_c,2-3, the in-range sequence, flagged
-    lanes; Roelands at the nominal alpha per case."""
+    """(data variables, coordinates), each a name -> (dims, values), of the alpha sweep for the
+    study's dataset (empty without one): per case and swept alpha (Barus) St_c,1-2, St_c,2-3, the
+    in-range sequence, flagged lanes; Roelands at the nominal alpha per case. Their attributes are
+    the ``piezoviscous`` table's (:mod:`cradle.io.variables`)."""
     have = [r for r in rows if r.get("alpha_sweep")]
     if not have:
         return {}, {}
@@ -164,32 +165,14 @@ def alpha_sweep_variables(rows: Sequence[Mapping]) -> tuple[dict, dict]:
 
     dims = ("case", "alpha_sweep")
     data = {
-        "sweep_st_c12": (dims, grid("st_c12"), {"units": "1", "long_name": "ehd-pv St_c,1-2, Barus, swept alpha"}),
-        "sweep_st_c23": (dims, grid("st_c23"), {"units": "1", "long_name": "ehd-pv St_c,2-3, Barus, swept alpha"}),
-        "sweep_sequence_in_range": (
-            dims,
-            grid("in_range", _seq),
-            {"long_name": "ehd-pv sequence in the experimental St range, swept alpha"},
-        ),
-        "sweep_flagged": (dims, grid("flagged"), {"units": "1", "long_name": "flagged lanes of the sweep point"}),
-        "roelands_st_c12": (
-            "case",
-            roel("st_c12"),
-            {"units": "1", "long_name": "ehd-pv St_c,1-2, Roelands, nominal alpha"},
-        ),
-        "roelands_st_c23": (
-            "case",
-            roel("st_c23"),
-            {"units": "1", "long_name": "ehd-pv St_c,2-3, Roelands, nominal alpha"},
-        ),
+        "sweep_st_c12": (dims, grid("st_c12")),
+        "sweep_st_c23": (dims, grid("st_c23")),
+        "sweep_sequence_in_range": (dims, grid("in_range", _seq)),
+        "sweep_flagged": (dims, grid("flagged")),
+        "roelands_st_c12": ("case", roel("st_c12")),
+        "roelands_st_c23": ("case", roel("st_c23")),
     }
-    coords = {
-        "alpha_sweep": (
-            "alpha_sweep",
-            np.array(alphas) * 1e-9,
-            {"units": "Pa-1", "long_name": "swept pressure-viscosity coefficient (unverified)"},
-        )
-    }
+    coords = {"alpha_sweep": ("alpha_sweep", np.array(alphas) * 1e-9)}
     return data, coords
 
 

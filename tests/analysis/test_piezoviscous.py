@@ -281,6 +281,9 @@ def test_dataset_is_written_cf_complete(tmp_path):
     assert missing_cf_attributes(ds) == []
     assert ds["viscosity"].attrs["units"] == "Pa s"
     assert ds["viscosity"].sel(case="lmu_cs_tk").item() == pytest.approx(5.12)
+    # the attributes built per model name the model of each three-body curve
+    assert ds["three_body_e_w23_ehd_pv"].attrs == {"units": "1", "long_name": "three-body e_w23, model ehd-pv"}
+    assert ds["three_body_outcome_current"].attrs == {"long_name": "three-body outcome, model current"}
     path = write_dataset(ds, tmp_path / "piezoviscous.nc")
     with xr.open_dataset(path) as back:
         assert back["two_body_e_w"].sel(two_body_case="tb_hmu_ss", two_body_model="kd2006").values.tolist() == [

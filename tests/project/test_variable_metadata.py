@@ -17,13 +17,8 @@ PACKAGE = Path(__file__).resolve().parents[2] / "cradle"
 KEYS = {"units", "long_name", "standard_name"}
 TABLE = "io/variables.py"
 
-#: modules that still describe their variables inline; each moves into the table in its own change,
-#: so the list only shrinks. The piezoviscous report datasets are built there from rows of the
-#: piezoviscous study and have not been split into result and builder yet.
-ALLOWED = {
-    "report/piezoviscous.py",
-    "report/piezoviscous_alpha.py",
-}
+#: modules that still describe their variables inline (none now; the list only shrinks)
+ALLOWED: set[str] = set()
 
 
 def inline_metadata(source: str) -> list[tuple[int, str]]:
@@ -67,8 +62,18 @@ def test_the_scan_finds_each_inline_form_and_the_table_is_seen():
     assert len(inline_metadata((PACKAGE / TABLE).read_text())) > 100
 
 
+def stale_allowances(allowed) -> list[str]:
+    """The modules of ``allowed`` that do not need their place: missing, or writing no metadata inline."""
+    return sorted(m for m in allowed if not (PACKAGE / m).is_file() or not inline_metadata((PACKAGE / m).read_text()))
+
+
 def test_allow_list_names_only_modules_that_still_need_it():
     """An allowed module that no longer writes metadata inline leaves the list."""
-    for module in sorted(ALLOWED):
-        assert (PACKAGE / module).is_file(), module
-        assert inline_metadata((PACKAGE / module).read_text()), f"cradle/{module} is clean: remove it from ALLOWED"
+    assert stale_allowances(ALLOWED) == [], "remove these from ALLOWED"
+
+
+def test_a_clean_or_missing_module_is_a_stale_allowance():
+    # the table writes metadata inline, the piezoviscous report modules no longer do
+    clean = ["report/piezoviscous.py", "report/piezoviscous_alpha.py"]
+    assert stale_allowances({TABLE, *clean, "no/such_module.py"}) == ["no/such_module.py", *clean]
+    assert stale_allowances({TABLE}) == []
