@@ -115,8 +115,9 @@ def _agglomeration_on_approach(L: _Lanes):
     return _newton(fun, lo, hi, decreasing=True)
 
 
-def _unimodal_first_crossing(L: _Lanes, ustar, phi, peak):
-    """First crossing from above of {phi(u) >= 0}, phi unimodal in u on (u*, u0].
+def _unimodal_first_crossing(L: _Lanes, ustar, phi, peak, ufloor):
+    """First crossing from above of {phi(u) >= 0}, phi unimodal in u on (u*, u0], sought only at
+    or above ``ufloor`` (a gap at which another criterion already holds; -inf: none).
 
     ``peak(u, idx)`` -> (D, dD/du), D decreasing in u with sign(phi') = sign(D).
     Returns (u_c or NaN, immediate bool, iterations, converged).
@@ -124,25 +125,34 @@ def _unimodal_first_crossing(L: _Lanes, ustar, phi, peak):
     n = L.st.size
     all_idx = np.arange(n)
     u0 = np.full(n, L.u0)
+    f0, _ = phi(u0, all_idx)
     d0, _ = peak(u0, all_idx)
-    # Peak of phi: at x0 if D(x0) >= 0, else the root of D on (u*, u0).
-    upeak = u0.copy()
-    inner = np.flatnonzero(d0 < 0)
     iters = np.zeros(n, np.int32)
     conv = np.ones(n, bool)
-    if inner.size:
-        up, it, cv = _newton(lambda u, i: peak(u, inner[i]), ustar[inner], u0[inner], decreasing=True)
-        upeak[inner] = up
-        iters[inner] += it
-        conv[inner] &= cv
-    f0, _ = phi(u0, all_idx)
-    fp, _ = phi(upeak, all_idx)
     uc = np.full(n, np.nan)
     immediate = f0 >= 0
     uc[immediate] = L.u0
-    cross = np.flatnonzero(~immediate & (fp >= 0))
+    # lanes whose crossing, if any, lies below u0 and above the floor: phi must rise below u0
+    # (D(u0) < 0) and the floor must lie below u0
+    open_ = ~immediate & (d0 < 0) & (ufloor < L.u0)
+    floored = open_ & (ufloor > ustar)
+    ulo = np.where(floored, ufloor, ustar)
+    dlo, _ = peak(ulo, all_idx)
+    flo, _ = phi(ulo, all_idx)
+    # a floor above the peak: phi is monotone on [floor, u0], its value at the floor decides
+    above = floored & (dlo < 0)
+    need_peak = np.flatnonzero(open_ & ~above)
+    lower = np.full(n, np.nan)
+    lower[above & (flo >= 0)] = ulo[above & (flo >= 0)]
+    if need_peak.size:
+        up, it, cv = _newton(lambda u, i: peak(u, need_peak[i]), ulo[need_peak], u0[need_peak], decreasing=True)
+        iters[need_peak] += it
+        conv[need_peak] &= cv
+        fp, _ = phi(up, need_peak)
+        lower[need_peak[fp >= 0]] = up[fp >= 0]
+    cross = np.flatnonzero(np.isfinite(lower))
     if cross.size:
-        ur, it, cv = _newton(lambda u, i: phi(u, cross[i]), upeak[cross], u0[cross], decreasing=True)
+        ur, it, cv = _newton(lambda u, i: phi(u, cross[i]), lower[cross], u0[cross], decreasing=True)
         uc[cross] = ur
         iters[cross] += it
         conv[cross] &= cv
@@ -168,6 +178,17 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
         uc_[reach] = lx[reach] if np.ndim(lx) else lx
         return uc_, imm
 
+    # the gap-valued criteria (x_r of eq 12, x_b) need no root: a speed-based criterion is sought
+    # only at or above the largest of them (gt wins ties, then r, then b)
+    fixed = []
+    if crit.xr_mode == "initial":
+        fixed.append((CRITERION_CODE["r"],) + const_gap((crit.xr_coefficient * v0) ** 0.4))
+    if crit.x_b is not None:
+        fixed.append((CRITERION_CODE["b"],) + const_gap(np.full(n, crit.x_b)))
+    ufix = np.full(n, -np.inf)
+    for _, uc, _ in fixed:
+        ufix = np.maximum(ufix, np.nan_to_num(uc, nan=-np.inf))
+
     if crit.p_gt is not None:
         mu, a = pair.viscosity, pair.reduced_radius
         # p_gt may be a scalar or one value per lane (regime maps over p_gt in one call).
@@ -186,15 +207,12 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
             vh = L.vhat(u, idx)
             return (1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh, -((1.0 - s) ** 2) * (2.0 + 2.0 * s + 4.0 * s**2)
 
-        uc, imm, it, cv = _unimodal_first_crossing(L, ustar, phi_gt, peak_gt)
+        uc, imm, it, cv = _unimodal_first_crossing(L, ustar, phi_gt, peak_gt, ufix)
         iters += it
         conv &= cv
         candidates.append((CRITERION_CODE["gt"], uc, imm))
 
-    if crit.xr_mode == "initial":
-        uc, imm = const_gap((crit.xr_coefficient * v0) ** 0.4)
-        candidates.append((CRITERION_CODE["r"], uc, imm))
-    elif crit.xr_mode == "instantaneous":
+    if crit.xr_mode == "instantaneous":
         log_cK = math.log(crit.xr_coefficient * K)
 
         def phi_r(u, idx):
@@ -210,18 +228,18 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
             vh = L.vhat(u, idx)
             return (1.0 - s) ** 2 - 2.5 * vh, -2.0 * s * (1.0 - s) - 2.5 * (1.0 - s) ** 2
 
-        uc, imm, it, cv = _unimodal_first_crossing(L, ustar, phi_r, peak_r)
+        floor = ufix.copy()
+        for _, u_, _ in candidates:
+            floor = np.maximum(floor, np.nan_to_num(u_, nan=-np.inf))
+        uc, imm, it, cv = _unimodal_first_crossing(L, ustar, phi_r, peak_r, floor)
         iters += it
         conv &= cv
         candidates.append((CRITERION_CODE["r"], uc, imm))
-    elif crit.xr_mode != "none":
+    elif crit.xr_mode not in ("none", "initial"):
         raise CradleInputError("xr_mode", f"unknown x_r mode {crit.xr_mode!r}; allowed: none, initial, instantaneous")
 
-    if crit.x_b is not None:
-        uc, imm = const_gap(np.full(n, crit.x_b))
-        candidates.append((CRITERION_CODE["b"], uc, imm))
-
     # Rebound starts at the largest gap at which any criterion holds (ties: gt, r, b).
+    candidates += fixed
     ureb = np.full(n, -np.inf)
     code = np.zeros(n, np.int8)
     immediate = np.zeros(n, bool)

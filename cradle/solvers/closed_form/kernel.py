@@ -270,24 +270,42 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
 
 
 @njit(**JIT_OPTIONS)
-def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
+def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, ufloor):
     """First crossing from above of {phi >= 0}, phi unimodal on (u*, u0]: the peak first
     (root of D = sign-of-phi', decreasing), then the crossing between the peak and u0.
-    Returns (u_c or NaN, immediate, iterations, max iterations of one root, converged)."""
+
+    Only a crossing at or above ``ufloor`` is sought (a criterion already met there rebounds the
+    pair first; -inf: none). Where D(ufloor) < 0 the floor lies above the peak, phi is monotone
+    on [ufloor, u0] and phi(ufloor) decides alone, with no peak to find; otherwise the peak is
+    sought on [ufloor, u0]. Returns (u_c or NaN, immediate, iterations, max iterations of one
+    root, converged)."""
     u0 = P[P_U0]
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
     iters, worst, conv = 0, 0, True
-    d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
-    upeak = u0
-    if d0 < 0.0:
-        upeak, it, cv = newton_in_log_gap(peak_kind, ustar, u0, np.bool_(True), P, st, c, 0.0)
-        iters += it
-        worst = max(worst, it)
-        conv = conv and cv
     f0, _ = _eval(phi_kind, u0, x0, P, st, c, 0.0)
     if f0 >= 0.0:
         return u0, True, iters, worst, conv
-    fp, _ = _eval(phi_kind, upeak, x0 if upeak == u0 else exp_gap(upeak, P), P, st, c, 0.0)
+    if not ufloor < u0:
+        return math.nan, False, iters, worst, conv
+    d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
+    if not d0 < 0.0:  # phi falls from u0 downwards: never met below u0
+        return math.nan, False, iters, worst, conv
+    ulo = ustar
+    if ufloor > ustar:
+        ulo = ufloor
+        xlo = exp_gap(ulo, P)
+        dlo, _ = _eval(peak_kind, ulo, xlo, P, st, c, 0.0)
+        if dlo < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
+            flo, _ = _eval(phi_kind, ulo, xlo, P, st, c, 0.0)
+            if not flo >= 0.0:
+                return math.nan, False, iters, worst, conv
+            uc, it, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+            return uc, False, it, it, cv
+    upeak, it, cv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+    iters += it
+    worst = max(worst, it)
+    conv = conv and cv
+    fp, _ = _eval(phi_kind, upeak, exp_gap(upeak, P), P, st, c, 0.0)
     if fp >= 0.0:
         uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
         return uc, False, iters + it, max(worst, it), conv and cv
@@ -327,38 +345,42 @@ def collide(P, v0, log_thr, final_gap):
         conv = conv and cv
     else:
         ustar = u0 - st
+    # the gap-valued criteria first (no root): the speed-based ones need be sought only above them
+    ufix, cfix, ifix = -math.inf, 0, False
+    mode = int(P[P_XR_MODE])
+    if mode == XR_INITIAL:
+        lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
+        if lx >= u0:
+            ufix, cfix, ifix = u0, _R, True
+        elif lx > ustar:
+            ufix, cfix, ifix = lx, _R, False
+    if P[P_HAS_XB] != 0.0:
+        lx = P[P_LOG_XB]
+        if lx >= u0:
+            if u0 > ufix:
+                ufix, cfix, ifix = u0, _B, True
+        elif lx > ustar and lx > ufix:
+            ufix, cfix, ifix = lx, _B, False
     ureb = -math.inf
     code = 0
     immediate = False
-    if P[P_HAS_GT] != 0.0:
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr)
+    if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, ufix)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
         if uc > ureb:
             ureb, code, immediate = uc, _GT, imm
-    mode = int(P[P_XR_MODE])
-    if mode == XR_INITIAL:
-        lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
-        if lx >= u0:
-            if u0 > ureb:
-                ureb, code, immediate = u0, _R, True
-        elif lx > ustar and lx > ureb:
-            ureb, code, immediate = lx, _R, False
-    elif mode == XR_INSTANTANEOUS:
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK])
+    if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
+        floor = ufix if ufix > ureb else ureb
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], floor)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
         if uc > ureb:
             ureb, code, immediate = uc, _R, imm
-    if P[P_HAS_XB] != 0.0:
-        lx = P[P_LOG_XB]
-        if lx >= u0:
-            if u0 > ureb:
-                ureb, code, immediate = u0, _B, True
-        elif lx > ustar and lx > ureb:
-            ureb, code, immediate = lx, _B, False
+    if ufix > ureb:
+        ureb, code, immediate = ufix, cfix, ifix
     sep_hat = 0.0
     agglomerated = True
     phase = _APPROACH
