@@ -29,7 +29,9 @@ from cradle.solvers.series import ThreeBodyResult, outcome_code
 # ---------------------------------------------------------------------------- root finding
 
 
-def _newton_bracketed(fun, lo, hi, decreasing: bool, tol: float = 1e-13, maxiter: int = 200, record=None):
+def _newton_bracketed(
+    fun, lo, hi, decreasing: bool, tol: float = 1e-13, maxiter: int = 200, record=None, settled_tol: float = 1e-16
+):
     """Vectorised safeguarded Newton on monotone ``fun`` with a root in [lo, hi].
 
     ``fun(u, idx)`` returns (f, df/du) at points ``u`` of lanes ``idx``.
@@ -42,6 +44,7 @@ def _newton_bracketed(fun, lo, hi, decreasing: bool, tol: float = 1e-13, maxiter
     u = 0.5 * (lo + hi)
     converged = np.zeros(n, dtype=bool)
     iters = np.zeros(n, dtype=np.int32)
+    prev = np.full(n, np.inf)  # size of each lane's last Newton step (inf: none yet, or a bisection)
     active = np.flatnonzero(hi > lo)
     converged[hi <= lo] = True
     u[hi <= lo] = lo[hi <= lo]
@@ -60,13 +63,22 @@ def _newton_bracketed(fun, lo, hi, decreasing: bool, tol: float = 1e-13, maxiter
         un = ua - step
         # Converged Newton steps are accepted before the safeguard: such a step can round onto
         # the bracket end, and bisecting then would cost ~30 needless iterations.
-        small = np.abs(step) <= tol * (1.0 + np.abs(ua))
-        bad = ~small & ~((un > la) & (un < ha))
+        size = np.abs(step)
+        scale = 1.0 + np.abs(ua)
+        small = size <= tol * scale
+        inside = (un > la) & (un < ha)
+        # the step is final too where quadratic convergence predicts a next step
+        # (size^3 / previous^2) at rounding level
+        pa = prev[active]
+        with np.errstate(invalid="ignore", over="ignore"):
+            settled = inside & np.isfinite(pa) & (size < 0.1 * pa) & (size**3 <= settled_tol * scale * pa**2)
+        bad = ~small & ~inside
         un = np.where(bad, 0.5 * (la + ha), un)
+        prev[active] = np.where(bad, np.inf, size)
         lo[active] = la
         hi[active] = ha
         u[active] = un
-        done = small | (ha - la <= tol * (1.0 + np.abs(la))) | (f == 0)
+        done = small | settled | (ha - la <= tol * (1.0 + np.abs(la))) | (f == 0)
         u[active[f == 0]] = ua[f == 0]
         converged[active[done]] = True
         active = active[~done]

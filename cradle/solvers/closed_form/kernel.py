@@ -52,6 +52,9 @@ configure()  # threading layer and thread count, before any parallel call
 #: Relative tolerance of every root in u = ln x, and the iteration cap per root.
 NEWTON_TOL = 1e-13
 NEWTON_MAXITER = 200
+#: A Newton step is final where the next one, predicted from quadratic convergence, would be below
+#: this times (1 + |u|): rounding level, a thousandth of the tolerance.
+NEWTON_SETTLED = 1e-16
 
 #: Lanes per block of the parallel loop (blocks are the unit dealt to threads).
 BLOCK = 256
@@ -241,14 +244,18 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
 
     A converged step (|f/f'| <= tol (1 + |u|)) is accepted before the bracket
     test: it may round onto the bracket end, and bisecting then would cost
-    ~30 needless iterations. Other steps that leave the bracket are replaced by
-    bisection. Returns (root, iterations, converged).
+    ~30 needless iterations. So is a step after which quadratic convergence
+    predicts a next step (|step|^3 / |previous step|^2) below ``NEWTON_SETTLED``
+    (1 + |u|): that step already lands at rounding level, and the evaluation
+    that would only confirm it is saved. Other steps that leave the bracket are
+    replaced by bisection. Returns (root, iterations, converged).
     """
     if not hi > lo:
         if hi <= lo:
             return lo, 0, True
         return math.nan, 0, False  # NaN bracket
     u = 0.5 * (lo + hi)
+    prev = math.inf  # size of the last Newton step (inf: none yet, or a bisection)
     for it in range(1, NEWTON_MAXITER + 1):
         f, df = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
         pos = f > 0.0
@@ -260,10 +267,22 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
             return u, it, True
         step = f / df
         un = u - step
-        small = abs(step) <= NEWTON_TOL * (1.0 + abs(u))
-        if not small and not (un > lo and un < hi):
+        size = abs(step)
+        scale = 1.0 + abs(u)
+        small = size <= NEWTON_TOL * scale
+        inside = un > lo and un < hi
+        settled = (
+            inside
+            and prev < math.inf
+            and size < 0.1 * prev
+            and size * size * size <= NEWTON_SETTLED * scale * prev * prev
+        )
+        if not small and not inside:
             un = 0.5 * (lo + hi)
-        if small or hi - lo <= NEWTON_TOL * (1.0 + abs(lo)):
+            prev = math.inf
+        else:
+            prev = size
+        if small or settled or hi - lo <= NEWTON_TOL * (1.0 + abs(lo)):
             return un, it, True
         u = un
     return u, NEWTON_MAXITER, False
