@@ -21,7 +21,7 @@ if CHAIN_CFG is not None:
     CHAIN_STUDIES = [
         s
         for s in ("cradle", "wall", "striker", "simultaneous")
-        if CHAIN_CFG[s] is not None
+        if getattr(CHAIN_CFG, s) is not None
     ]
 
     rule chain_study:
@@ -44,7 +44,7 @@ if CHAIN_CFG is not None:
             settings=lambda w: canonical_json(
                 {
                     k: v
-                    for k, v in CHAIN_CFG.items()
+                    for k, v in plain(CHAIN_CFG).items()
                     if k not in ("cradle", "wall", "striker", "simultaneous")
                     or k == w.which
                 }
