@@ -13,7 +13,8 @@ known bracket; roots are found in u = ln x by safeguarded Newton iteration to
 1e-13 (1 + |u|) in u. The speed-based rebound criteria (x_gt of eq 11, the
 modified-DRG x_r) are unimodal along the approach: their first crossing from
 above is found by locating the peak first, then the crossing between the peak
-and x0. Rebound starts at the largest gap at which any criterion holds (ties:
+and x0, and only at or above the gap-valued criteria (x_r of eq 12, x_b), which
+would rebound the pair first otherwise. Rebound starts at the largest gap at which any criterion holds (ties:
 gt, r, b); the pair separates if the speed after the dry restitution, less the
 outbound resistance I(x_reb, x_f), is positive.
 
