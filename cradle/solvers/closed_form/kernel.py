@@ -13,7 +13,8 @@ known bracket; roots are found in u = ln x by safeguarded Newton iteration to
 1e-13 (1 + |u|) in u. The speed-based rebound criteria (x_gt of eq 11, the
 modified-DRG x_r) are unimodal along the approach: their first crossing from
 above is found by locating the peak first, then the crossing between the peak
-and x0. Rebound starts at the largest gap at which any criterion holds (ties:
+and x0, and only at or above the gap-valued criteria (x_r of eq 12, x_b), which
+would rebound the pair first otherwise. Rebound starts at the largest gap at which any criterion holds (ties:
 gt, r, b); the pair separates if the speed after the dry restitution, less the
 outbound resistance I(x_reb, x_f), is positive.
 
@@ -52,6 +53,9 @@ configure()  # threading layer and thread count, before any parallel call
 #: Relative tolerance of every root in u = ln x, and the iteration cap per root.
 NEWTON_TOL = 1e-13
 NEWTON_MAXITER = 200
+#: A Newton step is final where the next one, predicted from quadratic convergence, would be below
+#: this times (1 + |u|): rounding level, a thousandth of the tolerance.
+NEWTON_SETTLED = 1e-16
 
 #: Lanes per block of the parallel loop (blocks are the unit dealt to threads).
 BLOCK = 256
@@ -241,14 +245,18 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
 
     A converged step (|f/f'| <= tol (1 + |u|)) is accepted before the bracket
     test: it may round onto the bracket end, and bisecting then would cost
-    ~30 needless iterations. Other steps that leave the bracket are replaced by
-    bisection. Returns (root, iterations, converged).
+    ~30 needless iterations. So is a step after which quadratic convergence
+    predicts a next step (|step|^3 / |previous step|^2) below ``NEWTON_SETTLED``
+    (1 + |u|): that step already lands at rounding level, and the evaluation
+    that would only confirm it is saved. Other steps that leave the bracket are
+    replaced by bisection. Returns (root, iterations, converged).
     """
     if not hi > lo:
         if hi <= lo:
             return lo, 0, True
         return math.nan, 0, False  # NaN bracket
     u = 0.5 * (lo + hi)
+    prev = math.inf  # size of the last Newton step (inf: none yet, or a bisection)
     for it in range(1, NEWTON_MAXITER + 1):
         f, df = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
         pos = f > 0.0
@@ -260,34 +268,64 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
             return u, it, True
         step = f / df
         un = u - step
-        small = abs(step) <= NEWTON_TOL * (1.0 + abs(u))
-        if not small and not (un > lo and un < hi):
+        size = abs(step)
+        scale = 1.0 + abs(u)
+        small = size <= NEWTON_TOL * scale
+        inside = un > lo and un < hi
+        settled = (
+            inside
+            and prev < math.inf
+            and size < 0.1 * prev
+            and size * size * size <= NEWTON_SETTLED * scale * prev * prev
+        )
+        if not small and not inside:
             un = 0.5 * (lo + hi)
-        if small or hi - lo <= NEWTON_TOL * (1.0 + abs(lo)):
+            prev = math.inf
+        else:
+            prev = size
+        if small or settled or hi - lo <= NEWTON_TOL * (1.0 + abs(lo)):
             return un, it, True
         u = un
     return u, NEWTON_MAXITER, False
 
 
 @njit(**JIT_OPTIONS)
-def _first_crossing(peak_kind, phi_kind, P, st, ustar, c):
+def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, ufloor):
     """First crossing from above of {phi >= 0}, phi unimodal on (u*, u0]: the peak first
     (root of D = sign-of-phi', decreasing), then the crossing between the peak and u0.
-    Returns (u_c or NaN, immediate, iterations, max iterations of one root, converged)."""
+
+    Only a crossing at or above ``ufloor`` is sought (a criterion already met there rebounds the
+    pair first; -inf: none). Where D(ufloor) < 0 the floor lies above the peak, phi is monotone
+    on [ufloor, u0] and phi(ufloor) decides alone, with no peak to find; otherwise the peak is
+    sought on [ufloor, u0]. Returns (u_c or NaN, immediate, iterations, max iterations of one
+    root, converged)."""
     u0 = P[P_U0]
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
     iters, worst, conv = 0, 0, True
-    d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
-    upeak = u0
-    if d0 < 0.0:
-        upeak, it, cv = newton_in_log_gap(peak_kind, ustar, u0, np.bool_(True), P, st, c, 0.0)
-        iters += it
-        worst = max(worst, it)
-        conv = conv and cv
     f0, _ = _eval(phi_kind, u0, x0, P, st, c, 0.0)
     if f0 >= 0.0:
         return u0, True, iters, worst, conv
-    fp, _ = _eval(phi_kind, upeak, x0 if upeak == u0 else exp_gap(upeak, P), P, st, c, 0.0)
+    if not ufloor < u0:
+        return math.nan, False, iters, worst, conv
+    d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
+    if not d0 < 0.0:  # phi falls from u0 downwards: never met below u0
+        return math.nan, False, iters, worst, conv
+    ulo = ustar
+    if ufloor > ustar:
+        ulo = ufloor
+        xlo = exp_gap(ulo, P)
+        dlo, _ = _eval(peak_kind, ulo, xlo, P, st, c, 0.0)
+        if dlo < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
+            flo, _ = _eval(phi_kind, ulo, xlo, P, st, c, 0.0)
+            if not flo >= 0.0:
+                return math.nan, False, iters, worst, conv
+            uc, it, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+            return uc, False, it, it, cv
+    upeak, it, cv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+    iters += it
+    worst = max(worst, it)
+    conv = conv and cv
+    fp, _ = _eval(phi_kind, upeak, exp_gap(upeak, P), P, st, c, 0.0)
     if fp >= 0.0:
         uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
         return uc, False, iters + it, max(worst, it), conv and cv
@@ -327,38 +365,42 @@ def collide(P, v0, log_thr, final_gap):
         conv = conv and cv
     else:
         ustar = u0 - st
+    # the gap-valued criteria first (no root): the speed-based ones need be sought only above them
+    ufix, cfix, ifix = -math.inf, 0, False
+    mode = int(P[P_XR_MODE])
+    if mode == XR_INITIAL:
+        lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
+        if lx >= u0:
+            ufix, cfix, ifix = u0, _R, True
+        elif lx > ustar:
+            ufix, cfix, ifix = lx, _R, False
+    if P[P_HAS_XB] != 0.0:
+        lx = P[P_LOG_XB]
+        if lx >= u0:
+            if u0 > ufix:
+                ufix, cfix, ifix = u0, _B, True
+        elif lx > ustar and lx > ufix:
+            ufix, cfix, ifix = lx, _B, False
     ureb = -math.inf
     code = 0
     immediate = False
-    if P[P_HAS_GT] != 0.0:
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr)
+    if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, ufix)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
         if uc > ureb:
             ureb, code, immediate = uc, _GT, imm
-    mode = int(P[P_XR_MODE])
-    if mode == XR_INITIAL:
-        lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
-        if lx >= u0:
-            if u0 > ureb:
-                ureb, code, immediate = u0, _R, True
-        elif lx > ustar and lx > ureb:
-            ureb, code, immediate = lx, _R, False
-    elif mode == XR_INSTANTANEOUS:
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK])
+    if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
+        floor = ufix if ufix > ureb else ureb
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], floor)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
         if uc > ureb:
             ureb, code, immediate = uc, _R, imm
-    if P[P_HAS_XB] != 0.0:
-        lx = P[P_LOG_XB]
-        if lx >= u0:
-            if u0 > ureb:
-                ureb, code, immediate = u0, _B, True
-        elif lx > ustar and lx > ureb:
-            ureb, code, immediate = lx, _B, False
+    if ufix > ureb:
+        ureb, code, immediate = ufix, cfix, ifix
     sep_hat = 0.0
     agglomerated = True
     phase = _APPROACH
