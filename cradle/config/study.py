@@ -157,7 +157,7 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
                 except (ArithmeticError, FloatingPointError) as exc:
                     raise CradleInputError(p, f"case {case.name!r}, model {m!r}: not representable ({exc})") from None
                 # the Stokes number as the API checks it (cradle.physics.inputs)
-                representable_stokes(f"{p}.velocity", ends, stokes_pair.stokes_velocity, f"case {case.name!r}")
+                representable_stokes(f"{p}.velocity_m_s", ends, stokes_pair.stokes_velocity, f"case {case.name!r}")
 
 
 # --------------------------------------------------------------------------- studies

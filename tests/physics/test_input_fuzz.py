@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import cradle
@@ -328,6 +328,8 @@ def test_api_takes_real_numbers_integers_and_booleans_only(velocities, max_colli
     count=st.integers(1, 60),
     spacing=st.sampled_from(["log", "linear"]),
 )
+# a subnormal speed: its Stokes number underflows, and the refusal must name the key as written
+@example(lo=5e-324, span=0.0, count=1, spacing="log")
 def test_velocity_grid_coordinates_are_distinct_and_accepted_by_the_api(lo, span, count, spacing):
     hi = lo * (1 + span) if math.isfinite(lo) else lo
     cfg = {

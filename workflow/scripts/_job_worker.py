@@ -256,7 +256,13 @@ def serve(path: str, parent: int, markers: dict[str, str] | None = None) -> None
     os.environ.setdefault("MPLBACKEND", "Agg")
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     for name in PRELOAD:
-        importlib.import_module(name)
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError:
+            # a preload only saves start-up time: a module this snakemake version lacks
+            # (snakemake.iocontainers is newer than 8.12) is imported by the job itself if needed
+            if not name.startswith("snakemake."):
+                raise
     stamps = _source_stamps()
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
