@@ -36,6 +36,7 @@ from cradle.solvers.closed_form.chain_kernel import (
     N_ISTATE,
     apply_collision,
     chain_lanes,
+    lane_summaries,
     next_contact,
     start_lane,
 )
@@ -121,7 +122,7 @@ def chain_by_pairs(
     )
     messages: list[str] = []
     per_lane = np.ndim(p_gt) > 0
-    work = np.empty((2, nc + 1))
+    work = np.empty((1, nc + 1))
     for i in range(n):
         vel, agg, known = np.empty(nc + 1), np.empty(nc, np.bool_), np.empty(nc)
         ist = np.zeros(N_ISTATE, np.int64)
@@ -254,7 +255,7 @@ def chain_series(
     messages = out.pop("messages", [])
     reasons = out.pop("cap_reason", out["capped"].astype(np.int8))
     messages += [
-        _cap_message(case, float(v), int(why), int(nc)) for v, why, nc in zip(v0, reasons, out["n_collisions"]) if why
+        _cap_message(case, float(v0[i]), int(reasons[i]), int(out["n_collisions"][i])) for i in np.flatnonzero(reasons)
     ]
     return _result(case, model, solver, v0, out, messages)
 
@@ -283,23 +284,9 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
     m = np.asarray(case.masses, dtype=float)
     vel = out["final_velocities"]
     agg = out["agglomerated"]
-    rel = (vel[:, 1:] - vel[:, :-1]) / v0[:, None]
-    e_w = np.where(agg, 0.0, rel)
     K = np.array([case.stokes_velocity(c) for c in range(len(case.contacts))])
-    stokes = v0[:, None] / K[None, :]
-    moving = np.isfinite(m)
-    energy0 = 0.5 * m[0] * v0**2
-    energy = 0.5 * (vel[:, moving] ** 2 * m[moving]).sum(axis=1)
-    ratio = energy / energy0
-    valid = (
-        np.all(np.isfinite(vel), axis=1)
-        & (ratio <= 1.0 + BALANCE_RTOL)
-        & ~out["capped"]
-        & (out["solver_status"] == STATUS_CODE["ok"])
-    )
-    if not case.has_wall:
-        p = (vel * m).sum(axis=1)
-        valid &= np.abs(p - m[0] * v0) <= BALANCE_RTOL * m[0] * v0
+    blocked = out["capped"] | (out["solver_status"] != STATUS_CODE["ok"])
+    e_w, stokes, ratio, valid = lane_summaries(vel, agg, v0, m, K, case.has_wall, blocked, BALANCE_RTOL)
     return ChainResult(
         case=case.name,
         body_labels=case.body_labels,

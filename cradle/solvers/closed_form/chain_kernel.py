@@ -64,6 +64,7 @@ cache_with_dependencies(__file__, _cfk.__file__)
 _OK = STATUS_CODE["ok"]
 _NOT_CONVERGED = STATUS_CODE["not_converged"]
 _JIT = dict(cache=True, error_model="numpy", nogil=True)
+_INLINE = dict(_JIT, inline="always")
 
 # Integer state of a lane: next contact of the sweep, whether the sweep collided, collisions, capped
 # (a CAP_* code), shortcut, collisions decided as agglomerations without a solve.
@@ -76,7 +77,7 @@ CAP_NONE, CAP_COLLISIONS, CAP_AGGLOMERATIONS = 0, 1, 2
 DECIDED_CAP_FACTOR = 20
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def start_lane(v0, vel, agg, known, ist):
     """Striker at v0, the others at rest, no contact agglomerated."""
     vel[:] = 0.0
@@ -86,7 +87,7 @@ def start_lane(v0, vel, agg, known, ist):
     ist[:] = 0
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def _average(vel, m, wall_last, k):
     """Contact k's bodies after an agglomeration (common velocity; at rest against the wall)."""
     if wall_last and k == vel.size - 2:
@@ -97,20 +98,27 @@ def _average(vel, m, wall_last, k):
     vel[k + 1] = vcm
 
 
-@njit(**_JIT)
-def _settles(vel, m, wall_last, agg, known, k, work, suffix):
+@njit(**_INLINE)
+def _settles(vel, m, wall_last, agg, known, k, suffix):
     """Whether every collision after contact k's (an agglomeration for certain) agglomerates and
-    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``."""
+    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``.
+    ``suffix``: scratch of N floats."""
     n = vel.size
-    work[:] = vel
-    _average(work, m, wall_last, k)
-    # B_c = max(work[:c+1]) - min(work[c+1:]): suffix minima first, then one pass with the prefix maximum
-    suffix[n - 1] = work[n - 1]
+    # the velocities once contact k has agglomerated (_average), read without a copy: wk, wk1 at k, k+1
+    if wall_last and k == n - 2:
+        wk, wk1 = 0.0, vel[k + 1]
+    else:
+        wk = (m[k] * vel[k] + m[k + 1] * vel[k + 1]) / (m[k] + m[k + 1])
+        wk1 = wk
+    # B_c = max(w[:c+1]) - min(w[c+1:]): suffix minima first, then one pass with the prefix maximum
+    suffix[n - 1] = wk1 if k + 1 == n - 1 else vel[n - 1]
     for i in range(n - 2, -1, -1):
-        suffix[i] = min(suffix[i + 1], work[i])
+        w = wk if i == k else (wk1 if i == k + 1 else vel[i])
+        suffix[i] = min(suffix[i + 1], w)
     prefix = -math.inf
     for c in range(n - 1):
-        prefix = max(prefix, work[c])
+        w = wk if c == k else (wk1 if c == k + 1 else vel[c])
+        prefix = max(prefix, w)
         bound = prefix - suffix[c + 1]
         if c == k or agg[c]:
             if not bound <= known[c]:
@@ -138,12 +146,12 @@ def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     return True
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known, ist, work):
     """The contact to collide next (its relative speed is vel[k] - vel[k+1] > 0), or -1 when the
     series has ended (no pair approaches, the cascade shortcut settled it, or a cap was hit:
     ``max_collisions`` solved collisions, or ``DECIDED_CAP_FACTOR`` times as many agglomerations
-    decided without a solve). ``work``: scratch of shape (2, N)."""
+    decided without a solve). ``work``: scratch of shape (1, N)."""
     nc = agg.size
     while True:
         k = ist[I_POS]
@@ -158,7 +166,7 @@ def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known
         if not rel > 0.0:
             continue
         if cascade_shortcut and agg[k] and rel <= known[k]:
-            if _settles(vel, m, wall_last, agg, known, k, work[0], work[1]):
+            if _settles(vel, m, wall_last, agg, known, k, work[0]):
                 ist[I_SHORTCUT] = 1
                 return -1
         if rel <= known[k]:  # decided: an agglomeration (a mass average), no solve
@@ -173,7 +181,7 @@ def next_contact(m, wall_last, max_collisions, cascade_shortcut, vel, agg, known
         return k
 
 
-@njit(**_JIT)
+@njit(**_INLINE)
 def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, ist):
     """Contact k collided at relative speed ``rel`` and leaves with separating speed ``sep`` (m/s)."""
     if wall_last and k == vel.size - 2:
@@ -245,6 +253,13 @@ def quiet_speeds(P, dry, p_gt):
 
 
 @njit(**_JIT)
+def lane_log_thresholds(P, dry, p_gt, log_thr):
+    """Each contact's log threshold of the glass-transition criterion at p_gt (0 for a dry one)."""
+    for c in range(dry.size):
+        log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
+
+
+@njit(**_JIT)
 def _lane(
     P,
     dry,
@@ -252,7 +267,6 @@ def _lane(
     m,
     wall_last,
     v0,
-    p_gt,
     quiet,
     max_collisions,
     cascade_shortcut,
@@ -266,11 +280,11 @@ def _lane(
     log_thr,
 ):
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
-    capped, shortcut). ``quiet`` (C,): the contacts' quiet speeds (-inf: none known). ``work``
-    (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
+    capped, shortcut). ``quiet`` (C,): the contacts' quiet speeds (-inf: none known); ``log_thr``
+    (C,): each contact's :func:`lane_log_thresholds` at the lane's p_gt. ``work`` (2, N),
+    ``known`` (C,), ``ist`` (N_ISTATE,): scratch."""
     nc = agg.size
     for c in range(nc):
-        log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
         first[c] = -1
         reb[c] = 0
     start_lane(v0, vel, agg, known, ist)
@@ -330,11 +344,13 @@ def _range(
     status,
     nfev,
 ):
-    work = np.empty((2, m.size))
+    work = np.empty((1, m.size))
     known = np.empty(m.size - 1)
     log_thr = np.empty(m.size - 1)
     ist = np.zeros(N_ISTATE, np.int64)
     for i in range(lo, hi):
+        if i == lo or p_stride != 0:  # one p_gt for every lane: its thresholds once
+            lane_log_thresholds(P, dry, p_gt[i * p_stride], log_thr)
         st, nf, ncl, cp, sc = _lane(
             P,
             dry,
@@ -342,7 +358,6 @@ def _range(
             m,
             wall_last,
             v0[i],
-            p_gt[i * p_stride],
             quiet,
             max_collisions,
             cascade_shortcut,
@@ -413,6 +428,87 @@ def _parallel(
             status,
             nfev,
         )
+
+
+@njit(**_JIT)
+def _summary_range(lo, hi, vel, agg, v0, m, K, wall_last, blocked, rtol, e_w, stokes, energy_ratio, valid):
+    """Lanes lo..hi of :func:`lane_summaries`."""
+    n_bodies = m.size
+    for i in range(lo, hi):
+        v = v0[i]
+        finite = True
+        energy = 0.0  # the moving bodies' sum of m u^2, summed in body order
+        momentum = 0.0
+        for b in range(n_bodies):
+            u = vel[i, b]
+            finite = finite and math.isfinite(u)
+            if math.isfinite(m[b]):
+                energy += u * u * m[b]
+            momentum += u * m[b]
+        for c in range(n_bodies - 1):
+            e_w[i, c] = 0.0 if agg[i, c] else (vel[i, c + 1] - vel[i, c]) / v
+            stokes[i, c] = v / K[c]
+        ratio = 0.5 * energy / (0.5 * m[0] * (v * v))
+        energy_ratio[i] = ratio
+        ok = finite and ratio <= 1.0 + rtol and not blocked[i]
+        if not wall_last:
+            ok = ok and abs(momentum - m[0] * v) <= rtol * m[0] * v
+        valid[i] = ok
+
+
+@njit(parallel=True, **_JIT)
+def _summary_parallel(vel, agg, v0, m, K, wall_last, blocked, rtol, e_w, stokes, energy_ratio, valid):
+    n = v0.size
+    nblocks = (n + BLOCK - 1) // BLOCK
+    for b in prange(nblocks):
+        _summary_range(
+            b * BLOCK,
+            min((b + 1) * BLOCK, n),
+            vel,
+            agg,
+            v0,
+            m,
+            K,
+            wall_last,
+            blocked,
+            rtol,
+            e_w,
+            stokes,
+            energy_ratio,
+            valid,
+        )
+
+
+def lane_summaries(vel, agg, v0, masses, stokes_velocity, wall_last: bool, blocked, rtol: float):
+    """(e_w, stokes, energy_ratio, valid) of finished lanes, whatever solved them: e_w of each
+    contact (v_{c+1} - v_c)/v0, 0 where agglomerated; St = v0 / K_c; the final over the initial
+    kinetic energy (the wall's excluded); valid where every velocity is finite, the energy has not
+    risen beyond ``rtol``, ``blocked`` is False (capped, or a pair solve not ok) and, without a
+    wall, momentum is conserved within ``rtol`` of m1 v0."""
+    n, nc = agg.shape
+    e_w = np.empty((n, nc))
+    stokes = np.empty((n, nc))
+    energy_ratio = np.empty(n)
+    valid = np.empty(n, np.bool_)
+    args = (
+        np.ascontiguousarray(vel, dtype=float),
+        np.ascontiguousarray(agg, dtype=np.bool_),
+        np.ascontiguousarray(v0, dtype=float),
+        np.ascontiguousarray(masses, dtype=float),
+        np.ascontiguousarray(stokes_velocity, dtype=float),
+        bool(wall_last),
+        np.ascontiguousarray(blocked, dtype=np.bool_),
+        float(rtol),
+        e_w,
+        stokes,
+        energy_ratio,
+        valid,
+    )
+    if n >= PARALLEL_MIN_LANES:
+        _summary_parallel(*args)
+    elif n:
+        _summary_range(0, n, *args)
+    return e_w, stokes, energy_ratio, valid
 
 
 def contact_parameters(pairs, criteria) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -492,6 +588,7 @@ __all__ = [
     "apply_collision",
     "chain_lanes",
     "contact_parameters",
+    "lane_summaries",
     "next_contact",
     "quiet_speed",
     "quiet_speeds",
