@@ -5,6 +5,9 @@ agglomeration-cascade shortcut, the velocities after a pair collision) is writte
 small compiled functions on a lane's state; :func:`chain_lanes` runs them with the closed-form
 pair collision (:func:`cradle.solvers.closed_form.kernel.collide`), fused in one loop per lane,
 and :mod:`cradle.solvers.chain_series` runs the same functions with any other two-body solver.
+The helpers are inlined into their callers (no call, no array arguments to pass per collision).
+:func:`lane_summaries` computes every finished lane's e_w, St, energy ratio and validity, for
+every chain solver, compiled and in parallel.
 
 Order of collisions: sweeps from the striker's end; each sweep collides, in turn, every
 neighbour pair that approaches (v_i > v_{i+1}); sweeps repeat until one collides nothing. For
