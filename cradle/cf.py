@@ -44,6 +44,10 @@ def flag_attrs(names: Sequence[str], first: int = 0) -> dict:
     return {"flag_values": np.arange(first, first + len(names), dtype=np.int8), "flag_meanings": " ".join(names)}
 
 
+#: CF flags of a boolean stored as int8 (0 false, 1 true)
+BOOL_FLAGS = flag_attrs(("false", "true"))
+
+
 @dataclass(frozen=True)
 class DatasetParts:
     """A dataset before its variables' attributes: ``kind`` names its table in

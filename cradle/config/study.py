@@ -10,9 +10,10 @@ editing a study's grid, or the material/oil/case data a job uses.
 study) and raises :class:`~cradle.errors.CradleInputError` naming the key path,
 before any job exists; :func:`cradle.runner.study.run_part` computes one job's Dataset.
 
-Three-body and two-body cases live in separate studies (a study may not mix
+Three-body, two-body and chain cases live in separate studies (a study may not mix
 them): their datasets have different variables (e_w12/e_w23/outcome FA..FS
-against e_w/outcome agglomerate|rebound).
+against e_w/outcome agglomerate|rebound against per-contact e_w and the partition
+along a ``contact`` dimension, :mod:`cradle.io.chain_study`).
 """
 
 from __future__ import annotations
@@ -49,13 +50,14 @@ from cradle.io.yaml_strict import (  # noqa: F401 (re-exported: common.smk and t
     load_yaml_cached,
     load_yaml_strict,
 )
+from cradle.physics.chain import ChainCase
 from cradle.physics.constants import P_ATM
 from cradle.physics.inputs import DEFAULT_MAX_LANES, P_GT_MAX, VELOCITY_MAX, representable_stokes
 from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase
 from cradle.physics.validity import ValidityThresholds
 from cradle.solvers.ode.solver import ODE_METHODS, RENAMED_ODE_METHODS, ODEOptions
-from cradle.solvers.registry import get_solver
+from cradle.solvers.registry import get_solver, kernel_groups_of
 
 #: Keys a study may have (anything else is a typo and an error).
 STUDY_KEYS = (
@@ -83,6 +85,10 @@ SINGLE_JOB_MAX_CPU_S = 60.0
 #: Top-level config keys this module reads.
 LIBRARY_KEYS = ("data_dir", "materials_file", "oils_file", "cases_file", "materials", "oils", "cases")
 ODE_KEYS = ("method", "rtol", "atol", "v_threshold", "t_max", "jacobian")
+#: The kinds of case a study may hold (one kind per study).
+STUDY_KINDS = ("three_body", "two_body", "chain")
+#: The compiled kernel group of the chain series' bookkeeping, which every chain study runs.
+CHAIN_KERNEL_GROUP = "chains"
 #: Former spellings of study keys (refused, naming the new one).
 RENAMED_STUDY_KEYS = {"p_gt": "p_gt_Pa", "velocity": "velocity_m_s", "x_f23": "x_f23_um"}
 
@@ -144,6 +150,9 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
             for m in models:
                 model = get_model(m)
                 try:
+                    if isinstance(case, ChainCase):
+                        _probe_chain(p, case, model, p_gt, ends)
+                        continue
                     if isinstance(case, ThreeBodyCase):
                         for xf in x_rows:
                             for pair in build_pairs(case, model, x_f23=xf):
@@ -160,6 +169,52 @@ def _probe(p: str, cases, models, p_gt: np.ndarray, velocity: np.ndarray, x_f23)
                 representable_stokes(f"{p}.velocity_m_s", ends, stokes_pair.stokes_velocity, f"case {case.name!r}")
 
 
+def _probe_chain(p: str, case: ChainCase, model, p_gt: np.ndarray, ends: np.ndarray) -> None:
+    """The probe of a chain case: every wetted contact's pair and criteria at the p_gt extremes,
+    and its Stokes number at the speed extremes (as :func:`cradle.collide` checks it)."""
+    for pair in case.pairs(model):
+        if pair is not None:
+            criteria_for(pair, model, np.array([p_gt[0], p_gt[-1]]))
+    for c in range(len(case.contacts)):
+        K = case.stokes_velocity(c)
+        if K < math.inf:
+            representable_stokes(f"{p}.velocity_m_s", ends, K, f"case {case.name!r}")
+
+
+def _check_chain_models(p: str, cases: Sequence[str], library: Library, models: Sequence[str], solvers) -> None:
+    """Refuse a model whose solver cannot run every chain of the study: no model on chains, a
+    chain longer than its ``chain_max_contacts``, or a dry contact where it integrates films."""
+    for i, (m, s) in enumerate(zip(models, solvers)):
+        entry = get_solver(s)
+        for j, c in enumerate(cases):
+            case = cast(ChainCase, library.cases[c])
+            contacts = len(case.contacts)
+            dry = [k for k, con in enumerate(case.contacts) if con.dry]
+            able = entry.chain is not None and (
+                entry.chain_max_contacts is None or contacts <= entry.chain_max_contacts
+            )
+            if able and not (entry.chain_needs_films and dry):
+                continue
+            allowed = [
+                n
+                for n, mm in MODELS.items()
+                if (e := get_solver(mm.solver)).chain is not None
+                and (e.chain_max_contacts is None or contacts <= e.chain_max_contacts)
+                and not (e.chain_needs_films and dry)
+            ]
+            if entry.chain is None:
+                why = "has no model on chains"
+            elif not able:
+                why = f"runs on chains of at most {entry.chain_max_contacts} contact(s)"
+            else:
+                why = f"needs a film at every contact, and contact {case.contact_labels[dry[0]]} is dry"
+            raise CradleInputError(
+                f"{p}.models[{i}]",
+                f"model {m!r} (solver {s!r}) {why}; case {c!r} ({p}.cases[{j}]) is a chain of "
+                f"{case.n_bodies} bodies, {contacts} contact(s); models that run it: {', '.join(allowed)}",
+            )
+
+
 # --------------------------------------------------------------------------- studies
 
 
@@ -168,7 +223,7 @@ class Study:
     """One validated study. Grids in SI: p_gt in Pa, velocity in m/s, x_f23 in m."""
 
     name: str
-    kind: str  # "three_body" | "two_body"
+    kind: str  # "three_body" | "two_body" | "chain"
     cases: tuple[str, ...]
     models: tuple[str, ...]
     solvers: tuple[str, ...]  # one per model
@@ -177,7 +232,7 @@ class Study:
     velocity: tuple[float, ...]
     velocity_blocks: int
     x_f23: tuple[float, ...] | None
-    max_collisions: int
+    max_collisions: int | None  # None: a chain study's default, per chain (cradle.solvers.chain_series)
     cascade_shortcut: bool
     ode: Mapping[str, Any]
     default: bool
@@ -188,6 +243,13 @@ class Study:
     estimated_cpu_s: float = 0.0  # from the solvers' lane_seconds: the budget check and the job split
     #: thresholds of the validity checks (the config's ``validity:`` section; cradle.physics.validity)
     validity: Mapping[str, float] = field(default_factory=lambda: thresholds_spec(ValidityThresholds()))
+
+    def kernel_groups(self) -> list[str]:
+        """The compiled kernel groups its jobs run (a chain study also the chain series')."""
+        groups = kernel_groups_of(self.solvers, self.spec())
+        if self.kind == "chain":
+            groups = sorted({*groups, CHAIN_KERNEL_GROUP})
+        return groups
 
     # ----- blocks and jobs
     def p_gt_block(self, i: int) -> list[float]:
@@ -323,6 +385,15 @@ def library_subset(raw: Mapping[str, Any], case_names: Sequence[str]) -> dict:
                 out["cases"][kind][name] = d
                 out["materials"][d["material"]] = raw["materials"][d["material"]]
                 out["oils"][d["oil"]] = raw["oils"][d["oil"]]
+    chains = {n: d for n, d in (raw["cases"].get("chains") or {}).items() if n in case_names}
+    if chains:  # only then: the specs of two- and three-body studies stay as they were
+        out["cases"]["chains"] = chains
+        for d in chains.values():
+            for body in d["bodies"]:
+                out["materials"][body["material"]] = raw["materials"][body["material"]]
+            for contact in d["contacts"]:
+                if contact.get("oil") is not None:
+                    out["oils"][contact["oil"]] = raw["oils"][contact["oil"]]
     return out
 
 
@@ -413,17 +484,19 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
         if c not in library.cases:
             raise CradleInputError(f"{p}.cases[{i}]", f"unknown case {c!r}; available: {', '.join(library.cases)}")
         check_name(f"{p}.cases[{i}]", c, "case name")
-        if library.cases[c].kind == "chain":
-            raise CradleInputError(
-                f"{p}.cases[{i}]", f"{c!r} is a chain case; chains are studied in the chains: section"
-            )
         kinds.add(library.cases[c].kind)
     if len(kinds) > 1:
+        words = {"three_body": "three-body", "two_body": "two-body", "chain": "chain"}
+        mixed = " and ".join(words[k] for k in STUDY_KINDS if k in kinds)
         raise CradleInputError(
             f"{p}.cases",
-            "mixes three-body and two-body cases; put them in separate studies "
-            f"(three-body: {', '.join(c for c in cases if library.cases[c].kind == 'three_body')}; "
-            f"two-body: {', '.join(c for c in cases if library.cases[c].kind == 'two_body')})",
+            f"mixes {mixed} cases; put them in separate studies ("
+            + "; ".join(
+                f"{words[k]}: {', '.join(c for c in cases if library.cases[c].kind == k)}"
+                for k in STUDY_KINDS
+                if k in kinds
+            )
+            + ")",
         )
     kind = kinds.pop()
 
@@ -449,6 +522,8 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                 "(leave solver out to use each model's own solver)",
             )
         solvers.append(s)
+    if kind == "chain":
+        _check_chain_models(p, cases, library, models, solvers)
 
     max_points = limits.max_lanes
     # speeds, then pressures: the order in which the API and the command line check them
@@ -469,6 +544,10 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
 
     x_f23 = None
     if d.get("x_f23_um") is not None:
+        if kind == "chain":
+            raise CradleInputError(
+                f"{p}.x_f23_um", "sweeps the 2-3 film of three-body cases; this study is a chain study"
+            )
         if kind != "three_body":
             raise CradleInputError(f"{p}.x_f23_um", "sweeps the 2-3 film of three-body cases; this study is two-body")
         x_um = grid(f"{p}.x_f23_um", d["x_f23_um"], "um", 0.0, "0 um", upper=X_F23_MAX_UM, max_points=max_points)
@@ -480,7 +559,11 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
                     f"{p}.x_f23_um", f"x_f,2-3 = {x_um[0]!r} um is below x_0,2-3 = {x0 * 1e6:.12g} um of case {c!r}"
                 )
 
-    max_coll = integer(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
+    max_coll: int | None
+    if kind == "chain" and "max_collisions" not in d:
+        max_coll = None  # each chain's own cap, per contact (cradle.solvers.chain_series)
+    else:
+        max_coll = integer(f"{p}.max_collisions", d.get("max_collisions", 500), minimum=2)
     ode = d.get("ode") or {}
     if not isinstance(ode, Mapping):
         raise CradleInputError(f"{p}.ode", f"must be a mapping of ODE options, got {ode!r}")
@@ -517,9 +600,11 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
             + ("" if x_f23 is None else f" x {len(x_f23)} x_f23")
             + f"), over the budget limits.max_lanes = {limits.max_lanes:,}",
         )
+    # a chain lane costs about one pair collision per contact
+    case_work = sum(len(cast(ChainCase, library.cases[c]).contacts) for c in cases) if kind == "chain" else len(cases)
     cpu_h = (
         sum(
-            len(cases) * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23)) * get_solver(s).lane_seconds
+            case_work * p_gt.size * velocity.size * (1 if x_f23 is None else len(x_f23)) * get_solver(s).lane_seconds
             for s in solvers
         )
         / 3600.0
@@ -546,7 +631,7 @@ def _study(name: str, d: Any, library: Library, raw: Mapping[str, Any], limits: 
     single_job = jobs == "single" or (jobs == "auto" and not blocked and cpu_h * 3600.0 <= SINGLE_JOB_MAX_CPU_S)
 
     table = boolean(f"{p}.table", d.get("table", False))
-    if table and kind != "three_body":
+    if table and kind == "two_body":
         raise CradleInputError(f"{p}.table", "Table 2 rows are three-body cases; this study is two-body")
     description = d.get("description", "")
     if not isinstance(description, str):

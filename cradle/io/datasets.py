@@ -33,9 +33,11 @@ import xarray as xr
 from cradle._version import __version__
 from cradle.analysis.convergence import richardson_method
 from cradle.cf import cf_attrs
+from cradle.io.chain_study import pad_chain_parts
 from cradle.io.library import build_library
 from cradle.io.provenance import digest, prepare_for_netcdf
 from cradle.io.variables import (  # noqa: F401 (re-exported: the field names are the datasets' API)
+    ABSENT,
     COORDINATES,
     FLAGGED_ATTRS,
     THREE_BODY_FIELDS,
@@ -166,10 +168,14 @@ def build_dataset(
     return ds
 
 
+#: what the title of a study dataset calls its collisions, by the study's kind
+_KIND_TITLES = {"three_body": "three-body", "two_body": "two-body", "chain": "chain"}
+
+
 def study_attrs(kind: str, study: str, description: str = "", study_spec=None, history: str = "") -> dict:
     attrs = {
         **cf_attrs(
-            f"cradle study {study}: {'three' if kind == 'three_body' else 'two'}-body wetted collisions",
+            f"cradle study {study}: {_KIND_TITLES[kind]} wetted collisions",
             history or "built",
             study,
         ),
@@ -307,6 +313,8 @@ def merge_parts(
     # Fixed-width strings (as NetCDF strings come back) would be cut to the first part's
     # width on concatenation ('FA,NC,RNC,FS' -> 'FA,NC,RNC'): merge them as Python objects.
     parts = [_object_strings(p) for p in parts]
+    if study_spec["kind"] == "chain":  # chains of different lengths: one contact and body dimension
+        parts = pad_chain_parts(parts)
     it = iter(parts)
     nested = [[[next(it) for _ in range(nvb)] for _ in range(npb)] for _ in cases]
     ds = xr.combine_nested(
@@ -371,9 +379,13 @@ def flag_summary(ds: xr.Dataset) -> list[str]:
                 if mg:
                     parts.append(f"{mg} marginal")
             ew = [v for v in ("e_w12", "e_w23", "e_w") if v in sub]
-            nonfinite = int(np.sum(np.any([~np.isfinite(sub[v].values) for v in ew], axis=0)))
+            nonfinite = int(np.sum(np.any([_nonfinite(sub, v) for v in ew], axis=0)))
             if nonfinite:
                 parts.append(f"{nonfinite} non-finite e_w")
+            if "valid" in sub:
+                invalid = int(np.sum(sub["valid"].values == 0))
+                if invalid:
+                    parts.append(f"{invalid} not valid")
             parts += _bit_counts(sub, "invariant", "breaking invariant") + _bit_counts(
                 sub, "outside_validity", "outside validity"
             )
@@ -387,6 +399,14 @@ def flag_summary(ds: xr.Dataset) -> list[str]:
         + (f"; {clipped} lanes with an e_w clipped onto its bound (roundoff <= {ROUNDOFF:g})" if clipped else ""),
     )
     return lines
+
+
+def _nonfinite(sub: xr.Dataset, name: str) -> np.ndarray:
+    """Per lane: e_w ``name`` is not finite (a chain's: at one of the contacts its chain has)."""
+    bad = ~np.isfinite(sub[name])
+    if "contact" in bad.dims:
+        bad = (bad & (sub["agglomerated"] != ABSENT)).any("contact")
+    return bad.values
 
 
 def _bit_counts(sub: xr.Dataset, name: str, what: str) -> list[str]:

@@ -14,13 +14,23 @@ import numpy as np
 from cradle.analysis.calibration import OUTSIDE_BOX
 from cradle.analysis.uncertainty import OUTCOME_FLAG_MASKS, POINT_KINDS
 from cradle.analysis.workprecision import RUN_STATUS_NAMES
-from cradle.cf import flag_attrs
+from cradle.cf import BOOL_FLAGS, flag_attrs
+from cradle.io.variables_chains import (  # noqa: F401 (the chain tables, re-exported)
+    ABSENT,
+    CHAIN_CRADLE_VARIABLES,
+    CHAIN_PAIR_VARIABLES,
+    CHAIN_STRIKER_VARIABLES,
+    CHAIN_STUDY_COORDINATES,
+    CHAIN_STUDY_FIELDS,
+    CHAIN_STUDY_VARIABLES,
+    SEARCHED,
+    partition_attrs,
+)
 from cradle.physics.parameters import OUTCOME_NAMES, TWO_BODY_OUTCOMES
 from cradle.physics.validity import VALIDITY_FLAGS
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.invariants import INVARIANT_FLAGS, ROUNDOFF
 
-BOOL_FLAGS = flag_attrs(("false", "true"))
 #: a flag is a dimensionless code: what a flag variable written without units gets (cradle.io.provenance)
 FLAG_UNITS = {"units": "1"}
 
@@ -533,109 +543,7 @@ WORK_PRECISION_VARIABLES: dict[str, dict[str, Any]] = {
     "stokes_factor": {"units": "1", "long_name": "St / St_c of the pair"},
 }
 
-# ------------------------------------------------------------------ chain datasets
-#: how a contact's St_c search ended (``st_c_searched`` of the chain datasets)
-SEARCHED = ("bracketed", "below", "above", "absent")
-_CHAIN_STOKES = {
-    "units": "1",
-    "long_name": "Stokes number of the chain's first contact at the striker speed, m~ v0 / (6 pi mu a~^2)",
-}
-_CHAIN_SEQUENCE = {"long_name": "partitions along St in order of increasing St (traced)"}
-#: the critical St of each contact, in every chain dataset
-_CHAIN_CRITICAL: dict[str, dict[str, Any]] = {
-    "st_c": {
-        "units": "1",
-        "long_name": "critical Stokes number of the contact (its own St at the "
-        "first striker speed at which it is no longer agglomerated); NaN: undecided or absent",
-    },
-    "st_c_chain": {"units": "1", "long_name": "the same speed as the chain's St (first contact)"},
-    "velocity_c": {"units": "m s-1", "long_name": "striker speed at the contact's critical St"},
-    "st_c_searched": {
-        "units": "1",
-        "long_name": "whether St_c was bracketed, lies below or "
-        "above the searched St range, or the chain has no such contact",
-        **flag_attrs(SEARCHED),
-    },
-}
-
-#: name -> attributes of a cradle-chain study (chains of n spheres; ``partition``: :func:`partition_attrs`)
-CHAIN_CRADLE_VARIABLES: dict[str, dict[str, Any]] = {
-    **_CHAIN_CRITICAL,
-    "agglomerated": {
-        "units": "1",
-        "long_name": "contact agglomerated at the end of the series (-1: the chain has no such contact)",
-        **flag_attrs(("separated", "agglomerated")),
-    },
-    "e_w": {
-        "units": "1",
-        "long_name": "wet restitution of the contact, (v_{i+1} - v_i) / v0; 0 when agglomerated, NaN beyond the chain",
-    },
-    "last_ball_leaves": {
-        "units": "1",
-        "long_name": "the last contact is separated (the last ball leaves)",
-        **flag_attrs(("no", "yes")),
-    },
-    "valid": {
-        "units": "1",
-        "long_name": "finite, energy not risen, momentum conserved, not capped",
-        **flag_attrs(("invalid", "valid")),
-    },
-    "sequence": _CHAIN_SEQUENCE,
-    "sequence_changes": {"long_name": "St of the chain's first contact at each change of the partition"},
-    "stokes": _CHAIN_STOKES,
-    "n_bodies": {"units": "1", "long_name": "number of spheres"},
-    "contact": {"units": "1", "long_name": "contact index i (between bodies i and i+1)"},
-    "radius": {"units": "m", "long_name": "sphere radius"},
-    "density": {"units": "kg m-3", "long_name": "sphere density"},
-    "material": {"long_name": "sphere material"},
-    "contact_label": {"long_name": "contact between bodies i and i+1 (the striker is body 1)"},
-    "x0": {"units": "m", "long_name": "initial film thickness x0"},
-    "x_excess": {"units": "m", "long_name": "final film thickness with the bridge (eq 8); NaN: no bridge"},
-    "contact_dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d of the contact"},
-    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
-}
-
-#: name -> attributes of a study of single contacts (sphere-sphere and sphere-wall pairs)
-CHAIN_PAIR_VARIABLES: dict[str, dict[str, Any]] = {
-    **_CHAIN_CRITICAL,
-    "e_w": {"units": "1", "long_name": "wet restitution coefficient"},
-    "agglomerated": {"units": "1", "long_name": "agglomerated", **flag_attrs(("separated", "agglomerated"))},
-    "case": {"long_name": "case"},
-    "case_label": {"long_name": "case label"},
-    "stokes": {"units": "1", "long_name": "Stokes number of the contact, m~ v0 / (6 pi mu a~^2)"},
-    "wall": {"units": "1", "long_name": "the second body is a wall", **flag_attrs(("sphere", "wall"))},
-    "radius": {"units": "m", "long_name": "striker radius"},
-    "reduced_radius": {"units": "m", "long_name": "reduced radius a~"},
-    "reduced_mass": {"units": "kg", "long_name": "reduced mass m~"},
-    "x0": {"units": "m", "long_name": "film thickness x0"},
-    "viscosity": {"units": "Pa s", "long_name": "oil viscosity"},
-    "contact_dry_restitution": {"units": "1", "long_name": "dry restitution coefficient e_d"},
-}
-
-#: name -> attributes of a striker-size study (three spheres, the striker's radius swept)
-CHAIN_STRIKER_VARIABLES: dict[str, dict[str, Any]] = {
-    **_CHAIN_CRITICAL,
-    "sequence": _CHAIN_SEQUENCE,
-    "stokes": _CHAIN_STOKES,
-    "radius_ratio": {"units": "1", "long_name": "striker radius / target radius"},
-    "contact": {"units": "1", "long_name": "contact index"},
-    "contact_label": {"long_name": "contact"},
-    "striker_mass": {"units": "kg", "long_name": "striker mass"},
-    "reduced_mass_12": {"units": "kg", "long_name": "reduced mass of contact 1-2"},
-    "reduced_radius_12": {"units": "m", "long_name": "reduced radius of contact 1-2"},
-    "target_radius": {"units": "m", "long_name": "target radius"},
-}
-
-
-def partition_attrs(labels, n_contacts: int) -> dict[str, Any]:
-    """The ``partition`` variable of a cradle-chain study: one flag bit per contact (labels ``"1-2"``, ...)."""
-    return {
-        "units": "1",
-        "long_name": "partition of the chain into clusters: bit c (value 2^c) set where contact "
-        "c+1-(c+2) is agglomerated",
-        "flag_masks": (1 << np.arange(n_contacts)).astype(np.int16),
-        "flag_meanings": " ".join(f"contact_{labels[c]}_agglomerated".replace("-", "_") for c in range(n_contacts)),
-    }
+# ------------------------------------------------------------------ chain datasets: cradle.io.variables_chains
 
 
 # ------------------------------------------------------------------ piezoviscous study datasets

@@ -28,6 +28,7 @@ from cradle.physics.models import build_two_body_pair, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase
 from cradle.physics.validity import ValidityThresholds
 from cradle.progress import Progress, chunks, track
+from cradle.runner.chain_study import run_chain_part
 from cradle.solvers.collide import collide
 from cradle.solvers.invariants import CHECK_FIELDS, check_fields
 from cradle.solvers.registry import get_solver
@@ -83,7 +84,8 @@ def _lanes(case, mname: str, solver: str, options, velocity: np.ndarray, p: floa
 
 def run_part(spec: Mapping[str, Any]):
     """Compute one job of a study (``Study.job_spec``). Returns (Dataset, log lines)."""
-
+    if spec["kind"] == "chain":
+        return run_chain_part(spec)
     lib = library_from_spec(spec)
     case = lib.case(spec["case"])
     velocity = np.asarray(spec["velocity"], dtype=float)

@@ -126,9 +126,9 @@ class SolverEntry:
     critical_search
         (keyword, value) pairs of the critical-St search that suit its cost (an integration per
         point gets a coarser grid than a closed form).
-    chain, chain_max_contacts
-        ``"module:function"`` of its model on chains of N bodies, and the most contacts that
-        takes (None: any).
+    chain, chain_max_contacts, chain_needs_films
+        ``"module:function"`` of its model on chains of N bodies, the most contacts that
+        takes (None: any), and whether it needs a film at every contact (no dry contact).
     cli_defaults
         (``"method"``, name) and (``"rtol"``, value) of a ``cradle collide`` run whose options
         ``--method`` and ``--rtol`` build (empty: the command line takes no integrator options).
@@ -143,6 +143,8 @@ class SolverEntry:
     chain: str | None = None
     #: the most contacts its ``chain`` function takes (None: any number)
     chain_max_contacts: int | None = None
+    #: its ``chain`` function integrates films and refuses a dry contact
+    chain_needs_films: bool = False
     three_body_evaluator: str | None = None
     options: str | None = None
     options_key: str | None = None
@@ -271,6 +273,7 @@ SOLVERS: dict[str, SolverEntry] = {
         methods="cradle.solvers.simultaneous.model:SIM_METHODS",
         critical_search=(("n_grid", 120), ("rtol", 1e-6)),
         chain="cradle.solvers.simultaneous.chain:chain_simultaneous",
+        chain_needs_films=True,
     ),
     "ehd-pv": SolverEntry(
         "ehd-pv",
