@@ -47,6 +47,7 @@ include: "workflow/rules/table2_extended.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/piezoviscous.smk"
 include: "workflow/rules/chains.smk"
+include: "workflow/rules/chain_studies.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/job_worker.smk"
 

@@ -87,6 +87,19 @@ studies:
     models: [current, simultaneous]   # no `solver:`: each model runs its own (closed_form, simultaneous)
     p_gt_Pa: [5.5e+8]
     velocity_m_s: {min: 0.01, max: 5.5, count: 200, spacing: linear}
+  # ---- A chain study (docs/chains.md, "Chain studies in studies:"): a sphere on a wetted
+  # wall, hµ_cs_tk as a chain of three and a Stokes' cradle of five, under the current and
+  # no-bridge models, one job per case. Not part of the default run:
+  # `snakemake -c1 results/chain_sweep.md` builds results/chain_sweep.nc and its table
+  # (.csv, .md: per contact e_w and the partition).
+  chain_sweep:
+    description: chain cases (sphere on a wall, three and five spheres), current and no-bridge models
+    cases: [wall_tb_hmu_ss, chain_hmu_cs_tk, cradle5_hmu_cs_tk]
+    models: [current, no-bridge]
+    p_gt_Pa: [4.0e+8, 5.5e+8]
+    velocity_m_s: {min: 0.05, max: 5.0, count: 40, spacing: log}
+    table: true
+    default: false
 
 # ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
 # "Figures and reproduction report"). Validated by cradle.config.figures.check_figure_config.

@@ -57,7 +57,7 @@ from cradle.physics.models import MODELS, build_pairs, build_two_body_pair, crit
 from cradle.physics.parameters import ThreeBodyCase
 from cradle.physics.validity import ValidityThresholds
 from cradle.solvers.ode.solver import ODE_METHODS, RENAMED_ODE_METHODS, ODEOptions
-from cradle.solvers.registry import get_solver, kernel_groups_of
+from cradle.solvers.registry import chain_refusal, get_solver, kernel_groups_of
 
 #: Keys a study may have (anything else is a typo and an error).
 STUDY_KEYS = (
@@ -182,36 +182,21 @@ def _probe_chain(p: str, case: ChainCase, model, p_gt: np.ndarray, ends: np.ndar
 
 
 def _check_chain_models(p: str, cases: Sequence[str], library: Library, models: Sequence[str], solvers) -> None:
-    """Refuse a model whose solver cannot run every chain of the study: no model on chains, a
-    chain longer than its ``chain_max_contacts``, or a dry contact where it integrates films."""
+    """Refuse a model whose solver cannot run every chain of the study
+    (:func:`cradle.solvers.registry.chain_refusal`: no model on chains, a chain longer than its
+    ``chain_max_contacts``, a dry contact where it integrates films), naming the models that can."""
     for i, (m, s) in enumerate(zip(models, solvers)):
-        entry = get_solver(s)
         for j, c in enumerate(cases):
             case = cast(ChainCase, library.cases[c])
-            contacts = len(case.contacts)
-            dry = [k for k, con in enumerate(case.contacts) if con.dry]
-            able = entry.chain is not None and (
-                entry.chain_max_contacts is None or contacts <= entry.chain_max_contacts
-            )
-            if able and not (entry.chain_needs_films and dry):
+            shape = (len(case.contacts), case.first_dry_contact)
+            why = chain_refusal(s, *shape)
+            if why is None:
                 continue
-            allowed = [
-                n
-                for n, mm in MODELS.items()
-                if (e := get_solver(mm.solver)).chain is not None
-                and (e.chain_max_contacts is None or contacts <= e.chain_max_contacts)
-                and not (e.chain_needs_films and dry)
-            ]
-            if entry.chain is None:
-                why = "has no model on chains"
-            elif not able:
-                why = f"runs on chains of at most {entry.chain_max_contacts} contact(s)"
-            else:
-                why = f"needs a film at every contact, and contact {case.contact_labels[dry[0]]} is dry"
+            allowed = [n for n, mm in MODELS.items() if chain_refusal(mm.solver, *shape) is None]
             raise CradleInputError(
                 f"{p}.models[{i}]",
                 f"model {m!r} (solver {s!r}) {why}; case {c!r} ({p}.cases[{j}]) is a chain of "
-                f"{case.n_bodies} bodies, {contacts} contact(s); models that run it: {', '.join(allowed)}",
+                f"{case.n_bodies} bodies; models that run it: {', '.join(allowed)}",
             )
 
 

@@ -171,6 +171,11 @@ class ChainCase:
         lab = self.body_labels
         return tuple(f"{lab[i]}-{lab[i + 1]}" for i in range(len(self.contacts)))
 
+    @property
+    def first_dry_contact(self) -> str | None:
+        """The label of the first dry contact (None: a film at every contact)."""
+        return next((lab for lab, con in zip(self.contact_labels, self.contacts) if con.dry), None)
+
     def reduced_mass(self, c: int) -> float:
         return reduced(self.bodies[c].mass, self.bodies[c + 1].mass)
 

@@ -39,7 +39,7 @@ from cradle.solvers.closed_form.chain_kernel import (
     next_contact,
     start_lane,
 )
-from cradle.solvers.registry import SOLVERS, check_solver, check_velocities, get_solver, solve_pair
+from cradle.solvers.registry import SOLVERS, chain_refusal, check_solver, check_velocities, get_solver, solve_pair
 
 #: Three-body partitions by the paper's names.
 THREE_BODY_PARTITIONS = {"123": "FA", "12|3": "NC", "1|23": "RNC", "1|2|3": "FS"}
@@ -236,6 +236,9 @@ def chain_series(
             f"model {model.name!r} (solver {solver!r}) has no series model on chains; "
             f"chains run with solvers {', '.join(n for n, e in _chain_solvers())}",
         )
+    why = chain_refusal(solver, len(case.contacts), case.first_dry_contact)
+    if why is not None:  # the rule the config applies to a chain study (cradle.config.study)
+        raise CradleInputError("model", f"model {model.name!r} (solver {solver!r}) {why}; case {case.name!r}")
     v0 = check_velocities(velocities, "striker impact speeds")
     max_collisions = default_max_collisions(case.n_bodies) if max_collisions is None else int(max_collisions)
     if max_collisions < 2:

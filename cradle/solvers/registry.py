@@ -320,6 +320,20 @@ def get_solver(name: str) -> SolverEntry:
     return SOLVERS[name]
 
 
+def chain_refusal(solver: str, n_contacts: int, dry_contact: str | None = None) -> str | None:
+    """Why ``solver`` cannot run a chain of ``n_contacts`` contacts (``dry_contact``: the label of
+    its first dry contact, if any), or None when it can: the one rule the config and
+    :func:`cradle.collide` both apply."""
+    entry = get_solver(solver)
+    if entry.chain is None:
+        return "has no model on chains"
+    if entry.chain_max_contacts is not None and n_contacts > entry.chain_max_contacts:
+        return f"runs on chains of at most {entry.chain_max_contacts} contact(s), not {n_contacts}"
+    if entry.chain_needs_films and dry_contact is not None:
+        return f"needs a film at every contact, and contact {dry_contact} is dry"
+    return None
+
+
 def check_solver(model: Model, solver: str | None) -> str:
     """The solver to run ``model`` with: ``solver`` if the model allows it, else its default."""
     solver = solver or model.solver

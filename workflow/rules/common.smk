@@ -38,7 +38,6 @@ from cradle.solvers.compiled.groups import (
     group_sources_stamp,
 )
 from cradle.config.chains import study_kernel_groups
-from cradle.solvers.registry import kernel_groups_of
 
 try:
     check_config_files(workflow.configfiles)
@@ -137,11 +136,13 @@ def chain_study_kernels(wildcards):
 
 def study_kernels(wildcards):
     """The kernel groups a study's jobs run."""
-    study = STUDIES[wildcards.study]
-    return kernels(*kernel_groups_of(study.solvers, study.spec()))
+    return kernels(*STUDIES[wildcards.study].kernel_groups())
 
 
-TABLE_STUDIES_RE = names_regex(n for n in STUDIES if STUDIES[n].table)
+# a chain study's table has a rule of its own (chain_studies.smk)
+TABLE_STUDIES_RE = names_regex(
+    n for n in STUDIES if STUDIES[n].table and STUDIES[n].kind != "chain"
+)
 
 
 def study_job_spec(wildcards):
