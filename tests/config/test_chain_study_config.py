@@ -49,7 +49,6 @@ def test_a_chain_study_is_accepted_with_the_chain_defaults():
 
 def test_the_repository_config_has_a_chain_study_outside_the_default_run():
     import yaml
-
     from workflow_support import REPO
 
     cfg = validate(yaml.safe_load((REPO / "config/config.yaml").read_text()), base_dir=REPO)

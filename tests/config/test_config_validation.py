@@ -248,9 +248,11 @@ def test_snakemake_refuses_bad_config_before_any_job(tmp_path, text, key):
     assert not (root / "results").exists()
 
 
-def test_a_chain_case_in_a_study_is_refused_naming_the_chains_section():
+def test_a_chain_case_in_a_study_makes_a_chain_study():
     import cradle
 
     chain = next(n for n, c in cradle.load_library().cases.items() if c.kind == "chain")
-    with pytest.raises(CradleInputError, match=r"studies\.s\.cases\[0\].*chains: section"):
-        load_studies({"studies": {"s": {"cases": [chain], "models": ["current"], "velocity_m_s": [1.0]}}})
+    study = load_studies({"studies": {"s": {"cases": [chain], "models": ["current"], "velocity_m_s": [1.0]}}})["s"]
+    assert study.kind == "chain" and study.cases == (chain,)
+    with pytest.raises(CradleInputError, match=r"studies\.s\.cases: mixes three-body and chain cases"):
+        load_studies({"studies": {"s": {"cases": [chain, "hmu_cs_tk"], "models": ["current"], "velocity_m_s": [1.0]}}})
