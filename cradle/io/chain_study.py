@@ -137,9 +137,10 @@ def build_chain_dataset(
         **chain_case_coords(case),
     }
     ds = xr.Dataset(data_vars, coords=coords, attrs=dict(attrs))
-    for name in ds.coords:
+    for coord in ds.coords:
+        name = str(coord)
         table = CHAIN_STUDY_COORDINATES if name in CHAIN_STUDY_COORDINATES else COORDINATES
-        ds[name].attrs.update(table[str(name)])
+        ds[name].attrs.update(table[name])
     return ds
 
 

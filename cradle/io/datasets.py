@@ -403,10 +403,11 @@ def flag_summary(ds: xr.Dataset) -> list[str]:
 
 def _nonfinite(sub: xr.Dataset, name: str) -> np.ndarray:
     """Per lane: e_w ``name`` is not finite (a chain's: at one of the contacts its chain has)."""
-    bad = ~np.isfinite(sub[name])
-    if "contact" in bad.dims:
-        bad = (bad & (sub["agglomerated"] != ABSENT)).any("contact")
-    return bad.values
+    value = sub[name]
+    bad = ~np.isfinite(value.values)
+    if "contact" in value.dims:  # contacts the chain has, any of them
+        bad = (bad & (sub["agglomerated"].values != ABSENT)).any(axis=value.dims.index("contact"))
+    return bad
 
 
 def _bit_counts(sub: xr.Dataset, name: str, what: str) -> list[str]:
