@@ -327,7 +327,7 @@ def test_unequal_materials_with_e_d_given_and_a_wall_are_accepted():
 
 
 def test_two_body_only_solvers_are_refused_on_longer_chains():
-    with pytest.raises(CradleInputError, match="chains of one contact only"):
+    with pytest.raises(CradleInputError, match=r"runs on chains of at most 1 contact\(s\), not 2"):
         cradle.collide(LIB.case("chain_hmu_cs_tk"), "kd2006", [1.0])
 
 
