@@ -138,7 +138,7 @@ def test_vanishing_viscosity_tends_to_newtons_cradle(n):
 
 def test_dry_contacts_are_refused_by_the_simultaneous_model():
     s = chain_of(LIB.case("hmu_cs_tk")).bodies[0]
-    with pytest.raises(CradleInputError, match="contact 0 is dry"):
+    with pytest.raises(CradleInputError, match="needs a film at every contact, and contact 1-2 is dry"):
         cradle.collide(uniform_chain("dry3", 3, s, Contact(("1", "2"), 1.0)), "simultaneous", [1.0])
 
 
