@@ -10,7 +10,7 @@
 # values into a toggle, which breaks a category of two items.
 REPORT_TABLES = {}
 for _name, _study in STUDIES.studies.items():
-    if _study.table:
+    if _study.table and _study.kind == "three_body":  # a chain table is no Table 2
         REPORT_TABLES[_name] = (
             f"{RESULTS}/{_name}.csv",
             f"Table 2 of study {_name}",
