@@ -156,3 +156,26 @@ def test_table_lists_every_contacts_e_w_and_the_partition(merged):
         cells = {len(line.replace("\\|", "").split("|")) for line in table}
         assert len(cells) == 1, section
     assert "1\\|2345" in md or "1\\|234\\|5" in md
+
+
+@pytest.mark.parametrize(
+    ("over", "kwargs"),
+    [
+        ({"models": ["current"], "solver": "ode", "ode": {"rtol": 1e-8}}, {"solver": "ode"}),
+        ({"models": ["simultaneous"]}, {}),
+    ],
+)
+def test_a_job_with_another_solver_equals_cradle_collide(over, kwargs):
+    from cradle.solvers.registry import get_solver
+
+    v = [0.5, 3.0]
+    study = _study(cases=["chain_hmu_cs_tk"], p_gt_Pa=[5.5e8], velocity_m_s={"values": v}, velocity_blocks=1, **over)
+    spec = study.job_spec("chain_hmu_cs_tk", 0, 0)
+    ds, _ = run_part(spec)
+    options = get_solver(study.solvers[0]).study_options(spec)
+    res = cradle.collide(LIB.case("chain_hmu_cs_tk"), study.models[0], v, p_gt=5.5e8, options=options, **kwargs)
+    lane = ds.isel(case=0, model=0, p_gt=0)
+    assert str(ds["solver"].values[0]) == res.solver == study.solvers[0]
+    np.testing.assert_array_equal(lane["e_w"].values, res.e_w)
+    assert list(lane["partition"].values) == res.partitions
+    np.testing.assert_array_equal(lane["nfev"].values, res.nfev)

@@ -16,4 +16,4 @@ def main(snakemake, log):
 
 
 if __name__ == "__main__":
-    run(main, globals().get("snakemake") or mock_snakemake("chain_table", study="chain_wall_sweep"))
+    run(main, globals().get("snakemake") or mock_snakemake("chain_table", study="chain_sweep"))
