@@ -42,12 +42,7 @@ def test_chain_study_fans_out_and_its_dataset_equals_cradle_collide(tmp_path):
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out
     sweeps = sorted((w["case"], w["vblock"]) for rule, w, _ in planned_jobs(out) if rule == "sweep")
-    assert sweeps == [
-        ("cradle5_hmu_cs_tk", "0"),
-        ("cradle5_hmu_cs_tk", "1"),
-        ("three_on_wall", "0"),
-        ("three_on_wall", "1"),
-    ]
+    assert sweeps == [("cradle5_hmu_cs_tk", "0"), ("three_on_wall", "0")]  # one job per case
     assert {rule for rule, _, _ in planned_jobs(out)} >= {"sweep", "aggregate", "chain_table"}
     with xr.open_dataset(root / "results/chainy.nc") as ds:
         ds = ds.load()
