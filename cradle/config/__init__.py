@@ -78,6 +78,7 @@ RULE_NAMES = (
     "calibration_study",
     "chain_report",
     "chain_study",
+    "chain_table",
     "chains",
     "compile_kernels",
     "figure",
