@@ -1,5 +1,7 @@
 """Every variable's CF metadata (``units``, ``long_name``, ``standard_name``) is written in one
-table, :mod:`cradle.io.variables`; a Dataset builder elsewhere takes its attributes from there.
+table, :mod:`cradle.io.variables` (its chain datasets' part in :mod:`cradle.io.variables_chains`,
+re-exported by it: one module would pass the length cap); a Dataset builder elsewhere takes its
+attributes from there.
 
 The scan (AST, so strings and comments do not count) finds the three ways an attribute is written
 inline: a dict literal with one of the keys, ``dict(..., long_name=...)`` and
@@ -15,7 +17,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "cradle"
 KEYS = {"units", "long_name", "standard_name"}
-TABLE = "io/variables.py"
+#: the one table, in two modules
+TABLE = ("io/variables.py", "io/variables_chains.py")
 
 #: modules that still describe their variables inline (none now; the list only shrinks)
 ALLOWED: set[str] = set()
@@ -49,7 +52,7 @@ def _modules() -> list[str]:
 
 @pytest.mark.parametrize("module", _modules())
 def test_no_module_but_the_table_writes_variable_metadata(module):
-    if module == TABLE or module in ALLOWED:
+    if module in TABLE or module in ALLOWED:
         return
     found = inline_metadata((PACKAGE / module).read_text())
     assert not found, f"cradle/{module} writes CF metadata inline (take it from cradle.io.variables): {found}"
@@ -59,7 +62,8 @@ def test_the_scan_finds_each_inline_form_and_the_table_is_seen():
     src = 'a = {"units": "m"}\nb = dict(flag, long_name="x")\nds.x.attrs["standard_name"] = "y"\nc = {"title": 1}\n'
     assert inline_metadata(src) == [(1, "units"), (2, "long_name"), (3, "standard_name")]
     # the table itself is what the scan would find everywhere else
-    assert len(inline_metadata((PACKAGE / TABLE).read_text())) > 100
+    assert all(len(inline_metadata((PACKAGE / table).read_text())) > 30 for table in TABLE)
+    assert sum(len(inline_metadata((PACKAGE / table).read_text())) for table in TABLE) > 100
 
 
 def stale_allowances(allowed) -> list[str]:
@@ -75,5 +79,5 @@ def test_allow_list_names_only_modules_that_still_need_it():
 def test_a_clean_or_missing_module_is_a_stale_allowance():
     # the table writes metadata inline, the piezoviscous report modules no longer do
     clean = ["report/piezoviscous.py", "report/piezoviscous_alpha.py"]
-    assert stale_allowances({TABLE, *clean, "no/such_module.py"}) == ["no/such_module.py", *clean]
-    assert stale_allowances({TABLE}) == []
+    assert stale_allowances({*TABLE, *clean, "no/such_module.py"}) == ["no/such_module.py", *clean]
+    assert stale_allowances(set(TABLE)) == []
