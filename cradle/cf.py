@@ -44,6 +44,15 @@ def flag_attrs(names: Sequence[str], first: int = 0) -> dict:
     return {"flag_values": np.arange(first, first + len(names), dtype=np.int8), "flag_meanings": " ".join(names)}
 
 
+def mask_attrs(names: Sequence[str]) -> dict:
+    """CF ``flag_masks`` (one bit per name) of a bit-field variable."""
+    return {
+        "flag_masks": np.array([1 << i for i in range(len(names))], np.int8),
+        "flag_meanings": " ".join(names),
+        "valid_range": np.array([0, (1 << len(names)) - 1], np.int8),
+    }
+
+
 #: CF flags of a boolean stored as int8 (0 false, 1 true)
 BOOL_FLAGS = flag_attrs(("false", "true"))
 

@@ -233,6 +233,7 @@ def _collide(lib, args) -> int:
                 + " ".join(f"{c}: St={st:.5g} e_w={e:.5f}" for c, st, e in zip(r["contact"], r["stokes"], r["e_w"]))
                 + f" collisions={r['n_collisions']}{' CAPPED' if r['capped'] else ''}"
                 + f"{'' if r['status'] == 'ok' else ' status=' + r['status']}{'' if r['valid'] else ' INVALID'}"
+                + _outside_validity_text(r)
             )
         elif case.kind == "three_body":
             print(
@@ -248,6 +249,12 @@ def _collide(lib, args) -> int:
                 f"{'' if r['status'] == 'ok' else ' status=' + r['status']}"
             )
     return 0
+
+
+def _outside_validity_text(row: dict) -> str:
+    """' OUTSIDE VALIDITY (1-2: reynolds)' for a chain row with contacts outside the models' validity."""
+    bad = [f"{c}: {names}" for c, names in zip(row["contact"], row.get("outside_validity", ())) if names]
+    return f" OUTSIDE VALIDITY ({'; '.join(bad)})" if bad else ""
 
 
 #: The API argument behind each ``cradle collide`` option.

@@ -11,7 +11,9 @@ different lengths to the study's longest before they are merged: an absent conta
 :mod:`cradle.io.variables_chains`.
 
 ``flagged = 1`` where a lane is not ``valid`` (capped, solver status not ok, energy risen,
-momentum not conserved, a value not finite) or an e_w of one of its contacts is not finite.
+momentum not conserved, a value not finite), an e_w of one of its contacts is not finite, or a
+contact lies outside the models' validity (``outside_validity``, per contact; a bit field, 0
+where a contact is absent).
 """
 
 from __future__ import annotations
@@ -35,6 +37,15 @@ from cradle.solvers.chain_series import ChainResult
 
 #: the leading dims of every per-lane variable
 LANE_DIMS = ("case", "model", "p_gt", "velocity")
+#: the per-contact validity checks of a chain result's diagnostics (cradle.solvers.collide)
+CHAIN_VALIDITY_FIELDS = (
+    "outside_validity",
+    "reynolds",
+    "capillary",
+    "gap_ratio",
+    "approach_speed_first",
+    "approach_speed_max",
+)
 
 
 def chain_lane_values(res: ChainResult) -> dict[str, np.ndarray]:
@@ -54,6 +65,7 @@ def chain_lane_values(res: ChainResult) -> dict[str, np.ndarray]:
         "nfev": res.nfev,
         "energy_ratio": res.energy_ratio,
         "valid": res.valid,
+        **{name: res.diagnostics[name] for name in CHAIN_VALIDITY_FIELDS},
     }
     return {n: np.asarray(values[n]).astype(CHAIN_STUDY_VARIABLES[n][0]) for n in CHAIN_STUDY_VARIABLES}
 
@@ -122,7 +134,11 @@ def build_chain_dataset(
         chain_stokes(case, velocity)[None],
         dict(CHAIN_STUDY_COORDINATES["stokes"]),
     )
-    bad = (data_vars["valid"][1] == 0) | np.any(~np.isfinite(data_vars["e_w"][1]), axis=-1)
+    bad = (
+        (data_vars["valid"][1] == 0)
+        | np.any(~np.isfinite(data_vars["e_w"][1]), axis=-1)
+        | np.any(data_vars["outside_validity"][1] != 0, axis=-1)
+    )
     data_vars["flagged"] = (LANE_DIMS, bad.astype(np.int8), dict(FLAGGED_ATTRS))
     coords: dict[str, Any] = {
         "case": ("case", _text([case.name])),
@@ -145,6 +161,8 @@ def build_chain_dataset(
 
 
 def _fill_value(var: xr.Variable) -> Any:
+    if "flag_masks" in var.attrs:  # a bit field: no bit set (no check failed)
+        return 0
     if var.dtype.kind == "f":
         return np.nan
     if var.dtype.kind in "iu":
@@ -176,6 +194,7 @@ def pad_chain_parts(parts: Sequence[xr.Dataset]) -> list[xr.Dataset]:
 
 
 __all__ = [
+    "CHAIN_VALIDITY_FIELDS",
     "LANE_DIMS",
     "build_chain_dataset",
     "chain_case_coords",

@@ -415,6 +415,8 @@ def _bit_counts(sub: xr.Dataset, name: str, what: str) -> list[str]:
     if name not in sub:
         return []
     values = sub[name].values.astype(np.int64)
+    if "contact" in sub[name].dims:  # a chain's bits per contact: count lanes
+        values = np.bitwise_or.reduce(values, axis=sub[name].dims.index("contact"))
     out = []
     for mask, meaning in zip(sub[name].attrs["flag_masks"], sub[name].attrs["flag_meanings"].split()):
         k = int(np.sum((values & int(mask)) != 0))

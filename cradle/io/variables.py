@@ -14,7 +14,7 @@ import numpy as np
 from cradle.analysis.calibration import OUTSIDE_BOX
 from cradle.analysis.uncertainty import OUTCOME_FLAG_MASKS, POINT_KINDS
 from cradle.analysis.workprecision import RUN_STATUS_NAMES
-from cradle.cf import BOOL_FLAGS, flag_attrs
+from cradle.cf import BOOL_FLAGS, flag_attrs, mask_attrs
 from cradle.io.variables_chains import (  # noqa: F401 (the chain tables, re-exported)
     ABSENT,
     CHAIN_CRADLE_VARIABLES,
@@ -35,15 +35,6 @@ from cradle.solvers.invariants import INVARIANT_FLAGS, ROUNDOFF
 FLAG_UNITS = {"units": "1"}
 
 
-def _mask_attrs(names) -> dict:
-    """CF ``flag_masks`` (one bit per name) of a bit-field variable."""
-    return {
-        "flag_masks": np.array([1 << i for i in range(len(names))], np.int8),
-        "flag_meanings": " ".join(names),
-        "valid_range": np.array([0, (1 << len(names)) - 1], np.int8),
-    }
-
-
 #: name -> (dtype, attrs) of the per-lane checks every study dataset carries (cradle.solvers.invariants,
 #: cradle.physics.validity).
 CHECK_VARIABLES: dict[str, tuple[Any, dict]] = {
@@ -54,7 +45,7 @@ CHECK_VARIABLES: dict[str, tuple[Any, dict]] = {
             "long_name": "invariants the lane's result breaks (e_w outside "
             "[0, e_d] beyond roundoff, outcome inconsistent with e_w, non-finite values, kinetic "
             "energy rising); 0: none",
-            **_mask_attrs(INVARIANT_FLAGS),
+            **mask_attrs(INVARIANT_FLAGS),
         },
     ),
     "roundoff_clipped": (
@@ -73,7 +64,7 @@ CHECK_VARIABLES: dict[str, tuple[Any, dict]] = {
             "long_name": "checks of the models' assumptions the lane fails "
             "(Re << 1, Ca >> 1, gap << radius: section 3.1; St resolved by the "
             "arithmetic); 0: inside",
-            **_mask_attrs(VALIDITY_FLAGS),
+            **mask_attrs(VALIDITY_FLAGS),
         },
     ),
     "reynolds": (

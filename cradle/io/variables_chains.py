@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from cradle.cf import BOOL_FLAGS, flag_attrs
+from cradle.cf import BOOL_FLAGS, flag_attrs, mask_attrs
+from cradle.physics.validity import VALIDITY_FLAGS
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 
 # ------------------------------------------------------------------ chain datasets
@@ -197,6 +198,62 @@ CHAIN_STUDY_VARIABLES: dict[str, tuple[Any, dict, str | None]] = {
             **flag_attrs(("invalid", "valid")),
         },
         None,
+    ),
+    # the validity checks of each contact (cradle.physics.validity.chain_validity, docs/chains.md)
+    "outside_validity": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "checks of the models' assumptions the contact fails at its approach speeds "
+            "(Re << 1 at the largest, Ca >> 1 and St resolved by the arithmetic at the first, "
+            "gap << radius: section 3.1); 0: inside, dry, never approached or absent",
+            **mask_attrs(VALIDITY_FLAGS),
+        },
+        "contact",
+    ),
+    "reynolds": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "Reynolds number rho |v| x0 / mu of the contact at its largest approach speed "
+            "(NaN: dry, never approached or absent)",
+        },
+        "contact",
+    ),
+    "capillary": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "capillary number 3 mu a~ v / (sigma x0) of the contact at its first approach speed "
+            "(NaN: dry, never approached or absent)",
+        },
+        "contact",
+    ),
+    "gap_ratio": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "initial gap over reduced radius x0 / a~ of the contact (NaN: dry, never approached or absent)",
+        },
+        "contact",
+    ),
+    "approach_speed_first": (
+        np.float64,
+        {
+            "units": "m s-1",
+            "long_name": "relative approach speed of the contact's first collision, v_i - v_{i+1} "
+            "(a bound for the simultaneous model; NaN: never approached or absent)",
+        },
+        "contact",
+    ),
+    "approach_speed_max": (
+        np.float64,
+        {
+            "units": "m s-1",
+            "long_name": "largest relative approach speed of the contact's collisions (an upper bound after "
+            "the cascade shortcut and for the simultaneous model; NaN: never approached or absent)",
+        },
+        "contact",
     ),
 }
 CHAIN_STUDY_FIELDS = tuple(CHAIN_STUDY_VARIABLES)

@@ -148,3 +148,77 @@ def combine(*checks: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 def describe(bits: int) -> str:
     """The names of the checks a lane's ``outside_validity`` bits say it fails ("" if none)."""
     return ", ".join(name for name in VALIDITY_FLAGS if int(bits) & VALIDITY_BIT[name])
+
+
+def relative_speed_bound(masses, c: int, striker_speed: npt.ArrayLike) -> np.ndarray:
+    """The largest relative speed v_c - v_{c+1} that bodies c, c + 1 of a chain can ever reach when
+    the striker (body 0, mass m_0) starts at ``striker_speed`` and the others at rest, for any
+    sequence of collisions that conserves momentum (but against a wall, the last body, of infinite
+    mass) and never raises the kinetic energy (docs/chains.md, proof there):
+
+    ``sqrt((2 E0 - P^2 / M) (1/m_c + 1/m_{c+1}))`` with E0 = m_0 v0^2 / 2, P = m_0 v0, M the total
+    mass (P^2 / M = 0 with a wall)."""
+    m = np.asarray(masses, dtype=float)
+    v0 = np.abs(np.asarray(striker_speed, dtype=float))
+    total = m.sum()
+    internal = m[0] * v0**2 * (1.0 - (0.0 if math.isinf(total) else m[0] / total))
+    return np.sqrt(internal * (1.0 / m[c] + 1.0 / m[c + 1]))
+
+
+def pair_validity_between(
+    pair: Pair,
+    liquid_density: float,
+    surface_tension: float,
+    low: npt.ArrayLike,
+    high: npt.ArrayLike,
+    thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
+    log_tolerance: float = GAP_LOG_TOLERANCE,
+) -> dict[str, np.ndarray]:
+    """The checks of a pair whose approach speed lies between ``low`` and ``high`` (m/s, per lane):
+    Re at ``high`` (the largest Re), Ca and St at ``low`` (the smallest Ca, the least resolved St),
+    the gap ratio (speed-free)."""
+    c_low = pair_validity(pair, liquid_density, surface_tension, low, thresholds, log_tolerance)
+    c_high = pair_validity(pair, liquid_density, surface_tension, high, thresholds, log_tolerance)
+    re_bit = VALIDITY_BIT["reynolds"]
+    bits = (c_low["outside_validity"] & ~re_bit) | (c_high["outside_validity"] & re_bit)
+    return dict(c_low, reynolds=c_high["reynolds"], outside_validity=bits.astype(np.int8))
+
+
+def chain_validity(
+    pairs,
+    liquids,
+    first_speed: np.ndarray,
+    largest_speed: np.ndarray,
+    thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
+    log_tolerance: float = GAP_LOG_TOLERANCE,
+) -> dict[str, np.ndarray]:
+    """The checks of every contact of a chain, per lane: the contact's pair (``pairs[c]``, None for
+    a dry contact) with its liquid (``liquids[c]``: density, surface tension) at its relative
+    approach speeds, (n, C) m/s: Re at ``largest_speed`` (the largest Re of its collisions),
+    Ca and St at ``first_speed`` (its first collision: the paper's initial relative speed), the
+    gap ratio of every contact approached. A contact never approached (NaN speeds) and a dry one
+    are not flagged (their values NaN).
+
+    Returns (n, C) ``reynolds``, ``capillary``, ``gap_ratio`` and the bits ``outside_validity``
+    (int8, :data:`VALIDITY_FLAGS`)."""
+    first = np.atleast_2d(np.asarray(first_speed, dtype=float))
+    largest = np.atleast_2d(np.asarray(largest_speed, dtype=float))
+    out = {name: np.full(first.shape, np.nan) for name in ("reynolds", "capillary", "gap_ratio")}
+    bits = np.zeros(first.shape, np.int8)
+    for c, (pair, liquid) in enumerate(zip(pairs, liquids)):
+        if pair is None:
+            continue
+        approached = np.isfinite(first[:, c]) & np.isfinite(largest[:, c])
+        checks = pair_validity_between(
+            pair,
+            *liquid,
+            np.where(approached, first[:, c], 0.0),
+            np.where(approached, largest[:, c], 0.0),
+            thresholds,
+            log_tolerance,
+        )
+        for name in out:
+            out[name][:, c] = np.where(approached, checks[name], np.nan)
+        bits[:, c] = np.where(approached, checks["outside_validity"], 0)
+    out["outside_validity"] = bits
+    return out

@@ -1,6 +1,6 @@
 """The table of a chain study of ``studies:`` (:mod:`cradle.io.chain_study`): one row per case,
 model, p_gt and striker speed with the partition, every contact's St and e_w, and whether the
-lane is valid and flagged; as CSV (one column per contact of the longest chain, empty beyond a
+lane is valid, outside the models' validity (which contact, which check) and flagged; as CSV (one column per contact of the longest chain, empty beyond a
 case's chain) and Markdown (one section per case, its own contacts)."""
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from cradle.io.variables import ABSENT
+from cradle.physics.validity import describe
 
 
 def _contacts(ds: xr.Dataset, case: str) -> list[tuple[int, str]]:
@@ -32,6 +33,7 @@ def chain_table_rows(ds: xr.Dataset) -> list[dict]:
                 for iv, v in enumerate(ds["velocity"].values):
                     at = lane.isel(velocity=iv)
                     agg = at["agglomerated"].values
+                    bits = at["outside_validity"].values if "outside_validity" in at else np.zeros(len(agg), int)
                     rows.append(
                         {
                             "case": case,
@@ -42,6 +44,7 @@ def chain_table_rows(ds: xr.Dataset) -> list[dict]:
                             "stokes": {lab: float(at["stokes"].values[k]) for k, lab in contacts},
                             "e_w": {lab: float(at["e_w"].values[k]) for k, lab in contacts},
                             "agglomerated": {lab: bool(agg[k] == 1) for k, lab in contacts if agg[k] != ABSENT},
+                            "outside_validity": {lab: describe(bits[k]) for k, lab in contacts if bits[k]},
                             "valid": bool(at["valid"].values),
                             "flagged": bool(at["flagged"].values),
                         }
@@ -53,14 +56,20 @@ def _number(x: float) -> str:
     return "inf" if np.isinf(x) else f"{x:.6g}"
 
 
+def _validity_text(row: dict) -> str:
+    """The contacts outside the models' validity and the checks they fail ("" if none)."""
+    return "; ".join(f"{lab}: {names}" for lab, names in row["outside_validity"].items())
+
+
 def chain_table_csv(ds: xr.Dataset) -> str:
     """The rows as CSV: columns ``st_<k>`` and ``e_w_<k>`` for contact k = 1 ... of the longest
-    chain (the contact's label in ``contact_<k>``), empty beyond a case's chain."""
+    chain (the contact's label in ``contact_<k>``), empty beyond a case's chain; ``outside_validity``
+    names each contact outside the models' validity and its failed checks."""
     n = ds.sizes["contact"]
     head = ["case", "model", "p_gt_Pa", "velocity_m_s", "partition"]
     for k in range(1, n + 1):
         head += [f"contact_{k}", f"st_{k}", f"e_w_{k}"]
-    head += ["valid", "flagged"]
+    head += ["outside_validity", "valid", "flagged"]
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(head)
@@ -73,7 +82,7 @@ def chain_table_csv(ds: xr.Dataset) -> str:
                 row += [lab, _number(r["stokes"][lab]), repr(r["e_w"][lab])]
             else:
                 row += ["", "", ""]
-        row += [int(r["valid"]), int(r["flagged"])]
+        row += [_validity_text(r), int(r["valid"]), int(r["flagged"])]
         writer.writerow(row)
     return out.getvalue()
 
@@ -94,7 +103,15 @@ def chain_table_markdown(ds: xr.Dataset) -> str:
         labels = [lab for _, lab in _contacts(ds, case)]
         first = labels[0]
         lines += [f"## {case}", "", str(ds["case_label"].sel(case=case).values), ""]
-        head = ["model", "p_gt (Pa)", "v0 (m/s)", f"St {first}", "partition", *[f"e_w {lab}" for lab in labels]]
+        head = [
+            "model",
+            "p_gt (Pa)",
+            "v0 (m/s)",
+            f"St {first}",
+            "partition",
+            *[f"e_w {lab}" for lab in labels],
+            "outside validity",
+        ]
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in (r for r in rows if r["case"] == case):
             flag = " (flagged)" if r["flagged"] else ""
@@ -105,11 +122,15 @@ def chain_table_markdown(ds: xr.Dataset) -> str:
                 _number(r["stokes"][first]),
                 r["partition"].replace("|", "\\|") + flag,  # a bare | would end the cell
                 *[f"{r['e_w'][lab]:.4f}" for lab in labels],
+                _validity_text(r),
             ]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     n_flagged = sum(r["flagged"] for r in rows)
-    lines.append(f"{len(rows)} lanes, {n_flagged} flagged (not valid or a non-finite e_w; the log says why).")
+    lines.append(
+        f"{len(rows)} lanes, {n_flagged} flagged (not valid, a non-finite e_w, or a contact outside the "
+        "models' validity, named in the last column; the log says why)."
+    )
     return "\n".join(lines) + "\n"
 
 

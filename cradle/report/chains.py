@@ -9,6 +9,7 @@ import xarray as xr
 
 from cradle.io.chains import SEARCHED
 from cradle.physics.chain import ChainCase
+from cradle.physics.validity import describe
 from cradle.report.tables import markdown_table
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.chain_series import ChainResult
@@ -54,9 +55,24 @@ def chain_rows(case: ChainCase, res: ChainResult, p_gt) -> list[dict]:
                 energy_ratio=float(res.energy_ratio[i]),
                 valid=bool(res.valid[i]),
                 status=STATUS_NAMES[res.solver_status[i]],
+                **_validity_row(res.diagnostics, i),
             )
         )
     return rows
+
+
+def _validity_row(diagnostics: dict, i: int) -> dict:
+    """Lane i's validity checks per contact (cradle.solvers.collide.chain_case_validity): the
+    checks each contact fails ("" none), its Re and Ca (None: dry or never approached)."""
+    if "outside_validity" not in diagnostics:
+        return {}
+    return dict(
+        outside_validity=[describe(b) for b in diagnostics["outside_validity"][i]],
+        reynolds=[_num(x) for x in diagnostics["reynolds"][i]],
+        capillary=[_num(x) for x in diagnostics["capillary"][i]],
+        approach_speed_first=[_num(x) for x in diagnostics["approach_speed_first"][i]],
+        approach_speed_max=[_num(x) for x in diagnostics["approach_speed_max"][i]],
+    )
 
 
 def _num(x) -> float | None:

@@ -14,6 +14,7 @@ from cradle.config.study import library_from_spec, spec_digest
 from cradle.io.chain_study import build_chain_dataset, chain_lane_values
 from cradle.io.datasets import DIGEST_ATTR, flag_summary, study_attrs
 from cradle.physics.chain import ChainCase
+from cradle.physics.validity import ValidityThresholds
 from cradle.progress import Progress, chunks
 from cradle.solvers.collide import collide
 from cradle.solvers.registry import get_solver
@@ -30,6 +31,7 @@ def run_chain_part(spec: Mapping[str, Any]):
     velocity = np.asarray(spec["velocity"], dtype=float)
     p_gt = np.asarray(spec["p_gt"], dtype=float)
     models = list(spec["models"])
+    validity = ValidityThresholds(**spec.get("validity", {}))
     fields: dict[str, np.ndarray] = {}
     log: list[str] = []
     block = f"p{spec['p_gt_block']}_v{spec['velocity_block']}"
@@ -48,6 +50,7 @@ def run_chain_part(spec: Mapping[str, Any]):
                         p_gt=float(p),
                         solver=solver,
                         options=options,
+                        validity=validity,
                         **cap,
                         cascade_shortcut=spec["cascade_shortcut"],
                     )

@@ -35,8 +35,10 @@ from cradle.solvers.closed_form.chain_kernel import (
     I_SHORTCUT,
     N_ISTATE,
     apply_collision,
+    bound_after_shortcut,
     chain_lanes,
     next_contact,
+    record_approach,
     start_lane,
 )
 from cradle.solvers.registry import SOLVERS, chain_refusal, check_solver, check_velocities, get_solver, solve_pair
@@ -72,6 +74,11 @@ class ChainResult:
     solver: str = "closed_form"
     model: str = "current"
     messages: list[str] = field(default_factory=list)
+    # (n, C) m/s: each contact's first and largest relative approach speed (NaN: never approached;
+    # after the cascade shortcut the largest is a bound, chain_kernel); None where not recorded
+    approach_first: np.ndarray | None = None
+    approach_max: np.ndarray | None = None
+    diagnostics: dict = field(default_factory=dict)  # the validity checks (cradle.solvers.collide)
 
     @property
     def outcome(self) -> np.ndarray:
@@ -118,6 +125,8 @@ def chain_by_pairs(
         shortcut=np.empty(n, np.bool_),
         solver_status=np.zeros(n, np.int8),
         nfev=np.zeros(n, np.int64),
+        approach_first=np.empty((n, nc)),
+        approach_max=np.empty((n, nc)),
     )
     messages: list[str] = []
     per_lane = np.ndim(p_gt) > 0
@@ -125,6 +134,7 @@ def chain_by_pairs(
     for i in range(n):
         vel, agg, known = np.empty(nc + 1), np.empty(nc, np.bool_), np.empty(nc)
         ist = np.zeros(N_ISTATE, np.int64)
+        out["approach_first"][i] = out["approach_max"][i] = np.nan
         first = np.full(nc, -1)
         start_lane(float(v0[i]), vel, agg, known, ist)
         crit_i = [
@@ -138,6 +148,7 @@ def chain_by_pairs(
             if k < 0:
                 break
             rel = float(vel[k] - vel[k + 1])
+            record_approach(k, rel, out["approach_first"][i], out["approach_max"][i])
             if pairs[k] is None:  # dry: instantaneous, restitution e_d
                 sep, a, code = float(criteria[k]) * rel, False, 0
                 out["n_rebounds"][i, k] += 1
@@ -154,6 +165,7 @@ def chain_by_pairs(
             if first[k] < 0:
                 first[k] = code
             apply_collision(k, rel, sep, a, m, bool(wall_last), vel, agg, known, ist)
+        bound_after_shortcut(agg, ist, work[-1], out["approach_max"][i])
         out["final_velocities"][i] = vel
         out["agglomerated"][i] = agg
         out["first_criterion"][i] = np.maximum(first, 0)
@@ -325,6 +337,8 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
         solver=solver,
         model=model.name,
         messages=messages,
+        approach_first=out.get("approach_first"),
+        approach_max=out.get("approach_max"),
     )
 
 

@@ -18,7 +18,14 @@ from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.inputs import boolean, integer, p_gt_values, real_number, representable_stokes, speeds
 from cradle.physics.models import Model, build_pairs, build_two_body_pair, criteria_for, get_model
 from cradle.physics.parameters import Case, ThreeBodyCase, TwoBodyCase
-from cradle.physics.validity import DEFAULT_THRESHOLDS, VALIDITY_BIT, ValidityThresholds, combine
+from cradle.physics.validity import (
+    DEFAULT_THRESHOLDS,
+    ValidityThresholds,
+    chain_validity,
+    combine,
+    pair_validity_between,
+    relative_speed_bound,
+)
 from cradle.physics.validity import describe as describe_validity
 from cradle.physics.validity import pair_validity as pair_checks
 from cradle.solvers.base import TwoBodyResult
@@ -136,7 +143,10 @@ def collide(
     solver = check_solver(model, solver)
     get_solver(solver).check_options(options)
     if isinstance(case, ChainCase):
-        return chain_series(case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs)
+        chain = chain_series(case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs)
+        chain.diagnostics.update(chain_case_validity(case, model, chain, validity))
+        _log_validity(chain.diagnostics["lane_outside_validity"], case, velocities)
+        return chain
     if isinstance(case, ThreeBodyCase):
         res = get_solver(solver).function("three_body", model)(
             case, model, velocities, p_gt=p_gt, solver=solver, options=options, **kwargs
@@ -165,25 +175,56 @@ def case_validity(
     rebound's m1 (1 + e_d) v0 / (m1 + m2): Re at the upper bound, Ca and St at the lower."""
     v = np.atleast_1d(np.asarray(velocities, dtype=float))
     rho, sigma = case.oil.density, case.oil.surface_tension
-    # the closed form's resolution of ln x (its root tolerance)
-    check = partial(pair_checks, log_tolerance=resolve("cradle.solvers.closed_form.kernel:NEWTON_TOL"))
+    check = partial(pair_checks, log_tolerance=_closed_form_log_tolerance())
     if isinstance(case, TwoBodyCase):
         return check(build_two_body_pair(case, model), rho, sigma, v, thresholds)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
     m1, m2, _ = case.particle_masses
     low = m1 / (m1 + m2) * v
     high = (1.0 + p12.dry_restitution) * low
-    c23_low = check(p23, rho, sigma, low, thresholds)
-    c23_high = check(p23, rho, sigma, high, thresholds)
-    re_bit = VALIDITY_BIT["reynolds"]
-    c23 = dict(
-        c23_low,
-        reynolds=c23_high["reynolds"],
-        outside_validity=((c23_low["outside_validity"] & ~re_bit) | (c23_high["outside_validity"] & re_bit)).astype(
-            np.int8
-        ),
-    )
+    c23 = pair_validity_between(p23, rho, sigma, low, high, thresholds, log_tolerance=_closed_form_log_tolerance())
     return combine(check(p12, rho, sigma, v, thresholds), c23)
+
+
+def _closed_form_log_tolerance() -> float:
+    """The closed form's resolution of ln x (its root tolerance)."""
+    return resolve("cradle.solvers.closed_form.kernel:NEWTON_TOL")
+
+
+def chain_case_validity(
+    case: ChainCase, model: Model, res: ChainResult, thresholds: ValidityThresholds = DEFAULT_THRESHOLDS
+) -> dict:
+    """The validity checks of every contact of chain ``case`` per lane (docs/chains.md, validity).
+
+    Each contact's own pair and liquid at its relative approach speeds: Re at the largest, Ca and
+    St at the first. The series model records them (``res.approach_first``, ``res.approach_max``;
+    after the cascade shortcut the largest is a bound, :mod:`cradle.solvers.closed_form.chain_kernel`); a
+    result without them (the simultaneous model, whose films act at once) takes bounds: Re at
+    :func:`relative_speed_bound`, Ca and St at v0 for the striker's contact and, for contact c, at
+    the speed m_1 v0 / (m_1 + ... + m_c) of bodies 1 .. c moving as one (for three bodies the
+    three-body reading). Returns per lane and contact ``reynolds``, ``capillary``, ``gap_ratio``,
+    ``outside_validity``; per lane ``lane_outside_validity`` (every contact's bits); the speeds
+    used, ``approach_speed_first`` and ``approach_speed_max`` (m/s), and ``approach_speeds``
+    (``"recorded"`` or ``"bounds"``)."""
+    v0 = np.asarray(res.velocity, dtype=float)
+    m = np.asarray(case.masses, dtype=float)
+    bound = np.stack([relative_speed_bound(m, c, v0) for c in range(len(case.contacts))], axis=1)
+    if res.approach_first is not None and res.approach_max is not None:
+        first = np.array(res.approach_first, dtype=float)
+        largest = np.array(res.approach_max, dtype=float)
+        # after the shortcut the largest is a bound; the energy bound holds too (docs/chains.md)
+        largest = np.where(res.shortcut[:, None] & res.agglomerated, np.fmin(largest, bound), largest)
+        how = "recorded"
+    else:
+        upstream = np.cumsum(m[:-1])
+        first = m[0] * v0[:, None] / upstream[None, :]
+        largest = np.maximum(bound, first)
+        how = "bounds"
+    liquids = [(None if con.oil is None else (con.oil.density, con.oil.surface_tension)) for con in case.contacts]
+    out = chain_validity(case.pairs(model), liquids, first, largest, thresholds, _closed_form_log_tolerance())
+    out["lane_outside_validity"] = np.bitwise_or.reduce(out["outside_validity"], axis=1).astype(np.int8)
+    out.update(approach_speed_first=first, approach_speed_max=largest, approach_speeds=how)
+    return out
 
 
 def _log_validity(bits: np.ndarray, case: Case, velocities) -> None:

@@ -100,7 +100,8 @@ def _average(vel, m, wall_last, k):
 @njit(**_JIT)
 def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     """Whether every collision after contact k's (an agglomeration for certain) agglomerates and
-    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``."""
+    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``
+    and, in ``suffix``, each contact's B_c and (last) contact k's approach speed."""
     n = vel.size
     work[:] = vel
     _average(work, m, wall_last, k)
@@ -112,11 +113,13 @@ def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     for c in range(n - 1):
         prefix = max(prefix, work[c])
         bound = prefix - suffix[c + 1]
+        suffix[c] = bound  # read no more: left for bound_after_shortcut
         if c == k or agg[c]:
             if not bound <= known[c]:
                 return False
         elif not bound <= 0.0:
             return False
+    suffix[n - 1] = vel[k] - vel[k + 1]  # contact k's collision, decided here
     # each cluster (a run of agglomerated contacts, contact k included) at its common velocity
     start = 0
     for c in range(n):
@@ -187,6 +190,30 @@ def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, is
     if agglomerated and rel > known[k]:
         known[k] = rel
     ist[I_NCOLL] += 1
+
+
+@njit(**_JIT)
+def record_approach(k, rel, first_speed, max_speed):
+    """Contact k is about to collide at relative approach speed ``rel``: its first and largest
+    approach speeds so far (NaN: never approached)."""
+    if math.isnan(first_speed[k]):
+        first_speed[k] = rel
+    if not max_speed[k] >= rel:
+        max_speed[k] = rel
+
+
+@njit(**_JIT)
+def bound_after_shortcut(agg, ist, bounds, max_speed):
+    """After the cascade shortcut (``bounds``: the scratch row it left, :func:`_settles`) every
+    later collision of an agglomerated contact c is an agglomeration at a speed <= B_c (module
+    docstring) and the separated contacts never collide again: ``max_speed`` then bounds, not
+    records, the largest approach speed, contact k's decided collision included."""
+    if ist[I_SHORTCUT] != 0:
+        k = ist[I_POS] - 1
+        max_speed[k] = max(max_speed[k], bounds[bounds.size - 1])
+        for c in range(agg.size):
+            if agg[c] and not max_speed[c] >= bounds[c]:
+                max_speed[c] = bounds[c]
 
 
 #: A collision is decided as quiet (module docstring) this far below the bracketed quiet speed.
@@ -264,15 +291,20 @@ def _lane(
     known,
     ist,
     log_thr,
+    first_speed,
+    max_speed,
 ):
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
     capped, shortcut). ``quiet`` (C,): the contacts' quiet speeds (-inf: none known). ``work``
-    (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
+    (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch. ``first_speed``,
+    ``max_speed`` (C,): out, each contact's approach speeds (:func:`record_approach`)."""
     nc = agg.size
     for c in range(nc):
         log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
         first[c] = -1
         reb[c] = 0
+        first_speed[c] = math.nan
+        max_speed[c] = math.nan
     start_lane(v0, vel, agg, known, ist)
     for c in range(nc):
         known[c] = quiet[c]
@@ -283,6 +315,7 @@ def _lane(
         if k < 0:
             break
         rel = vel[k] - vel[k + 1]
+        record_approach(k, rel, first_speed, max_speed)
         if dry[k]:
             sep, a, code, rebounded = e_d[k] * rel, False, 0, 1
         elif rel <= known[k]:
@@ -302,6 +335,7 @@ def _lane(
         apply_collision(k, rel, sep, a, m, wall_last, vel, agg, known, ist)
     for c in range(nc):
         first[c] = max(first[c], 0)
+    bound_after_shortcut(agg, ist, work[work.shape[0] - 1], max_speed)
     return status, nfev, ist[I_NCOLL], ist[I_CAPPED], ist[I_SHORTCUT] != 0
 
 
@@ -329,6 +363,8 @@ def _range(
     shortcut,
     status,
     nfev,
+    first_speed,
+    max_speed,
 ):
     work = np.empty((2, m.size))
     known = np.empty(m.size - 1)
@@ -354,6 +390,8 @@ def _range(
             known,
             ist,
             log_thr,
+            first_speed[i],
+            max_speed[i],
         )
         status[i] = st
         nfev[i] = nf
@@ -384,6 +422,8 @@ def _parallel(
     shortcut,
     status,
     nfev,
+    first_speed,
+    max_speed,
 ):
     n = v0.size
     rows, width = block_grid(n)
@@ -412,6 +452,8 @@ def _parallel(
             shortcut,
             status,
             nfev,
+            first_speed,
+            max_speed,
         )
 
 
@@ -471,6 +513,8 @@ def chain_lanes(
         shortcut=np.empty(n, np.bool_),
         solver_status=np.empty(n, np.int8),
         nfev=np.empty(n, np.int64),
+        approach_first=np.empty((n, nc)),
+        approach_max=np.empty((n, nc)),
     )
     # quiet speeds need one p_gt for every lane (none needed without a glass transition)
     quiet = _cached_quiet_speeds(P, dry, float(p[0])) if stride == 0 and n else np.full(nc, -math.inf)
@@ -490,10 +534,12 @@ __all__ = [
     "CAP_NONE",
     "N_ISTATE",
     "apply_collision",
+    "bound_after_shortcut",
     "chain_lanes",
     "contact_parameters",
     "next_contact",
     "quiet_speed",
     "quiet_speeds",
+    "record_approach",
     "start_lane",
 ]
