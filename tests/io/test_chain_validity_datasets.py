@@ -1,0 +1,90 @@
+"""Chain study datasets carry each contact's validity checks (``outside_validity`` with CF flag
+masks, Re, Ca, gap ratio, the approach speeds) from the config's ``validity:`` thresholds; a lane
+outside validity is flagged in the dataset, the job log and the table."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import cradle
+from cradle.config.study import load_studies
+from cradle.io.datasets import flag_summary, write_dataset
+from cradle.physics.validity import VALIDITY_BIT, VALIDITY_FLAGS, ValidityThresholds
+from cradle.report.chain_study import chain_table_csv, chain_table_markdown
+from cradle.runner.study import run_part, run_study
+
+LIB = cradle.load_library()
+CASES = ["cradle5_hmu_cs_tk", "wall_tb_hmu_ss"]
+VELOCITY = [0.1, 1.0, 5.0, 12.0]
+#: lower than the defaults, so that the faster lanes fail the Reynolds check
+THRESHOLDS = {"re_max": 0.05}
+STUDY = {"cases": CASES, "models": ["current"], "p_gt_Pa": [5.5e8], "velocity_m_s": {"values": VELOCITY}}
+
+
+@pytest.fixture(scope="module")
+def study():
+    return load_studies({"studies": {"cv": STUDY}, "validity": THRESHOLDS})["cv"]
+
+
+@pytest.fixture(scope="module")
+def merged(study, tmp_path_factory):
+    ds, _ = run_study(study.spec(), tmp_path_factory.mktemp("scratch"))
+    path = write_dataset(ds, tmp_path_factory.mktemp("out") / "cv.nc")
+    with xr.open_dataset(path) as plain:
+        return plain.load()
+
+
+def test_a_job_carries_each_contacts_checks_at_the_configs_thresholds(study):
+    spec = study.job_spec("cradle5_hmu_cs_tk", 0, 0)
+    ds, lines = run_part(spec)
+    res = cradle.collide(LIB.case("cradle5_hmu_cs_tk"), "current", VELOCITY, validity=ValidityThresholds(**THRESHOLDS))
+    lane = ds.sel(case="cradle5_hmu_cs_tk", model="current", p_gt=5.5e8)
+    for name in (
+        "outside_validity",
+        "reynolds",
+        "capillary",
+        "gap_ratio",
+        "approach_speed_first",
+        "approach_speed_max",
+    ):
+        assert lane[name].dims == ("velocity", "contact")
+        np.testing.assert_array_equal(lane[name].values, res.diagnostics[name])
+    bits = lane["outside_validity"].values
+    assert bits[:, 0].tolist() == [0, 0, VALIDITY_BIT["reynolds"], VALIDITY_BIT["reynolds"]]  # Re 0.033 at 1 m/s
+    np.testing.assert_array_equal(lane["flagged"].values, (bits != 0).any(axis=1) | (lane["valid"].values == 0))
+    assert lane["valid"].values.all()  # flagged, yet valid: the two are separate
+    summary = " ".join(flag_summary(ds))
+    assert "2 of 4 lanes" in summary and "2 outside validity reynolds" in summary
+    attrs = ds["outside_validity"].attrs
+    assert attrs["flag_meanings"].split() == list(VALIDITY_FLAGS)
+    assert attrs["flag_masks"].tolist() == [VALIDITY_BIT[n] for n in VALIDITY_FLAGS]
+
+
+def test_merged_dataset_keeps_the_flags_and_pads_absent_contacts_with_no_bit(merged):
+    ds = merged
+    ov = ds["outside_validity"]
+    assert ov.dtype == np.int8 and ov.attrs["flag_meanings"].split() == list(VALIDITY_FLAGS)
+    wall = ds.sel(case="wall_tb_hmu_ss", model="current").isel(p_gt=0)
+    assert np.all(wall["outside_validity"].values[:, 1:] == 0)  # contacts 2-4 absent: no bit set
+    assert np.isnan(wall["reynolds"].values[:, 1:]).all()
+    # the sphere on the wall at v0: Re = rho v0 x0 / mu
+    con = LIB.case("wall_tb_hmu_ss").contacts[0]
+    np.testing.assert_allclose(
+        wall["reynolds"].values[:, 0], con.oil.density * np.array(VELOCITY) * con.x0 / con.oil.viscosity, rtol=1e-14
+    )
+    flagged_by_validity = (ds["outside_validity"] != 0).any("contact")
+    assert bool(flagged_by_validity.any()) and bool((ds["flagged"] >= flagged_by_validity).all())
+
+
+def test_table_names_the_contact_and_check_of_a_flagged_lane(merged):
+    rows = list(csv.DictReader(io.StringIO(chain_table_csv(merged))))
+    by_speed = {float(r["velocity_m_s"]): r for r in rows if r["case"] == "cradle5_hmu_cs_tk"}
+    assert by_speed[12.0]["outside_validity"] == "1-2: reynolds" and by_speed[12.0]["flagged"] == "1"
+    assert by_speed[0.1]["outside_validity"] == "" and by_speed[0.1]["flagged"] == "0"
+    md = chain_table_markdown(merged)
+    assert "outside validity |" in md and "| 1-2: reynolds |" in md
