@@ -23,7 +23,9 @@ from cradle.io.analysis_datasets import annotate
 from cradle.io.variables import SEARCHED, partition_attrs
 from cradle.physics.chain import ChainCase, chain_of, cradle_chain, striker_chain
 from cradle.physics.models import get_model
+from cradle.physics.validity import DEFAULT_THRESHOLDS, ValidityThresholds
 from cradle.solvers.chain_series import chain_series
+from cradle.solvers.collide import chain_case_validity
 from cradle.solvers.registry import get_solver
 
 
@@ -78,8 +80,10 @@ def cradle_dataset(
     n_grid: int,
     rtol: float,
     study: str = "chains_cradle",
+    validity: ValidityThresholds = DEFAULT_THRESHOLDS,
 ) -> xr.Dataset:
-    """Chains of like spheres of increasing length (``chains`` sorted by length)."""
+    """Chains of like spheres of increasing length (``chains`` sorted by length); ``validity``:
+    the thresholds of each contact's validity checks (:func:`cradle.solvers.collide.chain_case_validity`)."""
     ns = [c.n_bodies for c in chains]
     nc = max(ns) - 1
     st = np.geomspace(st_range[0], st_range[1], n_grid)
@@ -89,6 +93,7 @@ def cradle_dataset(
     code = np.zeros((len(chains), n_grid), np.int16)
     last = np.zeros((len(chains), n_grid), np.int8)
     valid = np.zeros((len(chains), n_grid), np.int8)
+    outside = np.zeros((len(chains), n_grid, nc), np.int8)  # absent contacts: no bit
     seqs, changes = [], []
     for i, c in enumerate(chains):
         r = chain_series(c, model, st * c.stokes_velocity(0), p_gt=p_gt)
@@ -98,6 +103,7 @@ def cradle_dataset(
         code[i] = r.outcome
         last[i] = ~r.agglomerated[:, -1]
         valid[i] = r.valid
+        outside[i, :, :k] = chain_case_validity(c, get_model(model), r, validity)["outside_validity"]
         s = chain_sequence(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol)
         seqs.append(", ".join(s["sequence"]))
         changes.append(", ".join(f"{x:.6g}" for x, _ in s["changes"]))
@@ -112,6 +118,7 @@ def cradle_dataset(
             "partition": (("n_bodies", "stokes"), code),
             "last_ball_leaves": (("n_bodies", "stokes"), last),
             "valid": (("n_bodies", "stokes"), valid),
+            "outside_validity": (dims3, outside),
             "sequence": ("n_bodies", np.array(seqs, dtype=object)),
             "sequence_changes": ("n_bodies", np.array(changes, dtype=object)),
         },
@@ -140,11 +147,18 @@ def cradle_dataset(
 
 
 def pairs_dataset(
-    cases: Sequence[ChainCase], model: str, p_gt: float, st_range, n_grid: int, rtol: float, study: str = "chains_wall"
+    cases: Sequence[ChainCase],
+    model: str,
+    p_gt: float,
+    st_range,
+    n_grid: int,
+    rtol: float,
+    study: str = "chains_wall",
+    validity: ValidityThresholds = DEFAULT_THRESHOLDS,
 ) -> xr.Dataset:
     """Single-contact chains (a sphere on a wall, two spheres) along each one's own St."""
     st = np.geomspace(st_range[0], st_range[1], n_grid)
-    crits, e_w, agg = [], [], []
+    crits, e_w, agg, outside = [], [], [], []
     for c in cases:
         if len(c.contacts) != 1:
             raise ValueError(f"{c.name}: one contact expected")
@@ -152,12 +166,14 @@ def pairs_dataset(
         r = chain_series(c, model, st * c.stokes_velocity(0), p_gt=p_gt)
         e_w.append(r.e_w[:, 0])
         agg.append(r.agglomerated[:, 0])
+        outside.append(chain_case_validity(c, get_model(model), r, validity)["outside_validity"][:, 0])
     st_c = _st_c_vars(crits, 1, "case")
     ds = xr.Dataset(
         {
             **{k: (("case",), v[1][:, 0]) for k, v in st_c.items()},
             "e_w": (("case", "stokes"), np.array(e_w)),
             "agglomerated": (("case", "stokes"), np.array(agg, np.int8)),
+            "outside_validity": (("case", "stokes"), np.array(outside, np.int8)),
         },
         coords={
             "case": ("case", np.array([c.name for c in cases], dtype=object)),
@@ -229,16 +245,17 @@ def striker_dataset(
     return annotate(ds, "chain_striker")
 
 
-def chain_study_dataset(which: str, cfg, library) -> xr.Dataset:
+def chain_study_dataset(which: str, cfg, library, validity: ValidityThresholds = DEFAULT_THRESHOLDS) -> xr.Dataset:
     """The dataset of chain study ``which`` ("cradle", "wall", "striker" or "simultaneous") of a
-    validated ``chains:`` section (:class:`cradle.config.chains.ChainSettings`)."""
+    validated ``chains:`` section (:class:`cradle.config.chains.ChainSettings`); ``validity``: the
+    thresholds of the config's ``validity:`` section (the striker study has no lanes to check)."""
     common = dict(model=cfg.model, p_gt=cfg.p_gt_Pa, st_range=list(cfg.st_range), n_grid=cfg.n_grid, rtol=cfg.rtol)
     if which == "cradle":
         base = library.case(cfg.cradle.case)
-        return cradle_dataset([cradle_chain(base, n) for n in cfg.cradle.n_bodies], **common)
+        return cradle_dataset([cradle_chain(base, n) for n in cfg.cradle.n_bodies], **common, validity=validity)
     if which == "wall":
         w = cfg.wall
-        return pairs_dataset([library.case(w.case), chain_of(library.case(w.beside))], **common)
+        return pairs_dataset([library.case(w.case), chain_of(library.case(w.beside))], **common, validity=validity)
     if which == "simultaneous":
         s = cfg.simultaneous
         base = library.case(s.case)
@@ -251,6 +268,7 @@ def chain_study_dataset(which: str, cfg, library) -> xr.Dataset:
             n_grid=int(search.get("n_grid", cfg.n_grid)),
             rtol=float(search.get("rtol", cfg.rtol)),
             study="chains_simultaneous",
+            validity=validity,
         )
     if which == "striker":
         s = cfg.striker

@@ -61,6 +61,12 @@ CHAIN_CRADLE_VARIABLES: dict[str, dict[str, Any]] = {
         "long_name": "finite, energy not risen, momentum conserved, not capped",
         **flag_attrs(("invalid", "valid")),
     },
+    "outside_validity": {
+        "units": "1",
+        "long_name": "checks of the models' assumptions the contact fails at its approach speeds "
+        "(section 3.1, docs/chains.md); 0: inside, dry, never approached or beyond the chain",
+        **mask_attrs(VALIDITY_FLAGS),
+    },
     "sequence": _CHAIN_SEQUENCE,
     "sequence_changes": {"long_name": "St of the chain's first contact at each change of the partition"},
     "stokes": _CHAIN_STOKES,
@@ -81,6 +87,11 @@ CHAIN_PAIR_VARIABLES: dict[str, dict[str, Any]] = {
     **_CHAIN_CRITICAL,
     "e_w": {"units": "1", "long_name": "wet restitution coefficient"},
     "agglomerated": {"units": "1", "long_name": "agglomerated", **flag_attrs(("separated", "agglomerated"))},
+    "outside_validity": {
+        "units": "1",
+        "long_name": "checks of the models' assumptions the contact fails at its approach speed (section 3.1); 0: inside",
+        **mask_attrs(VALIDITY_FLAGS),
+    },
     "case": {"long_name": "case"},
     "case_label": {"long_name": "case label"},
     "stokes": {"units": "1", "long_name": "Stokes number of the contact, m~ v0 / (6 pi mu a~^2)"},

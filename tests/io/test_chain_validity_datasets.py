@@ -88,3 +88,29 @@ def test_table_names_the_contact_and_check_of_a_flagged_lane(merged):
     assert by_speed[0.1]["outside_validity"] == "" and by_speed[0.1]["flagged"] == "0"
     md = chain_table_markdown(merged)
     assert "outside validity |" in md and "| 1-2: reynolds |" in md
+
+
+def test_chains_section_datasets_carry_each_contacts_flags_at_the_given_thresholds():
+    from cradle.config.chains import check_config
+    from cradle.io.chains import chain_study_dataset
+
+    cfg = check_config({"n_grid": 12, "st_range": [1.0, 3000.0], "cradle": {"n_bodies": [2, 4]}}, LIB)
+    strict = ValidityThresholds(**THRESHOLDS)
+    ds = chain_study_dataset("cradle", cfg, LIB, strict)
+    ov = ds["outside_validity"]
+    assert ov.dims == ("n_bodies", "stokes", "contact") and ov.attrs["flag_meanings"].split() == list(VALIDITY_FLAGS)
+    assert np.all(ov.sel(n_bodies=2).values[:, 1:] == 0)  # beyond the two-sphere chain: no bit
+    from cradle.physics.chain import cradle_chain
+
+    chain = cradle_chain(LIB.case(cfg.cradle.case), 4)
+    res = cradle.collide(
+        chain, cfg.model, ds["stokes"].values * chain.stokes_velocity(0), p_gt=cfg.p_gt_Pa, validity=strict
+    )
+    np.testing.assert_array_equal(ov.sel(n_bodies=4).values, res.diagnostics["outside_validity"])
+    assert np.any(ov.values & VALIDITY_BIT["reynolds"]) and not np.all(ov.values & VALIDITY_BIT["reynolds"])
+    wall = chain_study_dataset("wall", cfg, LIB, strict)
+    assert wall["outside_validity"].dims == ("case", "stokes") and np.any(wall["outside_validity"].values)
+    # default thresholds flag fewer lanes
+    assert int((chain_study_dataset("wall", cfg, LIB)["outside_validity"] != 0).sum()) < int(
+        (wall["outside_validity"] != 0).sum()
+    )

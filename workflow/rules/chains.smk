@@ -49,6 +49,7 @@ if CHAIN_CFG is not None:
                     or k == w.which
                 }
             ),
+            validity=lambda w: canonical_json(plain(CFG.validity)),
         script:
             "../scripts/chain_study.py"
 

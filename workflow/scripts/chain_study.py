@@ -8,12 +8,14 @@ from cradle.config.chains import ChainSettings
 from cradle.config.checks import from_plain, plain
 from cradle.io.chains import chain_study_dataset
 from cradle.io.datasets import write_dataset
+from cradle.physics.validity import ValidityThresholds
 
 
 def main(snakemake, log):
     cfg = from_plain(ChainSettings, json.loads(snakemake.params.settings))
     which = snakemake.wildcards.which
-    ds = chain_study_dataset(which, cfg, job_case_library(snakemake))
+    validity = ValidityThresholds(**json.loads(snakemake.params.validity))
+    ds = chain_study_dataset(which, cfg, job_case_library(snakemake), validity)
     write_dataset(ds, snakemake.output[0], spec={"chains": {which: plain(getattr(cfg, which))}})
     log.info(f"chain study {which}: {dict(ds.sizes)}")
 
