@@ -29,6 +29,7 @@ fails one is flagged ``outside_validity`` with a bit per check (:data:`VALIDITY_
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,7 +151,7 @@ def describe(bits: int) -> str:
     return ", ".join(name for name in VALIDITY_FLAGS if int(bits) & VALIDITY_BIT[name])
 
 
-def relative_speed_bound(masses, c: int, striker_speed: npt.ArrayLike) -> np.ndarray:
+def relative_speed_bound(masses: npt.ArrayLike, c: int, striker_speed: npt.ArrayLike) -> np.ndarray:
     """The largest relative speed v_c - v_{c+1} that bodies c, c + 1 of a chain can ever reach when
     the striker (body 0, mass m_0) starts at ``striker_speed`` and the others at rest, for any
     sequence of collisions that conserves momentum (but against a wall, the last body, of infinite
@@ -185,8 +186,8 @@ def pair_validity_between(
 
 
 def chain_validity(
-    pairs,
-    liquids,
+    pairs: Sequence[Pair | None],
+    liquids: Sequence[tuple[float, float] | None],
     first_speed: np.ndarray,
     largest_speed: np.ndarray,
     thresholds: ValidityThresholds = DEFAULT_THRESHOLDS,
@@ -209,9 +210,13 @@ def chain_validity(
         if pair is None:
             continue
         approached = np.isfinite(first[:, c]) & np.isfinite(largest[:, c])
+        if liquid is None:
+            raise ValueError(f"contact {c} has a film but no liquid")
+        density, surface_tension = liquid
         checks = pair_validity_between(
             pair,
-            *liquid,
+            density,
+            surface_tension,
             np.where(approached, first[:, c], 0.0),
             np.where(approached, largest[:, c], 0.0),
             thresholds,
