@@ -192,7 +192,7 @@ def apply_collision(k, rel, sep, agglomerated, m, wall_last, vel, agg, known, is
     ist[I_NCOLL] += 1
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)  # per collision: no call
 def record_approach(k, rel, first_speed, max_speed):
     """Contact k is about to collide at relative approach speed ``rel``: its first and largest
     approach speeds so far (NaN: never approached)."""
@@ -202,7 +202,7 @@ def record_approach(k, rel, first_speed, max_speed):
         max_speed[k] = rel
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)  # per collision: no call
 def bound_after_shortcut(agg, ist, bounds, max_speed):
     """After the cascade shortcut (``bounds``: the scratch row it left, :func:`_settles`) every
     later collision of an agglomerated contact c is an agglomeration at a speed <= B_c (module
