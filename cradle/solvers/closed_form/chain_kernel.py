@@ -100,8 +100,8 @@ def _average(vel, m, wall_last, k):
 @njit(**_JIT)
 def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     """Whether every collision after contact k's (an agglomeration for certain) agglomerates and
-    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``
-    and, in ``suffix``, each contact's B_c and (last) contact k's approach speed."""
+    the separated contacts never collide (module docstring); if so, the final velocities in ``vel``."""
+    # if so, also each contact's B_c in suffix[c] and contact k's approach speed in suffix[n - 1]
     n = vel.size
     work[:] = vel
     _average(work, m, wall_last, k)
@@ -296,8 +296,8 @@ def _lane(
 ):
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
     capped, shortcut). ``quiet`` (C,): the contacts' quiet speeds (-inf: none known). ``work``
-    (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch. ``first_speed``,
-    ``max_speed`` (C,): out, each contact's approach speeds (:func:`record_approach`)."""
+    (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
+    # first_speed, max_speed (C,): out, each contact's approach speeds (record_approach)
     nc = agg.size
     for c in range(nc):
         log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
