@@ -101,7 +101,6 @@ def _average(vel, m, wall_last, k):
 def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     """Whether every collision after contact k's (an agglomeration for certain) agglomerates and
     the separated contacts never collide (module docstring); if so, the final velocities in ``vel``."""
-    # if so, also each contact's B_c in suffix[c] and contact k's approach speed in suffix[n - 1]
     n = vel.size
     work[:] = vel
     _average(work, m, wall_last, k)
@@ -113,13 +112,13 @@ def _settles(vel, m, wall_last, agg, known, k, work, suffix):
     for c in range(n - 1):
         prefix = max(prefix, work[c])
         bound = prefix - suffix[c + 1]
-        suffix[c] = bound  # read no more: left for bound_after_shortcut
+        suffix[c] = bound  # read no more: B_c, left for bound_after_shortcut
         if c == k or agg[c]:
             if not bound <= known[c]:
                 return False
         elif not bound <= 0.0:
             return False
-    suffix[n - 1] = vel[k] - vel[k + 1]  # contact k's collision, decided here
+    suffix[n - 1] = vel[k] - vel[k + 1]  # contact k's collision, decided here (bound_after_shortcut)
     # each cluster (a run of agglomerated contacts, contact k included) at its common velocity
     start = 0
     for c in range(n):
@@ -297,13 +296,12 @@ def _lane(
     """One lane of the chain series with the closed form; returns (status, iterations, collisions,
     capped, shortcut). ``quiet`` (C,): the contacts' quiet speeds (-inf: none known). ``work``
     (2, N), ``known``, ``log_thr`` (C,), ``ist`` (N_ISTATE,): scratch."""
-    # first_speed, max_speed (C,): out, each contact's approach speeds (record_approach)
     nc = agg.size
     for c in range(nc):
         log_thr[c] = 0.0 if dry[c] else log_threshold(P[c], p_gt)
         first[c] = -1
         reb[c] = 0
-        first_speed[c] = math.nan
+        first_speed[c] = math.nan  # out (C,): each contact's approach speeds (record_approach)
         max_speed[c] = math.nan
     start_lane(v0, vel, agg, known, ist)
     for c in range(nc):
