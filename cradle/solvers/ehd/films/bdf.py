@@ -28,7 +28,7 @@ from cradle.solvers.ehd.films.equations import (
     rhs_into,
 )
 from cradle.solvers.ehd.films.events import (
-    event_value,
+    event_at_point,
     film_measures,
 )
 from cradle.solvers.ehd.films.layout import (
@@ -106,19 +106,23 @@ def _dense_eval(t, t_new, h, order, Dd, out):
 
 
 @njit(cache=True)
-def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux):
+def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux, meas, have):
     """Root of the event function along the dense output in [xa, xb]: scipy.optimize.brentq
-    (:mod:`cradle.solvers.compiled.roots`), at most 101 steps."""
+    (:mod:`cradle.solvers.compiled.roots`), at most 101 steps (``meas``, ``have``: scratch for
+    the film measures at each point)."""
     _dense_eval(xa, t_new, h, order, Dd, ybuf)
-    fa = event_value(S, ybuf, kind, f, level, aux)
+    have[:] = 0
+    fa = event_at_point(S, ybuf, kind, f, level, aux, meas, have)
     _dense_eval(xb, t_new, h, order, Dd, ybuf)
-    fb = event_value(S, ybuf, kind, f, level, aux)
+    have[:] = 0
+    fb = event_at_point(S, ybuf, kind, f, level, aux, meas, have)
     state = np.empty(BRENT_STATE_SIZE)
     done, x = brent_start(state, xa, xb, fa, fb)
     steps = 1
     while not done and steps < 101:
         _dense_eval(x, t_new, h, order, Dd, ybuf)
-        state[BRENT_F] = event_value(S, ybuf, kind, f, level, aux)
+        have[:] = 0
+        state[BRENT_F] = event_at_point(S, ybuf, kind, f, level, aux, meas, have)
         done, x = brent_step(state)
         steps += 1
     return x
@@ -135,9 +139,10 @@ def _fail_status(S):
 
 
 @njit(cache=True)
-def _record(S, hist, nh, t, y):
+def _record(S, hist, nh, t, y, meas):
     """Append one point: t, every X_f, every V_b, then per film its N_FILM_MEASURES measures
-    (int P R dR, max P, min H, max deflection, int P W R dR / eps, ...; see ehd_films.film_measures)."""
+    (int P R dR, max P, min H, max deflection, int P W R dR / eps, ...; see ehd_films.film_measures)
+    from ``meas`` (:func:`_measure_films` filled them; NaN for a film in its rigid zone)."""
     ipar_ = sys_ipar(S)
     mode_ = sys_mode(S)
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
@@ -151,15 +156,24 @@ def _record(S, hist, nh, t, y):
     for b in range(nb):
         hist[nh, 1 + nf + b] = y[nf * n + nf + b]
     c = 1 + nf + nb
-    m = np.empty(N_FILM_MEASURES)
     for f in range(nf):
         if mode_[f] == 1:
-            film_measures(S, f, y, m)
+            for q in range(N_FILM_MEASURES):  # NaN where the pressure solve failed
+                hist[nh, c + N_FILM_MEASURES * f + q] = meas[f, q]
         else:
-            m[:] = np.nan
-        for q in range(N_FILM_MEASURES):
-            hist[nh, c + N_FILM_MEASURES * f + q] = m[q]
+            for q in range(N_FILM_MEASURES):
+                hist[nh, c + N_FILM_MEASURES * f + q] = np.nan
     return hist, nh + 1
+
+
+@njit(cache=True)
+def _measure_films(S, y, meas, have):
+    """The measures at y of every resolved film the events have not measured yet (``have``: see
+    event_at_point)."""
+    mode_ = sys_mode(S)
+    for f in range(mode_.size):
+        if mode_[f] == 1 and have[f] == 0:
+            have[f] = 1 if film_measures(S, f, y, meas[f]) else 2
 
 
 @njit(cache=True)
@@ -233,7 +247,13 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     nlu = 0
     n_steps = 0
     hist = np.empty((256, 1 + ipar_[1] + ipar_[2] + N_FILM_MEASURES * ipar_[1]))
-    hist, nh = _record(S, hist, np.int64(0), t, y)
+    # the film measures of the current point, shared by its events and its history row
+    meas = np.empty((ipar_[1], N_FILM_MEASURES))
+    have = np.zeros(ipar_[1], np.int64)
+    meas_root = np.empty((ipar_[1], N_FILM_MEASURES))
+    have_root = np.zeros(ipar_[1], np.int64)
+    _measure_films(S, y, meas, have)
+    hist, nh = _record(S, hist, np.int64(0), t, y, meas)
     f0 = np.empty(N)
     fbuf = np.empty(N)
     if not rhs_into(S, y, f0, np.bool_(False), cav_):
@@ -272,7 +292,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     have_LU = False
     g = np.empty(nev)
     for k in range(nev):
-        g[k] = event_value(S, y, ev_kind[k], ev_film[k], ev_level[k], aux)
+        g[k] = event_at_point(S, y, ev_kind[k], ev_film[k], ev_level[k], aux, meas, have)
     g_new = np.empty(nev)
     ybuf = np.empty(N)
     while True:
@@ -393,8 +413,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         Dd = D[: order + 1].copy()
         h_step = h_abs
         order_step = order
+        have[:] = 0
         for k in range(nev):
-            g_new[k] = event_value(S, y, ev_kind[k], ev_film[k], ev_level[k], aux)
+            g_new[k] = event_at_point(S, y, ev_kind[k], ev_film[k], ev_level[k], aux, meas, have)
         first = -1
         t_first = 0.0
         for k in range(nev):
@@ -402,7 +423,20 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
             down = g[k] >= 0.0 and g_new[k] <= 0.0
             if (up and ev_dir[k] > 0) or (down and ev_dir[k] < 0) or ((up or down) and ev_dir[k] == 0):
                 root = _brentq_event(
-                    S, t_old, t, t, h_step, order_step, Dd, ybuf, ev_kind[k], ev_film[k], ev_level[k], aux
+                    S,
+                    t_old,
+                    t,
+                    t,
+                    h_step,
+                    order_step,
+                    Dd,
+                    ybuf,
+                    ev_kind[k],
+                    ev_film[k],
+                    ev_level[k],
+                    aux,
+                    meas_root,
+                    have_root,
                 )
                 if first < 0 or root < t_first:
                     first = k
@@ -410,9 +444,12 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         if first >= 0:
             yev = np.empty(N)
             _dense_eval(t_first, t, h_step, order_step, Dd, yev)
-            hist, nh = _record(S, hist, nh, t_first, yev)
+            have[:] = 0
+            _measure_films(S, yev, meas, have)
+            hist, nh = _record(S, hist, nh, t_first, yev, meas)
             return ST_EVENT, t_first, yev, first, njev, nlu, n_steps, hist, nh
         g[:] = g_new
-        hist, nh = _record(S, hist, nh, t, y)
+        _measure_films(S, y, meas, have)
+        hist, nh = _record(S, hist, nh, t, y, meas)
         if t == t_end:
             return ST_DONE, t, y, -1, njev, nlu, n_steps, hist, nh

@@ -44,7 +44,6 @@ from cradle.solvers.ehd.films.layout import (
 )
 from cradle.solvers.ehd.films.linalg import (
     dot,
-    matmat,
     vecmat,
 )
 from cradle.solvers.ehd.films.viscosity import (
@@ -196,7 +195,7 @@ def jac_into(S, y, J):
                     a += 1
             for a in range(nw):
                 for b in range(nw):
-                    Smat[iw[a], iw[b]] = cinv_[f, k, a, b] / Rw
+                    Smat[iw[a], iw[b]] = cinv_[f, k, b, a] / Rw  # stored transposed
         Q = np.zeros(n + 1)
         phi = np.zeros(n)
         for i in range(n):
@@ -213,7 +212,15 @@ def jac_into(S, y, J):
         for i in range(n):
             inv[i] = 1.0 / (12.0 * Rw * Rw * area_[i])
         # DPhi = dD/dQ diag(phi), tridiagonal: rows i, columns i-1, i, i+1
-        MS = matmat(M_, Smat)  # (n+1, n)
+        # MS = M Smat (n+1, n); the rows and columns of Smat at cavitated nodes are zero, and
+        # skipping them adds no term but +-0 (matmat's products in the same order otherwise)
+        MS = np.zeros((n + 1, n))
+        for i in range(n + 1):
+            for q in range(n):
+                a_iq = M_[i, q]
+                if cav[q] == 0 and a_iq != 0.0:
+                    for j in range(n):
+                        MS[i, j] += a_iq * Smat[q, j]
         JZ = np.zeros((n, n))
         for i in range(n):
             # dD/dQ entries
@@ -225,6 +232,8 @@ def jac_into(S, y, J):
             h0 = e[i] * inv[i] - (e[i - 1] * inv[i] if i > 0 else 0.0)
             hp = e[i] * inv[i]
             for j in range(n):
+                if cav[j] != 0:
+                    continue  # a zero column of Smat and MS
                 acc = d0 * phi[i] * Smat[i, j]
                 if i > 0:
                     acc += dm * phi[i - 1] * Smat[i - 1, j]

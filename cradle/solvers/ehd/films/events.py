@@ -86,7 +86,19 @@ def film_measures(S, f, y, out):
 
 @njit(cache=True)
 def event_value(S, y, kind, f, level, aux):
-    """Value of one event function at state y (see the EV_* kinds).
+    """Value of one event function at state y (see the EV_* kinds); :func:`event_at_point`
+    with measures of its own."""
+    nf = sys_ipar(S)[1]
+    return event_at_point(S, y, kind, f, level, aux, np.empty((nf, N_FILM_MEASURES)), np.zeros(nf, np.int64))
+
+
+@njit(cache=True)
+def event_at_point(S, y, kind, f, level, aux, meas, have):
+    """Value of one event function at state y. The film measures of this point are computed on
+    their first use and kept in row g of ``meas`` (``have[g]``: 0 not yet, 1 done, 2 the pressure
+    solve failed; reset it for a new y), so that the events and the history row of one accepted
+    step share them. A repeated solve at the same y would start from the set the first one stored
+    and return the same values: sharing changes nothing but the cost.
 
     EV_SPENT2 (two-body, aux[0] = St): V^2 + (eps/(3 St)) int P W R dR, the bound on the
     final separation speed squared. EV_ENERGY: sum_b mass_b V_b^2 + sum_f aux[f] int P W R dR
@@ -106,7 +118,6 @@ def event_value(S, y, kind, f, level, aux):
     if kind == EV_FREE and film_speed(S, f, y) >= 0.0:
         return 1.0
     # kinds that need the film state: one pass over the films concerned
-    m = np.empty(N_FILM_MEASURES)
     f_lo, f_hi = (0, nf) if kind == EV_ENERGY else (f, f + 1)
     E = 0.0
     for g in range(f_lo, f_hi):
@@ -114,8 +125,11 @@ def event_value(S, y, kind, f, level, aux):
             if kind != EV_ENERGY:
                 return 1.0
             continue
-        if not film_measures(S, g, y, m):
+        if have[g] == 0:  # the first use of this film's measures at this point
+            have[g] = 1 if film_measures(S, g, y, meas[g]) else 2
+        if have[g] != 1:
             return 1.0
+        m = meas[g]
         if kind == EV_COLLAPSE:
             return m[2] - level
         if kind == EV_FREE:

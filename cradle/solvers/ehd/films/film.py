@@ -23,20 +23,32 @@ from cradle.solvers.ehd.films.layout import (
     sys_cnw,
     sys_fpar,
     sys_ipar,
-    sys_M,
-    sys_Minv,
+    sys_MinvT,
     sys_Mnn,
+    sys_MnnT,
+    sys_MT,
     sys_xi,
 )
 from cradle.solvers.ehd.films.linalg import (
     inverse,
-    matvec,
 )
 
 
 @njit(cache=True)
+def _sweep(AT, x, out, m):
+    """out[:m] += A x for A = AT.T, column by column: each out[i] adds A[i, j] x[j] for j = 0, 1, ..
+    as a row dot product would (same rounding), while the inner loop runs over contiguous
+    memory and vectorises."""
+    for j in range(x.size):
+        xj = x[j]
+        for i in range(m):
+            out[i] += AT[j, i] * xj
+
+
+@njit(cache=True)
 def film_block(S, f, cav):
-    """Cache slot with the inverse of Mnn on the wetted set of ``cav`` (computed when missing)."""
+    """Cache slot with the inverse of Mnn on the wetted set of ``cav`` (computed when missing),
+    stored transposed (``cinv[f, k, b, a]`` = inverse[a, b]) for the column sweeps of film_state."""
     Mnn_ = sys_Mnn(S)
     ccpl_ = sys_ccpl(S)
     cinv_ = sys_cinv(S)
@@ -70,7 +82,7 @@ def film_block(S, f, cav):
         inv = inverse(sub)
         for a in range(nw):
             for b in range(nw):
-                cinv_[f, k, a, b] = inv[a, b]
+                cinv_[f, k, b, a] = inv[a, b]
     for a in range(nw):
         acc = 0.0
         for i in range(n):
@@ -106,9 +118,9 @@ def film_state(S, f, y, frozen, cav_use):
     with ``frozen`` the set ``cav_use`` is taken as given (no pivoting). ok is False when the
     pivoting did not converge.
     """
-    M_ = sys_M(S)
-    Mnn_ = sys_Mnn(S)
-    Minv_ = sys_Minv(S)
+    MT_ = sys_MT(S)
+    MnnT_ = sys_MnnT(S)
+    MinvT_ = sys_MinvT(S)
     cav_ = sys_cav(S)
     ccpl_ = sys_ccpl(S)
     cinv_ = sys_cinv(S)
@@ -128,17 +140,16 @@ def film_state(S, f, y, frozen, cav_use):
     cav = cav_use.copy() if frozen else cav_[f].copy()
     ok = False
     rhs = np.empty(n)
+    pw = np.empty(n)
+    G = np.empty(n)
     for _ in range(4 * n + 10):
         # pressure on the current set
         ncav = 0
         for i in range(n):
             ncav += cav[i]
         if ncav == 0:
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += Minv_[i, j] * zr[j]
-                P[i] = acc
+            P[:] = 0.0
+            _sweep(MinvT_, zr, P, n)
         else:
             kslot = film_block(S, f, cav)
             nw = cnw_[f, kslot]
@@ -147,13 +158,12 @@ def film_state(S, f, y, frozen, cav_use):
                 if cav[i] == 0:
                     rhs[a] = zr[i] - Pc * ccpl_[f, kslot, a]
                     a += 1
+            pw[:nw] = 0.0
+            _sweep(cinv_[f, kslot], rhs[:nw], pw, nw)
             a = 0
             for i in range(n):
                 if cav[i] == 0:
-                    acc = 0.0
-                    for b in range(nw):
-                        acc += cinv_[f, kslot, a, b] * rhs[b]
-                    P[i] = acc
+                    P[i] = pw[a]
                     a += 1
                 else:
                     P[i] = Pc
@@ -164,19 +174,21 @@ def film_state(S, f, y, frozen, cav_use):
         anyC = False
         best = -1
         gbest = 0.0
+        if ncav > 0:
+            # the gap function G = Mnn P - Z/Rw, needed on the cavitated nodes
+            for i in range(n):
+                G[i] = -zr[i]
+            _sweep(MnnT_, P, G, n)
         for i in range(n):
             if cav[i] == 0:
                 if P[i] < Pc - 1e-12 * zmax:
                     anyW = True
             else:
-                G = -zr[i]
-                for j in range(n):
-                    G += Mnn_[i, j] * P[j]
-                if G < -1e-12 * zmax:
+                if G[i] < -1e-12 * zmax:
                     anyC = True
-                    if best < 0 or -G > gbest:
+                    if best < 0 or -G[i] > gbest:
                         best = i
-                        gbest = -G
+                        gbest = -G[i]
         if not anyW and not anyC:
             ok = True
             cav_[f, :] = cav
@@ -189,13 +201,12 @@ def film_state(S, f, y, frozen, cav_use):
                 cav[best] = 0
         else:
             for i in range(n):
-                if cav[i] != 0:
-                    G = -zr[i]
-                    for j in range(n):
-                        G += Mnn_[i, j] * P[j]
-                    if G < -1e-12 * zmax:
-                        cav[i] = 0
-    Wd = Rw * matvec(M_, P)
+                if cav[i] != 0 and G[i] < -1e-12 * zmax:
+                    cav[i] = 0
+    Wd = np.zeros(n + 1)
+    _sweep(MT_, P, Wd, n + 1)
+    for i in range(n + 1):
+        Wd[i] *= Rw
     eps = fpar_[f, F_EPS]
     H = np.empty(n + 1)
     for i in range(n + 1):

@@ -60,8 +60,11 @@ I_N, I_NF, I_NB, I_FINITE, I_MAXNFEV = range(5)
     O_CNT,
     O_CAV,
     O_CKEY,
-) = range(5, 25)
-N_HEAD = 25
+    O_MT,
+    O_MNNT,
+    O_MINVT,
+) = range(5, 28)
+N_HEAD = 28
 N_CNT = 4
 
 
@@ -78,6 +81,9 @@ def make_system(ops, fpar, A, C, mass, finite: bool, max_nfev: int):
     mass = np.asarray(mass, float).reshape(nb)
     K = CACHE_SLOTS
     fparts = [xi, M, Mnn, Minv, dxi, xif, area, qw, fpar, A, C, mass, np.zeros(nf * K * n * n), np.zeros(nf * K * n)]
+    # the operators also transposed: a product M x is then swept column by column over
+    # contiguous memory, which vectorises and sums each entry in the same order as a row dot product
+    tparts = [M.T.copy(), Mnn.T.copy(), Minv.T.copy()]
     iparts = [np.ones(nf, np.int64), np.full(nf * K, -1, np.int64), np.zeros(nf, np.int64), np.zeros(N_CNT, np.int64)]
     head = np.zeros(N_HEAD, np.int64)
     head[:5] = (n, nf, nb, 1 if finite else 0, int(max_nfev))
@@ -85,7 +91,10 @@ def make_system(ops, fpar, A, C, mass, finite: bool, max_nfev: int):
     for k, a in enumerate(fparts):
         head[O_XI + k] = off
         off += a.size
-    fb = np.concatenate([a.ravel() for a in fparts])
+    for k, a in enumerate(tparts):
+        head[O_MT + k] = off
+        off += a.size
+    fb = np.concatenate([a.ravel() for a in fparts + tparts])
     off = N_HEAD
     for k, a in enumerate(iparts):
         head[O_MODE + k] = off
@@ -145,6 +154,24 @@ def sys_M(S):
 def sys_Mnn(S):
     n = S[1][I_N]
     return _fv(S, np.int64(O_MNN), n * n).reshape((n, n))
+
+
+@njit(cache=True)
+def sys_MT(S):
+    n = S[1][I_N]
+    return _fv(S, np.int64(O_MT), (n + 1) * n).reshape((n, n + 1))
+
+
+@njit(cache=True)
+def sys_MnnT(S):
+    n = S[1][I_N]
+    return _fv(S, np.int64(O_MNNT), n * n).reshape((n, n))
+
+
+@njit(cache=True)
+def sys_MinvT(S):
+    n = S[1][I_N]
+    return _fv(S, np.int64(O_MINVT), n * n).reshape((n, n))
 
 
 @njit(cache=True)
