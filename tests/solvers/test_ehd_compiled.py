@@ -146,3 +146,61 @@ def test_bordered_factorisation_solves_block_bordered_systems(nblk, n, m):
         sol = kf.bordered_solve(F, piv, nblk, n, rhs)
         assert np.allclose(sol, np.linalg.solve(A, rhs), rtol=0, atol=1e-11 * np.linalg.cond(A) * np.abs(x).max())
         assert np.abs(A @ sol - rhs).max() < 1e-12 * np.abs(A).max() * np.abs(sol).max() * N
+
+
+def test_column_sweep_adds_in_the_order_of_a_row_dot_product():
+    """The film products run as column sweeps over transposed operators (they vectorise); each
+    entry must still add its terms in the order of a row dot product, so the results are the
+    same to the last bit as the row-by-row loops (plain Python floats here, one rounding per
+    operation, the same order)."""
+    from cradle.solvers.ehd.films.film import _sweep
+
+    rng = np.random.default_rng(3)
+    for m, k in ((49, 48), (48, 48), (7, 5)):
+        A = rng.normal(size=(m, k)) * 10.0 ** rng.integers(-8, 8, size=(m, k))
+        x = rng.normal(size=k)
+        start = rng.normal(size=m)
+        out = start.copy()
+        _sweep(np.ascontiguousarray(A.T), x, out, np.int64(m))
+        for i in range(m):
+            acc = float(start[i])
+            for j in range(k):
+                acc += float(A[i, j]) * float(x[j])
+            assert out[i] == acc, (m, k, i)
+
+
+def test_the_events_of_a_point_share_its_film_measures_without_changing_them():
+    """The integrator solves each film's pressure once per accepted point and lets the events and
+    the history row read those measures (event_at_point); every event must equal its value
+    from a pressure solve of its own (event_value) exactly, in the approach (no cavitation) and
+    in the exit (cavitated film)."""
+    from cradle.solvers.ehd.films.events import event_at_point
+
+    St = 6.0
+    v = v_for(St, SS)
+    r = ehd_collision(v, **SS, settings=EHDSettings(keep_history=True))
+    assert r.status == "ok"
+    sysm = FilmSystem(r.stokes, r.epsilon, 0.0, EHDSettings())
+    n = sysm.n
+    X_s = 0.99
+    Rw = sysm.rw(X_s)
+    H0 = sysm.H0(X_s, Rw)
+    V_s = 0.99
+    y0 = np.concatenate((Rw * (sysm.Mnn @ (3.0 * V_s * (1.0 / H0[:n] ** 2 - 1.0))), [X_s, V_s]))
+    kinds, films, levels, dirs, aux = sysm.events(X_s, 1e-3, True)
+    states = []
+    for T_end in (0.5, 50.0):
+        st, T, y, *_ = kf.bdf_integrate(sysm.sys, 0.0, y0.copy(), T_end, 1e-6, 1e-8, kinds, films, levels, dirs, aux)
+        states.append((y, int(kf.cavitation_sets(sysm.sys).sum())))
+    assert states[0][1] == 0 and states[1][1] > 0  # one point without, one with cavitation
+    for y, _ in states:
+        meas = np.empty((1, kf.N_FILM_MEASURES))
+        have = np.zeros(1, np.int64)
+        for kind in (kf.EV_COLLAPSE, kf.EV_SPENT2, kf.EV_FREE, kf.EV_GAP_UP, kf.EV_ENERGY):
+            shared = event_at_point(sysm.sys, y, kind, 0, 0.01, aux, meas, have)
+            alone = kf.event_value(sysm.sys, y, kind, 0, 0.01, aux)
+            assert shared == alone, kind
+        assert have[0] == 1
+        m = np.empty(kf.N_FILM_MEASURES)
+        assert kf.film_measures(sysm.sys, 0, y, m)
+        assert np.array_equal(m, meas[0])
