@@ -126,9 +126,9 @@ class SolverEntry:
     critical_search
         (keyword, value) pairs of the critical-St search that suit its cost (an integration per
         point gets a coarser grid than a closed form).
-    chain, chain_max_contacts
-        ``"module:function"`` of its model on chains of N bodies, and the most contacts that
-        takes (None: any).
+    chain, chain_max_contacts, chain_needs_films
+        ``"module:function"`` of its model on chains of N bodies, the most contacts that
+        takes (None: any), and whether it needs a film at every contact (no dry contact).
     cli_defaults
         (``"method"``, name) and (``"rtol"``, value) of a ``cradle collide`` run whose options
         ``--method`` and ``--rtol`` build (empty: the command line takes no integrator options).
@@ -143,6 +143,8 @@ class SolverEntry:
     chain: str | None = None
     #: the most contacts its ``chain`` function takes (None: any number)
     chain_max_contacts: int | None = None
+    #: its ``chain`` function integrates films and refuses a dry contact
+    chain_needs_films: bool = False
     three_body_evaluator: str | None = None
     options: str | None = None
     options_key: str | None = None
@@ -271,6 +273,7 @@ SOLVERS: dict[str, SolverEntry] = {
         methods="cradle.solvers.simultaneous.model:SIM_METHODS",
         critical_search=(("n_grid", 120), ("rtol", 1e-6)),
         chain="cradle.solvers.simultaneous.chain:chain_simultaneous",
+        chain_needs_films=True,
     ),
     "ehd-pv": SolverEntry(
         "ehd-pv",
@@ -315,6 +318,20 @@ def get_solver(name: str) -> SolverEntry:
     if name not in SOLVERS:
         raise CradleInputError("solver", f"unknown solver {name!r}; available: {', '.join(SOLVERS)}")
     return SOLVERS[name]
+
+
+def chain_refusal(solver: str, n_contacts: int, dry_contact: str | None = None) -> str | None:
+    """Why ``solver`` cannot run a chain of ``n_contacts`` contacts (``dry_contact``: the label of
+    its first dry contact, if any), or None when it can: the one rule the config and
+    :func:`cradle.collide` both apply."""
+    entry = get_solver(solver)
+    if entry.chain is None:
+        return "has no model on chains"
+    if entry.chain_max_contacts is not None and n_contacts > entry.chain_max_contacts:
+        return f"runs on chains of at most {entry.chain_max_contacts} contact(s), not {n_contacts}"
+    if entry.chain_needs_films and dry_contact is not None:
+        return f"needs a film at every contact, and contact {dry_contact} is dry"
+    return None
 
 
 def check_solver(model: Model, solver: str | None) -> str:
