@@ -49,6 +49,23 @@ def _st_c_vars(crits: Sequence[dict], n_contacts: int, dim: str) -> dict:
     }
 
 
+def _st_c_validity(
+    chains: Sequence[ChainCase], crits: Sequence[dict], model: str, p_gt: float, validity: ValidityThresholds, dim: str
+) -> dict:
+    """Per row and contact, the validity bits of the chain's lane at the contact's critical speed
+    (every contact's checks, :func:`cradle.solvers.collide.chain_case_validity`; 0 where St_c is
+    undecided or absent): whether a transition lies inside the models' assumptions."""
+    n_contacts = max(len(c.contacts) for c in chains)
+    bits = np.zeros((len(chains), n_contacts), np.int8)
+    for i, (chain, crit) in enumerate(zip(chains, crits)):
+        v = np.asarray(crit["velocity_c"], dtype=float)
+        found = np.flatnonzero(np.isfinite(v))
+        if found.size:
+            r = chain_series(chain, model, v[found], p_gt=p_gt)
+            bits[i, found] = chain_case_validity(chain, get_model(model), r, validity)["lane_outside_validity"]
+    return {"st_c_outside_validity": ((dim, "contact"), bits)}
+
+
 def _contact_coords(case: ChainCase, n_contacts: int) -> dict:
     """Film data of the contacts of ``case`` (the longest chain of a study), padded with NaN."""
 
@@ -113,6 +130,7 @@ def cradle_dataset(
     ds = xr.Dataset(
         {
             **_st_c_vars(crits, nc, "n_bodies"),
+            **_st_c_validity(chains, crits, model, p_gt, validity, "n_bodies"),
             "agglomerated": (dims3, agg),
             "e_w": (dims3, e_w),
             "partition": (("n_bodies", "stokes"), code),
@@ -171,6 +189,10 @@ def pairs_dataset(
     ds = xr.Dataset(
         {
             **{k: (("case",), v[1][:, 0]) for k, v in st_c.items()},
+            "st_c_outside_validity": (
+                ("case",),
+                _st_c_validity(cases, crits, model, p_gt, validity, "case")["st_c_outside_validity"][1][:, 0],
+            ),
             "e_w": (("case", "stokes"), np.array(e_w)),
             "agglomerated": (("case", "stokes"), np.array(agg, np.int8)),
             "outside_validity": (("case", "stokes"), np.array(outside, np.int8)),
@@ -210,6 +232,7 @@ def striker_dataset(
     n_grid: int,
     rtol: float,
     study: str = "chains_striker",
+    validity: ValidityThresholds = DEFAULT_THRESHOLDS,
 ) -> xr.Dataset:
     """Three-body chains whose striker radius is ``ratios`` times the targets'."""
     crits = [chain_critical_stokes(c, model, p_gt, st_range=tuple(st_range), n_grid=n_grid, rtol=rtol) for c in chains]
@@ -220,6 +243,7 @@ def striker_dataset(
     ds = xr.Dataset(
         {
             **_st_c_vars(crits, 2, "radius_ratio"),
+            **_st_c_validity(chains, crits, model, p_gt, validity, "radius_ratio"),
             "sequence": ("radius_ratio", np.array(seqs, dtype=object)),
         },
         coords={
@@ -248,7 +272,7 @@ def striker_dataset(
 def chain_study_dataset(which: str, cfg, library, validity: ValidityThresholds = DEFAULT_THRESHOLDS) -> xr.Dataset:
     """The dataset of chain study ``which`` ("cradle", "wall", "striker" or "simultaneous") of a
     validated ``chains:`` section (:class:`cradle.config.chains.ChainSettings`); ``validity``: the
-    thresholds of the config's ``validity:`` section (the striker study has no lanes to check)."""
+    thresholds of the config's ``validity:`` section (lanes along St and at each St_c)."""
     common = dict(model=cfg.model, p_gt=cfg.p_gt_Pa, st_range=list(cfg.st_range), n_grid=cfg.n_grid, rtol=cfg.rtol)
     if which == "cradle":
         base = library.case(cfg.cradle.case)
@@ -274,7 +298,7 @@ def chain_study_dataset(which: str, cfg, library, validity: ValidityThresholds =
         s = cfg.striker
         base = library.case(s.case)
         ratios = list(s.radius_ratios)
-        return striker_dataset([striker_chain(base, r) for r in ratios], ratios, **common)
+        return striker_dataset([striker_chain(base, r) for r in ratios], ratios, **common, validity=validity)
     raise ValueError(f"unknown chain study {which!r}")
 
 

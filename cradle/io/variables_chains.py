@@ -37,6 +37,12 @@ _CHAIN_CRITICAL: dict[str, dict[str, Any]] = {
         "above the searched St range, or the chain has no such contact",
         **flag_attrs(SEARCHED),
     },
+    "st_c_outside_validity": {
+        "units": "1",
+        "long_name": "checks of the models' assumptions the chain's lane at the contact's critical speed "
+        "fails (any contact; docs/chains.md); 0: inside, St_c undecided or absent",
+        **mask_attrs(VALIDITY_FLAGS),
+    },
 }
 
 #: name -> attributes of a cradle-chain study (chains of n spheres; ``partition``: :func:`partition_attrs`)

@@ -114,3 +114,25 @@ def test_chains_section_datasets_carry_each_contacts_flags_at_the_given_threshol
     assert int((chain_study_dataset("wall", cfg, LIB)["outside_validity"] != 0).sum()) < int(
         (wall["outside_validity"] != 0).sum()
     )
+
+
+def test_chains_section_flags_each_critical_stokes_number_outside_validity():
+    """At the default films the striker's 412 um film sets the largest Re: a St_c is flagged where
+    rho v_c x0 / mu of contact 1-2 exceeds re_max (by hand), not elsewhere."""
+    from cradle.config.chains import check_config
+    from cradle.io.chains import chain_study_dataset
+
+    cfg = check_config({"n_grid": 24, "st_range": [1.0, 300.0], "cradle": {"n_bodies": [2, 4]}}, LIB)
+    strict = ValidityThresholds(**THRESHOLDS)
+    ds = chain_study_dataset("cradle", cfg, LIB, strict)
+    flag = ds["st_c_outside_validity"]
+    assert flag.dims == ("n_bodies", "contact") and flag.attrs["flag_meanings"].split() == list(VALIDITY_FLAGS)
+    con = LIB.case(cfg.cradle.case)
+    re_12 = con.oil.density * ds["velocity_c"].values * con.x0_12 / con.oil.viscosity
+    decided = np.isfinite(re_12)
+    expect = np.where(re_12 > strict.re_max, VALIDITY_BIT["reynolds"], 0)
+    np.testing.assert_array_equal(flag.values[decided], expect[decided])
+    assert np.all(flag.values[~decided] == 0)
+    assert 0 < int((flag.values != 0).sum()) < int(decided.sum())  # some St_c inside, some outside
+    striker = chain_study_dataset("striker", cfg, LIB, strict)
+    assert striker["st_c_outside_validity"].dims == ("radius_ratio", "contact")
