@@ -183,7 +183,12 @@ work_precision:
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]
     optional_methods: [cvode_bdf, cvode_adams, numbalsoda_lsoda]   # where installed (extra peers)
     rtols: [1.0e-3, 1.0e-5, 1.0e-8]
-    repeats: 3
+    # each timing: runs repeated until the relative standard error of their mean is <= timing_precision,
+    # at least timing_min_runs, at most repeats, no more than the minimum once they have used budget_s
+    timing_precision: 0.05
+    timing_min_runs: 2
+    repeats: 5
+    budget_s: 0.2
   work_precision_full:       # not a default target (several minutes): every tolerance
     default: false
     cases: [lmu_cs_tn, hmu_cs_tk]
@@ -195,7 +200,7 @@ work_precision:
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]
     optional_methods: [cvode_bdf, cvode_adams, numbalsoda_lsoda]
     rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
-    repeats: 3
+    repeats: 5
 
 # ---- Regime maps at scale (workflow/rules/regime_maps.smk; cradle.analysis.regime). Every point of
 # the St x p_gt grid is a closed-form series evaluation (1e6 points: about a second on 2 cores); the

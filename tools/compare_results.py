@@ -1,5 +1,5 @@
 """Compare two results/ trees: NetCDF files with xarray.testing.assert_identical (provenance
-attributes ignored), CSV and Markdown files byte for byte.
+attributes and timings ignored), CSV and Markdown files byte for byte.
 
     python tools/compare_results.py OLD_RESULTS NEW_RESULTS
 
@@ -39,7 +39,9 @@ def _strip(ds: xr.Dataset) -> xr.Dataset:
         if k in PROVENANCE or k.startswith("version_"):
             del ds.attrs[k]
     timing = [v for v in ds.data_vars if ("time" in v and ds[v].attrs.get("units") == "s") or "timed" in v]
-    return ds.drop_vars(timing)
+    # the precision reached by a timing (its CF ancillary variables) is timing too
+    timing += [a for v in timing for a in ds[v].attrs.get("ancillary_variables", "").split() if a in ds.data_vars]
+    return ds.drop_vars(sorted(set(timing)))
 
 
 def compare(old: Path, new: Path) -> int:

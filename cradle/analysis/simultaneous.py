@@ -16,6 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from cradle.analysis.timing import TimingRule, repeat_until_precise
 from cradle.analysis.transitions import critical_stokes, sequence_over, series_evaluator, trace_outcomes
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT, P_GT_RANGE
@@ -241,6 +242,10 @@ def threshold_scan(
 
 #: Reference of the work-precision chart: a different method family at a far tighter tolerance.
 REFERENCE_OPTIONS = SimultaneousOptions(method="Radau", rtol=1e-12, atol=1e-15)
+#: When the repeated runs of a work-precision row stop (:mod:`cradle.analysis.timing`): the CPU per
+#: collision is the mean over runs until its relative standard error is at most 5 %; a row whose
+#: two runs took half a second or more stops there.
+WORK_PRECISION_TIMING = TimingRule(precision=0.05, min_runs=2, max_runs=5, budget_s=0.5)
 
 
 def work_precision(
@@ -250,12 +255,15 @@ def work_precision(
     rtols=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10),
     reference: SimultaneousOptions = REFERENCE_OPTIONS,
     p_gt: float = P_GT_DEFAULT,
+    timing: TimingRule = WORK_PRECISION_TIMING,
 ) -> list[dict]:
     """The integrator's own work-precision: error in e_w against a tight-tolerance reference.
 
     One row per (method, rtol): largest |e_w - e_w,ref| over both pairs and all ``stokes``,
-    the number of lanes whose outcome differs from the reference, CPU time per collision (s)
-    and mean right-hand-side evaluations per collision.
+    the number of lanes whose outcome differs from the reference, CPU time per collision (s;
+    the mean over the runs of ``timing``, with the relative standard error of that mean and
+    the number of runs), and mean right-hand-side evaluations per collision. Errors and counts
+    come from the first run; the reference is run once and not timed.
     """
     model = get_model("simultaneous")
     p12, p23 = build_pairs(case, model)
@@ -275,15 +283,13 @@ def work_precision(
                 masses=case.particle_masses,
             )
             for rtol in rtols:
-                r = simultaneous(
-                    p12,
-                    p23,
-                    model,
-                    v,
-                    p_gt=p_gt,
-                    options=SimultaneousOptions(method=method, rtol=rtol),
-                    masses=case.particle_masses,
-                )
+                options = SimultaneousOptions(method=method, rtol=rtol)
+
+                def run_once(opt=options):
+                    res = simultaneous(p12, p23, model, v, p_gt=p_gt, options=opt, masses=case.particle_masses)
+                    return res, float(np.mean(res.cpu_time))
+
+                r, t = repeat_until_precise(run_once, timing)
                 err = max(np.max(np.abs(r.e_w12 - ref.e_w12)), np.max(np.abs(r.e_w23 - ref.e_w23)))
                 rows.append(
                     dict(
@@ -291,7 +297,9 @@ def work_precision(
                         rtol=float(rtol),
                         error=float(err),
                         outcome_mismatches=int(np.sum(r.outcome != ref.outcome)),
-                        cpu_per_collision=float(np.mean(r.cpu_time)),
+                        cpu_per_collision=t.mean_s,
+                        cpu_per_collision_relative_error=t.relative_error,
+                        timed_runs=t.runs,
                         nfev_per_collision=float(np.mean(r.nfev)),
                         flagged=int(np.sum((r.solver_status != 0) | r.capped)),
                     )

@@ -6,8 +6,10 @@ Dormand-Prince 5(4) of cradle/solvers/ode/compiled.py) is run over a tolerance s
 collisions of both films (1-2 and 2-3) of Table 2 cases, at Stokes numbers far
 from and close to each pair's critical St (agglomerating and rebounding), and on
 the three-body series. Error: |e_w(ode) - e_w(closed form)| (and the relative
-error of the rebound gap); cost: the minimum wall time of several warm runs,
-and the number of right-hand-side evaluations.
+error of the rebound gap); cost: the mean wall time of runs repeated until their
+relative standard error meets the study's ``timing_precision``
+(:mod:`cradle.analysis.timing`; the precision reached is stored beside each
+timing), and the number of right-hand-side evaluations.
 
 Time integration of eqs 2-3 can go wrong in ways that return a plausible
 number; :func:`diagnose_ode` turns each into a status (and a logged warning):
@@ -40,11 +42,11 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from cradle.analysis.timing import Timing, TimingRule, time_call
 from cradle.analysis.transitions import critical_stokes, pair_critical_stokes
 from cradle.cf import DatasetParts, cf_attrs
 from cradle.errors import CradleInputError
@@ -160,40 +162,6 @@ def misclassification_band(pair: Pair, criteria, st_c: float, options: ODEOption
     }
 
 
-# ---------------------------------------------------------------------------- timing
-
-
-def time_call(fn, repeats: int = 3, budget_s: float = 0.2, precision: float | None = None):
-    """(result, min wall time, timed runs).
-
-    ``precision`` None: one untimed warm-up, then up to ``repeats`` timed runs while their total
-    stays under ``budget_s`` (at least one). ``precision`` a number: every run is timed, the first
-    included, and the runs stop as soon as the two fastest agree within that relative precision
-    (at least two runs; at most ``repeats`` + 1, or fewer once their total passes ``budget_s``):
-    a first run slowed by a one-off cost (imports, a compile) does not agree and is followed by
-    more.
-    """
-    if precision is None:
-        result = fn()
-        times = []
-        while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
-            t0 = time.perf_counter()
-            fn()
-            times.append(time.perf_counter() - t0)
-        return result, min(times), len(times)
-    t0 = time.perf_counter()
-    result = fn()
-    times = [time.perf_counter() - t0]
-    while len(times) < max(1, repeats) + 1 and (len(times) < 2 or sum(times) < budget_s):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-        fastest, second = sorted(times)[:2]
-        if second <= (1.0 + precision) * fastest:
-            break
-    return result, min(times), len(times)
-
-
 # ---------------------------------------------------------------------------- the study
 
 
@@ -214,11 +182,14 @@ class WorkPrecisionSpec:
     #: where their package is installed; the others are named in the dataset and the figure
     optional_methods: tuple[str, ...] = ()
     rtols: tuple[float, ...] = (1e-3, 1e-5, 1e-8)
-    repeats: int = 3
+    #: each timing: the mean of runs repeated until the relative standard error of that mean is at most
+    #: ``timing_precision``; at least ``timing_min_runs`` and at most ``repeats`` runs, no more than the
+    #: minimum once their total passes ``budget_s`` (:class:`cradle.analysis.timing.TimingRule`); ``repeats``
+    #: below ``timing_min_runs`` lowers the minimum to it
+    repeats: int = 5
     budget_s: float = 0.2
-    #: the timing of a run stops once its two fastest repeats agree within this relative precision
-    #: (:func:`time_call`)
-    timing_precision: float = 0.1
+    timing_precision: float = 0.05
+    timing_min_runs: int = 2
     v_threshold: float = ODEOptions.v_threshold
     t_max: float = ODEOptions.t_max
 
@@ -254,16 +225,19 @@ class WorkPrecisionSpec:
                 raise CradleInputError(
                     "three_body_stokes", f"unknown point {s!r}; allowed: {', '.join(THREE_BODY_POINTS)}"
                 )
-        if (
-            isinstance(self.timing_precision, bool)
-            or not isinstance(self.timing_precision, (int, float))
-            or not 0 < self.timing_precision < 1
-        ):
-            raise CradleInputError("timing_precision", f"must be a number in (0, 1), got {self.timing_precision!r}")
-        if int(self.repeats) < 1:
-            raise CradleInputError("repeats", f"must be >= 1, got {self.repeats!r}")
+        try:
+            self.timing_rule.check()
+        except CradleInputError as exc:
+            field_of = {"precision": "timing_precision", "min_runs": "timing_min_runs", "max_runs": "repeats"}
+            setting = str(exc.key).split(".")[-1]
+            raise CradleInputError(field_of.get(setting, setting), str(exc).split(": ", 1)[-1]) from None
         if not self.methods or not self.rtols:
             raise CradleInputError("methods", "the study needs at least one method and one rtol")
+
+    @property
+    def timing_rule(self) -> TimingRule:
+        """When the repeated runs of each timing stop (``repeats`` 1: one run, its precision undecided)."""
+        return TimingRule(self.timing_precision, min(self.timing_min_runs, self.repeats), self.repeats, self.budget_s)
 
     @classmethod
     def from_config(cls, cfg: dict) -> WorkPrecisionSpec:
@@ -348,14 +322,37 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
     nfev = np.zeros(shape, np.int64)
     status = np.zeros(shape, np.int8)
     marginal = np.zeros(shape, np.int8)
+    wall_rse = np.full(shape, np.nan)
     n_timed = np.zeros(shape, np.int16)
     ref_ew = np.full(n_p, np.nan)
     ref_ew23 = np.full(n_p, np.nan)
     ref_code = np.zeros(n_p, np.int8)
     cf_single = np.full(n_p, np.nan)
     cf_lane = np.full(n_p, np.nan)
+    cf_single_rse = np.full(n_p, np.nan)
+    cf_lane_rse = np.full(n_p, np.nan)
     cf_iters = np.zeros(n_p, np.int64)
     messages: list[str] = []
+    rule = spec.timing_rule
+    warmed: set[str] = set()
+
+    def timed(fn, code: str) -> tuple[object, Timing]:
+        """``fn`` timed under the study's rule; the first call of each code in the process is an
+        untimed warm-up (loading compiled kernels or a peer's library is no part of a run's cost)."""
+        warm = code not in warmed
+        warmed.add(code)
+        return time_call(fn, rule, warmup=warm)
+
+    def time_closed_form(ip: int, fn, fn_lanes, lanes: int, code: str):
+        ref, t = timed(fn, code)
+        cf_single[ip], cf_single_rse[ip] = t.mean_s, t.relative_error
+        _, t = time_call(fn_lanes, rule, warmup=True)  # a first call over many lanes starts numba's threads
+        cf_lane[ip], cf_lane_rse[ip] = t.mean_s / lanes, t.relative_error
+        return ref
+
+    def store(ix, t: Timing) -> None:
+        wall[ix], wall_rse[ix], n_timed[ix] = t.mean_s, t.relative_error, t.runs
+
     for ip, pb in enumerate(track(problems, "work-precision", "problems")):
         if pb["kind"] == "three_body":
             p12, p23 = pb["pairs"]
@@ -364,21 +361,18 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             def run(solver, opt=None, v=v0, p12=p12, p23=p23, masses=pb["masses"]):
                 return series(p12, p23, model, v, p_gt=spec.p_gt, solver=solver, options=opt, masses=masses)
 
-            ref, cf_single[ip], _ = time_call(
-                lambda: run("closed_form"), spec.repeats, spec.budget_s, spec.timing_precision
-            )
             vb = np.full(10_000, v0[0])
-            _, t_b, _ = time_call(lambda: run("closed_form", v=vb), 1, 0.0)
-            cf_lane[ip] = t_b / vb.size
+            ref = time_closed_form(
+                ip, lambda: run("closed_form"), lambda: run("closed_form", v=vb), vb.size, "series closed_form"
+            )
             ref_ew[ip], ref_ew23[ip], ref_code[ip] = ref.e_w12[0], ref.e_w23[0], ref.outcome[0]
             cf_iters[ip] = ref.nfev[0]
             for im, meth in enumerate(methods):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
-                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
-                            lambda: run("ode", opt), spec.repeats, spec.budget_s, spec.timing_precision
-                        )
+                        res, t = timed(lambda: run("ode", opt), meth)
+                        store((ip, im, ir), t)
                     except Exception as exc:  # noqa: BLE001 (a failing method is a result of the study)
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(f"{pb['case']} three-body St={pb['stokes']:.6g} {meth} rtol={rtol:g}: {exc!r}")
@@ -403,24 +397,18 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
         else:
             pair, crit = pb["pair"], pb["crit"]
             v0 = np.array([pb["stokes"] * pair.stokes_velocity])
-            ref, cf_single[ip], _ = time_call(
-                lambda: solve_pair(pair, crit, v0), spec.repeats, spec.budget_s, spec.timing_precision
-            )
             vb = np.full(10_000, v0[0])
-            _, t_b, _ = time_call(lambda: solve_pair(pair, crit, vb), 1, 0.0)
-            cf_lane[ip] = t_b / vb.size
+            ref = time_closed_form(
+                ip, lambda: solve_pair(pair, crit, v0), lambda: solve_pair(pair, crit, vb), vb.size, "closed_form"
+            )
             ref_ew[ip], ref_code[ip] = ref.e_w[0], int(ref.agglomerated[0])
             cf_iters[ip] = ref.nfev[0]
             for im, meth in enumerate(methods):
                 for ir, rtol in enumerate(spec.rtols):
                     opt = ODEOptions(method=meth, rtol=rtol, v_threshold=spec.v_threshold, t_max=spec.t_max)
                     try:
-                        res, wall[ip, im, ir], n_timed[ip, im, ir] = time_call(
-                            lambda: solve_pair(pair, crit, v0, solver="ode", options=opt),
-                            spec.repeats,
-                            spec.budget_s,
-                            spec.timing_precision,
-                        )
+                        res, t = timed(lambda: solve_pair(pair, crit, v0, solver="ode", options=opt), meth)
+                        store((ip, im, ir), t)
                     except Exception as exc:  # noqa: BLE001
                         status[ip, im, ir] = RUN_STATUS_CODE["exception"]
                         messages.append(
@@ -447,6 +435,7 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "error_e_w": (dims, err_ew),
             "error_rebound_gap": (dims, err_gap),
             "wall_time": (dims, wall),
+            "wall_time_relative_error": (dims, wall_rse),
             "nfev": (dims, nfev),
             "status": (dims, status),
             "marginal": (dims, marginal),
@@ -456,6 +445,8 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "reference_code": (("problem",), ref_code),
             "closed_form_time_single": (("problem",), cf_single),
             "closed_form_time_per_lane": (("problem",), cf_lane),
+            "closed_form_time_single_relative_error": (("problem",), cf_single_rse),
+            "closed_form_time_per_lane_relative_error": (("problem",), cf_lane_rse),
             "closed_form_iterations": (("problem",), cf_iters),
         },
         {
@@ -481,6 +472,8 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
             "t_max": float(spec.t_max),
             "repeats": int(spec.repeats),
             "timing_precision": float(spec.timing_precision),
+            "timing_min_runs": int(spec.timing_min_runs),
+            "timing_budget_s": float(spec.budget_s),
             "margin_factor": MARGIN_FACTOR,
             "n_failed_runs": int((status != 0).sum()),
             "methods_not_installed": " ".join(not_installed),

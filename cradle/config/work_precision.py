@@ -42,8 +42,9 @@ def studies_from_config(cfg, library, max_lanes: int = DEFAULT_MAX_LANES) -> dic
             field = WorkPrecisionSpec.__dataclass_fields__.get(key)
             if field is not None and isinstance(field.default, tuple) and not isinstance(value, list):
                 raise CradleInputError(f"{where}.{CONFIG_NAMES.get(key, key)}", f"must be a list, got {value!r}")
-        if "repeats" in entry:
-            integer(f"{where}.repeats", entry["repeats"], minimum=1)
+        for key in ("repeats", "timing_min_runs"):
+            if key in entry:
+                integer(f"{where}.{key}", entry[key], minimum=1)
         try:
             spec = WorkPrecisionSpec.from_config(entry)
         except CradleInputError as exc:

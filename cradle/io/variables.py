@@ -496,11 +496,22 @@ TWO_BODY_CRITICAL_VARIABLES: dict[str, dict[str, Any]] = {
 }
 
 # ------------------------------------------------------------------ work-precision datasets
+#: the precision reached by a timing (cradle.analysis.timing), stored beside it
+_TIMING_PRECISION: dict[str, Any] = {
+    "units": "1",
+    "long_name": "relative standard error of the timing's mean (sample standard deviation of its runs / "
+    "sqrt(runs) / mean); NaN: one run, undecided",
+}
 #: name -> attributes of a work-precision study's variables (cradle.analysis.workprecision)
 WORK_PRECISION_VARIABLES: dict[str, dict[str, Any]] = {
     "error_e_w": {"units": "1", "long_name": "|e_w(ode) - e_w(closed form)| (three-body: max over both pairs)"},
     "error_rebound_gap": {"units": "1", "long_name": "relative error of the gap at which rebound began"},
-    "wall_time": {"units": "s", "long_name": "minimum wall time of the timed warm runs"},
+    "wall_time": {
+        "units": "s",
+        "long_name": "mean wall time of the timed runs (repeated until timing_precision is met)",
+        "ancillary_variables": "wall_time_relative_error n_timed_runs",
+    },
+    "wall_time_relative_error": _TIMING_PRECISION,
     "nfev": {"units": "1", "long_name": "right-hand-side evaluations"},
     "status": dict(flag_attrs(RUN_STATUS_NAMES), long_name="run status (failures are not ok)"),
     "marginal": {
@@ -509,7 +520,8 @@ WORK_PRECISION_VARIABLES: dict[str, dict[str, Any]] = {
     },
     "n_timed_runs": {
         "units": "1",
-        "long_name": "timed runs (the first included; until the two fastest agree within timing_precision)",
+        "long_name": "timed runs of wall_time (the first included; until the relative standard error of their "
+        "mean is at most timing_precision, within timing_min_runs, repeats and budget_s)",
     },
     "reference_e_w": {"units": "1", "long_name": "closed-form e_w (three-body: e_w,1-2)"},
     "reference_e_w23": {"units": "1", "long_name": "closed-form e_w,2-3 (three-body only)"},
@@ -517,8 +529,18 @@ WORK_PRECISION_VARIABLES: dict[str, dict[str, Any]] = {
         "units": "1",
         "long_name": "closed form: 1 agglomerated / 0 separated (two-body); outcome code (three-body)",
     },
-    "closed_form_time_single": {"units": "s", "long_name": "closed form, one collision per call (min of warm runs)"},
-    "closed_form_time_per_lane": {"units": "s", "long_name": "closed form, vectorised over 10000 lanes, per lane"},
+    "closed_form_time_single": {
+        "units": "s",
+        "long_name": "closed form, one collision per call (mean of the timed runs)",
+        "ancillary_variables": "closed_form_time_single_relative_error",
+    },
+    "closed_form_time_per_lane": {
+        "units": "s",
+        "long_name": "closed form, vectorised over 10000 lanes, per lane (mean of the timed runs)",
+        "ancillary_variables": "closed_form_time_per_lane_relative_error",
+    },
+    "closed_form_time_single_relative_error": _TIMING_PRECISION,
+    "closed_form_time_per_lane_relative_error": _TIMING_PRECISION,
     "closed_form_iterations": {"units": "1", "long_name": "Newton iterations of the closed form (slowest root)"},
     "problem": {"units": "1", "long_name": "problem index"},
     "method": {

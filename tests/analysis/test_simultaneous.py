@@ -171,6 +171,13 @@ def test_tighter_tolerance_converges_to_reference():
     assert rows[1]["error"] < 1e-7 < rows[0]["error"] * 1e3
     assert rows[1]["error"] < rows[0]["error"]
     assert all(r["outcome_mismatches"] == 0 for r in rows)
+    # each row's CPU per collision is a mean of runs with the precision it reached beside it
+    rule = analysis_simultaneous.WORK_PRECISION_TIMING
+    for r in rows:
+        assert rule.min_runs <= r["timed_runs"] <= rule.max_runs
+        assert 0 <= r["cpu_per_collision_relative_error"] < 1 and r["cpu_per_collision"] > 0
+        done = r["cpu_per_collision_relative_error"] <= rule.precision or r["timed_runs"] == rule.max_runs
+        assert done or r["cpu_per_collision"] * r["timed_runs"] >= rule.budget_s * (1 - 1e-12)
 
 
 def test_bad_options_and_config_name_the_key():

@@ -67,9 +67,24 @@ def small_study():
         three_body_stokes=("above",),
         methods=("DOP853", "BDF"),
         rtols=(1e-3, 1e-8),
-        repeats=2,
+        repeats=3,
     )
     return dataset_from_parts(run_work_precision(spec, library=LIB))
+
+
+def test_each_timing_stores_the_precision_it_reached(small_study):
+    ds = small_study
+    runs, rse, mean = ds.n_timed_runs.values, ds.wall_time_relative_error.values, ds.wall_time.values
+    precision, budget, most = ds.attrs["timing_precision"], ds.attrs["timing_budget_s"], ds.attrs["repeats"]
+    assert (precision, budget, most, ds.attrs["timing_min_runs"]) == (0.05, 0.2, 3, 2)
+    assert np.all((runs >= 2) & (runs <= most))
+    assert np.all(np.isfinite(rse) & (rse >= 0))
+    # every timing stopped for a reason of the rule: precision met, the most runs, or the budget used
+    met, full, spent = rse <= precision, runs == most, mean * runs >= budget * (1 - 1e-12)
+    assert np.all(met | full | spent)
+    assert "wall_time_relative_error" in ds.wall_time.attrs["ancillary_variables"].split()
+    assert np.all(np.isfinite(ds.closed_form_time_single_relative_error.values))
+    assert ds.wall_time_relative_error.attrs["units"] == "1"
 
 
 def test_study_dataset_shapes_and_failures(small_study):
@@ -117,35 +132,3 @@ def test_config_errors_name_the_key():
         studies_from_config({"a": {"default": "yes"}}, LIB)
     ok = studies_from_config({"a": {"default": True, "rtols": [1e-4]}}, LIB)
     assert ok["a"][1] is True and ok["a"][0].rtols == (1e-4,)
-
-
-def test_time_call_stops_once_its_two_fastest_runs_agree(monkeypatch):
-    import cradle.analysis.workprecision as wp
-
-    clock = [0.0]  # binary fractions: exact sums
-    monkeypatch.setattr(wp.time, "perf_counter", lambda: clock[0])
-
-    def runs(durations):
-        it = iter(durations)
-        calls = []
-
-        def fn():
-            calls.append(1)
-            clock[0] += next(it)
-            return len(calls)
-
-        return fn, calls
-
-    # a slow first run (a one-off cost), then two that agree within 10 %: three runs, the fastest kept
-    fn, calls = runs([2**-4, 2**-7, 2**-7 + 2**-11, 2**-7])
-    result, best, n = wp.time_call(fn, repeats=3, budget_s=1.0, precision=0.1)
-    assert (result, best, n, len(calls)) == (1, 2**-7, 3, 3)
-    # runs that never agree: capped at repeats + 1
-    fn, calls = runs([2**-7, 2**-6, 2**-5, 2**-4, 2**-3])
-    assert wp.time_call(fn, repeats=3, budget_s=1.0, precision=0.1)[1:] == (2**-7, 4)
-    # past the budget: two runs at least, then no more
-    fn, calls = runs([2**-1, 2**-2, 2**-3])
-    assert wp.time_call(fn, repeats=3, budget_s=0.2, precision=0.1)[1:] == (2**-2, 2)
-    # without a precision: an untimed warm-up, then up to repeats timed runs within the budget
-    fn, calls = runs([2**-1, 2**-7, 2**-7, 2**-7])
-    assert wp.time_call(fn, repeats=3, budget_s=1.0)[1:] == (2**-7, 3)

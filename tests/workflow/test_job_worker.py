@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import _job_worker  # workflow/scripts (conftest puts it on sys.path)
@@ -99,6 +100,24 @@ def test_a_job_runs_by_itself_without_a_worker_or_with_several_threads(tmp_path,
 def test_the_worker_is_not_started_when_switched_off(monkeypatch):
     monkeypatch.setenv(_job_worker.SOCKET_ENV, "off")
     assert _job_worker.start() is None
+
+
+def test_a_worker_late_to_listen_is_kept_or_stopped_as_asked():
+    # a wait far shorter than its imports: kept, it listens later (the workflow's start), or stopped
+    started = _job_worker.start(wait_s=1e-3, stop_if_late=False)
+    assert started is not None
+    proc, path = started
+    try:
+        assert proc.poll() is None
+        for _ in range(6000):  # up to two minutes on a loaded machine
+            if os.path.exists(path):
+                break
+            time.sleep(0.02)
+        assert os.path.exists(path) and proc.poll() is None
+    finally:
+        _job_worker.stop(proc, path)
+    assert not os.path.exists(path) and proc.returncode is not None
+    assert _job_worker.start(wait_s=1e-3) is None
 
 
 def test_the_worker_loads_a_kernel_group_once_its_warm_up_marker_exists(tmp_path):

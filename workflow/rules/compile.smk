@@ -3,6 +3,9 @@
 # cache is compiled once instead of by every job that starts at the same time. Each marker
 # results/compiled/<group>-<stamp>.txt records the CPU seconds taken; <stamp> (common.smk,
 # KERNEL_STAMPS) follows the group's sources, so after an edit of them the group is warmed again.
+# The highest priority of the workflow: on a cold cache these jobs are the longest (EHD and
+# simultaneous groups tens of seconds of CPU) and every computing job waits for one, so they start
+# first instead of queueing behind cheap jobs that are ready at the start.
 
 
 rule compile_kernels:
@@ -15,6 +18,7 @@ rule compile_kernels:
     wildcard_constraints:
         group=names_regex(KERNEL_GROUPS),
         stamp=r"[0-9a-f]{16}",
+    priority: 100
     threads: 1
     resources:
         mem_mb=1500,

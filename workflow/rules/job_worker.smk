@@ -4,6 +4,9 @@
 # main Snakemake process (not for a dry run, nor with --no-hooks; CRADLE_JOB_WORKER=off switches
 # it off); a job that finds no worker runs by itself, as before. Once a kernel group's warm-up
 # marker exists the worker loads that group's compiled kernels too, so its forks start with them.
+# The run waits for the worker to listen (its imports, a few seconds), so that the first jobs too
+# run in it instead of each paying the same imports by itself; one that starts after a longer
+# wait (a loaded machine) runs by itself, and the worker serves the later ones.
 
 sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))
 import _job_worker  # noqa: E402
@@ -17,7 +20,9 @@ onstart:
             markers={
                 g: f"{RESULTS}/compiled/{g}-{KERNEL_STAMPS[g]}.txt"
                 for g in KERNEL_GROUPS
-            }
+            },
+            wait_s=20.0,
+            stop_if_late=False,
         )
         if started is not None:
             JOB_WORKER["proc"], JOB_WORKER["path"] = started

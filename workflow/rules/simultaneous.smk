@@ -90,9 +90,10 @@ if SIM_CFG is not None:
         script:
             "../scripts/simultaneous_figures.py"
 
+    # runs the simultaneous kernels only (no closed form); a long job, started before the short ones
     rule simultaneous_work_precision:
         input:
-            kernels=kernels("closed_form", "simultaneous"),
+            kernels=kernels("simultaneous"),
         output:
             csv=f"{SIM_DIR}/work_precision.csv",
             png=report(
@@ -105,6 +106,7 @@ if SIM_CFG is not None:
             f"{RESULTS}/logs/simultaneous/work_precision.log",
         benchmark:
             f"{RESULTS}/benchmarks/simultaneous/work_precision.tsv"
+        priority: 20
         threads: 1
         resources:
             mem_mb=1000,

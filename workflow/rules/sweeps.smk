@@ -25,6 +25,7 @@ rule grid_error:
     wildcard_constraints:
         study=GRID_ERROR_STUDIES_RE,
         case=r"[A-Za-z0-9][A-Za-z0-9_.\-]*",
+    priority: 10  # on the longest path of a cold run (EHD compile, grid error, study, Figure 7)
     threads: 1
     resources:
         mem_mb=1000,

@@ -30,6 +30,9 @@ if WP_STUDIES:
             f"{RESULTS}/benchmarks/{{wp}}.tsv"
         wildcard_constraints:
             wp=names_regex(WP_STUDIES),
+        # the longest job of the default run: started before the short ones, so that the
+        # other core runs them beside it instead of this one running last on its own
+        priority: 30
         threads: 1
         resources:
             mem_mb=1000,

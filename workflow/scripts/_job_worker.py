@@ -323,11 +323,15 @@ def serve(path: str, parent: int, markers: dict[str, str] | None = None) -> None
             os.waitpid(pid, 0)
 
 
-def start(workdir: str = ".", markers: dict[str, str] | None = None, wait_s: float = 0.0) -> tuple[object, str] | None:
+def start(
+    workdir: str = ".", markers: dict[str, str] | None = None, wait_s: float = 0.0, stop_if_late: bool = True
+) -> tuple[object, str] | None:
     """Start a worker as a child of this process (the Snakemake process); returns (process,
-    socket path), or None where it is switched off or did not listen within ``wait_s`` (> 0).
-    With ``wait_s`` 0 it returns at once: jobs that start while the worker still imports its
-    libraries find no socket yet and run by themselves. ``markers``: as :func:`serve`."""
+    socket path), or None where it is switched off, or did not listen within ``wait_s`` (> 0) and
+    ``stop_if_late``. With ``wait_s`` 0 it returns at once: jobs that start while the worker still
+    imports its libraries find no socket yet and run by themselves; so do they after a wait of
+    ``wait_s`` that was too short and ``stop_if_late`` False, the worker serving the later jobs.
+    ``markers``: as :func:`serve`."""
     import subprocess
     import tempfile
 
@@ -344,7 +348,7 @@ def start(workdir: str = ".", markers: dict[str, str] | None = None, wait_s: flo
         t_end = time.monotonic() + wait_s
         while not os.path.exists(path) and proc.poll() is None and time.monotonic() < t_end:
             time.sleep(0.02)
-        if not os.path.exists(path):
+        if proc.poll() is not None or (stop_if_late and not os.path.exists(path)):
             stop(proc, path)
             return None
     return proc, path
