@@ -10,6 +10,7 @@ with continuous gaps -> simultaneous): :func:`attribute_shift`.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from dataclasses import replace
@@ -240,12 +241,16 @@ def threshold_scan(
     return res
 
 
+log = logging.getLogger("cradle.analysis.simultaneous")
+
 #: Reference of the work-precision chart: a different method family at a far tighter tolerance.
 REFERENCE_OPTIONS = SimultaneousOptions(method="Radau", rtol=1e-12, atol=1e-15)
-#: When the repeated runs of a work-precision row stop (:mod:`cradle.analysis.timing`): the CPU per
-#: collision is the mean over runs until its relative standard error is at most 5 %; a row whose
-#: two runs took half a second or more stops there.
-WORK_PRECISION_TIMING = TimingRule(precision=0.05, min_runs=2, max_runs=5, budget_s=0.5)
+#: When the repeated runs of a work-precision row stop (:mod:`cradle.analysis.timing`): its CPU time
+#: is the mean over runs until their relative standard error is at most 5 %, and no run is added once
+#: the row's runs have taken 0.5 s of CPU, so a row whose first run took that long is timed once, its
+#: precision undecided (NaN): the scipy methods at tight tolerances, seconds per run, the job's
+#: largest cost after the reference.
+WORK_PRECISION_TIMING = TimingRule(precision=0.05, min_runs=1, max_runs=5, budget_s=0.5)
 
 
 def work_precision(
@@ -287,9 +292,18 @@ def work_precision(
 
                 def run_once(opt=options):
                     res = simultaneous(p12, p23, model, v, p_gt=p_gt, options=opt, masses=case.particle_masses)
-                    return res, float(np.mean(res.cpu_time))
+                    return res, float(np.sum(res.cpu_time))  # the row's CPU: the budget is per row
 
                 r, t = repeat_until_precise(run_once, timing)
+                if t.runs == 1 and timing.max_runs > 1:
+                    log.info(
+                        "simultaneous work-precision %s rtol %g: one run (%.3g s CPU, over the %g s budget); "
+                        "its precision undecided",
+                        method,
+                        rtol,
+                        t.mean_s,
+                        timing.budget_s,
+                    )
                 err = max(np.max(np.abs(r.e_w12 - ref.e_w12)), np.max(np.abs(r.e_w23 - ref.e_w23)))
                 rows.append(
                     dict(
@@ -297,7 +311,7 @@ def work_precision(
                         rtol=float(rtol),
                         error=float(err),
                         outcome_mismatches=int(np.sum(r.outcome != ref.outcome)),
-                        cpu_per_collision=t.mean_s,
+                        cpu_per_collision=t.mean_s / v.size,
                         cpu_per_collision_relative_error=t.relative_error,
                         timed_runs=t.runs,
                         nfev_per_collision=float(np.mean(r.nfev)),

@@ -23,7 +23,8 @@ ode_best_per_point_ms
     the fastest solve_ivp (method, rtol) whose worst e_w error against the closed
     form is <= 1e-6 with no failed run, over three-body series points of two
     Table 2 cases (fully agglomerated, one pair separated, fully separated, and
-    just above each critical St); mean wall time per point (min of warm runs).
+    just above each critical St); mean wall time per point (each the mean of runs repeated
+    until its timing precision is met, cradle.analysis.timing).
 speedup_closed_form_vs_best_ode
     ode_best_per_point / three_body_closed_form_per_point: mostly the cost of the Python
     interpreter inside solve_ivp (compare speedup_closed_form_vs_compiled_ode).

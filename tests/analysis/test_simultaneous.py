@@ -172,12 +172,16 @@ def test_tighter_tolerance_converges_to_reference():
     assert rows[1]["error"] < rows[0]["error"]
     assert all(r["outcome_mismatches"] == 0 for r in rows)
     # each row's CPU per collision is a mean of runs with the precision it reached beside it
+    # (the rule's budget is the row's CPU: the 2 collisions of each run)
     rule = analysis_simultaneous.WORK_PRECISION_TIMING
     for r in rows:
-        assert rule.min_runs <= r["timed_runs"] <= rule.max_runs
-        assert 0 <= r["cpu_per_collision_relative_error"] < 1 and r["cpu_per_collision"] > 0
-        done = r["cpu_per_collision_relative_error"] <= rule.precision or r["timed_runs"] == rule.max_runs
-        assert done or r["cpu_per_collision"] * r["timed_runs"] >= rule.budget_s * (1 - 1e-12)
+        assert rule.min_runs <= r["timed_runs"] <= rule.max_runs and r["cpu_per_collision"] > 0
+        spent = r["cpu_per_collision"] * 2 * r["timed_runs"] >= rule.budget_s * (1 - 1e-12)
+        if r["timed_runs"] == 1:  # one run: its precision undecided, and only where it used the budget
+            assert np.isnan(r["cpu_per_collision_relative_error"]) and spent
+        else:
+            assert 0 <= r["cpu_per_collision_relative_error"] < 1
+            assert r["cpu_per_collision_relative_error"] <= rule.precision or r["timed_runs"] == rule.max_runs or spent
 
 
 def test_bad_options_and_config_name_the_key():

@@ -8,8 +8,10 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
 from workflow_support import REPO, make_workdir, run_snakemake
 
+pytestmark = pytest.mark.slow  # a dry run of the real workflow; a fresh interpreter running kernels
 _JOB = re.compile(r"^(?:local)?rule (\w+):\s*$")
 LONG_JOBS = ("work_precision_study", "simultaneous_work_precision", "grid_error")
 
