@@ -109,4 +109,28 @@ def chain_sequence(
     }
 
 
-__all__ = ["chain_critical_stokes", "chain_evaluator", "chain_sequence", "contact_separated", "reference_contact"]
+def outside_stokes(st: np.ndarray, bits: np.ndarray) -> list[tuple[float, float, int]]:
+    """The runs of grid points along St whose lanes are outside validity (``bits`` per St point, or
+    per St point and contact): (first St, last St, the bits of the run, OR over its points)."""
+    b = np.asarray(bits, dtype=int)
+    if b.ndim > 1:
+        b = np.bitwise_or.reduce(np.where(b > 0, b, 0), axis=-1)
+    runs, start = [], None
+    for j in range(b.size + 1):
+        on = j < b.size and b[j] != 0
+        if on and start is None:
+            start = j
+        elif not on and start is not None:
+            runs.append((float(st[start]), float(st[j - 1]), int(np.bitwise_or.reduce(b[start:j]))))
+            start = None
+    return runs
+
+
+__all__ = [
+    "chain_critical_stokes",
+    "chain_evaluator",
+    "chain_sequence",
+    "contact_separated",
+    "outside_stokes",
+    "reference_contact",
+]

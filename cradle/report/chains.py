@@ -7,6 +7,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from cradle.analysis.chains import outside_stokes
 from cradle.io.chains import SEARCHED
 from cradle.physics.chain import ChainCase
 from cradle.physics.validity import describe
@@ -99,31 +100,93 @@ def last_ball_verdict(ds: xr.Dataset, i: int) -> tuple[bool | None, float]:
     return bool(np.all(leaves[above]) and not np.any(leaves[st < st_c * (1 - 1e-9)])), st_c
 
 
+class _Marks:
+    """Footnote marks of the St_c outside the models' validity: one mark per distinct set of failed
+    checks (the bits of ``st_c_outside_validity``, named by :func:`cradle.physics.validity.describe`)."""
+
+    SYMBOLS = ("†", "‡", "§", "¶", "‖")
+
+    def __init__(self) -> None:
+        self.used: dict[int, str] = {}
+
+    def __call__(self, bits) -> str:
+        bits = int(bits)
+        if not bits:
+            return ""
+        if bits not in self.used:
+            k = len(self.used)
+            self.used[bits] = self.SYMBOLS[k % len(self.SYMBOLS)] * (1 + k // len(self.SYMBOLS))
+        return " " + self.used[bits]
+
+    def footnotes(self) -> str:
+        """The footnotes of the marks used, each its own paragraph after the table ("" if none)."""
+        notes = [
+            f"{mark} Outside the models' validity: the chain's lane at this critical speed fails the "
+            f"{describe(bits)} check{'s' if ',' in describe(bits) else ''} (section 3.1, thresholds of the "
+            "config's `validity:`); the transition lies beyond the models' assumptions."
+            for bits, mark in self.used.items()
+        ]
+        return "".join("\n\n" + n for n in notes)
+
+
+def _st_marked(x: float, searched: int | None, bits, marks: _Marks) -> str:
+    return _st(x, searched) + (marks(bits) if math.isfinite(x) else "")
+
+
+def _st_c_bits(ds: xr.Dataset) -> np.ndarray:
+    """``st_c_outside_validity`` (0 where the dataset has none: nothing is known to be outside)."""
+    if "st_c_outside_validity" in ds:
+        return ds["st_c_outside_validity"].values.astype(int)
+    return np.zeros(ds["st_c"].shape, int)
+
+
+def _runs_text(runs: list[tuple[float, float, int]], st_max: float) -> str:
+    if not runs:
+        return "none"
+    return "; ".join(
+        (f"St >= {lo:.4g}" if hi >= st_max else f"St {lo:.4g} – {hi:.4g}") + f" ({describe(b)})" for lo, hi, b in runs
+    )
+
+
 def cradle_table_markdown(ds: xr.Dataset) -> str:
     """Per chain length: St_c of the striker's contact, the interior contacts and the last contact
-    (each its own St), the partition sequence along St, and whether the last ball always leaves."""
+    (each its own St; marked where the lane at that St_c is outside the models' validity, with a
+    footnote naming the failed checks), the partition sequence along St, whether the last ball
+    always leaves, and the St of the grid whose lanes are outside validity."""
     rows = []
-    sr = (float(ds["stokes"].values[0]), float(ds["stokes"].values[-1]))
+    marks = _Marks()
+    st_grid = ds["stokes"].values
+    sr = (float(st_grid[0]), float(st_grid[-1]))
+    bits = _st_c_bits(ds)
+    lanes = ds["outside_validity"].values if "outside_validity" in ds else None
     for i, n in enumerate(ds["n_bodies"].values):
         st = ds["st_c"].values[i]
         fl = ds["st_c_searched"].values[i]
-        inner = st[1 : n - 2]
+        inner, inner_bits = st[1 : n - 2], bits[i, 1 : n - 2]
+        flagged = inner_bits[inner_bits != 0]
         inner_txt = (
             "–"
             if inner.size == 0
-            else (f"{np.nanmin(inner):.4g} – {np.nanmax(inner):.4g}" if np.all(np.isfinite(inner)) else "undecided")
+            else (
+                f"{np.nanmin(inner):.4g} – {np.nanmax(inner):.4g}"
+                + ("".join(marks(b) for b in sorted(set(flagged.tolist()))))
+                + (f" ({flagged.size} of {inner.size})" if 0 < flagged.size < inner.size else "")
+                if np.all(np.isfinite(inner))
+                else "undecided"
+            )
         )
         verdict, _ = last_ball_verdict(ds, i)
-        rows.append(
-            [
-                str(n),
-                _st(st[0], fl[0]),
-                inner_txt,
-                _st(st[n - 2], fl[n - 2]),
-                str(ds["sequence"].values[i]),
-                "undecided" if verdict is None else ("yes" if verdict else "no"),
-            ]
-        )
+        row = [
+            str(n),
+            _st_marked(st[0], fl[0], bits[i, 0], marks),
+            inner_txt,
+            _st_marked(st[n - 2], fl[n - 2], bits[i, n - 2], marks),
+            str(ds["sequence"].values[i]),
+            "undecided" if verdict is None else ("yes" if verdict else "no"),
+        ]
+        if lanes is not None:
+            row.append(_runs_text(outside_stokes(st_grid, lanes[i, :, : n - 1]), sr[1]))
+        rows.append(row)
     cols = [
         "N",
         "St_c,1-2",
@@ -131,48 +194,164 @@ def cradle_table_markdown(ds: xr.Dataset) -> str:
         "St_c last contact",
         "partitions along St",
         f"last ball leaves at every St >= its St_c (St {sr[0]:g} – {sr[1]:g})",
-    ]
-    return markdown_table(rows, cols)
+    ] + (["lanes outside the models' validity (St of contact 1-2, failed checks)"] if lanes is not None else [])
+    return markdown_table(rows, cols) + marks.footnotes()
 
 
 def wall_table_markdown(ds: xr.Dataset) -> str:
+    """Per single-contact case: m~, a~, St_c (marked where outside the models' validity) and its
+    speed, and the St of the grid whose lanes are outside validity."""
+    marks = _Marks()
+    bits = _st_c_bits(ds)
+    st_grid = ds["stokes"].values
+    lanes = ds["outside_validity"].values if "outside_validity" in ds else None
     rows = [
         [
             str(ds["case"].values[i]),
             "wall" if ds["wall"].values[i] else "like sphere",
             f"{ds['reduced_mass'].values[i]:.4g}",
             f"{ds['reduced_radius'].values[i] * 1e3:.4g}",
-            _st(float(ds["st_c"].values[i]), int(ds["st_c_searched"].values[i])),
+            _st_marked(float(ds["st_c"].values[i]), int(ds["st_c_searched"].values[i]), bits[i], marks),
             _st(float(ds["velocity_c"].values[i])),
         ]
+        + ([_runs_text(outside_stokes(st_grid, lanes[i]), float(st_grid[-1]))] if lanes is not None else [])
         for i in range(ds.sizes["case"])
     ]
-    return markdown_table(rows, ["case", "target", "m~ / kg", "a~ / mm", "St_c (own St)", "v0 at St_c / (m/s)"])
+    cols = ["case", "target", "m~ / kg", "a~ / mm", "St_c (own St)", "v0 at St_c / (m/s)"]
+    if lanes is not None:
+        cols.append("lanes outside the models' validity (own St, failed checks)")
+    return markdown_table(rows, cols) + marks.footnotes()
 
 
 def striker_table_markdown(ds: xr.Dataset) -> str:
     rows = []
+    marks = _Marks()
+    bits = _st_c_bits(ds)
     for i, r in enumerate(ds["radius_ratio"].values):
         st, fl = ds["st_c"].values[i], ds["st_c_searched"].values[i]
         rows.append(
             [
                 f"{r:g}",
-                _st(st[0], fl[0]),
-                _st(st[1], fl[1]),
-                _st(float(ds["st_c_chain"].values[i, 1])),
+                _st_marked(st[0], fl[0], bits[i, 0], marks),
+                _st_marked(st[1], fl[1], bits[i, 1], marks),
+                _st_marked(float(ds["st_c_chain"].values[i, 1]), None, bits[i, 1], marks),
                 str(ds["sequence"].values[i]),
             ]
         )
-    return markdown_table(
-        rows,
-        [
-            "striker radius / target radius",
-            "St_c,1-2",
-            "St_c,2-3 (own St)",
-            "St_c,2-3 as St of 1-2",
-            "partitions along St",
-        ],
+    return (
+        markdown_table(
+            rows,
+            [
+                "striker radius / target radius",
+                "St_c,1-2",
+                "St_c,2-3 (own St)",
+                "St_c,2-3 as St of 1-2",
+                "partitions along St",
+            ],
+        )
+        + marks.footnotes()
     )
+
+
+def _labels(xs) -> str:
+    return ", ".join(str(x) for x in xs)
+
+
+def validity_clause(what: str, key: str, labels, st_c, bits) -> str:
+    """Where ``what`` (a set of St_c, one per label ``key`` = ``labels``) lies against the models'
+    validity, from the bits of ``st_c_outside_validity`` (undecided St_c are left out)."""
+    known = [(lab, int(b)) for lab, x, b in zip(labels, st_c, bits) if math.isfinite(float(x))]
+    if not known:
+        return f"{what}: undecided"
+    outside: dict[int, list] = {}
+    for lab, b in known:
+        if b:
+            outside.setdefault(b, []).append(lab)
+    inside = [lab for lab, b in known if not b]
+    if not outside:
+        return f"{what} lie inside the models' validity at every {key}"
+    out = "; ".join(f"{key} = {_labels(labs)} ({describe(b)})" for b, labs in outside.items())
+    if not inside:
+        return f"{what} lie outside the models' validity at every {key} ({', '.join(describe(b) for b in outside)})"
+    return f"{what} lie inside the models' validity for {key} = {_labels(inside)} and outside for {out}"
+
+
+def _finite_max(x: np.ndarray) -> float:
+    """The largest finite value (NaN if there is none: every one undecided)."""
+    x = x[np.isfinite(x)]
+    return float(x.max()) if x.size else math.nan
+
+
+def _flagged_labels(labels, st_c, bits) -> list:
+    return [lab for lab, x, b in zip(labels, st_c, bits) if math.isfinite(float(x)) and int(b)]
+
+
+def _lanes_leave_at(ds: xr.Dataset) -> float:
+    """The lowest St of the grid at which any lane of the dataset is outside validity (inf: none)."""
+    if "outside_validity" not in ds:
+        return math.inf
+    bits = ds["outside_validity"].values
+    lane = np.any(bits.reshape(bits.shape[0], bits.shape[1], -1) > 0, axis=-1)
+    st = ds["stokes"].values
+    hit = np.flatnonzero(lane.any(axis=0))
+    return float(st[hit[0]]) if hit.size else math.inf
+
+
+def _chain_validity_text(ds: xr.Dataset, ns: list[int], order_ns: list[int] | None = None) -> str:
+    """The chain paragraph's sentence on validity: which St_c lie inside, which outside, and which
+    of the paragraph's conclusions therefore rest on values beyond the models' assumptions."""
+    if "st_c_outside_validity" not in ds:
+        return " Not decided: the dataset carries no validity flags of its St_c."
+    bits = ds["st_c_outside_validity"].values
+    st = ds["st_c"].values
+    first = validity_clause("the striker's St_c", "N", ns, st[:, 0], bits[:, 0])
+    last_st = [st[i, n - 2] for i, n in enumerate(ns)]
+    last_bits = [bits[i, n - 2] for i, n in enumerate(ns)]
+    last = validity_clause("the last contact's St_c", "N", ns, last_st, last_bits)
+    parts = [first, last]
+    inner_ns = [n for n in ns if n > 3]
+    if inner_ns:
+        inner_st = [_finite_max(st[i, 1 : n - 2]) for i, n in enumerate(ns) if n > 3]
+        inner_bits = [int(np.bitwise_or.reduce(bits[i, 1 : n - 2])) for i, n in enumerate(ns) if n > 3]
+        parts.append(validity_clause("the interior contacts' St_c", "N", inner_ns, inner_st, inner_bits))
+    rest = []
+    bad_last = _flagged_labels(ns, last_st, last_bits)
+    if bad_last:
+        rest.append(f"the last ball's leaving rests on St_c outside validity for N = {_labels(bad_last)}")
+    if inner_ns and _flagged_labels(inner_ns, inner_st, inner_bits):
+        leave = _lanes_leave_at(ds)
+        rest.append(
+            "where the models have the interior contacts separate they no longer apply, so the interior "
+            "agglomerate is decided only "
+            + (
+                f"below St {leave:.4g} (contact 1-2), where the first lane leaves validity"
+                if math.isfinite(leave)
+                else ""
+            )
+        )
+    if order_ns:
+        bad = [n for n in order_ns if n in _flagged_labels(ns, st[:, 0], bits[:, 0])]
+        if bad:
+            rest.append(
+                f"the last ball leaving before the striker rests on the striker's St_c outside validity for N = {_labels(bad)}"
+            )
+    return (
+        " Against the models' validity (the lane at each St_c, section 3.1, the config's thresholds): "
+        + "; ".join(parts)
+        + "."
+        + (" Hence " + "; ".join(rest) + "." if rest else " All of these conclusions rest on St_c inside validity.")
+    )
+
+
+def _nc_window_validity(striker: xr.Dataset, nc: list[str]) -> str:
+    """Whether the NC windows (12|3, closed at St_c,1-2) end at St_c inside the models' validity."""
+    if not nc:
+        return ""
+    r = [f"{x:g}" for x in striker["radius_ratio"].values]
+    bad = [x for x, b in zip(r, _st_c_bits(striker)[:, 0]) if b and x in nc]
+    if not bad:
+        return "; every NC window closes at a St_c,1-2 inside validity"
+    return f"; the NC window closes at a St_c,1-2 outside validity for radius ratios {_labels(bad)}"
 
 
 def _second_model_text(sim: xr.Dataset) -> str:
@@ -207,7 +386,7 @@ def _second_model_text(sim: xr.Dataset) -> str:
     return (
         f"**The same chains under the {sim.attrs.get('model')} model** (every film at once): {leaves}, its St_c "
         f"from {_st(st_last[0])} (N = {ns[0]}) to {_st(st_last[-1])} (N = {ns[-1]}); the striker's St_c from "
-        f"{_st(st_first[0])} to {_st(st_first[-1])}{order}{back}."
+        f"{_st(st_first[0])} to {_st(st_first[-1])}{order}{back}." + _chain_validity_text(sim, ns, first_later)
     )
 
 
@@ -249,7 +428,9 @@ def beyond_the_paper(
                 if len(inner) and np.all(np.isfinite(inner))
                 else ""
             )
-            + ". Sequences per N are in the table of the chain study."
+            + "."
+            + _chain_validity_text(chain_ds, ns)
+            + " Sequences per N are in the table of the chain study."
         )
     if wall is not None:
         st = {
@@ -261,7 +442,19 @@ def beyond_the_paper(
             out.append(
                 f"**A sphere on a wetted wall** has St_c = {st['wall']:.4g} against {st['sphere']:.4g} for "
                 f"the same sphere on a like sphere (each in its own St = m~ v0 / (6 pi mu a~^2)): {rel} on the "
-                "wall."
+                "wall; "
+                + validity_clause(
+                    "the two St_c",
+                    "target",
+                    ["wall" if w else "sphere" for w in wall["wall"].values],
+                    wall["st_c"].values,
+                    _st_c_bits(wall),
+                )
+                + (
+                    ", so the comparison rests on values outside the models' assumptions."
+                    if np.any(_st_c_bits(wall))
+                    else "."
+                )
             )
         else:
             out.append("**A sphere on a wetted wall**: St_c undecided for one of the two geometries.")
@@ -285,6 +478,19 @@ def beyond_the_paper(
                 if nc
                 else "no radius ratio has an NC window (12|3)."
             )
+            + " "
+            + "; ".join(
+                validity_clause(
+                    f"St_c,{lab}",
+                    "radius ratio",
+                    [f"{x:g}" for x in r],
+                    striker["st_c"].values[:, c],
+                    _st_c_bits(striker)[:, c],
+                )
+                for c, lab in enumerate(striker["contact_label"].values[:2])
+            )
+            + _nc_window_validity(striker, nc)
+            + "."
         )
     if simultaneous is not None:
         out.append(_second_model_text(simultaneous))
