@@ -36,7 +36,7 @@ def _points(ax, x, y, bits, marker, color, ls="-", label=None) -> None:
     """A line of St_c points, filled; an open marker drawn over each point whose ``bits`` flag the
     lane at that St_c outside the models' validity."""
     x, y, out = np.asarray(x), np.asarray(y, dtype=float), np.asarray(bits) != 0
-    ax.plot(x, y, ls, marker=marker, color=color, label=label)
+    ax.plot(x, y, ls=ls, marker=marker, color=color, label=label)
     if out.any():
         ax.plot(x[out], y[out], marker, ls="none", mfc="white", mec=color, mew=1.4, zorder=3)
 

@@ -155,3 +155,18 @@ def test_models_figure_draws_both_models(datasets):
     lines = [ln for ln in ax.get_lines() if ln.get_label().startswith(("contact", "last"))]
     assert len(lines) == 4 and "simultaneous" in ax.get_title()
     np.testing.assert_allclose(lines[0].get_ydata(), series["st_c_chain"].values[:, 0])
+
+
+def test_tables_mark_exactly_the_real_flagged_st_c(datasets):
+    """On the real (small) studies, a St_c cell carries a footnote mark exactly where the dataset
+    flags the lane at that St_c outside the models' validity."""
+    for name, table, cols in (("striker", striker_table_markdown, (0, 1)), ("cradle", cradle_table_markdown, (0,))):
+        ds = open_dataset(datasets[name])
+        md = table(ds)
+        rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in md.splitlines()[2:] if ln.startswith("|")]
+        bits = ds["st_c_outside_validity"].values
+        for i, row in enumerate(rows):
+            for c in cols:
+                marked = row[1 + c].endswith(("†", "‡", "§", "¶", "‖"))
+                assert marked == (bits[i, c] != 0 and np.isfinite(ds["st_c"].values[i, c])), (name, i, c, row)
+        assert ("Outside the models' validity" in md) == bool(np.any(bits))
