@@ -9,8 +9,10 @@ Each group is compiled by its warm-up (cradle.solvers.compiled.warmup, what the 
 compile_kernels jobs run) in a fresh interpreter whose NUMBA_CACHE_DIR is an empty folder, so
 everything the group needs is compiled. `compile_cpu_s_<group>` is the CPU time (user + sys) of
 the warm-up call, `process_cpu_s_<group>` that of the whole interpreter (imports included).
-The single-core reference workload (cradle.machine_reference; its CPU time,
-machine_reference_cpu_s, since these figures are CPU times) is timed before and after, so that the figures can be compared across machines as multiples of it.
+NUMBA_OPT (numba's LLVM optimisation level), when set, reaches the children; the header names
+the level. The single-core reference workload (cradle.machine_reference; its CPU time,
+machine_reference_cpu_s, since these figures are CPU times) is timed before and after, so that
+the figures can be compared across machines as multiples of it.
 """
 
 from __future__ import annotations
@@ -78,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         (
             f"# numba compile per kernel group, empty cache, {time.strftime('%Y-%m-%d %H:%M %Z')}; "
-            f"load average at start {load}"
+            f"load average at start {load}; numba opt level {os.environ.get('NUMBA_OPT', '3 (default)')}"
         ),
         f"machine_reference_cpu_s {machine_reference_cpu_s():.4f} s",
     ]
