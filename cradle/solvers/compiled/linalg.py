@@ -21,11 +21,15 @@ cache_as_group([__file__])
 #: IEEE arithmetic (x/0 gives inf, as numpy) instead of Python's ZeroDivisionError checks: a
 #: singular matrix shows up as non-finite values the callers already report
 kernel = njit(cache=True, error_model="numpy")
+#: The same, inlined by LLVM into each caller (``alwaysinline``): the ``*_inlined`` entry points,
+#: for an integrator that factors and solves systems of a few rows at every step, where the call
+#: and the reference counting of its array arguments cost as much as the arithmetic
+inlined_kernel = njit(cache=True, error_model="numpy", forceinline=True)
 
 
-@kernel
-def lu_factor(A, piv):
-    """In-place LU with partial pivoting of a small square matrix (real or complex); ``piv``: row swaps."""
+@inlined_kernel
+def lu_factor_inlined(A, piv):
+    """:func:`lu_factor`, inlined into its caller."""
     m = A.shape[0]
     for c in range(m):
         p = c
@@ -51,9 +55,9 @@ def lu_factor(A, piv):
                     A[r, q] -= l * A[c, q]
 
 
-@kernel
-def lu_solve_into(LU, piv, b):
-    """Solve LU x = b in place (``b`` overwritten with x), with the factors of :func:`lu_factor`."""
+@inlined_kernel
+def lu_solve_into_inlined(LU, piv, b):
+    """:func:`lu_solve_into`, inlined into its caller."""
     m = LU.shape[0]
     for c in range(m):
         p = piv[c]
@@ -71,6 +75,18 @@ def lu_solve_into(LU, piv, b):
         for q in range(r + 1, m):
             acc -= LU[r, q] * b[q]
         b[r] = acc / LU[r, r]
+
+
+@kernel
+def lu_factor(A, piv):
+    """In-place LU with partial pivoting of a small square matrix (real or complex); ``piv``: row swaps."""
+    lu_factor_inlined(A, piv)
+
+
+@kernel
+def lu_solve_into(LU, piv, b):
+    """Solve LU x = b in place (``b`` overwritten with x), with the factors of :func:`lu_factor`."""
+    lu_solve_into_inlined(LU, piv, b)
 
 
 @kernel

@@ -30,6 +30,10 @@ cache_as_group([__file__], depends_on=[_shared_linalg.__file__])
 #: Compiled, cached on disk; IEEE arithmetic (x/0 gives inf, as in numpy) instead of Python's
 #: ZeroDivisionError checks, which block optimisation of the inner loops (6x slower).
 kernel = njit(cache=True, error_model="numpy")
+#: The same, for small functions called at every step of the integrator: LLVM inlines them into
+#: each caller (``alwaysinline``), which saves the call and the reference counting of every
+#: array argument at each call (about a quarter of a step's time when they were calls)
+step_kernel = njit(cache=True, error_model="numpy", forceinline=True)
 
 
 # ------------------------------------------------------------------------------ film table
@@ -72,7 +76,7 @@ def settle_slot(n: int) -> int:
     return n * SLOTS_PER_FILM
 
 
-@kernel
+@step_kernel
 def is_pressure_peak(slot):
     j = slot % SLOTS_PER_FILM
     return j == SLOT_PRESSURE_PEAK_GT or j == SLOT_PRESSURE_PEAK_R
@@ -113,7 +117,7 @@ def film_h(film, k, u, w):
     return X, s, True, (1.0 - s) * (1.0 - s) / X
 
 
-@kernel
+@step_kernel
 def rhs(y, film, E, free, out, f):
     """dy/dtau into ``out``: dU_k = -W_k/X_k for free films (0 when held), dW = -E f
     (``f``: scratch of size n for the film forces)."""
@@ -151,7 +155,7 @@ def jacobian(y, film, E, free, J):
             J[n + i, n + k] = -E[i, k] * ck * h
 
 
-@kernel
+@step_kernel
 def film_force(y, film, k):
     """Scaled lubrication force of film k (eq 4), units m_striker v0^2 / x_0,1-2."""
     n = film.shape[0]
@@ -160,7 +164,7 @@ def film_force(y, film, k):
     return film[k, COL_C] * w * h
 
 
-@kernel
+@step_kernel
 def contact_force(y, film, G, free_idx, j):
     """Compressive force transmitted by the j-th held film: n_C = -G f_F (>= 0 while it holds)."""
     acc = 0.0
@@ -172,7 +176,7 @@ def contact_force(y, film, G, free_idx, j):
 # ------------------------------------------------------------------------------ criteria
 
 
-@kernel
+@step_kernel
 def gt_gap(film, k, W):
     """Scaled x_gt of eq 11 at approach speed W (> 0)."""
     q = film[k, COL_GT_A] * W
@@ -182,7 +186,7 @@ def gt_gap(film, k, W):
     return math.sqrt(q)
 
 
-@kernel
+@step_kernel
 def crit_gap(film, k, W, Wmax):
     """Largest rebound gap of film k's criteria (scaled) at approach speed W with running maximum
     Wmax, and its criterion code (ties: gt, r, b)."""
@@ -208,7 +212,7 @@ def crit_gap(film, k, W, Wmax):
     return best, code
 
 
-@kernel
+@step_kernel
 def pressure_peak(film, k, X, W, dW, which):
     """Peak function of a speed-dependent criterion along an approach: W d/dtau ln(p / p_c).
 
@@ -227,7 +231,7 @@ def pressure_peak(film, k, X, W, dW, which):
     return dW + 2.5 * W * W / X
 
 
-@kernel
+@step_kernel
 def settled_margin(y, film, contact, eps):
     """<= 0 when every film is separated (X >= XF, W <= 0), decayed (|W| <= eps) or held.
 
@@ -248,7 +252,7 @@ def settled_margin(y, film, contact, eps):
     return out
 
 
-@kernel
+@step_kernel
 def event_value(slot, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
     """Value of event function ``slot`` at state y with time derivative dy (:func:`rhs` at y)."""
     n = film.shape[0]

@@ -94,7 +94,7 @@ def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, fi
                     _impulse(k, -W[k], W, Wmax, mh)
                 elif W[k] != 0.0:
                     contact[k] = False
-        best_k, best_w, best_code = -1, 0.0, 0
+        best_k, best_w, best_code = np.int64(-1), 0.0, np.int64(0)
         for k in range(n):
             if contact[k] or not W[k] > 0.0:
                 continue
@@ -129,7 +129,7 @@ def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, fi
         if not any_c:
             break
         E, G, F, C = contact_matrices(M, contact)
-        worst, kw = 0.0, -1
+        worst, kw = 0.0, np.int64(-1)
         for j in range(C.size):
             nC = contact_force(y, film, G, F, j)
             if nC < worst:
@@ -139,13 +139,6 @@ def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, fi
         contact[kw] = False
         Wmax[kw] = 0.0
     return True
-
-
-@kernel
-def lane_begin(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
-    """Resolve the initial state (the striker may start inside a criterion)."""
-    if not resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
-        ist[I_CAPPED] = 1
 
 
 @kernel
@@ -310,7 +303,9 @@ def run_lane(
     n = film.shape[0]
     end_offset = 1e-3 * eps
     y_out = np.empty(2 * n)
-    lane_begin(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events)
+    # the initial state first: the striker may start inside a criterion
+    if not resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
+        ist[I_CAPPED] = 1
     while segment_ready(y, film, contact, ist, fst, eps, max_events, t_max):
         E, free, G, F, contact_pos, active, wseg = segment_setup(film, M, contact, Wmax)
         seg_status, t_end, fired, seg_nfev, _, fail = radau_segment(

@@ -46,11 +46,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from cradle.solvers.compiled import linalg as _shared_linalg
 from cradle.solvers.compiled import roots as _shared_roots
 from cradle.solvers.compiled.cache import cache_with_dependencies
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve_into
+from cradle.solvers.compiled.linalg import lu_factor_inlined, lu_solve_into_inlined
 from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
 from cradle.solvers.simultaneous import equations as _eq
 from cradle.solvers.simultaneous.equations import (
@@ -63,6 +64,7 @@ from cradle.solvers.simultaneous.equations import (
     jacobian,
     kernel,
     rhs,
+    step_kernel,
 )
 
 cache_with_dependencies(__file__, _eq.__file__, _shared_linalg.__file__, _shared_roots.__file__)
@@ -103,6 +105,9 @@ _EPS = float(np.finfo(float).eps)
 
 #: Segment status (as solve_ivp): 0 reached t_bound, 1 terminal event, -1 failed.
 SEG_T_BOUND, SEG_EVENT, SEG_FAILED = 0, 1, -1
+#: The fired slot of a segment that no event ended (typed int64, not as the literal -1, so that
+#: the lane's callees compile once).
+NO_SLOT = np.int64(-1)
 #: Failure reasons of the compiled engine.
 FAIL_NONE, FAIL_STEP_TOO_SMALL, FAIL_MAX_STEPS = 0, 1, 2
 FAIL_MESSAGES = {
@@ -111,7 +116,14 @@ FAIL_MESSAGES = {
 }
 
 
-@kernel
+@step_kernel
+def _copy_into(dst, src):
+    """dst[:] = src as a loop: a slice assignment compiles numba's shape-mismatch error message."""
+    for i in range(src.size):
+        dst[i] = src[i]
+
+
+@step_kernel
 def _rms(x, scale):
     acc = 0.0
     for i in range(x.size):
@@ -120,7 +132,7 @@ def _rms(x, scale):
     return math.sqrt(acc / x.size)
 
 
-@kernel
+@step_kernel
 def _dense(t, t_old, h, y_old, Q, out):
     """Radau collocation polynomial of the last step at t (Q: n x 3, not multiplied by h)."""
     x = (t - t_old) / h
@@ -234,6 +246,15 @@ def _select_initial_step(t0, y0, f0, t_bound, rtol, atol, film, E, free, work_y,
 
 
 @kernel
+def _armed_events_into(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
+    """g[s] = event function s at state y (time derivative dy) for every armed slot s (one call
+    per step: the event functions are inlined here once, not at every place a step needs them)."""
+    for s in range(active.size):
+        if active[s]:
+            g[s] = event_value(s, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
+
+
+@kernel
 def _track(yv, n, Minv, stats):
     """Relative kinetic energy and gaps at a step point (dissipation only: a rise is round-off)."""
     ke = 0.0
@@ -252,7 +273,13 @@ def _track(yv, n, Minv, stats):
             stats[2 + i] = X
 
 
-@kernel
+#: radau_segment has one caller, the compiled lane (cradle.solvers.simultaneous.events.run_lane):
+#: spliced into it before type inference, it is typed, optimised and compiled once, not once on
+#: its own and again inside the lane
+_spliced = njit(cache=True, error_model="numpy", inline="always")
+
+
+@_spliced
 def radau_segment(
     t0,
     y0,
@@ -332,19 +359,17 @@ def radau_segment(
 
     g = np.full(ns, 1.0)
     g_new = np.full(ns, 1.0)
-    for s in range(ns):
-        if active[s]:
-            g[s] = event_value(s, y, f, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
+    _armed_events_into(g, active, y, f, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
 
     _track(y, n, Minv, stats)
     n_steps = 0
     while True:
         if t == t_bound:
-            y_out[:] = y
-            return SEG_T_BOUND, t, -1, nfev, n_steps, FAIL_NONE
+            _copy_into(y_out, y)
+            return SEG_T_BOUND, t, NO_SLOT, nfev, n_steps, FAIL_NONE
         if n_steps >= max_steps:
-            y_out[:] = y
-            return SEG_FAILED, t, -1, nfev, n_steps, FAIL_MAX_STEPS
+            _copy_into(y_out, y)
+            return SEG_FAILED, t, NO_SLOT, nfev, n_steps, FAIL_MAX_STEPS
         # ---------------------------------------------------------------- one Radau step
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         h_entry = h_abs  # scipy keeps the step size this step started from as the 'old' one
@@ -365,8 +390,8 @@ def radau_segment(
         h = 0.0
         while not accepted:
             if h_abs < min_step:
-                y_out[:] = y
-                return SEG_FAILED, t, -1, nfev, n_steps, FAIL_STEP_TOO_SMALL
+                _copy_into(y_out, y)
+                return SEG_FAILED, t, NO_SLOT, nfev, n_steps, FAIL_STEP_TOO_SMALL
             h = h_abs
             t_new = t + h
             if t_new - t_bound > 0.0:
@@ -395,8 +420,8 @@ def radau_segment(
                             LU_complex[a, b] = -J[a, b]
                         LU_real[a, a] += mr
                         LU_complex[a, a] += mc
-                    lu_factor(LU_real, piv_r)
-                    lu_factor(LU_complex, piv_c)
+                    lu_factor_inlined(LU_real, piv_r)
+                    lu_factor_inlined(LU_complex, piv_c)
                     lu_valid = True
                 # ---- solve the collocation system (simplified Newton, transformed variables)
                 M_real = _MU_REAL / h
@@ -433,8 +458,8 @@ def radau_segment(
                             + F[2, q] * (_TI[1, 2] + 1j * _TI[2, 2])
                         )
                         f_cplx[q] = fc - M_complex * (Wn[1, q] + 1j * Wn[2, q])
-                    lu_solve_into(LU_real, piv_r, f_real)
-                    lu_solve_into(LU_complex, piv_c, f_cplx)
+                    lu_solve_into_inlined(LU_real, piv_r, f_real)
+                    lu_solve_into_inlined(LU_complex, piv_c, f_cplx)
                     acc = 0.0
                     for q in range(n2):
                         dW[0, q] = f_real[q]
@@ -475,7 +500,7 @@ def radau_segment(
                 y_new[q] = y[q] + Z[2, q]
                 ZE[q] = (Z[0, q] * _E[0] + Z[1, q] * _E[1] + Z[2, q] * _E[2]) / h
                 err[q] = f[q] + ZE[q]
-            lu_solve_into(LU_real, piv_r, err)
+            lu_solve_into_inlined(LU_real, piv_r, err)
             for q in range(n2):
                 scale[q] = atol + max(abs(y[q]), abs(y_new[q])) * rtol
             error_norm = _rms(err, scale)
@@ -487,7 +512,7 @@ def radau_segment(
                 nfev += 1
                 for q in range(n2):
                     err[q] = work_f[q] + ZE[q]
-                lu_solve_into(LU_real, piv_r, err)
+                lu_solve_into_inlined(LU_real, piv_r, err)
                 error_norm = _rms(err, scale)
             if error_norm > 1.0:
                 if err_o < 0.0 or h_abs_o < 0.0 or error_norm == 0.0:
@@ -536,11 +561,8 @@ def radau_segment(
         n_steps += 1
         # ---------------------------------------------------------------- events of this step
         t_first = math.inf
-        first = -1
-        for s in range(ns):
-            if not active[s]:
-                continue
-            g_new[s] = event_value(s, y, f, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
+        first = NO_SLOT
+        _armed_events_into(g_new, active, y, f, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
         for s in range(ns):
             if not active[s] or not (g[s] >= 0.0 and g_new[s] <= 0.0):
                 continue

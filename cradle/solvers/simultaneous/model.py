@@ -321,7 +321,11 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
     (y, film, M, Minv, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, fst, stats) = state
     eps, zeno, max_events = opt.agglomeration_threshold, opt.zeno_threshold, int(opt.max_events)
     msgs = []
-    SE.lane_begin(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events)
+    # the initial state first: the striker may start inside a criterion
+    if not SE.resolve(
+        y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events
+    ):
+        ist[SE.I_CAPPED] = 1
     while SE.segment_ready(y, film, contact, ist, fst, eps, max_events, opt.t_max):
         E, free, G, F, contact_pos, active, wseg = SE.segment_setup(film, M, contact, Wmax)
         tau = float(fst[SE.F_TAU])
