@@ -102,7 +102,10 @@ def test_simultaneous_model_modules_use_the_one_implementation():
     from cradle.solvers.simultaneous import equations, events, integrator
 
     assert integrator.cache_with_dependencies is cc.cache_with_dependencies
-    assert integrator.lu_factor is equations.lu_factor is linalg.lu_factor  # the one shared LU
+    # the one shared LU: the per-step solves of the integrator inlined, the contact matrices called
+    assert integrator.lu_factor_inlined is linalg.lu_factor_inlined
+    assert integrator.lu_solve_into_inlined is linalg.lu_solve_into_inlined
+    assert equations.lu_factor is linalg.lu_factor
     for mod in (events, integrator):
         assert os.path.realpath(mod.__file__) in cc._GROUP_OF
         assert os.path.realpath(equations.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve, lu_solve_into
+from cradle.solvers.compiled.linalg import lu_factor, lu_factor_inlined, lu_solve, lu_solve_into, lu_solve_into_inlined
 from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, RTOL, XTOL, brent_start, brent_step
 
 
@@ -27,6 +27,30 @@ def test_lu_solves_as_numpy_does(dtype):
         y = b.copy()
         lu_solve_into(LU, piv, y)
         assert np.array_equal(x, y)
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.complex128])
+def test_the_inlined_entry_points_give_the_same_bits(dtype):
+    """The per-step integrator calls the inlined LU; EHD calls lu_factor / lu_solve_into: one
+    arithmetic, so the factors, pivots and solutions agree bit for bit."""
+    rng = np.random.default_rng(11)
+    for n in (1, 4, 9):
+        A = rng.normal(size=(n, n)).astype(dtype)
+        b = rng.normal(size=n).astype(dtype)
+        if dtype is np.complex128:
+            A = A + 1j * rng.normal(size=(n, n))
+            b = b - 0.5j * rng.normal(size=n)
+        if n > 1:
+            A[0, 0] = 0.0  # a row swap at the first column
+        LU1, piv1, LU2, piv2 = A.copy(), np.empty(n, np.int64), A.copy(), np.empty(n, np.int64)
+        lu_factor(LU1, piv1)
+        lu_factor_inlined(LU2, piv2)
+        assert np.array_equal(LU1, LU2) and np.array_equal(piv1, piv2)
+        x1, x2 = b.copy(), b.copy()
+        lu_solve_into(LU1, piv1, x1)
+        lu_solve_into_inlined(LU2, piv2, x2)
+        assert np.array_equal(x1, x2)
+        np.testing.assert_allclose(x1, np.linalg.solve(A, b), rtol=1e-10)
 
 
 def test_lu_pivots_on_the_largest_entry():
