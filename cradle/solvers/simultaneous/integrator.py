@@ -245,16 +245,22 @@ def _select_initial_step(t0, y0, f0, t_bound, rtol, atol, film, E, free, work_y,
     return min(100.0 * h0, h1, interval)
 
 
-@kernel
+@step_kernel
 def _armed_events_into(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
-    """g[s] = event function s at state y (time derivative dy) for every armed slot s (one call
-    per step: the event functions are inlined here once, not at every place a step needs them)."""
+    """g[s] = event function s at state y (time derivative dy) for every armed slot s."""
     for s in range(active.size):
         if active[s]:
             g[s] = event_value(s, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
 
 
 @kernel
+def _armed_events_at_start(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
+    """:func:`_armed_events_into` as a call: once per segment, so the event functions are inlined
+    into the lane at one place only (the step's), not twice."""
+    _armed_events_into(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
+
+
+@step_kernel
 def _track(yv, n, Minv, stats):
     """Relative kinetic energy and gaps at a step point (dissipation only: a rise is round-off)."""
     ke = 0.0
@@ -359,7 +365,7 @@ def radau_segment(
 
     g = np.full(ns, 1.0)
     g_new = np.full(ns, 1.0)
-    _armed_events_into(g, active, y, f, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
+    _armed_events_at_start(g, active, y, f, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
 
     _track(y, n, Minv, stats)
     n_steps = 0
