@@ -87,6 +87,19 @@ studies:
     models: [current, simultaneous]   # no `solver:`: each model runs its own (closed_form, simultaneous)
     p_gt_Pa: [5.5e+8]
     velocity_m_s: {min: 0.01, max: 5.5, count: 200, spacing: linear}
+  # ---- A chain study (docs/chains.md, "Chain studies in studies:"): a sphere on a wetted
+  # wall, hµ_cs_tk as a chain of three and a Stokes' cradle of five, under the current and
+  # no-bridge models, one job per case. Not part of the default run:
+  # `snakemake -c1 results/chain_sweep.md` builds results/chain_sweep.nc and its table
+  # (.csv, .md: per contact e_w and the partition).
+  chain_sweep:
+    description: chain cases (sphere on a wall, three and five spheres), current and no-bridge models
+    cases: [wall_tb_hmu_ss, chain_hmu_cs_tk, cradle5_hmu_cs_tk]
+    models: [current, no-bridge]
+    p_gt_Pa: [4.0e+8, 5.5e+8]
+    velocity_m_s: {min: 0.05, max: 5.0, count: 40, spacing: log}
+    table: true
+    default: false
 
 # ---- Figures 5-12 and the reproduction report (workflow/rules/figures.smk; README
 # "Figures and reproduction report"). Validated by cradle.config.figures.check_figure_config.
@@ -183,7 +196,12 @@ work_precision:
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]
     optional_methods: [cvode_bdf, cvode_adams, numbalsoda_lsoda]   # where installed (extra peers)
     rtols: [1.0e-3, 1.0e-5, 1.0e-8]
-    repeats: 3
+    # each timing: runs repeated until the relative standard error of their mean is <= timing_precision,
+    # at least timing_min_runs, at most repeats, no more than the minimum once they have used budget_s
+    timing_precision: 0.05
+    timing_min_runs: 2
+    repeats: 5
+    budget_s: 0.2
   work_precision_full:       # not a default target (several minutes): every tolerance
     default: false
     cases: [lmu_cs_tn, hmu_cs_tk]
@@ -195,7 +213,7 @@ work_precision:
     methods: [RK45, RK23, DOP853, Radau, BDF, LSODA, compiled_dopri5]
     optional_methods: [cvode_bdf, cvode_adams, numbalsoda_lsoda]
     rtols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7, 1.0e-8, 1.0e-9, 1.0e-10, 1.0e-11, 1.0e-12]
-    repeats: 3
+    repeats: 5
 
 # ---- Regime maps at scale (workflow/rules/regime_maps.smk; cradle.analysis.regime). Every point of
 # the St x p_gt grid is a closed-form series evaluation (1e6 points: about a second on 2 cores); the
