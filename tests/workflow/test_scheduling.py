@@ -79,3 +79,31 @@ def test_the_simultaneous_work_precision_runs_no_closed_form_kernel():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=REPO)
     assert out.returncode == 0, out.stderr[-3000:]
     assert out.stdout.strip().endswith("[]"), out.stdout
+
+
+def test_the_closed_form_warm_up_covers_what_the_calibration_job_runs():
+    """After the warm-up of its one kernel group, the calibration study adds no specialisation to
+    any compiled function: on a cold cache its compile happens in the warm-up job, once."""
+    code = textwrap.dedent(
+        """
+        import gc
+        import yaml
+        from numba.core.registry import CPUDispatcher
+        from cradle.analysis.calibration import calibration_study
+        from cradle.config import validate
+        from cradle.solvers.compiled.warmup import warm_up
+
+        def signatures():
+            return {(d.py_func.__module__, d.py_func.__qualname__, str(s))
+                    for d in gc.get_objects() if isinstance(d, CPUDispatcher) for s in d.signatures}
+
+        cfg = validate(yaml.safe_load(open("config/config.yaml")), base_dir=".")
+        warm_up("closed_form")
+        before = signatures()
+        calibration_study(cfg.calibration)
+        print(sorted(f"{m}.{q}" for m, q, _ in signatures() - before))
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=REPO)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout

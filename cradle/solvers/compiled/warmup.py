@@ -20,6 +20,7 @@ from collections.abc import Callable
 import numpy as np
 
 from cradle.physics.chain import chain_of
+from cradle.physics.constants import P_GT_DEFAULT
 from cradle.physics.parameters import Material, Oil, ThreeBodyCase, TwoBodyCase
 from cradle.solvers.closed_form.kernel import PARALLEL_MIN_LANES
 from cradle.solvers.collide import collide
@@ -47,6 +48,9 @@ def _closed_form() -> None:
         v = np.linspace(0.2, 3.0, n)
         collide(_THREE, "current", v)
         collide(_TWO, "current", v)
+        # one p_gt per lane (the calibration's p_gt axis) reaches the series kernel as a read-only
+        # array, which numba compiles as a specialisation of its own
+        collide(_THREE, "current", v, p_gt=np.geomspace(0.5 * P_GT_DEFAULT, 2.0 * P_GT_DEFAULT, n))
 
 
 def _chains() -> None:
