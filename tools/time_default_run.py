@@ -57,16 +57,45 @@ def machine_reference_s() -> tuple[float, float]:
     return float(words[1]), float(words[4])
 
 
+#: Runs Snakemake's command line in this process and, at its exit, writes the process's own CPU
+#: seconds (user + sys, its children excluded) to the file named by the first argument: the CPU
+#: of Snakemake itself (parsing, the DAG, scheduling), apart from its jobs and the job worker.
+_SNAKEMAKE_RECORDING_OWN_CPU = """
+import atexit, resource, sys
+own_cpu_file = sys.argv.pop(1)
+def _record():
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    with open(own_cpu_file, "w") as fh:
+        fh.write(f"{ru.ru_utime + ru.ru_stime:.3f}\\n")
+atexit.register(_record)
+sys.argv[0] = "snakemake"
+from snakemake.cli import main
+main()
+"""
+
+
+def outside_jobs_cpu(total_cpu: float, compile_cpu: float, jobs_cpu: list[tuple[float, str]]) -> float:
+    """CPU seconds of a run spent outside its jobs' work: the whole run's less the kernel warm-up
+    jobs' and the jobs the worker ran (Snakemake itself, the job worker's imports and kernel loads,
+    each job's waiting client, and any job that ran by itself rather than in the worker)."""
+    return total_cpu - compile_cpu - sum(c for c, _ in jobs_cpu)
+
+
 def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, float | str]:
     env = dict(os.environ, PYTHONPATH=str(clone) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     if not warm:
         env["NUMBA_CACHE_DIR"] = str(scratch / "numba-cache")  # empty: every kernel is compiled
     log = clone / "time_default_run.log"
+    own_cpu_file = scratch / "snakemake_own_cpu.txt"
     load_before = _load()
     t0 = time.perf_counter()
     with open(log, "w") as fh:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "snakemake", f"-c{cores}"], cwd=clone, env=env, stdout=fh, stderr=subprocess.STDOUT
+            [sys.executable, "-c", _SNAKEMAKE_RECORDING_OWN_CPU, str(own_cpu_file), f"-c{cores}"],
+            cwd=clone,
+            env=env,
+            stdout=fh,
+            stderr=subprocess.STDOUT,
         )
         _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
@@ -85,10 +114,15 @@ def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, fl
         m = re.search(r"job worker: .*?([\d.]+) s CPU", job_log.read_text())
         if m:
             jobs_cpu.append((float(m.group(1)), str(job_log.relative_to(clone / "results" / "logs"))))
+    try:
+        own_cpu = float(own_cpu_file.read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        own_cpu = float("nan")
     return {
         "jobs_cpu": sorted(jobs_cpu, reverse=True),
         "wall": wall,
         "cpu": usage.ru_utime + usage.ru_stime,
+        "snakemake_own_cpu": own_cpu,
         "user": usage.ru_utime,
         "sys": usage.ru_stime,
         "jobs": float(steps[-1][1]) if steps else float("nan"),
@@ -145,6 +179,12 @@ def main(argv: list[str] | None = None) -> int:
             f"# {len(r['jobs_cpu'])} jobs run by the job worker, {sum(c for c, _ in r['jobs_cpu']):.1f} s CPU "
             f"in all; the largest (s CPU): {top}"
         )
+    outside = outside_jobs_cpu(r["cpu"], r["compile_cpu"], r["jobs_cpu"])
+    lines += [
+        f"default_run_{mode}_outside_jobs_cpu_s {outside:.1f} s",
+        f"# of it the snakemake process itself {r['snakemake_own_cpu']:.1f} s CPU (parse, DAG, scheduling); the "
+        "rest: the job worker's imports and kernel loads, the jobs' clients, jobs run by themselves",
+    ]
     print("\n".join(lines))
     if args.output:
         out = Path(args.output)
