@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from cradle.cf import BOOL_FLAGS, flag_attrs
+from cradle.cf import BOOL_FLAGS, flag_attrs, mask_attrs
+from cradle.physics.validity import VALIDITY_FLAGS
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 
 # ------------------------------------------------------------------ chain datasets
@@ -36,6 +37,12 @@ _CHAIN_CRITICAL: dict[str, dict[str, Any]] = {
         "above the searched St range, or the chain has no such contact",
         **flag_attrs(SEARCHED),
     },
+    "st_c_outside_validity": {
+        "units": "1",
+        "long_name": "checks of the models' assumptions the chain's lane at the contact's critical speed "
+        "fails (any contact; docs/chains.md); 0: inside, St_c undecided or absent",
+        **mask_attrs(VALIDITY_FLAGS),
+    },
 }
 
 #: name -> attributes of a cradle-chain study (chains of n spheres; ``partition``: :func:`partition_attrs`)
@@ -60,6 +67,12 @@ CHAIN_CRADLE_VARIABLES: dict[str, dict[str, Any]] = {
         "long_name": "finite, energy not risen, momentum conserved, not capped",
         **flag_attrs(("invalid", "valid")),
     },
+    "outside_validity": {
+        "units": "1",
+        "long_name": "checks of the models' assumptions the contact fails at its approach speeds "
+        "(section 3.1, docs/chains.md); 0: inside, dry, never approached or beyond the chain",
+        **mask_attrs(VALIDITY_FLAGS),
+    },
     "sequence": _CHAIN_SEQUENCE,
     "sequence_changes": {"long_name": "St of the chain's first contact at each change of the partition"},
     "stokes": _CHAIN_STOKES,
@@ -80,6 +93,11 @@ CHAIN_PAIR_VARIABLES: dict[str, dict[str, Any]] = {
     **_CHAIN_CRITICAL,
     "e_w": {"units": "1", "long_name": "wet restitution coefficient"},
     "agglomerated": {"units": "1", "long_name": "agglomerated", **flag_attrs(("separated", "agglomerated"))},
+    "outside_validity": {
+        "units": "1",
+        "long_name": "checks of the models' assumptions the contact fails at its approach speed (section 3.1); 0: inside",
+        **mask_attrs(VALIDITY_FLAGS),
+    },
     "case": {"long_name": "case"},
     "case_label": {"long_name": "case label"},
     "stokes": {"units": "1", "long_name": "Stokes number of the contact, m~ v0 / (6 pi mu a~^2)"},
@@ -197,6 +215,62 @@ CHAIN_STUDY_VARIABLES: dict[str, tuple[Any, dict, str | None]] = {
             **flag_attrs(("invalid", "valid")),
         },
         None,
+    ),
+    # the validity checks of each contact (cradle.physics.validity.chain_validity, docs/chains.md)
+    "outside_validity": (
+        np.int8,
+        {
+            "units": "1",
+            "long_name": "checks of the models' assumptions the contact fails at its approach speeds "
+            "(Re << 1 at the largest, Ca >> 1 and St resolved by the arithmetic at the first, "
+            "gap << radius: section 3.1); 0: inside, dry, never approached or absent",
+            **mask_attrs(VALIDITY_FLAGS),
+        },
+        "contact",
+    ),
+    "reynolds": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "Reynolds number rho |v| x0 / mu of the contact at its largest approach speed "
+            "(NaN: dry, never approached or absent)",
+        },
+        "contact",
+    ),
+    "capillary": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "capillary number 3 mu a~ v / (sigma x0) of the contact at its first approach speed "
+            "(NaN: dry, never approached or absent)",
+        },
+        "contact",
+    ),
+    "gap_ratio": (
+        np.float64,
+        {
+            "units": "1",
+            "long_name": "initial gap over reduced radius x0 / a~ of the contact (NaN: dry, never approached or absent)",
+        },
+        "contact",
+    ),
+    "approach_speed_first": (
+        np.float64,
+        {
+            "units": "m s-1",
+            "long_name": "relative approach speed of the contact's first collision, v_i - v_{i+1} "
+            "(a bound for the simultaneous model; NaN: never approached or absent)",
+        },
+        "contact",
+    ),
+    "approach_speed_max": (
+        np.float64,
+        {
+            "units": "m s-1",
+            "long_name": "largest relative approach speed of the contact's collisions (an upper bound after "
+            "the cascade shortcut and for the simultaneous model; NaN: never approached or absent)",
+        },
+        "contact",
     ),
 }
 CHAIN_STUDY_FIELDS = tuple(CHAIN_STUDY_VARIABLES)
