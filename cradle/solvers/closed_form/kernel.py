@@ -190,19 +190,51 @@ def _layer_integral_stable(ua, ub, ratio, sb):
 
 
 @njit(**JIT_OPTIONS)
-def _layer_integral_log(ua, ub, xm, finite):
-    """I(x_a, x_b) of the layer (physics-notes section 1) with the gaps as logarithms."""
+def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
+    """I(x_a, x_b) of the layer (physics-notes section 1), the gaps as logarithms ua, ub and as
+    xa = e^ua, xb = e^ub."""
     if finite:
-        return _layer_integral_stable(ua, ub, math.exp(ua - ub), math.exp(ub) / xm)
+        return _layer_integral_stable(ua, ub, xa / xb, xb / xm)
     return ub - ua
 
 
 @njit(**JIT_OPTIONS)
-def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
-    """``_layer_integral_log`` with the exponentials xa = e^ua, xb = e^ub already known."""
-    if finite:
-        return _layer_integral_stable(ua, ub, xa / xb, xb / xm)
-    return ub - ua
+def _approach_integral(u, x, P):
+    """I(x, x0) with x = e^u (0 for an infinite layer); x0 / x_max is a parameter."""
+    if P[P_FINITE] != 0.0:
+        return _layer_integral_stable(u, P[P_U0], x / P[P_EXP_U0], P[P_S0])
+    return P[P_U0] - u
+
+
+@njit(**JIT_OPTIONS)
+def _peak_function(kind, vh, s):
+    """The function whose sign is that of the speed-based criterion's slope along the approach
+    (its root is the criterion's peak); vh = v(x)/K, s = x/x_max."""
+    if kind == _F_PEAK_GT:
+        return (1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh
+    return (1.0 - s) ** 2 - 2.5 * vh
+
+
+@njit(**JIT_OPTIONS)
+def _peak_derivative(kind, s):
+    """d/du of ``_peak_function`` (dvh/du = (1 - s)^2)."""
+    if kind == _F_PEAK_GT:
+        return -((1.0 - s) ** 2) * (2.0 + 2.0 * s + 4.0 * s * s)
+    return -2.0 * s * (1.0 - s) - 2.5 * (1.0 - s) ** 2
+
+
+@njit(**JIT_OPTIONS)
+def _criterion_holds(kind, u, x, s, vh, P, c, thr):
+    """Whether speed-based criterion ``kind`` holds at u (x = e^u, s = x/x_max, vh = v(x)/K):
+    the sign of its root function, which is all a bracket test needs. The glass transition's is
+    tested without its logarithm, as vh (1 - s^2) >= thr x^2 with thr = e^c (both sides exact
+    to rounding: the two forms can differ only where the criterion is met to the last digit)."""
+    if not vh > 0.0:
+        return False  # the pair has stopped: below every speed-based criterion
+    if kind == _F_GT:
+        x2 = x * x if P[P_FINITE] != 0.0 else math.exp(2.0 * u)
+        return vh * ((1.0 - s) * (1.0 + s)) >= thr * x2
+    return math.log(vh) + c - 2.5 * u >= 0.0
 
 
 @njit(**JIT_OPTIONS)
@@ -210,19 +242,20 @@ def _eval(kind, u, x, P, st, c, ua):
     """(f, df/du) of root function ``kind`` at u, with x = e^u (0 for an infinite layer).
     ``c``: log threshold of the criterion; ``ua``/``c`` of the final-gap function: the rebound
     gap and the target speed."""
-    finite = P[P_FINITE] != 0.0
     s = x * P[P_INV_XM]  # x / x_max
     if kind == _F_FINAL_GAP:
-        return _layer_integral_log(ua, u, P[P_XM], finite) - c, (1.0 - s) ** 2
-    # I(x, x0); x0 / x_max is a parameter
-    approach = _layer_integral_stable(u, P[P_U0], x / P[P_EXP_U0], P[P_S0]) if finite else P[P_U0] - u
+        # I(x_reb, x) with x = e^u as the caller computed it (the exponential is not taken twice)
+        if P[P_FINITE] != 0.0:
+            i_reb = _layer_integral_stable(ua, u, math.exp(ua - u), x / P[P_XM])
+        else:
+            i_reb = u - ua
+        return i_reb - c, (1.0 - s) ** 2
+    approach = _approach_integral(u, x, P)
     if kind == F_AGGLOMERATION:
         return approach - st, -((1.0 - s) ** 2)
     vh = st - approach  # v(x)/K on the approach
-    if kind == _F_PEAK_GT:
-        return (1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh, -((1.0 - s) ** 2) * (2.0 + 2.0 * s + 4.0 * s * s)
-    if kind == _F_PEAK_R:
-        return (1.0 - s) ** 2 - 2.5 * vh, -2.0 * s * (1.0 - s) - 2.5 * (1.0 - s) ** 2
+    if kind == _F_PEAK_GT or kind == _F_PEAK_R:
+        return _peak_function(kind, vh, s), _peak_derivative(kind, s)
     if not vh > 0.0:
         return -math.inf, 1.0  # the pair has stopped: below every speed-based criterion
     if kind == _F_GT:
@@ -290,34 +323,35 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
 
 
 @njit(**JIT_OPTIONS)
-def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, ufloor):
+def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
     """First crossing from above of {phi >= 0}, phi unimodal on (u*, u0]: the peak first
     (root of D = sign-of-phi', decreasing), then the crossing between the peak and u0.
 
     Only a crossing at or above ``ufloor`` is sought (a criterion already met there rebounds the
     pair first; -inf: none). Where D(ufloor) < 0 the floor lies above the peak, phi is monotone
     on [ufloor, u0] and phi(ufloor) decides alone, with no peak to find; otherwise the peak is
-    sought on [ufloor, u0]. Returns (u_c or NaN, immediate, iterations, max iterations of one
-    root, converged)."""
+    sought on [ufloor, u0]. ``c``: the criterion's log threshold, ``thr``: e^c (the bracket
+    tests use it, the root its logarithm). Returns (u_c or NaN, immediate, iterations, max
+    iterations of one root, converged)."""
     u0 = P[P_U0]
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
+    s0 = x0 * P[P_INV_XM]
     iters, worst, conv = 0, 0, True
-    f0, _ = _eval(phi_kind, u0, x0, P, st, c, 0.0)
-    if f0 >= 0.0:
+    vh0 = st - _approach_integral(u0, x0, P)
+    if _criterion_holds(phi_kind, u0, x0, s0, vh0, P, c, thr):
         return u0, True, iters, worst, conv
     if not ufloor < u0:
         return math.nan, False, iters, worst, conv
-    d0, _ = _eval(peak_kind, u0, x0, P, st, c, 0.0)
-    if not d0 < 0.0:  # phi falls from u0 downwards: never met below u0
+    if not _peak_function(peak_kind, vh0, s0) < 0.0:  # phi falls from u0 downwards: never met below u0
         return math.nan, False, iters, worst, conv
     ulo = ustar
     if ufloor > ustar:
         ulo = ufloor
         xlo = exp_gap(ulo, P)
-        dlo, _ = _eval(peak_kind, ulo, xlo, P, st, c, 0.0)
-        if dlo < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
-            flo, _ = _eval(phi_kind, ulo, xlo, P, st, c, 0.0)
-            if not flo >= 0.0:
+        slo = xlo * P[P_INV_XM]
+        vhlo = st - _approach_integral(ulo, xlo, P)
+        if _peak_function(peak_kind, vhlo, slo) < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
+            if not _criterion_holds(phi_kind, ulo, xlo, slo, vhlo, P, c, thr):
                 return math.nan, False, iters, worst, conv
             uc, it, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
             return uc, False, it, it, cv
@@ -325,8 +359,9 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, ufloor):
     iters += it
     worst = max(worst, it)
     conv = conv and cv
-    fp, _ = _eval(phi_kind, upeak, exp_gap(upeak, P), P, st, c, 0.0)
-    if fp >= 0.0:
+    xp = exp_gap(upeak, P)
+    sp = xp * P[P_INV_XM]
+    if _criterion_holds(phi_kind, upeak, xp, sp, st - _approach_integral(upeak, xp, P), P, c, thr):
         uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
         return uc, False, iters + it, max(worst, it), conv and cv
     return math.nan, False, iters, worst, conv
@@ -341,6 +376,16 @@ def log_threshold(P, p_gt):
 
 
 @njit(**JIT_OPTIONS)
+def thresholds(P, p_gt):
+    """(log_threshold, its exponential): the root of the glass-transition criterion takes the
+    logarithm, its bracket tests the exponential (0, 0 without the criterion)."""
+    if P[P_HAS_GT] == 0.0:
+        return 0.0, 0.0
+    c = log_threshold(P, p_gt)
+    return c, math.exp(c)
+
+
+@njit(**JIT_OPTIONS)
 def collide(P, v0, log_thr, final_gap):
     """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
     glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
@@ -349,6 +394,16 @@ def collide(P, v0, log_thr, final_gap):
     -inf: no rebound), criterion code, immediate, final gap (m, NaN if not computed),
     phase code, converged, iterations, max iterations of one root).
     """
+    thr = math.exp(log_thr) if P[P_HAS_GT] != 0.0 else 0.0
+    r = collide_lane(P, v0, log_thr, thr, final_gap)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
+
+
+@njit(**JIT_OPTIONS)
+def collide_lane(P, v0, log_thr, thr, final_gap):
+    """``collide`` with the threshold also as ``thr`` = e^log_thr (``thresholds``: a batch with
+    one p_gt takes both once); returns ``collide``'s values and the rebound gap (m, NaN: no
+    rebound)."""
     K = P[P_K]
     st = v0 / K
     u0 = P[P_U0]
@@ -385,7 +440,7 @@ def collide(P, v0, log_thr, final_gap):
     code = 0
     immediate = False
     if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, ufix)
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -393,7 +448,7 @@ def collide(P, v0, log_thr, final_gap):
             ureb, code, immediate = uc, _GT, imm
     if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
         floor = ufix if ufix > ureb else ureb
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], floor)
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -404,9 +459,14 @@ def collide(P, v0, log_thr, final_gap):
     sep_hat = 0.0
     agglomerated = True
     phase = _APPROACH
-    fgap = math.exp(ustar) if final_gap else math.nan
+    fgap = math.nan
+    rgap = math.nan
     if ureb > -math.inf:
         xreb = math.exp(ureb) if finite else 0.0
+        if immediate:
+            rgap = P[P_X0]
+        else:
+            rgap = xreb if finite else math.exp(ureb)
         vreb = st if immediate else st - _layer_integral_exp(ureb, xreb, u0, P[P_EXP_U0], xm, finite)
         u0hat = P[P_ED] * vreb
         if P[P_OUTBOUND] != 0.0:
@@ -426,7 +486,9 @@ def collide(P, v0, log_thr, final_gap):
                 iters += it
                 worst = max(worst, it)
                 conv = conv and cv
-    return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst
+    elif final_gap:
+        fgap = math.exp(ustar)
+    return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst, rgap
 
 
 # ---------------------------------------------------------------------------- batches
@@ -453,18 +515,16 @@ def _pair_range(
     nfev,
     worst_root,
 ):
+    log_thr, thr = thresholds(P, p_gt[0])  # one p_gt for all lanes (stride 0): taken once
     for i in range(lo, hi):
-        sh, agg, ureb, code, imm, fg, ph, cv, it, wt = collide(
-            P, v0[i], log_threshold(P, p_gt[i * p_stride]), final_gap
-        )
+        if p_stride != 0:
+            log_thr, thr = thresholds(P, p_gt[i * p_stride])
+        sh, agg, ureb, code, imm, fg, ph, cv, it, wt, rgap = collide_lane(P, v0[i], log_thr, thr, final_gap)
         st = v0[i] / P[P_K]
         sep_speed[i] = sh * P[P_K]
         e_w[i] = 0.0 if agg else sh / st
         agglomerated[i] = agg
-        if ureb > -math.inf:
-            rebound_gap[i] = P[P_X0] if imm else math.exp(ureb)
-        else:
-            rebound_gap[i] = math.nan
+        rebound_gap[i] = rgap
         criterion[i] = code
         immediate[i] = imm and ureb > -math.inf
         fgap[i] = fg
@@ -566,5 +626,6 @@ __all__ = [
     "PARALLEL_MIN_LANES",
     "closed_form_arrays",
     "collide",
+    "collide_lane",
     "pair_parameters",
 ]

@@ -40,12 +40,12 @@ from cradle.solvers.closed_form.kernel import (
     PARALLEL_MIN_LANES,
     XR_NONE,
     block_grid,
-    collide,
+    collide_lane,
     exp_gap,
     lane_p_gt,
-    log_threshold,
     newton_in_log_gap,
     pair_parameters,
+    thresholds,
 )
 from cradle.solvers.compiled.cache import cache_with_dependencies
 
@@ -104,8 +104,9 @@ def _cascade_cannot_rebound(P, speed, penetration, log_thr):
 
 
 @njit(**JIT_OPTIONS)
-def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel):
-    """The series model of one lane (see cradle.solvers.series). ``vel`` (3,) holds the final
+def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel):
+    """The series model of one lane (see cradle.solvers.series). ``thr2`` (4,): each pair's
+    glass-transition threshold as (log, value) (``thresholds``); ``vel`` (3,) holds the final
     velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
     ``continuous_gaps``. Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
     shortcut, first criterion 1-2, first criterion 2-3, status, iterations, rebounds 1-2,
@@ -125,7 +126,7 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
     capped = False
     shortcut = False
     msum = m[0] + m[1] + m[2]
-    log_thr0, log_thr1 = log_threshold(P2[0], p_gt), log_threshold(P2[1], p_gt)
+    log_thr0, thr0, log_thr1, thr1 = thr2[0], thr2[1], thr2[2], thr2[3]
     k = 0  # which pair collides: 0 -> 1-2, 1 -> 2-3
     while True:
         i, j = k, k + 1
@@ -174,14 +175,11 @@ def _series_lane(P2, v0, p_gt, m, max_collisions, cascade_shortcut, continuous_g
         if n_coll >= max_collisions:
             capped = True
             break
+        lt, th = (log_thr0, thr0) if k == 0 else (log_thr1, thr1)
         if continuous_gaps:
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(
-                Pw[k], rel, log_thr0 if k == 0 else log_thr1, np.bool_(True)
-            )
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(Pw[k], rel, lt, th, np.bool_(True))
         else:  # the series bookkeeping: every approach from x0, no final gap needed
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt = collide(
-                P2[k], rel, log_thr0 if k == 0 else log_thr1, np.bool_(False)
-            )
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(P2[k], rel, lt, th, np.bool_(False))
         if continuous_gaps:
             # the pair's next approach starts where this collision left it: the gap at which it
             # came to rest, or its film's edge x_f after separating (no force acts outside it)
@@ -241,9 +239,13 @@ def _series_range(
     reb23,
 ):
     Pw = np.empty_like(P2)
+    thr2 = np.empty(4)
     for i in range(lo, hi):
+        if i == lo or p_stride != 0:  # one p_gt for all lanes (stride 0): taken once
+            thr2[0], thr2[1] = thresholds(P2[0], p_gt[i * p_stride])
+            thr2[2], thr2[3] = thresholds(P2[1], p_gt[i * p_stride])
         a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-            P2, v0[i], p_gt[i * p_stride], m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
+            P2, v0[i], thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
         )
         # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
         e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
