@@ -185,7 +185,9 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
         uc_ = np.full(n, np.nan)
         lx = np.log(xc)
         imm = lx >= L.u0
-        reach = ~imm & (lx > ustar)
+        # the approach reaches x_c if I(x_c, x0) < St (this decides it without u*)
+        with np.errstate(invalid="ignore"):
+            reach = ~imm & ((L.I(np.minimum(lx, L.u0), L.u0) < st) if L.finite else (lx > ustar))
         uc_[imm] = L.u0
         uc_[reach] = lx[reach] if np.ndim(lx) else lx
         return uc_, imm
@@ -200,6 +202,14 @@ def _closed_form(pair: Pair, crit: Criteria, v0: np.ndarray, final_gap: bool = T
     ufix = np.full(n, -np.inf)
     for _, uc, _ in fixed:
         ufix = np.maximum(ufix, np.nan_to_num(uc, nan=-np.inf))
+    # u* is sought only where no gap-valued criterion is reached: it bounds the search for a
+    # speed-based one (a reached gap criterion is its floor instead) and is the final gap of an
+    # agglomeration on the approach
+    if L.finite:
+        speed_based = crit.p_gt is not None or crit.xr_mode == "instantaneous"
+        need_stop = (ufix == -np.inf) & (speed_based or final_gap)
+        iters = np.where(need_stop, iters, 0).astype(np.int32)
+        conv = np.where(need_stop, conv, True)
 
     if crit.p_gt is not None:
         mu, a = pair.viscosity, pair.reduced_radius

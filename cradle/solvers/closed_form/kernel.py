@@ -386,6 +386,15 @@ def thresholds(P, p_gt):
 
 
 @njit(**JIT_OPTIONS)
+def _reached(u, x, P, st):
+    """Whether the approach at St ``st`` reaches the gap x = e^u < x0 before it stops: I(x, x0) < St
+    (for a finite layer this decides it without the root u* of I(x*, x0) = St)."""
+    if P[P_FINITE] != 0.0:
+        return _approach_integral(u, x, P) < st
+    return u > P[P_U0] - st
+
+
+@njit(**JIT_OPTIONS)
 def collide(P, v0, log_thr, final_gap):
     """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
     glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
@@ -410,16 +419,9 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
     finite = P[P_FINITE] != 0.0
     xm = P[P_XM]
     iters, worst, conv = 0, 0, True
-    # where the approach stops if nothing rebounds it: I(x*, x0) = St
-    if finite:
-        ustar, it, cv = newton_in_log_gap(
-            KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, np.bool_(True), P, st, 0.0, 0.0
-        )
-        iters += it
-        worst = max(worst, it)
-        conv = conv and cv
-    else:
-        ustar = u0 - st
+    # u*, where the approach stops if nothing rebounds it (I(x*, x0) = St): free for an infinite
+    # layer, else a root, sought below only where it is needed
+    ustar = -math.inf if finite else u0 - st
     # the gap-valued criteria first (no root): the speed-based ones need be sought only above them
     ufix, cfix, ifix = -math.inf, 0, False
     mode = int(P[P_XR_MODE])
@@ -427,15 +429,25 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
         lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
         if lx >= u0:
             ufix, cfix, ifix = u0, _R, True
-        elif lx > ustar:
+        elif _reached(lx, exp_gap(lx, P), P, st):
             ufix, cfix, ifix = lx, _R, False
     if P[P_HAS_XB] != 0.0:
         lx = P[P_LOG_XB]
         if lx >= u0:
             if u0 > ufix:
                 ufix, cfix, ifix = u0, _B, True
-        elif lx > ustar and lx > ufix:
+        elif lx > ufix and _reached(lx, P[P_XB], P, st):
             ufix, cfix, ifix = lx, _B, False
+    # u* bounds the search for a speed-based criterion where no gap-valued one is reached (a
+    # reached one is the floor of that search instead), and is the final gap of an agglomeration
+    # on the approach (no criterion reached)
+    if finite and ufix == -math.inf and (P[P_HAS_GT] != 0.0 or mode == XR_INSTANTANEOUS or final_gap):
+        ustar, it, cv = newton_in_log_gap(
+            KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, np.bool_(True), P, st, 0.0, 0.0
+        )
+        iters += it
+        worst = max(worst, it)
+        conv = conv and cv
     ureb = -math.inf
     code = 0
     immediate = False
