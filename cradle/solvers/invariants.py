@@ -43,15 +43,30 @@ def describe(bits: int) -> str:
     return ", ".join(name for name in INVARIANT_FLAGS if int(bits) & INVARIANT_BIT[name])
 
 
-def _record(res, bits: np.ndarray, clipped: np.ndarray, what: str) -> None:
+def _record(res, bits: np.ndarray, clipped: np.ndarray, what: str, none_broken: bool = False) -> None:
+    """Store the lanes' bits and clip marks in ``res.diagnostics``; log the broken lanes
+    (``none_broken``: the caller has shown that ``bits`` is all zero, so there is none to look for)."""
     old = res.diagnostics.get("invariant")
     res.diagnostics["invariant"] = (bits if old is None else (np.asarray(old) | bits)).astype(np.int8)
     res.diagnostics["roundoff_clipped"] = clipped | res.diagnostics.get("roundoff_clipped", False)
+    if none_broken:
+        return
     bad = np.flatnonzero(bits)
     for i in bad[:20]:
         _log.warning("%s lane %d: breaks %s", what, i, describe(bits[i]))
     if bad.size > 20:
         _log.warning("%s: %d more lanes break an invariant", what, bad.size - 20)
+
+
+def _two_body_all_hold(e_w: np.ndarray, sep: np.ndarray, agg: np.ndarray, ed: float) -> bool:
+    """Whether every lane holds every two-body invariant exactly (nothing to flag or clip): finite,
+    0 <= e_w <= e_d, and e_w = 0 with no separating speed exactly where agglomerated. A few
+    whole-array passes; the lane-by-lane bits are worked out only where this fails."""
+    with np.errstate(invalid="ignore"):
+        if not (np.isfinite(sep).all() and (e_w <= ed).all()):  # e_w <= ed is False for NaN
+            return False
+        held = np.where(agg, (e_w == 0.0) & (sep == 0.0), e_w > 0.0)  # also False for -inf
+    return bool(held.all())
 
 
 def check_two_body(res, dry_restitution: float):
@@ -60,6 +75,9 @@ def check_two_body(res, dry_restitution: float):
     sep = np.asarray(res.separating_speed, dtype=float)
     agg = np.asarray(res.agglomerated, bool)
     bits = np.zeros(e_w.shape, np.int8)
+    if _two_body_all_hold(e_w, sep, agg, float(dry_restitution)):
+        _record(res, bits, np.zeros(e_w.shape, bool), f"two-body ({res.solver})", none_broken=True)
+        return res
     finite = np.isfinite(e_w) & np.isfinite(sep)
     bits |= np.where(finite, 0, INVARIANT_BIT["non_finite"]).astype(np.int8)
     ed = float(dry_restitution)

@@ -251,6 +251,47 @@ def test_roundoff_above_e_d_is_clipped_and_counted_beyond_it_flagged(caplog):
     assert "e_w_above_e_d" in caplog.text
 
 
+@pytest.mark.parametrize(
+    "e_w, sep, agg, bit",
+    [
+        (math.nan, 0.5, False, "non_finite"),
+        (0.5, math.inf, False, "non_finite"),
+        (-math.inf, -math.inf, False, "non_finite"),
+        (-1e-3, -1e-3, False, "e_w_negative"),
+        (0.9 * (1 + 10 * ROUNDOFF), 0.9 * (1 + 10 * ROUNDOFF), False, "e_w_above_e_d"),
+        (0.9 * (1 + 2e-7), 0.9 * (1 + 2e-7), False, None),  # roundoff: clipped, not flagged
+        (0.0, 0.0, False, "outcome_inconsistent"),  # separated with e_w = 0
+        (0.3, 0.3, True, "outcome_inconsistent"),  # agglomerated with e_w > 0
+        (0.0, 0.2, True, "outcome_inconsistent"),  # agglomerated, yet separating
+    ],
+)
+def test_one_broken_lane_among_many_that_hold_is_found(e_w, sep, agg, bit):
+    """A batch whose lanes all hold but one: that lane alone is flagged (or clipped), whichever
+    invariant it breaks (the check first tests the whole batch at once, then lane by lane)."""
+    n, k = 1000, 617
+    e = np.where(np.arange(n) % 3 == 0, 0.0, 0.5)
+    a = e == 0.0
+    e[k], a[k] = e_w, agg
+    res = _two_body(e, a)
+    res.separating_speed[k] = sep
+    check_two_body(res, 0.9)
+    bits = res.diagnostics["invariant"]
+    clipped = res.diagnostics["roundoff_clipped"]
+    others = np.arange(n) != k
+    assert not bits[others].any() and not clipped[others].any()
+    if bit is None:
+        assert bits[k] == 0 and clipped[k] and res.e_w[k] == 0.9
+    else:
+        assert bits[k] & INVARIANT_BIT[bit] and not clipped[k]
+
+
+def test_a_batch_that_holds_gets_no_flag():
+    res = _two_body([0.0, 0.5, 0.9, 1e-300], [1, 0, 0, 0])
+    check_two_body(res, 0.9)
+    assert res.diagnostics["invariant"].dtype == np.int8 and not res.diagnostics["invariant"].any()
+    assert not res.diagnostics["roundoff_clipped"].any() and res.diagnostics["roundoff_clipped"].shape == (4,)
+
+
 def test_energy_rise_and_inconsistent_outcome_of_three_bodies_are_flagged():
     m = (1.0, 1.0, 1.0)
     v0 = np.ones(3)
