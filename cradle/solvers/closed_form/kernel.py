@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 
 from cradle.errors import CradleInputError
 from cradle.physics import constants as _constants
@@ -61,6 +61,14 @@ NEWTON_SETTLED = 1e-16
 BLOCK = 256
 #: Smaller batches run on the calling thread: waking the thread pool costs more than they do.
 PARALLEL_MIN_LANES = 2 * BLOCK
+
+
+def parallel_batch(n: int) -> bool:
+    """Whether a batch of ``n`` lanes runs on the thread pool: at least ``PARALLEL_MIN_LANES`` and
+    more than one thread allowed. On one thread the parallel loop would only add the pool's
+    start (about 80 us a call: 40 ns a lane at 2000 lanes) to the same serial work."""
+    return n >= PARALLEL_MIN_LANES and get_num_threads() > 1
+
 
 _GT = CRITERION_CODE["gt"]
 _R = CRITERION_CODE["r"]
@@ -97,8 +105,9 @@ _XR_MODES = {"none": XR_NONE, "initial": XR_INITIAL, "instantaneous": XR_INSTANT
     P_XB,
     P_LOG_XB,
     P_OUTBOUND,
-) = range(22)
-N_PARAMS = 22
+    P_INV_X0,
+) = range(23)
+N_PARAMS = 23
 
 # Functions whose roots the Newton iteration finds. Call sites pass them as elements of KIND:
 # a literal int argument would make numba compile one root finder per function (compile time).
@@ -126,6 +135,7 @@ def pair_parameters(pair, criteria) -> np.ndarray:
     # x0 and x_f as the layer integral sees them (exp of their logarithms)
     p[P_EXP_U0], p[P_EXP_UF] = math.exp(p[P_U0]), math.exp(p[P_UF])
     p[P_INV_XM] = 1.0 / film.x_max  # 0 for an infinite layer
+    p[P_INV_X0] = 1.0 / p[P_EXP_U0]  # x / x0 as a product (a division is several times slower)
     p[P_S0] = p[P_EXP_U0] * p[P_INV_XM]
     p[P_TWO_X0_XM] = 2.0 * film.x0 / film.x_max
     p[P_K] = K
@@ -202,7 +212,7 @@ def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
 def _approach_integral(u, x, P):
     """I(x, x0) with x = e^u (0 for an infinite layer); x0 / x_max is a parameter."""
     if P[P_FINITE] != 0.0:
-        return _layer_integral_stable(u, P[P_U0], x / P[P_EXP_U0], P[P_S0])
+        return _layer_integral_stable(u, P[P_U0], x * P[P_INV_X0], P[P_S0])
     return P[P_U0] - u
 
 
@@ -239,9 +249,9 @@ def _criterion_holds(kind, u, x, s, vh, P, c, thr):
 
 @njit(**JIT_OPTIONS)
 def _eval(kind, u, x, P, st, c, ua):
-    """(f, df/du) of root function ``kind`` at u, with x = e^u (0 for an infinite layer).
-    ``c``: log threshold of the criterion; ``ua``/``c`` of the final-gap function: the rebound
-    gap and the target speed."""
+    """(f, a, b) of root function ``kind`` at u, with df/du = a / b and b > 0 (the Newton step
+    f b / a takes one division), x = e^u (0 for an infinite layer). ``c``: log threshold of the
+    criterion; ``ua``/``c`` of the final-gap function: the rebound gap and the target speed."""
     s = x * P[P_INV_XM]  # x / x_max
     if kind == _F_FINAL_GAP:
         # I(x_reb, x) with x = e^u as the caller computed it (the exponential is not taken twice)
@@ -249,21 +259,21 @@ def _eval(kind, u, x, P, st, c, ua):
             i_reb = _layer_integral_stable(ua, u, math.exp(ua - u), x / P[P_XM])
         else:
             i_reb = u - ua
-        return i_reb - c, (1.0 - s) ** 2
+        return i_reb - c, (1.0 - s) ** 2, 1.0
     approach = _approach_integral(u, x, P)
     if kind == F_AGGLOMERATION:
-        return approach - st, -((1.0 - s) ** 2)
+        return approach - st, -((1.0 - s) ** 2), 1.0
     vh = st - approach  # v(x)/K on the approach
     if kind == _F_PEAK_GT or kind == _F_PEAK_R:
-        return _peak_function(kind, vh, s), _peak_derivative(kind, s)
+        return _peak_function(kind, vh, s), _peak_derivative(kind, s), 1.0
     if not vh > 0.0:
-        return -math.inf, 1.0  # the pair has stopped: below every speed-based criterion
+        return -math.inf, 1.0, 1.0  # the pair has stopped: below every speed-based criterion
     if kind == _F_GT:
         # ln(vh) + ln(1 - s^2) in one logarithm ((1 - s)(1 + s) is exact-ish where s -> 1)
         f = math.log(vh * ((1.0 - s) * (1.0 + s))) - 2.0 * u - c
-        return f, ((1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh) / (vh * (1.0 - s * s))
+        return f, (1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh, vh * (1.0 - s * s)
     # _F_R
-    return math.log(vh) + c - 2.5 * u, ((1.0 - s) ** 2 - 2.5 * vh) / vh
+    return math.log(vh) + c - 2.5 * u, (1.0 - s) ** 2 - 2.5 * vh, vh
 
 
 @njit(**JIT_OPTIONS)
@@ -291,7 +301,7 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
     u = 0.5 * (lo + hi)
     prev = math.inf  # size of the last Newton step (inf: none yet, or a bisection)
     for it in range(1, NEWTON_MAXITER + 1):
-        f, df = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
+        f, a, b = _eval(kind, u, exp_gap(u, P), P, st, c, ua)
         pos = f > 0.0
         if pos == decreasing:  # the root lies above u
             lo = u
@@ -299,7 +309,7 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
             hi = u
         if f == 0.0:
             return u, it, True
-        step = f / df
+        step = f * b / a  # f / (df/du); b = 1 but for the speed-based criteria
         un = u - step
         size = abs(step)
         scale = 1.0 + abs(u)
@@ -337,7 +347,7 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
     s0 = x0 * P[P_INV_XM]
     iters, worst, conv = 0, 0, True
-    vh0 = st - _approach_integral(u0, x0, P)
+    vh0 = st  # I(x0, x0) = 0
     if _criterion_holds(phi_kind, u0, x0, s0, vh0, P, c, thr):
         return u0, True, iters, worst, conv
     if not ufloor < u0:
@@ -624,7 +634,7 @@ def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -
         nfev=np.empty(n, np.int32),
         newton_max_iterations=np.empty(n, np.int32),
     )
-    if n >= PARALLEL_MIN_LANES:
+    if parallel_batch(n):
         _pair_parallel(P, v0, p_gt, stride, bool(final_gap), *out.values())
     elif n:
         _pair_range(0, n, P, v0, p_gt, stride, bool(final_gap), *out.values())
@@ -640,4 +650,5 @@ __all__ = [
     "collide",
     "collide_lane",
     "pair_parameters",
+    "parallel_batch",
 ]

@@ -26,6 +26,7 @@ from cradle.solvers.closed_form.kernel import (
     P_FINITE,
     P_HAS_GT,
     P_HAS_XB,
+    P_INV_X0,
     P_INV_XM,
     P_K,
     P_LOG_XB,
@@ -37,7 +38,6 @@ from cradle.solvers.closed_form.kernel import (
     P_XF,
     P_XR_COEF,
     P_XR_MODE,
-    PARALLEL_MIN_LANES,
     XR_NONE,
     block_grid,
     collide_lane,
@@ -45,6 +45,7 @@ from cradle.solvers.closed_form.kernel import (
     lane_p_gt,
     newton_in_log_gap,
     pair_parameters,
+    parallel_batch,
     thresholds,
 )
 from cradle.solvers.compiled.cache import cache_with_dependencies
@@ -62,6 +63,7 @@ def _start_at_gap(P, u, x):
     P[P_X0] = x
     P[P_U0] = u
     P[P_EXP_U0] = x
+    P[P_INV_X0] = 1.0 / x
     P[P_S0] = x * P[P_INV_XM]
     P[P_TWO_X0_XM] = 2.0 * x * P[P_INV_XM]
 
@@ -361,7 +363,7 @@ def series_arrays(
         bool(cascade_shortcut),
         bool(continuous_gaps),
     )
-    if n >= PARALLEL_MIN_LANES:
+    if parallel_batch(n):
         _series_parallel(*args, *out.values())
     elif n:
         _series_range(0, n, *args, *out.values())

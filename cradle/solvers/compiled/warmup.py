@@ -17,6 +17,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from cradle.physics.chain import chain_of
@@ -24,6 +25,7 @@ from cradle.physics.parameters import Material, Oil, ThreeBodyCase, TwoBodyCase
 from cradle.solvers.closed_form.kernel import PARALLEL_MIN_LANES
 from cradle.solvers.collide import collide
 from cradle.solvers.compiled.groups import GROUP_FILES
+from cradle.solvers.compiled.threads import threads
 from cradle.solvers.ode.solver import ODEOptions
 
 # A representative case (a steel sphere in a viscous oil, near the paper's hµ_cs_tk); only the
@@ -43,10 +45,12 @@ _TWO = TwoBodyCase(name="warmup_two", material=_STEEL, oil=_OIL, x0=400e-6)
 
 
 def _closed_form() -> None:
-    for n in (3, PARALLEL_MIN_LANES):  # the serial and the parallel driver
-        v = np.linspace(0.2, 3.0, n)
-        collide(_THREE, "current", v)
-        collide(_TWO, "current", v)
+    # the parallel driver runs only on more than one thread: warm it up on all a job may use
+    with threads(numba.config.NUMBA_NUM_THREADS):
+        for n in (3, PARALLEL_MIN_LANES):  # the serial and the parallel driver
+            v = np.linspace(0.2, 3.0, n)
+            collide(_THREE, "current", v)
+            collide(_TWO, "current", v)
 
 
 def _chains() -> None:
