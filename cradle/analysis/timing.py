@@ -102,3 +102,18 @@ def time_call(fn: Callable[[], Any], rule: TimingRule, warmup: bool = False) -> 
 
     result, timing = repeat_until_precise(run_once, rule)
     return (first[0] if first else result), timing
+
+
+def best_of(fn: Callable[[], Any], repeats: int = 3, budget_s: float = math.inf) -> tuple[Any, float, int]:
+    """(result, fastest wall time, timed runs) of ``fn()``: the rule of the bench's speed figures.
+
+    One untimed call first (imports, a compile, the thread pool), then up to ``repeats`` timed runs
+    while their total stays under ``budget_s`` (at least one). The fastest run is the figure least
+    disturbed by other work on the machine; its noise is not estimated."""
+    result = fn()
+    times: list[float] = []
+    while len(times) < max(1, repeats) and (not times or sum(times) < budget_s):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return result, min(times), len(times)

@@ -100,12 +100,12 @@ from cradle import machine_reference
 from cradle._version import __version__
 from cradle.analysis.regime import available_cores, regime_map, trace_critical_stokes
 from cradle.analysis.simultaneous import REFERENCE_OPTIONS
+from cradle.analysis.timing import best_of
 from cradle.analysis.workprecision import (
     WorkPrecisionSpec,
     best_ode,
     pair_critical_stokes,
     run_work_precision,
-    time_call,
 )
 from cradle.bench import peers
 from cradle.bench.chains import chain_figures, simultaneous_chain_figures
@@ -398,7 +398,7 @@ def _wall_and_cpu(fn, repeats: int) -> tuple[float, float]:
 
 
 def _per_lane(fn, lanes: int, repeats: int) -> float:
-    _, t, _ = time_call(fn, repeats, math.inf)
+    _, t, _ = best_of(fn, repeats)
     return t / lanes
 
 
@@ -444,7 +444,7 @@ def _compiled_figures(lib, quick: bool, emit, out) -> None:
         out(f"# best peer at worst e_w error <= {ODE_TARGET_ERROR:g}: {best} at rtol {found[best][0]:g}")
         emit("speedup_closed_form_vs_best_peer", found[best][1] / t_cf, "x")
     single = [
-        time_call(partial(solve_pair, p, c, np.array([st * p.stokes_velocity])), 20, 0.05)[1] for p, c, st in problems
+        best_of(partial(solve_pair, p, c, np.array([st * p.stokes_velocity])), 20, 0.05)[1] for p, c, st in problems
     ]
     emit("closed_form_single_lane_us", float(np.mean(single)) * 1e6, "us")
 

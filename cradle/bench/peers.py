@@ -10,11 +10,9 @@ collision).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from cradle.analysis.workprecision import time_call
+from cradle.analysis.timing import best_of
 from cradle.solvers.compiled.threads import threads
 from cradle.solvers.ode.solver import PEER_ODE_METHODS, compiled_integrator, peer_installed
 
@@ -51,10 +49,9 @@ def at_target(method: str, problems, refs, lanes: int, repeats: int, target: flo
         times = []
         for pair, crit, st in problems:
             v = np.full(lanes, st * pair.stokes_velocity)
-            _, t, _ = time_call(
+            _, t, _ = best_of(
                 lambda p=pair, c=crit, v=v: collisions(p, c, v, rtol, 1e-6 * rtol, V_THRESHOLD, T_MAX),
                 repeats,
-                math.inf,
             )
             times.append(t / lanes)
     t_mean = float(np.mean(times))

@@ -84,6 +84,24 @@ def test_time_call_times_every_run_and_not_the_warm_up(monkeypatch):
     assert (result, t.runs, t.mean_s, t.relative_error) == (1, 2, 2**-7, 0.0)
 
 
+def test_best_of_is_the_fastest_timed_run_after_an_untimed_first_call(monkeypatch):
+    clock = [0.0]  # binary fractions: exact sums
+    monkeypatch.setattr(timing.time, "perf_counter", lambda: clock[0])
+    durations = iter([2**-1, 2**-5, 2**-7, 2**-6, 2**-3])  # the first call (a compile) is not timed
+    calls = []
+
+    def fn():
+        calls.append(1)
+        clock[0] += next(durations)
+        return len(calls)
+
+    assert timing.best_of(fn, repeats=3) == (1, 2**-7, 3)
+    # a budget stops the runs once their total reaches it (at least one run)
+    clock[0], calls[:] = 0.0, []
+    durations = iter([2**-1, 2**-2, 2**-3, 2**-4])
+    assert timing.best_of(fn, repeats=3, budget_s=0.3) == (1, 2**-3, 2)
+
+
 def test_bad_rules_name_their_setting():
     for kw, key in (
         (dict(precision=0.0), "timing.precision"),
