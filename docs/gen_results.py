@@ -110,11 +110,15 @@ PERFORMANCE_TARGETS = {
     "default_run_cold_wall_s": ("<=", 90.0),
     "default_run_warm_wall_s": ("<=", 60.0),
     "default_run_warm_cpu_s": ("<=", 100.0),
+    "chain_n5_lanes_per_s": (">=", 1e6),
+    "simultaneous_chain_n5_ms_per_collision": ("<=", 5.0),
 }
 #: machine_reference_s on the reference machine (cradle.machine_reference.REFERENCE_MACHINE_S).
 REFERENCE_MACHINE_S = 0.15
 #: Seconds per unit of the time units the bench prints.
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
+#: Units of rates (per second): on a slower machine a rate is lower, so it is scaled the other way.
+RATE_UNITS = {"1/s"}
 #: (file under the results directory, what makes it) of the performance page's sources.
 PERFORMANCE_SOURCES = [
     ("bench.txt", "`snakemake -c2 bench` (runs `cradle bench`; minutes, on a quiet machine)"),
@@ -190,12 +194,13 @@ def _target_cell(name: str, value: str, unit: str = "", reference_s: float = REF
         return f"{op} {goal:g}: undecided"
     if v != v:  # NaN: not measured
         return f"{op} {goal:g}: undecided (not measured)"
-    if unit in TIME_UNITS:
+    timed = unit in TIME_UNITS or unit in RATE_UNITS
+    if timed:
         if not reference_s == reference_s:
             return f"{op} {goal:g}: undecided (no machine_reference_s in this run)"
-        v *= REFERENCE_MACHINE_S / reference_s
+        v *= REFERENCE_MACHINE_S / reference_s if unit in TIME_UNITS else reference_s / REFERENCE_MACHINE_S
     met = v <= goal if op == "<=" else v >= goal
-    scaled = f" ({v:.3g} on the reference machine)" if unit in TIME_UNITS and reference_s != REFERENCE_MACHINE_S else ""
+    scaled = f" ({v:.3g} on the reference machine)" if timed and reference_s != REFERENCE_MACHINE_S else ""
     return f"{op} {goal:g}: {'met' if met else 'missed'}{scaled}"
 
 

@@ -48,6 +48,12 @@ def test_times_are_judged_on_the_reference_machine():
     # twice as slow a machine: 0.5 s there is 0.25 s on the reference machine
     assert gen._target_cell("regime_map_1000x1000_s", "0.5", "s", 0.3) == "<= 0.3: met (0.25 on the reference machine)"
     assert gen._target_cell("regime_map_1000x1000_s", "0.7", "s", 0.3).startswith("<= 0.3: missed")
+    # a rate the other way: 8e5 lanes/s on the twice-as-slow machine is 1.6e6 on the reference machine
+    assert (
+        gen._target_cell("chain_n5_lanes_per_s", "8e5", "1/s", 0.3)
+        == ">= 1e+06: met (1.6e+06 on the reference machine)"
+    )
+    assert gen._target_cell("chain_n5_lanes_per_s", "8e5", "1/s", 0.15) == ">= 1e+06: missed"
     # ratios are not scaled, and a time without the machine's figure cannot be judged
     assert gen._target_cell("speedup_closed_form_vs_best_peer", "31", "x", 0.3) == ">= 30: met"
     assert "undecided" in gen._target_cell("regime_map_1000x1000_s", "0.1", "s", float("nan"))
