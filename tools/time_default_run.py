@@ -74,11 +74,15 @@ main()
 """
 
 
-def outside_jobs_cpu(total_cpu: float, compile_cpu: float, jobs_cpu: list[tuple[float, str]]) -> float:
-    """CPU seconds of a run spent outside its jobs' work: the whole run's less the kernel warm-up
-    jobs' and the jobs the worker ran (Snakemake itself, the job worker's imports and kernel loads,
-    each job's waiting client, and any job that ran by itself rather than in the worker)."""
-    return total_cpu - compile_cpu - sum(c for c, _ in jobs_cpu)
+def outside_jobs_cpu(total_cpu: float, warm_ups: list[tuple[float, str]], jobs_cpu: list[tuple[float, str]]) -> float:
+    """CPU seconds of a run spent outside its jobs' work: the whole run's less the jobs the worker
+    ran and the kernel warm-up jobs that ran by themselves (Snakemake itself, the job worker's imports
+    and kernel loads, each job's waiting client, and any other job that ran by itself).
+
+    ``warm_ups`` and ``jobs_cpu``: (CPU seconds, log path) of each; a warm-up run by the worker is
+    among ``jobs_cpu`` and is counted once."""
+    in_worker = {log for _, log in jobs_cpu}
+    return total_cpu - sum(c for c, _ in jobs_cpu) - sum(c for c, log in warm_ups if log not in in_worker)
 
 
 def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, float | str]:
@@ -103,10 +107,12 @@ def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, fl
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"snakemake failed (exit {os.waitstatus_to_exitcode(status)}); see {log}\n{text[-3000:]}")
     steps = re.findall(r"(\d+) of (\d+) steps \(100%\) done", text)
-    compile_cpu = 0.0
-    for marker in (clone / "results" / "compiled").glob("*.txt"):
+    # CPU of each kernel warm-up job (its marker), by its log's path under results/logs
+    warm_ups = []
+    for marker in sorted((clone / "results" / "compiled").glob("*.txt")):
         m = re.search(r"cpu_seconds: ([\d.]+)", marker.read_text())
-        compile_cpu += float(m.group(1)) if m else 0.0
+        warm_ups.append((float(m.group(1)) if m else 0.0, f"compiled/{marker.stem}.log"))
+    compile_cpu = sum(c for c, _ in warm_ups)
     # CPU of each job the workflow's job worker ran (the last line of its log; Snakemake's
     # benchmark file of such a job measures the waiting job, not the work)
     jobs_cpu = []
@@ -127,6 +133,7 @@ def time_run(clone: Path, cores: int, warm: bool, scratch: Path) -> dict[str, fl
         "sys": usage.ru_stime,
         "jobs": float(steps[-1][1]) if steps else float("nan"),
         "compile_cpu": compile_cpu,
+        "warm_ups": warm_ups,
         "load_before": load_before,
         "load_after": _load(),
     }
@@ -179,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
             f"# {len(r['jobs_cpu'])} jobs run by the job worker, {sum(c for c, _ in r['jobs_cpu']):.1f} s CPU "
             f"in all; the largest (s CPU): {top}"
         )
-    outside = outside_jobs_cpu(r["cpu"], r["compile_cpu"], r["jobs_cpu"])
+    outside = outside_jobs_cpu(r["cpu"], r["warm_ups"], r["jobs_cpu"])
     lines += [
         f"default_run_{mode}_outside_jobs_cpu_s {outside:.1f} s",
         f"# of it the snakemake process itself {r['snakemake_own_cpu']:.1f} s CPU (parse, DAG, scheduling); the "

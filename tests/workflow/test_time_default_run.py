@@ -53,5 +53,11 @@ def test_the_snakemake_process_records_its_own_cpu_without_its_childrens(tmp_pat
 
 def test_outside_the_jobs_is_the_total_less_the_warm_ups_and_the_worker_jobs():
     jobs = [(10.0, "a.log"), (2.5, "b.log")]
-    assert time_default_run.outside_jobs_cpu(100.0, 20.0, jobs) == 100.0 - 20.0 - 12.5
-    assert time_default_run.outside_jobs_cpu(30.0, 0.0, []) == 30.0
+    assert time_default_run.outside_jobs_cpu(100.0, [(20.0, "compiled/ehd-1.log")], jobs) == 100.0 - 20.0 - 12.5
+    assert time_default_run.outside_jobs_cpu(30.0, [], []) == 30.0
+    # a warm-up the worker ran is one of its jobs: counted once (the cold run gave -88.8 s otherwise)
+    jobs = [(54.8, "compiled/ehd-1.log"), (37.6, "benchmarks/work_precision.log")]
+    warm_ups = [(54.8, "compiled/ehd-1.log"), (6.0, "compiled/compiled_ode-2.log")]
+    assert time_default_run.outside_jobs_cpu(120.0, warm_ups, jobs) == pytest.approx(
+        120.0 - 54.8 - 37.6 - 6.0, abs=1e-12
+    )
