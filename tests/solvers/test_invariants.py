@@ -168,6 +168,7 @@ def test_lsoda_misclassification_near_the_fs_boundary_is_flagged():
     assert any("the exact closed_form FS" in m for m in res.messages)
 
 
+@pytest.mark.slow  # 30 lanes of scipy Radau at rtol 1e-10: about 20 s
 def test_accurate_integrator_lanes_are_not_flagged():
     case = LIB.case("lmu_cs_tn")
     v = np.linspace(0.2, 3.0, 30)

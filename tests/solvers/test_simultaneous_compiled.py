@@ -64,23 +64,34 @@ def test_compiled_radau_is_scipy_radau_step_for_step(case_name, collapse):
 
 @pytest.fixture(scope="module")
 def traced():
-    """St_c of both pairs per case, traced with the compiled integrator (default options)."""
+    """St_c of both pairs of a case, traced with the compiled integrator (default options), once per
+    case and only for the cases a run selects."""
     out = {}
-    for name in CASES:
-        case = LIB.case(name)
-        tr = trace_outcomes(S.simultaneous_evaluator(case, "simultaneous", P_GT_DEFAULT), (0.1, 1000.0), 120, 1e-6)
-        out[name] = tr
-    return out
+
+    def of(name):
+        if name not in out:
+            evaluate = S.simultaneous_evaluator(LIB.case(name), "simultaneous", P_GT_DEFAULT)
+            out[name] = trace_outcomes(evaluate, (0.1, 1000.0), 120, 1e-6)
+        return out[name]
+
+    return of
 
 
-@pytest.mark.parametrize("case_name", CASES)
+#: Two cases (a bridged and a thin film, both oils) in the fast suite; the other six in the slow one,
+#: whose tight scipy Radau reference costs several seconds a case.
+FAST_REFERENCE_CASES = ("hmu_cs_tk", "lmu_cs_tn")
+
+
+@pytest.mark.parametrize(
+    "case_name", [c if c in FAST_REFERENCE_CASES else pytest.param(c, marks=pytest.mark.slow) for c in CASES]
+)
 def test_compiled_matches_radau_reference(case_name, traced):
     """Outcome, first criteria and e_w of the default compiled integrator against the tight Radau
     reference (rtol 1e-12) just above each critical St (where e_w is small and the decision
     delicate) and at high St."""
     case = LIB.case(case_name)
     p12, p23 = build_pairs(case, SIM)
-    tr = traced[case_name]
+    tr = traced(case_name)
     pairs = [k for k in ("12", "23") if math.isfinite(tr[f"st_c{k}"]) and tr[f"st_c{k}"] < 30.0]
     st = [30.0] + [1.001 * tr[f"st_c{k}"] for k in pairs]
     v0 = np.array(st) * p12.stokes_velocity
