@@ -74,16 +74,28 @@ def _text(values) -> np.ndarray:
     return np.array([str(v) for v in values], dtype=object)
 
 
+def contact_values(case: ChainCase) -> dict[str, np.ndarray]:
+    """The data of every contact of ``case``, in contact order: label, oil, viscosity (Pa s), x0 and
+    x_excess (m), e_d, m~ (kg) and a~ (m); NaN (or an empty oil) where a contact is dry or has no bridge."""
+    contacts, nan = case.contacts, float("nan")
+    return {
+        "contact_label": _text(case.contact_labels),
+        "oil": _text("" if c.oil is None else c.oil.name for c in contacts),
+        "viscosity": np.array([nan if c.oil is None else c.oil.viscosity for c in contacts], float),
+        "x0": np.array([nan if c.x0 is None else c.x0 for c in contacts], float),
+        "x_excess": np.array([c.x_excess if c.bridge else nan for c in contacts], float),
+        "contact_dry_restitution": np.array([c.dry_restitution for c in contacts], float),
+        "reduced_mass": np.array([case.reduced_mass(k) for k in range(len(contacts))], float),
+        "reduced_radius": np.array([case.reduced_radius(k) for k in range(len(contacts))], float),
+    }
+
+
 def chain_case_coords(case: ChainCase) -> dict[str, tuple[tuple[str, ...], np.ndarray]]:
     """The body and contact data of ``case`` as coordinates along (case, body) and (case, contact)."""
-    bodies, contacts = case.bodies, case.contacts
-    nan = float("nan")
+    bodies = case.bodies
 
     def per_body(values) -> tuple[tuple[str, ...], np.ndarray]:
         return ("case", "body"), np.asarray([list(values)])
-
-    def per_contact(values) -> tuple[tuple[str, ...], np.ndarray]:
-        return ("case", "contact"), np.asarray([list(values)])
 
     return {
         "n_bodies": (("case",), np.array([case.n_bodies], np.int32)),
@@ -93,14 +105,7 @@ def chain_case_coords(case: ChainCase) -> dict[str, tuple[tuple[str, ...], np.nd
         "body_density": per_body(np.array([b.material.density for b in bodies], float)),
         "body_mass": per_body(np.array([b.mass for b in bodies], float)),
         "body_wall": per_body(np.array([int(b.wall) for b in bodies], np.int8)),
-        "contact_label": per_contact(_text(case.contact_labels)),
-        "oil": per_contact(_text("" if c.oil is None else c.oil.name for c in contacts)),
-        "viscosity": per_contact(np.array([nan if c.oil is None else c.oil.viscosity for c in contacts], float)),
-        "x0": per_contact(np.array([nan if c.x0 is None else c.x0 for c in contacts], float)),
-        "x_excess": per_contact(np.array([c.x_excess if c.x_excess is not None else nan for c in contacts], float)),
-        "contact_dry_restitution": per_contact(np.array([c.dry_restitution for c in contacts], float)),
-        "reduced_mass": per_contact(np.array([case.reduced_mass(k) for k in range(len(contacts))], float)),
-        "reduced_radius": per_contact(np.array([case.reduced_radius(k) for k in range(len(contacts))], float)),
+        **{name: (("case", "contact"), np.asarray([list(values)])) for name, values in contact_values(case).items()},
     }
 
 
@@ -198,6 +203,7 @@ __all__ = [
     "LANE_DIMS",
     "build_chain_dataset",
     "chain_case_coords",
+    "contact_values",
     "chain_lane_values",
     "chain_stokes",
     "pad_chain_parts",

@@ -20,6 +20,7 @@ import xarray as xr
 from cradle.analysis.chains import chain_critical_stokes, chain_sequence
 from cradle.cf import cf_attrs
 from cradle.io.analysis_datasets import annotate
+from cradle.io.chain_study import contact_values
 from cradle.io.variables import SEARCHED, partition_attrs
 from cradle.physics.chain import ChainCase, chain_of, cradle_chain, striker_chain
 from cradle.physics.models import get_model
@@ -68,25 +69,17 @@ def _st_c_validity(
 
 def _contact_coords(case: ChainCase, n_contacts: int) -> dict:
     """Film data of the contacts of ``case`` (the longest chain of a study), padded with NaN."""
+    values = contact_values(case)
 
-    def pad(values):
+    def pad(name):
         out = np.full(n_contacts, np.nan)
-        out[: len(values)] = values
-        return out
+        out[: len(values[name])] = values[name]
+        return ("contact", out)
 
-    cons = case.contacts
     return {
         "contact_label": ("contact", np.array([f"{i + 1}-{i + 2}" for i in range(n_contacts)], dtype=object)),
-        "x0": ("contact", pad([c.x0 for c in cons])),
-        "x_excess": ("contact", pad([c.x_excess if c.bridge else np.nan for c in cons])),
-        "contact_dry_restitution": ("contact", pad([c.dry_restitution for c in cons])),
-        "viscosity": ("contact", pad([np.nan if c.oil is None else c.oil.viscosity for c in cons])),
+        **{name: pad(name) for name in ("x0", "x_excess", "contact_dry_restitution", "viscosity")},
     }
-
-
-def _viscosity(contact) -> float:
-    """The contact's oil viscosity, Pa s (NaN for a dry contact)."""
-    return np.nan if contact.oil is None else contact.oil.viscosity
 
 
 def cradle_dataset(
@@ -206,7 +199,7 @@ def pairs_dataset(
             "reduced_radius": ("case", np.array([c.reduced_radius(0) for c in cases])),
             "reduced_mass": ("case", np.array([c.reduced_mass(0) for c in cases])),
             "x0": ("case", np.array([c.contacts[0].x0 for c in cases])),
-            "viscosity": ("case", np.array([_viscosity(c.contacts[0]) for c in cases])),
+            "viscosity": ("case", np.array([contact_values(c)["viscosity"][0] for c in cases])),
             "contact_dry_restitution": ("case", np.array([c.contacts[0].dry_restitution for c in cases])),
         },
         attrs={
