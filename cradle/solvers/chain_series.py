@@ -42,6 +42,7 @@ from cradle.solvers.closed_form.chain_kernel import (
     record_approach,
     start_lane,
 )
+from cradle.solvers.invariants import ROUNDOFF
 from cradle.solvers.registry import SOLVERS, chain_refusal, check_solver, check_velocities, get_solver, solve_pair
 
 #: Three-body partitions by the paper's names.
@@ -71,7 +72,8 @@ class ChainResult:
     solver_status: np.ndarray  # int8: worst over the lane's pair collisions
     nfev: np.ndarray
     energy_ratio: np.ndarray  # final / initial kinetic energy
-    valid: np.ndarray  # bool: finite, energy not risen, momentum conserved (but against a wall), not capped
+    valid: np.ndarray  # bool: finite, energy not risen, momentum conserved (but against a wall), not capped;
+    # with one contact also e_w <= e_d
     solver: str = "closed_form"
     model: str = "current"
     messages: list[str] = field(default_factory=list)
@@ -302,6 +304,17 @@ def _result(case: ChainCase, model: Model, solver: str, v0: np.ndarray, out: dic
     K = np.array([case.stokes_velocity(c) for c in range(len(case.contacts))])
     blocked = out["capped"] | (out["solver_status"] != STATUS_CODE["ok"])
     e_w, stokes, ratio, valid = lane_summaries(vel, agg, v0, m, K, case.has_wall, blocked, BALANCE_RTOL)
+    if len(case.contacts) == 1:
+        # one contact (two spheres, a sphere on a wall): its e_w is the pair's, bounded by e_d as a
+        # two-body collision's (beyond roundoff); with more contacts a contact's e_w has no such bound
+        e_d = case.contacts[0].dry_restitution
+        above = e_w[:, 0] > e_d * (1.0 + ROUNDOFF)
+        if above.any():
+            valid = valid & ~above
+            messages = messages + [
+                f"v0={v:.6g} m/s: e_w = {e:.6g} above e_d = {e_d:g}, flagged, not valid"
+                for v, e in zip(v0[above], e_w[above, 0], strict=True)
+            ]
     return ChainResult(
         case=case.name,
         body_labels=case.body_labels,

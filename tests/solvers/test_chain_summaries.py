@@ -106,3 +106,37 @@ def test_one_cap_message_per_capped_lane_naming_its_speed_and_collisions():
     for i, msg in zip(np.flatnonzero(r.capped), r.messages):
         assert msg.startswith(f"v0={v[i]:.6g} m/s: stopped at the collision cap after {r.n_collisions[i]} collisions")
         assert "flagged, not valid" in msg
+
+
+def _finished(case, final_velocities, agglomerated):
+    """The kernel's output of finished, uncapped lanes with these final velocities (m/s)."""
+    n, nc = len(final_velocities), len(case.contacts)
+    return {
+        "final_velocities": np.array(final_velocities, float),
+        "agglomerated": np.array(agglomerated, bool).reshape(n, nc),
+        "capped": np.zeros(n, bool),
+        "solver_status": np.zeros(n, np.int8),
+        "n_collisions": np.ones(n, np.int64),
+        "shortcut": np.zeros(n, bool),
+        "first_criterion": np.zeros((n, nc), np.int8),
+        "n_rebounds": np.ones((n, nc), np.int64),
+        "nfev": np.zeros(n, np.int64),
+    }
+
+
+def test_one_contact_above_e_d_is_not_valid_though_energy_and_momentum_hold():
+    from cradle.physics.models import get_model
+    from cradle.solvers.chain_series import _result
+
+    case = chain_of(cradle.load_library().case("tb_hmu_ss"))  # two like spheres
+    e_d, v0 = case.contacts[0].dry_restitution, 1.0
+    m = np.asarray(case.masses, float)
+    assert m[0] == m[1] and e_d < 0.95
+    # momentum conserved (v1 + v2 = v0), energy below the striker's, e_w = v2 - v1: one lane at e_d
+    # (a dry rebound), one at 0.95 > e_d, which only the e_w <= e_d bound of a single contact catches
+    lanes = [[(1 - e) / 2, (1 + e) / 2] for e in (e_d, 0.95)]
+    res = _result(case, get_model("current"), "closed_form", np.full(2, v0), _finished(case, lanes, [False, False]), [])
+    np.testing.assert_allclose(res.e_w[:, 0], [e_d, 0.95], rtol=1e-15)
+    assert (res.energy_ratio <= 1.0).all()
+    assert res.valid.tolist() == [True, False]
+    assert len(res.messages) == 1 and "above e_d" in res.messages[0]
