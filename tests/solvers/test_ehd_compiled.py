@@ -142,8 +142,9 @@ def test_bordered_factorisation_solves_block_bordered_systems(nblk, n, m):
         rhs = A @ x
         F = A.copy()
         piv = np.empty(N, np.int64)
-        kf.bordered_factor(F, piv, nblk, n)
-        sol = kf.bordered_solve(F, piv, nblk, n, rhs)
+        LT = np.empty((N, N))
+        kf.bordered_factor(F, piv, nblk, n, LT)
+        sol = kf.bordered_solve(F, LT, piv, nblk, n, rhs)
         assert np.allclose(sol, np.linalg.solve(A, rhs), rtol=0, atol=1e-11 * np.linalg.cond(A) * np.abs(x).max())
         assert np.abs(A @ sol - rhs).max() < 1e-12 * np.abs(A).max() * np.abs(sol).max() * N
 

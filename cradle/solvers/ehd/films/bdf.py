@@ -187,7 +187,7 @@ def _iteration_matrix(LU, J, c):
 
 
 @njit(cache=True)
-def _newton(S, t_new, y_predict, c, psi, LU, piv, scale, tol, fbuf):
+def _newton(S, t_new, y_predict, c, psi, LU, LT, piv, scale, tol, fbuf):
     """solve_bdf_system: returns (converged, n_iter, y, d, rhs_failed)."""
     cav_ = sys_cav(S)
     cnt_ = sys_cnt(S)
@@ -212,7 +212,7 @@ def _newton(S, t_new, y_predict, c, psi, LU, piv, scale, tol, fbuf):
         if not finite:
             break
         if ipar_[1] > 1:
-            dy = bordered_solve(LU, piv, ipar_[1], ipar_[0], c * fbuf - psi - d)
+            dy = bordered_solve(LU, LT, piv, ipar_[1], ipar_[0], c * fbuf - psi - d)
         else:
             dy = lu_solve(LU, piv, c * fbuf - psi - d)
         dy_norm = _rms_scaled(dy, scale)
@@ -288,6 +288,8 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     order = np.int64(1)
     n_equal_steps = 0
     LU = np.empty((N, N))
+    # the multipliers by columns, for the bordered factors of several films
+    LT = np.empty((N, N)) if ipar_[1] > 1 else np.empty((1, 1))
     piv = np.empty(N, np.int64)
     have_LU = False
     g = np.empty(nev)
@@ -338,13 +340,13 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
                     if ipar_[1] > 1:
                         # several films: I - cJ is block diagonal in the films' Z, bordered
                         # by the gaps and body speeds (films couple only through those)
-                        bordered_factor(LU, piv, ipar_[1], ipar_[0])
+                        bordered_factor(LU, piv, ipar_[1], ipar_[0], LT)
                     else:
                         lu_factor(LU, piv)
                     nlu += 1
                     have_LU = True
                 converged, n_iter, y_new, d, failed = _newton(
-                    S, t_new, y_predict, c, psi, LU, piv, scale, newton_tol, fbuf
+                    S, t_new, y_predict, c, psi, LU, LT, piv, scale, newton_tol, fbuf
                 )
                 if failed or cnt_[C_NFEV] > ipar_[4] or cnt_[C_LCP_FAIL] != 0:
                     return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh

@@ -79,8 +79,61 @@ def inverse(A):
 # --------------------------------------------------------------------------------------------
 
 
+#: LLVM inlines these into their callers; their loops index 1-D views from 0, so numba emits no
+#: negative-index wraparound and LLVM vectorises them (the arithmetic of each entry is unchanged)
+_inlined = njit(cache=True, forceinline=True)
+
+
+@_inlined
+def _sub_scaled(dst, src, s):
+    """dst -= s src, entry by entry."""
+    for j in range(dst.size):
+        dst[j] -= s * src[j]
+
+
+@_inlined
+def _sub_scaled4(d0, d1, d2, d3, src, s0, s1, s2, s3):
+    """d_r -= s_r src for four rows at once (each row as :func:`_sub_scaled`; src read once)."""
+    for j in range(src.size):
+        v = src[j]
+        d0[j] -= s0 * v
+        d1[j] -= s1 * v
+        d2[j] -= s2 * v
+        d3[j] -= s3 * v
+
+
+@_inlined
+def _sub_dot(acc, a, x):
+    """acc - a[0] x[0] - a[1] x[1] - ..., subtracted in this order."""
+    for j in range(a.size):
+        acc -= a[j] * x[j]
+    return acc
+
+
+@_inlined
+def _eliminate_rows(A, rows, nr, k, e, film, b0, N):
+    """Rows ``rows[:nr]`` -= A[i, k] row k over the columns k+1 .. e-1 and, for a film stage, the
+    border columns; four rows per pass over row k (every entry gets the same single update)."""
+    uk = A[k, k + 1 : e]
+    bk = A[k, b0:N]
+    q = 0
+    while q + 4 <= nr:
+        i0, i1, i2, i3 = rows[q], rows[q + 1], rows[q + 2], rows[q + 3]
+        l0, l1, l2, l3 = A[i0, k], A[i1, k], A[i2, k], A[i3, k]
+        _sub_scaled4(A[i0, k + 1 : e], A[i1, k + 1 : e], A[i2, k + 1 : e], A[i3, k + 1 : e], uk, l0, l1, l2, l3)
+        if film:
+            _sub_scaled4(A[i0, b0:N], A[i1, b0:N], A[i2, b0:N], A[i3, b0:N], bk, l0, l1, l2, l3)
+        q += 4
+    while q < nr:
+        i = rows[q]
+        _sub_scaled(A[i, k + 1 : e], uk, A[i, k])
+        if film:
+            _sub_scaled(A[i, b0:N], bk, A[i, k])
+        q += 1
+
+
 @njit(cache=True)
-def bordered_factor(A, piv, nblk, n):
+def bordered_factor(A, piv, nblk, n, LT):
     """LU factorisation, in place, of a matrix whose leading nblk*n rows and columns are block
     diagonal (nblk dense n x n blocks D_b, no coupling between blocks) and whose last
     m = N - nblk*n rows and columns (the border) are dense:
@@ -92,10 +145,16 @@ def bordered_factor(A, piv, nblk, n):
     chosen as pivots) and the update skips the rows and columns of the other blocks, which
     stay zero, so the factors keep the structure and cost about nblk (n + m)^3 / 3 instead of
     N^3 / 3; the border (then the Schur complement G - F D^-1 E) is factorised last, pivoting
-    among its rows. ``piv`` holds the row swaps (LAPACK convention) for :func:`bordered_solve`.
+    among its rows. ``piv`` holds the row swaps (LAPACK convention) and ``LT`` (N x N) receives
+    the multipliers by columns, LT[k, i] = A[i, k] for the i eliminated at pivot k, so that the
+    forward substitution of :func:`bordered_solve` reads contiguous memory.
+
+    Each entry receives the updates of the pivots in increasing order, one rounding each, as
+    in the textbook row-by-row elimination; only the order in which entries are visited differs.
     """
     N = A.shape[0]
     b0 = nblk * n
+    rows = np.empty(N, np.int64)
     for b in range(nblk + 1):
         o = b * n
         film = b < nblk
@@ -122,30 +181,40 @@ def bordered_factor(A, piv, nblk, n):
             akk = A[k, k]
             if akk == 0.0:
                 continue
+            # the multipliers (stored in A[i, k]); rows whose multiplier is zero stay unchanged
+            nr = 0
             for i in range(k + 1, e):
-                _eliminate(A, i, k, akk, e, film, b0, N)
+                lik = A[i, k] / akk
+                A[i, k] = lik
+                if lik != 0.0:
+                    rows[nr] = i
+                    nr += 1
             if film:
                 for i in range(b0, N):
-                    _eliminate(A, i, k, akk, e, film, b0, N)
+                    lik = A[i, k] / akk
+                    A[i, k] = lik
+                    if lik != 0.0:
+                        rows[nr] = i
+                        nr += 1
+            _eliminate_rows(A, rows, nr, k, e, film, b0, N)
+    # later stages neither swap nor update the multipliers of earlier ones
+    for b in range(nblk + 1):
+        o = b * n
+        film = b < nblk
+        e = o + n if film else N
+        for k in range(o, e):
+            for i in range(k + 1, e):
+                LT[k, i] = A[i, k]
+            if film:
+                for i in range(b0, N):
+                    LT[k, i] = A[i, k]
 
 
 @njit(cache=True)
-def _eliminate(A, i, k, akk, e, film, b0, N):
-    """Row i -= (A[i, k] / akk) row k over the stage's columns k+1 .. e-1 (and, for a film
-    stage, the border columns); the multiplier is stored in A[i, k]."""
-    lik = A[i, k] / akk
-    A[i, k] = lik
-    if lik != 0.0:
-        for j in range(k + 1, e):
-            A[i, j] -= lik * A[k, j]
-        if film:
-            for j in range(b0, N):
-                A[i, j] -= lik * A[k, j]
-
-
-@njit(cache=True)
-def bordered_solve(A, piv, nblk, n, rhs):
-    """Solve A x = rhs with the factors of :func:`bordered_factor`; returns x."""
+def bordered_solve(A, LT, piv, nblk, n, rhs):
+    """Solve A x = rhs with the factors of :func:`bordered_factor` (``A``, ``LT``, ``piv``);
+    returns x. Forward substitution column by column over LT, back substitution row by row:
+    each x[i] subtracts its terms in the same order as the textbook loops."""
     N = A.shape[0]
     b0 = nblk * n
     x = rhs.copy()
@@ -162,23 +231,15 @@ def bordered_solve(A, piv, nblk, n, rhs):
         for k in range(o, e):
             xk = x[k]
             if xk != 0.0:
-                for i in range(k + 1, e):
-                    x[i] -= A[i, k] * xk
+                _sub_scaled(x[k + 1 : e], LT[k, k + 1 : e], xk)
                 if film:
-                    for i in range(b0, N):
-                        x[i] -= A[i, k] * xk
+                    _sub_scaled(x[b0:N], LT[k, b0:N], xk)
     for i in range(N - 1, b0 - 1, -1):  # back substitution: the border, then each block
-        acc = x[i]
-        for j in range(i + 1, N):
-            acc -= A[i, j] * x[j]
-        x[i] = acc / A[i, i]
+        x[i] = _sub_dot(x[i], A[i, i + 1 : N], x[i + 1 : N]) / A[i, i]
+    xb = x[b0:N]
     for b in range(nblk - 1, -1, -1):
         o = b * n
         for i in range(o + n - 1, o - 1, -1):
-            acc = x[i]
-            for j in range(i + 1, o + n):
-                acc -= A[i, j] * x[j]
-            for j in range(b0, N):
-                acc -= A[i, j] * x[j]
-            x[i] = acc / A[i, i]
+            acc = _sub_dot(x[i], A[i, i + 1 : o + n], x[i + 1 : o + n])
+            x[i] = _sub_dot(acc, A[i, b0:N], xb) / A[i, i]
     return x
