@@ -111,6 +111,16 @@ def _sub_dot(acc, a, x):
 
 
 @_inlined
+def _sub_dot_nonzero(acc, a, x):
+    """:func:`_sub_dot` without the terms whose x is zero."""
+    for j in range(a.size):
+        xj = x[j]
+        if xj != 0.0:
+            acc -= a[j] * xj
+    return acc
+
+
+@_inlined
 def _eliminate_rows(A, rows, nr, k, e, film, b0, N):
     """Rows ``rows[:nr]`` -= A[i, k] row k over the columns k+1 .. e-1 and, for a film stage, the
     border columns; four rows per pass over row k (every entry gets the same single update)."""
@@ -146,8 +156,8 @@ def bordered_factor(A, piv, nblk, n, LT):
     stay zero, so the factors keep the structure and cost about nblk (n + m)^3 / 3 instead of
     N^3 / 3; the border (then the Schur complement G - F D^-1 E) is factorised last, pivoting
     among its rows. ``piv`` holds the row swaps (LAPACK convention) and ``LT`` (N x N) receives
-    the multipliers by columns, LT[k, i] = A[i, k] for the i eliminated at pivot k, so that the
-    forward substitution of :func:`bordered_solve` reads contiguous memory.
+    each stage's multipliers by columns, LT[k, i] = A[i, k] for the rows i > k of the stage of
+    pivot k, so that the forward substitution of :func:`bordered_solve` reads contiguous memory.
 
     Each entry receives the updates of the pivots in increasing order, one rounding each, as
     in the textbook row-by-row elimination; only the order in which entries are visited differs.
@@ -200,46 +210,53 @@ def bordered_factor(A, piv, nblk, n, LT):
     # later stages neither swap nor update the multipliers of earlier ones
     for b in range(nblk + 1):
         o = b * n
-        film = b < nblk
-        e = o + n if film else N
+        e = o + n if b < nblk else N
         for k in range(o, e):
             for i in range(k + 1, e):
                 LT[k, i] = A[i, k]
-            if film:
-                for i in range(b0, N):
-                    LT[k, i] = A[i, k]
 
 
 @njit(cache=True)
 def bordered_solve(A, LT, piv, nblk, n, rhs):
     """Solve A x = rhs with the factors of :func:`bordered_factor` (``A``, ``LT``, ``piv``);
-    returns x. Forward substitution column by column over LT, back substitution row by row:
-    each x[i] subtracts its terms in the same order as the textbook loops."""
+    returns x. Each x[i] subtracts its terms in the same order as the textbook stage-by-stage
+    substitutions; the blocks, independent of each other, advance side by side (their chains
+    of dependent operations overlap), the border rows take the blocks' terms row by row."""
     N = A.shape[0]
     b0 = nblk * n
     x = rhs.copy()
-    for b in range(nblk + 1):  # forward substitution, stage by stage
-        o = b * n
-        film = b < nblk
-        e = o + n if film else N
-        for k in range(o, e):
-            p = piv[k]
-            if p != k:
-                tmp = x[k]
-                x[k] = x[p]
-                x[p] = tmp
-        for k in range(o, e):
+    for k in range(b0):  # a block's swaps stay within its rows
+        p = piv[k]
+        if p != k:
+            tmp = x[k]
+            x[k] = x[p]
+            x[p] = tmp
+    for t in range(n):  # forward substitution in the blocks, column by column over LT
+        for b in range(nblk):
+            k = b * n + t
             xk = x[k]
             if xk != 0.0:
-                _sub_scaled(x[k + 1 : e], LT[k, k + 1 : e], xk)
-                if film:
-                    _sub_scaled(x[b0:N], LT[k, b0:N], xk)
-    for i in range(N - 1, b0 - 1, -1):  # back substitution: the border, then each block
+                _sub_scaled(x[k + 1 : (b + 1) * n], LT[k, k + 1 : (b + 1) * n], xk)
+    xd = x[0:b0]
+    for i in range(b0, N):  # the border rows: the blocks' pivots in order
+        x[i] = _sub_dot_nonzero(x[i], A[i, 0:b0], xd)
+    for k in range(b0, N):  # the border's own stage (its swaps leave the blocks' multipliers)
+        p = piv[k]
+        if p != k:
+            tmp = x[k]
+            x[k] = x[p]
+            x[p] = tmp
+    for k in range(b0, N):
+        xk = x[k]
+        if xk != 0.0:
+            _sub_scaled(x[k + 1 : N], LT[k, k + 1 : N], xk)
+    for i in range(N - 1, b0 - 1, -1):  # back substitution: the border, then the blocks
         x[i] = _sub_dot(x[i], A[i, i + 1 : N], x[i + 1 : N]) / A[i, i]
     xb = x[b0:N]
-    for b in range(nblk - 1, -1, -1):
-        o = b * n
-        for i in range(o + n - 1, o - 1, -1):
-            acc = _sub_dot(x[i], A[i, i + 1 : o + n], x[i + 1 : o + n])
+    for t in range(n - 1, -1, -1):
+        for b in range(nblk - 1, -1, -1):
+            i = b * n + t
+            e = (b + 1) * n
+            acc = _sub_dot(x[i], A[i, i + 1 : e], x[i + 1 : e])
             x[i] = _sub_dot(acc, A[i, b0:N], xb) / A[i, i]
     return x

@@ -1,0 +1,116 @@
+"""The bordered LU of the multi-film EHD systems (cradle.solvers.ehd.films.linalg) to the last bit.
+
+The compiled kernels visit the entries in a vectorisable order (four rows per pass, blocks side
+by side, multipliers read from a transposed copy), but each entry must still receive its
+operations in the order of the textbook stage-by-stage elimination and substitutions, so that
+the integrator's results do not move by a rounding. The reference here is those textbook loops
+in plain Python floats (one IEEE rounding per operation, no fused multiply-add), compared with
+exact equality, the sign of zeros included.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cradle.solvers.ehd import films as kf
+
+
+def _textbook_factor(A, nblk, n):
+    """Row-by-row elimination with partial pivoting, stage by stage (blocks, then the border)."""
+    A = [list(map(float, row)) for row in A]
+    N = len(A)
+    b0 = nblk * n
+    piv = [0] * N
+    for b in range(nblk + 1):
+        o = b * n
+        film = b < nblk
+        e = o + n if film else N
+        cols = list(range(o, e)) + (list(range(b0, N)) if film else [])
+        for k in range(o, e):
+            p = max(range(k, e), key=lambda i: (abs(A[i][k]), -i))
+            piv[k] = p
+            if p != k:
+                for j in cols:
+                    A[k][j], A[p][j] = A[p][j], A[k][j]
+            akk = A[k][k]
+            if akk == 0.0:
+                continue
+            for i in list(range(k + 1, e)) + (list(range(b0, N)) if film else []):
+                lik = A[i][k] / akk
+                A[i][k] = lik
+                if lik != 0.0:
+                    for j in [j for j in cols if j > k]:
+                        A[i][j] = A[i][j] - lik * A[k][j]
+    return A, piv
+
+
+def _textbook_solve(A, piv, nblk, n, rhs):
+    N = len(A)
+    b0 = nblk * n
+    x = list(map(float, rhs))
+    for b in range(nblk + 1):
+        o = b * n
+        film = b < nblk
+        e = o + n if film else N
+        for k in range(o, e):
+            x[k], x[piv[k]] = x[piv[k]], x[k]
+        for k in range(o, e):
+            if x[k] != 0.0:
+                for i in list(range(k + 1, e)) + (list(range(b0, N)) if film else []):
+                    x[i] = x[i] - A[i][k] * x[k]
+    for i in range(N - 1, b0 - 1, -1):
+        acc = x[i]
+        for j in range(i + 1, N):
+            acc = acc - A[i][j] * x[j]
+        x[i] = acc / A[i][i]
+    for b in range(nblk - 1, -1, -1):
+        o = b * n
+        for i in range(o + n - 1, o - 1, -1):
+            acc = x[i]
+            for j in list(range(i + 1, o + n)) + list(range(b0, N)):
+                acc = acc - A[i][j] * x[j]
+            x[i] = acc / A[i][i]
+    return x
+
+
+def _bordered_matrix(rng, nblk, n, m, zero_fraction):
+    """Random block-bordered matrix, rows scaled over 12 decades, some entries zeroed (as the
+    cavitated nodes of a film zero rows and columns of its Jacobian)."""
+    N = nblk * n + m
+    b0 = nblk * n
+    A = np.zeros((N, N))
+    for b in range(nblk):
+        blk = slice(b * n, (b + 1) * n)
+        A[blk, blk] = rng.normal(size=(n, n)) * 0.3 + np.eye(n) * rng.uniform(0.2, 2.0)
+        A[blk, b0:] = rng.normal(size=(n, m))
+        A[b0:, blk] = rng.normal(size=(m, n))
+    A[b0:, b0:] = rng.normal(size=(m, m)) + np.eye(m)
+    A[rng.random((N, N)) < zero_fraction] = 0.0
+    np.fill_diagonal(A, np.where(np.diag(A) == 0.0, 1.0, np.diag(A)))
+    return A * 10.0 ** rng.uniform(-6, 6, size=N)[:, None]
+
+
+def _same_bits(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b))
+
+
+@pytest.mark.parametrize("nblk,n,m", [(2, 48, 5), (2, 9, 5), (3, 7, 4), (1, 6, 2), (2, 5, 1)])
+@pytest.mark.parametrize("zero_fraction", [0.0, 0.4])
+def test_bordered_factor_and_solve_equal_the_textbook_loops_bit_for_bit(nblk, n, m, zero_fraction):
+    rng = np.random.default_rng(1000 * nblk + 10 * n + m + int(10 * zero_fraction))
+    N = nblk * n + m
+    for trial in range(3):
+        A = _bordered_matrix(rng, nblk, n, m, zero_fraction)
+        F = A.copy()
+        piv = np.empty(N, np.int64)
+        LT = np.zeros((N, N))
+        kf.bordered_factor(F, piv, nblk, n, LT)
+        F_ref, piv_ref = _textbook_factor(A, nblk, n)
+        assert list(piv) == piv_ref
+        assert _same_bits(F, F_ref)
+        rhs = rng.normal(size=N) * 10.0 ** rng.uniform(-3, 3, size=N)
+        rhs[rng.random(N) < 0.3] = 0.0  # zero entries: the substitutions skip their terms
+        x = kf.bordered_solve(F, LT, piv, nblk, n, rhs)
+        assert _same_bits(x, _textbook_solve(F_ref, piv_ref, nblk, n, rhs))
