@@ -1,14 +1,17 @@
 """Small dense linear algebra as plain compiled loops (compiles much faster than np.linalg / BLAS):
 products, the inverse, and the bordered block-diagonal systems of several coupled films. The
-dense LU is the shared one of :mod:`cradle.solvers.compiled.linalg`.
+dense LU of the one-film systems is the shared one of :mod:`cradle.solvers.compiled.linalg`;
+the factorisations here do the same arithmetic entry by entry.
+
+The factorisations and solves use IEEE arithmetic (``error_model="numpy"``, as the shared LU):
+a singular matrix gives non-finite values, which the integrator reports, instead of raising
+ZeroDivisionError inside a compiled loop.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
-
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 
 
 @njit(cache=True)
@@ -55,23 +58,6 @@ def dot(x, y):
     for i in range(x.size):
         acc += x[i] * y[i]
     return acc
-
-
-@njit(cache=True)
-def inverse(A):
-    n = A.shape[0]
-    LU = A.copy()
-    piv = np.empty(n, np.int64)
-    lu_factor(LU, piv)
-    out = np.empty((n, n))
-    e = np.zeros(n)
-    for j in range(n):
-        e[:] = 0.0
-        e[j] = 1.0
-        col = lu_solve(LU, piv, e)
-        for i in range(n):
-            out[i, j] = col[i]
-    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -142,7 +128,7 @@ def _eliminate_rows(A, rows, nr, k, e, film, b0, N):
         q += 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bordered_factor(A, piv, nblk, n, LT):
     """LU factorisation, in place, of a matrix whose leading nblk*n rows and columns are block
     diagonal (nblk dense n x n blocks D_b, no coupling between blocks) and whose last
@@ -150,7 +136,7 @@ def bordered_factor(A, piv, nblk, n, LT):
 
         A = [[D, E], [F, G]],  D = diag(D_1 .. D_nblk).
 
-    Gaussian elimination with partial pivoting as :func:`lu_factor`, stage by stage: a column
+    Gaussian elimination with partial pivoting as :func:`cradle.solvers.compiled.linalg.lu_factor`, stage by stage: a column
     of block b takes its pivot from the rows of block b (border rows are eliminated, never
     chosen as pivots) and the update skips the rows and columns of the other blocks, which
     stay zero, so the factors keep the structure and cost about nblk (n + m)^3 / 3 instead of
@@ -216,7 +202,7 @@ def bordered_factor(A, piv, nblk, n, LT):
                 LT[k, i] = A[i, k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bordered_solve(A, LT, piv, nblk, n, rhs):
     """Solve A x = rhs with the factors of :func:`bordered_factor` (``A``, ``LT``, ``piv``);
     returns x. Each x[i] subtracts its terms in the same order as the textbook stage-by-stage
@@ -260,3 +246,25 @@ def bordered_solve(A, LT, piv, nblk, n, rhs):
             acc = _sub_dot(x[i], A[i, i + 1 : e], x[i + 1 : e])
             x[i] = _sub_dot(acc, A[i, b0:N], xb) / A[i, i]
     return x
+
+
+@njit(cache=True, error_model="numpy")
+def inverse(A):
+    """A^-1, column by column from the LU factors with partial pivoting: the arithmetic of
+    :func:`cradle.solvers.compiled.linalg.lu_factor` and ``lu_solve`` (each entry's operations in the same order), run
+    by the vectorised loops of :func:`bordered_factor` and :func:`bordered_solve` (a dense
+    matrix is a border without blocks)."""
+    n = A.shape[0]
+    LU = A.copy()
+    piv = np.empty(n, np.int64)
+    LT = np.empty((n, n))
+    bordered_factor(LU, piv, 0, 0, LT)
+    out = np.empty((n, n))
+    e = np.zeros(n)
+    for j in range(n):
+        e[:] = 0.0
+        e[j] = 1.0
+        col = bordered_solve(LU, LT, piv, 0, 0, e)
+        for i in range(n):
+            out[i, j] = col[i]
+    return out
