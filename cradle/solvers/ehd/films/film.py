@@ -30,7 +30,7 @@ from cradle.solvers.ehd.films.layout import (
     sys_xi,
 )
 from cradle.solvers.ehd.films.linalg import (
-    inverse,
+    inverse_transposed,
 )
 
 
@@ -79,10 +79,7 @@ def film_block(S, f, cav):
         for b in range(nw):
             sub[a, b] = Mnn_[iw[a], iw[b]]
     if nw > 0:
-        inv = inverse(sub)
-        for a in range(nw):
-            for b in range(nw):
-                cinv_[f, k, b, a] = inv[a, b]
+        cinv_[f, k, :nw, :nw] = inverse_transposed(sub)
     for a in range(nw):
         acc = 0.0
         for i in range(n):

@@ -249,22 +249,42 @@ def bordered_solve(A, LT, piv, nblk, n, rhs):
 
 
 @njit(cache=True, error_model="numpy")
-def inverse(A):
-    """A^-1, column by column from the LU factors with partial pivoting: the arithmetic of
-    :func:`cradle.solvers.compiled.linalg.lu_factor` and ``lu_solve`` (each entry's operations in the same order), run
-    by the vectorised loops of :func:`bordered_factor` and :func:`bordered_solve` (a dense
-    matrix is a border without blocks)."""
+def inverse_transposed(A):
+    """(A^-1)^T: row j is the solution of A x = e_j from the LU factors with partial pivoting,
+    with the arithmetic of :func:`cradle.solvers.compiled.linalg.lu_factor` and ``lu_solve``
+    (each entry's operations in the same order), on the vectorised loops of
+    :func:`bordered_factor` (a dense matrix is a border without blocks); the n solutions
+    advance side by side (their chains of dependent operations overlap)."""
     n = A.shape[0]
     LU = A.copy()
     piv = np.empty(n, np.int64)
     LT = np.empty((n, n))
     bordered_factor(LU, piv, 0, 0, LT)
-    out = np.empty((n, n))
-    e = np.zeros(n)
+    X = np.zeros((n, n))
     for j in range(n):
-        e[:] = 0.0
-        e[j] = 1.0
-        col = bordered_solve(LU, LT, piv, 0, 0, e)
-        for i in range(n):
-            out[i, j] = col[i]
-    return out
+        X[j, j] = 1.0
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            for j in range(n):
+                tmp = X[j, k]
+                X[j, k] = X[j, p]
+                X[j, p] = tmp
+    for k in range(n):  # forward substitution, column by column over LT
+        lk = LT[k, k + 1 : n]
+        for j in range(n):
+            xk = X[j, k]
+            if xk != 0.0:
+                _sub_scaled(X[j, k + 1 : n], lk, xk)
+    for i in range(n - 1, -1, -1):  # back substitution, row by row
+        ui = LU[i, i + 1 : n]
+        d = LU[i, i]
+        for j in range(n):
+            X[j, i] = _sub_dot(X[j, i], ui, X[j, i + 1 : n]) / d
+    return X
+
+
+@njit(cache=True)
+def inverse(A):
+    """A^-1 (see :func:`inverse_transposed`)."""
+    return inverse_transposed(A).T.copy()
