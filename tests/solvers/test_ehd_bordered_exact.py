@@ -91,6 +91,24 @@ def _bordered_matrix(rng, nblk, n, m, zero_fraction):
     return A * 10.0 ** rng.uniform(-6, 6, size=N)[:, None]
 
 
+@pytest.mark.parametrize("zero_column", [0, 1, 5, 47])
+def test_bordered_factor_with_zero_pivots_equals_the_textbook_loops(zero_column):
+    """A column that is zero in its stage's rows gives a zero pivot (the elimination skips it),
+    alone or as the second of a pair of pivots."""
+    rng = np.random.default_rng(zero_column)
+    nblk, n, m = 2, 48, 5
+    A = _bordered_matrix(rng, nblk, n, m, 0.0)
+    A[n : 2 * n, n + zero_column] = 0.0
+    A[: zero_column + 1, zero_column] = 0.0
+    A[zero_column + 1 : n, zero_column] = 0.0
+    F = A.copy()
+    piv = np.empty(A.shape[0], np.int64)
+    kf.bordered_factor(F, piv, nblk, n, np.zeros_like(A))
+    F_ref, piv_ref = _textbook_factor(A, nblk, n)
+    assert list(piv) == piv_ref
+    assert _same_bits(F, F_ref)
+
+
 def _same_bits(a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     return np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b))
