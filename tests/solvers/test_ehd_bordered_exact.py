@@ -149,3 +149,44 @@ def test_inverse_equals_the_shared_lu_solves_bit_for_bit(n):
         kf.lu_factor(LU, piv)
         ref = np.column_stack([kf.lu_solve(LU, piv, np.eye(n)[j]) for j in range(n)])
         assert _same_bits(kf.inverse(A), ref)
+
+
+#: Three-body ehd-pv collisions (nominal alpha, default numerics) as computed before the bordered
+#: loops were reordered for speed (the textbook loops): every float to the bit, as float.hex
+_STORED_THREE_BODY = {
+    ("hmu_cs_tk", 2.45): {
+        "outcome": "NC",
+        "e_w23": "0x1.0c578833fce98p-3",
+        "min_gap_m": ("0x1.049c51b531a95p-16", "0x1.a7faa417c1962p-18"),
+        "peak_pressure_Pa": ("0x1.2a3c8d5ff2e54p+39", "0x1.4fa02e0b5aed4p+34"),
+        "final_speeds": ("0x1.289c6da5b3635p-2", "0x1.289bba48f84e9p-2", "0x1.aec7d811544dbp-2"),
+        "n_steps": 2341,
+        "nfev": 9774,
+    },
+    ("lmu_ss_tk", 1.0): {
+        "outcome": "FA",
+        "e_w23": "0x0.0p+0",
+        "min_gap_m": ("0x1.4dacb7dac26ebp-16", "0x1.56ea897aff872p-18"),
+        "peak_pressure_Pa": ("0x1.7b3d0f8e49d29p+21", "0x1.a4bee3106f0fcp+22"),
+        "final_speeds": ("0x1.55616337880c8p-2", "0x1.55506992ca362p-2", "0x1.554e3335adbdap-2"),
+        "n_steps": 327,
+        "nfev": 1161,
+    },
+}
+
+
+@pytest.mark.parametrize("name,st", sorted(_STORED_THREE_BODY))
+def test_three_body_collisions_reproduce_the_stored_results_to_the_bit(name, st):
+    from cradle.io.library import load_library
+    from cradle.physics.models import build_pairs, get_model
+    from cradle.physics.piezoviscosity import ViscosityLaw
+    from cradle.solvers.ehd.three_body import collide_case
+
+    case = load_library().case(name)
+    v0 = st * build_pairs(case, get_model("ehd-pv"))[0].stokes_velocity
+    r = collide_case(case, [v0], ViscosityLaw("barus", case.oil.pressure_viscosity))[0]
+    ref = _STORED_THREE_BODY[(name, st)]
+    assert (r.status, r.outcome, r.n_steps, r.nfev) == ("ok", ref["outcome"], ref["n_steps"], ref["nfev"])
+    assert r.e_w23 == float.fromhex(ref["e_w23"])
+    for key in ("min_gap_m", "peak_pressure_Pa", "final_speeds"):
+        assert tuple(getattr(r, key)) == tuple(map(float.fromhex, ref[key])), key

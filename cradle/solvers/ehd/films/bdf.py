@@ -44,6 +44,7 @@ from cradle.solvers.ehd.films.layout import (
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
+    copy_into,
     matmat,
 )
 
@@ -92,13 +93,14 @@ def _change_D(D, order, factor):
     U = _compute_R(order, 1.0)
     RU = matmat(R, U)
     newD = matmat(RU.T.copy(), D[: order + 1].copy())
-    D[: order + 1] = newD
+    for j in range(order + 1):
+        copy_into(D[j], newD[j])
 
 
 @njit(cache=True)
 def _dense_eval(t, t_new, h, order, Dd, out):
     """BdfDenseOutput: y(t) = D0 + sum_j D_j prod_{k<j} (t - (t_new - h k)) / (h (k + 1))."""
-    out[:] = Dd[0]
+    copy_into(out, Dd[0])
     p = 1.0
     for j in range(order):
         p *= (t - (t_new - h * j)) / (h * (1.0 + j))
@@ -148,7 +150,8 @@ def _record(S, hist, nh, t, y, meas):
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     if nh >= hist.shape[0]:
         new = np.empty((2 * hist.shape[0], hist.shape[1]))
-        new[:nh] = hist[:nh]
+        for i in range(nh):
+            copy_into(new[i], hist[i])
         hist = new
     hist[nh, 0] = t
     for f in range(nf):
@@ -283,8 +286,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh
     njev += 1
     D = np.zeros((MAX_ORDER + 3, N))
-    D[0] = y
-    D[1] = f0 * h_abs
+    copy_into(D[0], y)
+    for i in range(N):
+        D[1, i] = f0[i] * h_abs
     order = np.int64(1)
     n_equal_steps = 0
     LU = np.empty((N, N))
@@ -380,10 +384,12 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         t = t_new
         y = y_new
         n_steps += 1
-        D[order + 2] = d - D[order + 1]
-        D[order + 1] = d
+        for i in range(N):
+            D[order + 2, i] = d[i] - D[order + 1, i]
+        copy_into(D[order + 1], d)
         for i in range(order, -1, -1):
-            D[i] += D[i + 1]
+            for q in range(N):
+                D[i, q] += D[i + 1, q]
         if n_equal_steps >= order + 1:
             if order > 1:
                 error_m_norm = _rms_scaled(_ERRC[order - 1] * D[order], scale)
@@ -450,7 +456,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
             _measure_films(S, yev, meas, have)
             hist, nh = _record(S, hist, nh, t_first, yev, meas)
             return ST_EVENT, t_first, yev, first, njev, nlu, n_steps, hist, nh
-        g[:] = g_new
+        copy_into(g, g_new)
         _measure_films(S, y, meas, have)
         hist, nh = _record(S, hist, nh, t, y, meas)
         if t == t_end:

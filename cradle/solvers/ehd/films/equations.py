@@ -43,6 +43,7 @@ from cradle.solvers.ehd.films.layout import (
     sys_xif,
 )
 from cradle.solvers.ehd.films.linalg import (
+    copy_into,
     dot,
     vecmat,
 )
@@ -171,7 +172,7 @@ def jac_into(S, y, J):
             ok_all = False
             continue
         cav = cav_[f].copy()
-        cavs[f, :] = cav
+        copy_into(cavs[f], cav)
         eps = fpar_[f, F_EPS]
         code = int(fpar_[f, F_VISC])
         va, vb, vc = fpar_[f, F_VA], fpar_[f, F_VB], fpar_[f, F_VC]

@@ -30,6 +30,7 @@ from cradle.solvers.ehd.films.layout import (
     sys_xi,
 )
 from cradle.solvers.ehd.films.linalg import (
+    copy_into,
     inverse_transposed,
 )
 
@@ -79,7 +80,9 @@ def film_block(S, f, cav):
         for b in range(nw):
             sub[a, b] = Mnn_[iw[a], iw[b]]
     if nw > 0:
-        cinv_[f, k, :nw, :nw] = inverse_transposed(sub)
+        XT = inverse_transposed(sub)
+        for a in range(nw):
+            copy_into(cinv_[f, k, a, :nw], XT[a])
     for a in range(nw):
         acc = 0.0
         for i in range(n):
@@ -188,7 +191,7 @@ def film_state(S, f, y, frozen, cav_use):
                         gbest = -G[i]
         if not anyW and not anyC:
             ok = True
-            cav_[f, :] = cav
+            copy_into(cav_[f], cav)
             break
         if anyW:
             for i in range(n):

@@ -259,7 +259,7 @@ def sys_cnext(S):
 
 @njit(cache=True)
 def sys_cnt(S):
-    return _iv(S, np.int64(O_CNT), N_CNT)
+    return _iv(S, np.int64(O_CNT), np.int64(N_CNT))
 
 
 @njit(cache=True)

@@ -14,6 +14,14 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, forceinline=True)
+def copy_into(dst, src):
+    """dst[:] = src (1-D), as a loop: numba's slice assignment from an array compiles a
+    shape-mismatch message, with string formatting, into the group that uses it."""
+    for i in range(dst.size):
+        dst[i] = src[i]
+
+
 @njit(cache=True)
 def matvec(A, x):
     m, k = A.shape
@@ -259,7 +267,8 @@ def inverse_transposed(A):
     LU = A.copy()
     piv = np.empty(n, np.int64)
     LT = np.empty((n, n))
-    bordered_factor(LU, piv, 0, 0, LT)
+    none = np.int64(0)  # typed as the integrator's block counts: one specialisation
+    bordered_factor(LU, piv, none, none, LT)
     X = np.zeros((n, n))
     for j in range(n):
         X[j, j] = 1.0
