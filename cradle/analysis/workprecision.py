@@ -346,7 +346,8 @@ def run_work_precision(spec: WorkPrecisionSpec, library, progress=None):
     def time_closed_form(ip: int, fn, fn_lanes, lanes: int, code: str):
         ref, t = timed(fn, code)
         cf_single[ip], cf_single_rse[ip] = t.mean_s, t.relative_error
-        _, t = time_call(fn_lanes, rule, warmup=True)  # a first call over many lanes starts numba's threads
+        # the kernel's first call over many lanes in the process starts numba's threads: warmed once
+        _, t = timed(fn_lanes, f"{code} over {lanes} lanes")
         cf_lane[ip], cf_lane_rse[ip] = t.mean_s / lanes, t.relative_error
         return ref
 

@@ -126,3 +126,38 @@ def test_bad_rules_name_their_setting():
     # fewer runs allowed than the minimum: that many, with one run's precision undecided
     rule = WorkPrecisionSpec(repeats=1, timing_min_runs=2).timing_rule
     assert (rule.min_runs, rule.max_runs) == (1, 1)
+
+
+def test_the_study_warms_each_computation_once_per_process(monkeypatch):
+    """An untimed warm-up is a one-off cost of the process (a kernel loaded, numba's threads
+    started): the study pays it once per computation, not again for every problem."""
+    import numpy as np
+
+    import cradle.analysis.workprecision as wp
+    from cradle.io.library import load_library
+
+    warm_ups: list[int] = []
+    real = wp.time_call
+
+    def spy(fn, rule, warmup=False):
+        result, t = real(fn, rule, warmup=warmup)
+        if warmup:
+            warm_ups.append(np.size(getattr(result, "v0", [])))
+        return result, t
+
+    monkeypatch.setattr(wp, "time_call", spy)
+    spec = WorkPrecisionSpec(
+        cases=("lmu_cs_tn",),
+        stokes_factors=(1.001, 3.0),
+        three_body_cases=(),
+        methods=("compiled_dopri5",),
+        rtols=(1e-3,),
+        repeats=2,
+    )
+    parts = wp.run_work_precision(spec, library=load_library())
+    n_problems = parts.coords["problem"][1].size
+    assert n_problems == 4  # two pairs at two Stokes numbers
+    # one warm-up each: the single closed-form call, the closed form over 10,000 lanes, the method
+    assert sorted(warm_ups) == [1, 1, 10_000]
+    lanes = parts.data_vars["closed_form_time_per_lane"][1]
+    assert np.all(np.isfinite(lanes) & (lanes > 0))
