@@ -197,9 +197,11 @@ work_precision:
     optional_methods: [cvode_bdf, cvode_adams, numbalsoda_lsoda]   # where installed (extra peers)
     rtols: [1.0e-3, 1.0e-5, 1.0e-8]
     # each timing: runs repeated until the relative standard error of their mean is <= timing_precision,
-    # at least timing_min_runs, at most repeats, no more than the minimum once they have used budget_s
+    # at least timing_min_runs, at most repeats, no more than the minimum once they have used budget_s;
+    # a point whose first run alone used budget_s is timed once, its precision undecided (as in the
+    # simultaneous chart): the second run of each slow point was about a sixth of this job's CPU
     timing_precision: 0.05
-    timing_min_runs: 2
+    timing_min_runs: 1
     repeats: 5
     budget_s: 0.2
   work_precision_full:       # not a default target (several minutes): every tolerance
