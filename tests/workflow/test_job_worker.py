@@ -152,3 +152,46 @@ def test_the_worker_loads_a_kernel_group_once_its_warm_up_marker_exists(tmp_path
         assert probe_code() > 10  # the worker loaded it before forking this job
     finally:
         _job_worker.stop(proc, path)
+
+
+DRAW = textwrap.dedent(
+    """
+    import os, sys
+    os.environ["MPLBACKEND"] = "Agg"
+    sys.path.insert(0, {scripts!r})
+    import matplotlib.pyplot as plt
+    import numpy as np
+    import xarray as xr
+    import _job_worker
+    if {warm!r}:
+        _job_worker._warm_first_use({folder!r})
+        # what it loaded, a figure left open, a file left behind
+        loaded = all(m in sys.modules for m in ("matplotlib.backends.backend_pdf", "netCDF4"))
+        print("loaded" if loaded else "not loaded", len(plt.get_fignums()), len(os.listdir({folder!r})))
+    fig, ax = plt.subplots()
+    ax.semilogx([0.1, 1.0, 10.0], [0.0, 0.4, 0.8], "s--", label=r"$e_\\mathrm{{w}}$")
+    ax.set_xlabel("St")
+    ax.legend()
+    fig.savefig({png!r}, dpi=150)
+    xr.Dataset({{"e_w": ("St", np.linspace(0.0, 0.8, 5))}}).to_netcdf({nc!r}, engine="netcdf4")
+    """
+)
+
+
+def test_the_worker_warm_up_leaves_nothing_behind_and_changes_no_output(tmp_path):
+    """The worker draws and saves a figure and writes and reads a NetCDF file once before serving, so
+    that its forks do not each pay those first uses; what a job writes after it is the same bytes."""
+    out = {}
+    for warm in (False, True):
+        folder = tmp_path / f"worker_{warm}"
+        folder.mkdir()
+        png, nc = tmp_path / f"fig_{warm}.png", tmp_path / f"data_{warm}.nc"
+        script = DRAW.format(scripts=str(SCRIPTS), warm=warm, folder=str(folder), png=str(png), nc=str(nc))
+        proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+        out[warm] = proc.stdout.split(), png.read_bytes(), nc
+    assert out[True][0] == ["loaded", "0", "0"]  # the backends loaded, no figure open, no file left
+    assert out[True][1] == out[False][1]  # the PNG, byte for byte
+    import xarray as xr
+
+    with xr.open_dataset(out[False][2]) as a, xr.open_dataset(out[True][2]) as b:
+        xr.testing.assert_identical(a, b)
