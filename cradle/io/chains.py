@@ -151,6 +151,7 @@ def cradle_dataset(
             "model": model,
             "p_gt_Pa": float(p_gt),
             "solver": get_model(model).solver,
+            **validity.attrs(),
         },
     )
     ds["agglomerated"] = ds["agglomerated"].where(~np.isnan(ds["e_w"]), -1).astype(np.int8)
@@ -211,6 +212,7 @@ def pairs_dataset(
             "model": model,
             "p_gt_Pa": float(p_gt),
             "solver": get_model(model).solver,
+            **validity.attrs(),
         },
     )
     return annotate(ds, "chain_pairs")
@@ -257,6 +259,7 @@ def striker_dataset(
             "model": model,
             "p_gt_Pa": float(p_gt),
             "solver": get_model(model).solver,
+            **validity.attrs(),
         },
     )
     return annotate(ds, "chain_striker")

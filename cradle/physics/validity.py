@@ -29,8 +29,9 @@ fails one is flagged ``outside_validity`` with a bit per check (:data:`VALIDITY_
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -46,6 +47,10 @@ VALIDITY_BIT = {name: 1 << i for i, name in enumerate(VALIDITY_FLAGS)}
 STOKES_RESOLUTION = 1e3
 
 _EPS = float(np.finfo(float).eps)
+
+
+#: the fields of :class:`ValidityThresholds`, in order
+_THRESHOLD_NAMES = ("re_max", "ca_min", "gap_ratio_max", "stokes_resolution")
 
 
 @dataclass(frozen=True)
@@ -64,7 +69,7 @@ class ValidityThresholds:
     stokes_resolution: float = STOKES_RESOLUTION
 
     def __post_init__(self) -> None:
-        for name in ("re_max", "ca_min", "gap_ratio_max", "stokes_resolution"):
+        for name in _THRESHOLD_NAMES:
             value = getattr(self, name)
             if (
                 isinstance(value, bool)
@@ -74,8 +79,29 @@ class ValidityThresholds:
             ):
                 raise CradleInputError(f"validity.{name}", f"must be a positive finite number, got {value!r}")
 
+    def attrs(self) -> dict[str, float]:
+        """The thresholds as dataset attributes (``validity_<name>``), so that a stored flag can be
+        read with the threshold it was judged against."""
+        return {f"validity_{name}": float(getattr(self, name)) for name in _THRESHOLD_NAMES}
+
+    @classmethod
+    def from_attrs(cls, attrs: Mapping[str, Any]) -> ValidityThresholds | None:
+        """The thresholds stored by :meth:`attrs` (None where a dataset does not carry them all)."""
+        keys = [f"validity_{name}" for name in _THRESHOLD_NAMES]
+        if not all(k in attrs for k in keys):
+            return None
+        return cls(*(float(attrs[k]) for k in keys))
+
 
 DEFAULT_THRESHOLDS = ValidityThresholds()
+
+#: what failing each check means, in terms of its threshold
+_FAILED_WHEN = {
+    "reynolds": lambda t: f"Re > {t.re_max:g}",
+    "capillary": lambda t: f"Ca < {t.ca_min:g}",
+    "gap_ratio": lambda t: f"x0/a~ > {t.gap_ratio_max:g}",
+    "stokes_unresolved": lambda t: f"St < {t.stokes_resolution:g} I(delta)",
+}
 
 
 def reynolds(liquid_density: float, speed: npt.ArrayLike, gap: float, viscosity: float) -> np.ndarray:
@@ -146,9 +172,13 @@ def combine(*checks: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     }
 
 
-def describe(bits: int) -> str:
-    """The names of the checks a lane's ``outside_validity`` bits say it fails ("" if none)."""
-    return ", ".join(name for name in VALIDITY_FLAGS if int(bits) & VALIDITY_BIT[name])
+def describe(bits: int, thresholds: ValidityThresholds | None = None) -> str:
+    """The names of the checks a lane's ``outside_validity`` bits say it fails ("" if none); with
+    ``thresholds``, each with the condition it failed (e.g. "reynolds (Re > 0.1)")."""
+    names = [name for name in VALIDITY_FLAGS if int(bits) & VALIDITY_BIT[name]]
+    if thresholds is None:
+        return ", ".join(names)
+    return ", ".join(f"{name} ({_FAILED_WHEN[name](thresholds)})" for name in names)
 
 
 def relative_speed_bound(masses: npt.ArrayLike, c: int, striker_speed: npt.ArrayLike) -> np.ndarray:

@@ -10,7 +10,7 @@ import xarray as xr
 from cradle.analysis.chains import outside_stokes
 from cradle.io.chains import SEARCHED
 from cradle.physics.chain import ChainCase
-from cradle.physics.validity import describe
+from cradle.physics.validity import ValidityThresholds, describe
 from cradle.report.tables import markdown_table
 from cradle.solvers.base import CRITERION_NAMES, STATUS_NAMES
 from cradle.solvers.chain_series import ChainResult
@@ -106,8 +106,10 @@ class _Marks:
 
     SYMBOLS = ("†", "‡", "§", "¶", "‖")
 
-    def __init__(self) -> None:
+    def __init__(self, thresholds: ValidityThresholds | None = None) -> None:
         self.used: dict[int, str] = {}
+        # the thresholds the flags were judged against (from the dataset); None: not stored
+        self.thresholds = thresholds
 
     def __call__(self, bits) -> str:
         bits = int(bits)
@@ -122,8 +124,8 @@ class _Marks:
         """The footnotes of the marks used, each its own paragraph after the table ("" if none)."""
         notes = [
             f"{mark} Outside the models' validity: the chain's lane at this critical speed fails the "
-            f"{describe(bits)} check{'s' if ',' in describe(bits) else ''} (section 3.1, thresholds of the "
-            "config's `validity:`); the transition lies beyond the models' assumptions."
+            f"{describe(bits, self.thresholds)} check{'s' if ',' in describe(bits) else ''} (section 3.1, "
+            "thresholds of the config's `validity:`); the transition lies beyond the models' assumptions."
             for bits, mark in self.used.items()
         ]
         return "".join("\n\n" + n for n in notes)
@@ -154,7 +156,7 @@ def cradle_table_markdown(ds: xr.Dataset) -> str:
     footnote naming the failed checks), the partition sequence along St, whether the last ball
     always leaves, and the St of the grid whose lanes are outside validity."""
     rows = []
-    marks = _Marks()
+    marks = _Marks(ValidityThresholds.from_attrs(ds.attrs))
     st_grid = ds["stokes"].values
     sr = (float(st_grid[0]), float(st_grid[-1]))
     bits = _st_c_bits(ds)
@@ -201,7 +203,7 @@ def cradle_table_markdown(ds: xr.Dataset) -> str:
 def wall_table_markdown(ds: xr.Dataset) -> str:
     """Per single-contact case: m~, a~, St_c (marked where outside the models' validity) and its
     speed, and the St of the grid whose lanes are outside validity."""
-    marks = _Marks()
+    marks = _Marks(ValidityThresholds.from_attrs(ds.attrs))
     bits = _st_c_bits(ds)
     st_grid = ds["stokes"].values
     lanes = ds["outside_validity"].values if "outside_validity" in ds else None
@@ -225,7 +227,7 @@ def wall_table_markdown(ds: xr.Dataset) -> str:
 
 def striker_table_markdown(ds: xr.Dataset) -> str:
     rows = []
-    marks = _Marks()
+    marks = _Marks(ValidityThresholds.from_attrs(ds.attrs))
     bits = _st_c_bits(ds)
     for i, r in enumerate(ds["radius_ratio"].values):
         st, fl = ds["st_c"].values[i], ds["st_c_searched"].values[i]

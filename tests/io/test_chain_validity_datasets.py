@@ -110,6 +110,10 @@ def test_chains_section_datasets_carry_each_contacts_flags_at_the_given_threshol
     assert np.any(ov.values & VALIDITY_BIT["reynolds"]) and not np.all(ov.values & VALIDITY_BIT["reynolds"])
     wall = chain_study_dataset("wall", cfg, LIB, strict)
     assert wall["outside_validity"].dims == ("case", "stokes") and np.any(wall["outside_validity"].values)
+    # each dataset stores the thresholds its flags were judged against, so that a reader (the
+    # report's footnotes) can name them
+    for d in (ds, wall):
+        assert ValidityThresholds.from_attrs(d.attrs) == strict
     # default thresholds flag fewer lanes
     assert int((chain_study_dataset("wall", cfg, LIB)["outside_validity"] != 0).sum()) < int(
         (wall["outside_validity"] != 0).sum()

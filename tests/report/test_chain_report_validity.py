@@ -15,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 from cradle.analysis.chains import outside_stokes
-from cradle.physics.validity import VALIDITY_BIT
+from cradle.physics.validity import VALIDITY_BIT, ValidityThresholds
 from cradle.plot.chains import fig_chain_outcomes, fig_chain_st_c, fig_models_st_c, fig_striker_st_c, fig_wall_vs_sphere
 from cradle.report.chains import (
     beyond_the_paper,
@@ -281,3 +281,22 @@ def test_wall_striker_and_models_figures_mark_the_flags():
     assert opened == [(5, 9.0)]
     assert open_and_filled(fig.axes[0], "o")[0] == []
     plt.close(fig)
+
+
+def test_footnotes_name_the_thresholds_the_dataset_was_judged_against():
+    ds = cradle_ds(flagged_default())
+    ds.attrs.update(ValidityThresholds(re_max=0.05, ca_min=25.0).attrs())
+    md = cradle_table_markdown(ds)
+    assert "fails the reynolds (Re > 0.05) check " in md
+    assert "reynolds (Re > 0.05), capillary (Ca < 25) checks" in md
+    # without stored thresholds the footnote names the checks only (no value is guessed)
+    plain = cradle_table_markdown(cradle_ds(flagged_default()))
+    assert "Re >" not in plain and "fails the reynolds check " in plain
+
+
+def test_thresholds_round_trip_through_dataset_attributes():
+    t = ValidityThresholds(re_max=0.02, ca_min=3.0, gap_ratio_max=0.05, stokes_resolution=100.0)
+    assert ValidityThresholds.from_attrs(t.attrs()) == t
+    partial = t.attrs()
+    del partial["validity_ca_min"]
+    assert ValidityThresholds.from_attrs(partial) is None
