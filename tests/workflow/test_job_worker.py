@@ -166,9 +166,7 @@ DRAW = textwrap.dedent(
     if {warm!r}:
         _job_worker._warm_first_use({folder!r})
         # what it loaded, a figure left open, a file left behind
-        from cradle.io.provenance import dependency_versions
         loaded = all(m in sys.modules for m in ("matplotlib.backends.backend_pdf", "netCDF4"))
-        loaded = loaded and dependency_versions.cache_info().currsize == 1
         print("loaded" if loaded else "not loaded", len(plt.get_fignums()), len(os.listdir({folder!r})))
     fig, ax = plt.subplots()
     ax.semilogx([0.1, 1.0, 10.0], [0.0, 0.4, 0.8], "s--", label=r"$e_\\mathrm{{w}}$")

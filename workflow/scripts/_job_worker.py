@@ -248,11 +248,10 @@ def _warm_ready_groups(pending: dict[str, str], stamps: dict[str, tuple[int, int
 
 def _warm_first_use(folder: str) -> None:
     """Pay here, once, what each fork would otherwise pay again on its first figure and its first
-    NetCDF file: matplotlib's fonts, mathtext parser, Agg and PDF backends and PNG writer,
-    xarray's netCDF4 backend (its engine lookup and the library's first open and write), and the
-    package versions a dataset's provenance records. Nothing of it reaches a job: the figure is
-    closed and the file, in the worker's own folder, removed. A step that fails leaves its cost to
-    the forks, as before."""
+    NetCDF file: matplotlib's fonts, mathtext parser, Agg and PDF backends and PNG writer, and
+    xarray's netCDF4 backend (its engine lookup and the library's first open and write). Nothing of
+    it reaches a job: the figure is closed and the file, in the worker's own folder, removed. A
+    step that fails leaves its cost to the forks, as before."""
     import io
 
     try:
@@ -277,12 +276,6 @@ def _warm_first_use(folder: str) -> None:
         with xr.open_dataset(nc, engine="netcdf4") as ds:
             ds.load()
         os.unlink(nc)
-    except Exception:  # noqa: BLE001
-        pass
-    try:  # the package versions every dataset records (a metadata scan; cached per process)
-        from cradle.io.provenance import dependency_versions
-
-        dependency_versions()
     except Exception:  # noqa: BLE001
         pass
 
