@@ -20,9 +20,7 @@ script run by hand, a worker that was stopped or is still importing), when it as
 than one thread (the worker's libraries were loaded for one), or when a source file the worker
 imported has changed since it started. Once a kernel group's warm-up marker (``results/compiled/``, written
 when the group is in numba's disk cache) exists, the worker loads that group's compiled kernels
-too, before its next fork, so the jobs after it start with them loaded. Before its first fork it
-also draws and saves one figure and writes and reads one NetCDF file (:func:`_warm_first_use`),
-the first uses that each fork would otherwise pay again (about 0.25 s of CPU a job).
+too, before its next fork, so the jobs after it start with them loaded.
 
 What differs: Snakemake's benchmark file of a job run by the worker measures the waiting
 client, so its ``cpu_time`` is not the job's; the job's CPU seconds are appended to its log
@@ -246,40 +244,6 @@ def _warm_ready_groups(pending: dict[str, str], stamps: dict[str, tuple[int, int
         stamps.setdefault(f, stamp)  # modules the warm-up imported
 
 
-def _warm_first_use(folder: str) -> None:
-    """Pay here, once, what each fork would otherwise pay again on its first figure and its first
-    NetCDF file: matplotlib's fonts, mathtext parser, Agg and PDF backends and PNG writer, and
-    xarray's netCDF4 backend (its engine lookup and the library's first open and write). Nothing of
-    it reaches a job: the figure is closed and the file, in the worker's own folder, removed. A
-    step that fails leaves its cost to the forks, as before."""
-    import io
-
-    try:
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots()
-        ax.loglog([1.0, 10.0], [1.0, 100.0], "o-", label=r"$e_\mathrm{w}$, $10^{-6}$")
-        ax.set_xlabel("St")
-        ax.set_title("warm-up")
-        ax.legend()
-        for fmt in ("png", "pdf"):
-            fig.savefig(io.BytesIO(), format=fmt, dpi=150)
-        plt.close(fig)
-    except Exception:  # noqa: BLE001 - a warm-up only saves time
-        pass
-    try:
-        import numpy as np
-        import xarray as xr
-
-        nc = os.path.join(folder, "warm-up.nc")
-        xr.Dataset({"x": ("n", np.arange(3.0))}).to_netcdf(nc, engine="netcdf4", format="NETCDF4")
-        with xr.open_dataset(nc, engine="netcdf4") as ds:
-            ds.load()
-        os.unlink(nc)
-    except Exception:  # noqa: BLE001
-        pass
-
-
 def serve(path: str, parent: int, markers: dict[str, str] | None = None) -> None:
     """Import :data:`PRELOAD`, then fork one process per job sent to the socket ``path`` until
     SIGTERM or the end of process ``parent``; wait for every fork before exiting. ``markers``
@@ -306,7 +270,6 @@ def serve(path: str, parent: int, markers: dict[str, str] | None = None) -> None
     listener.bind(path + ".tmp")
     os.rename(path + ".tmp", path)  # visible only once it listens
     listener.listen(16)
-    _warm_first_use(os.path.dirname(path))  # the first jobs' connections wait in the backlog meanwhile
     listener.settimeout(0.5)
     children: set[int] = set()
     pending = dict(markers or {})
