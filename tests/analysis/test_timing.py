@@ -161,3 +161,34 @@ def test_the_study_warms_each_computation_once_per_process(monkeypatch):
     assert sorted(warm_ups) == [1, 1, 10_000]
     lanes = parts.data_vars["closed_form_time_per_lane"][1]
     assert np.all(np.isfinite(lanes) & (lanes > 0))
+
+
+def test_a_point_whose_first_run_used_the_budget_is_timed_once_with_its_precision_undecided():
+    """With ``timing_min_runs`` 1 (the shipped default study) the budget stops a point after its first
+    run; with a budget no run reaches, every point is timed at least twice and its precision decided.
+    Errors and counts come from the first run either way, so they are the same."""
+    import numpy as np
+
+    from cradle.analysis.workprecision import run_work_precision
+    from cradle.io.library import load_library
+
+    def study(budget_s):
+        spec = WorkPrecisionSpec(
+            cases=("lmu_cs_tn",),
+            stokes_factors=(3.0,),
+            three_body_cases=(),
+            methods=("compiled_dopri5",),
+            rtols=(1e-5,),
+            repeats=3,
+            timing_min_runs=1,
+            budget_s=budget_s,
+        )
+        return run_work_precision(spec, library=load_library()).data_vars
+
+    once, repeated = study(1e-12), study(1e3)
+    assert np.all(once["n_timed_runs"][1] == 1)
+    assert np.all(np.isnan(once["wall_time_relative_error"][1]))
+    assert np.all(repeated["n_timed_runs"][1] >= 2)
+    assert np.all(np.isfinite(repeated["wall_time_relative_error"][1]))
+    for name in ("error_e_w", "nfev", "status", "reference_e_w"):
+        assert np.array_equal(once[name][1], repeated[name][1], equal_nan=True)
