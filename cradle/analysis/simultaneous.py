@@ -243,8 +243,11 @@ def threshold_scan(
 
 log = logging.getLogger("cradle.analysis.simultaneous")
 
-#: Reference of the work-precision chart: a different method family at a far tighter tolerance.
-REFERENCE_OPTIONS = SimultaneousOptions(method="Radau", rtol=1e-12, atol=1e-15)
+#: Reference of the work-precision chart: Radau IIA at a far tighter tolerance than any row. The
+#: compiled lane takes scipy's Radau steps (tested step for step) and its e_w agrees with scipy's at
+#: these tolerances to ~1e-14, far below the chart's smallest error (~2e-12), in a few
+#: hundredths of a second against scipy's ~9 s.
+REFERENCE_OPTIONS = SimultaneousOptions(method="compiled_radau", rtol=1e-12, atol=1e-15)
 #: When the repeated runs of a work-precision row stop (:mod:`cradle.analysis.timing`): its CPU time
 #: is the mean over runs until their relative standard error is at most 5 %, and no run is added once
 #: the row's runs have taken 0.5 s of CPU, so a row whose first run took that long is timed once, its

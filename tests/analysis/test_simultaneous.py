@@ -363,3 +363,21 @@ def test_row_json_round_trip():
     assert math.isnan(back["simultaneous_st_c12"]) and back["series_full"] == ("FA", "RNC", "FS")
     assert back["series_transitions"] == [(5.0, "RNC")]
     assert back["continuous_full"] == ("FA", "RNC", "FS") and back["continuous_st_c23"] == 5.2
+
+
+def test_the_charts_compiled_reference_is_scipys_radau_to_roundoff():
+    """The work-precision chart's reference (the compiled Radau lane) against scipy's Radau at the
+    same tolerances: e_w far below the chart's smallest error (~2e-12), the same outcomes."""
+    case = LIB.case("hmu_cs_tk")
+    p12, p23 = build_pairs(case, SIM)
+    ref = analysis_simultaneous.REFERENCE_OPTIONS
+    assert ref.method == "compiled_radau"
+    v = np.array([1.0, 4.2, 15.0]) * p12.stokes_velocity
+    kw = dict(masses=case.particle_masses)
+    compiled = S.simultaneous(p12, p23, SIM, v, options=ref, **kw)
+    scipy_radau = S.simultaneous(
+        p12, p23, SIM, v, options=S.SimultaneousOptions(method="Radau", rtol=ref.rtol, atol=ref.atol), **kw
+    )
+    assert np.array_equal(compiled.outcome, scipy_radau.outcome)
+    for a, b in ((compiled.e_w12, scipy_radau.e_w12), (compiled.e_w23, scipy_radau.e_w23)):
+        assert np.max(np.abs(a - b)) < 1e-13
