@@ -134,23 +134,6 @@ def test_bordered_factor_and_solve_equal_the_textbook_loops_bit_for_bit(nblk, n,
         assert _same_bits(x, _textbook_solve(F_ref, piv_ref, nblk, n, rhs))
 
 
-@pytest.mark.parametrize("n", [1, 7, 48])
-def test_inverse_equals_the_shared_lu_solves_bit_for_bit(n):
-    """The wetted-set inverse (run on the bordered loops with no blocks) against the shared
-    dense LU of cradle.solvers.compiled.linalg, one unit vector at a time."""
-    rng = np.random.default_rng(n)
-    for trial in range(3):
-        A = rng.normal(size=(n, n)) * 10.0 ** rng.uniform(-4, 4, size=n)[:, None]
-        if trial == 1:
-            A[rng.random((n, n)) < 0.5] = 0.0
-            np.fill_diagonal(A, 1.0 + rng.random(n))
-        LU = A.copy()
-        piv = np.empty(n, np.int64)
-        kf.lu_factor(LU, piv)
-        ref = np.column_stack([kf.lu_solve(LU, piv, np.eye(n)[j]) for j in range(n)])
-        assert _same_bits(kf.inverse(A), ref)
-
-
 #: Three-body ehd-pv collisions (nominal alpha, default numerics) as computed before the bordered
 #: loops were reordered for speed (the textbook loops): every float to the bit, as float.hex
 _STORED_THREE_BODY = {

@@ -31,7 +31,7 @@ from cradle.solvers.ehd.films.layout import (
 )
 from cradle.solvers.ehd.films.linalg import (
     copy_into,
-    inverse_transposed,
+    inverse,
 )
 
 
@@ -80,9 +80,10 @@ def film_block(S, f, cav):
         for b in range(nw):
             sub[a, b] = Mnn_[iw[a], iw[b]]
     if nw > 0:
-        XT = inverse_transposed(sub)
+        inv = inverse(sub)
         for a in range(nw):
-            copy_into(cinv_[f, k, a, :nw], XT[a])
+            for b in range(nw):
+                cinv_[f, k, b, a] = inv[a, b]
     for a in range(nw):
         acc = 0.0
         for i in range(n):

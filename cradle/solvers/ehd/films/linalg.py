@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from cradle.solvers.compiled.linalg import lu_factor, lu_solve
+
 
 @njit(cache=True, forceinline=True)
 def copy_into(dst, src):
@@ -66,6 +68,23 @@ def dot(x, y):
     for i in range(x.size):
         acc += x[i] * y[i]
     return acc
+
+
+@njit(cache=True)
+def inverse(A):
+    n = A.shape[0]
+    LU = A.copy()
+    piv = np.empty(n, np.int64)
+    lu_factor(LU, piv)
+    out = np.empty((n, n))
+    e = np.zeros(n)
+    for j in range(n):
+        e[:] = 0.0
+        e[j] = 1.0
+        col = lu_solve(LU, piv, e)
+        for i in range(n):
+            out[i, j] = col[i]
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -254,46 +273,3 @@ def bordered_solve(A, LT, piv, nblk, n, rhs):
             acc = _sub_dot(x[i], A[i, i + 1 : e], x[i + 1 : e])
             x[i] = _sub_dot(acc, A[i, b0:N], xb) / A[i, i]
     return x
-
-
-@njit(cache=True, error_model="numpy")
-def inverse_transposed(A):
-    """(A^-1)^T: row j is the solution of A x = e_j from the LU factors with partial pivoting,
-    with the arithmetic of :func:`cradle.solvers.compiled.linalg.lu_factor` and ``lu_solve``
-    (each entry's operations in the same order), on the vectorised loops of
-    :func:`bordered_factor` (a dense matrix is a border without blocks); the n solutions
-    advance side by side (their chains of dependent operations overlap)."""
-    n = A.shape[0]
-    LU = A.copy()
-    piv = np.empty(n, np.int64)
-    LT = np.empty((n, n))
-    none = np.int64(0)  # typed as the integrator's block counts: one specialisation
-    bordered_factor(LU, piv, none, none, LT)
-    X = np.zeros((n, n))
-    for j in range(n):
-        X[j, j] = 1.0
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            for j in range(n):
-                tmp = X[j, k]
-                X[j, k] = X[j, p]
-                X[j, p] = tmp
-    for k in range(n):  # forward substitution, column by column over LT
-        lk = LT[k, k + 1 : n]
-        for j in range(n):
-            xk = X[j, k]
-            if xk != 0.0:
-                _sub_scaled(X[j, k + 1 : n], lk, xk)
-    for i in range(n - 1, -1, -1):  # back substitution, row by row
-        ui = LU[i, i + 1 : n]
-        d = LU[i, i]
-        for j in range(n):
-            X[j, i] = _sub_dot(X[j, i], ui, X[j, i + 1 : n]) / d
-    return X
-
-
-@njit(cache=True)
-def inverse(A):
-    """A^-1 (see :func:`inverse_transposed`)."""
-    return inverse_transposed(A).T.copy()
