@@ -125,10 +125,9 @@ def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
     from cradle.solvers.closed_form import series_kernel
 
     warmup.warm_up("closed_form")
-    serial, parallel = series_kernel._series_range, series_kernel._series_parallel
-    n_serial, n_parallel = len(serial.signatures), len(parallel.signatures)
-    assert n_serial >= 1 and n_parallel >= 1
+    drivers = (series_kernel._series_blocks, k._pair_blocks)
+    assert [len(d.signatures) for d in drivers] == [1, 1]  # one specialisation serves every batch
     _studies()  # a study's jobs run the same specialisations: nothing new is compiled
     run_part(job_specs_of(_studies(velocity_m_s={"min": 0.3, "max": 3.0, "count": 3 * k.PARALLEL_MIN_LANES}).spec())[0])
     run_part(job_specs_of(_studies().spec())[0])
-    assert (len(serial.signatures), len(parallel.signatures)) == (n_serial, n_parallel)
+    assert [len(d.signatures) for d in drivers] == [1, 1]

@@ -20,10 +20,13 @@ outbound resistance I(x_reb, x_f), is positive.
 
 Numerics. One lane (one impact speed) is computed start to finish by scalar
 code: no temporaries, so memory is linear in the output only. Lanes run in
-parallel (``numba.prange``) in blocks of ``BLOCK`` lanes; blocks are dealt to
-the threads interleaved over the whole batch, so lanes of very different cost
-(a long series of collisions next to an immediate agglomeration cascade) are
-shared evenly.
+parallel in blocks of ``BLOCK`` lanes, one serial ``nogil`` call per thread
+(:mod:`cradle.solvers.compiled.pool`); blocks are dealt to the threads
+interleaved over the whole batch, so lanes of very different cost (a long
+series of collisions next to an immediate agglomeration cascade) are shared
+evenly. The kernels are compiled once per argument type: the drivers pass
+caller-supplied arrays read-only whatever their flags (``frozen``), so a
+writable and a read-only input do not compile the kernel twice.
 
 Compilation is cached on disk (``cache=True``): the first process compiles
 (seconds), every later process loads the machine code.
@@ -34,7 +37,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import njit
 
 from cradle.errors import CradleInputError
 from cradle.physics import constants as _constants
@@ -42,6 +45,7 @@ from cradle.physics.constants import P_ATM
 from cradle.solvers import base as _base
 from cradle.solvers.base import CRITERION_CODE, PHASE_NAMES, STATUS_CODE
 from cradle.solvers.compiled.cache import cache_with_dependencies
+from cradle.solvers.compiled.pool import run_tasks, thread_count
 from cradle.solvers.compiled.threads import configure
 
 # cached in a folder named after the sources (shared by every checkout), keyed also on the files whose
@@ -57,17 +61,26 @@ NEWTON_MAXITER = 200
 #: this times (1 + |u|): rounding level, a thousandth of the tolerance.
 NEWTON_SETTLED = 1e-16
 
-#: Lanes per block of the parallel loop (blocks are the unit dealt to threads).
+#: Lanes per block (blocks are the unit dealt to threads).
 BLOCK = 256
 #: Smaller batches run on the calling thread: waking the thread pool costs more than they do.
 PARALLEL_MIN_LANES = 2 * BLOCK
 
 
-def parallel_batch(n: int) -> bool:
-    """Whether a batch of ``n`` lanes runs on the thread pool: at least ``PARALLEL_MIN_LANES`` and
-    more than one thread allowed. On one thread the parallel loop would only add the pool's
-    start (about 80 us a call: 40 ns a lane at 2000 lanes) to the same serial work."""
-    return n >= PARALLEL_MIN_LANES and get_num_threads() > 1
+def batch_tasks(n: int) -> int:
+    """Threads a batch of ``n`` lanes runs on: one below ``PARALLEL_MIN_LANES`` lanes, else the
+    threads allowed (``cradle.solvers.compiled.threads.threads``), at most one per block."""
+    if n < PARALLEL_MIN_LANES:
+        return 1
+    return max(1, min(thread_count(), (n + BLOCK - 1) // BLOCK))
+
+
+def frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a``: numba compiles a kernel once per argument type, and an array's
+    writability is part of its type; every caller-supplied array reaches the kernels read-only."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
 
 
 _GT = CRITERION_CODE["gt"]
@@ -517,9 +530,9 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
 
 
 @njit(**JIT_OPTIONS)
-def _pair_range(
-    lo,
-    hi,
+def _pair_blocks(
+    task,
+    tasks,
     P,
     v0,
     p_gt,
@@ -537,79 +550,37 @@ def _pair_range(
     nfev,
     worst_root,
 ):
+    """The lanes of blocks task, task + tasks, task + 2 tasks, ... (``BLOCK`` lanes each)."""
+    n = v0.size
     log_thr, thr = thresholds(P, p_gt[0])  # one p_gt for all lanes (stride 0): taken once
-    for i in range(lo, hi):
-        if p_stride != 0:
-            log_thr, thr = thresholds(P, p_gt[i * p_stride])
-        sh, agg, ureb, code, imm, fg, ph, cv, it, wt, rgap = collide_lane(P, v0[i], log_thr, thr, final_gap)
-        st = v0[i] / P[P_K]
-        sep_speed[i] = sh * P[P_K]
-        e_w[i] = 0.0 if agg else sh / st
-        agglomerated[i] = agg
-        rebound_gap[i] = rgap
-        criterion[i] = code
-        immediate[i] = imm and ureb > -math.inf
-        fgap[i] = fg
-        phase[i] = ph
-        status[i] = _OK if cv else _NOT_CONVERGED
-        nfev[i] = it
-        worst_root[i] = wt
+    for b in range(task, (n + BLOCK - 1) // BLOCK, tasks):
+        for i in range(b * BLOCK, min((b + 1) * BLOCK, n)):
+            if p_stride != 0:
+                log_thr, thr = thresholds(P, p_gt[i * p_stride])
+            sh, agg, ureb, code, imm, fg, ph, cv, it, wt, rgap = collide_lane(P, v0[i], log_thr, thr, final_gap)
+            st = v0[i] / P[P_K]
+            sep_speed[i] = sh * P[P_K]
+            e_w[i] = 0.0 if agg else sh / st
+            agglomerated[i] = agg
+            rebound_gap[i] = rgap
+            criterion[i] = code
+            immediate[i] = imm and ureb > -math.inf
+            fgap[i] = fg
+            phase[i] = ph
+            status[i] = _OK if cv else _NOT_CONVERGED
+            nfev[i] = it
+            worst_root[i] = wt
 
 
 @njit(**JIT_OPTIONS)
 def block_grid(n):
-    """Blocks of the parallel loop as a rows x width grid: position t of the loop handles block
-    (t % rows) * width + t // rows. The loop's static split hands each thread a run of
-    consecutive t, which this transpose spreads over the whole batch (load balance)."""
+    """Blocks of a parallel loop (the chain kernel's) as a rows x width grid: position t of the
+    loop handles block (t % rows) * width + t // rows. The loop's static split hands each thread
+    a run of consecutive t, which this transpose spreads over the whole batch (load balance)."""
     nblocks = (n + BLOCK - 1) // BLOCK
     width = int(math.sqrt(nblocks)) + 1
     rows = (nblocks + width - 1) // width
     return rows, width
-
-
-@njit(parallel=True, **JIT_OPTIONS)
-def _pair_parallel(
-    P,
-    v0,
-    p_gt,
-    p_stride,
-    final_gap,
-    sep_speed,
-    e_w,
-    agglomerated,
-    rebound_gap,
-    criterion,
-    immediate,
-    fgap,
-    phase,
-    status,
-    nfev,
-    worst_root,
-):
-    n = v0.size
-    rows, width = block_grid(n)
-    for t in prange(rows * width):
-        b = (t % rows) * width + t // rows
-        _pair_range(
-            min(b * BLOCK, n),
-            min((b + 1) * BLOCK, n),
-            P,
-            v0,
-            p_gt,
-            p_stride,
-            final_gap,
-            sep_speed,
-            e_w,
-            agglomerated,
-            rebound_gap,
-            criterion,
-            immediate,
-            fgap,
-            phase,
-            status,
-            nfev,
-            worst_root,
-        )
 
 
 def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -> dict[str, np.ndarray]:
@@ -634,10 +605,8 @@ def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -
         nfev=np.empty(n, np.int32),
         newton_max_iterations=np.empty(n, np.int32),
     )
-    if parallel_batch(n):
-        _pair_parallel(P, v0, p_gt, stride, bool(final_gap), *out.values())
-    elif n:
-        _pair_range(0, n, P, v0, p_gt, stride, bool(final_gap), *out.values())
+    if n:
+        run_tasks(_pair_blocks, batch_tasks(n), P, frozen(v0), frozen(p_gt), stride, bool(final_gap), *out.values())
     return out
 
 
@@ -646,9 +615,10 @@ __all__ = [
     "NEWTON_MAXITER",
     "NEWTON_TOL",
     "PARALLEL_MIN_LANES",
+    "batch_tasks",
     "closed_form_arrays",
     "collide",
     "collide_lane",
+    "frozen",
     "pair_parameters",
-    "parallel_batch",
 ]

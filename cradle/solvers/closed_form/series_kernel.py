@@ -3,7 +3,8 @@ of one lane in one loop (fused), on the two-body collision of :mod:`cradle.solve
 
 The bookkeeping is that of :mod:`cradle.solvers.series` (the agglomeration-cascade shortcut, the
 collision cap, the ``continuous_gaps`` option: each repeat of a pair starts at the gap where its
-last collision left it). Lanes run in parallel in blocks, as the two-body kernel's.
+last collision left it). Lanes run in parallel in blocks, as the two-body kernel's (one serial
+``nogil`` kernel called once per thread, :mod:`cradle.solvers.compiled.pool`).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from cradle.physics import constants as _constants
 from cradle.solvers import base as _base
@@ -39,16 +40,17 @@ from cradle.solvers.closed_form.kernel import (
     P_XR_COEF,
     P_XR_MODE,
     XR_NONE,
-    block_grid,
+    batch_tasks,
     collide_lane,
     exp_gap,
+    frozen,
     lane_p_gt,
     newton_in_log_gap,
     pair_parameters,
-    parallel_batch,
     thresholds,
 )
 from cradle.solvers.compiled.cache import cache_with_dependencies
+from cradle.solvers.compiled.pool import run_tasks
 
 # cached beside the two-body kernel, keyed also on the files whose globals are compiled in
 cache_with_dependencies(__file__, _kernel.__file__, _base.__file__, _constants.__file__)
@@ -117,7 +119,11 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
     vel[1] = 0.0
     vel[2] = 0.0
     if continuous_gaps:
-        Pw[:, :] = P2
+        # element by element: an array assignment would compile numba's shape-mismatch error
+        # path (string formatting, a few seconds of compile) for shapes that always agree
+        for a in range(P2.shape[0]):
+            for q in range(P2.shape[1]):
+                Pw[a, q] = P2[a, q]
     agg0, agg1 = False, False
     last0, last1 = -math.inf, -math.inf  # speed of each pair's last collision if it agglomerated
     first0, first1 = -1, -1
@@ -215,9 +221,9 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
 
 
 @njit(**JIT_OPTIONS)
-def _series_range(
-    lo,
-    hi,
+def _series_blocks(
+    task,
+    tasks,
     P2,
     v0,
     p_gt,
@@ -240,83 +246,34 @@ def _series_range(
     reb12,
     reb23,
 ):
+    """The lanes of blocks task, task + tasks, task + 2 tasks, ... (``BLOCK`` lanes each)."""
+    n = v0.size
     Pw = np.empty_like(P2)
     thr2 = np.empty(4)
-    for i in range(lo, hi):
-        if i == lo or p_stride != 0:  # one p_gt for all lanes (stride 0): taken once
-            thr2[0], thr2[1] = thresholds(P2[0], p_gt[i * p_stride])
-            thr2[2], thr2[3] = thresholds(P2[1], p_gt[i * p_stride])
-        a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-            P2, v0[i], thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
-        )
-        # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
-        e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
-        e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v0[i]
-        outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
-        n_coll[i] = nc
-        capped[i] = cp
-        shortcut[i] = sc
-        first12[i] = f12
-        first23[i] = f23
-        status[i] = stt
-        nfev[i] = nf
-        reb12[i] = r12
-        reb23[i] = r23
-
-
-@njit(parallel=True, **JIT_OPTIONS)
-def _series_parallel(
-    P2,
-    v0,
-    p_gt,
-    p_stride,
-    m,
-    max_collisions,
-    cascade_shortcut,
-    continuous_gaps,
-    e_w12,
-    e_w23,
-    outcome,
-    n_coll,
-    capped,
-    shortcut,
-    first12,
-    first23,
-    vel,
-    status,
-    nfev,
-    reb12,
-    reb23,
-):
-    n = v0.size
-    rows, width = block_grid(n)
-    for t in prange(rows * width):
-        b = (t % rows) * width + t // rows
-        _series_range(
-            min(b * BLOCK, n),
-            min((b + 1) * BLOCK, n),
-            P2,
-            v0,
-            p_gt,
-            p_stride,
-            m,
-            max_collisions,
-            cascade_shortcut,
-            continuous_gaps,
-            e_w12,
-            e_w23,
-            outcome,
-            n_coll,
-            capped,
-            shortcut,
-            first12,
-            first23,
-            vel,
-            status,
-            nfev,
-            reb12,
-            reb23,
-        )
+    # one p_gt for all lanes (stride 0): taken once
+    thr2[0], thr2[1] = thresholds(P2[0], p_gt[0])
+    thr2[2], thr2[3] = thresholds(P2[1], p_gt[0])
+    for b in range(task, (n + BLOCK - 1) // BLOCK, tasks):
+        for i in range(b * BLOCK, min((b + 1) * BLOCK, n)):
+            if p_stride != 0:
+                thr2[0], thr2[1] = thresholds(P2[0], p_gt[i * p_stride])
+                thr2[2], thr2[3] = thresholds(P2[1], p_gt[i * p_stride])
+            a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
+                P2, v0[i], thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
+            )
+            # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
+            e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
+            e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v0[i]
+            outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
+            n_coll[i] = nc
+            capped[i] = cp
+            shortcut[i] = sc
+            first12[i] = f12
+            first23[i] = f23
+            status[i] = stt
+            nfev[i] = nf
+            reb12[i] = r12
+            reb23[i] = r23
 
 
 def series_arrays(
@@ -355,18 +312,16 @@ def series_arrays(
     )
     args = (
         P2,
-        v0,
-        p,
+        frozen(v0),
+        frozen(p),
         stride,
-        np.asarray(masses, dtype=float),
+        frozen(np.ascontiguousarray(masses, dtype=float)),
         int(max_collisions),
         bool(cascade_shortcut),
         bool(continuous_gaps),
     )
-    if parallel_batch(n):
-        _series_parallel(*args, *out.values())
-    elif n:
-        _series_range(0, n, *args, *out.values())
+    if n:
+        run_tasks(_series_blocks, batch_tasks(n), *args, *out.values())
     return out
 
 

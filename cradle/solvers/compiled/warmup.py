@@ -46,14 +46,15 @@ _TWO = TwoBodyCase(name="warmup_two", material=_STEEL, oil=_OIL, x0=400e-6)
 
 
 def _closed_form() -> None:
-    # the parallel driver runs only on more than one thread: warm it up on all a job may use
+    # one serial kernel per model serves every batch size and thread count (the drivers pass
+    # the caller's arrays read-only whatever their flags, and p_gt always as an array): one
+    # series and one pair batch compile all of it; a per-lane p_gt (the calibration's axis) and
+    # a batch on the thread pool load the same machine code
     with threads(numba.config.NUMBA_NUM_THREADS):
-        for n in (3, PARALLEL_MIN_LANES):  # the serial and the parallel driver
+        for n in (3, PARALLEL_MIN_LANES):
             v = np.linspace(0.2, 3.0, n)
             collide(_THREE, "current", v)
             collide(_TWO, "current", v)
-            # one p_gt per lane (the calibration's p_gt axis) reaches the series kernel as a read-only
-            # array, which numba compiles as a specialisation of its own
             collide(_THREE, "current", v, p_gt=np.geomspace(0.5 * P_GT_DEFAULT, 2.0 * P_GT_DEFAULT, n))
 
 
