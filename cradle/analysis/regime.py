@@ -2,10 +2,14 @@
 
 ``regime_map`` evaluates the three-body series model (closed form) on a full
 St x p_gt grid, e.g. 1000 x 1000 points for lµ_cs_tn. Every point is a real
-series evaluation; nothing is interpolated. The grid is cut into chunks of
-lanes (one vectorised ``series`` call each: chunks of ~1e5 lanes keep the
-working set small) and the lanes of each chunk run in parallel on the threads
-of the compiled closed form (cradle/solvers/closed_form/kernel.py), one per core.
+series evaluation; nothing is interpolated. The grid is cut into tiles of
+at most a chunk of lanes (one vectorised ``series`` call each: chunks of ~1e5
+lanes keep the working set small) and the lanes of each tile run in parallel on
+the threads of the compiled closed form (cradle/solvers/closed_form/kernel.py),
+one per core. Inside a tile the lanes run p_gt-major, so that neighbouring lanes
+share their p_gt and the kernel takes the glass-transition thresholds (a log and
+an exp per pair) once per column rather than per point; each tile's results are
+written straight into their place in the (St, p_gt) arrays.
 
 ``trace_critical_stokes`` finds St_c,1-2 and St_c,2-3 (the first St at which
 each pair is no longer agglomerated, as :func:`cradle.analysis.transitions.critical_stokes`
@@ -103,11 +107,25 @@ class RegimeMap:
         )
 
 
-def _series_chunk(args):
-    """One series call over a chunk of lanes."""
-    p12, p23, model, v0, p_gt, masses, max_collisions = args
-    r = series(p12, p23, model, v0, p_gt=p_gt, masses=masses, max_collisions=max_collisions)
-    return (r.outcome, r.e_w12, r.e_w23, r.n_collisions.astype(np.int32), r.capped, r.solver_status)
+#: The map's arrays: name -> dtype (series' result fields of the same names).
+_MAP_FIELDS = {
+    "outcome": np.int8,
+    "e_w12": np.float64,
+    "e_w23": np.float64,
+    "n_collisions": np.int32,
+    "capped": np.bool_,
+    "solver_status": np.int8,
+}
+
+
+def _tiles(n_st: int, n_p: int, chunk: int) -> list[tuple[int, int, int, int]]:
+    """(st_lo, st_hi, p_lo, p_hi) tiles of at most ``chunk`` points (one St column of a tile at
+    least one point), whole St columns where a chunk holds them, p_gt columns outermost."""
+    rows = min(n_st, chunk)
+    cols = max(1, chunk // rows)
+    return [
+        (s0, min(s0 + rows, n_st), c0, min(c0 + cols, n_p)) for c0 in range(0, n_p, cols) for s0 in range(0, n_st, rows)
+    ]
 
 
 def _check_grid(name: str, values, positive: bool = True) -> np.ndarray:
@@ -151,22 +169,29 @@ def regime_map(
     if int(chunk) < 1:
         raise CradleInputError("chunk", f"must be a positive number of lanes, got {chunk!r}")
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
-    v_all = np.repeat(st * p12.stokes_velocity, pg.size)
-    p_all = np.tile(pg, st.size)
     criteria_for(p12, model, pg)  # validates the whole p_gt axis before any work starts
-    n = v_all.size
-    bounds = [(i, min(i + int(chunk), n)) for i in range(0, n, int(chunk))]
-    jobs = [(p12, p23, model, v_all[a:b], p_all[a:b], case.particle_masses, max_collisions) for a, b in bounds]
+    v_axis = st * p12.stokes_velocity
+    n = st.size * pg.size
+    arrays = {name: np.empty((st.size, pg.size), dtype) for name, dtype in _MAP_FIELDS.items()}
     t0 = time.perf_counter()
-    parts = []
     with threads(workers) as workers, Progress(f"regime map {case.name} {model.name}", n, "points") as progress:
-        for j in jobs:
-            parts.append(_series_chunk(j))
-            progress.advance(j[3].size)
+        for s0, s1, c0, c1 in _tiles(st.size, pg.size, int(chunk)):
+            # p_gt-major inside the tile: lane j is St s0 + j % (s1 - s0) at p_gt c0 + j // (s1 - s0)
+            v = np.tile(v_axis[s0:s1], c1 - c0)
+            r = series(
+                p12,
+                p23,
+                model,
+                v,
+                p_gt=np.repeat(pg[c0:c1], s1 - s0),
+                masses=case.particle_masses,
+                max_collisions=max_collisions,
+            )
+            for name, a in arrays.items():
+                a[s0:s1, c0:c1] = getattr(r, name).reshape(c1 - c0, s1 - s0).T
+            progress.advance(v.size)
     elapsed = time.perf_counter() - t0
-    shape = (st.size, pg.size)
-    cols = [np.concatenate([p[k] for p in parts]).reshape(shape) for k in range(6)]
-    outcome, e12, e23, ncoll, capped, status = cols
+    outcome, e12, e23, ncoll, capped, status = arrays.values()
     messages = []
     if capped.any():
         messages.append(

@@ -552,11 +552,16 @@ def _pair_blocks(
 ):
     """The lanes of blocks task, task + tasks, task + 2 tasks, ... (``BLOCK`` lanes each)."""
     n = v0.size
-    log_thr, thr = thresholds(P, p_gt[0])  # one p_gt for all lanes (stride 0): taken once
+    # taken again only where a lane's p_gt differs from the last one's (never with one p_gt for
+    # all lanes, stride 0): a pure function of p_gt
+    p_last = p_gt[0]
+    log_thr, thr = thresholds(P, p_last)
     for b in range(task, (n + BLOCK - 1) // BLOCK, tasks):
         for i in range(b * BLOCK, min((b + 1) * BLOCK, n)):
-            if p_stride != 0:
-                log_thr, thr = thresholds(P, p_gt[i * p_stride])
+            p = p_gt[i * p_stride]
+            if p_stride != 0 and p != p_last:
+                log_thr, thr = thresholds(P, p)
+                p_last = p
             sh, agg, ureb, code, imm, fg, ph, cv, it, wt, rgap = collide_lane(P, v0[i], log_thr, thr, final_gap)
             st = v0[i] / P[P_K]
             sep_speed[i] = sh * P[P_K]

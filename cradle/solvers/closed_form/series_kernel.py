@@ -250,14 +250,18 @@ def _series_blocks(
     n = v0.size
     Pw = np.empty_like(P2)
     thr2 = np.empty(4)
-    # one p_gt for all lanes (stride 0): taken once
-    thr2[0], thr2[1] = thresholds(P2[0], p_gt[0])
-    thr2[2], thr2[3] = thresholds(P2[1], p_gt[0])
+    # taken again only where a lane's p_gt differs from the last one's (never with one p_gt for
+    # all lanes, stride 0): a pure function of p_gt, and a log and an exp per pair
+    p_last = p_gt[0]
+    thr2[0], thr2[1] = thresholds(P2[0], p_last)
+    thr2[2], thr2[3] = thresholds(P2[1], p_last)
     for b in range(task, (n + BLOCK - 1) // BLOCK, tasks):
         for i in range(b * BLOCK, min((b + 1) * BLOCK, n)):
-            if p_stride != 0:
-                thr2[0], thr2[1] = thresholds(P2[0], p_gt[i * p_stride])
-                thr2[2], thr2[3] = thresholds(P2[1], p_gt[i * p_stride])
+            p = p_gt[i * p_stride]
+            if p_stride != 0 and p != p_last:
+                thr2[0], thr2[1] = thresholds(P2[0], p)
+                thr2[2], thr2[3] = thresholds(P2[1], p)
+                p_last = p
             a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
                 P2, v0[i], thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
             )
