@@ -2,14 +2,14 @@
 
 ``regime_map`` evaluates the three-body series model (closed form) on a full
 St x p_gt grid, e.g. 1000 x 1000 points for lµ_cs_tn. Every point is a real
-series evaluation; nothing is interpolated. The grid is cut into tiles of
-at most a chunk of lanes (one vectorised ``series`` call each: chunks of ~1e5
-lanes keep the working set small) and the lanes of each tile run in parallel on
-the threads of the compiled closed form (cradle/solvers/closed_form/kernel.py),
-one per core. Inside a tile the lanes run p_gt-major, so that neighbouring lanes
-share their p_gt and the kernel takes the glass-transition thresholds (a log and
-an exp per pair) once per column rather than per point; each tile's results are
-written straight into their place in the (St, p_gt) arrays.
+series evaluation; nothing is interpolated. The grid's points, St-major, are
+cut into chunks of lanes (one call of the closed form's series kernel each:
+chunks of ~1e5 lanes keep the working set small) and the lanes of each chunk run
+in parallel on the threads of the compiled closed form
+(cradle/solvers/closed_form/kernel.py), one per core. The kernel takes each
+point's St from the St axis and its p_gt from the p_gt axis, the glass-transition
+thresholds once per p_gt column rather than per point, and writes the results
+straight into the map's arrays.
 
 ``trace_critical_stokes`` finds St_c,1-2 and St_c,2-3 (the first St at which
 each pair is no longer agglomerated, as :func:`cradle.analysis.transitions.critical_stokes`
@@ -39,12 +39,12 @@ from cradle.analysis.transitions import (
 from cradle.cf import DatasetParts, cf_attrs
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
+from cradle.physics.inputs import integer
 from cradle.physics.models import Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase
 from cradle.progress import Progress
 from cradle.solvers.compiled.threads import threads
 from cradle.solvers.registry import get_solver
-from cradle.solvers.series import series
 
 #: Lanes per vectorised series call in a regime map.
 DEFAULT_CHUNK = 100_000
@@ -107,7 +107,7 @@ class RegimeMap:
         )
 
 
-#: The map's arrays: name -> dtype (series' result fields of the same names).
+#: The map's arrays: name -> dtype (the series kernel's fields of the same names).
 _MAP_FIELDS = {
     "outcome": np.int8,
     "e_w12": np.float64,
@@ -116,16 +116,6 @@ _MAP_FIELDS = {
     "capped": np.bool_,
     "solver_status": np.int8,
 }
-
-
-def _tiles(n_st: int, n_p: int, chunk: int) -> list[tuple[int, int, int, int]]:
-    """(st_lo, st_hi, p_lo, p_hi) tiles of at most ``chunk`` points (one St column of a tile at
-    least one point), whole St columns where a chunk holds them, p_gt columns outermost."""
-    rows = min(n_st, chunk)
-    cols = max(1, chunk // rows)
-    return [
-        (s0, min(s0 + rows, n_st), c0, min(c0 + cols, n_p)) for c0 in range(0, n_p, cols) for s0 in range(0, n_st, rows)
-    ]
 
 
 def _check_grid(name: str, values, positive: bool = True) -> np.ndarray:
@@ -168,28 +158,24 @@ def regime_map(
         chunk = min(DEFAULT_CHUNK, st.size * pg.size)
     if int(chunk) < 1:
         raise CradleInputError("chunk", f"must be a positive number of lanes, got {chunk!r}")
+    max_collisions = integer("max_collisions", max_collisions, minimum=2)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
-    criteria_for(p12, model, pg)  # validates the whole p_gt axis before any work starts
-    v_axis = st * p12.stokes_velocity
+    crits = (criteria_for(p12, model, pg), criteria_for(p23, model, pg))  # validates the whole p_gt axis
+    v_rows = st * p12.stokes_velocity
+    if not np.all(np.isfinite(v_rows)):
+        raise CradleInputError("stokes", f"St {st[~np.isfinite(v_rows)][0]!r} gives an impact speed beyond float range")
+    series_grid = get_solver("closed_form").function("series_grid")
     n = st.size * pg.size
+    chunk = int(chunk)
     arrays = {name: np.empty((st.size, pg.size), dtype) for name, dtype in _MAP_FIELDS.items()}
+    flat = {name: a.reshape(-1) for name, a in arrays.items()}  # views: a chunk of points is a slice
     t0 = time.perf_counter()
     with threads(workers) as workers, Progress(f"regime map {case.name} {model.name}", n, "points") as progress:
-        for s0, s1, c0, c1 in _tiles(st.size, pg.size, int(chunk)):
-            # p_gt-major inside the tile: lane j is St s0 + j % (s1 - s0) at p_gt c0 + j // (s1 - s0)
-            v = np.tile(v_axis[s0:s1], c1 - c0)
-            r = series(
-                p12,
-                p23,
-                model,
-                v,
-                p_gt=np.repeat(pg[c0:c1], s1 - s0),
-                masses=case.particle_masses,
-                max_collisions=max_collisions,
-            )
-            for name, a in arrays.items():
-                a[s0:s1, c0:c1] = getattr(r, name).reshape(c1 - c0, s1 - s0).T
-            progress.advance(v.size)
+        for a in range(0, n, chunk):
+            b = min(a + chunk, n)
+            out = {name: f[a:b] for name, f in flat.items()}
+            series_grid(p12, p23, *crits, v_rows, pg.size, a, b - a, case.particle_masses, max_collisions, out)
+            progress.advance(b - a)
     elapsed = time.perf_counter() - t0
     outcome, e12, e23, ncoll, capped, status = arrays.values()
     messages = []

@@ -8,7 +8,7 @@ so that no caller tests a solver by name: the problems it solves (functions as
 scipy.integrate or the EHD solver), its options type, whether it is exact, the compiled kernel
 groups it runs, its cost per lane and the methods it accepts. The function signatures are the
 protocols below (:class:`TwoBodySolver`, :class:`ThreeBodySolver`, :class:`SeriesDriver`,
-:class:`ThreeBodyEvaluatorFactory`).
+:class:`SeriesGridDriver`, :class:`ThreeBodyEvaluatorFactory`).
 
 ``chain(pairs, criteria, v0, masses, wall_last, p_gt, max_collisions, cascade_shortcut, solver, options) -> dict``
     optional: the model on a chain of N bodies (:mod:`cradle.solvers.chain_series`; the simultaneous
@@ -83,6 +83,27 @@ class SeriesDriver(Protocol):
     ) -> dict[str, np.ndarray]: ...
 
 
+class SeriesGridDriver(Protocol):
+    """The whole series model of each point of a grid of striker speeds (rows) by p_gt (columns,
+    the criteria's), St-major: ``count`` points from point ``first``, into the per-lane arrays
+    ``out`` (a regime map's own arrays); returns the per-lane arrays by field name."""
+
+    def __call__(
+        self,
+        pair12: Pair,
+        pair23: Pair,
+        criteria12: Criteria,
+        criteria23: Criteria,
+        v_rows: np.ndarray,
+        columns: int,
+        first: int,
+        count: int,
+        masses: Any,
+        max_collisions: int,
+        out: dict[str, np.ndarray] | None = None,
+    ) -> dict[str, np.ndarray]: ...
+
+
 class ThreeBodyEvaluatorFactory(Protocol):
     """St of the 1-2 pair -> outcome codes of a three-body case, for the critical-St searches of
     :mod:`cradle.analysis.transitions`. A three-body solver without one is evaluated through
@@ -99,7 +120,7 @@ class SolverEntry:
 
     name, description
         The name models and configs use, and one line on the method.
-    two_body, three_body, series, three_body_evaluator
+    two_body, three_body, series, series_grid, three_body_evaluator
         ``"module:function"`` of the functions it provides (protocols of the module
         docstring); None where it does not provide one.
     options
@@ -139,6 +160,8 @@ class SolverEntry:
     two_body: str | None = None
     three_body: str | None = None
     series: str | None = None
+    #: the series model over a grid of speeds by p_gt into given arrays (a regime map)
+    series_grid: str | None = None
     #: the model on a chain of N bodies (cradle.solvers.chain_series), per-lane arrays by name
     chain: str | None = None
     #: the most contacts its ``chain`` function takes (None: any number)
@@ -162,7 +185,16 @@ class SolverEntry:
             raise CradleInputError("solver", f"a solver entry needs a name, got {self.name!r}")
         if self.two_body is None and self.three_body is None:
             raise CradleInputError("solver", f"solver {self.name!r} solves neither two- nor three-body problems")
-        for what in ("two_body", "three_body", "series", "three_body_evaluator", "options", "methods", "chain"):
+        for what in (
+            "two_body",
+            "three_body",
+            "series",
+            "series_grid",
+            "three_body_evaluator",
+            "options",
+            "methods",
+            "chain",
+        ):
             target = getattr(self, what)
             if target is not None and (not isinstance(target, str) or target.count(":") != 1):
                 raise CradleInputError(f"solver.{what}", f"solver {self.name!r}: must be 'module:name', got {target!r}")
@@ -230,6 +262,7 @@ SOLVERS: dict[str, SolverEntry] = {
         two_body="cradle.solvers.closed_form.solver:solve_closed_form",
         three_body="cradle.solvers.series:three_body",
         series="cradle.solvers.closed_form.series_kernel:series_arrays",
+        series_grid="cradle.solvers.closed_form.series_kernel:series_grid",
         exact=True,
         kernel_groups=("closed_form",),
         lane_seconds=2e-5,

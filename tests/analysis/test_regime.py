@@ -91,27 +91,30 @@ def test_map_on_two_threads_equals_map_on_one():
     np.testing.assert_array_equal(a.e_w23, b.e_w23)
 
 
-def test_every_tiling_gives_the_same_map_as_one_series_call():
-    """Tiles of any shape (St split, whole columns, one tile), on one thread or two, give the
-    arrays of one series call over every point in (St, p_gt) order, bit for bit."""
+@pytest.mark.parametrize("model", ["current", "drg2002"])
+def test_every_chunking_gives_the_same_map_as_one_series_call(model):
+    """Chunks of any size (inside a row, across rows, whole rows, the whole grid), on one thread or
+    two, give the arrays of one series call over every point in (St, p_gt) order, bit for bit
+    (drg2002: no glass transition, one set of thresholds for every column)."""
     from cradle.physics.models import build_pairs, get_model
     from cradle.solvers.series import series
 
     st = np.geomspace(0.5, 60.0, 17)
     pg = np.geomspace(1.2e8, 1.5e9, 11)
-    p12, p23 = build_pairs(CASE, get_model("current"))
+    p12, p23 = build_pairs(CASE, get_model(model))
     r = series(
         p12,
         p23,
-        get_model("current"),
+        get_model(model),
         np.repeat(st * p12.stokes_velocity, pg.size),
         p_gt=np.tile(pg, st.size),
         masses=CASE.particle_masses,
     )
+    assert np.unique(r.outcome).size > 1  # the grid crosses outcomes
     fields = ("outcome", "e_w12", "e_w23", "n_collisions", "capped", "solver_status")
     for chunk in (1, 5, 16, 17, 40, 187):
         for workers in (1, 2):
-            rm = regime_map(CASE, "current", st, pg, chunk=chunk, workers=workers)
+            rm = regime_map(CASE, model, st, pg, chunk=chunk, workers=workers)
             for f in fields:
                 got = getattr(rm, f)
                 assert got.shape == (17, 11) and got.flags.c_contiguous, (f, chunk)

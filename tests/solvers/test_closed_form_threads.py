@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import cradle
+from cradle.analysis.regime import regime_map
 from cradle.physics.models import MODELS, build_pairs, criteria_for
 from cradle.solvers.closed_form import kernel, series_kernel
 from cradle.solvers.compiled import pool
@@ -86,7 +87,7 @@ def test_thread_counts_give_the_same_lanes():
 
 def test_one_specialisation_serves_every_kind_of_input():
     """Writable or read-only speeds, masses and p_gt, a scalar or a per-lane p_gt, a small or a
-    large batch: one compiled kernel each for the series and the pair (a second would cost
+    large batch, a regime map's grid: one compiled kernel each for the series and the pair (a second would cost
     seconds of compile in the job that first meets it)."""
     ro = V.copy()
     ro.flags.writeable = False
@@ -98,6 +99,7 @@ def test_one_specialisation_serves_every_kind_of_input():
             cradle.series(P12, P23, MODEL, v, p_gt=p, masses=masses)
             cradle.series(P12, P23, MODEL, v, p_gt=p, masses=CASE.particle_masses, continuous_gaps=True)
             cradle.solve_pair(P23, criteria_for(P23, MODEL, p), v)
+    regime_map(CASE, MODEL, np.geomspace(1.0, 20.0, 7), np.geomspace(2e8, 8e8, 5), chunk=4)  # the map's grid
     assert len(series_kernel._series_blocks.signatures) == 1
     assert len(kernel._pair_blocks.signatures) == 1
 
@@ -137,3 +139,26 @@ def test_the_pool_runs_in_a_forked_child():
         pytest.fail("the series on the thread pool hung in a forked child")
     assert child.exitcode == 0
     assert queue.get(timeout=5) == want
+
+
+def test_the_grid_refuses_arrays_of_another_type_or_size():
+    """An output of another dtype, length or layout would compile a second kernel (or write
+    past the lanes): refused before the kernel runs."""
+    crit = (criteria_for(P12, MODEL, P_LANE[:4]), criteria_for(P23, MODEL, P_LANE[:4]))
+    v_rows = V[:3]
+    args = (P12, P23, *crit, v_rows, 4, 0, 12, CASE.particle_masses, 500)
+    full = series_kernel.series_grid(*args)
+    assert full["e_w12"].shape == (12,) and full["final_velocities"].shape == (12, 3)
+    for bad in (np.empty(12, np.float32), np.empty(11), np.empty(24)[::2]):
+        with pytest.raises(ValueError, match="e_w12"):
+            series_kernel.series_grid(*args, out={"e_w12": bad})
+    with pytest.raises(ValueError, match="3 p_gt values for a grid of 4 columns"):
+        series_kernel.series_grid(
+            P12, P23, criteria_for(P12, MODEL, P_LANE[:3]), criteria_for(P23, MODEL, P_LANE[:3]), *args[4:]
+        )
+    # the grid's points are those of a per-lane batch in (row, column) order
+    lanes = cradle.series(
+        P12, P23, MODEL, np.repeat(v_rows, 4), p_gt=np.tile(P_LANE[:4], 3), masses=CASE.particle_masses
+    )
+    np.testing.assert_array_equal(full["e_w12"], lanes.e_w12)
+    np.testing.assert_array_equal(full["outcome"], lanes.outcome)

@@ -44,7 +44,6 @@ from cradle.solvers.closed_form.kernel import (
     collide_lane,
     exp_gap,
     frozen,
-    lane_p_gt,
     newton_in_log_gap,
     pair_parameters,
     thresholds,
@@ -225,9 +224,11 @@ def _series_blocks(
     task,
     tasks,
     P2,
+    first,
     v0,
+    v_div,
     p_gt,
-    p_stride,
+    p_period,
     m,
     max_collisions,
     cascade_shortcut,
@@ -246,28 +247,45 @@ def _series_blocks(
     reb12,
     reb23,
 ):
-    """The lanes of blocks task, task + tasks, task + 2 tasks, ... (``BLOCK`` lanes each)."""
-    n = v0.size
+    """The lanes of blocks task, task + tasks, task + 2 tasks, ... (``BLOCK`` lanes each) of a
+    batch of ``e_w12.size`` lanes. Lane i is point g = first + i of a grid: speed v0[g // v_div],
+    p_gt p_gt[g % p_period] (a batch of its own speeds: first 0, v_div 1; one p_gt for all
+    lanes: p_period 1; one per lane: p_period the lanes)."""
+    n = e_w12.size
     Pw = np.empty_like(P2)
     thr2 = np.empty(4)
-    # taken again only where a lane's p_gt differs from the last one's (never with one p_gt for
-    # all lanes, stride 0): a pure function of p_gt, and a log and an exp per pair
+    # the glass-transition thresholds (a log and an exp per pair, a pure function of p_gt): a table
+    # over the p_gt values where lanes repeat them (one p_gt, or one per column of a grid), else
+    # taken per lane, again only where its p_gt differs from the last lane's
+    tabled = p_period < n or p_period == 1
+    table = np.empty((p_period if tabled else 1, 4))
+    if tabled:
+        for j in range(p_period):
+            table[j, 0], table[j, 1] = thresholds(P2[0], p_gt[j])
+            table[j, 2], table[j, 3] = thresholds(P2[1], p_gt[j])
     p_last = p_gt[0]
     thr2[0], thr2[1] = thresholds(P2[0], p_last)
     thr2[2], thr2[3] = thresholds(P2[1], p_last)
     for b in range(task, (n + BLOCK - 1) // BLOCK, tasks):
-        for i in range(b * BLOCK, min((b + 1) * BLOCK, n)):
-            p = p_gt[i * p_stride]
-            if p_stride != 0 and p != p_last:
-                thr2[0], thr2[1] = thresholds(P2[0], p)
-                thr2[2], thr2[3] = thresholds(P2[1], p)
-                p_last = p
+        lo = b * BLOCK
+        vi = (first + lo) // v_div  # this lane's speed and the lanes left to it in its row
+        vr = (first + lo) - vi * v_div
+        pj = (first + lo) % p_period
+        for i in range(lo, min(lo + BLOCK, n)):
+            if tabled:
+                for q in range(4):
+                    thr2[q] = table[pj, q]
+            elif p_gt[pj] != p_last:
+                p_last = p_gt[pj]
+                thr2[0], thr2[1] = thresholds(P2[0], p_last)
+                thr2[2], thr2[3] = thresholds(P2[1], p_last)
+            v = v0[vi]
             a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-                P2, v0[i], thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
+                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
             )
             # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
-            e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v0[i]
-            e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v0[i]
+            e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v
+            e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v
             outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
             n_coll[i] = nc
             capped[i] = cp
@@ -278,6 +296,62 @@ def _series_blocks(
             nfev[i] = nf
             reb12[i] = r12
             reb23[i] = r23
+            pj += 1
+            if pj == p_period:
+                pj = 0
+            vr += 1
+            if vr == v_div:
+                vr = 0
+                vi += 1
+
+
+#: The per-lane arrays of the series kernel: name -> (dtype, values per lane).
+SERIES_FIELDS = {
+    "e_w12": (np.float64, 1),
+    "e_w23": (np.float64, 1),
+    "outcome": (np.int8, 1),
+    "n_collisions": (np.int32, 1),
+    "capped": (np.bool_, 1),
+    "shortcut": (np.bool_, 1),
+    "first_criterion_12": (np.int8, 1),
+    "first_criterion_23": (np.int8, 1),
+    "final_velocities": (np.float64, 3),
+    "solver_status": (np.int8, 1),
+    "nfev": (np.int64, 1),
+    "n_rebounds_12": (np.int32, 1),
+    "n_rebounds_23": (np.int32, 1),
+}
+
+
+def series_out(n: int) -> dict[str, np.ndarray]:
+    """Empty per-lane arrays for ``n`` lanes of the series kernel, by name (``SERIES_FIELDS``)."""
+    return {k: np.empty((n, w) if w > 1 else n, d) for k, (d, w) in SERIES_FIELDS.items()}
+
+
+def _p_gt_values(criteria12, criteria23) -> np.ndarray | float | None:
+    """Both pairs' p_gt (they carry the same; None: no glass transition)."""
+    return criteria12.p_gt if criteria12.p_gt is not None else criteria23.p_gt
+
+
+def _run(pairs, criteria, first, v0, v_div, p, p_period, masses, max_collisions, cascade_shortcut, cg, out):
+    """Fill ``out`` (``series_out``) with the series kernel's lanes on the thread pool."""
+    n = out["e_w12"].size
+    P2 = np.stack([pair_parameters(pair, c) for pair, c in zip(pairs, criteria)])
+    args = (
+        P2,
+        int(first),
+        frozen(np.ascontiguousarray(v0, dtype=float)),
+        int(v_div),
+        frozen(p),
+        int(p_period),
+        frozen(np.ascontiguousarray(masses, dtype=float)),
+        int(max_collisions),
+        bool(cascade_shortcut),
+        bool(cg),
+    )
+    if n:
+        run_tasks(_series_blocks, batch_tasks(n), *args, *out.values())
+    return out
 
 
 def series_arrays(
@@ -297,36 +371,73 @@ def series_arrays(
     :class:`cradle.solvers.series.ThreeBodyResult` (by field name)."""
     v0 = np.ascontiguousarray(v0, dtype=float)
     n = v0.size
-    P2 = np.stack([pair_parameters(pair12, criteria12), pair_parameters(pair23, criteria23)])
-    p, stride = lane_p_gt(criteria12.p_gt if criteria12.p_gt is not None else criteria23.p_gt, n)
-    out = dict(
-        e_w12=np.empty(n),
-        e_w23=np.empty(n),
-        outcome=np.empty(n, np.int8),
-        n_collisions=np.empty(n, np.int32),
-        capped=np.empty(n, bool),
-        shortcut=np.empty(n, bool),
-        first_criterion_12=np.empty(n, np.int8),
-        first_criterion_23=np.empty(n, np.int8),
-        final_velocities=np.empty((n, 3)),
-        solver_status=np.empty(n, np.int8),
-        nfev=np.empty(n, np.int64),
-        n_rebounds_12=np.empty(n, np.int32),
-        n_rebounds_23=np.empty(n, np.int32),
+    p_gt = _p_gt_values(criteria12, criteria23)
+    if p_gt is None:
+        p, period = np.full(1, math.nan), 1
+    elif np.ndim(p_gt) == 0:
+        p, period = np.full(1, float(p_gt)), 1
+    else:  # one per lane
+        p, period = np.ascontiguousarray(np.broadcast_to(np.asarray(p_gt, dtype=float), (n,))), n
+    return _run(
+        (pair12, pair23),
+        (criteria12, criteria23),
+        0,
+        v0,
+        1,
+        p,
+        period,
+        masses,
+        max_collisions,
+        cascade_shortcut,
+        continuous_gaps,
+        series_out(n),
     )
-    args = (
-        P2,
-        frozen(v0),
-        frozen(p),
-        stride,
-        frozen(np.ascontiguousarray(masses, dtype=float)),
-        int(max_collisions),
-        bool(cascade_shortcut),
-        bool(continuous_gaps),
-    )
-    if n:
-        run_tasks(_series_blocks, batch_tasks(n), *args, *out.values())
-    return out
 
 
-__all__ = ["series_arrays"]
+def series_grid(
+    pair12,
+    pair23,
+    criteria12,
+    criteria23,
+    v_rows,
+    columns: int,
+    first: int,
+    count: int,
+    masses,
+    max_collisions: int,
+    out: dict[str, np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
+    """The series model (closed form, the cascade shortcut, every approach from x0) at ``count``
+    points first, first + 1, ... of a grid of ``len(v_rows)`` rows (striker speeds, m/s) by
+    ``columns`` columns (the criteria's p_gt, Pa: one per column, or one for all), St-major:
+    point g is speed v_rows[g // columns] at p_gt[g % columns]. ``out``: arrays to fill, one lane
+    per point, by the names and dtypes of ``SERIES_FIELDS`` (C-contiguous, e.g. slices of a map's
+    own arrays); the fields it lacks are made. Returns every field."""
+    p_gt = _p_gt_values(criteria12, criteria23)
+    p = np.full(1, math.nan) if p_gt is None else np.ascontiguousarray(p_gt, dtype=float).reshape(-1)
+    if p.size not in (1, columns):
+        raise ValueError(f"{p.size} p_gt values for a grid of {columns} columns")
+    given = out or {}
+    for name, a in given.items():
+        dtype, width = SERIES_FIELDS[name]
+        if a.dtype != dtype or a.shape != ((count, width) if width > 1 else (count,)) or not a.flags.c_contiguous:
+            raise ValueError(f"{name}: needs a C-contiguous {np.dtype(dtype)} array for {count} lanes")
+    made = series_out(count)
+    full = {name: given.get(name, made[name]) for name in SERIES_FIELDS}
+    return _run(
+        (pair12, pair23),
+        (criteria12, criteria23),
+        first,
+        v_rows,
+        columns,
+        p,
+        p.size,
+        masses,
+        max_collisions,
+        True,
+        False,
+        full,
+    )
+
+
+__all__ = ["SERIES_FIELDS", "series_arrays", "series_grid", "series_out"]
