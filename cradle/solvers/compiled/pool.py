@@ -29,18 +29,19 @@ from cradle.solvers.compiled.threads import configure
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
 _pool_pid = -1
+_pool_workers = 0
 
 
 def _executor(workers: int) -> ThreadPoolExecutor:
     """The process's pool with at least ``workers`` threads (one made in a forked child anew)."""
-    global _pool, _pool_pid
+    global _pool, _pool_pid, _pool_workers
     with _lock:
-        if _pool is None or _pool_pid != os.getpid() or _pool._max_workers < workers:
+        if _pool is None or _pool_pid != os.getpid() or _pool_workers < workers:
             old = _pool if _pool_pid == os.getpid() else None
             _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="cradle-lanes")
-            _pool_pid = os.getpid()
+            _pool_pid, _pool_workers = os.getpid(), workers
             if old is not None:
-                old.shutdown(wait=False)
+                old.shutdown(wait=False)  # its threads end once their tasks are done
         return _pool
 
 
