@@ -126,3 +126,69 @@ def test_bad_rules_name_their_setting():
     # fewer runs allowed than the minimum: that many, with one run's precision undecided
     rule = WorkPrecisionSpec(repeats=1, timing_min_runs=2).timing_rule
     assert (rule.min_runs, rule.max_runs) == (1, 1)
+
+
+def test_the_study_warms_each_computation_once_per_process(monkeypatch):
+    """An untimed warm-up is a one-off cost of the process (a kernel loaded, numba's threads
+    started): the study pays it once per computation, not again for every problem."""
+    import numpy as np
+
+    import cradle.analysis.workprecision as wp
+    from cradle.io.library import load_library
+
+    warm_ups: list[int] = []
+    real = wp.time_call
+
+    def spy(fn, rule, warmup=False):
+        result, t = real(fn, rule, warmup=warmup)
+        if warmup:
+            warm_ups.append(np.size(getattr(result, "v0", [])))
+        return result, t
+
+    monkeypatch.setattr(wp, "time_call", spy)
+    spec = WorkPrecisionSpec(
+        cases=("lmu_cs_tn",),
+        stokes_factors=(1.001, 3.0),
+        three_body_cases=(),
+        methods=("compiled_dopri5",),
+        rtols=(1e-3,),
+        repeats=2,
+    )
+    parts = wp.run_work_precision(spec, library=load_library())
+    n_problems = parts.coords["problem"][1].size
+    assert n_problems == 4  # two pairs at two Stokes numbers
+    # one warm-up each: the single closed-form call, the closed form over 10,000 lanes, the method
+    assert sorted(warm_ups) == [1, 1, 10_000]
+    lanes = parts.data_vars["closed_form_time_per_lane"][1]
+    assert np.all(np.isfinite(lanes) & (lanes > 0))
+
+
+def test_a_point_whose_first_run_used_the_budget_is_timed_once_with_its_precision_undecided():
+    """With ``timing_min_runs`` 1 (the shipped default study) the budget stops a point after its first
+    run; with a budget no run reaches, every point is timed at least twice and its precision decided.
+    Errors and counts come from the first run either way, so they are the same."""
+    import numpy as np
+
+    from cradle.analysis.workprecision import run_work_precision
+    from cradle.io.library import load_library
+
+    def study(budget_s):
+        spec = WorkPrecisionSpec(
+            cases=("lmu_cs_tn",),
+            stokes_factors=(3.0,),
+            three_body_cases=(),
+            methods=("compiled_dopri5",),
+            rtols=(1e-5,),
+            repeats=3,
+            timing_min_runs=1,
+            budget_s=budget_s,
+        )
+        return run_work_precision(spec, library=load_library()).data_vars
+
+    once, repeated = study(1e-12), study(1e3)
+    assert np.all(once["n_timed_runs"][1] == 1)
+    assert np.all(np.isnan(once["wall_time_relative_error"][1]))
+    assert np.all(repeated["n_timed_runs"][1] >= 2)
+    assert np.all(np.isfinite(repeated["wall_time_relative_error"][1]))
+    for name in ("error_e_w", "nfev", "status", "reference_e_w"):
+        assert np.array_equal(once[name][1], repeated[name][1], equal_nan=True)
