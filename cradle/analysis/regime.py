@@ -142,7 +142,7 @@ def regime_map(
     ``stokes`` (default 1000 log-spaced values in [0.1, 100]) and ``p_gt``
     (Pa, default 1000 log-spaced values in [1e8, 1e9]) are 1-D axes.
     ``workers``: threads of the compiled kernel (default: one per available core).
-    ``chunk``: lanes per series call (default: at most ``DEFAULT_CHUNK``).
+    ``chunk``: lanes per call of the series kernel (default: at most ``DEFAULT_CHUNK``).
     Lanes that hit ``max_collisions`` or whose root finding did not converge are
     counted in ``messages`` (and flagged per point in ``capped``/``solver_status``).
     """
