@@ -2,10 +2,14 @@
 
 ``regime_map`` evaluates the three-body series model (closed form) on a full
 St x p_gt grid, e.g. 1000 x 1000 points for lµ_cs_tn. Every point is a real
-series evaluation; nothing is interpolated. The grid is cut into chunks of
-lanes (one vectorised ``series`` call each: chunks of ~1e5 lanes keep the
-working set small) and the lanes of each chunk run in parallel on the threads
-of the compiled closed form (cradle/solvers/closed_form/kernel.py), one per core.
+series evaluation; nothing is interpolated. The grid's points, St-major, are
+cut into chunks of lanes (one call of the closed form's series kernel each:
+chunks of ~1e5 lanes keep the working set small) and the lanes of each chunk run
+in parallel on the threads of the compiled closed form
+(cradle/solvers/closed_form/kernel.py), one per core. The kernel takes each
+point's St from the St axis and its p_gt from the p_gt axis, the glass-transition
+thresholds once per p_gt column rather than per point, and writes the results
+straight into the map's arrays.
 
 ``trace_critical_stokes`` finds St_c,1-2 and St_c,2-3 (the first St at which
 each pair is no longer agglomerated, as :func:`cradle.analysis.transitions.critical_stokes`
@@ -35,12 +39,12 @@ from cradle.analysis.transitions import (
 from cradle.cf import DatasetParts, cf_attrs
 from cradle.errors import CradleInputError
 from cradle.physics.constants import P_GT_DEFAULT
+from cradle.physics.inputs import integer
 from cradle.physics.models import Model, build_pairs, criteria_for, get_model
 from cradle.physics.parameters import ThreeBodyCase
 from cradle.progress import Progress
 from cradle.solvers.compiled.threads import threads
 from cradle.solvers.registry import get_solver
-from cradle.solvers.series import series
 
 #: Lanes per vectorised series call in a regime map.
 DEFAULT_CHUNK = 100_000
@@ -103,11 +107,15 @@ class RegimeMap:
         )
 
 
-def _series_chunk(args):
-    """One series call over a chunk of lanes."""
-    p12, p23, model, v0, p_gt, masses, max_collisions = args
-    r = series(p12, p23, model, v0, p_gt=p_gt, masses=masses, max_collisions=max_collisions)
-    return (r.outcome, r.e_w12, r.e_w23, r.n_collisions.astype(np.int32), r.capped, r.solver_status)
+#: The map's arrays: name -> dtype (the series kernel's fields of the same names).
+_MAP_FIELDS = {
+    "outcome": np.int8,
+    "e_w12": np.float64,
+    "e_w23": np.float64,
+    "n_collisions": np.int32,
+    "capped": np.bool_,
+    "solver_status": np.int8,
+}
 
 
 def _check_grid(name: str, values, positive: bool = True) -> np.ndarray:
@@ -134,7 +142,7 @@ def regime_map(
     ``stokes`` (default 1000 log-spaced values in [0.1, 100]) and ``p_gt``
     (Pa, default 1000 log-spaced values in [1e8, 1e9]) are 1-D axes.
     ``workers``: threads of the compiled kernel (default: one per available core).
-    ``chunk``: lanes per series call (default: at most ``DEFAULT_CHUNK``).
+    ``chunk``: lanes per call of the series kernel (default: at most ``DEFAULT_CHUNK``).
     Lanes that hit ``max_collisions`` or whose root finding did not converge are
     counted in ``messages`` (and flagged per point in ``capped``/``solver_status``).
     """
@@ -150,23 +158,26 @@ def regime_map(
         chunk = min(DEFAULT_CHUNK, st.size * pg.size)
     if int(chunk) < 1:
         raise CradleInputError("chunk", f"must be a positive number of lanes, got {chunk!r}")
+    max_collisions = integer("max_collisions", max_collisions, minimum=2)
     p12, p23 = build_pairs(case, model, x_f23=x_f23)
-    v_all = np.repeat(st * p12.stokes_velocity, pg.size)
-    p_all = np.tile(pg, st.size)
-    criteria_for(p12, model, pg)  # validates the whole p_gt axis before any work starts
-    n = v_all.size
-    bounds = [(i, min(i + int(chunk), n)) for i in range(0, n, int(chunk))]
-    jobs = [(p12, p23, model, v_all[a:b], p_all[a:b], case.particle_masses, max_collisions) for a, b in bounds]
+    crits = (criteria_for(p12, model, pg), criteria_for(p23, model, pg))  # validates the whole p_gt axis
+    v_rows = st * p12.stokes_velocity
+    if not np.all(np.isfinite(v_rows)):
+        raise CradleInputError("stokes", f"St {st[~np.isfinite(v_rows)][0]!r} gives an impact speed beyond float range")
+    series_grid = get_solver("closed_form").function("series_grid")
+    n = st.size * pg.size
+    chunk = int(chunk)
+    arrays = {name: np.empty((st.size, pg.size), dtype) for name, dtype in _MAP_FIELDS.items()}
+    flat = {name: a.reshape(-1) for name, a in arrays.items()}  # views: a chunk of points is a slice
     t0 = time.perf_counter()
-    parts = []
     with threads(workers) as workers, Progress(f"regime map {case.name} {model.name}", n, "points") as progress:
-        for j in jobs:
-            parts.append(_series_chunk(j))
-            progress.advance(j[3].size)
+        for a in range(0, n, chunk):
+            b = min(a + chunk, n)
+            out = {name: f[a:b] for name, f in flat.items()}
+            series_grid(p12, p23, *crits, v_rows, pg.size, a, b - a, case.particle_masses, max_collisions, out)
+            progress.advance(b - a)
     elapsed = time.perf_counter() - t0
-    shape = (st.size, pg.size)
-    cols = [np.concatenate([p[k] for p in parts]).reshape(shape) for k in range(6)]
-    outcome, e12, e23, ncoll, capped, status = cols
+    outcome, e12, e23, ncoll, capped, status = arrays.values()
     messages = []
     if capped.any():
         messages.append(
