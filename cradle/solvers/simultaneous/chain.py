@@ -50,9 +50,9 @@ def chain_simultaneous(
         m_run[-1] = WALL_MASS_RATIO * m[0]
     if not np.all(np.isfinite(m_run)):
         raise CradleInputError("case", "only the last body of a chain may be a wall (infinite mass)")
-    rows, _cpu = chain_runs(pairs, criteria, m_run, v0, p_gt, options)
+    lanes = chain_runs(pairs, criteria, m_run, v0, p_gt, options)
     n, nc = v0.size, m.size - 1
-    W = np.array([r.W for r in rows], dtype=float).reshape(n, nc) * v0[:, None]  # v_k - v_{k+1}, m/s
+    W = lanes.W * v0[:, None]  # v_k - v_{k+1}, m/s
     # v_k = v_{k+1} + W_k; the last body's speed from the wall (0) or from the momentum m_1 v0.
     tail = np.zeros((n, nc + 1))
     tail[:, :-1] = np.cumsum(W[:, ::-1], axis=1)[:, ::-1]  # v_k - v_N
@@ -63,20 +63,19 @@ def chain_simultaneous(
     vel = v_last[:, None] + tail
     if wall_last:
         vel[:, -1] = 0.0
-    n_reb = np.array([r.n_reb for r in rows], np.int64).reshape(n, nc)
-    n_con = np.array([r.n_contact for r in rows], np.int64).reshape(n, nc)
-    messages = [f"v0={v:.6g} m/s: {r.message}" for v, r in zip(v0, rows) if r.message]
+    n_reb, n_con = lanes.n_reb, lanes.n_contact
+    messages = [f"v0={v:.6g} m/s: {text}" for v, text in zip(v0, lanes.messages) if text]
     return dict(
         final_velocities=vel,
-        agglomerated=np.array([r.agglomerated for r in rows], np.bool_).reshape(n, nc),
-        first_criterion=np.array([r.first_crit for r in rows], np.int8).reshape(n, nc),
+        agglomerated=lanes.agglomerated,
+        first_criterion=lanes.first_crit,
         n_rebounds=n_reb.astype(np.int32),
         n_collisions=(n_reb.sum(axis=1) + n_con.sum(axis=1)).astype(np.int64),
-        capped=np.array([r.capped for r in rows], np.bool_),
+        capped=lanes.capped,
         cap_reason=np.zeros(n, np.int8),  # a capped run's own message names the event cap
         shortcut=np.zeros(n, np.bool_),
-        solver_status=np.array([r.status for r in rows], np.int8),
-        nfev=np.array([r.nfev for r in rows], np.int64),
+        solver_status=lanes.status.astype(np.int8),
+        nfev=lanes.nfev,
         messages=messages,
     )
 

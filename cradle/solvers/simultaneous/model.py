@@ -196,123 +196,163 @@ def _matrices(chain: _Chain, contact: np.ndarray):
 
 
 @dataclass
-class _LaneOut:
-    W: np.ndarray
-    X: np.ndarray
-    agglomerated: np.ndarray
-    n_reb: np.ndarray
-    n_contact: np.ndarray
-    first_crit: np.ndarray
-    first_reb_gap: np.ndarray
-    status: int
-    capped: bool
-    nfev: int
-    n_events: int
-    t_end: float
-    energy_rise: float
-    min_gap: np.ndarray
-    message: str
+class _Lanes:
+    """Outcomes of a set of runs, one row per striker speed (scaled speeds, SI gaps)."""
+
+    W: np.ndarray  # (lanes, n) final w_k / v0
+    X: np.ndarray  # (lanes, n) final gaps, m
+    agglomerated: np.ndarray  # (lanes, n)
+    n_reb: np.ndarray  # (lanes, n) int64
+    n_contact: np.ndarray  # (lanes, n) int64
+    first_crit: np.ndarray  # (lanes, n) int8
+    first_reb_gap: np.ndarray  # (lanes, n) m, NaN: no rebound
+    status: np.ndarray  # (lanes,) int64
+    capped: np.ndarray  # (lanes,) bool
+    nfev: np.ndarray  # (lanes,) int64
+    n_events: np.ndarray  # (lanes,) int64
+    t_end: np.ndarray  # (lanes,) x_0,1-2 / v0
+    energy_rise: np.ndarray  # (lanes,) largest KE rise / initial KE
+    min_gap: np.ndarray  # (lanes, n) m
+    messages: list[str]  # per lane ("" when nothing to report)
+    cpu: np.ndarray  # (lanes,) CPU s
 
 
-def _film_table(chain: _Chain, v0: float, p_gt: float | None) -> np.ndarray:
-    """The film table of one lane (scaled units, see cradle.solvers.simultaneous.equations)."""
+def _film_tables(chain: _Chain, v0: np.ndarray, p_lane: np.ndarray | None) -> np.ndarray:
+    """The film table of every lane, (lanes, n, N_COLS) (scaled units, see
+    cradle.solvers.simultaneous.equations); ``p_lane``: p_gt per lane, None for each film's own."""
     L = chain.L
-    gt_a, x_b = [], []
-    for pr, cr in zip(chain.pairs, chain.crits):
-        if cr.p_gt is None:
-            gt_a.append(None)
-        else:
-            # eq 11 in the scaled variables: X_gt^2 = A W X_max^2 / (X_max^2 + A W)
-            pg = float(p_gt if p_gt is not None else cr.p_gt)
-            gt_a.append(3.0 * pr.viscosity * pr.reduced_radius * v0 / ((pg - P_ATM) * L * L))
-        x_b.append(None if cr.x_b is None else cr.x_b / L)
-    return SQ.film_table(
-        chain.c0 / v0,
+    n_lanes = v0.size
+    gt_on = [cr.p_gt is not None for cr in chain.crits]
+    base = SQ.film_table(
+        np.zeros(chain.n),
         chain.Xf,
         chain.Xm,
         chain.outbound,
-        gt_a,
+        [0.0 if on else None for on in gt_on],
         [c.xr_mode for c in chain.crits],
-        [c.xr_coefficient * v0 / L**2.5 for c in chain.crits],
-        x_b,
+        np.zeros(chain.n),
+        [None if c.x_b is None else c.x_b / L for c in chain.crits],
     )
+    tables = np.empty((n_lanes, chain.n, SQ.N_COLS))
+    tables[:] = base
+    for k, (pr, cr) in enumerate(zip(chain.pairs, chain.crits)):
+        tables[:, k, SQ.COL_C] = chain.c0[k] / v0
+        if gt_on[k]:
+            # eq 11 in the scaled variables: X_gt^2 = A W X_max^2 / (X_max^2 + A W)
+            pg = p_lane if p_lane is not None else float(cr.p_gt)
+            tables[:, k, SQ.COL_GT_A] = 3.0 * pr.viscosity * pr.reduced_radius * v0 / ((pg - P_ATM) * L * L)
+        tables[:, k, SQ.COL_XR_B] = cr.xr_coefficient * v0 / L**2.5
+    return tables
 
 
-def _lane(chain: _Chain, v0: float, p_gt: float | None, opt: SimultaneousOptions) -> _LaneOut:
-    """One run of the simultaneous model at striker speed v0 (m/s).
+def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _Lanes:
+    """Runs of the simultaneous model at striker speeds ``v0`` (m/s); ``p_gt``: None (each film's
+    own criteria), a scalar (the same) or one value per lane.
 
-    The event logic (:func:`cradle.solvers.simultaneous.events.resolve`,
+    Every lane's state is a row of one array per quantity, set up and read back for all lanes at
+    once. The event logic (:func:`cradle.solvers.simultaneous.events.resolve`,
     ``segment_setup``, ``segment_end``) and the film equations are compiled and shared by both
-    engines: ``compiled_radau`` runs the whole lane in compiled code
-    (:func:`~cradle.solvers.simultaneous.events.run_lane`); a scipy method runs the same
-    steps with ``solve_ivp`` integrating each segment.
+    engines: ``compiled_radau`` runs a whole lane in compiled code
+    (:func:`~cradle.solvers.simultaneous.events.run_lane`, one call per lane, timed); a scipy
+    method runs the same steps with ``solve_ivp`` integrating each segment.
     """
     n, L = chain.n, chain.L
-    film = _film_table(chain, v0, p_gt)
+    n_lanes = v0.size
+    p_lane = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape) if np.ndim(p_gt) else None
+    films = _film_tables(chain, v0, p_lane)
     eps = opt.agglomeration_threshold
     atol = opt.atol if opt.atol is not None else opt.rtol * 1e-3
-    y = np.concatenate((np.log(chain.X0), np.zeros(n)))
-    y[n] = 1.0  # the striker approaches at v0, the targets rest
-    Wmax = np.maximum(y[n:], 0.0)
-    contact = np.zeros(n, bool)
-    n_reb = np.zeros(n, np.int64)
-    n_contact = np.zeros(n, np.int64)
-    first_crit = np.zeros(n, np.int64)
-    first_gap = np.full(n, np.nan)
-    ist = np.zeros(SE.N_ISTATE, np.int64)
-    fst = np.zeros(SE.N_FSTATE)
-    ke0 = float(SQ.relative_energy(y[n:], chain.Minv))  # units m_striker v0^2
+    y0 = np.concatenate((np.log(chain.X0), np.zeros(n)))
+    y0[n] = 1.0  # the striker approaches at v0, the targets rest
+    ke0 = float(SQ.relative_energy(y0[n:], chain.Minv))  # units m_striker v0^2
+    Y = np.empty((n_lanes, 2 * n))
+    Y[:] = y0
+    Wmax = np.empty((n_lanes, n))
+    Wmax[:] = np.maximum(y0[n:], 0.0)
+    contact = np.zeros((n_lanes, n), bool)
+    n_reb = np.zeros((n_lanes, n), np.int64)
+    n_contact = np.zeros((n_lanes, n), np.int64)
+    first_crit = np.zeros((n_lanes, n), np.int64)
+    first_gap = np.full((n_lanes, n), np.nan)
+    ist = np.zeros((n_lanes, SE.N_ISTATE), np.int64)
+    fst = np.zeros((n_lanes, SE.N_FSTATE))
     # trajectory diagnostics kept by the integrator: [largest energy rise, lowest energy, min gaps]
-    stats = np.concatenate(([0.0, ke0], np.exp(y[:n])))
-    state = (
-        y,
-        film,
-        chain.M,
-        chain.Minv,
-        chain.mh,
-        chain.e_d,
-        Wmax,
-        contact,
-        n_reb,
-        n_contact,
-        first_crit,
-        first_gap,
-        ist,
-        fst,
-        stats,
+    stats = np.empty((n_lanes, 2 + n))
+    stats[:] = np.concatenate(([0.0, ke0], np.exp(y0[:n])))
+    msgs: list[list[str]] = [[] for _ in range(n_lanes)]
+    cpu = np.empty(n_lanes)
+    M, Minv, mh, e_d = chain.M, chain.Minv, chain.mh, chain.e_d
+    compiled = opt.method in COMPILED_METHODS
+    run_lane, clock = SE.run_lane, time.process_time
+    rtol, zeno, max_events, t_max, max_steps = (
+        opt.rtol,
+        opt.zeno_threshold,
+        int(opt.max_events),
+        opt.t_max,
+        int(opt.max_steps),
     )
-    msgs: list[str] = []
-    if opt.method in COMPILED_METHODS:
-        SE.run_lane(*state, opt.rtol, atol, eps, opt.zeno_threshold, int(opt.max_events), opt.t_max, int(opt.max_steps))
-    else:
-        msgs += _scipy_lane(state, opt, atol)
-    status, end = int(ist[SE.I_STATUS]), int(ist[SE.I_END])
-    tau = float(fst[SE.F_TAU])
-    if end == SE.END_FAILED and ist[SE.I_FAIL] > 0:
-        msgs.append(f"t={fst[SE.F_FAIL_T]:.6g}: {SI.FAIL_MESSAGES[int(ist[SE.I_FAIL])]}")
-    elif end == SE.END_T_BOUND:
-        msgs.append(f"time limit t_max={opt.t_max:g} x0/v0 reached")
-    if ist[SE.I_CAPPED]:
-        msgs.append(f"stopped at the event cap max_events={opt.max_events} (t={tau:.6g} x0/v0)")
-    X = np.exp(y[:n])
-    W = y[n:].copy()
-    agglomerated = ~((X >= chain.Xf * (1.0 - SQ.SETTLE_TOL)) & (W <= 0.0))
-    return _LaneOut(
+    for i in range(n_lanes):
+        t0 = clock()
+        if compiled:
+            run_lane(
+                Y[i],
+                films[i],
+                M,
+                Minv,
+                mh,
+                e_d,
+                Wmax[i],
+                contact[i],
+                n_reb[i],
+                n_contact[i],
+                first_crit[i],
+                first_gap[i],
+                ist[i],
+                fst[i],
+                stats[i],
+                rtol,
+                atol,
+                eps,
+                zeno,
+                max_events,
+                t_max,
+                max_steps,
+            )
+        else:
+            state = (Y[i], films[i], M, Minv, mh, e_d, Wmax[i], contact[i], n_reb[i], n_contact[i])
+            msgs[i] += _scipy_lane(state + (first_crit[i], first_gap[i], ist[i], fst[i], stats[i]), opt, atol)
+        cpu[i] = clock() - t0
+    end = ist[:, SE.I_END]
+    for i in np.flatnonzero(
+        ((end == SE.END_FAILED) & (ist[:, SE.I_FAIL] > 0)) | (end == SE.END_T_BOUND) | (ist[:, SE.I_CAPPED] != 0)
+    ):
+        if end[i] == SE.END_FAILED and ist[i, SE.I_FAIL] > 0:
+            msgs[i].append(f"t={fst[i, SE.F_FAIL_T]:.6g}: {SI.FAIL_MESSAGES[int(ist[i, SE.I_FAIL])]}")
+        elif end[i] == SE.END_T_BOUND:
+            msgs[i].append(f"time limit t_max={opt.t_max:g} x0/v0 reached")
+        if ist[i, SE.I_CAPPED]:
+            msgs[i].append(
+                f"stopped at the event cap max_events={opt.max_events} (t={float(fst[i, SE.F_TAU]):.6g} x0/v0)"
+            )
+    X = np.exp(Y[:, :n].copy())
+    W = Y[:, n:].copy()
+    return _Lanes(
         W=W,
         X=X * L,
-        agglomerated=agglomerated,
+        agglomerated=~((X >= chain.Xf * (1.0 - SQ.SETTLE_TOL)) & (W <= 0.0)),
         n_reb=n_reb,
         n_contact=n_contact,
         first_crit=first_crit.astype(np.int8),
         first_reb_gap=first_gap * L,
-        status=status,
-        capped=bool(ist[SE.I_CAPPED]),
-        nfev=int(ist[SE.I_NFEV]),
-        n_events=int(ist[SE.I_EVENTS]),
-        t_end=tau,
-        energy_rise=float(stats[0]) / ke0,
-        min_gap=stats[2:] * L,
-        message="; ".join(msgs),
+        status=ist[:, SE.I_STATUS].copy(),
+        capped=ist[:, SE.I_CAPPED] != 0,
+        nfev=ist[:, SE.I_NFEV].copy(),
+        n_events=ist[:, SE.I_EVENTS].copy(),
+        t_end=fst[:, SE.F_TAU].copy(),
+        energy_rise=stats[:, 0] / ke0,
+        min_gap=stats[:, 2:] * L,
+        messages=["; ".join(m) for m in msgs],
+        cpu=cpu,
     )
 
 
@@ -440,16 +480,6 @@ def simultaneous_options(options) -> SimultaneousOptions:
     return options
 
 
-def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions):
-    p_lane = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape) if np.ndim(p_gt) else None
-    rows, cpu = [], []
-    for i, v in enumerate(v0):
-        t0 = time.process_time()
-        rows.append(_lane(chain, float(v), None if p_lane is None else float(p_lane[i]), opt))
-        cpu.append(time.process_time() - t0)
-    return rows, np.array(cpu)
-
-
 def simultaneous(
     pair12: Pair,
     pair23: Pair,
@@ -470,19 +500,17 @@ def simultaneous(
         masses = (pair12.mass1, pair12.mass2, pair23.mass2)
     crits = [criteria_for(pair12, model, p_gt), criteria_for(pair23, model, p_gt)]
     chain = _Chain([pair12, pair23], crits, masses)
-    rows, cpu = _lanes(chain, v0, p_gt if model.glass_transition else None, opt)
-    n = v0.size
+    lanes = _lanes(chain, v0, p_gt if model.glass_transition else None, opt)
     m = chain.m
-    W = np.array([r.W for r in rows]).reshape(n, 2) * v0[:, None]  # m/s
-    agg = np.array([r.agglomerated for r in rows], bool).reshape(n, 2)
+    W = lanes.W * v0[:, None]  # m/s
+    agg = lanes.agglomerated
     # Ball velocities from the relative speeds and the momentum m1 v0.
     v2 = (m[0] * v0 - m[0] * W[:, 0] + m[2] * W[:, 1]) / m.sum()
     vel = np.stack((v2 + W[:, 0], v2, v2 - W[:, 1]), axis=1)
     e12 = np.where(agg[:, 0], 0.0, -W[:, 0] / v0)
     e23 = np.where(agg[:, 1], 0.0, -W[:, 1] / v0)
-    n_reb = np.array([r.n_reb for r in rows]).reshape(n, 2)
-    n_con = np.array([r.n_contact for r in rows]).reshape(n, 2)
-    msgs = [f"v0={v:.6g} m/s: {r.message}" for v, r in zip(v0, rows) if r.message]
+    n_reb, n_con = lanes.n_reb, lanes.n_contact
+    msgs = [f"v0={v:.6g} m/s: {text}" for v, text in zip(v0, lanes.messages) if text]
     return SimultaneousResult(
         velocity=v0,
         stokes=v0 / pair12.stokes_velocity,
@@ -490,28 +518,28 @@ def simultaneous(
         e_w23=e23,
         outcome=outcome_code(agg[:, 0], agg[:, 1]),
         n_collisions=(n_reb.sum(axis=1) + n_con.sum(axis=1)).astype(np.int32),
-        capped=np.array([r.capped for r in rows], bool),
-        shortcut=np.zeros(n, bool),
-        first_criterion_12=np.array([r.first_crit[0] for r in rows], np.int8),
-        first_criterion_23=np.array([r.first_crit[1] for r in rows], np.int8),
+        capped=lanes.capped,
+        shortcut=np.zeros(v0.size, bool),
+        first_criterion_12=lanes.first_crit[:, 0].copy(),
+        first_criterion_23=lanes.first_crit[:, 1].copy(),
         final_velocities=vel,
-        solver_status=np.array([r.status for r in rows], np.int8),
-        nfev=np.array([r.nfev for r in rows], np.int64),
+        solver_status=lanes.status.astype(np.int8),
+        nfev=lanes.nfev,
         n_rebounds_12=n_reb[:, 0].astype(np.int32),
         n_rebounds_23=n_reb[:, 1].astype(np.int32),
         solver=f"{SOLVER_NAME}:{opt.method}",
         model=model.name,
         messages=msgs,
-        n_contacts_12=n_con[:, 0],
-        n_contacts_23=n_con[:, 1],
-        n_events=np.array([r.n_events for r in rows], np.int64),
-        end_time=np.array([r.t_end for r in rows]) * chain.L / v0,
-        energy_rise=np.array([r.energy_rise for r in rows]),
-        min_gap_12=np.array([r.min_gap[0] for r in rows]),
-        min_gap_23=np.array([r.min_gap[1] for r in rows]),
-        rebound_gap_12=np.array([r.first_reb_gap[0] for r in rows]),
-        rebound_gap_23=np.array([r.first_reb_gap[1] for r in rows]),
-        cpu_time=cpu,
+        n_contacts_12=n_con[:, 0].copy(),
+        n_contacts_23=n_con[:, 1].copy(),
+        n_events=lanes.n_events,
+        end_time=lanes.t_end * chain.L / v0,
+        energy_rise=lanes.energy_rise,
+        min_gap_12=lanes.min_gap[:, 0].copy(),
+        min_gap_23=lanes.min_gap[:, 1].copy(),
+        rebound_gap_12=lanes.first_reb_gap[:, 0].copy(),
+        rebound_gap_23=lanes.first_reb_gap[:, 1].copy(),
+        cpu_time=lanes.cpu,
         options=opt,
     )
 
@@ -528,25 +556,25 @@ def simultaneous_pair(
     v0 = _check_velocities(v0)
     chain = _Chain([pair], [criteria], (pair.mass1, pair.mass2))
     p_gt = criteria.p_gt if criteria.p_gt is not None else None
-    rows, _ = _lanes(chain, v0, p_gt, opt)
-    W = np.array([r.W[0] for r in rows]) * v0
-    agg = np.array([r.agglomerated[0] for r in rows], bool)
-    sep = np.where(agg, 0.0, -W)
+    lanes = _lanes(chain, v0, p_gt, opt)
+    agg = lanes.agglomerated[:, 0].copy()
+    sep = np.where(agg, 0.0, -(lanes.W[:, 0] * v0))
+    gap = lanes.first_reb_gap[:, 0].copy()
     return TwoBodyResult(
         v0=v0,
         stokes=v0 / pair.stokes_velocity,
         separating_speed=sep,
         e_w=sep / v0,
         agglomerated=agg,
-        rebound_gap=np.array([r.first_reb_gap[0] for r in rows]),
-        criterion=np.array([r.first_crit[0] for r in rows], np.int8),
-        immediate=np.array([r.first_reb_gap[0] >= pair.film.x0 for r in rows], bool),
-        final_gap=np.array([r.X[0] for r in rows]),
-        phase=np.array([0 if not a else (1 if r.n_reb[0] == 0 else 2) for a, r in zip(agg, rows)], np.int8),
-        status=np.array([r.status for r in rows], np.int8),
-        nfev=np.array([r.nfev for r in rows], np.int64),
+        rebound_gap=gap,
+        criterion=lanes.first_crit[:, 0].copy(),
+        immediate=gap >= pair.film.x0,
+        final_gap=lanes.X[:, 0].copy(),
+        phase=np.where(agg, np.where(lanes.n_reb[:, 0] == 0, 1, 2), 0).astype(np.int8),
+        status=lanes.status.astype(np.int8),
+        nfev=lanes.nfev,
         solver=f"{SOLVER_NAME}:{opt.method}",
-        messages=[r.message for r in rows],
+        messages=lanes.messages,
     )
 
 
@@ -581,10 +609,10 @@ def chain_runs(
     pairs: list[Pair], criteria: list[Criteria], masses, velocities, p_gt, options: SimultaneousOptions | None
 ):
     """Runs of the simultaneous model on a chain of ``len(pairs)`` films and ``masses`` (kg, finite),
-    one per striker speed: (per-lane outcomes with the fields of one run -- scaled ``W``,
-    ``agglomerated``, ``n_reb``, ``n_contact``, ``first_crit``, ``status``, ``capped``, ``nfev``,
-    ``n_events``, ``energy_rise``, ``message`` --, CPU seconds per lane). ``p_gt``: None, a scalar
-    or one per lane, as for :func:`simultaneous`."""
+    one per striker speed: the per-lane outcomes (one row per lane: scaled ``W``, ``agglomerated``,
+    ``n_reb``, ``n_contact``, ``first_crit``, ``status``, ``capped``, ``nfev``, ``n_events``,
+    ``energy_rise``, ``messages``, CPU seconds ``cpu``). ``p_gt``: None, a scalar or one per lane,
+    as for :func:`simultaneous`."""
     opt = simultaneous_options(options)
     v0 = _check_velocities(velocities)
     return _lanes(_Chain(list(pairs), list(criteria), masses), v0, p_gt, opt)
