@@ -29,6 +29,7 @@ GROUP_FILES: dict[str, tuple[Path, ...]] = {
         _SOLVERS / "simultaneous" / "equations.py",
         _SOLVERS / "simultaneous" / "integrator.py",
         _SOLVERS / "simultaneous" / "events.py",
+        _SOLVERS / "simultaneous" / "lane.py",
     )
     + _SHARED,
     "ehd": tuple(sorted((_SOLVERS / "ehd" / "films").glob("*.py"))) + _SHARED,

@@ -6,7 +6,7 @@ below the Zeno threshold (:func:`resolve`: sequential impulses until no film mee
 criterion, then contact release while a held film would pull), running maxima of the approach
 speed, the armed event functions of a segment (:func:`segment_setup`), what the event that
 ended a segment does (:func:`segment_end`) and when a run ends (:func:`segment_ready`: every
-film separated or decayed or held, the event cap, the time limit). :func:`run_lane` is a whole
+film separated or decayed or held, the event cap, the time limit). :func:`cradle.solvers.simultaneous.lane.run_lane` is a whole
 run on the compiled Radau engine; :func:`cradle.solvers.simultaneous.model._scipy_lane` is the same
 loop with ``solve_ivp`` integrating each segment.
 """
@@ -42,7 +42,7 @@ from cradle.solvers.simultaneous.equations import (
     relative_energy,
     settled_margin,
 )
-from cradle.solvers.simultaneous.integrator import SEG_FAILED, SEG_T_BOUND, radau_segment
+from cradle.solvers.simultaneous.integrator import SEG_FAILED, SEG_T_BOUND
 
 cache_with_dependencies(__file__, _eq.__file__, _integrator.__file__, _shared_linalg.__file__, _shared_roots.__file__)
 
@@ -272,88 +272,3 @@ def lane_finish(ist):
     if ist[I_CAPPED]:
         ist[I_STATUS] = max(ist[I_STATUS], STATUS_NOT_CONVERGED)
         ist[I_END] = END_CAPPED
-
-
-@kernel
-def run_lane(
-    y,
-    film,
-    M,
-    Minv,
-    mh,
-    e_d,
-    Wmax,
-    contact,
-    n_reb,
-    n_contact,
-    first_crit,
-    first_gap,
-    ist,
-    fst,
-    stats,
-    rtol,
-    atol,
-    eps,
-    zeno,
-    max_events,
-    t_max,
-    max_steps,
-):
-    """A whole run of the simultaneous model on the compiled Radau engine (state arrays in/out)."""
-    n = film.shape[0]
-    end_offset = 1e-3 * eps
-    y_out = np.empty(2 * n)
-    # the initial state first: the striker may start inside a criterion
-    if not resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
-        ist[I_CAPPED] = 1
-    while segment_ready(y, film, contact, ist, fst, eps, max_events, t_max):
-        E, free, G, F, contact_pos, active, wseg = segment_setup(film, M, contact, Wmax)
-        seg_status, t_end, fired, seg_nfev, _, fail = radau_segment(
-            fst[F_TAU],
-            y.copy(),
-            t_max,
-            rtol,
-            atol,
-            film,
-            E,
-            free,
-            contact,
-            wseg,
-            G,
-            F,
-            contact_pos,
-            active,
-            eps,
-            end_offset,
-            Minv,
-            max_steps,
-            y_out,
-            stats,
-        )
-        if not segment_end(
-            seg_status,
-            t_end,
-            fired,
-            seg_nfev,
-            fail,
-            y_out,
-            y,
-            film,
-            M,
-            Minv,
-            mh,
-            e_d,
-            Wmax,
-            contact,
-            n_reb,
-            n_contact,
-            first_crit,
-            first_gap,
-            ist,
-            fst,
-            stats,
-            zeno,
-            max_events,
-        ):
-            break
-    lane_finish(ist)

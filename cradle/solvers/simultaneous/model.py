@@ -113,6 +113,7 @@ from cradle.solvers.series import ThreeBodyResult, outcome_code
 from cradle.solvers.simultaneous import equations as SQ
 from cradle.solvers.simultaneous import events as SE
 from cradle.solvers.simultaneous import integrator as SI
+from cradle.solvers.simultaneous import lane as SL
 
 SOLVER_NAME = "simultaneous"
 #: Integrators of the simultaneous model: the compiled Radau IIA of
@@ -253,7 +254,7 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
     once. The event logic (:func:`cradle.solvers.simultaneous.events.resolve`,
     ``segment_setup``, ``segment_end``) and the film equations are compiled and shared by both
     engines: ``compiled_radau`` runs a whole lane in compiled code
-    (:func:`~cradle.solvers.simultaneous.events.run_lane`, one call per lane, timed); a scipy
+    (:func:`~cradle.solvers.simultaneous.lane.run_lane`, one call per lane, timed); a scipy
     method runs the same steps with ``solve_ivp`` integrating each segment.
     """
     n, L = chain.n, chain.L
@@ -283,7 +284,7 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
     cpu = np.empty(n_lanes)
     M, Minv, mh, e_d = chain.M, chain.Minv, chain.mh, chain.e_d
     compiled = opt.method in COMPILED_METHODS
-    run_lane, clock = SE.run_lane, time.process_time
+    run_lane, clock = SL.run_lane, time.process_time
     rtol, zeno, max_events, t_max, max_steps = (
         opt.rtol,
         opt.zeno_threshold,
