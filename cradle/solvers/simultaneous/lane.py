@@ -319,11 +319,10 @@ def run_lane(
                             rate >= 1.0 or rate ** (_NEWTON_MAXITER - k_it) / (1.0 - rate) * dW_norm > newton_tol
                         ):
                             break
-                        for i in range(3):
-                            for q in range(n2):
+                        for q in range(n2):
+                            for i in range(3):
                                 Wn[i, q] += dW[i, q]
-                        for i in range(3):
-                            for q in range(n2):
+                            for i in range(3):
                                 Z[i, q] = _T[i, 0] * Wn[0, q] + _T[i, 1] * Wn[1, q] + _T[i, 2] * Wn[2, q]
                         if dW_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dW_norm < newton_tol):
                             converged = True
@@ -344,9 +343,8 @@ def run_lane(
                     y_new[q] = ys[q] + Z[2, q]
                     ZE[q] = (Z[0, q] * _E[0] + Z[1, q] * _E[1] + Z[2, q] * _E[2]) / h
                     err[q] = f[q] + ZE[q]
-                lu_solve_into_inlined(LU_real, piv_r, err)
-                for q in range(n2):
                     scale[q] = atol + max(abs(ys[q]), abs(y_new[q])) * rtol
+                lu_solve_into_inlined(LU_real, piv_r, err)
                 error_norm = rms_norm(err, scale)
                 safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
                 if rejected and error_norm > 1.0:
@@ -398,13 +396,12 @@ def run_lane(
                 y_old[q] = ys[q]
                 for c in range(3):
                     Q[q, c] = Z[0, q] * _P[0, c] + Z[1, q] * _P[1, c] + Z[2, q] * _P[2, c]
+                ys[q] = y_new[q]
+                f[q] = f_new[q]
             t_old = t
             h_last = t_new - t
             h_abs = h_abs * factor
             t = t_new
-            for q in range(n2):
-                ys[q] = y_new[q]
-                f[q] = f_new[q]
             have_sol = True
             n_steps += 1
             # ---------------------------------------------------------------- events of this step
