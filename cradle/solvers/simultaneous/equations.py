@@ -28,12 +28,14 @@ from cradle.solvers.compiled.linalg import lu_factor, lu_solve_into
 cache_as_group([__file__], depends_on=[_shared_linalg.__file__])
 
 #: Compiled, cached on disk; IEEE arithmetic (x/0 gives inf, as in numpy) instead of Python's
-#: ZeroDivisionError checks, which block optimisation of the inner loops (6x slower).
-kernel = njit(cache=True, error_model="numpy")
+#: ZeroDivisionError checks, which block optimisation of the inner loops (6x slower). Called from
+#: Python and from compiled code only, never as a C callback: numba does not generate (and
+#: optimise and compile) the C-callable wrapper of each function (``no_cfunc_wrapper``).
+kernel = njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 #: The same, for small functions called at every step of the integrator: LLVM inlines them into
 #: each caller (``alwaysinline``), which saves the call and the reference counting of every
 #: array argument at each call (about a quarter of a step's time when they were calls)
-step_kernel = njit(cache=True, error_model="numpy", forceinline=True)
+step_kernel = njit(cache=True, error_model="numpy", forceinline=True, no_cfunc_wrapper=True)
 
 
 # ------------------------------------------------------------------------------ film table
