@@ -99,21 +99,28 @@ def test_a_module_keyed_on_its_dependencies_recompiles_when_one_changes(tmp_path
 
 def test_simultaneous_model_modules_use_the_one_implementation():
     from cradle.solvers.compiled import linalg, roots
-    from cradle.solvers.simultaneous import equations, events, integrator
+    from cradle.solvers.compiled.groups import GROUP_FILES
+    from cradle.solvers.simultaneous import equations, events, integrator, lane
 
-    assert integrator.cache_with_dependencies is cc.cache_with_dependencies
-    # the one shared LU: the per-step solves of the integrator inlined, the contact matrices called
-    assert integrator.lu_factor_inlined is linalg.lu_factor_inlined
-    assert integrator.lu_solve_into_inlined is linalg.lu_solve_into_inlined
+    assert lane.cache_with_dependencies is cc.cache_with_dependencies
+    # the one shared LU: the per-step solves of the compiled lane inlined, the contact matrices called
+    assert lane.lu_factor_inlined is linalg.lu_factor_inlined
+    assert lane.lu_solve_into_inlined is linalg.lu_solve_into_inlined
     assert equations.lu_factor is linalg.lu_factor
-    for mod in (events, integrator):
+    for mod in (events, integrator, lane):
         assert os.path.realpath(mod.__file__) in cc._GROUP_OF
         assert os.path.realpath(equations.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
-    # the shared kernels they call are in their stamps: an edit there refreshes their cache
-    for mod in (equations, events, integrator):
-        assert os.path.realpath(linalg.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
+    # the lane's stamp covers the step helpers and the event logic it calls
     for mod in (events, integrator):
+        assert os.path.realpath(mod.__file__) in cc._GROUP_OF[os.path.realpath(lane.__file__)]
+    # the shared kernels they call are in their stamps: an edit there refreshes their cache
+    for mod in (equations, events, integrator, lane):
+        assert os.path.realpath(linalg.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
+    for mod in (events, integrator, lane):
         assert os.path.realpath(roots.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]
+    # and the group's sources (the warm-up marker's stamp) name every compiled module
+    names = {p.name for p in GROUP_FILES["simultaneous"]}
+    assert {"equations.py", "integrator.py", "events.py", "lane.py"} <= names
 
 
 def test_group_stamp_follows_every_file_and_not_their_order(tmp_path):
