@@ -255,8 +255,10 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
     ``segment_setup``, ``segment_end``) and the film equations are compiled and shared by both
     engines: ``compiled_radau`` runs a whole lane in compiled code
     (:func:`~cradle.solvers.simultaneous.lane.run_lane`, one call per lane, timed); a scipy
-    method runs the same steps with ``solve_ivp`` integrating each segment.
+    method runs the same steps with ``solve_ivp`` integrating each segment. ``cpu``: each lane's
+    CPU seconds, its own call plus an equal share of the set-up and read-back of all lanes.
     """
+    t_start = time.process_time()
     n, L = chain.n, chain.L
     n_lanes = v0.size
     p_lane = np.broadcast_to(np.asarray(p_gt, dtype=float), v0.shape) if np.ndim(p_gt) else None
@@ -292,6 +294,7 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
         opt.t_max,
         int(opt.max_steps),
     )
+    t_lanes = clock()
     for i in range(n_lanes):
         t0 = clock()
         if compiled:
@@ -323,6 +326,7 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
             state = (Y[i], films[i], M, Minv, mh, e_d, Wmax[i], contact[i], n_reb[i], n_contact[i])
             msgs[i] += _scipy_lane(state + (first_crit[i], first_gap[i], ist[i], fst[i], stats[i]), opt, atol)
         cpu[i] = clock() - t0
+    t_read = clock()
     end = ist[:, SE.I_END]
     for i in np.flatnonzero(
         ((end == SE.END_FAILED) & (ist[:, SE.I_FAIL] > 0)) | (end == SE.END_T_BOUND) | (ist[:, SE.I_CAPPED] != 0)
@@ -337,7 +341,7 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
             )
     X = np.exp(Y[:, :n].copy())
     W = Y[:, n:].copy()
-    return _Lanes(
+    lanes = _Lanes(
         W=W,
         X=X * L,
         agglomerated=~((X >= chain.Xf * (1.0 - SQ.SETTLE_TOL)) & (W <= 0.0)),
@@ -355,6 +359,9 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
         messages=["; ".join(m) for m in msgs],
         cpu=cpu,
     )
+    if n_lanes:
+        lanes.cpu += ((t_lanes - t_start) + (clock() - t_read)) / n_lanes
+    return lanes
 
 
 def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
