@@ -6,9 +6,10 @@ below the Zeno threshold (:func:`resolve`: sequential impulses until no film mee
 criterion, then contact release while a held film would pull), running maxima of the approach
 speed, the armed event functions of a segment (:func:`segment_setup`), what the event that
 ended a segment does (:func:`segment_end`) and when a run ends (:func:`segment_ready`: every
-film separated or decayed or held, the event cap, the time limit). :func:`cradle.solvers.simultaneous.lane.run_lane` is a whole
-run on the compiled Radau engine; :func:`cradle.solvers.simultaneous.model._scipy_lane` is the same
-loop with ``solve_ivp`` integrating each segment.
+film separated or decayed or held, the event cap, the time limit).
+:func:`cradle.solvers.simultaneous.lane.run_lane` is a whole run on the compiled Radau engine;
+:func:`cradle.solvers.simultaneous.model._scipy_lane` is the same loop with ``solve_ivp``
+integrating each segment.
 """
 
 from __future__ import annotations
