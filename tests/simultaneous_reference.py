@@ -29,6 +29,8 @@ from cradle.solvers.simultaneous.model import (
 
 #: fields that are timings, not results
 TIMINGS = ("cpu_time", "wall_time_s")
+#: the stored file's entry (no ":") naming the libraries that computed it, as JSON
+ENVIRONMENT_KEY = "environment"
 TIGHT = SimultaneousOptions(rtol=1e-10, agglomeration_threshold=1e-9)
 
 

@@ -11,6 +11,7 @@ tests/simultaneous_reference.py.
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -22,9 +23,11 @@ OUT = ROOT / "tests" / "solvers" / "data" / "simultaneous_reference.npz"
 
 def main() -> int:
     sys.path.insert(0, str(ROOT / "tests"))
-    from simultaneous_reference import arrays, runs
+    from simultaneous_reference import ENVIRONMENT_KEY, arrays, runs
+    from stored_environment import environment
 
     stored = {f"{tag}:{name}": value for tag, res in runs() for name, value in arrays(res).items()}
+    stored[ENVIRONMENT_KEY] = np.array(json.dumps(environment()))  # to the bit only with these
     np.savez_compressed(OUT, **stored)
     print(f"{OUT}: {len(stored)} arrays")
     return 0

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from stored_environment import same_environment
+
 from cradle.solvers.ehd import films as kf
 
 
@@ -158,6 +160,10 @@ _STORED_THREE_BODY = {
 }
 
 
+#: the libraries that computed _STORED_THREE_BODY (to the bit only with these)
+_STORED_WITH = {"numpy": "2.4.6", "scipy": "1.17.1", "numba": "0.68.1", "llvmlite": "0.50.0"}
+
+
 @pytest.mark.parametrize("name,st", sorted(_STORED_THREE_BODY))
 def test_three_body_collisions_reproduce_the_stored_results_to_the_bit(name, st):
     from cradle.io.library import load_library
@@ -169,6 +175,15 @@ def test_three_body_collisions_reproduce_the_stored_results_to_the_bit(name, st)
     v0 = st * build_pairs(case, get_model("ehd-pv"))[0].stokes_velocity
     r = collide_case(case, [v0], ViscosityLaw("barus", case.oil.pressure_viscosity))[0]
     ref = _STORED_THREE_BODY[(name, st)]
+    if not same_environment(_STORED_WITH):
+        # other libraries round differently and the adaptive steps differ (the lowest allowed
+        # versions: 2376 steps against 2341, e_w23 within 5e-7): the outcome and the physics hold
+        # to the integrator's accuracy, the peak pressure (sampled at the steps) to 1e-3
+        assert (r.status, r.outcome) == ("ok", ref["outcome"])
+        np.testing.assert_allclose(r.e_w23, float.fromhex(ref["e_w23"]), rtol=1e-5, atol=1e-9)
+        for key, rtol in (("min_gap_m", 1e-5), ("peak_pressure_Pa", 1e-3), ("final_speeds", 1e-5)):
+            np.testing.assert_allclose(getattr(r, key), list(map(float.fromhex, ref[key])), rtol=rtol, err_msg=key)
+        return
     assert (r.status, r.outcome, r.n_steps, r.nfev) == ("ok", ref["outcome"], ref["n_steps"], ref["nfev"])
     assert r.e_w23 == float.fromhex(ref["e_w23"])
     for key in ("min_gap_m", "peak_pressure_Pa", "final_speeds"):
