@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from stored_environment import same_environment
 
 from cradle.solvers.ehd import films as kf
