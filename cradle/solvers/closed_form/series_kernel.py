@@ -44,6 +44,7 @@ from cradle.solvers.closed_form.kernel import (
     collide_lane,
     exp_gap,
     frozen,
+    lane_p_gt,
     newton_in_log_gap,
     pair_parameters,
     thresholds,
@@ -323,9 +324,15 @@ SERIES_FIELDS = {
 }
 
 
+def _field(name: str, n: int) -> np.ndarray:
+    """An empty per-lane array of field ``name`` for ``n`` lanes."""
+    dtype, width = SERIES_FIELDS[name]
+    return np.empty((n, width) if width > 1 else n, dtype)
+
+
 def series_out(n: int) -> dict[str, np.ndarray]:
     """Empty per-lane arrays for ``n`` lanes of the series kernel, by name (``SERIES_FIELDS``)."""
-    return {k: np.empty((n, w) if w > 1 else n, d) for k, (d, w) in SERIES_FIELDS.items()}
+    return {name: _field(name, n) for name in SERIES_FIELDS}
 
 
 def _p_gt_values(criteria12, criteria23) -> np.ndarray | float | None:
@@ -371,13 +378,8 @@ def series_arrays(
     :class:`cradle.solvers.series.ThreeBodyResult` (by field name)."""
     v0 = np.ascontiguousarray(v0, dtype=float)
     n = v0.size
-    p_gt = _p_gt_values(criteria12, criteria23)
-    if p_gt is None:
-        p, period = np.full(1, math.nan), 1
-    elif np.ndim(p_gt) == 0:
-        p, period = np.full(1, float(p_gt)), 1
-    else:  # one per lane
-        p, period = np.ascontiguousarray(np.broadcast_to(np.asarray(p_gt, dtype=float), (n,))), n
+    p, stride = lane_p_gt(_p_gt_values(criteria12, criteria23), n)
+    period = n if stride else 1  # one p_gt per lane, or one for all
     return _run(
         (pair12, pair23),
         (criteria12, criteria23),
@@ -422,8 +424,7 @@ def series_grid(
         dtype, width = SERIES_FIELDS[name]
         if a.dtype != dtype or a.shape != ((count, width) if width > 1 else (count,)) or not a.flags.c_contiguous:
             raise ValueError(f"{name}: needs a C-contiguous {np.dtype(dtype)} array for {count} lanes")
-    made = series_out(count)
-    full = {name: given.get(name, made[name]) for name in SERIES_FIELDS}
+    full = {name: given[name] if name in given else _field(name, count) for name in SERIES_FIELDS}
     return _run(
         (pair12, pair23),
         (criteria12, criteria23),

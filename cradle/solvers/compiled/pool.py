@@ -37,11 +37,10 @@ def _executor(workers: int) -> ThreadPoolExecutor:
     global _pool, _pool_pid, _pool_workers
     with _lock:
         if _pool is None or _pool_pid != os.getpid() or _pool_workers < workers:
-            old = _pool if _pool_pid == os.getpid() else None
+            # a larger pool replaces a smaller one without shutting it down: another thread may be
+            # submitting to it at this moment (its idle threads end when it is collected)
             _pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="cradle-lanes")
             _pool_pid, _pool_workers = os.getpid(), workers
-            if old is not None:
-                old.shutdown(wait=False)  # its threads end once their tasks are done
         return _pool
 
 
