@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from cradle.errors import CradleInputError
+from cradle.physics.inputs import integer
 
 
 @dataclass(frozen=True)
@@ -39,9 +40,7 @@ class TimingRule:
         if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0 < p < 1:
             raise CradleInputError(f"{key}.precision", f"must be a number in (0, 1), got {p!r}")
         for name in ("max_runs", "min_runs"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise CradleInputError(f"{key}.{name}", f"must be an integer >= 1, got {v!r}")
+            integer(f"{key}.{name}", getattr(self, name), minimum=1)
         if self.max_runs < self.min_runs:
             raise CradleInputError(f"{key}.max_runs", f"must be >= min_runs ({self.min_runs}), got {self.max_runs!r}")
         b = self.budget_s
