@@ -1,6 +1,7 @@
 """Write the stored results of the simultaneous model that
 tests/solvers/test_simultaneous_regression.py compares every later version of its compiled lane
-with (counts, outcomes and messages identical, every float within 1e-12 relative):
+with (counts, outcomes and messages identical, every float bit for bit with the libraries that
+wrote it, recorded in the file):
 
     python tools/make_simultaneous_reference.py   # writes tests/solvers/data/simultaneous_reference.npz
 

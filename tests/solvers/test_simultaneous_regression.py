@@ -1,8 +1,8 @@
 """The simultaneous model against the results it gave before its compiled lane was made faster
 (tests/solvers/data/simultaneous_reference.npz, written by tools/make_simultaneous_reference.py
 from the runs of tests/simultaneous_reference.py): every array of every run. Counts, outcomes,
-criteria, flags and messages identical; every float within 1e-12 relative (with the libraries
-that wrote the file they are bit for bit the same). With other versions of the numerical
+criteria, flags and messages identical; every float bit for bit the same with the libraries that
+wrote the file. With other versions of the numerical
 libraries (tests/stored_environment.py) the floats hold to 1e-6 and the integrators' evaluation
 counts to 5 %."""
 
@@ -18,11 +18,11 @@ from stored_environment import same_environment
 DATA = np.load(Path(__file__).with_name("data") / "simultaneous_reference.npz")
 #: the libraries that computed the stored runs
 STORED_WITH = json.loads(str(DATA[ENVIRONMENT_KEY]))
-#: every float within this relative difference: roundoff where the libraries are those that wrote
-#: the file (there bit for bit the same); with others, the accuracy of the runs' integrators, since
-#: an adaptive run may then take other steps (the lowest allowed versions: scipy's LSODA run's e_w
-#: within 1.3e-11, its end time within 5e-8)
-REL = 1e-12 if same_environment(STORED_WITH) else 1e-6
+#: with other libraries than those that wrote the file, every float within this relative
+#: difference, the accuracy of the runs' integrators, since an adaptive run may then take other
+#: steps (the lowest allowed versions: scipy's LSODA run's e_w within 1.3e-11, its end time within
+#: 5e-8); with those libraries, bit for bit
+REL = 1e-6
 TAGS = sorted({key.split(":")[0] for key in DATA.files if ":" in key})
 
 
@@ -52,7 +52,10 @@ def test_every_output_is_as_stored(tag):
         if ref.dtype.kind == "f":
             np.testing.assert_array_equal(np.isnan(value), np.isnan(ref), err_msg=name)
             ok = ~np.isnan(ref)
-            np.testing.assert_allclose(value[ok], ref[ok], rtol=REL, atol=0, err_msg=f"{tag} {name}")
+            if same_environment(STORED_WITH):  # the libraries that wrote the file: bit for bit
+                np.testing.assert_array_equal(value[ok], ref[ok], err_msg=f"{tag} {name}")
+            else:
+                np.testing.assert_allclose(value[ok], ref[ok], rtol=REL, atol=0, err_msg=f"{tag} {name}")
         elif "nfev" in name and not same_environment(STORED_WITH):
             # an integrator's work may differ by a few steps where other libraries round
             # differently (scipy's LSODA under the lowest allowed SciPy: 1752 against 1767)

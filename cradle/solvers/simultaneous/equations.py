@@ -70,12 +70,14 @@ SLOTS_PER_FILM = 6
 SLOT_NAMES = ("rebound", "peak", "approach_end", "release", "pressure_peak_gt", "pressure_peak_r")
 
 
-def n_slots(n: int) -> int:
+#: a segment ends this fraction of the event tolerance short of a terminal event's root (both engines)
+END_OFFSET_FRACTION = 1e-3
+
+
+@step_kernel
+def n_slots(n):
+    """Event slots of a lane of ``n`` films: ``SLOTS_PER_FILM`` per film and the settling slot last."""
     return n * SLOTS_PER_FILM + 1
-
-
-def settle_slot(n: int) -> int:
-    return n * SLOTS_PER_FILM
 
 
 @step_kernel

@@ -40,6 +40,7 @@ from cradle.solvers.simultaneous.equations import (
     contact_matrices,
     crit_gap,
     kernel,
+    n_slots,
     relative_energy,
     settled_margin,
 )
@@ -183,7 +184,7 @@ def segment_setup(film, M, contact, Wmax):
         free[k] = not contact[k]
     for j in range(C.size):
         contact_pos[C[j]] = j
-    active = np.zeros(n * SLOTS_PER_FILM + 1, np.bool_)
+    active = np.zeros(n_slots(n), np.bool_)
     for k in range(n):
         b = k * SLOTS_PER_FILM
         if contact[k]:

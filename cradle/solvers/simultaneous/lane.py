@@ -28,11 +28,13 @@ from cradle.solvers.simultaneous import equations as _eq
 from cradle.solvers.simultaneous import events as _events
 from cradle.solvers.simultaneous import integrator as _integrator
 from cradle.solvers.simultaneous.equations import (
+    END_OFFSET_FRACTION,
     SLOT_REBOUND,
     SLOTS_PER_FILM,
     is_pressure_peak,
     jacobian,
     kernel,
+    n_slots,
     rhs,
 )
 from cradle.solvers.simultaneous.events import (
@@ -139,7 +141,7 @@ def run_lane(
     """
     n2 = y.size
     n = n2 // 2
-    end_offset = 1e-3 * eps
+    end_offset = END_OFFSET_FRACTION * eps
     rtol = max(rtol, 100.0 * _EPS)
     newton_tol = max(10.0 * _EPS / rtol, min(0.03, rtol**0.5))
     # the segment's work arrays, once per lane (each is written before it is read in a segment)
@@ -170,7 +172,7 @@ def run_lane(
     err = np.empty(n2)
     ZE = np.empty(n2)
     scale = np.empty(n2)
-    ns = n * SLOTS_PER_FILM + 1
+    ns = n_slots(n)
     g = np.empty(ns)
     g_new = np.empty(ns)
     # the initial state first: the striker may start inside a criterion

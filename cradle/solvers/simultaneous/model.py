@@ -328,18 +328,19 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
         cpu[i] = clock() - t0
     t_read = clock()
     end = ist[:, SE.I_END]
-    for i in np.flatnonzero(
-        ((end == SE.END_FAILED) & (ist[:, SE.I_FAIL] > 0)) | (end == SE.END_T_BOUND) | (ist[:, SE.I_CAPPED] != 0)
-    ):
-        if end[i] == SE.END_FAILED and ist[i, SE.I_FAIL] > 0:
+    failed = (end == SE.END_FAILED) & (ist[:, SE.I_FAIL] > 0)
+    t_bound = end == SE.END_T_BOUND
+    capped = ist[:, SE.I_CAPPED] != 0
+    for i in np.flatnonzero(failed | t_bound | capped):
+        if failed[i]:
             msgs[i].append(f"t={fst[i, SE.F_FAIL_T]:.6g}: {SI.FAIL_MESSAGES[int(ist[i, SE.I_FAIL])]}")
-        elif end[i] == SE.END_T_BOUND:
+        elif t_bound[i]:
             msgs[i].append(f"time limit t_max={opt.t_max:g} x0/v0 reached")
-        if ist[i, SE.I_CAPPED]:
+        if capped[i]:
             msgs[i].append(
                 f"stopped at the event cap max_events={opt.max_events} (t={float(fst[i, SE.F_TAU]):.6g} x0/v0)"
             )
-    X = np.exp(Y[:, :n].copy())
+    X = np.exp(Y[:, :n])
     W = Y[:, n:].copy()
     lanes = _Lanes(
         W=W,
@@ -350,7 +351,7 @@ def _lanes(chain: _Chain, v0: np.ndarray, p_gt, opt: SimultaneousOptions) -> _La
         first_crit=first_crit.astype(np.int8),
         first_reb_gap=first_gap * L,
         status=ist[:, SE.I_STATUS].copy(),
-        capped=ist[:, SE.I_CAPPED] != 0,
+        capped=capped,
         nfev=ist[:, SE.I_NFEV].copy(),
         n_events=ist[:, SE.I_EVENTS].copy(),
         t_end=fst[:, SE.F_TAU].copy(),
@@ -398,7 +399,7 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
                     contact_pos,
                     active,
                     eps,
-                    1e-3 * eps,
+                    SQ.END_OFFSET_FRACTION * eps,
                     Minv,
                     stats,
                     use_jac=opt.jacobian,
