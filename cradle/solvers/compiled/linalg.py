@@ -28,6 +28,14 @@ inlined_kernel = njit(cache=True, error_model="numpy", forceinline=True)
 
 
 @inlined_kernel
+def copy_into(dst, src):
+    """dst[:] = src (1-D, the same size) as a loop: numba's slice assignment from an array compiles
+    its shape-mismatch message, with string formatting, into every function that uses it."""
+    for i in range(dst.size):
+        dst[i] = src[i]
+
+
+@inlined_kernel
 def lu_factor_inlined(A, piv):
     """:func:`lu_factor`, inlined into its caller."""
     m = A.shape[0]

@@ -88,13 +88,6 @@ FAIL_MESSAGES = {
 
 
 @step_kernel
-def copy_into(dst, src):
-    """dst[:] = src as a loop: a slice assignment compiles numba's shape-mismatch error message."""
-    for i in range(src.size):
-        dst[i] = src[i]
-
-
-@step_kernel
 def rms_norm(x, scale):
     acc = 0.0
     for i in range(x.size):

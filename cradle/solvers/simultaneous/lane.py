@@ -23,7 +23,7 @@ import numpy as np
 from cradle.solvers.compiled import linalg as _shared_linalg
 from cradle.solvers.compiled import roots as _shared_roots
 from cradle.solvers.compiled.cache import cache_with_dependencies
-from cradle.solvers.compiled.linalg import lu_factor_inlined, lu_solve_into_inlined
+from cradle.solvers.compiled.linalg import copy_into, lu_factor_inlined, lu_solve_into_inlined
 from cradle.solvers.simultaneous import equations as _eq
 from cradle.solvers.simultaneous import events as _events
 from cradle.solvers.simultaneous import integrator as _integrator
@@ -57,7 +57,6 @@ from cradle.solvers.simultaneous.integrator import (
     armed_events_at_start,
     armed_events_into,
     brent_on_dense,
-    copy_into,
     dense_into,
     event_on_dense,
     rms_norm,

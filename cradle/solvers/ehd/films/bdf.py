@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve
+from cradle.solvers.compiled.linalg import copy_into, lu_factor, lu_solve
 from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
 from cradle.solvers.ehd.films.equations import (
     jac_into,
@@ -44,7 +44,6 @@ from cradle.solvers.ehd.films.layout import (
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
-    copy_into,
     matmat,
 )
 

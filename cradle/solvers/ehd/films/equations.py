@@ -9,6 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
+from cradle.solvers.compiled.linalg import copy_into
 from cradle.solvers.ehd.films.film import (
     film_block,
     film_speed,
@@ -43,7 +44,6 @@ from cradle.solvers.ehd.films.layout import (
     sys_xif,
 )
 from cradle.solvers.ehd.films.linalg import (
-    copy_into,
     dot,
     vecmat,
 )

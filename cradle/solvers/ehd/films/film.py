@@ -9,6 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
+from cradle.solvers.compiled.linalg import copy_into
 from cradle.solvers.ehd.films.layout import (
     CACHE_SLOTS,
     F_EPS,
@@ -30,7 +31,6 @@ from cradle.solvers.ehd.films.layout import (
     sys_xi,
 )
 from cradle.solvers.ehd.films.linalg import (
-    copy_into,
     inverse,
 )
 

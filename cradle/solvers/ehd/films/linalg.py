@@ -16,14 +16,6 @@ from numba import njit
 from cradle.solvers.compiled.linalg import lu_factor, lu_solve
 
 
-@njit(cache=True, forceinline=True)
-def copy_into(dst, src):
-    """dst[:] = src (1-D), as a loop: numba's slice assignment from an array compiles a
-    shape-mismatch message, with string formatting, into the group that uses it."""
-    for i in range(dst.size):
-        dst[i] = src[i]
-
-
 @njit(cache=True)
 def matvec(A, x):
     m, k = A.shape
