@@ -110,6 +110,21 @@ def test_bordered_factor_with_zero_pivots_equals_the_textbook_loops(zero_column)
     assert _same_bits(F, F_ref)
 
 
+def test_a_singular_matrix_solves_to_non_finite_values_not_an_exception():
+    """A zero pivot (a zero column) gives inf/nan from the solve (IEEE division), which the
+    integrator reports as a non-finite step, instead of raising inside the compiled loop."""
+    rng = np.random.default_rng(7)
+    nblk, n, m = 2, 9, 5
+    A = _bordered_matrix(rng, nblk, n, m, 0.0)
+    A[:, 3] = 0.0  # singular: column 3 is zero in every row
+    N = A.shape[0]
+    piv = np.empty(N, np.int64)
+    LT = np.zeros((N, N))
+    kf.bordered_factor(A, piv, nblk, n, LT)
+    x = kf.bordered_solve(A, LT, piv, nblk, n, np.ones(N))
+    assert not np.all(np.isfinite(x))
+
+
 def _same_bits(a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     return np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b))
