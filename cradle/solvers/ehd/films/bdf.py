@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.compiled.linalg import copy_into, lu_factor, lu_solve
+from cradle.solvers.compiled.linalg import copy_into, lu_factor_inlined, lu_solve_into_inlined
 from cradle.solvers.compiled.roots import BRENT_F, BRENT_STATE_SIZE, brent_start, brent_step
 from cradle.solvers.ehd.films.equations import (
     jac_into,
@@ -62,12 +62,20 @@ _ERRC = _KAPPA * _GAMMA + 1.0 / np.arange(1, MAX_ORDER + 2)
 
 
 @njit(cache=True)
-def _rms_scaled(x, scale):
+def _rms_scaled(x, scale, factor):
+    """RMS of factor * x / scale (factor 1.0 leaves x exact: the same norm as without it)."""
     s = 0.0
     for i in range(x.size):
-        v = x[i] / scale[i]
+        v = factor * x[i] / scale[i]
         s += v * v
     return math.sqrt(s / x.size)
+
+
+@njit(cache=True)
+def _error_scale(scale, y, atol, rtol):
+    """scale = atol + rtol |y| (the array expression as a loop)."""
+    for i in range(y.size):
+        scale[i] = atol + rtol * abs(y[i])
 
 
 # -------------------------------------------------------------------------------- BDF pieces
@@ -91,7 +99,15 @@ def _change_D(D, order, factor):
     R = _compute_R(order, factor)
     U = _compute_R(order, 1.0)
     RU = matmat(R, U)
-    newD = matmat(RU.T.copy(), D[: order + 1].copy())
+    # D[:order+1] <- RU^T D[:order+1] (matmat's loops, its products in the same order)
+    N = D.shape[1]
+    newD = np.zeros((order + 1, N))
+    for i in range(order + 1):
+        for q in range(order + 1):
+            a = RU[q, i]
+            if a != 0.0:
+                for j in range(N):
+                    newD[i, j] += a * D[q, j]
     for j in range(order + 1):
         copy_into(D[j], newD[j])
 
@@ -106,7 +122,7 @@ def _dense_eval(t, t_new, h, order, Dd, out):
         out += Dd[j + 1] * p
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux, meas, have):
     """Root of the event function along the dense output in [xa, xb]: scipy.optimize.brentq
     (:mod:`cradle.solvers.compiled.roots`), at most 101 steps (``meas``, ``have``: scratch for
@@ -168,7 +184,7 @@ def _record(S, hist, nh, t, y, meas):
     return hist, nh + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _measure_films(S, y, meas, have):
     """The measures at y of every resolved film the events have not measured yet (``have``: see
     event_at_point)."""
@@ -188,14 +204,17 @@ def _iteration_matrix(LU, J, c):
         LU[i, i] += 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _newton(S, t_new, y_predict, c, psi, LU, LT, piv, scale, tol, fbuf):
     """solve_bdf_system: returns (converged, n_iter, y, d, rhs_failed)."""
     cav_ = sys_cav(S)
     cnt_ = sys_cnt(S)
     ipar_ = sys_ipar(S)
-    d = np.zeros(y_predict.size)
-    y = y_predict.copy()
+    N = y_predict.size
+    d = np.zeros(N)
+    y = np.empty(N)
+    copy_into(y, y_predict)
+    dy = np.empty(N)
     dy_norm_old = -1.0
     converged = False
     k = 0
@@ -213,18 +232,21 @@ def _newton(S, t_new, y_predict, c, psi, LU, LT, piv, scale, tol, fbuf):
                 break
         if not finite:
             break
+        for i in range(N):
+            dy[i] = c * fbuf[i] - psi[i] - d[i]
         if ipar_[1] > 1:
-            dy = bordered_solve(LU, LT, piv, ipar_[1], ipar_[0], c * fbuf - psi - d)
+            dy = bordered_solve(LU, LT, piv, ipar_[1], ipar_[0], dy)
         else:
-            dy = lu_solve(LU, piv, c * fbuf - psi - d)
-        dy_norm = _rms_scaled(dy, scale)
+            lu_solve_into_inlined(LU, piv, dy)
+        dy_norm = _rms_scaled(dy, scale, 1.0)
         rate = -1.0
         if dy_norm_old >= 0.0:
             rate = dy_norm / dy_norm_old
         if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dy_norm > tol):
             break
-        y += dy
-        d += dy
+        for i in range(N):
+            y[i] += dy[i]
+            d[i] += dy[i]
         if dy_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dy_norm < tol):
             converged = True
             break
@@ -262,18 +284,23 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh
     # select_initial_step (order 1)
     interval = abs(t_end - t0)
-    scale = atol + np.abs(y) * rtol
-    d0 = _rms_scaled(y, scale)
-    d1 = _rms_scaled(f0, scale)
+    scale = np.empty(N)
+    _error_scale(scale, y, atol, rtol)
+    d0 = _rms_scaled(y, scale, 1.0)
+    d1 = _rms_scaled(f0, scale, 1.0)
     if d0 < 1e-5 or d1 < 1e-5:
         h0 = 1e-6
     else:
         h0 = 0.01 * d0 / d1
     h0 = min(h0, interval)
-    y1 = y + h0 * f0
-    if not rhs_into(S, y1, fbuf, np.bool_(False), cav_):
+    ybuf = np.empty(N)
+    for i in range(N):
+        ybuf[i] = y[i] + h0 * f0[i]
+    if not rhs_into(S, ybuf, fbuf, np.bool_(False), cav_):
         return _fail_status(S), t, y, -1, njev, nlu, n_steps, hist, nh
-    d2 = _rms_scaled(fbuf - f0, scale) / h0
+    for i in range(N):
+        ybuf[i] = fbuf[i] - f0[i]
+    d2 = _rms_scaled(ybuf, scale, 1.0) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
@@ -299,7 +326,10 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     for k in range(nev):
         g[k] = event_at_point(S, y, ev_kind[k], ev_film[k], ev_level[k], aux, meas, have)
     g_new = np.empty(nev)
-    ybuf = np.empty(N)
+    y_predict = np.empty(N)
+    psi = np.empty(N)
+    norms = np.empty(3)
+    Dd = np.empty((MAX_ORDER + 1, N))
     while True:
         # ------------------------------------------------------------ one BDF step (_step_impl)
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
@@ -314,7 +344,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
         y_new = y
         d = y
         t_new = t
-        scale = atol + rtol * np.abs(y)
+        _error_scale(scale, y, atol, rtol)
         while not step_accepted:
             if h_abs < min_step:
                 return ST_SMALL_STEP, t, y, -1, njev, nlu, n_steps, hist, nh
@@ -327,14 +357,16 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
                 have_LU = False
             h = t_new - t
             h_abs = abs(h)
-            y_predict = np.zeros(N)
-            for j in range(order + 1):
-                y_predict += D[j]
-            scale = atol + rtol * np.abs(y_predict)
-            psi = np.zeros(N)
-            for j in range(1, order + 1):
-                psi += D[j] * _GAMMA[j]
-            psi /= _ALPHA[order]
+            for i in range(N):
+                acc = 0.0
+                for j in range(order + 1):
+                    acc += D[j, i]
+                y_predict[i] = acc
+                acc = 0.0
+                for j in range(1, order + 1):
+                    acc += D[j, i] * _GAMMA[j]
+                psi[i] = acc / _ALPHA[order]
+            _error_scale(scale, y_predict, atol, rtol)
             converged = False
             c = h / _ALPHA[order]
             while not converged:
@@ -345,7 +377,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
                         # by the gaps and body speeds (films couple only through those)
                         bordered_factor(LU, piv, ipar_[1], ipar_[0], LT)
                     else:
-                        lu_factor(LU, piv)
+                        lu_factor_inlined(LU, piv)
                     nlu += 1
                     have_LU = True
                 converged, n_iter, y_new, d, failed = _newton(
@@ -369,8 +401,8 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
                 have_LU = False
                 continue
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
-            scale = atol + rtol * np.abs(y_new)
-            error_norm = _rms_scaled(_ERRC[order] * d, scale)
+            _error_scale(scale, y_new, atol, rtol)
+            error_norm = _rms_scaled(d, scale, _ERRC[order])
             if error_norm > 1.0:
                 factor = max(MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
                 h_abs *= factor
@@ -391,14 +423,14 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
                 D[i, q] += D[i + 1, q]
         if n_equal_steps >= order + 1:
             if order > 1:
-                error_m_norm = _rms_scaled(_ERRC[order - 1] * D[order], scale)
+                error_m_norm = _rms_scaled(D[order], scale, _ERRC[order - 1])
             else:
                 error_m_norm = np.inf
             if order < MAX_ORDER:
-                error_p_norm = _rms_scaled(_ERRC[order + 1] * D[order + 2], scale)
+                error_p_norm = _rms_scaled(D[order + 2], scale, _ERRC[order + 1])
             else:
                 error_p_norm = np.inf
-            norms = np.array([error_m_norm, error_norm, error_p_norm])
+            norms[0], norms[1], norms[2] = error_m_norm, error_norm, error_p_norm
             best = 0
             fmax = -1.0
             for q in range(3):
@@ -417,7 +449,8 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
             have_LU = False
         # ------------------------------------------------------------ events
         # dense output as scipy builds it: after the order and step-size update of this step
-        Dd = D[: order + 1].copy()
+        for j in range(order + 1):
+            copy_into(Dd[j], D[j])
         h_step = h_abs
         order_step = order
         have[:] = 0

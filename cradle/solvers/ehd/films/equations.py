@@ -277,10 +277,11 @@ def jac_into(S, y, J):
                 J[base + i, nf * n + nf + b] = lam * dVcol[i] * A_[f, b]
         for b in range(nb):
             J[ix, nf * n + nf + b] = -lam * A_[f, b]
-        qS = Rw * Rw * vecmat(qw_, Smat)
+        qS = vecmat(qw_, Smat)
+        w2 = Rw * Rw
         for b in range(nb):
             for j in range(n):
-                J[nf * n + nf + b, base + j] = -C_[b, f] * qS[j]
+                J[nf * n + nf + b, base + j] = -C_[b, f] * (w2 * qS[j])
     # gap columns by one-sided differences with the cavitation sets frozen
     f1 = np.empty(N)
     f2 = np.empty(N)

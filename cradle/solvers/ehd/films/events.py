@@ -34,6 +34,8 @@ from cradle.solvers.ehd.films.layout import (
     sys_xi,
 )
 from cradle.solvers.ehd.films.linalg import (
+    array_max,
+    array_min,
     dot,
 )
 from cradle.solvers.ehd.films.viscosity import log_viscosity_ratio
@@ -58,9 +60,9 @@ def film_measures(S, f, y, out):
             out[q] = np.nan
         return False
     out[0] = Rw * Rw * dot(qw_, P)
-    out[1] = np.max(P)
-    out[2] = np.min(H)
-    out[3] = fpar_[f, F_EPS] * np.max(Wd)
+    out[1] = array_max(P)
+    out[2] = array_min(H)
+    out[3] = fpar_[f, F_EPS] * array_max(Wd)
     acc = 0.0
     acc3 = 0.0
     for i in range(n):

@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cradle.solvers.compiled.linalg import copy_into
+from cradle.solvers.compiled.linalg import copy_into, lu_factor_inlined, lu_solve_into_inlined
 from cradle.solvers.ehd.films.layout import (
     CACHE_SLOTS,
     F_EPS,
@@ -29,9 +29,6 @@ from cradle.solvers.ehd.films.layout import (
     sys_MnnT,
     sys_MT,
     sys_xi,
-)
-from cradle.solvers.ehd.films.linalg import (
-    inverse,
 )
 
 
@@ -80,10 +77,17 @@ def film_block(S, f, cav):
         for b in range(nw):
             sub[a, b] = Mnn_[iw[a], iw[b]]
     if nw > 0:
-        inv = inverse(sub)
-        for a in range(nw):
-            for b in range(nw):
-                cinv_[f, k, b, a] = inv[a, b]
+        # the inverse column by column from one LU factorisation (sub is factored in place)
+        piv = np.empty(nw, np.int64)
+        lu_factor_inlined(sub, piv)
+        col = np.empty(nw)
+        for b in range(nw):
+            for a in range(nw):
+                col[a] = 0.0
+            col[b] = 1.0
+            lu_solve_into_inlined(sub, piv, col)
+            for a in range(nw):
+                cinv_[f, k, b, a] = col[a]
     for a in range(nw):
         acc = 0.0
         for i in range(n):
@@ -131,14 +135,21 @@ def film_state(S, f, y, frozen, cav_use):
     xi_ = sys_xi(S)
     n = ipar_[0]
     nf = ipar_[1]
-    Z = y[f * n : (f + 1) * n]
     X = y[nf * n + f]
     Rw = film_rw(S, f, X)
     P = np.empty(n)
     Pc = fpar_[f, F_PC]
-    zr = Z / Rw
-    zmax = 1.0 + np.max(np.abs(zr))
-    cav = cav_use.copy() if frozen else cav_[f].copy()
+    # Z / Rw and 1 + max |Z / Rw| as loops (NaN if any entry is: zmax only enters comparisons)
+    zr = np.empty(n)
+    zmax = 0.0
+    for i in range(n):
+        zr[i] = y[f * n + i] / Rw
+        a = abs(zr[i])
+        if a > zmax or a != a:
+            zmax = a
+    zmax = 1.0 + zmax
+    cav = np.empty(n, np.uint8)
+    copy_into(cav, cav_use if frozen else cav_[f])
     ok = False
     rhs = np.empty(n)
     pw = np.empty(n)
@@ -149,7 +160,8 @@ def film_state(S, f, y, frozen, cav_use):
         for i in range(n):
             ncav += cav[i]
         if ncav == 0:
-            P[:] = 0.0
+            for i in range(n):
+                P[i] = 0.0
             _sweep(MinvT_, zr, P, n)
         else:
             kslot = film_block(S, f, cav)
@@ -159,7 +171,8 @@ def film_state(S, f, y, frozen, cav_use):
                 if cav[i] == 0:
                     rhs[a] = zr[i] - Pc * ccpl_[f, kslot, a]
                     a += 1
-            pw[:nw] = 0.0
+            for a in range(nw):
+                pw[a] = 0.0
             _sweep(cinv_[f, kslot], rhs[:nw], pw, nw)
             a = 0
             for i in range(n):

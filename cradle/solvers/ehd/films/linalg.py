@@ -13,8 +13,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve
-
 
 @njit(cache=True)
 def matvec(A, x):
@@ -62,23 +60,6 @@ def dot(x, y):
     return acc
 
 
-@njit(cache=True)
-def inverse(A):
-    n = A.shape[0]
-    LU = A.copy()
-    piv = np.empty(n, np.int64)
-    lu_factor(LU, piv)
-    out = np.empty((n, n))
-    e = np.zeros(n)
-    for j in range(n):
-        e[:] = 0.0
-        e[j] = 1.0
-        col = lu_solve(LU, piv, e)
-        for i in range(n):
-            out[i, j] = col[i]
-    return out
-
-
 # --------------------------------------------------------------------------------------------
 # bordered block-diagonal systems (several films coupled only through a few shared unknowns)
 # --------------------------------------------------------------------------------------------
@@ -87,6 +68,37 @@ def inverse(A):
 #: LLVM inlines these into their callers; their loops index 1-D views from 0, so numba emits no
 #: negative-index wraparound and LLVM vectorises them (the arithmetic of each entry is unchanged)
 _inlined = njit(cache=True, forceinline=True)
+
+
+@_inlined
+def array_max(x):
+    """np.max of a non-empty 1-D array as a loop: its first NaN, else the first of its largest values
+    (numba's np.max compiles an n-dimensional iterator and an error path for the empty array)."""
+    m = x[0]
+    if m != m:
+        return m
+    for i in range(1, x.size):
+        v = x[i]
+        if v != v:
+            return v
+        if v > m:
+            m = v
+    return m
+
+
+@_inlined
+def array_min(x):
+    """np.min as :func:`array_max`: the first NaN, else the first of the smallest values."""
+    m = x[0]
+    if m != m:
+        return m
+    for i in range(1, x.size):
+        v = x[i]
+        if v != v:
+            return v
+        if v < m:
+            m = v
+    return m
 
 
 @_inlined
