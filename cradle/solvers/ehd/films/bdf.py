@@ -36,10 +36,11 @@ from cradle.solvers.ehd.films.layout import (
     C_NFEV,
     C_NONFINITE,
     N_FILM_MEASURES,
-    sys_cav,
-    sys_cnt,
-    sys_ipar,
-    sys_mode,
+    O_CAV,
+    O_CNT,
+    O_MODE,
+    mat_u8,
+    vec_i,
 )
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
@@ -147,7 +148,7 @@ def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux, mea
 
 @njit(cache=True)
 def _fail_status(S):
-    cnt_ = sys_cnt(S)
+    cnt_ = vec_i(S, np.int64(O_CNT))
     if cnt_[C_NONFINITE] != 0:
         return ST_NONFINITE
     if cnt_[C_LCP_FAIL] != 0:
@@ -160,8 +161,8 @@ def _record(S, hist, nh, t, y, meas):
     """Append one point: t, every X_f, every V_b, then per film its N_FILM_MEASURES measures
     (int P R dR, max P, min H, max deflection, int P W R dR / eps, ...; see ehd_films.film_measures)
     from ``meas`` (:func:`_measure_films` filled them; NaN for a film in its rigid zone)."""
-    ipar_ = sys_ipar(S)
-    mode_ = sys_mode(S)
+    ipar_ = S[1]
+    mode_ = vec_i(S, np.int64(O_MODE))
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     if nh >= hist.shape[0]:
         new = np.empty((2 * hist.shape[0], hist.shape[1]))
@@ -188,7 +189,7 @@ def _record(S, hist, nh, t, y, meas):
 def _measure_films(S, y, meas, have):
     """The measures at y of every resolved film the events have not measured yet (``have``: see
     event_at_point)."""
-    mode_ = sys_mode(S)
+    mode_ = vec_i(S, np.int64(O_MODE))
     for f in range(mode_.size):
         if mode_[f] == 1 and have[f] == 0:
             have[f] = 1 if film_measures(S, f, y, meas[f]) else 2
@@ -207,9 +208,9 @@ def _iteration_matrix(LU, J, c):
 @njit(cache=True, inline="always")
 def _newton(S, t_new, y_predict, c, psi, LU, LT, piv, scale, tol, fbuf):
     """solve_bdf_system: returns (converged, n_iter, y, d, rhs_failed)."""
-    cav_ = sys_cav(S)
-    cnt_ = sys_cnt(S)
-    ipar_ = sys_ipar(S)
+    cav_ = mat_u8(S, np.int64(O_CAV))
+    cnt_ = vec_i(S, np.int64(O_CNT))
+    ipar_ = S[1]
     N = y_predict.size
     d = np.zeros(N)
     y = np.empty(N)
@@ -260,9 +261,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
 
     Returns (status, t, y, event index or -1, njev, nlu, n_steps, history, n_history).
     """
-    cav_ = sys_cav(S)
-    cnt_ = sys_cnt(S)
-    ipar_ = sys_ipar(S)
+    cav_ = mat_u8(S, np.int64(O_CAV))
+    cnt_ = vec_i(S, np.int64(O_CNT))
+    ipar_ = S[1]
     N = y0.size
     nev = ev_kind.size
     y = y0.copy()

@@ -26,22 +26,27 @@ from cradle.solvers.ehd.films.layout import (
     F_VB,
     F_VC,
     F_VISC,
-    sys_A,
-    sys_area,
-    sys_C,
-    sys_cav,
-    sys_cinv,
-    sys_cnt,
-    sys_cnw,
-    sys_dxi,
-    sys_fpar,
-    sys_ipar,
-    sys_M,
-    sys_Minv,
-    sys_mode,
-    sys_qw,
-    sys_xi,
-    sys_xif,
+    O_A,
+    O_AREA,
+    O_C,
+    O_CAV,
+    O_CINV,
+    O_CNT,
+    O_CNW,
+    O_DXI,
+    O_FPAR,
+    O_M,
+    O_MINV,
+    O_MODE,
+    O_QW,
+    O_XI,
+    O_XIF,
+    arr4_f,
+    mat_f,
+    mat_i,
+    mat_u8,
+    vec_f,
+    vec_i,
 )
 from cradle.solvers.ehd.films.linalg import (
     dot,
@@ -55,16 +60,16 @@ from cradle.solvers.ehd.films.viscosity import (
 @njit(cache=True)
 def rhs_into(S, y, dy, frozen, cav_frozen):
     """dy = f(y); returns False on a failed complementarity solve or a non-finite state."""
-    C_ = sys_C(S)
-    cnt_ = sys_cnt(S)
-    ipar_ = sys_ipar(S)
-    area_ = sys_area(S)
-    dxi_ = sys_dxi(S)
-    fpar_ = sys_fpar(S)
-    mode_ = sys_mode(S)
-    qw_ = sys_qw(S)
-    xi_ = sys_xi(S)
-    xif_ = sys_xif(S)
+    C_ = mat_f(S, np.int64(O_C))
+    cnt_ = vec_i(S, np.int64(O_CNT))
+    ipar_ = S[1]
+    area_ = vec_f(S, np.int64(O_AREA))
+    dxi_ = vec_f(S, np.int64(O_DXI))
+    fpar_ = mat_f(S, np.int64(O_FPAR))
+    mode_ = vec_i(S, np.int64(O_MODE))
+    qw_ = vec_f(S, np.int64(O_QW))
+    xi_ = vec_f(S, np.int64(O_XI))
+    xif_ = vec_f(S, np.int64(O_XIF))
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     finite = ipar_[3] == 1
     cnt_[C_NFEV] += 1
@@ -128,21 +133,21 @@ def rhs_into(S, y, dy, frozen, cav_frozen):
 
 @njit(cache=True)
 def jac_into(S, y, J):
-    A_ = sys_A(S)
-    C_ = sys_C(S)
-    M_ = sys_M(S)
-    Minv_ = sys_Minv(S)
-    area_ = sys_area(S)
-    cav_ = sys_cav(S)
-    cinv_ = sys_cinv(S)
-    cnw_ = sys_cnw(S)
-    dxi_ = sys_dxi(S)
-    fpar_ = sys_fpar(S)
-    ipar_ = sys_ipar(S)
-    mode_ = sys_mode(S)
-    qw_ = sys_qw(S)
-    xi_ = sys_xi(S)
-    xif_ = sys_xif(S)
+    A_ = mat_f(S, np.int64(O_A))
+    C_ = mat_f(S, np.int64(O_C))
+    M_ = mat_f(S, np.int64(O_M))
+    Minv_ = mat_f(S, np.int64(O_MINV))
+    area_ = vec_f(S, np.int64(O_AREA))
+    cav_ = mat_u8(S, np.int64(O_CAV))
+    cinv_ = arr4_f(S, np.int64(O_CINV))
+    cnw_ = mat_i(S, np.int64(O_CNW))
+    dxi_ = vec_f(S, np.int64(O_DXI))
+    fpar_ = mat_f(S, np.int64(O_FPAR))
+    ipar_ = S[1]
+    mode_ = vec_i(S, np.int64(O_MODE))
+    qw_ = vec_f(S, np.int64(O_QW))
+    xi_ = vec_f(S, np.int64(O_XI))
+    xif_ = vec_f(S, np.int64(O_XIF))
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     N = y.size
     J[:, :] = 0.0

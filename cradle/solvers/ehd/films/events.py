@@ -25,13 +25,16 @@ from cradle.solvers.ehd.films.layout import (
     F_VISC,
     LN_FROZEN_VISCOSITY_RATIO,
     N_FILM_MEASURES,
-    sys_cav,
-    sys_fpar,
-    sys_ipar,
-    sys_mass,
-    sys_mode,
-    sys_qw,
-    sys_xi,
+    O_CAV,
+    O_FPAR,
+    O_MASS,
+    O_MODE,
+    O_QW,
+    O_XI,
+    mat_f,
+    mat_u8,
+    vec_f,
+    vec_i,
 )
 from cradle.solvers.ehd.films.linalg import (
     array_max,
@@ -48,11 +51,11 @@ def film_measures(S, f, y, out):
     the stored elastic energy / eps, >= 0 for P >= 0; the frozen radius is the outermost R at which
     ln(mu/mu0) falls through LN_FROZEN_VISCOSITY_RATIO, linear between nodes, 0 where the film
     is nowhere frozen). False if the pressure solve failed (out is then NaN)."""
-    ipar_ = sys_ipar(S)
-    cav_ = sys_cav(S)
-    fpar_ = sys_fpar(S)
-    qw_ = sys_qw(S)
-    xi_ = sys_xi(S)
+    ipar_ = S[1]
+    cav_ = mat_u8(S, np.int64(O_CAV))
+    fpar_ = mat_f(S, np.int64(O_FPAR))
+    qw_ = vec_f(S, np.int64(O_QW))
+    xi_ = vec_f(S, np.int64(O_XI))
     n = ipar_[0]
     ok, X, Rw, P, Wd, H = film_state(S, f, y, np.bool_(False), cav_[f])
     if not ok:
@@ -90,7 +93,7 @@ def film_measures(S, f, y, out):
 def event_value(S, y, kind, f, level, aux):
     """Value of one event function at state y (see the EV_* kinds); :func:`event_at_point`
     with measures of its own."""
-    nf = sys_ipar(S)[1]
+    nf = S[1][1]
     return event_at_point(S, y, kind, f, level, aux, np.empty((nf, N_FILM_MEASURES)), np.zeros(nf, np.int64))
 
 
@@ -106,10 +109,10 @@ def event_at_point(S, y, kind, f, level, aux, meas, have):
     final separation speed squared. EV_ENERGY: sum_b mass_b V_b^2 + sum_f aux[f] int P W R dR
     (twice the kinetic plus stored elastic energy in the caller's units).
     """
-    ipar_ = sys_ipar(S)
-    mode_ = sys_mode(S)
-    mass_ = sys_mass(S)
-    fpar_ = sys_fpar(S)
+    ipar_ = S[1]
+    mode_ = vec_i(S, np.int64(O_MODE))
+    mass_ = vec_f(S, np.int64(O_MASS))
+    fpar_ = mat_f(S, np.int64(O_FPAR))
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     if kind == EV_GAP_UP or kind == EV_GAP_DOWN:
         return y[nf * n + f] - level

@@ -15,20 +15,27 @@ from cradle.solvers.ehd.films.layout import (
     F_EPS,
     F_PC,
     F_RDOM,
-    sys_A,
-    sys_cav,
-    sys_ccpl,
-    sys_cinv,
-    sys_ckey,
-    sys_cnext,
-    sys_cnw,
-    sys_fpar,
-    sys_ipar,
-    sys_MinvT,
-    sys_Mnn,
-    sys_MnnT,
-    sys_MT,
-    sys_xi,
+    O_A,
+    O_CAV,
+    O_CCPL,
+    O_CINV,
+    O_CKEY,
+    O_CNEXT,
+    O_CNW,
+    O_FPAR,
+    O_MINVT,
+    O_MNN,
+    O_MNNT,
+    O_MT,
+    O_XI,
+    arr3_f,
+    arr3_u8,
+    arr4_f,
+    mat_f,
+    mat_i,
+    mat_u8,
+    vec_f,
+    vec_i,
 )
 
 
@@ -47,12 +54,12 @@ def _sweep(AT, x, out, m):
 def film_block(S, f, cav):
     """Cache slot with the inverse of Mnn on the wetted set of ``cav`` (computed when missing),
     stored transposed (``cinv[f, k, b, a]`` = inverse[a, b]) for the column sweeps of film_state."""
-    Mnn_ = sys_Mnn(S)
-    ccpl_ = sys_ccpl(S)
-    cinv_ = sys_cinv(S)
-    ckey_ = sys_ckey(S)
-    cnext_ = sys_cnext(S)
-    cnw_ = sys_cnw(S)
+    Mnn_ = mat_f(S, np.int64(O_MNN))
+    ccpl_ = arr3_f(S, np.int64(O_CCPL))
+    cinv_ = arr4_f(S, np.int64(O_CINV))
+    ckey_ = arr3_u8(S, np.int64(O_CKEY))
+    cnext_ = vec_i(S, np.int64(O_CNEXT))
+    cnw_ = mat_i(S, np.int64(O_CNW))
     n = cav.size
     for k in range(CACHE_SLOTS):
         if cnw_[f, k] < 0:
@@ -107,8 +114,8 @@ def film_block(S, f, cav):
 
 @njit(cache=True)
 def film_rw(S, f, X):
-    fpar_ = sys_fpar(S)
-    ipar_ = sys_ipar(S)
+    fpar_ = mat_f(S, np.int64(O_FPAR))
+    ipar_ = S[1]
     if ipar_[3] == 1:
         return math.sqrt(max(2.0 * (1.0 - X), 1e-300))
     return fpar_[f, F_RDOM]
@@ -123,16 +130,16 @@ def film_state(S, f, y, frozen, cav_use):
     with ``frozen`` the set ``cav_use`` is taken as given (no pivoting). ok is False when the
     pivoting did not converge.
     """
-    MT_ = sys_MT(S)
-    MnnT_ = sys_MnnT(S)
-    MinvT_ = sys_MinvT(S)
-    cav_ = sys_cav(S)
-    ccpl_ = sys_ccpl(S)
-    cinv_ = sys_cinv(S)
-    cnw_ = sys_cnw(S)
-    fpar_ = sys_fpar(S)
-    ipar_ = sys_ipar(S)
-    xi_ = sys_xi(S)
+    MT_ = mat_f(S, np.int64(O_MT))
+    MnnT_ = mat_f(S, np.int64(O_MNNT))
+    MinvT_ = mat_f(S, np.int64(O_MINVT))
+    cav_ = mat_u8(S, np.int64(O_CAV))
+    ccpl_ = arr3_f(S, np.int64(O_CCPL))
+    cinv_ = arr4_f(S, np.int64(O_CINV))
+    cnw_ = mat_i(S, np.int64(O_CNW))
+    fpar_ = mat_f(S, np.int64(O_FPAR))
+    ipar_ = S[1]
+    xi_ = vec_f(S, np.int64(O_XI))
     n = ipar_[0]
     nf = ipar_[1]
     X = y[nf * n + f]
@@ -230,8 +237,8 @@ def film_state(S, f, y, frozen, cav_use):
 
 @njit(cache=True)
 def film_speed(S, f, y):
-    A_ = sys_A(S)
-    ipar_ = sys_ipar(S)
+    A_ = mat_f(S, np.int64(O_A))
+    ipar_ = S[1]
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
     v = 0.0
     for b in range(nb):

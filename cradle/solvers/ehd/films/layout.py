@@ -66,6 +66,9 @@ I_N, I_NF, I_NB, I_FINITE, I_MAXNFEV = range(5)
 ) = range(5, 28)
 N_HEAD = 28
 N_CNT = 4
+#: the header also holds each view's shape: slot k's dimensions are ib[shape_at(k) + 0 .. 3]
+_MAX_DIMS = 4
+N_HEADER = N_HEAD + _MAX_DIMS * (N_HEAD - O_XI)
 
 
 def make_system(ops, fpar, A, C, mass, finite: bool, max_nfev: int):
@@ -80,31 +83,52 @@ def make_system(ops, fpar, A, C, mass, finite: bool, max_nfev: int):
     C = np.asarray(C, float).reshape(nb, nf)
     mass = np.asarray(mass, float).reshape(nb)
     K = CACHE_SLOTS
-    fparts = [xi, M, Mnn, Minv, dxi, xif, area, qw, fpar, A, C, mass, np.zeros(nf * K * n * n), np.zeros(nf * K * n)]
-    # the operators also transposed: a product M x is then swept column by column over
-    # contiguous memory, which vectorises and sums each entry in the same order as a row dot product
-    tparts = [M.T.copy(), Mnn.T.copy(), Minv.T.copy()]
-    iparts = [np.ones(nf, np.int64), np.full(nf * K, -1, np.int64), np.zeros(nf, np.int64), np.zeros(N_CNT, np.int64)]
-    head = np.zeros(N_HEAD, np.int64)
+    floats = {
+        O_XI: xi,
+        O_M: M,
+        O_MNN: Mnn,
+        O_MINV: Minv,
+        O_DXI: dxi,
+        O_XIF: xif,
+        O_AREA: area,
+        O_QW: qw,
+        O_FPAR: fpar,
+        O_A: A,
+        O_C: C,
+        O_MASS: mass,
+        O_CINV: np.zeros((nf, K, n, n)),
+        O_CCPL: np.zeros((nf, K, n)),
+        # the operators also transposed: a product M x is then swept column by column over
+        # contiguous memory, which vectorises and sums each entry in the same order as a row dot product
+        O_MT: M.T.copy(),
+        O_MNNT: Mnn.T.copy(),
+        O_MINVT: Minv.T.copy(),
+    }
+    ints = {
+        O_MODE: np.ones(nf, np.int64),
+        O_CNW: np.full((nf, K), -1, np.int64),
+        O_CNEXT: np.zeros(nf, np.int64),
+        O_CNT: np.zeros(N_CNT, np.int64),
+    }
+    bytes_ = {O_CAV: np.zeros((nf, n), np.uint8), O_CKEY: np.zeros((nf, K, n), np.uint8)}
+    head = np.zeros(N_HEADER, np.int64)
     head[:5] = (n, nf, nb, 1 if finite else 0, int(max_nfev))
-    off = 0
-    for k, a in enumerate(fparts):
-        head[O_XI + k] = off
-        off += a.size
-    for k, a in enumerate(tparts):
-        head[O_MT + k] = off
-        off += a.size
-    fb = np.concatenate([a.ravel() for a in fparts + tparts])
-    off = N_HEAD
-    for k, a in enumerate(iparts):
-        head[O_MODE + k] = off
-        off += a.size
-    ib = np.concatenate([head] + iparts)
-    head = ib  # offsets now live in ib
-    ib[O_CAV] = 0
-    ib[O_CKEY] = nf * n
-    ub = np.zeros(nf * n + nf * K * n, np.uint8)
-    return (fb, ib, ub)
+    parts = []
+    for buffer, first in ((floats, 0), (ints, N_HEADER), (bytes_, 0)):
+        off = first
+        for k, a in buffer.items():
+            head[k] = off
+            off += a.size
+            at = shape_at(k)
+            head[at : at + a.ndim] = a.shape
+        parts.append(np.concatenate([a.ravel() for a in buffer.values()]))
+    fb, ints_flat, ub = parts
+    return (fb, np.concatenate([head, ints_flat]), ub)
+
+
+def shape_at(k):
+    """Where in the int header the dimensions of the view in slot ``k`` start."""
+    return N_HEAD + _MAX_DIMS * (k - O_XI)
 
 
 def counters(S):
@@ -123,154 +147,79 @@ def cavitation_sets(S):
     return S[2][: nf * n].reshape(nf, n)
 
 
-@njit(cache=True)
-def sys_ipar(S):
-    return S[1]
-
-
-# The accessors pass their slot as np.int64(O_...), bools and counts elsewhere are passed as
-# np.bool_(...) / np.int64(...): numba types a literal argument (a module constant, True, 0) by
-# its value and compiles one specialisation of the callee per value, which costs compile time only.
-
-
-@njit(cache=True)
-def _fv(S, k, size):
-    o = S[1][k]
-    return S[0][o : o + size]
+# The compiled views of the buffers, one function per buffer and number of dimensions (every
+# function compiled separately costs its own front end, optimisation and machine code): the
+# slot (an O_* constant) picks the view, whose offset and shape the header holds. Pass the slot
+# as np.int64(O_...), as bools and counts elsewhere as np.bool_(...) / np.int64(...): numba
+# types a literal argument (a module constant, True, 0) by its value and compiles one
+# specialisation of the callee per value, which costs compile time only.
 
 
 @njit(cache=True)
-def sys_xi(S):
-    return _fv(S, np.int64(O_XI), S[1][I_N] + 1)
+def vec_f(S, k):
+    """The 1-D float view in slot ``k``."""
+    ib = S[1]
+    o, d = ib[k], ib[N_HEAD + _MAX_DIMS * (k - O_XI)]
+    return S[0][o : o + d]
 
 
 @njit(cache=True)
-def sys_M(S):
-    n = S[1][I_N]
-    return _fv(S, np.int64(O_M), (n + 1) * n).reshape((n + 1, n))
+def mat_f(S, k):
+    """The 2-D float view in slot ``k``."""
+    ib = S[1]
+    o, at = ib[k], N_HEAD + _MAX_DIMS * (k - O_XI)
+    d0, d1 = ib[at], ib[at + 1]
+    return S[0][o : o + d0 * d1].reshape((d0, d1))
 
 
 @njit(cache=True)
-def sys_Mnn(S):
-    n = S[1][I_N]
-    return _fv(S, np.int64(O_MNN), n * n).reshape((n, n))
+def arr3_f(S, k):
+    """The 3-D float view in slot ``k``."""
+    ib = S[1]
+    o, at = ib[k], N_HEAD + _MAX_DIMS * (k - O_XI)
+    d0, d1, d2 = ib[at], ib[at + 1], ib[at + 2]
+    return S[0][o : o + d0 * d1 * d2].reshape((d0, d1, d2))
 
 
 @njit(cache=True)
-def sys_MT(S):
-    n = S[1][I_N]
-    return _fv(S, np.int64(O_MT), (n + 1) * n).reshape((n, n + 1))
+def arr4_f(S, k):
+    """The 4-D float view in slot ``k``."""
+    ib = S[1]
+    o, at = ib[k], N_HEAD + _MAX_DIMS * (k - O_XI)
+    d0, d1, d2, d3 = ib[at], ib[at + 1], ib[at + 2], ib[at + 3]
+    return S[0][o : o + d0 * d1 * d2 * d3].reshape((d0, d1, d2, d3))
 
 
 @njit(cache=True)
-def sys_MnnT(S):
-    n = S[1][I_N]
-    return _fv(S, np.int64(O_MNNT), n * n).reshape((n, n))
+def vec_i(S, k):
+    """The 1-D int view in slot ``k`` (mutable state: modes, cache cursors, counters)."""
+    ib = S[1]
+    o, d = ib[k], ib[N_HEAD + _MAX_DIMS * (k - O_XI)]
+    return ib[o : o + d]
 
 
 @njit(cache=True)
-def sys_MinvT(S):
-    n = S[1][I_N]
-    return _fv(S, np.int64(O_MINVT), n * n).reshape((n, n))
+def mat_i(S, k):
+    """The 2-D int view in slot ``k``."""
+    ib = S[1]
+    o, at = ib[k], N_HEAD + _MAX_DIMS * (k - O_XI)
+    d0, d1 = ib[at], ib[at + 1]
+    return ib[o : o + d0 * d1].reshape((d0, d1))
 
 
 @njit(cache=True)
-def sys_Minv(S):
-    n = S[1][I_N]
-    return _fv(S, np.int64(O_MINV), n * n).reshape((n, n))
+def mat_u8(S, k):
+    """The 2-D uint8 view in slot ``k`` (cavitation sets)."""
+    ib = S[1]
+    o, at = ib[k], N_HEAD + _MAX_DIMS * (k - O_XI)
+    d0, d1 = ib[at], ib[at + 1]
+    return S[2][o : o + d0 * d1].reshape((d0, d1))
 
 
 @njit(cache=True)
-def sys_dxi(S):
-    return _fv(S, np.int64(O_DXI), S[1][I_N])
-
-
-@njit(cache=True)
-def sys_xif(S):
-    return _fv(S, np.int64(O_XIF), S[1][I_N])
-
-
-@njit(cache=True)
-def sys_area(S):
-    return _fv(S, np.int64(O_AREA), S[1][I_N])
-
-
-@njit(cache=True)
-def sys_qw(S):
-    return _fv(S, np.int64(O_QW), S[1][I_N])
-
-
-@njit(cache=True)
-def sys_fpar(S):
-    nf = S[1][I_NF]
-    return _fv(S, np.int64(O_FPAR), nf * N_FPAR).reshape((nf, N_FPAR))
-
-
-@njit(cache=True)
-def sys_A(S):
-    nf, nb = S[1][I_NF], S[1][I_NB]
-    return _fv(S, np.int64(O_A), nf * nb).reshape((nf, nb))
-
-
-@njit(cache=True)
-def sys_C(S):
-    nf, nb = S[1][I_NF], S[1][I_NB]
-    return _fv(S, np.int64(O_C), nf * nb).reshape((nb, nf))
-
-
-@njit(cache=True)
-def sys_mass(S):
-    return _fv(S, np.int64(O_MASS), S[1][I_NB])
-
-
-@njit(cache=True)
-def sys_cinv(S):
-    n, nf = S[1][I_N], S[1][I_NF]
-    return _fv(S, np.int64(O_CINV), nf * CACHE_SLOTS * n * n).reshape((nf, CACHE_SLOTS, n, n))
-
-
-@njit(cache=True)
-def sys_ccpl(S):
-    n, nf = S[1][I_N], S[1][I_NF]
-    return _fv(S, np.int64(O_CCPL), nf * CACHE_SLOTS * n).reshape((nf, CACHE_SLOTS, n))
-
-
-@njit(cache=True)
-def _iv(S, k, size):
-    o = S[1][k]
-    return S[1][o : o + size]
-
-
-@njit(cache=True)
-def sys_mode(S):
-    return _iv(S, np.int64(O_MODE), S[1][I_NF])
-
-
-@njit(cache=True)
-def sys_cnw(S):
-    nf = S[1][I_NF]
-    return _iv(S, np.int64(O_CNW), nf * CACHE_SLOTS).reshape((nf, CACHE_SLOTS))
-
-
-@njit(cache=True)
-def sys_cnext(S):
-    return _iv(S, np.int64(O_CNEXT), S[1][I_NF])
-
-
-@njit(cache=True)
-def sys_cnt(S):
-    return _iv(S, np.int64(O_CNT), np.int64(N_CNT))
-
-
-@njit(cache=True)
-def sys_cav(S):
-    n, nf = S[1][I_N], S[1][I_NF]
-    o = S[1][O_CAV]
-    return S[2][o : o + nf * n].reshape((nf, n))
-
-
-@njit(cache=True)
-def sys_ckey(S):
-    n, nf = S[1][I_N], S[1][I_NF]
-    o = S[1][O_CKEY]
-    return S[2][o : o + nf * CACHE_SLOTS * n].reshape((nf, CACHE_SLOTS, n))
+def arr3_u8(S, k):
+    """The 3-D uint8 view in slot ``k`` (cache keys)."""
+    ib = S[1]
+    o, at = ib[k], N_HEAD + _MAX_DIMS * (k - O_XI)
+    d0, d1, d2 = ib[at], ib[at + 1], ib[at + 2]
+    return S[2][o : o + d0 * d1 * d2].reshape((d0, d1, d2))
