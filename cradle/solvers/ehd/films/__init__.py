@@ -129,8 +129,6 @@ from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
     dot,
-    matmat,
-    matvec,
     vecmat,
 )
 from cradle.solvers.ehd.films.viscosity import (
@@ -221,8 +219,6 @@ __all__ = [
     "lu_factor",
     "lu_solve",
     "make_system",
-    "matmat",
-    "matvec",
     "modes",
     "reduced_pressure",
     "rhs_into",

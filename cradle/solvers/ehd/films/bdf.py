@@ -45,7 +45,6 @@ from cradle.solvers.ehd.films.layout import (
 from cradle.solvers.ehd.films.linalg import (
     bordered_factor,
     bordered_solve,
-    matmat,
 )
 
 EPS = np.finfo(float).eps
@@ -99,12 +98,20 @@ def _compute_R(order, factor):
 def _change_D(D, order, factor):
     R = _compute_R(order, factor)
     U = _compute_R(order, 1.0)
-    RU = matmat(R, U)
-    # D[:order+1] <- RU^T D[:order+1] (matmat's loops, its products in the same order)
+    # RU = R U, then D[:order+1] <- RU^T D[:order+1], each entry's products summed in
+    # increasing order of the inner index, zero factors skipped (as scipy's dense products)
+    m = order + 1
+    RU = np.zeros((m, m))
+    for i in range(m):
+        for q in range(m):
+            a = R[i, q]
+            if a != 0.0:
+                for j in range(m):
+                    RU[i, j] += a * U[q, j]
     N = D.shape[1]
-    newD = np.zeros((order + 1, N))
-    for i in range(order + 1):
-        for q in range(order + 1):
+    newD = np.zeros((m, N))
+    for i in range(m):
+        for q in range(m):
             a = RU[q, i]
             if a != 0.0:
                 for j in range(N):
@@ -185,7 +192,7 @@ def _record(S, hist, nh, t, y, meas):
     return hist, nh + 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _measure_films(S, y, meas, have):
     """The measures at y of every resolved film the events have not measured yet (``have``: see
     event_at_point)."""

@@ -219,7 +219,7 @@ def jac_into(S, y, J):
             inv[i] = 1.0 / (12.0 * Rw * Rw * area_[i])
         # DPhi = dD/dQ diag(phi), tridiagonal: rows i, columns i-1, i, i+1
         # MS = M Smat (n+1, n); the rows and columns of Smat at cavitated nodes are zero, and
-        # skipping them adds no term but +-0 (matmat's products in the same order otherwise)
+        # skipping them adds no term but +-0 (a dense product's terms in the same order otherwise)
         MS = np.zeros((n + 1, n))
         for i in range(n + 1):
             for q in range(n):

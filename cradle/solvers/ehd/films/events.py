@@ -44,7 +44,9 @@ from cradle.solvers.ehd.films.linalg import (
 from cradle.solvers.ehd.films.viscosity import log_viscosity_ratio
 
 
-@njit(cache=True)
+# inlined (numba IR) into its two compiled callers, event_at_point and the integrator's
+# measuring of every film: they are then the only compiled functions that carry the film tree
+@njit(cache=True, inline="always")
 def film_measures(S, f, y, out):
     """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps, H on the axis, frozen
     radius, int P R^3 dR) of film f in resolved mode (N_FILM_MEASURES values; the fifth is twice

@@ -1,7 +1,7 @@
 """Small dense linear algebra as plain compiled loops (compiles much faster than np.linalg / BLAS):
-products, the inverse, and the bordered block-diagonal systems of several coupled films. The
-dense LU of the one-film systems is the shared one of :mod:`cradle.solvers.compiled.linalg`;
-the factorisations here do the same arithmetic entry by entry.
+products, maxima and minima, and the bordered block-diagonal systems of several coupled films.
+The dense LU of the one-film systems (and of the wetted-set inverse) is the shared one of
+:mod:`cradle.solvers.compiled.linalg`; the factorisations here do the same arithmetic entry by entry.
 
 The factorisations and solves use IEEE arithmetic (``error_model="numpy"``, as the shared LU):
 a singular matrix gives non-finite values, which the integrator reports, instead of raising
@@ -15,18 +15,6 @@ from numba import njit
 
 
 @njit(cache=True)
-def matvec(A, x):
-    m, k = A.shape
-    out = np.zeros(m)
-    for i in range(m):
-        acc = 0.0
-        for j in range(k):
-            acc += A[i, j] * x[j]
-        out[i] = acc
-    return out
-
-
-@njit(cache=True)
 def vecmat(x, A):
     m, k = A.shape
     out = np.zeros(k)
@@ -35,20 +23,6 @@ def vecmat(x, A):
         if xi != 0.0:
             for j in range(k):
                 out[j] += xi * A[i, j]
-    return out
-
-
-@njit(cache=True)
-def matmat(A, B):
-    m, k = A.shape
-    p = B.shape[1]
-    out = np.zeros((m, p))
-    for i in range(m):
-        for l in range(k):
-            a = A[i, l]
-            if a != 0.0:
-                for j in range(p):
-                    out[i, j] += a * B[l, j]
     return out
 
 
@@ -209,7 +183,7 @@ def bordered_factor(A, piv, nblk, n, LT):
             if akk == 0.0:
                 continue
             # the multipliers (stored in A[i, k]); rows whose multiplier is zero stay unchanged
-            nr = 0
+            nr = np.int64(0)  # not the literal 0: numba would compile _eliminate_rows for it too
             for i in range(k + 1, e):
                 lik = A[i, k] / akk
                 A[i, k] = lik
