@@ -131,8 +131,51 @@ def rhs_into(S, y, dy, frozen, cav_frozen):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def jac_into(S, y, J):
+    """J = df/dy: analytic in Z and V (:func:`jac_films`), one frozen-set difference of
+    :func:`rhs_into` per gap X; False if a film's pressure solve failed. Inlined (numba IR) into
+    the integrator, so that neither jac_films nor rhs_into carries the other's compiled code."""
+    ipar_ = S[1]
+    mode_ = vec_i(S, np.int64(O_MODE))
+    n, nf = ipar_[0], ipar_[1]
+    N = y.size
+    finite = ipar_[3] == 1
+    cavs = np.zeros((nf, n), np.uint8)
+    ok_all = jac_films(S, y, J, cavs)
+    # gap columns by one-sided differences with the cavitation sets frozen
+    f1 = np.empty(N)
+    f2 = np.empty(N)
+    y2 = y.copy()
+    for f in range(nf):
+        ix = nf * n + f
+        if mode_[f] == 0:
+            continue
+        X = y[ix]
+        dX = 1e-7 * max(abs(X), 1e-2)
+        if finite and X + dX >= 1.0:
+            dX = -dX
+        ok1 = rhs_into(S, y, f1, np.bool_(True), cavs)
+        y2[ix] = X + dX
+        ok2 = rhs_into(S, y2, f2, np.bool_(True), cavs)
+        y2[ix] = X
+        if not (ok1 and ok2):
+            ok_all = False
+            continue
+        for k in range(N):
+            # only rows this film's X influences: its own Z, X rows and the bodies
+            if k < nf * n and (k < f * n or k >= (f + 1) * n):
+                continue
+            if nf * n <= k < nf * n + nf and k != ix:
+                continue
+            J[k, ix] = (f2[k] - f1[k]) / dX
+    return ok_all
+
+
+@njit(cache=True)
+def jac_films(S, y, J, cavs):
+    """The films' blocks of J (Z and V columns, analytic; J zeroed first) at the cavitation sets
+    their pressure solves find, which are copied into ``cavs``; False if a solve failed."""
     A_ = mat_f(S, np.int64(O_A))
     C_ = mat_f(S, np.int64(O_C))
     M_ = mat_f(S, np.int64(O_M))
@@ -149,10 +192,8 @@ def jac_into(S, y, J):
     xi_ = vec_f(S, np.int64(O_XI))
     xif_ = vec_f(S, np.int64(O_XIF))
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
-    N = y.size
     J[:, :] = 0.0
     finite = ipar_[3] == 1
-    cavs = np.zeros((nf, n), np.uint8)
     ok_all = True
     for f in range(nf):
         lam = fpar_[f, F_LAM]
@@ -287,30 +328,4 @@ def jac_into(S, y, J):
         for b in range(nb):
             for j in range(n):
                 J[nf * n + nf + b, base + j] = -C_[b, f] * (w2 * qS[j])
-    # gap columns by one-sided differences with the cavitation sets frozen
-    f1 = np.empty(N)
-    f2 = np.empty(N)
-    y2 = y.copy()
-    for f in range(nf):
-        ix = nf * n + f
-        if mode_[f] == 0:
-            continue
-        X = y[ix]
-        dX = 1e-7 * max(abs(X), 1e-2)
-        if finite and X + dX >= 1.0:
-            dX = -dX
-        ok1 = rhs_into(S, y, f1, np.bool_(True), cavs)
-        y2[ix] = X + dX
-        ok2 = rhs_into(S, y2, f2, np.bool_(True), cavs)
-        y2[ix] = X
-        if not (ok1 and ok2):
-            ok_all = False
-            continue
-        for k in range(N):
-            # only rows this film's X influences: its own Z, X rows and the bodies
-            if k < nf * n and (k < f * n or k >= (f + 1) * n):
-                continue
-            if nf * n <= k < nf * n + nf and k != ix:
-                continue
-            J[k, ix] = (f2[k] - f1[k]) / dX
     return ok_all
