@@ -1,14 +1,17 @@
 """CPU time of compiling each numba kernel group on an empty cache, as `NAME VALUE UNIT` lines
 like `cradle bench`:
-
     python tools/time_compile.py                  # every group, one fresh interpreter each
     python tools/time_compile.py closed_form ehd  # some of them
-    python tools/time_compile.py --output results/compile.txt   # also write the lines there
-
+    python tools/time_compile.py --output results/compile.txt   # also write the lines to FILE
 Each group is compiled by its warm-up (cradle.solvers.compiled.warmup, what the workflow's
-compile_kernels jobs run) in a fresh interpreter whose NUMBA_CACHE_DIR is an empty folder, so
-everything the group needs is compiled. `compile_cpu_s_<group>` is the CPU time (user + sys) of
-the warm-up call, `process_cpu_s_<group>` that of the whole interpreter (imports included).
+compile_kernels jobs run) in a fresh interpreter. All of them share one NUMBA_CACHE_DIR, empty at
+the start, in the workflow's order: a group whose kernels call another group's
+(cradle.solvers.compiled.groups.GROUP_CALLS, e.g. the ODE solvers' closed-form reference) comes
+after that group and finds its kernels in the cache, as in a cold workflow run, so
+`compile_cpu_s_total` counts every kernel once: what a cold cache costs. A called group that was
+not asked for is compiled first, uncounted (a comment line says so).
+`compile_cpu_s_<group>` is the CPU time (user + sys) of the warm-up call, `process_cpu_s_<group>`
+that of the whole interpreter (imports included).
 NUMBA_OPT (numba's LLVM optimisation level), when set, reaches the children; the header names
 the level. The single-core reference workload (cradle.machine_reference; its CPU time,
 machine_reference_cpu_s, since these figures are CPU times) is timed before and after, so that
@@ -47,17 +50,16 @@ def machine_reference_cpu_s() -> float:
     return float(r.stdout.split()[4])  # the CPU time: these figures are CPU times
 
 
-def compile_group(group: str) -> tuple[float, float]:
-    """(CPU s of the warm-up call, CPU s of the whole interpreter) on an empty numba cache."""
+def compile_group(group: str, cache: str) -> tuple[float, float]:
+    """(CPU s of the warm-up call, CPU s of the whole interpreter) with numba's cache in ``cache``."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    with tempfile.TemporaryDirectory(prefix="cradle-compile-") as cache:
-        r = subprocess.run(
-            [sys.executable, "-c", _CHILD, group],
-            env=_env(NUMBA_CACHE_DIR=cache),
-            capture_output=True,
-            text=True,
-            check=False,
-        )
+    r = subprocess.run(
+        [sys.executable, "-c", _CHILD, group],
+        env=_env(NUMBA_CACHE_DIR=cache),
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode:
         sys.exit(f"warm-up of {group} failed:\n{r.stderr[-3000:]}")
@@ -65,8 +67,23 @@ def compile_group(group: str) -> tuple[float, float]:
     return float(r.stdout.split()[1]), whole
 
 
+def workflow_order(groups: list[str], calls: dict[str, tuple[str, ...]]) -> list[str]:
+    """``groups`` and the groups they call, each after the groups it calls (else as given)."""
+    order: list[str] = []
+
+    def visit(g: str) -> None:
+        if g not in order:
+            for called in calls.get(g, ()):
+                visit(called)
+            order.append(g)
+
+    for g in groups:
+        visit(g)
+    return order
+
+
 def main(argv: list[str] | None = None) -> int:
-    from cradle.solvers.compiled.groups import GROUP_FILES
+    from cradle.solvers.compiled.groups import GROUP_CALLS, GROUP_FILES
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("groups", nargs="*", help=f"kernel groups (default: all of {', '.join(GROUP_FILES)})")
@@ -86,12 +103,18 @@ def main(argv: list[str] | None = None) -> int:
     ]
     print("\n".join(lines), flush=True)
     total = 0.0
-    for g in groups:
-        cpu, whole = compile_group(g)
-        total += cpu
-        for line in (f"compile_cpu_s_{g} {cpu:.2f} s", f"process_cpu_s_{g} {whole:.2f} s"):
-            lines.append(line)
-            print(line, flush=True)
+    with tempfile.TemporaryDirectory(prefix="cradle-compile-") as cache:
+        for g in workflow_order(groups, GROUP_CALLS):
+            cpu, whole = compile_group(g, cache)
+            if g not in groups:
+                line = f"# {g} compiled first, not counted: {', '.join(groups)} call its kernels ({cpu:.2f} s)"
+                lines.append(line)
+                print(line, flush=True)
+                continue
+            total += cpu
+            for line in (f"compile_cpu_s_{g} {cpu:.2f} s", f"process_cpu_s_{g} {whole:.2f} s"):
+                lines.append(line)
+                print(line, flush=True)
     load = " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "unknown"
     tail = [
         f"compile_cpu_s_total {total:.2f} s",

@@ -120,6 +120,54 @@ def test_a_group_stamp_follows_its_own_sources_and_the_globals_frozen_into_them(
     assert len(set(stamps.values())) == len(stamps)
 
 
+_SPECIALISATIONS = """
+import importlib, sys
+import numba
+from cradle.solvers.compiled import groups, warmup
+warmup.warm_up(sys.argv[1])
+root = groups._SOLVERS.parent.parent
+for path in groups.GROUP_FILES[sys.argv[2]]:
+    module = importlib.import_module(".".join(path.relative_to(root).with_suffix("").parts))
+    for name, obj in sorted(vars(module).items()):
+        if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.py_func.__module__ == module.__name__:
+            for sig in obj.signatures:
+                print(module.__name__, name, sig)
+"""
+
+
+def _specialisations(warmed: str, of: str, cache) -> set[str]:
+    """The specialisations of group ``of``'s kernels that warming ``warmed`` alone compiles, in a
+    fresh interpreter on an empty numba cache (a cached caller would not type its callees)."""
+    import os
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-c", _SPECIALISATIONS, warmed, of],
+        env=dict(os.environ, NUMBA_CACHE_DIR=str(cache)),
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return set(proc.stdout.splitlines())
+
+
+@pytest.mark.slow  # compiles three kernel groups from an empty cache (a minute of CPU)
+def test_a_group_that_calls_another_compiles_specialisations_that_one_compiles(tmp_path):
+    """Warming a group that calls another's kernels compiles some that the called group's own
+    warm-up compiles too: the workflow's order (the called group first) compiles those once."""
+    assert kernel_groups.GROUP_CALLS, "no group calls another"
+    own: dict[str, set[str]] = {}  # each called group's own, from its own empty cache
+    for group, called in kernel_groups.GROUP_CALLS.items():
+        assert group in kernel_groups.GROUP_FILES and set(called) <= set(kernel_groups.GROUP_FILES)
+        assert group not in called
+        for other in called:
+            if other not in own:
+                own[other] = _specialisations(other, other, tmp_path / other)
+            shared = _specialisations(group, other, tmp_path / group) & own[other]
+            assert shared, f"{group} compiles no specialisation of {other}'s kernels that {other} compiles"
+
+
 def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
     from cradle.solvers.closed_form import kernel as k
     from cradle.solvers.closed_form import series_kernel

@@ -34,6 +34,7 @@ from cradle.config.grid_error import (
 from cradle.io.datasets import PartError, check_part, check_result
 from cradle.io.provenance import digest
 from cradle.solvers.compiled.groups import (
+    GROUP_CALLS as KERNEL_GROUP_CALLS,
     GROUP_FILES as KERNEL_GROUPS,
     group_sources_stamp,
 )
@@ -127,6 +128,11 @@ def kernels(*groups):
     that starts at the same time. `ancient`: a marker's time is never a reason to re-run.
     """
     return [ancient(f"{RESULTS}/compiled/{g}-{KERNEL_STAMPS[g]}.txt") for g in groups]
+
+
+def called_kernels(wildcards):
+    """The warm-up markers of the kernel groups that group `group`'s kernels call: warmed first."""
+    return kernels(*KERNEL_GROUP_CALLS.get(wildcards.group, ()))
 
 
 def chain_study_kernels(wildcards):

@@ -5,10 +5,14 @@
 # KERNEL_STAMPS) follows the group's sources, so after an edit of them the group is warmed again.
 # The highest priority of the workflow: on a cold cache these jobs are the longest (EHD and
 # simultaneous groups tens of seconds of CPU) and every computing job waits for one, so they start
-# first instead of queueing behind cheap jobs that are ready at the start.
+# first instead of queueing behind cheap jobs that are ready at the start. A group whose kernels
+# call another group's (cradle.solvers.compiled.groups.GROUP_CALLS) waits for that group's marker,
+# so those kernels are compiled once, not by two warm-ups at the same time.
 
 
 rule compile_kernels:
+    input:
+        called_kernels,
     output:
         f"{RESULTS}/compiled/{{group}}-{{stamp}}.txt",
     log:

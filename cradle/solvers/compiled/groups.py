@@ -44,6 +44,11 @@ GROUP_FILES: dict[str, tuple[Path, ...]] = {
 }
 
 
+#: kernel group -> the groups whose compiled kernels its own call (the ODE solvers' closed-form
+#: reference, the chains' pair collision): warmed first, so that a cold cache compiles those once
+GROUP_CALLS: dict[str, tuple[str, ...]] = {"compiled_ode": ("closed_form",), "chains": ("closed_form",)}
+
+
 def group_sources_stamp(group: str) -> str:
     """SHA-256 over the sources of ``group``: what its compiled code is built from."""
     if group not in GROUP_FILES:
