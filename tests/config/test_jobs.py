@@ -168,6 +168,22 @@ def test_a_group_that_calls_another_compiles_specialisations_that_one_compiles(t
             assert shared, f"{group} compiles no specialisation of {other}'s kernels that {other} compiles"
 
 
+def test_warming_the_ehd_group_covers_the_energy_bound_of_a_stalled_approach():
+    """A stalled approach's rebound bound calls the films' energy from Python: the warm-up meets
+    one, so the study jobs that do find that kernel in the cache instead of compiling it."""
+    import subprocess
+    import sys
+
+    code = (
+        "from cradle.solvers.compiled.warmup import warm_up\n"
+        "import cradle.solvers.ehd.films as kf\n"
+        "warm_up('ehd')\n"
+        "print(len(kf.event_value.signatures))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert int(out.split()[-1]) == 1
+
+
 def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
     from cradle.solvers.closed_form import kernel as k
     from cradle.solvers.closed_form import series_kernel

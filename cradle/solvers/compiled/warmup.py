@@ -69,7 +69,9 @@ def _simultaneous() -> None:
 
 
 def _ehd() -> None:
-    collide(_TWO, "kd2006", [1.0])
+    # a rebound and a stalled approach: the stall's rebound bound evaluates the films' energy
+    # from Python (else the first study job to meet one compiles it, each such job on a cold cache)
+    collide(_TWO, "kd2006", [0.3, 1.0])
 
 
 def _compiled_ode() -> None:
