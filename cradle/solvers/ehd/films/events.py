@@ -23,6 +23,7 @@ from cradle.solvers.ehd.films.layout import (
     F_VB,
     F_VC,
     F_VISC,
+    I_NF,
     LN_FROZEN_VISCOSITY_RATIO,
     N_FILM_MEASURES,
     O_CAV,
@@ -91,12 +92,13 @@ def film_measures(S, f, y, out):
     return True
 
 
-@njit(cache=True)
 def event_value(S, y, kind, f, level, aux):
-    """Value of one event function at state y (see the EV_* kinds); :func:`event_at_point`
-    with measures of its own."""
-    nf = S[1][1]
-    return event_at_point(S, y, kind, f, level, aux, np.empty((nf, N_FILM_MEASURES)), np.zeros(nf, np.int64))
+    """Value of one event function at state y (see the EV_* kinds), for callers in Python:
+    :func:`event_at_point` with measures of its own. Not compiled itself: with the argument types
+    the integrator passes (arrays, int64 kind and film, a float level) the call runs the machine
+    code compiled for the integrator, instead of another function that carries the film's tree."""
+    nf = int(S[1][I_NF])
+    return float(event_at_point(S, y, kind, f, level, aux, np.empty((nf, N_FILM_MEASURES)), np.zeros(nf, np.int64)))
 
 
 @njit(cache=True)
