@@ -169,19 +169,29 @@ def test_a_group_that_calls_another_compiles_specialisations_that_one_compiles(t
 
 
 def test_warming_the_ehd_group_covers_the_energy_bound_of_a_stalled_approach():
-    """A stalled approach's rebound bound calls the films' energy from Python: the warm-up meets
-    one, so the study jobs that do find that kernel in the cache instead of compiling it."""
+    """A stalled approach's rebound bound calls the films' energy from Python (``event_value``):
+    the warm-up meets one, and the call runs the event kernel's one specialisation, the one the
+    integrator uses, so the study jobs that do find it in the cache instead of compiling it."""
     import subprocess
     import sys
 
     code = (
         "from cradle.solvers.compiled.warmup import warm_up\n"
         "import cradle.solvers.ehd.films as kf\n"
+        "from cradle.solvers.ehd.films.events import event_at_point\n"
+        "calls = []\n"
+        "python_event_value = kf.event_value\n"
+        "def counted(*args):\n"
+        "    calls.append(args[2])\n"
+        "    return python_event_value(*args)\n"
+        "kf.event_value = counted\n"
         "warm_up('ehd')\n"
-        "print(len(kf.event_value.signatures))\n"
+        "print(len(calls), len(event_at_point.signatures))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert int(out.split()[-1]) == 1
+    n_calls, n_specialisations = (int(v) for v in out.split()[-2:])
+    assert n_calls > 0
+    assert n_specialisations == 1
 
 
 def test_warming_the_closed_form_compiles_what_a_study_job_then_loads():
