@@ -346,7 +346,7 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
 
 
 @njit(**JIT_OPTIONS)
-def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
+def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor, peak_known, peak_in, peak_cv_in):
     """First crossing from above of {phi >= 0}, phi unimodal on (u*, u0]: the peak first
     (root of D = sign-of-phi', decreasing), then the crossing between the peak and u0.
 
@@ -354,19 +354,22 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
     pair first; -inf: none). Where D(ufloor) < 0 the floor lies above the peak, phi is monotone
     on [ufloor, u0] and phi(ufloor) decides alone, with no peak to find; otherwise the peak is
     sought on [ufloor, u0]. ``c``: the criterion's log threshold, ``thr``: e^c (the bracket
-    tests use it, the root its logarithm). Returns (u_c or NaN, immediate, iterations, max
-    iterations of one root, converged)."""
+    tests use it, the root its logarithm). ``peak_known``: the peak (``peak_in``, converged
+    ``peak_cv_in``) is that of an earlier call with the same ``P``, St and floor (the peak does not
+    depend on the threshold), and is taken as it is. Returns (u_c or NaN, immediate, iterations,
+    max iterations of one root, converged, whether the peak is known after the call, the peak,
+    its convergence)."""
     u0 = P[P_U0]
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
     s0 = x0 * P[P_INV_XM]
     iters, worst, conv = 0, 0, True
     vh0 = st  # I(x0, x0) = 0
     if _criterion_holds(phi_kind, u0, x0, s0, vh0, P, c, thr):
-        return u0, True, iters, worst, conv
+        return u0, True, iters, worst, conv, peak_known, peak_in, peak_cv_in
     if not ufloor < u0:
-        return math.nan, False, iters, worst, conv
+        return math.nan, False, iters, worst, conv, peak_known, peak_in, peak_cv_in
     if not _peak_function(peak_kind, vh0, s0) < 0.0:  # phi falls from u0 downwards: never met below u0
-        return math.nan, False, iters, worst, conv
+        return math.nan, False, iters, worst, conv, peak_known, peak_in, peak_cv_in
     ulo = ustar
     if ufloor > ustar:
         ulo = ufloor
@@ -375,19 +378,20 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
         vhlo = st - _approach_integral(ulo, xlo, P)
         if _peak_function(peak_kind, vhlo, slo) < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
             if not _criterion_holds(phi_kind, ulo, xlo, slo, vhlo, P, c, thr):
-                return math.nan, False, iters, worst, conv
+                return math.nan, False, iters, worst, conv, peak_known, peak_in, peak_cv_in
             uc, it, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
-            return uc, False, it, it, cv
-    upeak, it, cv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
-    iters += it
-    worst = max(worst, it)
-    conv = conv and cv
+            return uc, False, it, it, cv, peak_known, peak_in, peak_cv_in
+    if peak_known:
+        upeak, conv = peak_in, peak_cv_in
+    else:
+        upeak, it, conv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+        iters, worst = it, it
     xp = exp_gap(upeak, P)
     sp = xp * P[P_INV_XM]
     if _criterion_holds(phi_kind, upeak, xp, sp, st - _approach_integral(upeak, xp, P), P, c, thr):
         uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
-        return uc, False, iters + it, max(worst, it), conv and cv
-    return math.nan, False, iters, worst, conv
+        return uc, False, iters + it, max(worst, it), conv and cv, True, upeak, conv
+    return math.nan, False, iters, worst, conv, True, upeak, conv
 
 
 @njit(**JIT_OPTIONS)
@@ -436,6 +440,24 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
     """``collide`` with the threshold also as ``thr`` = e^log_thr (``thresholds``: a batch with
     one p_gt takes both once); returns ``collide``'s values and the rebound gap (m, NaN: no
     rebound)."""
+    r = collide_reusing(P, v0, log_thr, thr, final_gap, NO_ROOTS)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10]
+
+
+#: The roots one collision passes on to the next collision of the same pair (same parameter vector)
+#: at the same speed (``collide_reusing``): (v0, u* known, u*, u* converged, gt peak known, gt peak,
+#: peak converged), flags as 0.0 / 1.0; v0 NaN: none.
+NO_ROOTS = (math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(**JIT_OPTIONS)
+def collide_reusing(P, v0, log_thr, thr, final_gap, known):
+    """``collide_lane`` taking the roots that do not depend on the glass-transition threshold (the
+    approach stop u* and the peak of the glass-transition criterion: functions of ``P`` and v0
+    alone) from ``known`` (``NO_ROOTS``' layout) where it holds them for this v0, as they are: the
+    results are those of ``collide_lane`` to the bit, and the iterations counted are those this
+    call performed. Returns ``collide_lane``'s values and the roots known after the call (for the
+    next collision at this v0)."""
     K = P[P_K]
     st = v0 / K
     u0 = P[P_U0]
@@ -464,18 +486,28 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
     # u* bounds the search for a speed-based criterion where no gap-valued one is reached (a
     # reached one is the floor of that search instead), and is the final gap of an agglomeration
     # on the approach (no criterion reached)
+    same = known[0] == v0  # ``known`` holds roots of this speed
+    star_known, star_cv = same and known[1] != 0.0, known[3] != 0.0
+    peak_known, upeak, peak_cv = same and known[4] != 0.0, known[5], known[6] != 0.0
     if finite and ufix == -math.inf and (P[P_HAS_GT] != 0.0 or mode == XR_INSTANTANEOUS or final_gap):
-        ustar, it, cv = newton_in_log_gap(
-            KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, np.bool_(True), P, st, 0.0, 0.0
-        )
-        iters += it
-        worst = max(worst, it)
-        conv = conv and cv
+        if star_known:
+            ustar = known[2]
+            conv = conv and star_cv
+        else:
+            ustar, it, star_cv = newton_in_log_gap(
+                KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, np.bool_(True), P, st, 0.0, 0.0
+            )
+            star_known = True
+            iters += it
+            worst = max(worst, it)
+            conv = conv and star_cv
     ureb = -math.inf
     code = 0
     immediate = False
     if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix)
+        uc, imm, it, wt, cv, peak_known, upeak, peak_cv = _first_crossing(
+            KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix, peak_known, upeak, peak_cv
+        )
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -483,7 +515,9 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
             ureb, code, immediate = uc, _GT, imm
     if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
         floor = ufix if ufix > ureb else ureb
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor)
+        uc, imm, it, wt, cv, _pk, _up, _pc = _first_crossing(
+            KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor, False, 0.0, False
+        )
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -523,7 +557,16 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
                 conv = conv and cv
     elif final_gap:
         fgap = math.exp(ustar)
-    return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst, rgap
+    roots = (
+        v0,
+        1.0 if star_known else 0.0,
+        ustar,
+        1.0 if star_cv else 0.0,
+        1.0 if peak_known else 0.0,
+        upeak,
+        1.0 if peak_cv else 0.0,
+    )
+    return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst, rgap, roots
 
 
 # ---------------------------------------------------------------------------- batches
@@ -618,12 +661,14 @@ def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -
 __all__ = [
     "BLOCK",
     "NEWTON_MAXITER",
+    "NO_ROOTS",
     "NEWTON_TOL",
     "PARALLEL_MIN_LANES",
     "batch_tasks",
     "closed_form_arrays",
     "collide",
     "collide_lane",
+    "collide_reusing",
     "frozen",
     "pair_parameters",
 ]

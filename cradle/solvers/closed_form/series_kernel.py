@@ -23,6 +23,7 @@ from cradle.solvers.closed_form.kernel import (
     F_AGGLOMERATION,
     JIT_OPTIONS,
     KIND,
+    NO_ROOTS,
     P_EXP_U0,
     P_FINITE,
     P_HAS_GT,
@@ -41,7 +42,7 @@ from cradle.solvers.closed_form.kernel import (
     P_XR_MODE,
     XR_NONE,
     batch_tasks,
-    collide_lane,
+    collide_reusing,
     exp_gap,
     frozen,
     lane_p_gt,
@@ -57,6 +58,10 @@ cache_with_dependencies(__file__, _kernel.__file__, _base.__file__, _constants._
 
 _OK = STATUS_CODE["ok"]
 _NOT_CONVERGED = STATUS_CODE["not_converged"]
+
+#: Collisions of a lane (the first ones) whose threshold-free roots the next lane of a grid row may
+#: reuse (a lane has about two collisions on average; a regime map's rows share their speed).
+REUSED_COLLISIONS = 4
 
 
 @njit(**JIT_OPTIONS)
@@ -108,11 +113,15 @@ def _cascade_cannot_rebound(P, speed, penetration, log_thr):
 
 
 @njit(**JIT_OPTIONS)
-def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel):
+def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel, roots):
     """The series model of one lane (see cradle.solvers.series). ``thr2`` (4,): each pair's
     glass-transition threshold as (log, value) (``thresholds``); ``vel`` (3,) holds the final
     velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
-    ``continuous_gaps``. Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
+    ``continuous_gaps``. ``roots`` (``REUSED_COLLISIONS``, len(NO_ROOTS)): row j, the roots of
+    collision j of the lane before that do not depend on the threshold (``collide_reusing``):
+    collision j is always of pair j % 2, so where it comes at the same speed its u* and gt peak
+    are those roots; each row is replaced by this lane's (not used with ``continuous_gaps``,
+    where the pairs' start gaps change). Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
     shortcut, first criterion 1-2, first criterion 2-3, status, iterations, rebounds 1-2,
     rebounds 2-3)."""
     vel[0] = v0
@@ -184,10 +193,17 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
             capped = True
             break
         lt, th = (log_thr0, thr0) if k == 0 else (log_thr1, thr1)
-        if continuous_gaps:
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(Pw[k], rel, lt, th, np.bool_(True))
-        else:  # the series bookkeeping: every approach from x0, no final gap needed
-            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(P2[k], rel, lt, th, np.bool_(False))
+        # with continuous gaps each approach starts where the pair's last one left it (the final gap
+        # is needed); otherwise every approach is from x0, and the lane before's roots may serve
+        reusing = not continuous_gaps and n_coll < REUSED_COLLISIONS
+        r = roots[min(n_coll, REUSED_COLLISIONS - 1)]
+        known = (r[0], r[1], r[2], r[3], r[4], r[5], r[6]) if reusing else NO_ROOTS
+        sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg, kn = collide_reusing(
+            Pw[k] if continuous_gaps else P2[k], rel, lt, th, np.bool_(continuous_gaps), known
+        )
+        if reusing:
+            for q in range(len(NO_ROOTS)):
+                r[q] = kn[q]
         if continuous_gaps:
             # the pair's next approach starts where this collision left it: the gap at which it
             # came to rest, or its film's edge x_f after separating (no force acts outside it)
@@ -255,6 +271,11 @@ def _series_blocks(
     n = e_w12.size
     Pw = np.empty_like(P2)
     thr2 = np.empty(4)
+    roots = np.empty((REUSED_COLLISIONS, len(NO_ROOTS)))
+    # the lanes of a grid row (v_div > 1) share their speed: each may take the threshold-free roots
+    # of the lane before it in its block (a block starts afresh: results independent of the task
+    # count, and bit for bit those of lanes computed alone)
+    reuse = v_div > 1 and not continuous_gaps
     # the glass-transition thresholds (a log and an exp per pair, a pure function of p_gt): a table
     # over the p_gt values where lanes repeat them (one p_gt, or one per column of a grid), else
     # taken per lane, again only where its p_gt differs from the last lane's
@@ -272,7 +293,12 @@ def _series_blocks(
         vi = (first + lo) // v_div  # this lane's speed and the lanes left to it in its row
         vr = (first + lo) - vi * v_div
         pj = (first + lo) % p_period
+        for j in range(REUSED_COLLISIONS):
+            roots[j, 0] = math.nan
         for i in range(lo, min(lo + BLOCK, n)):
+            if not reuse:
+                for j in range(REUSED_COLLISIONS):
+                    roots[j, 0] = math.nan
             if tabled:
                 for q in range(4):
                     thr2[q] = table[pj, q]
@@ -282,7 +308,7 @@ def _series_blocks(
                 thr2[2], thr2[3] = thresholds(P2[1], p_last)
             v = v0[vi]
             a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
+                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i], roots
             )
             # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
             e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v
