@@ -117,11 +117,12 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
     """The series model of one lane (see cradle.solvers.series). ``thr2`` (4,): each pair's
     glass-transition threshold as (log, value) (``thresholds``); ``vel`` (3,) holds the final
     velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
-    ``continuous_gaps``. ``roots`` (``REUSED_COLLISIONS``, len(NO_ROOTS)): row j, the roots of
-    collision j of the lane before that do not depend on the threshold (``collide_reusing``):
-    collision j is always of pair j % 2, so where it comes at the same speed its u* and gt peak
-    are those roots; each row is replaced by this lane's (not used with ``continuous_gaps``,
-    where the pairs' start gaps change). Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
+    ``continuous_gaps``. ``roots`` (``REUSED_COLLISIONS``, len(NO_ROOTS)): row j, what collision
+    j of the lane before found that does not depend on the threshold (``collide_reusing``: the
+    gap-valued criteria, u*, the glass-transition crossing's bracket and peak); collision j is
+    always of pair j % 2, so where it comes at the same speed it takes them as they are; each
+    row is replaced by this lane's (not used with ``continuous_gaps``, where the pairs' start
+    gaps change). Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
     shortcut, first criterion 1-2, first criterion 2-3, status, iterations, rebounds 1-2,
     rebounds 2-3)."""
     vel[0] = v0
@@ -197,7 +198,7 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
         # is needed); otherwise every approach is from x0, and the lane before's roots may serve
         reusing = not continuous_gaps and n_coll < REUSED_COLLISIONS
         r = roots[min(n_coll, REUSED_COLLISIONS - 1)]
-        known = (r[0], r[1], r[2], r[3], r[4], r[5], r[6]) if reusing else NO_ROOTS
+        known = (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11]) if reusing else NO_ROOTS
         sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg, kn = collide_reusing(
             Pw[k] if continuous_gaps else P2[k], rel, lt, th, np.bool_(continuous_gaps), known
         )
