@@ -345,60 +345,49 @@ def newton_in_log_gap(kind, lo, hi, decreasing, P, st, c, ua):
     return u, NEWTON_MAXITER, False
 
 
-#: A crossing's bracket not yet found (``_first_crossing``'s ``bracket``).
-NO_BRACKET = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-
-
 @njit(**JIT_OPTIONS)
-def _crossing_bracket(peak_kind, P, st, ustar, ufloor):
-    """Where the first crossing of ``_first_crossing`` can lie, short of its threshold: (mode, u_lo,
-    x_lo = e^u_lo, v(x_lo)/K, iterations, converged). Mode 0: no crossing at or above ``ufloor``
-    (phi never rises above its value at u0, or no room above the floor); 1: phi is monotone on
-    [u_lo, u0], u_lo the floor (the floor lies above the peak); 2: u_lo is the peak (root of
-    D = sign-of-phi', decreasing). None of it depends on the criterion's threshold."""
-    u0 = P[P_U0]
-    s0 = (P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0) * P[P_INV_XM]
-    if not ufloor < u0 or not _peak_function(peak_kind, st, s0) < 0.0:  # v(x0)/K = St
-        return 0.0, 0.0, 0.0, 0.0, 0, True  # (phi falls from u0 downwards: never met below u0)
-    ulo = ustar
-    if ufloor > ustar:
-        ulo = ufloor
-        xlo = exp_gap(ulo, P)
-        vhlo = st - _approach_integral(ulo, xlo, P)
-        if _peak_function(peak_kind, vhlo, xlo * P[P_INV_XM]) < 0.0:  # the floor lies above the peak
-            return 1.0, ulo, xlo, vhlo, 0, True
-    upeak, it, cv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, 0.0, 0.0)
-    xp = exp_gap(upeak, P)
-    return 2.0, upeak, xp, st - _approach_integral(upeak, xp, P), it, cv
-
-
-@njit(**JIT_OPTIONS)
-def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor, bracket):
+def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
     """First crossing from above of {phi >= 0}, phi unimodal on (u*, u0]: the peak first
     (root of D = sign-of-phi', decreasing), then the crossing between the peak and u0.
 
     Only a crossing at or above ``ufloor`` is sought (a criterion already met there rebounds the
     pair first; -inf: none). Where D(ufloor) < 0 the floor lies above the peak, phi is monotone
     on [ufloor, u0] and phi(ufloor) decides alone, with no peak to find; otherwise the peak is
-    sought on [ufloor, u0] (``_crossing_bracket``). ``c``: the criterion's log threshold,
-    ``thr``: e^c (the bracket tests use it, the root its logarithm). ``bracket``: (found, then
-    ``_crossing_bracket``'s mode, u_lo, x_lo, v/K, converged as 0.0 / 1.0), ``NO_BRACKET`` if
-    not found: one found by an earlier call with the same ``P``, St, u* and floor is taken as it
-    is (it does not depend on the threshold). Returns (u_c or NaN, immediate, iterations, max
-    iterations of one root, converged, the bracket as known after the call)."""
+    sought on [ufloor, u0]. ``c``: the criterion's log threshold, ``thr``: e^c (the bracket
+    tests use it, the root its logarithm). Returns (u_c or NaN, immediate, iterations, max
+    iterations of one root, converged)."""
     u0 = P[P_U0]
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
-    if _criterion_holds(phi_kind, u0, x0, x0 * P[P_INV_XM], st, P, c, thr):  # v(x0)/K = St
-        return u0, True, 0, 0, True, bracket
-    if bracket[0] != 0.0:
-        mode, ulo, xlo, vhlo, it, bcv = bracket[1], bracket[2], bracket[3], bracket[4], 0, bracket[5] != 0.0
-    else:
-        mode, ulo, xlo, vhlo, it, bcv = _crossing_bracket(peak_kind, P, st, ustar, ufloor)
-        bracket = (1.0, mode, ulo, xlo, vhlo, 1.0 if bcv else 0.0)
-    if mode == 0.0 or not _criterion_holds(phi_kind, ulo, xlo, xlo * P[P_INV_XM], vhlo, P, c, thr):
-        return math.nan, False, it, it, bcv, bracket
-    uc, itc, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
-    return uc, False, it + itc, max(it, itc), bcv and cv, bracket
+    s0 = x0 * P[P_INV_XM]
+    iters, worst, conv = 0, 0, True
+    vh0 = st  # I(x0, x0) = 0
+    if _criterion_holds(phi_kind, u0, x0, s0, vh0, P, c, thr):
+        return u0, True, iters, worst, conv
+    if not ufloor < u0:
+        return math.nan, False, iters, worst, conv
+    if not _peak_function(peak_kind, vh0, s0) < 0.0:  # phi falls from u0 downwards: never met below u0
+        return math.nan, False, iters, worst, conv
+    ulo = ustar
+    if ufloor > ustar:
+        ulo = ufloor
+        xlo = exp_gap(ulo, P)
+        slo = xlo * P[P_INV_XM]
+        vhlo = st - _approach_integral(ulo, xlo, P)
+        if _peak_function(peak_kind, vhlo, slo) < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
+            if not _criterion_holds(phi_kind, ulo, xlo, slo, vhlo, P, c, thr):
+                return math.nan, False, iters, worst, conv
+            uc, it, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+            return uc, False, it, it, cv
+    upeak, it, cv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
+    iters += it
+    worst = max(worst, it)
+    conv = conv and cv
+    xp = exp_gap(upeak, P)
+    sp = xp * P[P_INV_XM]
+    if _criterion_holds(phi_kind, upeak, xp, sp, st - _approach_integral(upeak, xp, P), P, c, thr):
+        uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
+        return uc, False, iters + it, max(worst, it), conv and cv
+    return math.nan, False, iters, worst, conv
 
 
 @njit(**JIT_OPTIONS)
@@ -429,15 +418,34 @@ def _reached(u, x, P, st):
 
 
 @njit(**JIT_OPTIONS)
-def _gap_criteria(P, v0, st, final_gap):
-    """What precedes the speed-based criteria, none of it depending on their thresholds: the
-    gap-valued criteria (x_r of eq 12, x_b; no root) as (u_fix, criterion code, immediate;
-    -inf, 0, False: none reached), and u*, where the approach stops if nothing rebounds it
-    (I(x*, x0) = St: free for an infinite layer, else a root, sought only where it is needed).
-    Returns those, u* converged and u*'s iterations."""
+def collide(P, v0, log_thr, final_gap):
+    """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
+    glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
+
+    Returns (sep_hat = separating speed / K, agglomerated, u_reb (log rebound gap,
+    -inf: no rebound), criterion code, immediate, final gap (m, NaN if not computed),
+    phase code, converged, iterations, max iterations of one root).
+    """
+    thr = math.exp(log_thr) if P[P_HAS_GT] != 0.0 else 0.0
+    r = collide_lane(P, v0, log_thr, thr, final_gap)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
+
+
+@njit(**JIT_OPTIONS)
+def collide_lane(P, v0, log_thr, thr, final_gap):
+    """``collide`` with the threshold also as ``thr`` = e^log_thr (``thresholds``: a batch with
+    one p_gt takes both once); returns ``collide``'s values and the rebound gap (m, NaN: no
+    rebound)."""
+    K = P[P_K]
+    st = v0 / K
     u0 = P[P_U0]
     finite = P[P_FINITE] != 0.0
+    xm = P[P_XM]
+    iters, worst, conv = 0, 0, True
+    # u*, where the approach stops if nothing rebounds it (I(x*, x0) = St): free for an infinite
+    # layer, else a root, sought below only where it is needed
     ustar = -math.inf if finite else u0 - st
+    # the gap-valued criteria first (no root): the speed-based ones need be sought only above them
     ufix, cfix, ifix = -math.inf, 0, False
     mode = int(P[P_XR_MODE])
     if mode == XR_INITIAL:
@@ -460,70 +468,14 @@ def _gap_criteria(P, v0, st, final_gap):
         ustar, it, cv = newton_in_log_gap(
             KIND[F_AGGLOMERATION], u0 - st - P[P_TWO_X0_XM], u0 - st, np.bool_(True), P, st, 0.0, 0.0
         )
-        return ufix, cfix, ifix, ustar, cv, it
-    return ufix, cfix, ifix, ustar, True, 0
-
-
-@njit(**JIT_OPTIONS)
-def collide(P, v0, log_thr, final_gap):
-    """One two-body collision at relative approach speed v0 (m/s); ``log_thr``: the log of the
-    glass-transition criterion's threshold (see ``log_threshold``; ignored without it).
-
-    Returns (sep_hat = separating speed / K, agglomerated, u_reb (log rebound gap,
-    -inf: no rebound), criterion code, immediate, final gap (m, NaN if not computed),
-    phase code, converged, iterations, max iterations of one root).
-    """
-    thr = math.exp(log_thr) if P[P_HAS_GT] != 0.0 else 0.0
-    r = collide_lane(P, v0, log_thr, thr, final_gap)
-    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
-
-
-@njit(**JIT_OPTIONS)
-def collide_lane(P, v0, log_thr, thr, final_gap):
-    """``collide`` with the threshold also as ``thr`` = e^log_thr (``thresholds``: a batch with
-    one p_gt takes both once); returns ``collide``'s values and the rebound gap (m, NaN: no
-    rebound)."""
-    r = collide_reusing(P, v0, log_thr, thr, final_gap, NO_ROOTS)
-    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10]
-
-
-#: What one collision passes on to the next collision of the same pair (same parameter vector) at
-#: the same speed (``collide_reusing``): (v0, then the gap-valued criteria's u_fix, criterion and
-#: immediacy, u*, u* converged, then the glass-transition crossing's bracket as
-#: ``_first_crossing`` keeps it); v0 NaN: nothing.
-NO_ROOTS = (math.nan, 0.0, 0.0, 0.0, 0.0, 0.0) + NO_BRACKET
-
-
-@njit(**JIT_OPTIONS)
-def collide_reusing(P, v0, log_thr, thr, final_gap, known):
-    """``collide_lane`` taking what does not depend on the glass-transition threshold (the
-    gap-valued criteria, the approach stop u* and the glass-transition crossing's bracket with
-    its peak: functions of ``P`` and v0 alone) from ``known`` (``NO_ROOTS``' layout) where it holds
-    them for this v0, as they are: the results are those of ``collide_lane`` to the bit, and the
-    iterations counted are those this call performed. Returns ``collide_lane``'s values and what
-    is known after the call (for the next collision of ``P`` at this v0)."""
-    K = P[P_K]
-    st = v0 / K
-    u0 = P[P_U0]
-    finite = P[P_FINITE] != 0.0
-    xm = P[P_XM]
-    iters, worst, conv = 0, 0, True
-    mode = int(P[P_XR_MODE])
-    if known[0] == v0:
-        ufix, cfix, ifix, ustar, star_cv = known[1], int(known[2]), known[3] != 0.0, known[4], known[5] != 0.0
-        conv = star_cv
-        gt_bracket = (known[6], known[7], known[8], known[9], known[10], known[11])
-    else:
-        ufix, cfix, ifix, ustar, star_cv, it = _gap_criteria(P, v0, st, final_gap)
-        iters, worst, conv = it, it, star_cv
-        gt_bracket = NO_BRACKET
+        iters += it
+        worst = max(worst, it)
+        conv = conv and cv
     ureb = -math.inf
     code = 0
     immediate = False
     if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
-        uc, imm, it, wt, cv, gt_bracket = _first_crossing(
-            KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix, gt_bracket
-        )
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -531,9 +483,7 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
             ureb, code, immediate = uc, _GT, imm
     if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
         floor = ufix if ufix > ureb else ureb
-        uc, imm, it, wt, cv, _br = _first_crossing(
-            KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor, NO_BRACKET
-        )
+        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -573,8 +523,7 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
                 conv = conv and cv
     elif final_gap:
         fgap = math.exp(ustar)
-    roots = (v0, ufix, float(cfix), 1.0 if ifix else 0.0, ustar, 1.0 if star_cv else 0.0) + gt_bracket
-    return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst, rgap, roots
+    return sep_hat, agglomerated, ureb, code, immediate, fgap, phase, conv, iters, worst, rgap
 
 
 # ---------------------------------------------------------------------------- batches
@@ -669,14 +618,12 @@ def closed_form_arrays(pair, criteria, v0: np.ndarray, final_gap: bool = True) -
 __all__ = [
     "BLOCK",
     "NEWTON_MAXITER",
-    "NO_ROOTS",
     "NEWTON_TOL",
     "PARALLEL_MIN_LANES",
     "batch_tasks",
     "closed_form_arrays",
     "collide",
     "collide_lane",
-    "collide_reusing",
     "frozen",
     "pair_parameters",
 ]

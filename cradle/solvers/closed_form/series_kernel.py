@@ -18,12 +18,12 @@ from cradle.physics import constants as _constants
 from cradle.solvers import base as _base
 from cradle.solvers.base import STATUS_CODE
 from cradle.solvers.closed_form import kernel as _kernel
+from cradle.solvers.closed_form import reusing as _reusing
 from cradle.solvers.closed_form.kernel import (
     BLOCK,
     F_AGGLOMERATION,
     JIT_OPTIONS,
     KIND,
-    NO_ROOTS,
     P_EXP_U0,
     P_FINITE,
     P_HAS_GT,
@@ -42,7 +42,7 @@ from cradle.solvers.closed_form.kernel import (
     P_XR_MODE,
     XR_NONE,
     batch_tasks,
-    collide_reusing,
+    collide_lane,
     exp_gap,
     frozen,
     lane_p_gt,
@@ -50,11 +50,12 @@ from cradle.solvers.closed_form.kernel import (
     pair_parameters,
     thresholds,
 )
+from cradle.solvers.closed_form.reusing import NO_ROOTS, collide_reusing
 from cradle.solvers.compiled.cache import cache_with_dependencies
 from cradle.solvers.compiled.pool import run_tasks
 
 # cached beside the two-body kernel, keyed also on the files whose globals are compiled in
-cache_with_dependencies(__file__, _kernel.__file__, _base.__file__, _constants.__file__)
+cache_with_dependencies(__file__, _kernel.__file__, _reusing.__file__, _base.__file__, _constants.__file__)
 
 _OK = STATUS_CODE["ok"]
 _NOT_CONVERGED = STATUS_CODE["not_converged"]
@@ -113,7 +114,7 @@ def _cascade_cannot_rebound(P, speed, penetration, log_thr):
 
 
 @njit(**JIT_OPTIONS)
-def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel, roots):
+def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel, reuse, roots):
     """The series model of one lane (see cradle.solvers.series). ``thr2`` (4,): each pair's
     glass-transition threshold as (log, value) (``thresholds``); ``vel`` (3,) holds the final
     velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
@@ -194,17 +195,22 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
             capped = True
             break
         lt, th = (log_thr0, thr0) if k == 0 else (log_thr1, thr1)
-        # with continuous gaps each approach starts where the pair's last one left it (the final gap
-        # is needed); otherwise every approach is from x0, and the lane before's roots may serve
-        reusing = not continuous_gaps and n_coll < REUSED_COLLISIONS
-        r = roots[min(n_coll, REUSED_COLLISIONS - 1)]
-        known = (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11]) if reusing else NO_ROOTS
-        sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg, kn = collide_reusing(
-            Pw[k] if continuous_gaps else P2[k], rel, lt, th, np.bool_(continuous_gaps), known
-        )
-        if reusing:
+        if continuous_gaps:
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(Pw[k], rel, lt, th, np.bool_(True))
+        elif reuse and n_coll < REUSED_COLLISIONS:  # a grid row: what the lane before found, where it serves
+            r = roots[n_coll]
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg, kn = collide_reusing(
+                P2[k],
+                rel,
+                lt,
+                th,
+                np.bool_(False),
+                (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11]),
+            )
             for q in range(len(NO_ROOTS)):
                 r[q] = kn[q]
+        else:  # the series bookkeeping: every approach from x0, no final gap needed
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(P2[k], rel, lt, th, np.bool_(False))
         if continuous_gaps:
             # the pair's next approach starts where this collision left it: the gap at which it
             # came to rest, or its film's edge x_f after separating (no force acts outside it)
@@ -297,9 +303,6 @@ def _series_blocks(
         for j in range(REUSED_COLLISIONS):
             roots[j, 0] = math.nan
         for i in range(lo, min(lo + BLOCK, n)):
-            if not reuse:
-                for j in range(REUSED_COLLISIONS):
-                    roots[j, 0] = math.nan
             if tabled:
                 for q in range(4):
                     thr2[q] = table[pj, q]
@@ -309,7 +312,7 @@ def _series_blocks(
                 thr2[2], thr2[3] = thresholds(P2[1], p_last)
             v = v0[vi]
             a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i], roots
+                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i], reuse, roots
             )
             # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
             e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v
