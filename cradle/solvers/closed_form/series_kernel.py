@@ -198,17 +198,20 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
         if continuous_gaps:
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(Pw[k], rel, lt, th, np.bool_(True))
         elif reuse and n_coll < REUSED_COLLISIONS:  # a grid row: what the lane before found, where it serves
-            r = roots[n_coll]
+            c = n_coll  # (the row indexed in place: a view of it would count references at every collision)
+            known = (roots[c, 0], roots[c, 1], roots[c, 2], roots[c, 3], roots[c, 4], roots[c, 5]) + (
+                roots[c, 6],
+                roots[c, 7],
+                roots[c, 8],
+                roots[c, 9],
+                roots[c, 10],
+                roots[c, 11],
+            )
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg, kn = collide_reusing(
-                P2[k],
-                rel,
-                lt,
-                th,
-                np.bool_(False),
-                (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11]),
+                P2[k], rel, lt, th, np.bool_(False), known
             )
             for q in range(len(NO_ROOTS)):
-                r[q] = kn[q]
+                roots[c, q] = kn[q]
         else:  # the series bookkeeping: every approach from x0, no final gap needed
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(P2[k], rel, lt, th, np.bool_(False))
         if continuous_gaps:
@@ -279,6 +282,10 @@ def _series_blocks(
     Pw = np.empty_like(P2)
     thr2 = np.empty(4)
     roots = np.empty((REUSED_COLLISIONS, len(NO_ROOTS)))
+    # a lane's velocities in the task's own array, copied out at its end: a view of the lane's
+    # row of ``vel`` would count references on the array every task shares (atomic operations on
+    # one cache line from every core)
+    v3 = np.empty(3)
     # the lanes of a grid row (v_div > 1) share their speed: each may take the threshold-free roots
     # of the lane before it in its block (a block starts afresh: results independent of the task
     # count, and bit for bit those of lanes computed alone)
@@ -312,11 +319,12 @@ def _series_blocks(
                 thr2[2], thr2[3] = thresholds(P2[1], p_last)
             v = v0[vi]
             a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i], reuse, roots
+                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, v3, reuse, roots
             )
+            vel[i, 0], vel[i, 1], vel[i, 2] = v3[0], v3[1], v3[2]
             # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
-            e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v
-            e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v
+            e_w12[i] = 0.0 if a12 else (v3[1] - v3[0]) / v
+            e_w23[i] = 0.0 if a23 else (v3[2] - v3[1]) / v
             outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
             n_coll[i] = nc
             capped[i] = cp
