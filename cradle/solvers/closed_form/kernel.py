@@ -126,7 +126,7 @@ N_PARAMS = 23
 # a literal int argument would make numba compile one root finder per function (compile time).
 # For the same reason compiled call sites pass flags as np.bool_(True) / np.bool_(False), never
 # as literals (one specialisation per flag value, each with its callees inlined).
-F_AGGLOMERATION, _F_PEAK_GT, _F_GT, _F_PEAK_R, _F_R, _F_FINAL_GAP = range(6)
+F_AGGLOMERATION, F_PEAK_GT, F_GT, F_PEAK_R, F_R, F_FINAL_GAP = range(6)
 KIND = np.arange(6)
 
 JIT_OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
@@ -213,7 +213,7 @@ def _layer_integral_stable(ua, ub, ratio, sb):
 
 
 @njit(**JIT_OPTIONS)
-def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
+def layer_integral_exp(ua, xa, ub, xb, xm, finite):
     """I(x_a, x_b) of the layer (physics-notes section 1), the gaps as logarithms ua, ub and as
     xa = e^ua, xb = e^ub."""
     if finite:
@@ -222,7 +222,7 @@ def _layer_integral_exp(ua, xa, ub, xb, xm, finite):
 
 
 @njit(**JIT_OPTIONS)
-def _approach_integral(u, x, P):
+def approach_integral(u, x, P):
     """I(x, x0) with x = e^u (0 for an infinite layer); x0 / x_max is a parameter."""
     if P[P_FINITE] != 0.0:
         return _layer_integral_stable(u, P[P_U0], x * P[P_INV_X0], P[P_S0])
@@ -230,31 +230,31 @@ def _approach_integral(u, x, P):
 
 
 @njit(**JIT_OPTIONS)
-def _peak_function(kind, vh, s):
+def peak_function(kind, vh, s):
     """The function whose sign is that of the speed-based criterion's slope along the approach
     (its root is the criterion's peak); vh = v(x)/K, s = x/x_max."""
-    if kind == _F_PEAK_GT:
+    if kind == F_PEAK_GT:
         return (1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh
     return (1.0 - s) ** 2 - 2.5 * vh
 
 
 @njit(**JIT_OPTIONS)
 def _peak_derivative(kind, s):
-    """d/du of ``_peak_function`` (dvh/du = (1 - s)^2)."""
-    if kind == _F_PEAK_GT:
+    """d/du of ``peak_function`` (dvh/du = (1 - s)^2)."""
+    if kind == F_PEAK_GT:
         return -((1.0 - s) ** 2) * (2.0 + 2.0 * s + 4.0 * s * s)
     return -2.0 * s * (1.0 - s) - 2.5 * (1.0 - s) ** 2
 
 
 @njit(**JIT_OPTIONS)
-def _criterion_holds(kind, u, x, s, vh, P, c, thr):
+def criterion_holds(kind, u, x, s, vh, P, c, thr):
     """Whether speed-based criterion ``kind`` holds at u (x = e^u, s = x/x_max, vh = v(x)/K):
     the sign of its root function, which is all a bracket test needs. The glass transition's is
     tested without its logarithm, as vh (1 - s^2) >= thr x^2 with thr = e^c (both sides exact
     to rounding: the two forms can differ only where the criterion is met to the last digit)."""
     if not vh > 0.0:
         return False  # the pair has stopped: below every speed-based criterion
-    if kind == _F_GT:
+    if kind == F_GT:
         x2 = x * x if P[P_FINITE] != 0.0 else math.exp(2.0 * u)
         return vh * ((1.0 - s) * (1.0 + s)) >= thr * x2
     return math.log(vh) + c - 2.5 * u >= 0.0
@@ -266,26 +266,26 @@ def _eval(kind, u, x, P, st, c, ua):
     f b / a takes one division), x = e^u (0 for an infinite layer). ``c``: log threshold of the
     criterion; ``ua``/``c`` of the final-gap function: the rebound gap and the target speed."""
     s = x * P[P_INV_XM]  # x / x_max
-    if kind == _F_FINAL_GAP:
+    if kind == F_FINAL_GAP:
         # I(x_reb, x) with x = e^u as the caller computed it (the exponential is not taken twice)
         if P[P_FINITE] != 0.0:
             i_reb = _layer_integral_stable(ua, u, math.exp(ua - u), x / P[P_XM])
         else:
             i_reb = u - ua
         return i_reb - c, (1.0 - s) ** 2, 1.0
-    approach = _approach_integral(u, x, P)
+    approach = approach_integral(u, x, P)
     if kind == F_AGGLOMERATION:
         return approach - st, -((1.0 - s) ** 2), 1.0
     vh = st - approach  # v(x)/K on the approach
-    if kind == _F_PEAK_GT or kind == _F_PEAK_R:
-        return _peak_function(kind, vh, s), _peak_derivative(kind, s), 1.0
+    if kind == F_PEAK_GT or kind == F_PEAK_R:
+        return peak_function(kind, vh, s), _peak_derivative(kind, s), 1.0
     if not vh > 0.0:
         return -math.inf, 1.0, 1.0  # the pair has stopped: below every speed-based criterion
-    if kind == _F_GT:
+    if kind == F_GT:
         # ln(vh) + ln(1 - s^2) in one logarithm ((1 - s)(1 + s) is exact-ish where s -> 1)
         f = math.log(vh * ((1.0 - s) * (1.0 + s))) - 2.0 * u - c
         return f, (1.0 - s) ** 3 * (1.0 + s) - 2.0 * vh, vh * (1.0 - s * s)
-    # _F_R
+    # F_R
     return math.log(vh) + c - 2.5 * u, (1.0 - s) ** 2 - 2.5 * vh, vh
 
 
@@ -361,20 +361,20 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
     s0 = x0 * P[P_INV_XM]
     iters, worst, conv = 0, 0, True
     vh0 = st  # I(x0, x0) = 0
-    if _criterion_holds(phi_kind, u0, x0, s0, vh0, P, c, thr):
+    if criterion_holds(phi_kind, u0, x0, s0, vh0, P, c, thr):
         return u0, True, iters, worst, conv
     if not ufloor < u0:
         return math.nan, False, iters, worst, conv
-    if not _peak_function(peak_kind, vh0, s0) < 0.0:  # phi falls from u0 downwards: never met below u0
+    if not peak_function(peak_kind, vh0, s0) < 0.0:  # phi falls from u0 downwards: never met below u0
         return math.nan, False, iters, worst, conv
     ulo = ustar
     if ufloor > ustar:
         ulo = ufloor
         xlo = exp_gap(ulo, P)
         slo = xlo * P[P_INV_XM]
-        vhlo = st - _approach_integral(ulo, xlo, P)
-        if _peak_function(peak_kind, vhlo, slo) < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
-            if not _criterion_holds(phi_kind, ulo, xlo, slo, vhlo, P, c, thr):
+        vhlo = st - approach_integral(ulo, xlo, P)
+        if peak_function(peak_kind, vhlo, slo) < 0.0:  # the floor lies above the peak: phi monotone on [ufloor, u0]
+            if not criterion_holds(phi_kind, ulo, xlo, slo, vhlo, P, c, thr):
                 return math.nan, False, iters, worst, conv
             uc, it, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
             return uc, False, it, it, cv
@@ -384,7 +384,7 @@ def _first_crossing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor):
     conv = conv and cv
     xp = exp_gap(upeak, P)
     sp = xp * P[P_INV_XM]
-    if _criterion_holds(phi_kind, upeak, xp, sp, st - _approach_integral(upeak, xp, P), P, c, thr):
+    if criterion_holds(phi_kind, upeak, xp, sp, st - approach_integral(upeak, xp, P), P, c, thr):
         uc, it, cv = newton_in_log_gap(phi_kind, upeak, u0, np.bool_(True), P, st, c, 0.0)
         return uc, False, iters + it, max(worst, it), conv and cv
     return math.nan, False, iters, worst, conv
@@ -409,11 +409,11 @@ def thresholds(P, p_gt):
 
 
 @njit(**JIT_OPTIONS)
-def _reached(u, x, P, st):
+def reached(u, x, P, st):
     """Whether the approach at St ``st`` reaches the gap x = e^u < x0 before it stops: I(x, x0) < St
     (for a finite layer this decides it without the root u* of I(x*, x0) = St)."""
     if P[P_FINITE] != 0.0:
-        return _approach_integral(u, x, P) < st
+        return approach_integral(u, x, P) < st
     return u > P[P_U0] - st
 
 
@@ -452,14 +452,14 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
         lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
         if lx >= u0:
             ufix, cfix, ifix = u0, _R, True
-        elif _reached(lx, exp_gap(lx, P), P, st):
+        elif reached(lx, exp_gap(lx, P), P, st):
             ufix, cfix, ifix = lx, _R, False
     if P[P_HAS_XB] != 0.0:
         lx = P[P_LOG_XB]
         if lx >= u0:
             if u0 > ufix:
                 ufix, cfix, ifix = u0, _B, True
-        elif lx > ufix and _reached(lx, P[P_XB], P, st):
+        elif lx > ufix and reached(lx, P[P_XB], P, st):
             ufix, cfix, ifix = lx, _B, False
     # u* bounds the search for a speed-based criterion where no gap-valued one is reached (a
     # reached one is the floor of that search instead), and is the final gap of an agglomeration
@@ -475,7 +475,7 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
     code = 0
     immediate = False
     if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix)
+        uc, imm, it, wt, cv = _first_crossing(KIND[F_PEAK_GT], KIND[F_GT], P, st, ustar, log_thr, thr, ufix)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -483,7 +483,7 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
             ureb, code, immediate = uc, _GT, imm
     if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
         floor = ufix if ufix > ureb else ureb
-        uc, imm, it, wt, cv = _first_crossing(KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor)
+        uc, imm, it, wt, cv = _first_crossing(KIND[F_PEAK_R], KIND[F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor)
         iters += it
         worst = max(worst, wt)
         conv = conv and cv
@@ -502,10 +502,10 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
             rgap = P[P_X0]
         else:
             rgap = xreb if finite else math.exp(ureb)
-        vreb = st if immediate else st - _layer_integral_exp(ureb, xreb, u0, P[P_EXP_U0], xm, finite)
+        vreb = st if immediate else st - layer_integral_exp(ureb, xreb, u0, P[P_EXP_U0], xm, finite)
         u0hat = P[P_ED] * vreb
         if P[P_OUTBOUND] != 0.0:
-            uf_hat = u0hat - _layer_integral_exp(ureb, xreb, P[P_UF], P[P_EXP_UF], xm, finite)
+            uf_hat = u0hat - layer_integral_exp(ureb, xreb, P[P_UF], P[P_EXP_UF], xm, finite)
         else:
             uf_hat = u0hat
         if uf_hat > 0.0:
@@ -516,7 +516,7 @@ def collide_lane(P, v0, log_thr, thr, final_gap):
         else:
             phase = _REBOUND
             if final_gap:
-                ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], np.bool_(False), P, st, u0hat, ureb)
+                ug, it, cv = newton_in_log_gap(KIND[F_FINAL_GAP], ureb, P[P_UF], np.bool_(False), P, st, u0hat, ureb)
                 fgap = math.exp(ug)
                 iters += it
                 worst = max(worst, it)

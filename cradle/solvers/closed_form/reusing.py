@@ -25,20 +25,15 @@ from numba import njit
 
 from cradle.physics import constants as _constants
 from cradle.solvers import base as _base
+from cradle.solvers.base import CRITERION_CODE, PHASE_NAMES
 from cradle.solvers.closed_form import kernel as _kernel
 from cradle.solvers.closed_form.kernel import (
-    _APPROACH,
-    _B,
-    _F_FINAL_GAP,
-    _F_GT,
-    _F_PEAK_GT,
-    _F_PEAK_R,
-    _F_R,
-    _GT,
-    _R,
-    _REBOUND,
-    _SEPARATED,
     F_AGGLOMERATION,
+    F_FINAL_GAP,
+    F_GT,
+    F_PEAK_GT,
+    F_PEAK_R,
+    F_R,
     JIT_OPTIONS,
     KIND,
     P_ED,
@@ -63,18 +58,21 @@ from cradle.solvers.closed_form.kernel import (
     P_XR_MODE,
     XR_INITIAL,
     XR_INSTANTANEOUS,
-    _approach_integral,
-    _criterion_holds,
-    _layer_integral_exp,
-    _peak_function,
-    _reached,
+    approach_integral,
+    criterion_holds,
     exp_gap,
+    layer_integral_exp,
     newton_in_log_gap,
+    peak_function,
+    reached,
 )
 from cradle.solvers.compiled.cache import cache_with_dependencies
 
 # cached beside the two-body kernel, keyed also on the files whose globals are compiled in
 cache_with_dependencies(__file__, _kernel.__file__, _base.__file__, _constants.__file__)
+
+_GT, _R, _B = (CRITERION_CODE[n] for n in ("gt", "r", "b"))
+_SEPARATED, _APPROACH, _REBOUND = (PHASE_NAMES.index(n) for n in ("separated", "approach", "rebound"))
 
 
 #: A crossing's bracket not yet found (``_crossing_reusing``'s ``bracket``).
@@ -90,18 +88,18 @@ def _crossing_bracket(peak_kind, P, st, ustar, ufloor):
     D = sign-of-phi', decreasing). None of it depends on the criterion's threshold."""
     u0 = P[P_U0]
     s0 = (P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0) * P[P_INV_XM]
-    if not ufloor < u0 or not _peak_function(peak_kind, st, s0) < 0.0:  # v(x0)/K = St
+    if not ufloor < u0 or not peak_function(peak_kind, st, s0) < 0.0:  # v(x0)/K = St
         return 0.0, 0.0, 0.0, 0.0, 0, True  # (phi falls from u0 downwards: never met below u0)
     ulo = ustar
     if ufloor > ustar:
         ulo = ufloor
         xlo = exp_gap(ulo, P)
-        vhlo = st - _approach_integral(ulo, xlo, P)
-        if _peak_function(peak_kind, vhlo, xlo * P[P_INV_XM]) < 0.0:  # the floor lies above the peak
+        vhlo = st - approach_integral(ulo, xlo, P)
+        if peak_function(peak_kind, vhlo, xlo * P[P_INV_XM]) < 0.0:  # the floor lies above the peak
             return 1.0, ulo, xlo, vhlo, 0, True
     upeak, it, cv = newton_in_log_gap(peak_kind, ulo, u0, np.bool_(True), P, st, 0.0, 0.0)
     xp = exp_gap(upeak, P)
-    return 2.0, upeak, xp, st - _approach_integral(upeak, xp, P), it, cv
+    return 2.0, upeak, xp, st - approach_integral(upeak, xp, P), it, cv
 
 
 @njit(**JIT_OPTIONS)
@@ -120,14 +118,14 @@ def _crossing_reusing(peak_kind, phi_kind, P, st, ustar, c, thr, ufloor, bracket
     iterations of one root, converged, the bracket as known after the call)."""
     u0 = P[P_U0]
     x0 = P[P_EXP_U0] if P[P_FINITE] != 0.0 else 0.0
-    if _criterion_holds(phi_kind, u0, x0, x0 * P[P_INV_XM], st, P, c, thr):  # v(x0)/K = St
+    if criterion_holds(phi_kind, u0, x0, x0 * P[P_INV_XM], st, P, c, thr):  # v(x0)/K = St
         return u0, True, 0, 0, True, bracket
     if bracket[0] != 0.0:
         mode, ulo, xlo, vhlo, it, bcv = bracket[1], bracket[2], bracket[3], bracket[4], 0, bracket[5] != 0.0
     else:
         mode, ulo, xlo, vhlo, it, bcv = _crossing_bracket(peak_kind, P, st, ustar, ufloor)
         bracket = (1.0, mode, ulo, xlo, vhlo, 1.0 if bcv else 0.0)
-    if mode == 0.0 or not _criterion_holds(phi_kind, ulo, xlo, xlo * P[P_INV_XM], vhlo, P, c, thr):
+    if mode == 0.0 or not criterion_holds(phi_kind, ulo, xlo, xlo * P[P_INV_XM], vhlo, P, c, thr):
         return math.nan, False, it, it, bcv, bracket
     uc, itc, cv = newton_in_log_gap(phi_kind, ulo, u0, np.bool_(True), P, st, c, 0.0)
     return uc, False, it + itc, max(it, itc), bcv and cv, bracket
@@ -149,14 +147,14 @@ def _gap_criteria(P, v0, st, final_gap):
         lx = 0.4 * math.log(P[P_XR_COEF] * v0)  # ln x_r, x_r = (c v0)^0.4 (one logarithm, no power)
         if lx >= u0:
             ufix, cfix, ifix = u0, _R, True
-        elif _reached(lx, exp_gap(lx, P), P, st):
+        elif reached(lx, exp_gap(lx, P), P, st):
             ufix, cfix, ifix = lx, _R, False
     if P[P_HAS_XB] != 0.0:
         lx = P[P_LOG_XB]
         if lx >= u0:
             if u0 > ufix:
                 ufix, cfix, ifix = u0, _B, True
-        elif lx > ufix and _reached(lx, P[P_XB], P, st):
+        elif lx > ufix and reached(lx, P[P_XB], P, st):
             ufix, cfix, ifix = lx, _B, False
     # u* bounds the search for a speed-based criterion where no gap-valued one is reached (a
     # reached one is the floor of that search instead), and is the final gap of an agglomeration
@@ -204,7 +202,7 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
     immediate = False
     if P[P_HAS_GT] != 0.0:  # gt wins ties: sought down to ufix itself
         uc, imm, it, wt, cv, gt_bracket = _crossing_reusing(
-            KIND[_F_PEAK_GT], KIND[_F_GT], P, st, ustar, log_thr, thr, ufix, gt_bracket
+            KIND[F_PEAK_GT], KIND[F_GT], P, st, ustar, log_thr, thr, ufix, gt_bracket
         )
         iters += it
         worst = max(worst, wt)
@@ -214,7 +212,7 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
     if mode == XR_INSTANTANEOUS:  # ties: gt before r before b
         floor = ufix if ufix > ureb else ureb
         uc, imm, it, wt, cv, _br = _crossing_reusing(
-            KIND[_F_PEAK_R], KIND[_F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor, NO_BRACKET
+            KIND[F_PEAK_R], KIND[F_R], P, st, ustar, P[P_LOG_CK], 0.0, floor, NO_BRACKET
         )
         iters += it
         worst = max(worst, wt)
@@ -234,10 +232,10 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
             rgap = P[P_X0]
         else:
             rgap = xreb if finite else math.exp(ureb)
-        vreb = st if immediate else st - _layer_integral_exp(ureb, xreb, u0, P[P_EXP_U0], xm, finite)
+        vreb = st if immediate else st - layer_integral_exp(ureb, xreb, u0, P[P_EXP_U0], xm, finite)
         u0hat = P[P_ED] * vreb
         if P[P_OUTBOUND] != 0.0:
-            uf_hat = u0hat - _layer_integral_exp(ureb, xreb, P[P_UF], P[P_EXP_UF], xm, finite)
+            uf_hat = u0hat - layer_integral_exp(ureb, xreb, P[P_UF], P[P_EXP_UF], xm, finite)
         else:
             uf_hat = u0hat
         if uf_hat > 0.0:
@@ -248,7 +246,7 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
         else:
             phase = _REBOUND
             if final_gap:
-                ug, it, cv = newton_in_log_gap(KIND[_F_FINAL_GAP], ureb, P[P_UF], np.bool_(False), P, st, u0hat, ureb)
+                ug, it, cv = newton_in_log_gap(KIND[F_FINAL_GAP], ureb, P[P_UF], np.bool_(False), P, st, u0hat, ureb)
                 fgap = math.exp(ug)
                 iters += it
                 worst = max(worst, it)
