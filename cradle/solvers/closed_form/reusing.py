@@ -179,9 +179,11 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
     """``collide_lane`` taking what does not depend on the glass-transition threshold (the
     gap-valued criteria, the approach stop u* and the glass-transition crossing's bracket with
     its peak: functions of ``P`` and v0 alone) from ``known`` (``NO_ROOTS``' layout) where it holds
-    them for this v0, as they are: the results are those of ``collide_lane`` to the bit, and the
-    iterations counted are those this call performed. Returns ``collide_lane``'s values and what
-    is known after the call (for the next collision of ``P`` at this v0)."""
+    them for this v0, as they are (``known`` must come from a call with the same ``P`` and
+    ``final_gap``: whether u* is sought depends on it): the results are those of ``collide_lane``
+    to the bit, and the iterations counted are those this call performed. Returns
+    ``collide_lane``'s values and what is known after the call (for the next collision of ``P``
+    at this v0)."""
     K = P[P_K]
     st = v0 / K
     u0 = P[P_U0]
