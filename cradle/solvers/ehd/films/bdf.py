@@ -164,13 +164,17 @@ def _fail_status(S):
 
 
 @njit(cache=True)
-def _record(S, hist, nh, t, y, meas):
+def _record(S, hist, nh, t, y, meas, have):
     """Append one point: t, every X_f, every V_b, then per film its N_FILM_MEASURES measures
     (int P R dR, max P, min H, max deflection, int P W R dR / eps, ...; see ehd_films.film_measures)
-    from ``meas`` (:func:`_measure_films` filled them; NaN for a film in its rigid zone)."""
+    in ``meas``, first measuring every resolved film the events have not measured yet (``have``:
+    see event_at_point); NaN for a film in its rigid zone."""
     ipar_ = S[1]
     mode_ = vec_i(S, np.int64(O_MODE))
     n, nf, nb = ipar_[0], ipar_[1], ipar_[2]
+    for f in range(nf):
+        if mode_[f] == 1 and have[f] == 0:
+            have[f] = 1 if film_measures(S, f, y, meas[f]) else 2
     if nh >= hist.shape[0]:
         new = np.empty((2 * hist.shape[0], hist.shape[1]))
         for i in range(nh):
@@ -190,16 +194,6 @@ def _record(S, hist, nh, t, y, meas):
             for q in range(N_FILM_MEASURES):
                 hist[nh, c + N_FILM_MEASURES * f + q] = np.nan
     return hist, nh + 1
-
-
-@njit(cache=True)
-def _measure_films(S, y, meas, have):
-    """The measures at y of every resolved film the events have not measured yet (``have``: see
-    event_at_point)."""
-    mode_ = vec_i(S, np.int64(O_MODE))
-    for f in range(mode_.size):
-        if mode_[f] == 1 and have[f] == 0:
-            have[f] = 1 if film_measures(S, f, y, meas[f]) else 2
 
 
 @njit(cache=True)
@@ -284,8 +278,7 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
     have = np.zeros(ipar_[1], np.int64)
     meas_root = np.empty((ipar_[1], N_FILM_MEASURES))
     have_root = np.zeros(ipar_[1], np.int64)
-    _measure_films(S, y, meas, have)
-    hist, nh = _record(S, hist, np.int64(0), t, y, meas)
+    hist, nh = _record(S, hist, np.int64(0), t, y, meas, have)
     f0 = np.empty(N)
     fbuf = np.empty(N)
     if not rhs_into(S, y, f0, np.bool_(False), cav_):
@@ -493,11 +486,9 @@ def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_d
             yev = np.empty(N)
             _dense_eval(t_first, t, h_step, order_step, Dd, yev)
             have[:] = 0
-            _measure_films(S, yev, meas, have)
-            hist, nh = _record(S, hist, nh, t_first, yev, meas)
+            hist, nh = _record(S, hist, nh, t_first, yev, meas, have)
             return ST_EVENT, t_first, yev, first, njev, nlu, n_steps, hist, nh
         copy_into(g, g_new)
-        _measure_films(S, y, meas, have)
-        hist, nh = _record(S, hist, nh, t, y, meas)
+        hist, nh = _record(S, hist, nh, t, y, meas, have)
         if t == t_end:
             return ST_DONE, t, y, -1, njev, nlu, n_steps, hist, nh

@@ -45,8 +45,8 @@ from cradle.solvers.ehd.films.linalg import (
 from cradle.solvers.ehd.films.viscosity import log_viscosity_ratio
 
 
-# inlined (numba IR) into its two compiled callers, event_at_point and the integrator's
-# measuring of every film: they are then the only compiled functions that carry the film tree
+# inlined (numba IR) into its two compiled callers, event_at_point and the integrator's history
+# record (it measures the films first): they are then the only compiled functions that carry the film tree
 @njit(cache=True, inline="always")
 def film_measures(S, f, y, out):
     """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps, H on the axis, frozen
