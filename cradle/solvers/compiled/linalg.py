@@ -19,12 +19,13 @@ from cradle.solvers.compiled.cache import cache_as_group
 cache_as_group([__file__])
 
 #: IEEE arithmetic (x/0 gives inf, as numpy) instead of Python's ZeroDivisionError checks: a
-#: singular matrix shows up as non-finite values the callers already report
-kernel = njit(cache=True, error_model="numpy")
+#: singular matrix shows up as non-finite values the callers already report. Never a C callback,
+#: so numba builds no C-callable wrapper (``no_cfunc_wrapper``).
+kernel = njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 #: The same, inlined by LLVM into each caller (``alwaysinline``): the ``*_inlined`` entry points,
 #: for an integrator that factors and solves systems of a few rows at every step, where the call
 #: and the reference counting of its array arguments cost as much as the arithmetic
-inlined_kernel = njit(cache=True, error_model="numpy", forceinline=True)
+inlined_kernel = njit(cache=True, error_model="numpy", forceinline=True, no_cfunc_wrapper=True)
 
 
 @inlined_kernel

@@ -27,7 +27,8 @@ from cradle.solvers.compiled.cache import cache_as_group
 
 cache_as_group([__file__])
 
-kernel = njit(cache=True, error_model="numpy")
+#: never a C callback: no C-callable wrapper
+kernel = njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 
 _EPS = float(np.finfo(float).eps)
 XTOL = 4.0 * _EPS

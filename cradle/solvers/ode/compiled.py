@@ -38,7 +38,8 @@ from cradle.solvers.compiled.cache import cache_with_dependencies
 # globals are compiled in as constants; before the decorators run
 cache_with_dependencies(__file__, _base.__file__, _constants.__file__)
 
-_JIT = dict(cache=True, error_model="numpy", nogil=True)
+#: never a C callback, so numba builds no C-callable wrapper of any of them
+_JIT = dict(cache=True, error_model="numpy", nogil=True, no_cfunc_wrapper=True)
 
 METHOD = "compiled_dopri5"
 
@@ -80,6 +81,9 @@ _XR_MODES = {"none": 0, "initial": 1, "instantaneous": 2}
 # literal int arguments would make numba compile the integrator once per value (compile time).
 _APPROACH, _REBOUND = 0, 1
 _CODE = np.arange(2)
+#: the crossing direction of each phase's two events (+1 from below, -1 from above), read from an
+#: array for the same reason: a tuple literal would type the rebound's -1 as a literal value
+_DIRECTIONS = np.array([[-1, -1], [1, -1]])
 
 
 def pair_parameters(pair, criteria) -> np.ndarray:
@@ -158,13 +162,6 @@ def _dense(theta, h, X, V, kx, kv):
 
 
 @njit(**_JIT)
-def _event_value(which, phase, theta, h, X, V, kx, kv, q, v0, p_gt, xr, v_threshold):
-    Xd, Vd = _dense(theta, h, X, V, kx, kv)
-    g0, g1 = _events(phase, Xd, Vd, q, v0, p_gt, xr, v_threshold)
-    return g0 if which == 0 else g1
-
-
-@njit(**_JIT)
 def _locate(which, phase, h, X, V, kx, kv, q, v0, p_gt, xr, v_threshold, ga, gb):
     """Brent's method for the root in theta of event ``which`` on [0, 1] (ga, gb: its values)."""
     a, b, fa, fb = 0.0, 1.0, ga, gb
@@ -202,7 +199,9 @@ def _locate(which, phase, h, X, V, kx, kv, q, v0, p_gt, xr, v_threshold, ga, gb)
             d = e = m
         a, fa = b, fb
         b = b + (d if abs(d) > tol else (tol if m > 0 else -tol))
-        fb = _event_value(which, phase, b, h, X, V, kx, kv, q, v0, p_gt, xr, v_threshold)
+        Xd, Vd = _dense(b, h, X, V, kx, kv)
+        g0, g1 = _events(phase, Xd, Vd, q, v0, p_gt, xr, v_threshold)
+        fb = g0 if which == 0 else g1
     return b
 
 
@@ -219,7 +218,6 @@ def integrate(phase, X, V, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold, t_m
     a = q[Q_A]
     kx = np.empty(7)
     kv = np.empty(7)
-    dirs = (-1, -1) if phase == _APPROACH else (1, -1)
     t = 0.0
     fx, fv = _rhs(X, V, inv_st, a)
     nfev = 1
@@ -292,10 +290,10 @@ def integrate(phase, X, V, inv_st, q, v0, p_gt, xr, rtol, atol, v_threshold, t_m
         # events between the accepted steps: the earliest crossing in its direction wins
         g0, g1 = _events(phase, Xn, Vn, q, v0, p_gt, xr, v_threshold)
         hit, theta = -1, 2.0
-        if _crossed(g_old0, g0, dirs[0]):
+        if _crossed(g_old0, g0, _DIRECTIONS[phase, 0]):
             theta = _locate(_CODE[0], phase, h, X, V, kx, kv, q, v0, p_gt, xr, v_threshold, g_old0, g0)
             hit = 0
-        if _crossed(g_old1, g1, dirs[1]):
+        if _crossed(g_old1, g1, _DIRECTIONS[phase, 1]):
             th = _locate(_CODE[1], phase, h, X, V, kx, kv, q, v0, p_gt, xr, v_threshold, g_old1, g1)
             if th < theta:
                 theta, hit = th, 1

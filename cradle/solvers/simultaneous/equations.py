@@ -21,7 +21,7 @@ from numba import njit
 
 from cradle.solvers.compiled import linalg as _shared_linalg
 from cradle.solvers.compiled.cache import cache_as_group
-from cradle.solvers.compiled.linalg import lu_factor, lu_solve_into
+from cradle.solvers.compiled.linalg import lu_factor_inlined, lu_solve_into_inlined
 
 # cached in a folder named after this file's contents (shared by every checkout) and the shared
 # LU it calls, before the decorators run
@@ -327,12 +327,12 @@ def contact_matrices(M, contact):
         for b in range(nc):
             A[a, b] = M[C[a], C[b]]
     piv = np.empty(nc, np.int64)
-    lu_factor(A, piv)
+    lu_factor_inlined(A, piv)
     col = np.empty(nc)
     for m in range(nf):
         for a in range(nc):
             col[a] = M[C[a], F[m]]
-        lu_solve_into(A, piv, col)
+        lu_solve_into_inlined(A, piv, col)
         for a in range(nc):
             G[a, m] = col[a]
     for i in range(nf):

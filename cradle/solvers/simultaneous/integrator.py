@@ -174,54 +174,12 @@ def brent_on_dense(
     return x
 
 
-@kernel
-def select_initial_step(t0, y0, f0, t_bound, rtol, atol, film, E, free, work_y, work_f, fbuf):
-    """scipy's select_initial_step for an error estimator of order 3 (one rhs evaluation)."""
-    n2 = y0.size
-    interval = abs(t_bound - t0)
-    if interval == 0.0:
-        return 0.0
-    d0 = 0.0
-    d1 = 0.0
-    for i in range(n2):
-        sc = atol + abs(y0[i]) * rtol
-        d0 += (y0[i] / sc) ** 2
-        d1 += (f0[i] / sc) ** 2
-    d0 = math.sqrt(d0 / n2)
-    d1 = math.sqrt(d1 / n2)
-    if d0 < 1e-5 or d1 < 1e-5:
-        h0 = 1e-6
-    else:
-        h0 = 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    for i in range(n2):
-        work_y[i] = y0[i] + h0 * f0[i]
-    rhs(work_y, film, E, free, work_f, fbuf)
-    d2 = 0.0
-    for i in range(n2):
-        sc = atol + abs(y0[i]) * rtol
-        d2 += ((work_f[i] - f0[i]) / sc) ** 2
-    d2 = math.sqrt(d2 / n2) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** 0.25
-    return min(100.0 * h0, h1, interval)
-
-
 @step_kernel
 def armed_events_into(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
     """g[s] = event function s at state y (time derivative dy) for every armed slot s."""
     for s in range(active.size):
         if active[s]:
             g[s] = event_value(s, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
-
-
-@kernel
-def armed_events_at_start(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
-    """:func:`armed_events_into` as a call: once per segment, so the event functions are inlined
-    into the lane at one place only (the step's), not twice."""
-    armed_events_into(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
 
 
 @step_kernel

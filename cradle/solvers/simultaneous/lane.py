@@ -54,13 +54,11 @@ from cradle.solvers.simultaneous.integrator import (
     SEG_EVENT,
     SEG_FAILED,
     SEG_T_BOUND,
-    armed_events_at_start,
     armed_events_into,
     brent_on_dense,
     dense_into,
     event_on_dense,
     rms_norm,
-    select_initial_step,
     track,
 )
 
@@ -184,7 +182,38 @@ def run_lane(
         copy_into(ys, y)
         rhs(ys, film, E, free, f, fbuf)
         nfev = 1
-        h_abs = select_initial_step(t0, ys, f, t_max, rtol, atol, film, E, free, work_y, work_f, fbuf)
+        # the initial step: scipy's select_initial_step for an error estimator of order 3 (one
+        # right-hand side evaluation; written out here, its only caller)
+        interval = abs(t_max - t0)
+        if interval == 0.0:
+            h_abs = 0.0
+        else:
+            d0 = 0.0
+            d1 = 0.0
+            for q in range(n2):
+                sc = atol + abs(ys[q]) * rtol
+                d0 += (ys[q] / sc) ** 2
+                d1 += (f[q] / sc) ** 2
+            d0 = math.sqrt(d0 / n2)
+            d1 = math.sqrt(d1 / n2)
+            if d0 < 1e-5 or d1 < 1e-5:
+                h0 = 1e-6
+            else:
+                h0 = 0.01 * d0 / d1
+            h0 = min(h0, interval)
+            for q in range(n2):
+                work_y[q] = ys[q] + h0 * f[q]
+            rhs(work_y, film, E, free, work_f, fbuf)
+            d2 = 0.0
+            for q in range(n2):
+                sc = atol + abs(ys[q]) * rtol
+                d2 += ((work_f[q] - f[q]) / sc) ** 2
+            d2 = math.sqrt(d2 / n2) / h0
+            if d1 <= 1e-15 and d2 <= 1e-15:
+                h1 = max(1e-6, h0 * 1e-3)
+            else:
+                h1 = (0.01 / max(d1, d2)) ** 0.25
+            h_abs = min(100.0 * h0, h1, interval)
         nfev += 1
         jacobian(ys, film, E, free, J)
         h_abs_old = -1.0
@@ -197,13 +226,108 @@ def run_lane(
         t_old = t0
         h_last = 1.0
         for s in range(ns):
-            g[s] = 1.0
-            g_new[s] = 1.0
-        armed_events_at_start(g, active, ys, f, film, contact, wseg, G, free_idx, contact_pos, eps, end_offset)
-        track(ys, n, Minv, stats)
+            g_new[s] = 1.0  # unarmed slots
         n_steps = 0
         seg_status, t_end, fired, fail = SEG_T_BOUND, t, NO_SLOT, FAIL_NONE
         while True:
+            # ---------------------------------------------------------------- events at the step point
+            # (the segment's start first): the armed event functions, one place for all points; a
+            # sign change since the last point ends the segment at the earliest root in that step
+            t_first = math.inf
+            first = NO_SLOT
+            armed_events_into(g_new, active, ys, f, film, contact, wseg, G, free_idx, contact_pos, eps, end_offset)
+            if n_steps > 0:
+                for s in range(ns):
+                    if not active[s] or not (g[s] >= 0.0 and g_new[s] <= 0.0):
+                        continue
+                    root = brent_on_dense(
+                        s,
+                        t_old,
+                        t,
+                        g[s],
+                        g_new[s],
+                        t_old,
+                        h_last,
+                        y_old,
+                        Q,
+                        ybuf,
+                        film,
+                        E,
+                        free,
+                        contact,
+                        wseg,
+                        G,
+                        free_idx,
+                        contact_pos,
+                        eps,
+                        end_offset,
+                        work_e,
+                    )
+                    slot = s
+                    if is_pressure_peak(s):
+                        # a pressure maximum inside the step: if the film's criterion holds there but did
+                        # not at the step start, the rebound window opened (and maybe closed) in the step;
+                        # a criterion still holding at the step end is seen by its own sign change
+                        sr = (s // SLOTS_PER_FILM) * SLOTS_PER_FILM + SLOT_REBOUND
+                        if not active[sr] or g_new[sr] <= 0.0 or not g[sr] > 0.0:
+                            continue
+                        e_pk = event_on_dense(
+                            sr,
+                            root,
+                            t_old,
+                            h_last,
+                            y_old,
+                            Q,
+                            ybuf,
+                            film,
+                            E,
+                            free,
+                            contact,
+                            wseg,
+                            G,
+                            free_idx,
+                            contact_pos,
+                            eps,
+                            end_offset,
+                            work_e,
+                        )
+                        if e_pk > 0.0:
+                            continue
+                        root = brent_on_dense(
+                            sr,
+                            t_old,
+                            root,
+                            g[sr],
+                            e_pk,
+                            t_old,
+                            h_last,
+                            y_old,
+                            Q,
+                            ybuf,
+                            film,
+                            E,
+                            free,
+                            contact,
+                            wseg,
+                            G,
+                            free_idx,
+                            contact_pos,
+                            eps,
+                            end_offset,
+                            work_e,
+                        )
+                        slot = sr
+                    if root < t_first:
+                        t_first = root
+                        first = slot
+            for s in range(ns):
+                g[s] = g_new[s]
+            if first >= 0:
+                dense_into(t_first, t_old, h_last, y_old, Q, y_out)
+                track(y_out, n, Minv, stats)
+                seg_status, t_end, fired = SEG_EVENT, t_first, first
+                break
+            track(ys, n, Minv, stats)
             if t == t_max:
                 copy_into(y_out, ys)
                 seg_status, t_end = SEG_T_BOUND, t
@@ -405,101 +529,6 @@ def run_lane(
             t = t_new
             have_sol = True
             n_steps += 1
-            # ---------------------------------------------------------------- events of this step
-            t_first = math.inf
-            first = NO_SLOT
-            armed_events_into(g_new, active, ys, f, film, contact, wseg, G, free_idx, contact_pos, eps, end_offset)
-            for s in range(ns):
-                if not active[s] or not (g[s] >= 0.0 and g_new[s] <= 0.0):
-                    continue
-                root = brent_on_dense(
-                    s,
-                    t_old,
-                    t,
-                    g[s],
-                    g_new[s],
-                    t_old,
-                    h_last,
-                    y_old,
-                    Q,
-                    ybuf,
-                    film,
-                    E,
-                    free,
-                    contact,
-                    wseg,
-                    G,
-                    free_idx,
-                    contact_pos,
-                    eps,
-                    end_offset,
-                    work_e,
-                )
-                slot = s
-                if is_pressure_peak(s):
-                    # a pressure maximum inside the step: if the film's criterion holds there but did
-                    # not at the step start, the rebound window opened (and maybe closed) in the step;
-                    # a criterion still holding at the step end is seen by its own sign change
-                    sr = (s // SLOTS_PER_FILM) * SLOTS_PER_FILM + SLOT_REBOUND
-                    if not active[sr] or g_new[sr] <= 0.0 or not g[sr] > 0.0:
-                        continue
-                    e_pk = event_on_dense(
-                        sr,
-                        root,
-                        t_old,
-                        h_last,
-                        y_old,
-                        Q,
-                        ybuf,
-                        film,
-                        E,
-                        free,
-                        contact,
-                        wseg,
-                        G,
-                        free_idx,
-                        contact_pos,
-                        eps,
-                        end_offset,
-                        work_e,
-                    )
-                    if e_pk > 0.0:
-                        continue
-                    root = brent_on_dense(
-                        sr,
-                        t_old,
-                        root,
-                        g[sr],
-                        e_pk,
-                        t_old,
-                        h_last,
-                        y_old,
-                        Q,
-                        ybuf,
-                        film,
-                        E,
-                        free,
-                        contact,
-                        wseg,
-                        G,
-                        free_idx,
-                        contact_pos,
-                        eps,
-                        end_offset,
-                        work_e,
-                    )
-                    slot = sr
-                if root < t_first:
-                    t_first = root
-                    first = slot
-            for s in range(ns):
-                g[s] = g_new[s]
-            if first >= 0:
-                dense_into(t_first, t_old, h_last, y_old, Q, y_out)
-                track(y_out, n, Minv, stats)
-                seg_status, t_end, fired = SEG_EVENT, t_first, first
-                break
-            track(ys, n, Minv, stats)
         # ---------------------------------------------------------------- the segment's event
         if not segment_end(
             seg_status,
