@@ -103,10 +103,11 @@ def test_simultaneous_model_modules_use_the_one_implementation():
     from cradle.solvers.simultaneous import equations, events, integrator, lane
 
     assert lane.cache_with_dependencies is cc.cache_with_dependencies
-    # the one shared LU: the per-step solves of the compiled lane inlined, the contact matrices called
+    # the one shared LU, inlined: the per-step solves of the compiled lane and the contact matrices
     assert lane.lu_factor_inlined is linalg.lu_factor_inlined
     assert lane.lu_solve_into_inlined is linalg.lu_solve_into_inlined
-    assert equations.lu_factor is linalg.lu_factor
+    assert equations.lu_factor_inlined is linalg.lu_factor_inlined
+    assert equations.lu_solve_into_inlined is linalg.lu_solve_into_inlined
     for mod in (events, integrator, lane):
         assert os.path.realpath(mod.__file__) in cc._GROUP_OF
         assert os.path.realpath(equations.__file__) in cc._GROUP_OF[os.path.realpath(mod.__file__)]

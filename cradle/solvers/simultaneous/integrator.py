@@ -175,14 +175,6 @@ def brent_on_dense(
 
 
 @step_kernel
-def armed_events_into(g, active, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset):
-    """g[s] = event function s at state y (time derivative dy) for every armed slot s."""
-    for s in range(active.size):
-        if active[s]:
-            g[s] = event_value(s, y, dy, film, contact, wmax, G, free_idx, contact_pos, eps, end_offset)
-
-
-@step_kernel
 def track(yv, n, Minv, stats):
     """Relative kinetic energy and gaps at a step point (dissipation only: a rise is round-off)."""
     ke = 0.0

@@ -31,6 +31,7 @@ from cradle.solvers.simultaneous.equations import (
     END_OFFSET_FRACTION,
     SLOT_REBOUND,
     SLOTS_PER_FILM,
+    event_value,
     is_pressure_peak,
     jacobian,
     kernel,
@@ -54,7 +55,6 @@ from cradle.solvers.simultaneous.integrator import (
     SEG_EVENT,
     SEG_FAILED,
     SEG_T_BOUND,
-    armed_events_into,
     brent_on_dense,
     dense_into,
     event_on_dense,
@@ -235,7 +235,9 @@ def run_lane(
             # sign change since the last point ends the segment at the earliest root in that step
             t_first = math.inf
             first = NO_SLOT
-            armed_events_into(g_new, active, ys, f, film, contact, wseg, G, free_idx, contact_pos, eps, end_offset)
+            for s in range(ns):
+                if active[s]:
+                    g_new[s] = event_value(s, ys, f, film, contact, wseg, G, free_idx, contact_pos, eps, end_offset)
             if n_steps > 0:
                 for s in range(ns):
                     if not active[s] or not (g[s] >= 0.0 and g_new[s] <= 0.0):
