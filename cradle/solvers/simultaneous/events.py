@@ -64,6 +64,10 @@ F_TAU, F_FAIL_T = 0, 1
 N_FSTATE = 2
 #: How a run ended.
 END_RUNNING, END_SETTLED, END_CAPPED, END_TIME_LIMIT, END_T_BOUND, END_FAILED = 0, 1, 2, 3, 4, 5
+#: Where :func:`resolve` is called: on the initial state, or after the event that ended a segment
+#: (then the energy its impulses change is recorded). numpy booleans, not literals, so that both
+#: calls run one compiled specialisation.
+AT_START, AFTER_EVENT = np.bool_(False), np.bool_(True)
 
 
 @kernel
@@ -82,11 +86,35 @@ def _impulse(k, dWk, W, Wmax, mh):
 
 
 @kernel
-def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
+def resolve(
+    y,
+    film,
+    M,
+    Minv,
+    mh,
+    e_d,
+    Wmax,
+    contact,
+    n_reb,
+    n_contact,
+    first_crit,
+    first_gap,
+    ist,
+    stats,
+    zeno,
+    max_events,
+    where,
+):
     """Immediate rebounds and contact changes at the current state (sequential impulses, resolved
-    until no film meets its criterion); False if the event cap is hit."""
+    until no film meets its criterion); False if the event cap is hit. ``where``: ``AT_START`` or
+    ``AFTER_EVENT``; after an event, ``stats`` records the rise of the kinetic energy (impulses
+    dissipate: <= 0 up to round-off) and its new minimum.
+
+    Both engines call it after :func:`segment_end` rather than that function calling it, so that
+    its compiled code (with the contact matrices) is not compiled again inside segment_end's."""
     n = film.shape[0]
     W = y[n:]
+    ke_before = relative_energy(W, Minv) if where else 0.0
     done = False
     for _ in range(10 * max_events):
         # A held film moved by an impulse: re-close tiny approaches, free everything else.
@@ -120,11 +148,9 @@ def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, fi
             n_reb[k] += 1
         Wmax[k] = 0.0
         if ist[I_EVENTS] >= max_events:
-            return False
-    if not done:
-        return False
+            break
     # Contacts hold only while compressive: release the most tensile one, recompute.
-    while True:
+    while done:
         any_c = False
         for k in range(n):
             any_c = any_c or contact[k]
@@ -140,7 +166,11 @@ def resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, fi
             break
         contact[kw] = False
         Wmax[kw] = 0.0
-    return True
+    if where:
+        ke_after = relative_energy(W, Minv)
+        stats[0] = max(stats[0], ke_after - ke_before)
+        stats[1] = min(stats[1], ke_after)
+    return done
 
 
 @kernel
@@ -202,32 +232,9 @@ def segment_setup(film, M, contact, Wmax):
 
 
 @kernel
-def segment_end(
-    seg_status,
-    t_end,
-    fired,
-    seg_nfev,
-    fail,
-    y_end,
-    y,
-    film,
-    M,
-    Minv,
-    mh,
-    e_d,
-    Wmax,
-    contact,
-    n_reb,
-    n_contact,
-    first_crit,
-    first_gap,
-    ist,
-    fst,
-    stats,
-    zeno,
-    max_events,
-):
-    """Take the state at the end of a segment and act on the event that ended it."""
+def segment_end(seg_status, t_end, fired, seg_nfev, fail, y_end, y, film, Wmax, contact, ist, fst):
+    """Take the state at the end of a segment and act on the event that ended it; True when the
+    run goes on, and then the caller resolves the event's impulses (:func:`resolve`, ``AFTER_EVENT``)."""
     n = film.shape[0]
     ist[I_NFEV] += seg_nfev
     for q in range(2 * n):
@@ -259,13 +266,6 @@ def segment_end(
     for k in range(n):
         if contact[k]:
             W[k] = 0.0
-    ke_before = relative_energy(W, Minv)
-    ok = resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events)
-    ke_after = relative_energy(W, Minv)
-    stats[0] = max(stats[0], ke_after - ke_before)  # impulses dissipate: <= 0 up to round-off
-    stats[1] = min(stats[1], ke_after)
-    if not ok:
-        ist[I_CAPPED] = 1
     return True
 
 

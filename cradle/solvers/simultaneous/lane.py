@@ -39,6 +39,8 @@ from cradle.solvers.simultaneous.equations import (
     rhs,
 )
 from cradle.solvers.simultaneous.events import (
+    AFTER_EVENT,
+    AT_START,
     F_TAU,
     I_CAPPED,
     lane_finish,
@@ -173,7 +175,25 @@ def run_lane(
     g = np.empty(ns)
     g_new = np.empty(ns)
     # the initial state first: the striker may start inside a criterion
-    if not resolve(y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events):
+    if not resolve(
+        y,
+        film,
+        M,
+        Minv,
+        mh,
+        e_d,
+        Wmax,
+        contact,
+        n_reb,
+        n_contact,
+        first_crit,
+        first_gap,
+        ist,
+        stats,
+        zeno,
+        max_events,
+        AT_START,
+    ):
         ist[I_CAPPED] = 1
     while segment_ready(y, film, contact, ist, fst, eps, max_events, t_max):
         E, free, G, free_idx, contact_pos, active, wseg = segment_setup(film, M, contact, Wmax)
@@ -532,13 +552,9 @@ def run_lane(
             have_sol = True
             n_steps += 1
         # ---------------------------------------------------------------- the segment's event
-        if not segment_end(
-            seg_status,
-            t_end,
-            fired,
-            nfev,
-            fail,
-            y_out,
+        if not segment_end(seg_status, t_end, fired, nfev, fail, y_out, y, film, Wmax, contact, ist, fst):
+            break
+        if not resolve(
             y,
             film,
             M,
@@ -552,10 +568,10 @@ def run_lane(
             first_crit,
             first_gap,
             ist,
-            fst,
             stats,
             zeno,
             max_events,
+            AFTER_EVENT,
         ):
-            break
+            ist[I_CAPPED] = 1
     lane_finish(ist)

@@ -372,7 +372,23 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
     msgs = []
     # the initial state first: the striker may start inside a criterion
     if not SE.resolve(
-        y, film, M, mh, e_d, Wmax, contact, n_reb, n_contact, first_crit, first_gap, ist, zeno, max_events
+        y,
+        film,
+        M,
+        Minv,
+        mh,
+        e_d,
+        Wmax,
+        contact,
+        n_reb,
+        n_contact,
+        first_crit,
+        first_gap,
+        ist,
+        stats,
+        zeno,
+        max_events,
+        SE.AT_START,
     ):
         ist[SE.I_CAPPED] = 1
     while SE.segment_ready(y, film, contact, ist, fst, eps, max_events, opt.t_max):
@@ -418,12 +434,10 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
         if seg_status == SI.SEG_FAILED:
             msgs.append(f"t={tau:.6g}: {message}")
         if not SE.segment_end(
-            seg_status,
-            t_end,
-            fired,
-            seg_nfev,
-            SI.FAIL_NONE,
-            y_end,
+            seg_status, t_end, fired, seg_nfev, SI.FAIL_NONE, y_end, y, film, Wmax, contact, ist, fst
+        ):
+            break
+        if not SE.resolve(
             y,
             film,
             M,
@@ -437,12 +451,12 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
             first_crit,
             first_gap,
             ist,
-            fst,
             stats,
             zeno,
             max_events,
+            SE.AFTER_EVENT,
         ):
-            break
+            ist[SE.I_CAPPED] = 1
     SE.lane_finish(ist)
     return msgs
 
