@@ -198,16 +198,18 @@ def segment_ready(y, film, contact, ist, fst, eps, max_events, t_max):
 
 
 @kernel
-def segment_setup(film, M, contact, Wmax):
-    """Equations and armed event functions of the next segment.
+def segment_setup(film, contact, contact_idx, Wmax):
+    """Armed event functions of the next segment, whose equations are
+    ``E, G, free_idx, contact_idx = contact_matrices(M, contact)`` (both engines compute them
+    first, so that the contact matrices are not compiled again inside this function's code).
 
-    Returns (E, free, G, free_idx, contact_pos, active, wmax_seg). A held film arms its
+    Returns (free, contact_pos, active, wmax_seg). A held film arms its
     release; a free film its rebound criterion, its pressure peaks (criteria that depend on the
     instantaneous speed) and, with the running-maximum x_r, the speed peak and (once an
     approach has begun) the end of the approach; the end of the run is always armed.
     """
     n = film.shape[0]
-    E, G, F, C = contact_matrices(M, contact)
+    C = contact_idx
     free = np.empty(n, np.bool_)
     contact_pos = np.full(n, -1, np.int64)
     for k in range(n):
@@ -228,7 +230,7 @@ def segment_setup(film, M, contact, Wmax):
             active[b + SLOT_SPEED_PEAK] = True
             active[b + SLOT_APPROACH_END] = Wmax[k] > 0.0
     active[n * SLOTS_PER_FILM] = True
-    return E, free, G, F, contact_pos, active, Wmax.copy()
+    return free, contact_pos, active, Wmax.copy()
 
 
 @kernel

@@ -31,6 +31,7 @@ from cradle.solvers.simultaneous.equations import (
     END_OFFSET_FRACTION,
     SLOT_REBOUND,
     SLOTS_PER_FILM,
+    contact_matrices,
     event_value,
     is_pressure_peak,
     jacobian,
@@ -196,7 +197,8 @@ def run_lane(
     ):
         ist[I_CAPPED] = 1
     while segment_ready(y, film, contact, ist, fst, eps, max_events, t_max):
-        E, free, G, free_idx, contact_pos, active, wseg = segment_setup(film, M, contact, Wmax)
+        E, G, free_idx, contact_idx = contact_matrices(M, contact)
+        free, contact_pos, active, wseg = segment_setup(film, contact, contact_idx, Wmax)
         # ---------------------------------------------------------------- the segment
         t0 = fst[F_TAU]
         copy_into(ys, y)

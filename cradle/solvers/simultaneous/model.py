@@ -392,7 +392,8 @@ def _scipy_lane(state, opt: SimultaneousOptions, atol: float) -> list[str]:
     ):
         ist[SE.I_CAPPED] = 1
     while SE.segment_ready(y, film, contact, ist, fst, eps, max_events, opt.t_max):
-        E, free, G, F, contact_pos, active, wseg = SE.segment_setup(film, M, contact, Wmax)
+        E, G, F, C = SQ.contact_matrices(M, contact)
+        free, contact_pos, active, wseg = SE.segment_setup(film, contact, C, Wmax)
         tau = float(fst[SE.F_TAU])
         seg = None
         rtol_try, atol_try = opt.rtol, atol
