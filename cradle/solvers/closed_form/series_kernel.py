@@ -18,6 +18,7 @@ from cradle.physics import constants as _constants
 from cradle.solvers import base as _base
 from cradle.solvers.base import STATUS_CODE
 from cradle.solvers.closed_form import kernel as _kernel
+from cradle.solvers.closed_form import reusing as _reusing
 from cradle.solvers.closed_form.kernel import (
     BLOCK,
     F_AGGLOMERATION,
@@ -49,14 +50,19 @@ from cradle.solvers.closed_form.kernel import (
     pair_parameters,
     thresholds,
 )
+from cradle.solvers.closed_form.reusing import NO_ROOTS, collide_reusing
 from cradle.solvers.compiled.cache import cache_with_dependencies
 from cradle.solvers.compiled.pool import run_tasks
 
 # cached beside the two-body kernel, keyed also on the files whose globals are compiled in
-cache_with_dependencies(__file__, _kernel.__file__, _base.__file__, _constants.__file__)
+cache_with_dependencies(__file__, _kernel.__file__, _reusing.__file__, _base.__file__, _constants.__file__)
 
 _OK = STATUS_CODE["ok"]
 _NOT_CONVERGED = STATUS_CODE["not_converged"]
+
+#: Collisions of a lane (the first ones) whose threshold-free roots the next lane of a grid row may
+#: reuse (a lane has about two collisions on average; a regime map's rows share their speed).
+REUSED_COLLISIONS = 4
 
 
 @njit(**JIT_OPTIONS)
@@ -108,11 +114,16 @@ def _cascade_cannot_rebound(P, speed, penetration, log_thr):
 
 
 @njit(**JIT_OPTIONS)
-def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel):
+def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel, reuse, roots):
     """The series model of one lane (see cradle.solvers.series). ``thr2`` (4,): each pair's
     glass-transition threshold as (log, value) (``thresholds``); ``vel`` (3,) holds the final
     velocities on return; ``Pw`` (2, N_PARAMS) is work space for the start gaps of
-    ``continuous_gaps``. Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
+    ``continuous_gaps``. ``roots`` (``REUSED_COLLISIONS``, len(NO_ROOTS)): row j, what collision
+    j of the lane before found that does not depend on the threshold (``collide_reusing``: the
+    gap-valued criteria, u*, the glass-transition crossing's bracket and peak); collision j is
+    always of pair j % 2, so where it comes at the same speed it takes them as they are; each
+    row is replaced by this lane's (not used with ``continuous_gaps``, where the pairs' start
+    gaps change). Returns (agglomerated 1-2, agglomerated 2-3, collisions, capped,
     shortcut, first criterion 1-2, first criterion 2-3, status, iterations, rebounds 1-2,
     rebounds 2-3)."""
     vel[0] = v0
@@ -186,6 +197,21 @@ def _series_lane(P2, v0, thr2, m, max_collisions, cascade_shortcut, continuous_g
         lt, th = (log_thr0, thr0) if k == 0 else (log_thr1, thr1)
         if continuous_gaps:
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(Pw[k], rel, lt, th, np.bool_(True))
+        elif reuse and n_coll < REUSED_COLLISIONS:  # a grid row: what the lane before found, where it serves
+            c = n_coll  # (the row indexed in place: a view of it would count references at every collision)
+            known = (roots[c, 0], roots[c, 1], roots[c, 2], roots[c, 3], roots[c, 4], roots[c, 5]) + (
+                roots[c, 6],
+                roots[c, 7],
+                roots[c, 8],
+                roots[c, 9],
+                roots[c, 10],
+                roots[c, 11],
+            )
+            sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg, kn = collide_reusing(
+                P2[k], rel, lt, th, np.bool_(False), known
+            )
+            for q in range(len(NO_ROOTS)):
+                roots[c, q] = kn[q]
         else:  # the series bookkeeping: every approach from x0, no final gap needed
             sh, agg, ureb, code, _imm, fg, _ph, cv, it, _wt, _rg = collide_lane(P2[k], rel, lt, th, np.bool_(False))
         if continuous_gaps:
@@ -255,6 +281,15 @@ def _series_blocks(
     n = e_w12.size
     Pw = np.empty_like(P2)
     thr2 = np.empty(4)
+    roots = np.empty((REUSED_COLLISIONS, len(NO_ROOTS)))
+    # a lane's velocities in the task's own array, copied out at its end: a view of the lane's
+    # row of ``vel`` would count references on the array every task shares (atomic operations on
+    # one cache line from every core)
+    v3 = np.empty(3)
+    # the lanes of a grid row (v_div > 1) share their speed: each may take the threshold-free roots
+    # of the lane before it in its block (a block starts afresh: results independent of the task
+    # count, and bit for bit those of lanes computed alone)
+    reuse = v_div > 1 and not continuous_gaps
     # the glass-transition thresholds (a log and an exp per pair, a pure function of p_gt): a table
     # over the p_gt values where lanes repeat them (one p_gt, or one per column of a grid), else
     # taken per lane, again only where its p_gt differs from the last lane's
@@ -272,6 +307,8 @@ def _series_blocks(
         vi = (first + lo) // v_div  # this lane's speed and the lanes left to it in its row
         vr = (first + lo) - vi * v_div
         pj = (first + lo) % p_period
+        for j in range(REUSED_COLLISIONS):
+            roots[j, 0] = math.nan
         for i in range(lo, min(lo + BLOCK, n)):
             if tabled:
                 for q in range(4):
@@ -282,11 +319,12 @@ def _series_blocks(
                 thr2[2], thr2[3] = thresholds(P2[1], p_last)
             v = v0[vi]
             a12, a23, nc, cp, sc, f12, f23, stt, nf, r12, r23 = _series_lane(
-                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, vel[i]
+                P2, v, thr2, m, max_collisions, cascade_shortcut, continuous_gaps, Pw, v3, reuse, roots
             )
+            vel[i, 0], vel[i, 1], vel[i, 2] = v3[0], v3[1], v3[2]
             # an agglomerated pair moves as one: its e_w is 0 by definition (section 3.3)
-            e_w12[i] = 0.0 if a12 else (vel[i, 1] - vel[i, 0]) / v
-            e_w23[i] = 0.0 if a23 else (vel[i, 2] - vel[i, 1]) / v
+            e_w12[i] = 0.0 if a12 else (v3[1] - v3[0]) / v
+            e_w23[i] = 0.0 if a23 else (v3[2] - v3[1]) / v
             outcome[i] = (0 if a23 else 1) if a12 else (2 if a23 else 3)  # FA, NC, RNC, FS
             n_coll[i] = nc
             capped[i] = cp
