@@ -3,9 +3,10 @@
 What is here
 ------------
 * The compiled helpers of a Radau IIA integrator (order 5, third-order error estimate,
-  collocation dense output): dense output, error norm, initial step, event location on the
-  dense output, energy and gap tracking. The integrator itself, which runs every segment of a
-  lane to its first event, is written out in the compiled lane,
+  collocation dense output): dense output, error norm, event location on the dense output,
+  energy and gap tracking. The integrator itself, which runs every segment of a lane to its
+  first event (its initial step and the armed event functions included), is written out in the
+  compiled lane,
   :func:`cradle.solvers.simultaneous.lane.run_lane`. The film equations and event functions it
   integrates are those of :mod:`cradle.solvers.simultaneous.equations`.
 * :func:`scipy_segment`: the same segment contract on ``scipy.integrate.solve_ivp`` (any of its
