@@ -137,7 +137,8 @@ def run_lane(
     the relative kinetic energy and the gaps at every step point. The segment's outcome (status
     as solve_ivp's: 0 at t_max, 1 at a terminal event, -1 failed; its end time, fired slot,
     right-hand-side evaluations and failure reason) goes to
-    :func:`~cradle.solvers.simultaneous.events.segment_end`.
+    :func:`~cradle.solvers.simultaneous.events.segment_end`, and the impulses of its event to
+    :func:`~cradle.solvers.simultaneous.events.resolve`.
     """
     n2 = y.size
     n = n2 // 2
