@@ -26,7 +26,8 @@ loops), ``viscosity`` (reduced pressure), ``film`` (complementarity pressure and
 fields), ``equations`` (right-hand side and Jacobian), ``events`` (diagnostics and event
 functions), ``bdf`` (the integrator). Their compiled functions call each other, so the package
 is one kernel group of :mod:`cradle.solvers.compiled.cache`: an edit to any of its files
-refreshes numba's disk cache of all of them.
+refreshes numba's disk cache of all of them. None of them is a C callback, so numba builds no
+C-callable wrapper for them (``no_cfunc_wrapper=True``).
 """
 
 from cradle.solvers.compiled import linalg as _shared_linalg

@@ -61,7 +61,7 @@ _ALPHA = (1.0 - _KAPPA) * _GAMMA
 _ERRC = _KAPPA * _GAMMA + 1.0 / np.arange(1, MAX_ORDER + 2)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _rms_scaled(x, scale, factor):
     """RMS of factor * x / scale (factor 1.0 leaves x exact: the same norm as without it)."""
     s = 0.0
@@ -71,7 +71,7 @@ def _rms_scaled(x, scale, factor):
     return math.sqrt(s / x.size)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _error_scale(scale, y, atol, rtol):
     """scale = atol + rtol |y| (the array expression as a loop)."""
     for i in range(y.size):
@@ -81,7 +81,7 @@ def _error_scale(scale, y, atol, rtol):
 # -------------------------------------------------------------------------------- BDF pieces
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _compute_R(order, factor):
     M = np.zeros((order + 1, order + 1))
     M[0, :] = 1.0
@@ -94,7 +94,7 @@ def _compute_R(order, factor):
     return M
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _change_D(D, order, factor):
     R = _compute_R(order, factor)
     U = _compute_R(order, 1.0)
@@ -120,7 +120,7 @@ def _change_D(D, order, factor):
         copy_into(D[j], newD[j])
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _dense_eval(t, t_new, h, order, Dd, out):
     """BdfDenseOutput: y(t) = D0 + sum_j D_j prod_{k<j} (t - (t_new - h k)) / (h (k + 1))."""
     copy_into(out, Dd[0])
@@ -130,7 +130,7 @@ def _dense_eval(t, t_new, h, order, Dd, out):
         out += Dd[j + 1] * p
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux, meas, have):
     """Root of the event function along the dense output in [xa, xb]: scipy.optimize.brentq
     (:mod:`cradle.solvers.compiled.roots`), at most 101 steps (``meas``, ``have``: scratch for
@@ -153,7 +153,7 @@ def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux, mea
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _fail_status(S):
     cnt_ = vec_i(S, np.int64(O_CNT))
     if cnt_[C_NONFINITE] != 0:
@@ -163,7 +163,7 @@ def _fail_status(S):
     return ST_NFEV
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _record(S, hist, nh, t, y, meas, have):
     """Append one point: t, every X_f, every V_b, then per film its N_FILM_MEASURES measures
     (int P R dR, max P, min H, max deflection, int P W R dR / eps, ...; see ehd_films.film_measures)
@@ -196,7 +196,7 @@ def _record(S, hist, nh, t, y, meas, have):
     return hist, nh + 1
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _iteration_matrix(LU, J, c):
     """LU <- I - c J (in place, no temporaries)."""
     N = J.shape[0]
@@ -206,7 +206,7 @@ def _iteration_matrix(LU, J, c):
         LU[i, i] += 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _newton(S, t_new, y_predict, c, psi, LU, LT, piv, scale, tol, fbuf):
     """solve_bdf_system: returns (converged, n_iter, y, d, rhs_failed)."""
     cav_ = mat_u8(S, np.int64(O_CAV))
@@ -256,7 +256,7 @@ def _newton(S, t_new, y_predict, c, psi, LU, LT, piv, scale, tol, fbuf):
     return converged, k + 1, y, d, failed
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def bdf_integrate(S, t0, y0, t_end, rtol, atol, ev_kind, ev_film, ev_level, ev_dir, aux):
     """Integrate from (t0, y0) until t_end or the first event (all events terminal).
 

@@ -57,7 +57,7 @@ from cradle.solvers.ehd.films.viscosity import (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def rhs_into(S, y, dy, frozen, cav_frozen):
     """dy = f(y); returns False on a failed complementarity solve or a non-finite state."""
     C_ = mat_f(S, np.int64(O_C))
@@ -131,7 +131,7 @@ def rhs_into(S, y, dy, frozen, cav_frozen):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def jac_into(S, y, J):
     """J = df/dy: analytic in Z and V (:func:`jac_films`), one frozen-set difference of
     :func:`rhs_into` per gap X; False if a film's pressure solve failed. Inlined (numba IR) into
@@ -172,7 +172,7 @@ def jac_into(S, y, J):
     return ok_all
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def jac_films(S, y, J, cavs):
     """The films' blocks of J (Z and V columns, analytic; J zeroed first) at the cavitation sets
     their pressure solves find, which are copied into ``cavs``; False if a solve failed."""

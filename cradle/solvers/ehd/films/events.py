@@ -47,7 +47,7 @@ from cradle.solvers.ehd.films.viscosity import log_viscosity_ratio
 
 # inlined (numba IR) into its two compiled callers, event_at_point and the integrator's history
 # record (it measures the films first): they are then the only compiled functions that carry the film tree
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def film_measures(S, f, y, out):
     """out = (int P R dR, max P, min H, max eps*Wd, int P W R dR / eps, H on the axis, frozen
     radius, int P R^3 dR) of film f in resolved mode (N_FILM_MEASURES values; the fifth is twice
@@ -101,7 +101,7 @@ def event_value(S, y, kind, f, level, aux):
     return float(event_at_point(S, y, kind, f, level, aux, np.empty((nf, N_FILM_MEASURES)), np.zeros(nf, np.int64)))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def event_at_point(S, y, kind, f, level, aux, meas, have):
     """Value of one event function at state y. The film measures of this point are computed on
     their first use and kept in row g of ``meas`` (``have[g]``: 0 not yet, 1 done, 2 the pressure

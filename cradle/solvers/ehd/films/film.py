@@ -39,7 +39,7 @@ from cradle.solvers.ehd.films.layout import (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _sweep(AT, x, out, m):
     """out[:m] += A x for A = AT.T, column by column: each out[i] adds A[i, j] x[j] for j = 0, 1, ..
     as a row dot product would (same rounding), while the inner loop runs over contiguous
@@ -50,7 +50,7 @@ def _sweep(AT, x, out, m):
             out[i] += AT[j, i] * xj
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def film_block(S, f, cav):
     """Cache slot with the inverse of Mnn on the wetted set of ``cav`` (computed when missing),
     stored transposed (``cinv[f, k, b, a]`` = inverse[a, b]) for the column sweeps of film_state."""
@@ -112,7 +112,9 @@ def film_block(S, f, cav):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, inline="always")  # one call site: typed inside film_state, no library of its own
+@njit(
+    cache=True, no_cfunc_wrapper=True, inline="always"
+)  # one call site: typed inside film_state, no library of its own
 def film_rw(S, f, X):
     fpar_ = mat_f(S, np.int64(O_FPAR))
     ipar_ = S[1]
@@ -121,7 +123,7 @@ def film_rw(S, f, X):
     return fpar_[f, F_RDOM]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def film_state(S, f, y, frozen, cav_use):
     """(ok, X, Rw, P, Wd, H) of film f; Wd = deflection/eps on the n+1 nodes, H the film thickness.
 
@@ -235,7 +237,7 @@ def film_state(S, f, y, frozen, cav_use):
     return ok, X, Rw, P, Wd, H
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def film_speed(S, f, y):
     A_ = mat_f(S, np.int64(O_A))
     ipar_ = S[1]
@@ -246,7 +248,9 @@ def film_speed(S, f, y):
     return v
 
 
-@njit(cache=True, inline="always")  # one call site (rhs_into): typed there, no library of its own
+@njit(
+    cache=True, no_cfunc_wrapper=True, inline="always"
+)  # one call site (rhs_into): typed there, no library of its own
 def rigid_force(X, V):
     """int P R dR of the rigid finite-layer film, 3 V (1 - X)^2 / X, while approaching (else 0)."""
     if V <= 0.0 or X >= 1.0:

@@ -155,7 +155,7 @@ def cavitation_sets(S):
 # specialisation of the callee per value, which costs compile time only.
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def vec_f(S, k):
     """The 1-D float view in slot ``k``."""
     ib = S[1]
@@ -163,7 +163,7 @@ def vec_f(S, k):
     return S[0][o : o + d]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def mat_f(S, k):
     """The 2-D float view in slot ``k``."""
     ib = S[1]
@@ -172,7 +172,7 @@ def mat_f(S, k):
     return S[0][o : o + d0 * d1].reshape((d0, d1))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def arr3_f(S, k):
     """The 3-D float view in slot ``k``."""
     ib = S[1]
@@ -181,7 +181,7 @@ def arr3_f(S, k):
     return S[0][o : o + d0 * d1 * d2].reshape((d0, d1, d2))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def arr4_f(S, k):
     """The 4-D float view in slot ``k``."""
     ib = S[1]
@@ -190,7 +190,7 @@ def arr4_f(S, k):
     return S[0][o : o + d0 * d1 * d2 * d3].reshape((d0, d1, d2, d3))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def vec_i(S, k):
     """The 1-D int view in slot ``k`` (mutable state: modes, cache cursors, counters)."""
     ib = S[1]
@@ -198,7 +198,7 @@ def vec_i(S, k):
     return ib[o : o + d]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def mat_i(S, k):
     """The 2-D int view in slot ``k``."""
     ib = S[1]
@@ -207,7 +207,7 @@ def mat_i(S, k):
     return ib[o : o + d0 * d1].reshape((d0, d1))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def mat_u8(S, k):
     """The 2-D uint8 view in slot ``k`` (cavitation sets)."""
     ib = S[1]
@@ -216,7 +216,7 @@ def mat_u8(S, k):
     return S[2][o : o + d0 * d1].reshape((d0, d1))
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def arr3_u8(S, k):
     """The 3-D uint8 view in slot ``k`` (cache keys)."""
     ib = S[1]

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def vecmat(x, A):
     m, k = A.shape
     out = np.zeros(k)
@@ -26,7 +26,7 @@ def vecmat(x, A):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def dot(x, y):
     acc = 0.0
     for i in range(x.size):
@@ -41,7 +41,7 @@ def dot(x, y):
 
 #: LLVM inlines these into their callers; their loops index 1-D views from 0, so numba emits no
 #: negative-index wraparound and LLVM vectorises them (the arithmetic of each entry is unchanged)
-_inlined = njit(cache=True, forceinline=True)
+_inlined = njit(cache=True, no_cfunc_wrapper=True, forceinline=True)
 
 
 @_inlined
@@ -133,7 +133,7 @@ def _eliminate_rows(A, rows, nr, k, e, film, b0, N):
         q += 1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def bordered_factor(A, piv, nblk, n, LT):
     """LU factorisation, in place, of a matrix whose leading nblk*n rows and columns are block
     diagonal (nblk dense n x n blocks D_b, no coupling between blocks) and whose last
@@ -207,7 +207,7 @@ def bordered_factor(A, piv, nblk, n, LT):
                 LT[k, i] = A[i, k]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, no_cfunc_wrapper=True, error_model="numpy")
 def bordered_solve(A, LT, piv, nblk, n, rhs):
     """Solve A x = rhs with the factors of :func:`bordered_factor` (``A``, ``LT``, ``piv``);
     returns x. Each x[i] subtracts its terms in the same order as the textbook stage-by-stage

@@ -10,7 +10,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _gammaincc_scaled(a, x):
     """Upper incomplete gamma Gamma(a, x) * exp(x) * x^(-a) for x > a + 1 (Lentz continued fraction)."""
     b = x + 1.0 - a
@@ -34,7 +34,7 @@ def _gammaincc_scaled(a, x):
     return h  # Gamma(a,x) = exp(-x) x^a h
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _roelands_tail(Cr, Zr, y):
     """int_y^inf exp(-Cr (s - 1)) s^(1/Zr - 1) ds for y >= 1 (upper incomplete gamma, scaled)."""
     a = 1.0 / Zr
@@ -83,7 +83,7 @@ _GL8_W = np.array(
 )
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def reduced_pressure(P, code, va, vb, vc):
     """(Q, dQ/dP) of the dimensionless gauge pressure P.
 
@@ -119,7 +119,7 @@ def reduced_pressure(P, code, va, vb, vc):
     return pr / Zr * (_roelands_tail(Cr, Zr, 1.0) - _roelands_tail(Cr, Zr, Y)), fl
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def log_viscosity_ratio(P, code, va, vb, vc):
     """ln(mu/mu0) at the dimensionless gauge pressure P, computed in log space (finite for every
     finite P: no exp of the rise is taken). Same laws and continuations as ``reduced_pressure``."""
