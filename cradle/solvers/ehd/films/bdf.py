@@ -130,6 +130,9 @@ def _dense_eval(t, t_new, h, order, Dd, out):
         out += Dd[j + 1] * p
 
 
+# The event root search and the Newton iteration have one call site each in bdf_integrate and
+# are inlined there at numba's level (typed once, inside it): as functions of their own, each
+# was a module that carried the film's whole compiled tree, optimised and emitted once more.
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _brentq_event(S, xa, xb, t_new, h, order, Dd, ybuf, kind, f, level, aux, meas, have):
     """Root of the event function along the dense output in [xa, xb]: scipy.optimize.brentq

@@ -112,9 +112,8 @@ def film_block(S, f, cav):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(
-    cache=True, no_cfunc_wrapper=True, inline="always"
-)  # one call site: typed inside film_state, no library of its own
+# one call site: typed inside film_state, no library of its own
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def film_rw(S, f, X):
     fpar_ = mat_f(S, np.int64(O_FPAR))
     ipar_ = S[1]
@@ -248,9 +247,8 @@ def film_speed(S, f, y):
     return v
 
 
-@njit(
-    cache=True, no_cfunc_wrapper=True, inline="always"
-)  # one call site (rhs_into): typed there, no library of its own
+# one call site (rhs_into): typed there, no library of its own
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def rigid_force(X, V):
     """int P R dR of the rigid finite-layer film, 3 V (1 - X)^2 / X, while approaching (else 0)."""
     if V <= 0.0 or X >= 1.0:
