@@ -223,6 +223,8 @@ def collide_reusing(P, v0, log_thr, thr, final_gap, known):
             ureb, code, immediate = uc, _R, imm
     if ufix > ureb:
         ureb, code, immediate = ufix, cfix, ifix
+    # from here on collide_lane's rebound outcome, written out again: the same lines as one
+    # shared compiled function made the three-body series lanes 25-35 % slower (not inlined)
     sep_hat = 0.0
     agglomerated = True
     phase = _APPROACH
